@@ -1,0 +1,154 @@
+"""Symbolic element: the plane blocks of Eqs 8-15 of the paper, integrated exactly.
+
+Blocks (SI units, plane DOFs [u1, psi1, u2, psi2], torsion [phi1, phi2]):
+  Mt_c, Mt_u    translational mass   rho int A Nu^T Nu dx                     (Eq. 8)
+  Mr_c, Mr_u    rotary inertia       rho int I Npsi^T Npsi dx                 (Eq. 9)
+  Mr_cu         rho int I Npsi_c^T Npsi_u dx (gyroscopic coupling of the two planes, Eq. 12)
+  Ke_c, Ke_u    bending              E int I Npsi'^T Npsi' dx  (+ crack spring, below)   (Eq. 13)
+  Ks_c, Ks_u    shear                kappa G int A (Nu' - Npsi)^T (Nu' - Npsi) dx      (Eq. 14)
+  Mphi, Kphi    torsion, J = 2 I     (Eqs 10, 15)
+  E_c, E_u      rho int A Nu^T Nphi dx (4x2), the eccentricity coupling M_e per unit eps
+Suffix _c: cracked shape functions (crack plane), _u: uncracked (the other plane).
+Every integral over the cracked element is split at the crack (s = xi). The energy of the
+crack's rotational spring, (1/2) c M(xi)^2, is added to Ke_c so that the element has the
+exact flexibility (docs/derivation.md, "What the paper leaves open").
+
+Integration is structural: fields are polynomial in s with coefficient maps C, so
+int w(s) f_a f_b ds = C_a^T H C_b with the moment matrix H of the weight w over the segment.
+No simplification: one CSE in the generator does the sharing (NOTES-derivation).
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import sympy as sp
+
+from symrotor.derive import symbols as S
+from symrotor.derive.shape import Segment, cracked_plane, uncracked_plane
+from symrotor.derive.source_hash import derivation_hash
+
+BLOCKS = (
+    "Mt_c", "Mt_u", "Mr_c", "Mr_u", "Mr_cu", "Ke_c", "Ke_u", "Ks_c", "Ks_u",
+    "Mphi", "Kphi", "E_c", "E_u",
+)  # fmt: skip
+
+# Torsion: linear shape functions, coefficient map (power x dof).
+_NPHI = sp.Matrix([[1, 0], [-1, 1]])
+_DNPHI = sp.Matrix([[-1, 1]])
+
+
+@dataclass(frozen=True)
+class SymbolicElement:
+    """Plane blocks as SymPy matrices in the input and intermediate symbols of `symbols`."""
+
+    blocks: dict[str, sp.Matrix]
+    source_hash: str
+
+
+def _moments(weight: list[sp.Expr], lo: sp.Expr, hi: sp.Expr, n: int, m: int) -> sp.Matrix:
+    """H[j, k] = int_lo^hi w(s) s^(j+k) ds for w = sum_p weight[p] s^p."""
+
+    def entry(j: int, k: int) -> sp.Expr:
+        return sum(
+            w * (hi ** (j + k + p + 1) - lo ** (j + k + p + 1)) / (j + k + p + 1)
+            for p, w in enumerate(weight)
+        )
+
+    return sp.Matrix(n, m, entry)
+
+
+def _integral(weight: list[sp.Expr], lo: sp.Expr, hi: sp.Expr, ca: sp.Matrix, cb: sp.Matrix) -> sp.Matrix:
+    return ca.T * _moments(weight, lo, hi, ca.rows, cb.rows) * cb
+
+
+def _d(coeffs: sp.Matrix) -> sp.Matrix:
+    """Coefficient map of d/ds of a field."""
+    return sp.Matrix(coeffs.rows - 1, coeffs.cols, lambda k, j: (k + 1) * coeffs[k + 1, j])
+
+
+def _shear(seg: Segment) -> sp.Matrix:
+    du = _d(seg.u)
+    lp = seg.lpsi.col_join(sp.zeros(du.rows - seg.lpsi.rows, 4)) if du.rows > seg.lpsi.rows else seg.lpsi
+    return du - lp
+
+
+def _at(coeffs: sp.Matrix, point: sp.Expr) -> sp.Matrix:
+    """Row vector of the field's nodal coefficients at s = point."""
+    return sp.Matrix(1, coeffs.cols, lambda _, j: sum(coeffs[k, j] * point**k for k in range(coeffs.rows)))
+
+
+def _plane_blocks(segs: list[Segment], tag: str) -> dict[str, sp.Matrix]:
+    a_w, i_w = list(S.A), list(S.I)
+    scale = sp.diag(1, S.l, 1, S.l)
+    mt = sum((_integral(a_w, g.lo, g.hi, g.u, g.u) for g in segs), sp.zeros(4, 4))
+    mr = sum((_integral(i_w, g.lo, g.hi, g.lpsi, g.lpsi) for g in segs), sp.zeros(4, 4))
+    ke = sum((_integral(i_w, g.lo, g.hi, _d(g.lpsi), _d(g.lpsi)) for g in segs), sp.zeros(4, 4))
+    ks = sum((_integral(a_w, g.lo, g.hi, _shear(g), _shear(g)) for g in segs), sp.zeros(4, 4))
+    ec = sum((_integral(a_w, g.lo, g.hi, g.u, _NPHI) for g in segs), sp.zeros(4, 2))
+    out = {
+        "Mt": S.rho * S.l * scale * mt * scale,
+        "Mr": S.rho / S.l * scale * mr * scale,
+        "Ke": S.E / S.l**3 * scale * ke * scale,
+        "Ks": S.kappa * S.G / S.l * scale * ks * scale,
+        "E": S.rho * S.l * scale * ec,
+    }
+    if len(segs) == 2:
+        # Crack spring (1/2) c M^2 with M = E I(xi) psi'(xi) = E I(xi) d(l psi)/ds / l^2,
+        # c E^2 I(xi)^2 / l^4 = gam E I(xi) / l^3.
+        i_crack = sum(S.I[k] * S.xi**k for k in range(5))
+        bm = _at(_d(segs[0].lpsi), S.xi) * scale
+        out["Ke"] = out["Ke"] + S.gam * S.E * i_crack / S.l**3 * bm.T * bm
+    return {f"{k}_{tag}": v for k, v in out.items()}
+
+
+def _mixed_rotary(cr: list[Segment], un: Segment) -> sp.Matrix:
+    """rho int I Npsi_c^T Npsi_u dx, split at the crack."""
+    scale = sp.diag(1, S.l, 1, S.l)
+    m = sum((_integral(list(S.I), g.lo, g.hi, g.lpsi, un.lpsi) for g in cr), sp.zeros(4, 4))
+    return S.rho / S.l * scale * m * scale
+
+
+def derive() -> SymbolicElement:
+    """Run the derivation (a few seconds); prefer the cached `symbolic_element()`."""
+    cr, (un,) = cracked_plane(), uncracked_plane()
+    blocks = _plane_blocks(cr, "c") | _plane_blocks([un], "u")
+    blocks["Mr_cu"] = _mixed_rotary(cr, un)
+    i_w = list(S.I)
+    blocks["Mphi"] = 2 * S.rho * S.l * _integral(i_w, 0, 1, _NPHI, _NPHI)
+    blocks["Kphi"] = 2 * S.G / S.l * _integral(i_w, 0, 1, _DNPHI, _DNPHI)
+    assert set(blocks) == set(BLOCKS)
+    return SymbolicElement({k: blocks[k] for k in BLOCKS}, derivation_hash())
+
+
+def cache_dir() -> Path:
+    """Per-user cache folder (SYMROTOR_CACHE, else XDG cache) for derivations and kernels."""
+    root = os.environ.get("SYMROTOR_CACHE") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "symrotor"
+    )
+    return Path(root)
+
+
+def symbolic_element() -> SymbolicElement:
+    """The derived element, loaded from the per-user cache when its source hash matches."""
+    h = derivation_hash()
+    path = cache_dir() / f"derive-{h[:16]}.pkl"
+    if path.exists():
+        try:
+            with path.open("rb") as f:
+                el = pickle.load(f)
+            if isinstance(el, SymbolicElement) and el.source_hash == h:
+                return el
+        except Exception:  # a corrupt cache entry is re-derived, never trusted
+            pass
+    el = derive()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".derive-")
+    with os.fdopen(fd, "wb") as f:
+        pickle.dump(el, f)
+    os.replace(tmp, path)
+    return el

@@ -1,0 +1,29 @@
+"""Hash of the derivation's inputs: the source of `symrotor.derive` (sorted, byte-exact)."""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+_DERIVE_DIR = Path(__file__).resolve().parent
+
+
+def source_files(directory: Path = _DERIVE_DIR) -> list[Path]:
+    """Python sources that define the derivation, sorted by name."""
+    return sorted(p for p in directory.glob("*.py"))
+
+
+def hash_files(files: list[Path], root: Path) -> str:
+    """sha256 over (relative name, content) of each file, in the given order."""
+    h = hashlib.sha256()
+    for p in files:
+        h.update(p.relative_to(root).as_posix().encode())
+        h.update(b"\0")
+        h.update(p.read_bytes().replace(b"\r\n", b"\n"))
+        h.update(b"\0")
+    return h.hexdigest()
+
+
+def derivation_hash() -> str:
+    """Hex digest identifying the symbolic derivation (changes whenever its source does)."""
+    return hash_files(source_files(), _DERIVE_DIR)

@@ -1,0 +1,73 @@
+"""The symbols of the derivation: element inputs, and the dimensionless groups built from them.
+
+Inputs (SI units), in kernel parameter order — see `INPUTS`.
+Intermediate groups (defined in terms of the inputs by `definitions()`):
+  A0..A2  area polynomial A(s) = A0 + A1 s + A2 s^2            [m^2]
+  I0..I4  second moment polynomial I(s) = I0 + ... + I4 s^4     [m^4]
+  Phi     shear parameter 12 E Ibar / (kappa G Abar l^2)        [-]
+  gam     crack group c E I(xi) / l                              [-]
+where s = x / l is the coordinate along the element and xi = crack_x / l.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+# Element inputs, in the order of the generated kernels' parameter vector.
+INPUTS: tuple[tuple[str, str, str], ...] = (
+    ("E", "Pa", "Young's modulus"),
+    ("G_shear", "Pa", "shear modulus"),
+    ("rho", "kg/m^3", "density"),
+    ("kappa", "-", "Timoshenko shear coefficient"),
+    ("l", "m", "element length"),
+    ("do1", "m", "outer diameter at the left node"),
+    ("do2", "m", "outer diameter at the right node"),
+    ("di1", "m", "inner diameter at the left node"),
+    ("di2", "m", "inner diameter at the right node"),
+    ("xi", "-", "crack position / element length, in (0, 1)"),
+    ("c", "1/(N m)", "crack flexibility (slope jump per unit bending moment)"),
+    ("theta", "rad", "crack orientation: 0 = softens bending in the x-v (Y) plane"),
+    ("eps", "m", "mass-centre eccentricity of the section (drives M_e)"),
+)
+
+E, G, rho, kappa, l, do1, do2, di1, di2, xi, c, theta, eps = sp.symbols(
+    [name for name, _, _ in INPUTS], positive=True
+)
+s = sp.Symbol("s", nonnegative=True)
+A = sp.symbols("A0:3", real=True)
+I = sp.symbols("I0:5", real=True)
+Phi, gam = sp.symbols("Phi gam", nonnegative=True)
+cth, sth = sp.symbols("cth sth", real=True)
+
+INPUT_SYMBOLS = (E, G, rho, kappa, l, do1, do2, di1, di2, xi, c, theta, eps)
+
+
+def area_poly() -> sp.Expr:
+    """A(s) [m^2] of a section whose outer and inner diameters are linear in s."""
+    do = do1 + (do2 - do1) * s
+    di = di1 + (di2 - di1) * s
+    return sp.expand(sp.pi / 4 * (do**2 - di**2))
+
+
+def inertia_poly() -> sp.Expr:
+    """I(s) [m^4], diametral second moment of area of the same section."""
+    do = do1 + (do2 - do1) * s
+    di = di1 + (di2 - di1) * s
+    return sp.expand(sp.pi / 64 * (do**4 - di**4))
+
+
+def definitions() -> list[tuple[sp.Symbol, sp.Expr]]:
+    """Intermediate symbols in evaluation order, each defined by inputs or earlier ones."""
+    a_poly = sp.Poly(area_poly(), s)
+    i_poly = sp.Poly(inertia_poly(), s)
+    defs: list[tuple[sp.Symbol, sp.Expr]] = []
+    defs += [(A[k], a_poly.coeff_monomial(s**k)) for k in range(3)]
+    defs += [(I[k], i_poly.coeff_monomial(s**k)) for k in range(5)]
+    a_mean = sum(A[k] / (k + 1) for k in range(3))
+    i_mean = sum(I[k] / (k + 1) for k in range(5))
+    i_crack = sum(I[k] * xi**k for k in range(5))
+    defs.append((Phi, 12 * E * i_mean / (kappa * G * a_mean * l**2)))
+    defs.append((gam, c * E * i_crack / l))
+    defs.append((cth, sp.cos(theta)))
+    defs.append((sth, sp.sin(theta)))
+    return defs

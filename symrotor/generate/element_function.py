@@ -1,0 +1,106 @@
+"""Build the element's CasADi Function from the symbolic element (one CSE over all outputs)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import sympy as sp
+
+from symrotor.derive import SymbolicElement
+from symrotor.derive import symbols as S
+from symrotor.derive.compose import OUTPUTS, Ops, compose
+from symrotor.derive.element import BLOCKS
+from symrotor.generate.translate import Translator
+
+FUNCTION_NAME = "symrotor_element"
+
+
+@dataclass(frozen=True)
+class ElementFunction:
+    function: ca.Function
+    n_cse: int  # number of SymPy CSE temporaries
+
+
+def flatten(el: SymbolicElement) -> list[sp.Expr]:
+    """All block entries, block by block (BLOCKS order), row-major."""
+    return [e for k in BLOCKS for e in el.blocks[k]]
+
+
+def unflatten(values: list, el: SymbolicElement, mat) -> dict:
+    """Inverse of `flatten` for any backend's matrix constructor `mat(rows, cols, list)`."""
+    out, i = {}, 0
+    for k in BLOCKS:
+        r, c = el.blocks[k].shape
+        out[k] = mat(r, c, values[i : i + r * c])
+        i += r * c
+    return out
+
+
+def casadi_ops() -> Ops:
+    return Ops(const=lambda a: ca.DM(a), tr=lambda m: m.T, scale=lambda k, m: k * m)
+
+
+def _sx_matrix(r: int, c: int, vals: list) -> ca.SX:
+    m = ca.SX(r, c)
+    for i in range(r):
+        for j in range(c):
+            m[i, j] = vals[i * c + j]
+    return m
+
+
+def build(el: SymbolicElement) -> ElementFunction:
+    """Named CasADi Function: scalar inputs (symbols.INPUTS order) -> dense 10x10 outputs."""
+    inputs = {sym: ca.SX.sym(name) for sym, (name, _, _) in zip(S.INPUT_SYMBOLS, S.INPUTS, strict=True)}
+    tr = Translator(inputs)
+    for sym, expr in S.definitions():
+        tr.env[sym] = tr(expr)
+    replacements, reduced = sp.cse(flatten(el), symbols=sp.numbered_symbols("t"), order="canonical")
+    for sym, expr in replacements:
+        tr.env[sym] = tr(expr)
+    blocks = unflatten([tr(e) for e in reduced], el, _sx_matrix)
+    mats = compose(blocks, tr.env[S.cth], tr.env[S.sth], inputs[S.eps], casadi_ops())
+    outs = [ca.densify(mats[k]) for k in OUTPUTS]
+    f = ca.Function(
+        FUNCTION_NAME,
+        list(inputs.values()),
+        outs,
+        [name for name, _, _ in S.INPUTS],
+        list(OUTPUTS),
+        {"cse": True},
+    )
+    return ElementFunction(f, len(replacements))
+
+
+def operation_count(f: ca.Function) -> dict[str, int]:
+    """Arithmetic operations of the straight-line code (CasADi instructions minus I/O)."""
+    n_instr = f.n_instructions()
+    n_io = sum(f.nnz_out(i) for i in range(f.n_out())) + f.n_in()
+    return {"instructions": int(n_instr), "nodes": int(f.n_nodes()), "arithmetic": int(n_instr - n_io)}
+
+
+def lambdify_batch(el: SymbolicElement):
+    """Reference tier (tests, benchmark): numpy lambdify with CSE, evaluated over a batch.
+
+    Returns a callable(params: (n, 13) array) -> dict of (n, 10, 10) arrays.
+    """
+    from symrotor.derive.compose import numpy_batch_ops
+
+    defs = S.definitions()
+    def_syms = [s for s, _ in defs]
+    f_defs = [sp.lambdify(list(S.INPUT_SYMBOLS) + def_syms[:i], d, "numpy") for i, (_, d) in enumerate(defs)]
+    f_vals = sp.lambdify(list(S.INPUT_SYMBOLS) + def_syms, flatten(el), "numpy", cse=True)
+
+    def evaluate(params: np.ndarray) -> dict[str, np.ndarray]:
+        p = np.atleast_2d(np.asarray(params, dtype=float))
+        n = p.shape[0]
+        args = [p[:, k] for k in range(p.shape[1])]
+        for fd in f_defs:
+            args.append(np.broadcast_to(np.asarray(fd(*args), dtype=float), (n,)))
+        vals = [np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in f_vals(*args)]
+        blocks = unflatten(vals, el, lambda r, c, v: np.stack(v, axis=-1).reshape(n, r, c))
+        cth, sth, eps = args[len(S.INPUTS) + def_syms.index(S.cth)], args[len(S.INPUTS) + def_syms.index(S.sth)], p[:, 12]
+        return compose(blocks, cth, sth, eps, numpy_batch_ops())
+
+    return evaluate

@@ -1,0 +1,27 @@
+"""Stage 3 — element kernels: compiled C from a hash-keyed cache, else serialized CasADi.
+
+`element(...)` evaluates one element; `element_batch(params)` evaluates many in one call.
+The checked-in `generated/` must match the installed derivation (hash in the manifest);
+when it does not, `KernelStaleError` says to run `symrotor generate`.
+"""
+
+from symrotor.kernels.api import (
+    ElementMatrices,
+    element,
+    element_batch,
+    element_params,
+    shear_coefficient,
+)
+from symrotor.kernels.loader import KernelError, KernelStaleError, active_tier, load_kernel
+
+__all__ = [
+    "ElementMatrices",
+    "KernelError",
+    "KernelStaleError",
+    "active_tier",
+    "element",
+    "element_batch",
+    "element_params",
+    "load_kernel",
+    "shear_coefficient",
+]

@@ -1,0 +1,88 @@
+"""The public element API: physical arguments -> 10x10 constituent matrices (SI units)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from symrotor.derive.compose import OUTPUTS
+from symrotor.kernels import loader
+
+
+def shear_coefficient(nu: np.ndarray | float, d_out: np.ndarray | float, d_in: np.ndarray | float = 0.0):
+    """Timoshenko shear coefficient of a hollow circular section (Cowper 1966), dimensionless."""
+    m = np.asarray(d_in, dtype=float) / np.asarray(d_out, dtype=float)
+    m2 = m * m
+    nu = np.asarray(nu, dtype=float)
+    return 6 * (1 + nu) * (1 + m2) ** 2 / ((7 + 6 * nu) * (1 + m2) ** 2 + (20 + 12 * nu) * m2)
+
+
+def element_params(
+    E, G, rho, length, outer_diameter, inner_diameter=(0.0, 0.0), crack_x=None,
+    crack_compliance=0.0, crack_angle=0.0, eccentricity=0.0, kappa=None,
+) -> np.ndarray:  # fmt: skip
+    """Kernel parameter rows (n, 13) from physical element data; arrays broadcast.
+
+    crack_x [m] from the element's left node (None = no crack), crack_angle [deg],
+    kappa defaults to Cowper's value at the mean section with nu = E/(2G) - 1.
+    """
+    E, G, rho, length = (np.asarray(v, dtype=float) for v in (E, G, rho, length))
+    do = np.asarray(outer_diameter, dtype=float)
+    di = np.asarray(inner_diameter, dtype=float)
+    do1, do2 = do[..., 0], do[..., 1]
+    di1, di2 = di[..., 0], di[..., 1]
+    if kappa is None:
+        kappa = shear_coefficient(E / (2 * G) - 1, (do1 + do2) / 2, (di1 + di2) / 2)
+    if crack_x is None:
+        xi, c = np.full_like(length, 0.5), np.zeros_like(length)
+    else:
+        xi = np.asarray(crack_x, dtype=float) / length
+        c = np.asarray(crack_compliance, dtype=float)
+    theta = np.deg2rad(np.asarray(crack_angle, dtype=float))
+    cols = np.broadcast_arrays(E, G, rho, kappa, length, do1, do2, di1, di2, xi, c, theta, eccentricity)
+    return np.stack([np.asarray(a, dtype=float) for a in cols], axis=-1).reshape(-1, loader.NP)
+
+
+def element_batch(params: np.ndarray) -> dict[str, np.ndarray]:
+    """Evaluate many elements in one kernel call: {output name: (n, 10, 10)}."""
+    out = loader.evaluate(params)
+    return {k: out[:, i] for i, k in enumerate(OUTPUTS)}
+
+
+@dataclass(frozen=True)
+class ElementMatrices:
+    """Constituent matrices of one element, DOF order [v1 w1 b1 g1 f1 v2 w2 b2 g2 f2].
+
+    M(t) = M + 2 (Me_cos cos(W t) + Me_sin sin(W t)); G is per unit spin speed [kg m^2].
+    """
+
+    Mt: np.ndarray
+    Mr: np.ndarray
+    Mphi: np.ndarray
+    G: np.ndarray
+    Ke: np.ndarray
+    Ks: np.ndarray
+    Kphi: np.ndarray
+    Me_cos: np.ndarray
+    Me_sin: np.ndarray
+
+    @property
+    def M(self) -> np.ndarray:
+        return self.Mt + self.Mr + self.Mphi
+
+    @property
+    def K(self) -> np.ndarray:
+        return self.Ke + self.Ks + self.Kphi
+
+
+def element(
+    E: float, G: float, rho: float, length: float, outer_diameter=(0.1, 0.1), inner_diameter=(0.0, 0.0),
+    crack_x: float | None = None, crack_compliance: float = 0.0, crack_angle: float = 0.0,
+    eccentricity: float = 0.0, kappa: float | None = None,
+) -> ElementMatrices:  # fmt: skip
+    """One cracked Timoshenko element. SI units; crack_x from the left node, crack_angle in deg."""
+    p = element_params(E, G, rho, length, outer_diameter, inner_diameter, crack_x,
+                       crack_compliance, crack_angle, eccentricity, kappa)  # fmt: skip
+    m = element_batch(p)
+    return ElementMatrices(**{k: v[0] for k, v in m.items()})

@@ -1,0 +1,204 @@
+"""Find, verify, compile and load the generated element kernel.
+
+Tiers behind one signature `evaluate(params (n, NP)) -> (n, NOUT, 10, 10)`:
+  1. "c"      — generated C compiled by the system compiler into the per-user cache
+                (keyed by the manifest's file hashes), loaded with ctypes;
+  2. "casadi" — the serialized CasADi Function (no compiler needed), used with one warning.
+Set SYMROTOR_KERNEL=casadi to force tier 2, SYMROTOR_KERNEL=c to forbid the fallback.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from symrotor.derive.compose import NDOF, OUTPUTS
+from symrotor.derive.element import cache_dir
+from symrotor.derive.source_hash import derivation_hash
+from symrotor.derive.symbols import INPUTS
+from symrotor.paths import generated_dir
+
+NP = len(INPUTS)
+NOUT = len(OUTPUTS)
+NNZ = NDOF * NDOF
+FUNCTION_NAME = "symrotor_element"
+
+
+class KernelError(RuntimeError):
+    """The kernel cannot be used (missing, corrupt, failed to build or load)."""
+
+
+class KernelStaleError(KernelError):
+    """generated/ does not match the installed derivation."""
+
+
+@dataclass(frozen=True)
+class Kernel:
+    tier: str  # "c" or "casadi"
+    evaluate: Callable[[np.ndarray], np.ndarray]
+    manifest: dict
+
+
+def read_manifest(directory: Path) -> dict:
+    """The manifest, with every listed file present and matching its recorded sha256."""
+    path = directory / "manifest.json"
+    if not path.exists():
+        raise KernelError(f"{path}: missing; run `symrotor generate`")
+    try:
+        manifest = json.loads(path.read_text())
+        files = manifest["files"]
+        recorded = manifest["derivation_hash"]
+    except (ValueError, KeyError, TypeError) as exc:
+        raise KernelError(f"{path}: unreadable manifest ({exc}); run `symrotor generate`") from exc
+    if recorded != derivation_hash():
+        raise KernelStaleError(
+            f"{directory}: generated kernels are stale (derivation hash {recorded[:12]} != "
+            f"{derivation_hash()[:12]} of the installed source); run `symrotor generate`"
+        )
+    for name, digest in files.items():
+        p = directory / name
+        if not p.exists() or hashlib.sha256(p.read_bytes()).hexdigest() != digest:
+            raise KernelStaleError(
+                f"{p}: missing or modified (sha256 differs from manifest.json); run `symrotor generate`"
+            )
+    return manifest
+
+
+def compiler() -> str | None:
+    """The system C compiler (CC, else cc/gcc/clang on PATH), or None."""
+    for cand in (os.environ.get("CC"), "cc", "gcc", "clang"):
+        if cand and shutil.which(cand):
+            return cand
+    return None
+
+
+def _library_path(manifest: dict) -> Path:
+    key = hashlib.sha256(json.dumps(manifest["files"], sort_keys=True).encode()).hexdigest()[:20]
+    suffix = ".dll" if sys.platform == "win32" else ".so"
+    return cache_dir() / "kernels" / key / f"{FUNCTION_NAME}{suffix}"
+
+
+def build_library(source: Path, target: Path, cc: str) -> Path:
+    """Compile `source` into `target` atomically (temporary name, then rename).
+
+    Two processes building at once each compile their own temporary file; the last rename
+    wins and both end with a complete library.
+    """
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    os.close(fd)
+    cmd = [cc, "-O3", "-fPIC", "-shared", "-fno-math-errno", str(source), "-o", tmp, "-lm"]
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+        if proc.returncode != 0:
+            raise KernelError(f"compiling {source} failed:\n{proc.stderr.strip()[-2000:]}")
+        os.replace(tmp, target)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
+    return target
+
+
+def _load_c(lib_path: Path, manifest: dict) -> Callable[[np.ndarray], np.ndarray]:
+    lib = ctypes.CDLL(str(lib_path))
+    layout = (ctypes.c_int(), ctypes.c_int(), ctypes.c_int())
+    getattr(lib, f"{FUNCTION_NAME}_layout")(*[ctypes.byref(v) for v in layout])
+    if tuple(v.value for v in layout) != (NP, NOUT, NNZ):
+        raise KernelError(f"{lib_path}: layout {[v.value for v in layout]} != {[NP, NOUT, NNZ]}")
+    fhash = getattr(lib, f"{FUNCTION_NAME}_derivation_hash")
+    fhash.restype = ctypes.c_char_p
+    if fhash().decode() != manifest["derivation_hash"]:
+        raise KernelError(f"{lib_path}: built from another derivation")
+    batch = getattr(lib, f"{FUNCTION_NAME}_batch")
+    batch.restype = ctypes.c_int
+    batch.argtypes = [ctypes.c_longlong, ctypes.c_void_p, ctypes.c_void_p]
+
+    def evaluate(params: np.ndarray) -> np.ndarray:
+        p = np.ascontiguousarray(params, dtype=np.float64).reshape(-1, NP)
+        out = np.empty((p.shape[0], NOUT, NDOF, NDOF))
+        status = batch(p.shape[0], p.ctypes.data, out.ctypes.data)
+        if status:
+            raise KernelError(f"element kernel returned status {status}")
+        return out.swapaxes(-1, -2)  # column-major -> (row, col)
+
+    evaluate.library = lib  # keep the library alive with the closure
+    return evaluate
+
+
+def _load_casadi(path: Path) -> Callable[[np.ndarray], np.ndarray]:
+    import casadi as ca
+
+    f = ca.Function.deserialize(path.read_text())
+
+    def evaluate(params: np.ndarray) -> np.ndarray:
+        p = np.asarray(params, dtype=np.float64).reshape(-1, NP)
+        n = p.shape[0]
+        fm = f.map(n)
+        res = fm(*[p[:, k].reshape(1, n) for k in range(NP)])
+        # each result is 10 x (10 n): block j is element j, (row, col)
+        stacked = np.stack([np.asarray(r).reshape(NDOF, n, NDOF).transpose(1, 0, 2) for r in res], axis=1)
+        return stacked
+
+    return evaluate
+
+
+def load_kernel(directory: Path | None = None, tier: str | None = None) -> Kernel:
+    """Verify `generated/` and load the fastest available tier."""
+    directory = directory or generated_dir()
+    manifest = read_manifest(directory)
+    tier = tier or os.environ.get("SYMROTOR_KERNEL") or "auto"
+    if tier in ("auto", "c"):
+        cc = compiler()
+        if cc is not None:
+            lib = _library_path(manifest)
+            try:
+                if not lib.exists():
+                    build_library(directory / f"{FUNCTION_NAME}.c", lib, cc)
+                return Kernel("c", _load_c(lib, manifest), manifest)
+            except (OSError, KernelError) as exc:
+                # A truncated or foreign cached library: rebuild once, never use it.
+                lib.unlink(missing_ok=True)
+                try:
+                    build_library(directory / f"{FUNCTION_NAME}.c", lib, cc)
+                    return Kernel("c", _load_c(lib, manifest), manifest)
+                except (OSError, KernelError) as exc2:
+                    if tier == "c":
+                        raise KernelError(f"compiled kernel unusable: {exc2}") from exc
+                    warnings.warn(f"symrotor: compiled kernel unusable ({exc2}); using CasADi", stacklevel=2)
+        elif tier == "c":
+            raise KernelError("no C compiler found (set CC); the compiled kernel tier was required")
+        else:
+            warnings.warn(
+                "symrotor: no C compiler found; using the serialized CasADi kernels (slower)",
+                stacklevel=2,
+            )
+    elif tier != "casadi":
+        raise KernelError(f"SYMROTOR_KERNEL={tier!r}: expected 'c', 'casadi' or 'auto'")
+    return Kernel("casadi", _load_casadi(directory / f"{FUNCTION_NAME}.casadi"), manifest)
+
+
+@lru_cache(maxsize=None)
+def _default_kernel() -> Kernel:
+    return load_kernel()
+
+
+def active_tier() -> str:
+    """Name of the tier the package uses ("c" or "casadi")."""
+    return _default_kernel().tier
+
+
+def evaluate(params: np.ndarray) -> np.ndarray:
+    """(n, NP) parameters -> (n, NOUT, 10, 10) matrices, through the default kernel."""
+    return _default_kernel().evaluate(params)
