@@ -1,0 +1,97 @@
+"""Campbell diagram: damped frequencies against spin speed, modes tracked by MAC."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from symrotor.analysis.modal import eigen, modes_from_eigen
+from symrotor.assemble import assemble_system
+from symrotor.model import Rotor
+
+
+@dataclass(frozen=True)
+class CampbellResult:
+    speeds: np.ndarray  # (n_speeds,) rad/s
+    frequencies: np.ndarray  # (n_speeds, n_modes) rad/s, columns = tracked modes
+    log_dec: np.ndarray
+    whirl: list[list[str]]  # [speed][mode]
+    critical: list[dict]  # {"mode", "speed", "whirl"} where frequency crosses 1x
+
+    def as_json(self) -> dict:
+        return {
+            "speeds": self.speeds.tolist(),
+            "modes": [
+                {"frequency": self.frequencies[:, j].tolist(), "log_dec": self.log_dec[:, j].tolist(),
+                 "whirl": [w[j] for w in self.whirl]}
+                for j in range(self.frequencies.shape[1])
+            ],
+            "critical_speeds": self.critical,
+        }  # fmt: skip
+
+
+def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Modal assurance criterion between the columns of a and b (complex)."""
+    num = np.abs(a.conj().T @ b) ** 2
+    return num / np.outer(np.sum(np.abs(a) ** 2, axis=0), np.sum(np.abs(b) ** 2, axis=0))
+
+
+def _track(prev: np.ndarray, cur: np.ndarray) -> np.ndarray:
+    """Permutation p so that cur[:, p[j]] continues prev[:, j] (greedy on the MAC matrix)."""
+    m = mac(prev, cur)
+    p = -np.ones(prev.shape[1], dtype=int)
+    taken: set[int] = set()
+    for flat in np.argsort(-m, axis=None):
+        i, j = divmod(int(flat), m.shape[1])
+        if p[i] < 0 and j not in taken:
+            p[i] = j
+            taken.add(j)
+    return p
+
+
+def crossings(speeds: np.ndarray, freq: np.ndarray) -> list[float]:
+    """Speeds where freq(speed) = speed (linear interpolation between samples)."""
+    g = freq - speeds
+    out = []
+    for k in range(len(speeds) - 1):
+        if g[k] == 0:
+            out.append(float(speeds[k]))
+        elif g[k] * g[k + 1] < 0:
+            out.append(float(speeds[k] - g[k] * (speeds[k + 1] - speeds[k]) / (g[k + 1] - g[k])))
+    return out
+
+
+def campbell(rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool = False) -> CampbellResult:
+    """Track the lowest `n_modes` modes over `speeds` [rad/s]."""
+    system = assemble_system(rotor)
+    speeds = np.asarray(speeds, dtype=float)
+    extra = n_modes + 4  # track a few more than shown, so modes can swap order
+    freqs, decs, whirls = [], [], []
+    prev = None
+    it = speeds
+    if progress:
+        from tqdm import tqdm
+
+        it = tqdm(speeds, desc="campbell", unit="speed", leave=False)
+    for w in it:
+        modes = modes_from_eigen(system, eigen(system, w, extra), extra)
+        shapes = np.column_stack([m.shape for m in modes])
+        if prev is not None and shapes.shape[1] == prev.shape[1]:
+            p = _track(prev, shapes)
+            modes = [modes[j] for j in p]
+            shapes = shapes[:, p]
+        prev = shapes
+        freqs.append([m.frequency for m in modes])
+        decs.append([m.log_dec for m in modes])
+        whirls.append([m.whirl for m in modes])
+    F = np.array(freqs)
+    keep = np.argsort(F[0])[:n_modes]
+    F, D = F[:, keep], np.array(decs)[:, keep]
+    W = [[w[j] for j in keep] for w in whirls]
+    critical = []
+    for j in range(F.shape[1]):
+        for s in crossings(speeds, F[:, j]):
+            k = int(np.argmin(np.abs(speeds - s)))
+            critical.append({"mode": j + 1, "speed": s, "whirl": W[k][j]})
+    return CampbellResult(speeds, F, D, W, sorted(critical, key=lambda c: c["speed"]))

@@ -1,0 +1,165 @@
+"""Complex modal analysis of the state-space pencil (lambda A + B) r = 0, l^T (lambda A + B) = 0.
+
+Right and left eigenvectors are bi-orthonormalized (L^T A R = I), cluster by cluster, so
+repeated eigenvalues (an isotropic rotor at rest has every bending frequency twice) get a
+proper biorthogonal basis. Rigid-body modes (|lambda| ~ 0) are set apart.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sps
+import scipy.sparse.linalg as spla
+
+from symrotor.analysis.state import state_matrices
+from symrotor.assemble import NDN, System, assemble_system
+from symrotor.model import Rotor
+
+DENSE_LIMIT = 1200  # state size up to which dense LAPACK is used
+
+
+@dataclass(frozen=True)
+class Eigen:
+    """Eigen-decomposition on the free DOFs: lam (k,), R and L (2 n_free, k), L^T A R = I."""
+
+    lam: np.ndarray
+    R: np.ndarray
+    L: np.ndarray
+    rigid: int  # number of rigid-body eigenvalues removed
+
+
+@dataclass(frozen=True)
+class Mode:
+    frequency: float  # damped natural frequency [rad/s]
+    damping_ratio: float
+    log_dec: float
+    whirl: str
+    shape: np.ndarray  # complex displacement shape on all DOFs (5 per node)
+
+    def as_json(self) -> dict:
+        return {"frequency": self.frequency, "damping_ratio": self.damping_ratio,
+                "log_dec": self.log_dec, "whirl": self.whirl}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class ModalResult:
+    speed: float
+    modes: list[Mode]
+    rigid_body_modes: int
+
+    def as_json(self) -> dict:
+        return {"speed": self.speed, "modes": [m.as_json() for m in self.modes],
+                "rigid_body_modes": self.rigid_body_modes}  # fmt: skip
+
+    @property
+    def frequencies(self) -> np.ndarray:
+        return np.array([m.frequency for m in self.modes])
+
+
+def biorthonormalize(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A) -> np.ndarray:
+    """Rescale L so that L^T A R = I, treating clusters of (nearly) equal eigenvalues together."""
+    L = L.copy()
+    AR = A @ R
+    scale = max(np.abs(lam).max(), 1.0)
+    order = np.argsort(lam.imag + 1e-3 * lam.real)
+    i = 0
+    while i < len(order):
+        j = i + 1
+        while j < len(order) and abs(lam[order[j]] - lam[order[i]]) < 1e-7 * scale:
+            j += 1
+        idx = order[i:j]
+        D = L[:, idx].T @ AR[:, idx]
+        L[:, idx] = L[:, idx] @ np.linalg.inv(D).T
+        i = j
+    return L
+
+
+def _dense(A, B) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    a, b = -B.toarray(), A.toarray()
+    lam, vl, vr = sla.eig(a, b, left=True, right=True)
+    return lam, vr, vl.conj()
+
+
+def _sparse(A, B, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Lowest k eigenvalues by shift-invert about a small shift; left vectors from the transpose."""
+    sigma = 1e-3
+    Ac, Bc = A.tocsc(), B.tocsc()
+    lu = spla.splu((-Bc - sigma * Ac).tocsc())
+    lut = spla.splu((-Bc - sigma * Ac).T.tocsc())
+    n = A.shape[0]
+    op = spla.LinearOperator((n, n), matvec=lambda x: lu.solve(Ac @ x), dtype=complex)
+    opt = spla.LinearOperator((n, n), matvec=lambda x: lut.solve(Ac.T @ x), dtype=complex)
+    mu, R = spla.eigs(op, k=k, which="LM")
+    mut, L = spla.eigs(opt, k=k, which="LM")
+    lam, lamt = sigma + 1 / mu, sigma + 1 / mut
+    pair = [int(np.argmin(np.abs(lamt - x))) for x in lam]
+    return lam, R, L[:, pair]
+
+
+def eigen(system: System, speed: float | None = None, n_modes: int | None = None) -> Eigen:
+    """Eigenvalues and bi-orthonormal left/right eigenvectors, rigid-body modes removed,
+    sorted by |Im lambda| (conjugates adjacent, positive imaginary part first)."""
+    A, B = state_matrices(system, speed)
+    n = A.shape[0]
+    if n <= DENSE_LIMIT or n_modes is None:
+        lam, R, L = _dense(A, B)
+    else:
+        lam, R, L = _sparse(A, B, min(n - 2, 2 * n_modes + 12))
+    finite = np.isfinite(lam)
+    lam, R, L = lam[finite], R[:, finite], L[:, finite]
+    kmax = np.sqrt(abs(sps.linalg.norm(B) / max(sps.linalg.norm(A), 1e-300)))
+    rigid = np.abs(lam) < 1e-6 * max(kmax, 1.0)
+    lam, R, L = lam[~rigid], R[:, ~rigid], L[:, ~rigid]
+    order = np.lexsort((-lam.imag, np.abs(lam.imag)))
+    lam, R, L = lam[order], R[:, order], L[:, order]
+    R = R / np.linalg.norm(R, axis=0)
+    L = biorthonormalize(lam, R, L, A)
+    return Eigen(lam, R, L, int(rigid.sum()))
+
+
+def whirl(shape: np.ndarray, M_diag: np.ndarray | None = None) -> str:
+    """Whirl of a mode shape (all DOFs, lambda with Im > 0): forward / backward from the orbit of
+    the node with the largest orbit; torsional when torsion dominates the modal kinetic energy."""
+    nodes = shape.reshape(-1, NDN)
+    weight = np.ones_like(shape.real) if M_diag is None else M_diag
+    energy = (np.abs(shape) ** 2 * weight).reshape(-1, NDN)
+    total = energy.sum()
+    if total == 0:
+        return "mixed"
+    if energy[:, 4].sum() > 0.5 * total:
+        return "torsional"
+    amp = np.abs(nodes[:, 0]) ** 2 + np.abs(nodes[:, 1]) ** 2
+    k = int(np.argmax(amp))
+    a, b = nodes[k, 0], nodes[k, 1]
+    # v + i w = c+ e^{i w t} + c- e^{-i w t}: forward (with the spin, Y towards Z) is |c+|.
+    fwd, bwd = abs(a + 1j * b) / 2, abs(a - 1j * b) / 2
+    if abs(fwd - bwd) < 1e-6 * (fwd + bwd):
+        return "mixed"
+    return "forward" if fwd > bwd else "backward"
+
+
+def modes_from_eigen(system: System, eig: Eigen, n_modes: int | None = None) -> list[Mode]:
+    """One Mode per conjugate pair (Im lambda > 0; real eigenvalues = overdamped, skipped)."""
+    nf = len(system.free)
+    M_diag = system.M.diagonal()
+    out = []
+    for i, lam in enumerate(eig.lam):
+        if lam.imag <= 1e-9 * max(abs(lam), 1.0):
+            continue
+        shape = system.expand(eig.R[nf:, i])
+        wd = float(lam.imag)
+        re = 0.0 if abs(lam.real) < 1e-11 * abs(lam) else float(lam.real)  # round-off of undamped modes
+        out.append(Mode(wd, -re / abs(lam), -2 * np.pi * re / wd, whirl(shape, M_diag), shape))
+    out.sort(key=lambda m: m.frequency)
+    return out[:n_modes] if n_modes else out
+
+
+def modal(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) -> ModalResult:
+    """Damped modes of the rotor at `speed` [rad/s] (default: the rotor file's speed)."""
+    system = assemble_system(rotor)
+    w = rotor.speed if speed is None else speed
+    eig = eigen(system, w, n_modes)
+    return ModalResult(float(w), modes_from_eigen(system, eig, n_modes), eig.rigid)

@@ -1,0 +1,106 @@
+"""Static deflection K e = Q on the free DOFs; a rotor that is not held gets a clear error."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse.linalg as spla
+
+from symrotor.assemble import NDN, System, assemble_system, dof_index
+from symrotor.model import DOF_NAMES, Rotor
+
+
+class FreeMotionError(ValueError):
+    """The stiffness is singular: the rotor can move freely (names the motion)."""
+
+
+def _rigid_groups(system: System) -> dict[str, list[np.ndarray]]:
+    x = system.disc.nodes
+    n = system.n_nodes
+
+    def vec(pairs: list[tuple[int, np.ndarray]]) -> np.ndarray:
+        r = np.zeros(NDN * n)
+        for d, vals in pairs:
+            r[d::NDN] = vals
+        return r
+
+    one = np.ones(n)
+    return {
+        "lateral motion in the x-v (Y) plane": [vec([(0, one)]), vec([(0, x), (3, one)])],
+        "lateral motion in the x-w (Z) plane": [vec([(1, one)]), vec([(1, -x), (2, one)])],
+        "torsion (phi)": [vec([(4, one)])],
+    }
+
+
+def free_motions(system: System) -> list[str]:
+    """Names of the rigid-body motions the supports and bearings leave free."""
+    K = system.K
+    fixed = np.setdiff1d(np.arange(system.ndof), system.free)
+    scale = abs(K.diagonal()).max()
+    names = []
+    for name, basis in _rigid_groups(system).items():
+        Bm = np.column_stack(basis)
+        Bm = Bm / np.abs(Bm).max(axis=0)
+        stacked = np.vstack([(K @ Bm) / scale, Bm[fixed]])
+        sv = np.linalg.svd(stacked, compute_uv=False)
+        k = int(np.sum(sv < 1e-9 * max(sv.max(), 1.0))) + (len(basis) - len(sv) if len(sv) < len(basis) else 0)
+        if k:
+            names.append(name)
+    return names
+
+
+def check_held(system: System) -> None:
+    """Raise FreeMotionError naming the free rigid-body motions, if any."""
+    free = free_motions(system)
+    if free:
+        raise FreeMotionError(
+            "the rotor is not held against " + " and ".join(free)
+            + "; add [[support]] or [[bearing]] entries (e.g. dofs = [\"phi\"] for torsion)"
+        )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class StaticResult:
+    displacement: np.ndarray  # (n_nodes, 5): [v, w, beta, gamma, phi] per node [m, rad]
+
+    def as_json(self) -> dict:
+        rows = [[i + 1, DOF_NAMES[d], float(self.displacement[i, d])]
+                for i in range(self.displacement.shape[0]) for d in range(NDN)]  # fmt: skip
+        return {"displacement": rows}
+
+
+TORSION = "torsion (phi)"
+
+
+def solve_static(system: System, force: np.ndarray) -> np.ndarray:
+    """All-DOF displacement for an all-DOF force vector (constrained entries ignored).
+
+    A rotor free only in torsion (no torsional support, as on most bearings) is solved for a
+    load with no net torque by taking the twist at the first node as the reference (phi = 0).
+    """
+    free = free_motions(system)
+    if free == [TORSION] and abs(force[4::NDN].sum()) <= 1e-12 * max(np.abs(force).max(), 1e-300):
+        keep = system.free[system.free != int(system.free[system.free % NDN == 4][0])]
+        Kf = system.K[keep][:, keep].tocsc()
+        u = spla.spsolve(Kf, force[keep])
+        out = np.zeros(system.ndof)
+        out[keep] = u
+        if not np.all(np.isfinite(out)):
+            raise FreeMotionError("the stiffness matrix is singular for this load")
+        return out
+    check_held(system)
+    Kf = system.reduced("K").tocsc()
+    u = spla.spsolve(Kf, force[system.free])
+    if not np.all(np.isfinite(u)):
+        raise FreeMotionError("the stiffness matrix is singular for this load")
+    return system.expand(np.asarray(u))
+
+
+def static(rotor: Rotor, forces: list[tuple[int, str, float]]) -> StaticResult:
+    """Static deflection under point loads [(node, dof, amplitude N or N m), ...]."""
+    system = assemble_system(rotor)
+    f = np.zeros(system.ndof)
+    for node, dof, amp in forces:
+        f[dof_index(node, dof)] += amp
+    return StaticResult(solve_static(system, f).reshape(-1, NDN))

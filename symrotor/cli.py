@@ -1,0 +1,264 @@
+"""The `symrotor` command line (SPEC §4). Every command has --help; --json prints one document.
+
+Bad input is reported as one line `symrotor: error: FILE: key: problem` with exit status 2
+(a traceback only with --debug).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from symrotor.model.errors import InputError
+
+
+def _emit(obj: dict) -> None:
+    def default(o):
+        if isinstance(o, np.generic):
+            return o.item()
+        if isinstance(o, np.ndarray):
+            return o.tolist()
+        raise TypeError(type(o))
+
+    text = json.dumps(obj, indent=2, default=default, allow_nan=False)
+    sys.stdout.write(text + "\n")
+
+
+def parse_range(text: str, option: str, integer_count: bool = True) -> np.ndarray:
+    """START:STOP:N -> N evenly spaced values."""
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise InputError(option, text, "expected START:STOP:N")
+    try:
+        start, stop = float(parts[0]), float(parts[1])
+        n = int(parts[2])
+    except ValueError:
+        raise InputError(option, text, "START and STOP must be numbers and N an integer") from None
+    if not (np.isfinite(start) and np.isfinite(stop)):
+        raise InputError(option, text, "START and STOP must be finite")
+    if n < 1:
+        raise InputError(option, text, "N must be >= 1")
+    return np.linspace(start, stop, n)
+
+
+def parse_float(text: str, option: str, positive: bool = False) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise InputError(option, text, "expected a number") from None
+    if not np.isfinite(v):
+        raise InputError(option, text, "must be finite")
+    if positive and v <= 0:
+        raise InputError(option, text, "must be > 0")
+    return v
+
+
+def parse_point_force(text: str, option: str, rotor) -> tuple[int, str, float]:
+    """NODE:DOF:AMP for static loads."""
+    from symrotor.model import DOF_NAMES
+
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise InputError(option, text, "expected NODE:DOF:AMP, e.g. 4:v:1000")
+    node_s, dof, amp_s = parts
+    try:
+        node = int(node_s)
+    except ValueError:
+        raise InputError(option, text, f"node {node_s!r} is not an integer") from None
+    if not 1 <= node <= rotor.n_nodes:
+        raise InputError(option, text, f"node {node} does not exist (nodes 1..{rotor.n_nodes})")
+    if dof not in DOF_NAMES:
+        raise InputError(option, text, f"unknown DOF {dof!r} (valid: {', '.join(DOF_NAMES)})")
+    return node, dof, parse_float(amp_s, option)
+
+
+# ---- commands ----------------------------------------------------------------------------
+
+
+def cmd_generate(args) -> int:
+    from symrotor.generate.writer import check, write
+    from symrotor.paths import generated_dir
+
+    out = Path(args.out) if args.out else generated_dir()
+    if args.check:
+        stale = check(out)
+        if args.json:
+            _emit({"directory": str(out), "stale": stale, "up_to_date": not stale})
+        elif stale:
+            print(f"symrotor: {out} is stale: {', '.join(stale)} differ from a fresh generation; "
+                  "run `symrotor generate`", file=sys.stderr)  # fmt: skip
+        else:
+            print(f"{out}: up to date")
+        return 1 if stale else 0
+    t0 = time.perf_counter()
+    files = write(out)
+    if args.json:
+        _emit({"directory": str(out), "files": files, "seconds": time.perf_counter() - t0})
+    else:
+        print(f"wrote {', '.join(files)} to {out} in {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+def cmd_verify(args) -> int:
+    from symrotor.verify import run_checks
+
+    checks = run_checks()
+    ok = all(c.passed for c in checks)
+    if args.json:
+        _emit({"checks": [c.as_json() for c in checks], "pass": ok})
+    else:
+        for c in checks:
+            flag = "PASS" if c.passed else "FAIL"
+            print(f"{flag}  {c.name}: {c.value:.6g} (reference {c.reference:.6g}, tol {c.tolerance:g})")
+        print(f"{sum(c.passed for c in checks)}/{len(checks)} checks passed")
+    return 0 if ok else 1
+
+
+def _load(path: str):
+    from symrotor.model import load_rotor
+
+    return load_rotor(path)
+
+
+def cmd_modal(args) -> int:
+    from symrotor.analysis.modal import modal
+
+    rotor = _load(args.rotor)
+    speed = rotor.speed if args.speed is None else parse_float(args.speed, "--speed")
+    res = modal(rotor, speed, args.modes)
+    if args.plot:
+        from symrotor.assemble import assemble_system
+        from symrotor.output import save_figure
+        from symrotor.plots import mode_shapes_figure
+
+        nodes = assemble_system(rotor).disc.nodes
+        save_figure(mode_shapes_figure(nodes, res.modes, n=min(args.modes or 6, 8),
+                                       title=f"{Path(args.rotor).name} at {speed:g} rad/s"), args.plot)  # fmt: skip
+    if args.json:
+        _emit(res.as_json())
+    else:
+        print(f"speed {speed:g} rad/s; {res.rigid_body_modes} rigid-body eigenvalues left out")
+        print(f"{'mode':>4} {'freq [rad/s]':>14} {'freq [Hz]':>11} {'zeta':>10} {'log dec':>10}  whirl")
+        for i, m in enumerate(res.modes, 1):
+            print(f"{i:4d} {m.frequency:14.4f} {m.frequency / 2 / np.pi:11.4f} {m.damping_ratio:10.5f} {m.log_dec:10.5f}  {m.whirl}")
+    return 0
+
+
+def cmd_campbell(args) -> int:
+    from symrotor.analysis.campbell import campbell
+
+    rotor = _load(args.rotor)
+    speeds = parse_range(args.speeds, "--speeds")
+    res = campbell(rotor, speeds, n_modes=args.modes, progress=not args.json)
+    if args.plot:
+        from symrotor.output import save_figure
+        from symrotor.plots import campbell_figure
+
+        save_figure(campbell_figure(res, f"Campbell diagram: {Path(args.rotor).name}"), args.plot)
+    if args.json:
+        _emit(res.as_json())
+    else:
+        for j in range(res.frequencies.shape[1]):
+            print(f"mode {j + 1}: {res.frequencies[0, j]:.2f} -> {res.frequencies[-1, j]:.2f} rad/s")
+        for c in res.critical:
+            print(f"critical speed {c['speed']:.2f} rad/s (mode {c['mode']}, {c['whirl']})")
+    return 0
+
+
+def cmd_static(args) -> int:
+    from symrotor.analysis.static import static
+
+    rotor = _load(args.rotor)
+    forces = [parse_point_force(f, "--force", rotor) for f in args.force]
+    res = static(rotor, forces)
+    if args.json:
+        _emit(res.as_json())
+    else:
+        print(f"{'node':>4} {'v [m]':>13} {'w [m]':>13} {'beta':>13} {'gamma':>13} {'phi':>13}")
+        for i, row in enumerate(res.displacement, 1):
+            print(f"{i:4d} " + " ".join(f"{x:13.5e}" for x in row))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from symrotor import __version__
+
+    p = argparse.ArgumentParser(prog="symrotor", description="Dynamics of rotor-bearing systems with cracked shafts.")
+    p.add_argument("--version", action="version", version=f"symrotor {__version__}")
+    p.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    g = sub.add_parser("generate", help="rederive the element and regenerate generated/")
+    g.add_argument("--check", action="store_true", help="exit 1 when generated/ differs from a fresh generation")
+    g.add_argument("--out", help="output folder (default: the project's generated/)")
+    g.add_argument("--json", action="store_true")
+    g.set_defaults(func=cmd_generate)
+
+    v = sub.add_parser("verify", help="check the derivation against the paper and closed forms")
+    v.add_argument("--json", action="store_true")
+    v.set_defaults(func=cmd_verify)
+
+    m = sub.add_parser("modal", help="damped modes at a speed")
+    m.add_argument("rotor")
+    m.add_argument("--speed", help="spin speed [rad/s] (default: the file's speed)")
+    m.add_argument("--modes", type=int, default=None, help="number of modes to report")
+    m.add_argument("--plot", help="write mode shapes to this PNG")
+    m.add_argument("--json", action="store_true")
+    m.set_defaults(func=cmd_modal)
+
+    c = sub.add_parser("campbell", help="Campbell diagram over a speed range")
+    c.add_argument("rotor")
+    c.add_argument("--speeds", required=True, help="START:STOP:N [rad/s]")
+    c.add_argument("--modes", type=int, default=6)
+    c.add_argument("--plot", help="write the diagram to this PNG")
+    c.add_argument("--json", action="store_true")
+    c.set_defaults(func=cmd_campbell)
+
+    s = sub.add_parser("static", help="static deflection under point loads")
+    s.add_argument("rotor")
+    s.add_argument("--force", action="append", required=True, help="NODE:DOF:AMP (repeatable)")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=cmd_static)
+
+    for register in _EXTRA_COMMANDS:
+        register(sub)
+    return p
+
+
+_EXTRA_COMMANDS: list = []
+
+
+def main(argv: list[str] | None = None) -> int:
+    from symrotor.analysis.static import FreeMotionError
+    from symrotor.kernels import KernelError
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        if getattr(args, "modes", None) is not None and args.modes < 1:
+            raise InputError("--modes", str(args.modes), "must be >= 1")
+        return int(args.func(args) or 0)
+    except InputError as exc:
+        if args.debug:
+            raise
+        print(f"symrotor: error: {exc}", file=sys.stderr)
+        return 2
+    except FreeMotionError as exc:
+        if args.debug:
+            raise
+        print(f"symrotor: error: {getattr(args, 'rotor', '')}: {exc}", file=sys.stderr)
+        return 2
+    except KernelError as exc:
+        if args.debug:
+            raise
+        print(f"symrotor: error: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,21 @@
+"""Stage 4 — the rotor model: rotor files (TOML) -> validated Rotor -> element arrays."""
+
+from symrotor.model.discretize import Discretization, discretize
+from symrotor.model.errors import InputError
+from symrotor.model.schema import (
+    DOF_NAMES,
+    Bearing,
+    Crack,
+    Disk,
+    Material,
+    Rotor,
+    Shaft,
+    Support,
+    dumps,
+    load_rotor,
+)
+
+__all__ = [
+    "DOF_NAMES", "Bearing", "Crack", "Discretization", "Disk", "InputError", "Material",
+    "Rotor", "Shaft", "Support", "discretize", "dumps", "load_rotor",
+]  # fmt: skip

@@ -1,0 +1,85 @@
+"""Rotor -> finite elements: equal elements per segment, linear taper, cracks placed by x."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from symrotor.compliance import crack_compliance
+from symrotor.kernels.api import element_params
+from symrotor.model.errors import InputError
+from symrotor.model.schema import Rotor
+
+
+@dataclass(frozen=True)
+class Discretization:
+    """Element data of a rotor (arrays over elements, SI units).
+
+    nodes: x [m] of the n_nodes nodes; params: (n_el, 13) kernel parameter rows;
+    crack_element[k]: element index of rotor.crack[k]; crack_c[k]: its compliance [1/(N m)].
+    """
+
+    nodes: np.ndarray
+    params: np.ndarray
+    outer: np.ndarray  # (n_el, 2) outer diameters [m]
+    crack_element: tuple[int, ...]
+    crack_c: tuple[float, ...]
+
+    @property
+    def n_elements(self) -> int:
+        return self.params.shape[0]
+
+    def diameter_at(self, x: float) -> float:
+        """Outer diameter [m] at position x along the rotor."""
+        e = int(np.clip(np.searchsorted(self.nodes, x, side="right") - 1, 0, self.n_elements - 1))
+        s = (x - self.nodes[e]) / (self.nodes[e + 1] - self.nodes[e])
+        return float(self.outer[e, 0] + s * (self.outer[e, 1] - self.outer[e, 0]))
+
+
+def discretize(rotor: Rotor) -> Discretization:
+    """Element parameter rows for the kernel, with each crack in its element."""
+    rows: dict[str, list] = {k: [] for k in ("E", "G", "rho", "l", "do", "di", "eps")}
+    x0 = 0.0
+    nodes = [0.0]
+    for seg in rotor.shaft:
+        mat = rotor.materials[seg.material]
+        n = seg.n_elements
+        s = np.linspace(0.0, 1.0, n + 1)
+        do = seg.outer_diameter[0] + s * (seg.outer_diameter[1] - seg.outer_diameter[0])
+        di = seg.inner_diameter[0] + s * (seg.inner_diameter[1] - seg.inner_diameter[0])
+        for k in range(n):
+            rows["E"].append(mat.E)
+            rows["G"].append(mat.shear_modulus)
+            rows["rho"].append(mat.rho)
+            rows["l"].append(seg.length / n)
+            rows["do"].append((do[k], do[k + 1]))
+            rows["di"].append((di[k], di[k + 1]))
+            rows["eps"].append(seg.eccentricity)
+        nodes += list(x0 + seg.length * s[1:])
+        x0 += seg.length
+    nodes_a = np.array(nodes)
+    n_el = len(rows["l"])
+    crack_x = np.full(n_el, 0.5) * np.array(rows["l"])
+    comp = np.zeros(n_el)
+    angle = np.zeros(n_el)
+    crack_element, crack_c = [], []
+    outer = np.array(rows["do"])
+    for i, cr in enumerate(rotor.crack):
+        e = int(np.clip(np.searchsorted(nodes_a, cr.x, side="right") - 1, 0, n_el - 1))
+        if e in crack_element:
+            raise InputError(rotor.source, f"crack[{i}].x",
+                             f"a second crack in element {e + 1}; refine that segment (n_elements)")  # fmt: skip
+        local = cr.x - nodes_a[e]
+        s = local / rows["l"][e]
+        d_out = outer[e, 0] + s * (outer[e, 1] - outer[e, 0])
+        mat_E, mat_G = rows["E"][e], rows["G"][e]
+        c = crack_compliance(cr.depth, d_out, mat_E, mat_E / (2 * mat_G) - 1)
+        crack_x[e], comp[e], angle[e] = local, c, cr.angle
+        crack_element.append(e)
+        crack_c.append(c)
+    params = element_params(
+        np.array(rows["E"]), np.array(rows["G"]), np.array(rows["rho"]), np.array(rows["l"]),
+        outer, np.array(rows["di"]), crack_x, comp, angle, np.array(rows["eps"]),
+    )  # fmt: skip
+    return Discretization(nodes_a, params, outer, tuple(crack_element), tuple(crack_c))

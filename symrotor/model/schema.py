@@ -1,0 +1,390 @@
+"""The rotor file schema (SPEC §4): one set of dataclasses that loads, validates and saves.
+
+Every field is declared once (`_FIELDS`); loading checks unknown keys (suggesting the closest
+valid one), types, finiteness and ranges, and saving writes the same keys back, so a file
+round-trips without losing anything.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+from symrotor.model.errors import InputError
+
+DOF_NAMES = ("v", "w", "beta", "gamma", "phi")
+
+
+@dataclass(frozen=True)
+class Material:
+    """Isotropic elastic material: E [Pa], rho [kg/m^3], nu [-] (or G [Pa])."""
+
+    E: float
+    rho: float
+    nu: float | None = None
+    G: float | None = None
+
+    @property
+    def shear_modulus(self) -> float:
+        return self.G if self.G is not None else self.E / (2 * (1 + self.nu))
+
+    @property
+    def poisson(self) -> float:
+        return self.nu if self.nu is not None else self.E / (2 * self.G) - 1
+
+
+@dataclass(frozen=True)
+class Shaft:
+    """A segment split into n_elements equal elements; diameters [m] at its left and right ends."""
+
+    length: float
+    outer_diameter: tuple[float, float]
+    material: str
+    n_elements: int = 1
+    inner_diameter: tuple[float, float] = (0.0, 0.0)
+    eccentricity: float = 0.0
+
+
+@dataclass(frozen=True)
+class Crack:
+    """A transverse crack at x [m] from the rotor's left end, depth a/D, angle [deg]."""
+
+    x: float
+    depth: float
+    angle: float = 0.0
+    frame: str = "inertial"
+    model: str = "open"
+
+
+@dataclass(frozen=True)
+class Disk:
+    """Rigid disk at a node (numbered from 1): mass [kg], Ip, Id [kg m^2], unbalance [kg m]."""
+
+    node: int
+    mass: float
+    Ip: float
+    Id: float
+    unbalance: float = 0.0
+    phase: float = 0.0
+
+
+@dataclass(frozen=True)
+class Bearing:
+    """Linear bearing at a node: stiffness [N/m] and damping [N s/m] in (v, w)."""
+
+    node: int
+    kyy: float = 0.0
+    kyz: float = 0.0
+    kzy: float = 0.0
+    kzz: float = 0.0
+    cyy: float = 0.0
+    cyz: float = 0.0
+    czy: float = 0.0
+    czz: float = 0.0
+
+
+@dataclass(frozen=True)
+class Support:
+    """Rigid constraint of the named DOFs at a node."""
+
+    node: int
+    dofs: tuple[str, ...] = ("v", "w")
+
+
+@dataclass(frozen=True)
+class Rotor:
+    """A rotor-bearing system as written in a rotor file (SI units)."""
+
+    speed: float
+    materials: dict[str, Material]
+    shaft: tuple[Shaft, ...]
+    crack: tuple[Crack, ...] = ()
+    disk: tuple[Disk, ...] = ()
+    bearing: tuple[Bearing, ...] = ()
+    support: tuple[Support, ...] = ()
+    source: str = field(default="<dict>", compare=False)
+
+    @property
+    def n_elements(self) -> int:
+        return sum(s.n_elements for s in self.shaft)
+
+    @property
+    def n_nodes(self) -> int:
+        return self.n_elements + 1
+
+    @property
+    def length(self) -> float:
+        return sum(s.length for s in self.shaft)
+
+    @classmethod
+    def from_dict(cls, d: dict, source: str = "<dict>") -> Rotor:
+        return parse(d, source)
+
+    def to_dict(self) -> dict:
+        return unparse(self)
+
+    def with_cracks(self, cracks: tuple[Crack, ...]) -> Rotor:
+        from dataclasses import replace
+
+        return replace(self, crack=tuple(cracks))
+
+
+# ---- validation -------------------------------------------------------------------------
+
+_POS, _NONNEG, _ANY = "positive", "non-negative", "any"
+
+
+def _fail(source: str, key: str, problem: str) -> None:
+    raise InputError(source, key, problem)
+
+
+def _number(v: Any, source: str, key: str, sign: str = _ANY) -> float:
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        _fail(source, key, f"expected a number, got {type(v).__name__} {v!r}")
+    x = float(v)
+    if not math.isfinite(x):
+        _fail(source, key, f"must be finite, got {v!r}")
+    if sign == _POS and x <= 0:
+        _fail(source, key, f"must be > 0, got {v!r}")
+    if sign == _NONNEG and x < 0:
+        _fail(source, key, f"must be >= 0, got {v!r}")
+    return x
+
+
+def _integer(v: Any, source: str, key: str, minimum: int) -> int:
+    if isinstance(v, bool) or not isinstance(v, int):
+        _fail(source, key, f"expected an integer, got {v!r}")
+    if v < minimum:
+        _fail(source, key, f"must be >= {minimum}, got {v}")
+    return int(v)
+
+
+def _pair(v: Any, source: str, key: str, sign: str) -> tuple[float, float]:
+    if isinstance(v, int | float) and not isinstance(v, bool):
+        v = [v, v]
+    if not isinstance(v, list) or len(v) != 2:
+        _fail(source, key, f"expected [left, right] (2 numbers), got {v!r}")
+    return (_number(v[0], source, f"{key}[0]", sign), _number(v[1], source, f"{key}[1]", sign))
+
+
+def _check_keys(table: Any, allowed: list[str], required: list[str], source: str, where: str) -> None:
+    if not isinstance(table, dict):
+        _fail(source, where, f"expected a table, got {type(table).__name__}")
+    for k in table:
+        if k not in allowed:
+            close = difflib.get_close_matches(k, allowed, n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else f" (valid: {', '.join(allowed)})"
+            _fail(source, f"{where}.{k}" if where else k, f"unknown key{hint}")
+    for k in required:
+        if k not in table:
+            _fail(source, f"{where}.{k}" if where else k, "missing required key")
+
+
+def _names(cls: type) -> list[str]:
+    return [f.name for f in fields(cls)]
+
+
+def _required(cls: type) -> list[str]:
+    from dataclasses import MISSING
+
+    return [f.name for f in fields(cls) if f.default is MISSING and f.default_factory is MISSING]
+
+
+def _array(d: dict, name: str, source: str) -> list:
+    v = d.get(name, [])
+    if isinstance(v, dict):
+        v = [v]
+    if not isinstance(v, list):
+        _fail(source, name, "expected an array of tables ([[" + name + "]])")
+    return v
+
+
+def _material(name: str, t: Any, source: str) -> Material:
+    w = f"materials.{name}"
+    _check_keys(t, _names(Material), ["E", "rho"], source, w)
+    E = _number(t["E"], source, f"{w}.E", _POS)
+    rho = _number(t["rho"], source, f"{w}.rho", _POS)
+    if ("nu" in t) == ("G" in t):
+        _fail(source, w, "give exactly one of nu or G")
+    if "nu" in t:
+        nu = _number(t["nu"], source, f"{w}.nu")
+        if not 0.0 <= nu < 0.5:
+            _fail(source, f"{w}.nu", f"Poisson's ratio must be in [0, 0.5), got {nu}")
+        return Material(E, rho, nu=nu)
+    G = _number(t["G"], source, f"{w}.G", _POS)
+    if not 0.0 <= E / (2 * G) - 1 < 0.5:
+        _fail(source, f"{w}.G", f"implies nu = {E / (2 * G) - 1:.3g}, outside [0, 0.5)")
+    return Material(E, rho, G=G)
+
+
+def _shaft(i: int, t: Any, source: str, materials: dict) -> Shaft:
+    w = f"shaft[{i}]"
+    _check_keys(t, _names(Shaft), _required(Shaft), source, w)
+    length = _number(t["length"], source, f"{w}.length", _POS)
+    do = _pair(t["outer_diameter"], source, f"{w}.outer_diameter", _POS)
+    di = _pair(t.get("inner_diameter", [0.0, 0.0]), source, f"{w}.inner_diameter", _NONNEG)
+    for k in range(2):
+        if di[k] >= do[k]:
+            _fail(source, f"{w}.inner_diameter", f"must be smaller than outer_diameter ({di[k]} >= {do[k]})")
+    mat = t["material"]
+    if not isinstance(mat, str) or mat not in materials:
+        close = difflib.get_close_matches(str(mat), list(materials), n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else f" (defined: {', '.join(materials) or 'none'})"
+        _fail(source, f"{w}.material", f"no material {mat!r}{hint}")
+    n = _integer(t.get("n_elements", 1), source, f"{w}.n_elements", 1)
+    ecc = _number(t.get("eccentricity", 0.0), source, f"{w}.eccentricity", _NONNEG)
+    return Shaft(length, do, mat, n, di, ecc)
+
+
+def _node(v: Any, source: str, key: str, n_nodes: int) -> int:
+    n = _integer(v, source, key, 1)
+    if n > n_nodes:
+        _fail(source, key, f"node {n} does not exist (the rotor has nodes 1..{n_nodes})")
+    return n
+
+
+def parse(d: dict, source: str = "<dict>") -> Rotor:
+    """Validate a rotor dictionary (as read from TOML) into a Rotor; raises InputError."""
+    top = ["speed", "materials", "shaft", "crack", "disk", "bearing", "support"]
+    _check_keys(d, top, ["materials", "shaft"], source, "")
+    speed = _number(d.get("speed", 0.0), source, "speed")
+    if not isinstance(d["materials"], dict) or not d["materials"]:
+        _fail(source, "materials", "expected at least one [materials.NAME] table")
+    materials = {k: _material(k, v, source) for k, v in d["materials"].items()}
+    shafts = _array(d, "shaft", source)
+    if not shafts:
+        _fail(source, "shaft", "the rotor needs at least one [[shaft]] segment")
+    shaft = tuple(_shaft(i, t, source, materials) for i, t in enumerate(shafts))
+    n_nodes = sum(s.n_elements for s in shaft) + 1
+    total = sum(s.length for s in shaft)
+
+    cracks = []
+    for i, t in enumerate(_array(d, "crack", source)):
+        w = f"crack[{i}]"
+        _check_keys(t, _names(Crack), _required(Crack), source, w)
+        x = _number(t["x"], source, f"{w}.x")
+        if not 0.0 < x < total:
+            _fail(source, f"{w}.x", f"crack at {x} m is outside the shaft (0, {total:g}) m")
+        depth = _number(t["depth"], source, f"{w}.depth")
+        if not 0.0 < depth < 1.0:
+            _fail(source, f"{w}.depth", f"crack depth a/D must be in (0, 1), got {depth}")
+        angle = _number(t.get("angle", 0.0), source, f"{w}.angle")
+        frame = t.get("frame", "inertial")
+        if frame not in ("inertial", "rotating"):
+            _fail(source, f"{w}.frame", f"expected 'inertial' or 'rotating', got {frame!r}")
+        model = t.get("model", "open")
+        if model not in ("open", "cosine", "switch"):
+            _fail(source, f"{w}.model", f"expected 'open', 'cosine' or 'switch', got {model!r}")
+        cracks.append(Crack(x, depth, angle, frame, model))
+
+    disks = []
+    for i, t in enumerate(_array(d, "disk", source)):
+        w = f"disk[{i}]"
+        _check_keys(t, _names(Disk), _required(Disk), source, w)
+        disks.append(Disk(
+            _node(t["node"], source, f"{w}.node", n_nodes),
+            _number(t["mass"], source, f"{w}.mass", _POS),
+            _number(t["Ip"], source, f"{w}.Ip", _NONNEG),
+            _number(t["Id"], source, f"{w}.Id", _NONNEG),
+            _number(t.get("unbalance", 0.0), source, f"{w}.unbalance", _NONNEG),
+            _number(t.get("phase", 0.0), source, f"{w}.phase"),
+        ))  # fmt: skip
+
+    bearings = []
+    for i, t in enumerate(_array(d, "bearing", source)):
+        w = f"bearing[{i}]"
+        _check_keys(t, _names(Bearing), ["node"], source, w)
+        node = _node(t["node"], source, f"{w}.node", n_nodes)
+        vals = {k: _number(t.get(k, 0.0), source, f"{w}.{k}") for k in _names(Bearing)[1:]}
+        for k in ("kyy", "kzz", "cyy", "czz"):
+            if vals[k] < 0:
+                _fail(source, f"{w}.{k}", f"direct coefficient must be >= 0, got {vals[k]}")
+        bearings.append(Bearing(node, **vals))
+
+    supports = []
+    for i, t in enumerate(_array(d, "support", source)):
+        w = f"support[{i}]"
+        _check_keys(t, _names(Support), ["node"], source, w)
+        node = _node(t["node"], source, f"{w}.node", n_nodes)
+        dofs = t.get("dofs", ["v", "w"])
+        if isinstance(dofs, str):
+            dofs = [dofs]
+        if not isinstance(dofs, list) or not dofs:
+            _fail(source, f"{w}.dofs", "expected a list of DOF names")
+        for name in dofs:
+            if name not in DOF_NAMES:
+                _fail(source, f"{w}.dofs", f"unknown DOF {name!r} (valid: {', '.join(DOF_NAMES)})")
+        supports.append(Support(node, tuple(dofs)))
+
+    return Rotor(speed, materials, shaft, tuple(cracks), tuple(disks), tuple(bearings),
+                 tuple(supports), source)  # fmt: skip
+
+
+def load_rotor(path: str | Path) -> Rotor:
+    """Read and validate a rotor TOML file; raises InputError naming the file and key."""
+    p = Path(path)
+    source = str(path)
+    if not p.exists():
+        raise InputError(source, "", "no such file")
+    if p.is_dir():
+        raise InputError(source, "", "is a directory, expected a rotor TOML file")
+    raw = p.read_bytes()
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputError(source, "", "not a text file (not UTF-8)") from None
+    if not text.strip():
+        raise InputError(source, "", "empty file")
+    try:
+        d = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(source, "", f"TOML syntax error: {exc}") from None
+    return parse(d, source)
+
+
+# ---- saving -----------------------------------------------------------------------------
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(type(v))
+
+
+def unparse(rotor: Rotor) -> dict:
+    """Rotor -> plain dictionary with the file's keys (None fields dropped)."""
+    d: dict[str, Any] = {"speed": rotor.speed}
+    d["materials"] = {k: {a: b for a, b in asdict(m).items() if b is not None} for k, m in rotor.materials.items()}
+    for name in ("shaft", "crack", "disk", "bearing", "support"):
+        items = [{k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(x).items()} for x in getattr(rotor, name)]
+        if items:
+            d[name] = items
+    return d
+
+
+def dumps(rotor: Rotor) -> str:
+    """TOML text of the rotor (round-trips through load_rotor)."""
+    d = unparse(rotor)
+    lines = [f"speed = {_toml_value(d['speed'])}", ""]
+    for name, m in d["materials"].items():
+        lines.append(f"[materials.{name}]")
+        lines += [f"{k} = {_toml_value(v)}" for k, v in m.items()]
+        lines.append("")
+    for section in ("shaft", "crack", "disk", "bearing", "support"):
+        for item in d.get(section, []):
+            lines.append(f"[[{section}]]")
+            lines += [f"{k} = {_toml_value(v)}" for k, v in item.items()]
+            lines.append("")
+    return "\n".join(lines)

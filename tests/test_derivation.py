@@ -1,0 +1,64 @@
+"""The symbolic derivation: Nelson (1980) limit, symbolic closed forms, caching, no work at import."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import sympy as sp
+
+from symrotor.derive import symbolic_element
+from symrotor.derive import symbols as S
+from symrotor.verify import _symbolic_uncracked
+
+
+def test_uncracked_limit_equals_nelson_symbolically():
+    checks = _symbolic_uncracked()
+    assert len(checks) == 12
+    for c in checks:
+        assert c.passed, c.name
+
+
+def test_cracked_cantilever_tip_deflection_symbolic():
+    """One uniform element, clamped at the left: tip flexibility is the closed form exactly."""
+    el = symbolic_element()
+    uniform = {S.A[1]: 0, S.A[2]: 0, S.I[1]: 0, S.I[2]: 0, S.I[3]: 0, S.I[4]: 0}
+    K = (el.blocks["Ke_c"] + el.blocks["Ks_c"]).subs(uniform)
+    Kt = K[2:, 2:]
+    tip = sp.cancel((Kt.inv() * sp.Matrix([1, 0]))[0])
+    EI, kGA = S.E * S.I[0], S.kappa * S.G * S.A[0]
+    # gam = c E I / l, Phi = 12 EI / (kappa G A l^2)
+    c = S.gam * S.l / EI
+    expected = S.l**3 / (3 * EI) + S.l / kGA + c * (S.l - S.xi * S.l) ** 2
+    diff = sp.cancel(tip.subs(S.Phi, 12 * EI / (kGA * S.l**2)) - expected)
+    assert diff == 0
+
+
+def test_stiffness_symmetric_symbolically():
+    el = symbolic_element()
+    for key in ("Ke_c", "Ks_c", "Mt_c", "Mr_c"):
+        m = el.blocks[key]
+        probe = {S.Phi: sp.Rational(3, 10), S.gam: sp.Rational(2, 7), S.xi: sp.Rational(1, 3), S.l: 2,
+                 S.A[0]: 3, S.A[1]: -1, S.A[2]: sp.Rational(1, 5), S.I[0]: 2, S.I[1]: -sp.Rational(1, 2),
+                 S.I[2]: sp.Rational(1, 9), S.I[3]: 0, S.I[4]: sp.Rational(1, 50), S.E: 5, S.G: 2,
+                 S.rho: 7, S.kappa: sp.Rational(5, 6)}  # fmt: skip
+        exact = m.subs(probe)
+        assert (exact - exact.T).applyfunc(sp.nsimplify) == sp.zeros(4, 4), key
+
+
+def test_import_does_not_derive_or_load_sympy():
+    code = "import symrotor, sys; print('sympy' in sys.modules, 'casadi' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "False"]
+
+
+def test_cache_is_keyed_by_source_hash(tmp_path, monkeypatch):
+    from symrotor.derive import element as E
+
+    monkeypatch.setenv("SYMROTOR_CACHE", str(tmp_path))
+    first = E.symbolic_element()
+    files = list(tmp_path.glob("derive-*.pkl"))
+    assert len(files) == 1 and first.source_hash[:16] in files[0].name
+    files[0].write_bytes(b"garbage")  # a corrupt cache entry is re-derived, not trusted
+    again = E.symbolic_element()
+    assert again.blocks["Ke_c"] == first.blocks["Ke_c"]

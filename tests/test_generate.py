@@ -1,0 +1,66 @@
+"""Generated code: checked in, deterministic, and stale kernels never used."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from symrotor.generate.writer import render
+from symrotor.kernels.loader import KernelStaleError, load_kernel, read_manifest
+from symrotor.paths import generated_dir
+
+
+def test_generate_check_passes_on_checked_in_tree():
+    proc = subprocess.run([sys.executable, "-m", "symrotor.cli", "generate", "--check"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_generation_is_deterministic_and_matches_tree():
+    a, b = render(), render()
+    assert a == b
+    for name, data in a.items():
+        assert (generated_dir() / name).read_bytes() == data, name
+
+
+def test_generate_check_fails_on_modified_tree(tmp_path):
+    out = tmp_path / "gen"
+    shutil.copytree(generated_dir(), out)
+    p = out / "symrotor_element.c"
+    p.write_text(p.read_text().replace("Operation count", "Operation  count"))
+    proc = subprocess.run([sys.executable, "-m", "symrotor.cli", "generate", "--check", "--out", str(out)],
+                          capture_output=True, text=True)  # fmt: skip
+    assert proc.returncode == 1 and "symrotor_element.c" in proc.stderr
+
+
+def test_manifest_describes_the_kernel():
+    m = read_manifest(generated_dir())
+    f = m["function"]
+    assert [i["name"] for i in f["inputs"]][:5] == ["E", "G_shear", "rho", "kappa", "l"]
+    assert [o["name"] for o in f["outputs"]] == ["Mt", "Mr", "Mphi", "G", "Ke", "Ks", "Kphi", "Me_cos", "Me_sin"]
+    assert f["operations"]["arithmetic"] > 100
+    assert set(m["versions"]) == {"sympy", "casadi"}
+    header = (generated_dir() / "symrotor_element.c").read_text()[:3000]
+    assert "DO NOT EDIT" in header and m["derivation_hash"] in header
+
+
+def test_stale_manifest_is_refused(tmp_path):
+    out = tmp_path / "gen"
+    shutil.copytree(generated_dir(), out)
+    m = json.loads((out / "manifest.json").read_text())
+    m["derivation_hash"] = "0" * 64
+    (out / "manifest.json").write_text(json.dumps(m))
+    with pytest.raises(KernelStaleError, match="symrotor generate"):
+        load_kernel(out)
+
+
+def test_edited_or_truncated_source_is_refused(tmp_path):
+    out = tmp_path / "gen"
+    shutil.copytree(generated_dir(), out)
+    data = (out / "symrotor_element.c").read_bytes()
+    (out / "symrotor_element.c").write_bytes(data[: len(data) // 2])
+    with pytest.raises(KernelStaleError, match="modified"):
+        load_kernel(out)

@@ -1,0 +1,132 @@
+"""Kernel tiers agree; the compile cache is atomic, rebuilds bad libraries, falls back without cc."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from symrotor.derive import symbolic_element
+from symrotor.derive.compose import OUTPUTS
+from symrotor.generate.element_function import lambdify_batch
+from symrotor.kernels import element, element_batch, element_params
+from symrotor.kernels.loader import compiler, load_kernel
+from symrotor.verify import _random_params
+
+needs_cc = pytest.mark.skipif(compiler() is None, reason="no C compiler")
+
+
+def _rel(a, b):
+    return np.max(np.abs(a - b) / (np.abs(b).max(axis=(-1, -2), keepdims=True) + 1e-300))
+
+
+@needs_cc
+def test_tiers_agree_on_random_elements():
+    p = _random_params(300, seed=3)
+    c = load_kernel(tier="c").evaluate(p)
+    cas = load_kernel(tier="casadi").evaluate(p)
+    lam = lambdify_batch(symbolic_element())(p)
+    lam = np.stack([lam[k] for k in OUTPUTS], axis=1)
+    np.testing.assert_allclose(c, cas, rtol=0, atol=1e-12 * np.abs(cas).max())
+    assert _rel(c, lam) < 1e-12
+    assert _rel(cas, lam) < 1e-12
+
+
+def test_element_api_shapes_and_limits():
+    e = element(2.068e11, 7.95e10, 7833.0, 0.2, (0.1, 0.1))
+    for k in ("M", "K", "G", "Me_cos", "Me_sin", "Mt", "Mr", "Mphi", "Ke", "Ks", "Kphi"):
+        assert getattr(e, k).shape == (10, 10)
+    np.testing.assert_allclose(e.M, e.Mt + e.Mr + e.Mphi)
+    assert np.all(e.Me_cos == 0) and np.all(e.Me_sin == 0)  # no eccentricity: torsion uncoupled
+    # c -> 0 is continuous
+    e1 = element(2.068e11, 7.95e10, 7833.0, 0.2, (0.1, 0.1), crack_x=0.07, crack_compliance=1e-16)
+    np.testing.assert_allclose(e1.K, e.K, rtol=0, atol=1e-8 * np.abs(e.K).max())
+
+
+def test_crack_angle_rotates_the_soft_plane():
+    kw = dict(E=2.068e11, G=7.95e10, rho=7833.0, length=0.3, outer_diameter=(0.05, 0.05), crack_x=0.1, crack_compliance=2e-5)
+    a0 = element(crack_angle=0.0, **kw).K
+    a90 = element(crack_angle=90.0, **kw).K
+    # at 90 deg the w-plane (w, -beta) carries the cracked stiffness of the v-plane (v, gamma)
+    v, z = [0, 3, 5, 8], [1, 2, 6, 7]
+    sign = np.array([1, -1, 1, -1])
+    np.testing.assert_allclose(a90[np.ix_(z, z)] * np.outer(sign, sign), a0[np.ix_(v, v)], rtol=1e-12)
+    a45 = element(crack_angle=45.0, **kw).K
+    assert abs(a45[0, 1]) > 1e-6 * abs(a45[0, 0])  # bending planes coupled by an oblique crack
+
+
+def test_eccentricity_coupling_structure():
+    e = element(2.068e11, 7.95e10, 7833.0, 0.2, (0.1, 0.1), eccentricity=1e-3)
+    # Me_sin couples v with phi, Me_cos couples w with phi; both symmetric
+    for m in (e.Me_cos, e.Me_sin):
+        np.testing.assert_allclose(m, m.T)
+    assert np.abs(e.Me_sin[np.ix_([0, 5], [4, 9])]).max() > 0
+    assert np.abs(e.Me_sin[np.ix_([1, 6], [4, 9])]).max() == 0
+    assert np.abs(e.Me_cos[np.ix_([1, 6], [4, 9])]).max() > 0
+    # the total v-phi coupling integrates rho A eps over the element: 1^T (2 Me) 1 / 2
+    rho, A, L, eps = 7833.0, np.pi * 0.1**2 / 4, 0.2, 1e-3
+    tv, tp = np.zeros(10), np.zeros(10)
+    tv[[0, 5]], tp[[4, 9]] = 1, 1
+    np.testing.assert_allclose(tv @ e.Me_cos @ tp, 0.0, atol=1e-15)
+    np.testing.assert_allclose(tv @ e.Me_sin @ tp, -0.5 * rho * A * L * eps, rtol=1e-12)
+
+
+def test_batch_equals_single():
+    p = _random_params(20, seed=5)
+    batch = element_batch(p)
+    for i in (0, 7, 19):
+        single = element_batch(p[i : i + 1])
+        for k in OUTPUTS:
+            np.testing.assert_array_equal(batch[k][i], single[k][0])
+
+
+def _subprocess_env(cache: Path, **extra) -> dict:
+    env = dict(os.environ, SYMROTOR_CACHE=str(cache))
+    env.update(extra)
+    return env
+
+
+_LOAD = "from symrotor.kernels import active_tier, element; element(2e11, 8e10, 7800, 0.1); print(active_tier())"
+
+
+@needs_cc
+def test_two_processes_compiling_at_once_both_succeed(tmp_path):
+    env = _subprocess_env(tmp_path / "cache")
+    procs = [subprocess.Popen([sys.executable, "-c", _LOAD], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for _ in range(2)]  # fmt: skip
+    outs = [p.communicate(timeout=300) for p in procs]
+    assert all(p.returncode == 0 for p in procs), outs
+    assert [o[0].strip() for o in outs] == ["c", "c"]
+    libs = list((tmp_path / "cache" / "kernels").glob("*/*.so"))
+    assert len(libs) == 1 and not list((tmp_path / "cache" / "kernels").glob("*/.*tmp"))
+
+
+@needs_cc
+def test_truncated_cached_library_is_rebuilt(tmp_path):
+    env = _subprocess_env(tmp_path / "cache")
+    subprocess.run([sys.executable, "-c", _LOAD], env=env, check=True, capture_output=True)
+    (lib,) = (tmp_path / "cache" / "kernels").glob("*/*.so")
+    lib.write_bytes(lib.read_bytes()[:1000])
+    out = subprocess.run([sys.executable, "-W", "error", "-c", _LOAD], env=env, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "c" and lib.stat().st_size > 10000
+
+
+def test_no_compiler_falls_back_with_one_warning(tmp_path):
+    env = _subprocess_env(tmp_path / "cache", PATH=str(tmp_path / "empty"), CC="")
+    code = ("import warnings\nwith warnings.catch_warnings(record=True) as w:\n    warnings.simplefilter('always')\n"
+            "    " + _LOAD.replace("; ", "\n    ") + "\n    print(len(w), w[0].message)")  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.strip().splitlines()
+    assert lines[0] == "casadi" and lines[1].startswith("1 ") and "no C compiler" in lines[1]
+
+
+def test_element_params_broadcast():
+    p = element_params(2e11, 8e10, 7800, [0.1, 0.2], [[0.1, 0.1], [0.2, 0.1]])
+    assert p.shape == (2, 13)
+    assert p[1, 6] == 0.1 and np.all(p[:, 10] == 0)

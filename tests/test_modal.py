@@ -1,0 +1,115 @@
+"""Modal analysis against closed forms and ROSS."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from symrotor.analysis.modal import eigen, modal
+from symrotor.analysis.state import state_matrices
+from symrotor.assemble import assemble_system
+from symrotor.kernels import shear_coefficient
+from symrotor.verify import ss_shaft, timoshenko_ss_frequency, timoshenko_ss_whirl
+from tests.conftest import DATA, EXAMPLES
+
+E, NU, RHO, L, D = 2.068e11, 0.3, 7833.0, 1.27, 0.1016
+G = E / (2 * (1 + NU))
+KAPPA = float(shear_coefficient(NU, D))
+
+
+def bending(res):
+    return [m for m in res.modes if m.whirl != "torsional"]
+
+
+def test_ss_shaft_frequencies_vs_timoshenko_closed_form():
+    f = [m.frequency for m in bending(modal(ss_shaft(24)))][0::2][:3]
+    ref = [timoshenko_ss_frequency(n, L, E, G, RHO, D, KAPPA) for n in (1, 2, 3)]
+    for a, b in zip(f, ref, strict=True):
+        assert abs(a - b) / b < 1e-3
+
+
+def test_convergence_order_two():
+    ref = timoshenko_ss_frequency(3, L, E, G, RHO, D, KAPPA)
+    err = []
+    for ne in (8, 16, 32):
+        f = [m.frequency for m in bending(modal(ss_shaft(ne)))][0::2][2]
+        err.append((f - ref) / ref)
+    assert all(e > 0 for e in err)  # consistent mass, conforming: converges from above
+    orders = np.log2(np.array(err[:-1]) / np.array(err[1:]))
+    assert np.all((orders > 1.8) & (orders < 2.4)), orders
+
+
+def test_whirl_split_vs_spinning_timoshenko_closed_form():
+    res = bending(modal(ss_shaft(32, speed=400.0)))
+    for n in (1, 2):
+        bwd, fwd = timoshenko_ss_whirl(n, L, E, G, RHO, D, KAPPA, 400.0)
+        b, f = res[2 * n - 2], res[2 * n - 1]
+        assert (b.whirl, f.whirl) == ("backward", "forward")
+        assert b.frequency == pytest.approx(bwd, rel=2e-4)
+        assert f.frequency == pytest.approx(fwd, rel=2e-4)
+        # the gyroscopic split itself, to 1 %
+        assert f.frequency - b.frequency == pytest.approx(fwd - bwd, rel=1e-2)
+
+
+def test_torsional_frequencies_free_fixed():
+    """Torsion held at node 1 only: free-fixed rod, w_n = (2n - 1) pi / (2L) sqrt(G / rho)."""
+    tors = [m.frequency for m in modal(ss_shaft(48)).modes if m.whirl == "torsional"][:2]
+    for n, f in enumerate(tors, 1):
+        ref = (2 * n - 1) * np.pi / (2 * L) * np.sqrt(G / RHO)
+        assert f == pytest.approx(ref, rel=2e-4 * n * n)
+
+
+def test_biorthonormal_and_repeated_eigenvalues():
+    sys_ = assemble_system(ss_shaft(8))
+    eig = eigen(sys_, 0.0)  # isotropic at rest: every bending frequency twice
+    A, B = state_matrices(sys_, 0.0)
+    AR = A @ eig.R
+    scale = np.outer(np.linalg.norm(eig.L, axis=0), np.linalg.norm(AR, axis=0))
+    LA = eig.L.T @ AR
+    np.testing.assert_allclose(np.diag(LA), 1.0, atol=1e-10)
+    assert np.max(np.abs(LA - np.eye(len(eig.lam))) / scale) < 1e-9
+    LB = eig.L.T @ (B @ eig.R)
+    assert np.max(np.abs(LB + np.diag(eig.lam)) / (scale * np.abs(eig.lam).max())) < 1e-9
+
+
+def test_rigid_body_modes_reported_separately(example):
+    res = modal(example("ex53_nelson_mcvaugh_uncracked.toml"))
+    assert res.rigid_body_modes == 1  # free torsion: one zero eigenvalue pair collapses
+    assert all(m.frequency > 100 for m in res.modes)
+
+
+def _ours(rotor, speed, n):
+    return [m for m in modal(rotor, speed).modes if m.whirl != "torsional"][:n]
+
+
+def test_nelson_mcvaugh_against_stored_ross_numbers(example):
+    ref = json.loads((DATA / "ross_nelson_mcvaugh.json").read_text())
+    rotor = example("ex53_nelson_mcvaugh_uncracked.toml")
+    worst = 0.0
+    for entry in ref["speeds"]:
+        theirs = entry["modes"][:8]
+        ours = _ours(rotor, entry["speed"], len(theirs))
+        for a, b in zip(ours, theirs, strict=True):
+            worst = max(worst, abs(a.frequency - b["frequency"]) / b["frequency"])
+            assert a.log_dec == pytest.approx(b["log_dec"], rel=5e-3, abs=1e-4)
+    assert worst < 5e-3
+
+
+ROSS_PY = shutil.which("ross-python") or "/tmp/rossenv/bin/python"
+
+
+@pytest.mark.skipif(not shutil.os.path.exists(ROSS_PY), reason="no interpreter with ross-rotordynamics")
+def test_recompute_with_ross(tmp_path):
+    out = tmp_path / "ross.json"
+    subprocess.run([ROSS_PY, str(EXAMPLES.parent / "benchmarks" / "ross_reference.py"),
+                    str(EXAMPLES / "ex53_nelson_mcvaugh_uncracked.toml"), "--speeds", "2000", "--out", str(out)],
+                   check=True, capture_output=True, timeout=600)  # fmt: skip
+    stored = json.loads((DATA / "ross_nelson_mcvaugh.json").read_text())
+    fresh = json.loads(out.read_text())["speeds"][0]["modes"]
+    (old,) = [s["modes"] for s in stored["speeds"] if s["speed"] == 2000.0]
+    for a, b in zip(fresh, old, strict=True):
+        assert a["frequency"] == pytest.approx(b["frequency"], rel=1e-9)
