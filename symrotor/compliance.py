@@ -16,9 +16,10 @@ from functools import lru_cache
 import numpy as np
 from scipy import integrate
 
-# Beyond this depth the fit F of Tada's strip solution is extrapolated (Papadopoulos &
-# Dimarogonas tabulate up to a/D = 0.5-0.6); results are still computed, callers may warn.
-RELIABLE_DEPTH = 0.6
+# Beyond a/D = 0.5 the crack front passes the shaft centre and the outer strips are cut
+# through (alpha/h -> 1, where F is singular): the strip model is extrapolated there.
+# Results are still computed (as the literature's curves are); the model warns.
+RELIABLE_DEPTH = 0.5
 
 
 def _F(s: float) -> float:
@@ -40,12 +41,13 @@ def dimensionless_compliance(depth: float) -> float:
         top = np.sqrt(1.0 - x * x) - (1.0 - a)
         if top <= 0.0:
             return 0.0
-        val, _ = integrate.quad(lambda al: al * (1 - x * x) * _F(al / h) ** 2, 0.0, top,
-                                epsabs=1e-14, epsrel=1e-12, limit=200)  # fmt: skip
-        return val
+        top = min(top, h * (1.0 - 1e-12))
+        res = integrate.quad(lambda al: al * (1 - x * x) * _F(al / h) ** 2, 0.0, top,
+                             epsabs=1e-14, epsrel=1e-12, limit=200, full_output=1)  # fmt: skip
+        return res[0]
 
-    val, _ = integrate.quad(inner, -b, b, epsabs=1e-14, epsrel=1e-12, limit=200)
-    return 32.0 / np.pi * val
+    res = integrate.quad(inner, -b, b, epsabs=1e-14, epsrel=1e-12, limit=200, full_output=1)
+    return 32.0 / np.pi * res[0]
 
 
 def crack_compliance(depth: float, diameter: float, E: float, nu: float) -> float:

@@ -20,18 +20,20 @@ def test_uncracked_limit_equals_nelson_symbolically():
 
 
 def test_cracked_cantilever_tip_deflection_symbolic():
-    """One uniform element, clamped at the left: tip flexibility is the closed form exactly."""
+    """One uniform element clamped at the left: the tip flexibility equals the closed form
+    exactly, as a rational function of the crack position xi and crack group gam."""
     el = symbolic_element()
-    uniform = {S.A[1]: 0, S.A[2]: 0, S.I[1]: 0, S.I[2]: 0, S.I[3]: 0, S.I[4]: 0}
-    K = (el.blocks["Ke_c"] + el.blocks["Ks_c"]).subs(uniform)
+    R = sp.Rational
+    vals = {S.A[0]: R(3, 7), S.A[1]: 0, S.A[2]: 0, S.I[0]: R(2, 9), S.I[1]: 0, S.I[2]: 0, S.I[3]: 0,
+            S.I[4]: 0, S.E: 5, S.G: 2, S.kappa: R(5, 6), S.l: R(3, 2)}  # fmt: skip
+    EI, kGA, l = 5 * R(2, 9), R(5, 6) * 2 * R(3, 7), R(3, 2)
+    vals[S.Phi] = 12 * EI / (kGA * l**2)
+    K = (el.blocks["Ke_c"] + el.blocks["Ks_c"]).xreplace(vals).applyfunc(sp.cancel)
     Kt = K[2:, 2:]
     tip = sp.cancel((Kt.inv() * sp.Matrix([1, 0]))[0])
-    EI, kGA = S.E * S.I[0], S.kappa * S.G * S.A[0]
-    # gam = c E I / l, Phi = 12 EI / (kappa G A l^2)
-    c = S.gam * S.l / EI
-    expected = S.l**3 / (3 * EI) + S.l / kGA + c * (S.l - S.xi * S.l) ** 2
-    diff = sp.cancel(tip.subs(S.Phi, 12 * EI / (kGA * S.l**2)) - expected)
-    assert diff == 0
+    c = S.gam * l / EI  # gam = c E I / l
+    expected = l**3 / (3 * EI) + l / kGA + c * (l - S.xi * l) ** 2
+    assert sp.cancel(tip - expected) == 0
 
 
 def test_stiffness_symmetric_symbolically():
@@ -42,8 +44,8 @@ def test_stiffness_symmetric_symbolically():
                  S.A[0]: 3, S.A[1]: -1, S.A[2]: sp.Rational(1, 5), S.I[0]: 2, S.I[1]: -sp.Rational(1, 2),
                  S.I[2]: sp.Rational(1, 9), S.I[3]: 0, S.I[4]: sp.Rational(1, 50), S.E: 5, S.G: 2,
                  S.rho: 7, S.kappa: sp.Rational(5, 6)}  # fmt: skip
-        exact = m.subs(probe)
-        assert (exact - exact.T).applyfunc(sp.nsimplify) == sp.zeros(4, 4), key
+        exact = m.xreplace(probe)
+        assert exact - exact.T == sp.zeros(4, 4), key
 
 
 def test_import_does_not_derive_or_load_sympy():

@@ -102,7 +102,12 @@ def _sparse(A, B, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def eigen(system: System, speed: float | None = None, n_modes: int | None = None) -> Eigen:
     """Eigenvalues and bi-orthonormal left/right eigenvectors, rigid-body modes removed,
     sorted by |Im lambda| (conjugates adjacent, positive imaginary part first)."""
-    A, B = state_matrices(system, speed)
+    return eigen_pencil(*state_matrices(system, speed), n_modes=n_modes)
+
+
+def eigen_pencil(A, B, n_modes: int | None = None) -> Eigen:
+    """`eigen` for a given state-space pencil (A, B) (sparse or dense)."""
+    A, B = sps.csr_matrix(A), sps.csr_matrix(B)
     n = A.shape[0]
     if n <= DENSE_LIMIT or n_modes is None:
         lam, R, L = _dense(A, B)

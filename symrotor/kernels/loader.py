@@ -105,10 +105,33 @@ def build_library(source: Path, target: Path, cc: str) -> Path:
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
         if proc.returncode != 0:
             raise KernelError(f"compiling {source} failed:\n{proc.stderr.strip()[-2000:]}")
+        digest = hashlib.sha256(Path(tmp).read_bytes()).hexdigest()
         os.replace(tmp, target)
+        _write_digest(target, digest)
     finally:
         Path(tmp).unlink(missing_ok=True)
     return target
+
+
+def _digest_path(lib: Path) -> Path:
+    return lib.with_name(lib.name + ".sha256")
+
+
+def _write_digest(lib: Path, digest: str) -> None:
+    fd, tmp = tempfile.mkstemp(dir=lib.parent, prefix=f".{lib.name}.", suffix=".tmp")
+    with os.fdopen(fd, "w") as f:
+        f.write(digest)
+    os.replace(tmp, _digest_path(lib))
+
+
+def library_intact(lib: Path) -> bool:
+    """True when `lib` matches the digest recorded at build time (a truncated, edited or
+    foreign file would crash the process when loaded, so it is never loaded)."""
+    try:
+        recorded = _digest_path(lib).read_text().strip()
+        return hashlib.sha256(lib.read_bytes()).hexdigest() == recorded
+    except OSError:
+        return False
 
 
 def _load_c(lib_path: Path, manifest: dict) -> Callable[[np.ndarray], np.ndarray]:
@@ -164,7 +187,7 @@ def load_kernel(directory: Path | None = None, tier: str | None = None) -> Kerne
         if cc is not None:
             lib = _library_path(manifest)
             try:
-                if not lib.exists():
+                if not library_intact(lib):
                     build_library(directory / f"{FUNCTION_NAME}.c", lib, cc)
                 return Kernel("c", _load_c(lib, manifest), manifest)
             except (OSError, KernelError) as exc:

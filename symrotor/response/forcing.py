@@ -1,0 +1,102 @@
+"""Loads: step, impulse, harmonic, unbalance — as a constant part, harmonic parts and an
+initial velocity, so that each solver can treat them exactly.
+
+    Q(t) = Q0 + sum_j Re(Qhat_j e^{i w_j t}),   e'(0) = M^-1 P   (impulses P [N s])
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from symrotor.assemble import System, dof_index
+from symrotor.model import DOF_NAMES, InputError, Rotor
+
+KINDS = ("step", "impulse", "harmonic")
+
+
+@dataclass(frozen=True)
+class Load:
+    """kind at (node, dof): step [N], impulse [N s], harmonic amp sin(freq t) [N, rad/s]."""
+
+    kind: str
+    node: int
+    dof: str
+    amplitude: float
+    frequency: float = 0.0
+
+    def label(self) -> str:
+        tail = f":{self.frequency:g}" if self.kind == "harmonic" else ""
+        return f"{self.kind}:{self.node}:{self.dof}:{self.amplitude:g}{tail}"
+
+
+def parse_load(text: str, rotor: Rotor, option: str = "--force") -> Load:
+    """step|impulse|harmonic:NODE:DOF:AMP[:FREQ]; FREQ [rad/s] defaults to the rotor speed."""
+    parts = text.split(":")
+    if len(parts) < 4 or parts[0] not in KINDS:
+        raise InputError(option, text, "expected step|impulse|harmonic:NODE:DOF:AMP[:FREQ], e.g. step:4:v:1")
+    kind = parts[0]
+    if len(parts) > (5 if kind == "harmonic" else 4):
+        raise InputError(option, text, f"too many fields for a {kind} load")
+    try:
+        node = int(parts[1])
+    except ValueError:
+        raise InputError(option, text, f"node {parts[1]!r} is not an integer") from None
+    if not 1 <= node <= rotor.n_nodes:
+        raise InputError(option, text, f"node {node} does not exist (nodes 1..{rotor.n_nodes})")
+    if parts[2] not in DOF_NAMES:
+        raise InputError(option, text, f"unknown DOF {parts[2]!r} (valid: {', '.join(DOF_NAMES)})")
+    try:
+        amp = float(parts[3])
+        freq = float(parts[4]) if len(parts) == 5 else rotor.speed
+    except ValueError:
+        raise InputError(option, text, "AMP and FREQ must be numbers") from None
+    if not (np.isfinite(amp) and np.isfinite(freq)):
+        raise InputError(option, text, "AMP and FREQ must be finite")
+    return Load(kind, node, parts[2], amp, freq if kind == "harmonic" else 0.0)
+
+
+@dataclass(frozen=True)
+class Forcing:
+    """All-DOF vectors: constant q0, harmonics [(Qhat complex, w)], impulse p [N s]."""
+
+    constant: np.ndarray
+    harmonics: list[tuple[np.ndarray, float]]
+    impulse: np.ndarray
+
+    def at(self, t: np.ndarray) -> np.ndarray:
+        """Q(t) for times t: (len(t), ndof)."""
+        t = np.atleast_1d(t)
+        out = np.broadcast_to(self.constant, (len(t), len(self.constant))).copy()
+        for qh, w in self.harmonics:
+            out += np.real(np.exp(1j * w * t)[:, None] * qh[None, :])
+        return out
+
+    @property
+    def max_frequency(self) -> float:
+        return max([w for _, w in self.harmonics], default=0.0)
+
+
+def build_forcing(system: System, loads: list[Load], rotor: Rotor) -> Forcing:
+    """Loads of the command line plus the disks' unbalance (a force rotating at the speed)."""
+    n = system.ndof
+    q0, p = np.zeros(n), np.zeros(n)
+    harm: dict[float, np.ndarray] = {}
+    for ld in loads:
+        i = dof_index(ld.node, ld.dof)
+        if ld.kind == "step":
+            q0[i] += ld.amplitude
+        elif ld.kind == "impulse":
+            p[i] += ld.amplitude
+        else:  # amp sin(w t) = Re(-i amp e^{i w t})
+            harm.setdefault(ld.frequency, np.zeros(n, complex))[i] += -1j * ld.amplitude
+    W = rotor.speed
+    for d in rotor.disk:
+        if d.unbalance:
+            # F_v = U W^2 cos(W t + ph), F_w = U W^2 sin(W t + ph)
+            f = d.unbalance * W * W * np.exp(1j * np.deg2rad(d.phase))
+            h = harm.setdefault(W, np.zeros(n, complex))
+            h[dof_index(d.node, "v")] += f
+            h[dof_index(d.node, "w")] += -1j * f
+    return Forcing(q0, sorted(((v, w) for w, v in harm.items()), key=lambda x: x[1]), p)

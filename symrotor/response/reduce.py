@@ -1,0 +1,80 @@
+"""Complex (non-planar) modal reduction, paper Eqs 21-25.
+
+q = R u with right eigenvectors R of A q' + B q = 0 and left L of the adjoint; with
+L^T A R = I and L^T B R = -Lambda the kept modal equations decouple:
+    u' = Lambda u + L^T f(t),
+and are integrated exactly (constant and harmonic forcing). Conjugate pairs are kept
+together so that R u is real. The interface of a reduction (reduce a matrix, reduce a
+vector, expand a vector) is `ModalBasis`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from symrotor.analysis.modal import Eigen
+
+
+@dataclass(frozen=True)
+class ModalBasis:
+    """Kept eigenvalues `lam` (N,), right R and left L vectors (2 n_free, N)."""
+
+    lam: np.ndarray
+    R: np.ndarray
+    L: np.ndarray
+
+    @property
+    def size(self) -> int:
+        return len(self.lam)
+
+    def reduce_matrix(self, X) -> np.ndarray:
+        return self.L.T @ (X @ self.R)
+
+    def reduce_vector(self, f: np.ndarray) -> np.ndarray:
+        return self.L.T @ f
+
+    def expand(self, u: np.ndarray) -> np.ndarray:
+        """Modal coordinates (N,) or (N, nt) -> real state vectors."""
+        return np.real(self.R @ u)
+
+
+def select(eig: Eigen, n_modes: int | None = None, cutoff: float | None = None) -> ModalBasis:
+    """Keep `n_modes` complex coordinates (rounded up to whole conjugate pairs) of lowest
+    |lambda|, or every mode with |Im lambda| <= cutoff [rad/s]."""
+    lam = eig.lam
+    order = np.argsort(np.abs(lam), kind="stable")
+    if n_modes is not None:
+        keep = list(order[:n_modes])
+        # complete conjugate pairs
+        for i in list(keep):
+            if abs(lam[i].imag) > 0:
+                j = int(np.argmin(np.abs(lam - lam[i].conj())))
+                if j not in keep:
+                    keep.append(j)
+    else:
+        keep = [i for i in order if abs(lam[i].imag) <= cutoff or abs(lam[i]) <= cutoff]
+    keep = np.array(sorted(keep, key=lambda i: (abs(lam[i]), -lam[i].imag)), dtype=int)
+    return ModalBasis(lam[keep], eig.R[:, keep], eig.L[:, keep])
+
+
+def modal_response(basis: ModalBasis, f_const: np.ndarray, harmonics: list[tuple[np.ndarray, float]],
+                   q0: np.ndarray, t: np.ndarray) -> np.ndarray:  # fmt: skip
+    """Exact solution of u' = Lambda u + L^T f(t) for f = f_c + sum Re(fhat e^{i w t}),
+    u(0) = L^T A q0 (given as `q0` already projected: pass basis.L.T @ (A @ q0)).
+    Returns real states (len(t), 2 n_free)."""
+    lam = basis.lam
+    gc = basis.reduce_vector(f_const)
+    up0 = -gc / lam
+    parts = []  # (coefficient vector, exponent w) of particular terms
+    for fh, w in harmonics:
+        gp, gm = basis.reduce_vector(fh) / 2, basis.reduce_vector(np.conj(fh)) / 2
+        parts.append((gp / (1j * w - lam), w))
+        parts.append((gm / (-1j * w - lam), -w))
+    up_at0 = up0 + sum((c for c, _ in parts), np.zeros_like(lam))
+    c0 = q0 - up_at0
+    U = np.exp(np.outer(t, lam)) * c0[None, :] + up0[None, :]
+    for c, w in parts:
+        U = U + np.exp(1j * w * t)[:, None] * c[None, :]
+    return np.real(U @ basis.R.T)

@@ -1,0 +1,138 @@
+"""`response(...)`: choose the solver (exact LTI or time-varying; full or reduced) and run it."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sps
+
+from symrotor.analysis.modal import eigen, eigen_pencil
+from symrotor.analysis.state import state_matrices
+from symrotor.analysis.static import solve_static
+from symrotor.assemble import NDN, System, assemble_system
+from symrotor.model import DOF_NAMES, InputError, Rotor
+from symrotor.response import integrate
+from symrotor.response.crack_models import is_time_varying, time_varying
+from symrotor.response.forcing import Forcing, Load, build_forcing
+from symrotor.response.lti import full_response, initial_state, particular, state_force
+from symrotor.response.reduce import ModalBasis, modal_response, select
+
+
+@dataclass(frozen=True)
+class ResponseResult:
+    t: np.ndarray  # (nt,) s
+    displacement: np.ndarray  # (nt, n_nodes, 5) [m, rad]
+    method: str
+    modes_kept: int | None
+    cpu_time: float
+    time_varying: bool
+    notes: dict = field(default_factory=dict)
+
+    def series(self, node: int, dof: str) -> np.ndarray:
+        return self.displacement[:, node - 1, DOF_NAMES.index(dof)]
+
+    def columns(self) -> list[str]:
+        n = self.displacement.shape[1]
+        return [f"n{i + 1}_{d}" for i in range(n) for d in DOF_NAMES]
+
+    def summary(self) -> dict:
+        flat = self.displacement.reshape(len(self.t), -1)
+        peaks = {c: float(np.max(np.abs(flat[:, j]))) for j, c in enumerate(self.columns())}
+        return {"method": self.method, "modes_kept": self.modes_kept, "cpu_time": self.cpu_time,
+                "time_varying": self.time_varying, "n_samples": len(self.t), "t_end": float(self.t[-1]),
+                "peak": peaks, **self.notes}  # fmt: skip
+
+
+def default_cutoff(eig, forcing: Forcing) -> float:
+    """Modes spanning the forcing spectrum: |lambda| up to 3 x max(highest forcing frequency,
+    lowest natural frequency) — a step or an impulse is dominated by the lowest modes."""
+    lowest = float(np.min(np.abs(eig.lam))) if len(eig.lam) else 0.0
+    return 3.0 * max(forcing.max_frequency, lowest)
+
+
+def static_correction(system: System, basis: ModalBasis, forcing: Forcing, t: np.ndarray) -> np.ndarray:
+    """Quasi-static contribution of the truncated modes: (B^-1 - R diag(-1/lam) L^T) f(t)."""
+    nf = len(system.free)
+    out = np.zeros((len(t), nf))
+    Qt = forcing.at(t)
+    for k in range(len(t)):
+        if not np.any(Qt[k]):
+            continue
+        full = solve_static(system, Qt[k])[system.free]
+        kept = basis.expand(-basis.reduce_vector(state_force(system, Qt[k])) / basis.lam)[nf:]
+        out[k] = full - kept
+    return out
+
+
+def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: str = "full",
+             modes: int | None = None, correction: bool = False, speed: float | None = None) -> ResponseResult:  # fmt: skip
+    """Time response to `loads` on [0, t_end] sampled every dt [s].
+
+    method: "full" (exact discretization of the state-space model; a Radau integrator when the
+    system is time-varying) or "reduced" (complex modal reduction with `modes` complex
+    coordinates, default: the modes spanning the forcing spectrum).
+    """
+    if not (np.isfinite(t_end) and t_end > 0):
+        raise InputError("--t-end", str(t_end), "must be > 0")
+    if not (np.isfinite(dt) and dt > 0):
+        raise InputError("--dt", str(dt), "must be > 0")
+    if dt > t_end:
+        raise InputError("--dt", str(dt), f"is larger than --t-end {t_end}")
+    n_steps = int(round(t_end / dt))
+    if n_steps > 2_000_000:
+        raise InputError("--dt", str(dt), f"gives {n_steps} samples; at most 2e6")
+    if method not in ("full", "reduced"):
+        raise InputError("--method", method, "expected 'full' or 'reduced'")
+    w = rotor.speed if speed is None else speed
+    t = np.arange(n_steps + 1) * dt
+    t0 = time.process_time()
+    system = assemble_system(rotor)
+    forcing = build_forcing(system, loads, rotor)
+    nf = len(system.free)
+    tv_flag = is_time_varying(rotor)
+    notes: dict = {}
+    kept = None
+    if not tv_flag:
+        if method == "full":
+            e = full_response(system, forcing, t, w)
+        else:
+            eig = eigen(system, w)
+            basis = select(eig, modes, None if modes else default_cutoff(eig, forcing))
+            A, B = state_matrices(system, w)
+            qc, harm = particular(system, forcing, w, A, B)
+            fc = state_force(system, forcing.constant)
+            fh = [(state_force(system, h), om) for h, om in forcing.harmonics if om != 0]
+            u0 = basis.reduce_vector(A @ initial_state(system, forcing))
+            e = modal_response(basis, fc, fh, u0, t)[:, nf:]
+            if correction:
+                e = e + static_correction(system, basis, forcing, t)
+            kept = basis.size
+            del qc, harm
+    else:
+        tv = time_varying(rotor, w)
+        q0 = initial_state(system, forcing)
+        x0 = np.concatenate([q0[nf:], q0[:nf]])
+        M0, Cs0, K0 = tv.mean
+        Z = np.zeros_like(M0)
+        A0 = np.block([[Z, M0], [M0, Cs0]])
+        B0 = np.block([[-M0, Z], [Z, K0]])
+        eig = eigen_pencil(sps.csr_matrix(A0), sps.csr_matrix(B0))
+        basis = select(eig, modes, None if modes else default_cutoff(eig, forcing))
+        w_ref = float(np.abs(basis.lam).max())
+        method_name = "Newmark average acceleration" if method == "full" else "trapezoidal (modal)"
+        notes["integrator"] = {"method": method_name, "substeps_per_sample": integrate.substeps(dt, w_ref),
+                               "max_omega_h": integrate.H_OMEGA}  # fmt: skip
+        if method == "full":
+            e = integrate.full_time_varying(tv, forcing, t, x0, w_ref)
+        else:
+            u0 = basis.reduce_vector(A0 @ q0)
+            e = integrate.reduced_time_varying(tv, basis, forcing, t, u0, w_ref)[:, nf:]
+            kept = basis.size
+    cpu = time.process_time() - t0
+    full = np.zeros((len(t), system.ndof))
+    full[:, system.free] = e
+    if not np.all(np.isfinite(full)):
+        raise RuntimeError("the response contains NaN or infinite values")
+    return ResponseResult(t, full.reshape(len(t), -1, NDN), method, kept, cpu, tv_flag, notes)
