@@ -185,6 +185,65 @@ def cmd_static(args) -> int:
     return 0
 
 
+def write_csv(path: str, res) -> None:
+    """CSV with columns t, then n{node}_{dof} (atomic)."""
+    from symrotor.output import atomic_path
+
+    flat = res.displacement.reshape(len(res.t), -1)
+    with atomic_path(path, "--out") as tmp:
+        with open(tmp, "w") as f:
+            f.write(",".join(["t"] + res.columns()) + "\n")
+            np.savetxt(f, np.column_stack([res.t, flat]), delimiter=",", fmt="%.10e")
+
+
+def cmd_response(args) -> int:
+    from symrotor.response import parse_load, response
+
+    rotor = _load(args.rotor)
+    loads = [parse_load(f, rotor) for f in args.force]
+    t_end = parse_float(args.t_end, "--t-end", positive=True)
+    dt = parse_float(args.dt, "--dt", positive=True)
+    if args.out:
+        from symrotor.output import _check_target
+
+        _check_target(Path(args.out), "--out")
+    res = response(rotor, loads, t_end, dt, args.method, args.modes, correction=args.static_correction)
+    if args.out:
+        write_csv(args.out, res)
+    if args.plot:
+        from symrotor.output import save_figure
+        from symrotor.plots import response_figure
+
+        ld = loads[0]
+        series = {f"n{ld.node}_v": res.series(ld.node, "v"), f"n{ld.node}_w": res.series(ld.node, "w")}
+        save_figure(response_figure(res.t, series, f"{Path(args.rotor).name}: {', '.join(x.label() for x in loads)} ({args.method})",
+                                    "displacement [m]"), args.plot)  # fmt: skip
+    if args.json:
+        s = res.summary()
+        s["loads"] = [x.label() for x in loads]
+        _emit(s)
+    else:
+        print(f"{args.method} model{'' if res.modes_kept is None else f', {res.modes_kept} modal coordinates'}; "
+              f"{len(res.t)} samples; CPU {res.cpu_time:.3f} s" + (f"; wrote {args.out}" if args.out else ""))  # fmt: skip
+    return 0
+
+
+def cmd_reproduce(args) -> int:
+    from symrotor.output import _check_target
+    from symrotor.reproduce import reproduce
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError("--out", str(out), "exists and is not a folder")
+    _check_target(out / "report.md", "--out") if out.exists() else None
+    rows = reproduce(out, progress=not args.json)
+    if args.json:
+        _emit({"out": str(out), "figures": rows})
+    else:
+        print(f"wrote {len(rows)} figures and report.md to {out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from symrotor import __version__
 
@@ -224,6 +283,25 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--force", action="append", required=True, help="NODE:DOF:AMP (repeatable)")
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_static)
+
+    r = sub.add_parser("response", help="time response to step, impulse and harmonic loads")
+    r.add_argument("rotor")
+    r.add_argument("--force", action="append", required=True,
+                   help="step|impulse|harmonic:NODE:DOF:AMP[:FREQ] (repeatable; FREQ in rad/s)")
+    r.add_argument("--t-end", required=True, help="end time [s]")
+    r.add_argument("--dt", required=True, help="sampling step [s]")
+    r.add_argument("--method", choices=["full", "reduced"], default="full")
+    r.add_argument("--modes", type=int, default=None, help="complex modal coordinates kept (reduced)")
+    r.add_argument("--static-correction", action="store_true", help="add the truncated modes' static part")
+    r.add_argument("--out", help="CSV: t, then n{node}_{dof}")
+    r.add_argument("--plot", help="PNG of the loaded node's v and w")
+    r.add_argument("--json", action="store_true")
+    r.set_defaults(func=cmd_response)
+
+    rp = sub.add_parser("reproduce", help="the paper's Figs 1-11 and report.md")
+    rp.add_argument("--out", default="out", help="output folder (created)")
+    rp.add_argument("--json", action="store_true")
+    rp.set_defaults(func=cmd_reproduce)
 
     for register in _EXTRA_COMMANDS:
         register(sub)

@@ -78,7 +78,7 @@ def test_biorthonormal_and_repeated_eigenvalues():
 
 def test_rigid_body_modes_reported_separately(example):
     res = modal(example("ex53_nelson_mcvaugh_uncracked.toml"))
-    assert res.rigid_body_modes == 1  # free torsion: one zero eigenvalue pair collapses
+    assert res.rigid_body_modes == 2  # free torsion: a double zero eigenvalue of the state space
     assert all(m.frequency > 100 for m in res.modes)
 
 

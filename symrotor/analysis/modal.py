@@ -78,9 +78,13 @@ def biorthonormalize(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A) -> np.nda
 
 
 def _dense(A, B) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    a, b = -B.toarray(), A.toarray()
-    lam, vl, vr = sla.eig(a, b, left=True, right=True)
-    return lam, vr, vl.conj()
+    """Standard eigenproblem of S = -A^-1 B (QZ on the badly scaled pencil (-B, A) returned
+    spurious unstable eigenvalues for stepped rotors). Right vectors of S are those of the
+    pencil; a left vector y of S gives the pencil's l = A^-T y."""
+    Ad = A.toarray()
+    S = -np.linalg.solve(Ad, B.toarray())
+    lam, vl, vr = sla.eig(S, left=True, right=True)
+    return lam, vr, np.linalg.solve(Ad.T, vl.conj())
 
 
 def _sparse(A, B, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

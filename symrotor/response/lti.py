@@ -59,7 +59,7 @@ def evaluate_particular(qc: np.ndarray, harm: list, t: np.ndarray) -> np.ndarray
 
 
 def full_response(system: System, forcing: Forcing, t: np.ndarray, speed: float) -> np.ndarray:
-    """Displacements e(t_k) on the free DOFs, (len(t), n_free); t uniformly spaced from 0."""
+    """States [e'; e](t_k) on the free DOFs, (len(t), 2 n_free); t uniformly spaced from 0."""
     A, B = state_matrices(system, speed)
     nf = len(system.free)
     dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
@@ -68,8 +68,8 @@ def full_response(system: System, forcing: Forcing, t: np.ndarray, speed: float)
     qc, harm = particular(system, forcing, speed, A, B)
     qp = evaluate_particular(qc, harm, t)
     h = initial_state(system, forcing) - qp[0]
-    out = np.empty((len(t), nf))
+    out = np.empty((len(t), 2 * nf))
     for k in range(len(t)):
-        out[k] = (h[nf:] + qp[k, nf:]).real
+        out[k] = (h + qp[k]).real
         h = Phi @ h
     return out

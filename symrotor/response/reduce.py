@@ -40,21 +40,23 @@ class ModalBasis:
         return np.real(self.R @ u)
 
 
-def select(eig: Eigen, n_modes: int | None = None, cutoff: float | None = None) -> ModalBasis:
-    """Keep `n_modes` complex coordinates (rounded up to whole conjugate pairs) of lowest
-    |lambda|, or every mode with |Im lambda| <= cutoff [rad/s]."""
+def select(eig: Eigen, n_modes: int | None = None, cutoff: float | None = None,
+           indices: list[int] | None = None) -> ModalBasis:  # fmt: skip
+    """Keep `n_modes` complex coordinates of lowest |lambda|, or every mode with
+    |lambda| <= cutoff [rad/s], or the given `indices`; conjugate pairs are completed."""
     lam = eig.lam
     order = np.argsort(np.abs(lam), kind="stable")
-    if n_modes is not None:
-        keep = list(order[:n_modes])
-        # complete conjugate pairs
-        for i in list(keep):
-            if abs(lam[i].imag) > 0:
-                j = int(np.argmin(np.abs(lam - lam[i].conj())))
-                if j not in keep:
-                    keep.append(j)
+    if indices is not None:
+        keep = [int(i) for i in indices]
+    elif n_modes is not None:
+        keep = [int(i) for i in order[:n_modes]]
     else:
-        keep = [i for i in order if abs(lam[i].imag) <= cutoff or abs(lam[i]) <= cutoff]
+        keep = [int(i) for i in order if abs(lam[i]) <= cutoff]
+    for i in list(keep):
+        if abs(lam[i].imag) > 0:
+            j = int(np.argmin(np.abs(lam - lam[i].conj())))
+            if j not in keep:
+                keep.append(j)
     keep = np.array(sorted(keep, key=lambda i: (abs(lam[i]), -lam[i].imag)), dtype=int)
     return ModalBasis(lam[keep], eig.R[:, keep], eig.L[:, keep])
 

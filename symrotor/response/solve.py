@@ -29,6 +29,7 @@ class ResponseResult:
     cpu_time: float
     time_varying: bool
     notes: dict = field(default_factory=dict)
+    velocity: np.ndarray | None = None  # (nt, n_nodes, 5) [m/s, rad/s] where the solver has it
 
     def series(self, node: int, dof: str) -> np.ndarray:
         return self.displacement[:, node - 1, DOF_NAMES.index(dof)]
@@ -45,11 +46,37 @@ class ResponseResult:
                 "peak": peaks, **self.notes}  # fmt: skip
 
 
-def default_cutoff(eig, forcing: Forcing) -> float:
-    """Modes spanning the forcing spectrum: |lambda| up to 3 x max(highest forcing frequency,
-    lowest natural frequency) — a step or an impulse is dominated by the lowest modes."""
-    lowest = float(np.min(np.abs(eig.lam))) if len(eig.lam) else 0.0
-    return 3.0 * max(forcing.max_frequency, lowest)
+STATIC_TOL = 0.02  # default reduced basis: static response at the loaded DOFs within 2 %
+
+
+def default_basis(system: System, eig, forcing: Forcing, torsion: bool) -> ModalBasis:
+    """Modes spanning the forcing: every mode with |lambda| <= 3 x the highest forcing
+    frequency, then further modes (lowest first, whole conjugate pairs) until the modal static
+    response at the loaded DOFs is within STATIC_TOL of the full one; with `torsion` (M_e
+    coupling), the lowest torsional pair as well."""
+    nf = len(system.free)
+    lam = eig.lam
+    order = np.argsort(np.abs(lam), kind="stable")
+    load = forcing.constant + forcing.impulse + sum((np.abs(h) for h, _ in forcing.harmonics), np.zeros(system.ndof))
+    loaded = np.flatnonzero(load[system.free])
+    f = np.zeros(2 * nf)
+    f[nf:] = load[system.free]
+    target = solve_static(system, load)[system.free][loaded]
+    contrib = np.real(eig.R[nf:][loaded] * (-(eig.L.T @ f) / lam)[None, :])  # (n_loaded, modes)
+    keep: list[int] = [i for i in order if abs(lam[i]) <= 3.0 * forcing.max_frequency]
+    for i in order:
+        acc = contrib[:, keep].sum(axis=1) if keep else np.zeros(len(loaded))
+        if np.linalg.norm(acc - target) <= STATIC_TOL * np.linalg.norm(target):
+            break
+        if i not in keep:
+            keep.append(int(i))
+    if torsion:
+        phi = np.zeros(nf, bool)
+        phi[np.flatnonzero(system.free % NDN == 4)] = True
+        energy = np.abs(eig.R[nf:]) ** 2
+        tors = [i for i in order if energy[phi, i].sum() > 0.5 * energy[:, i].sum()]
+        keep += [i for i in tors[:2] if i not in keep]
+    return select(eig, n_modes=None, cutoff=None, indices=keep)
 
 
 def static_correction(system: System, basis: ModalBasis, forcing: Forcing, t: np.ndarray) -> np.ndarray:
@@ -88,6 +115,7 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
     w = rotor.speed if speed is None else speed
     t = np.arange(n_steps + 1) * dt
     t0 = time.process_time()
+    vel = None
     system = assemble_system(rotor)
     forcing = build_forcing(system, loads, rotor)
     nf = len(system.free)
@@ -96,16 +124,18 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
     kept = None
     if not tv_flag:
         if method == "full":
-            e = full_response(system, forcing, t, w)
+            q = full_response(system, forcing, t, w)
+            e, vel = q[:, nf:], q[:, :nf]
         else:
             eig = eigen(system, w)
-            basis = select(eig, modes, None if modes else default_cutoff(eig, forcing))
+            basis = select(eig, modes) if modes else default_basis(system, eig, forcing, False)
             A, B = state_matrices(system, w)
             qc, harm = particular(system, forcing, w, A, B)
             fc = state_force(system, forcing.constant)
             fh = [(state_force(system, h), om) for h, om in forcing.harmonics if om != 0]
             u0 = basis.reduce_vector(A @ initial_state(system, forcing))
-            e = modal_response(basis, fc, fh, u0, t)[:, nf:]
+            q = modal_response(basis, fc, fh, u0, t)
+            e, vel = q[:, nf:], q[:, :nf]
             if correction:
                 e = e + static_correction(system, basis, forcing, t)
             kept = basis.size
@@ -119,7 +149,8 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
         A0 = np.block([[Z, M0], [M0, Cs0]])
         B0 = np.block([[-M0, Z], [Z, K0]])
         eig = eigen_pencil(sps.csr_matrix(A0), sps.csr_matrix(B0))
-        basis = select(eig, modes, None if modes else default_cutoff(eig, forcing))
+        ecc = any(s.eccentricity for s in rotor.shaft)
+        basis = select(eig, modes) if modes else default_basis(system, eig, forcing, ecc)
         w_ref = float(np.abs(basis.lam).max())
         method_name = "Newmark average acceleration" if method == "full" else "trapezoidal (modal)"
         notes["integrator"] = {"method": method_name, "substeps_per_sample": integrate.substeps(dt, w_ref),
@@ -131,8 +162,12 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
             e = integrate.reduced_time_varying(tv, basis, forcing, t, u0, w_ref)[:, nf:]
             kept = basis.size
     cpu = time.process_time() - t0
-    full = np.zeros((len(t), system.ndof))
-    full[:, system.free] = e
-    if not np.all(np.isfinite(full)):
-        raise RuntimeError("the response contains NaN or infinite values")
-    return ResponseResult(t, full.reshape(len(t), -1, NDN), method, kept, cpu, tv_flag, notes)
+    def expand(x: np.ndarray) -> np.ndarray:
+        out = np.zeros((len(t), system.ndof))
+        out[:, system.free] = x
+        if not np.all(np.isfinite(out)):
+            raise RuntimeError("the response contains NaN or infinite values")
+        return out.reshape(len(t), -1, NDN)
+
+    return ResponseResult(t, expand(e), method, kept, cpu, tv_flag, notes,
+                          None if vel is None else expand(vel))  # fmt: skip

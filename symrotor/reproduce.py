@@ -1,0 +1,213 @@
+"""`symrotor reproduce`: the paper's Figs 1-11 as PNG and `report.md` with the numbers behind them.
+
+Normalization (paper Eqs 26-27): zeta_v = v / Lambda, Lambda the largest static deflection of
+the *uncracked* shaft in the force direction (so cracked and uncracked figures compare);
+zeta_phi = phi / (2 Lambda / d), d the diameter at the node; impulse responses are divided by
+the peak of the uncracked impulse response.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from symrotor.analysis.static import static
+from symrotor.model import Rotor, load_rotor
+from symrotor.output import save_figure, write_text
+from symrotor.paths import examples_dir
+from symrotor.response import Load, response
+
+
+@dataclass(frozen=True)
+class Case:
+    fig: int
+    title: str
+    rotor: str
+    load: Load
+    node: int  # response node
+    t_end: float
+    dt: float
+    reduced_modes: int | None  # None: the modes spanning the forcing spectrum
+    uncracked: str  # rotor file for Lambda / impulse normalization
+    torsion: bool = False
+    compare_reduced: bool = True
+
+
+def cases() -> list[Case]:
+    step5 = Load("step", 5, "v", 1.0)
+    return [
+        Case(1, "Uniform shaft (5.1), unit step in Y at mid-span: full vs 4x4 complex reduced", "ex51_uniform_ss.toml",
+             Load("step", 4, "v", 1.0), 4, 0.04, 2e-5, 4, "ex51_uniform_ss.toml"),
+        Case(2, "Tapered cracked cantilever, step at node 5", "ex52_cantilever_cracked.toml", step5, 5, 0.05, 2e-5,
+             None, "ex52_cantilever_uncracked.toml"),
+        Case(3, "Tapered uncracked cantilever, step at node 5", "ex52_cantilever_uncracked.toml", step5, 5, 0.05,
+             2e-5, None, "ex52_cantilever_uncracked.toml", compare_reduced=False),
+        Case(4, "Tapered cracked cantilever, impulse at node 5", "ex52_cantilever_cracked.toml",
+             Load("impulse", 5, "v", 1.0), 5, 0.05, 2e-5, None, "ex52_cantilever_uncracked.toml"),
+        Case(5, "Tapered cracked simply supported shaft, step at node 5", "ex52_ss_cracked.toml", step5, 5, 0.03,
+             2e-5, None, "ex52_ss_uncracked.toml"),
+        Case(6, "Torsional response of the cracked simply supported shaft (inertial coupling)", "ex52_ss_cracked.toml",
+             step5, 5, 0.03, 2e-5, None, "ex52_ss_uncracked.toml", torsion=True),
+        Case(7, "Tapered uncracked simply supported shaft, step at node 5", "ex52_ss_uncracked.toml", step5, 5, 0.03,
+             2e-5, None, "ex52_ss_uncracked.toml", compare_reduced=False),
+        Case(8, "Tapered cracked cantilever, force sin(3000 t) at node 5", "ex52_cantilever_cracked.toml",
+             Load("harmonic", 5, "v", 1.0, 3000.0), 5, 0.05, 2e-5, None, "ex52_cantilever_uncracked.toml"),
+        Case(10, "Cracked Nelson-McVaugh rotor, step at node 13, response at node 13", "ex53_nelson_mcvaugh_cracked.toml",
+             Load("step", 13, "v", 1.0), 13, 0.02, 1e-5, None, "ex53_nelson_mcvaugh_uncracked.toml"),
+        Case(11, "Cracked Nelson-McVaugh rotor, step at node 13, response at node 1", "ex53_nelson_mcvaugh_cracked.toml",
+             Load("step", 13, "v", 1.0), 1, 0.02, 1e-5, None, "ex53_nelson_mcvaugh_uncracked.toml"),
+    ]  # fmt: skip
+
+
+def normalizer(case: Case, uncracked: Rotor) -> float:
+    """Lambda [m], or the uncracked impulse peak for impulse loads."""
+    ld = case.load
+    if ld.kind == "impulse":
+        r = response(uncracked, [ld], case.t_end, case.dt, "full")
+        return float(np.abs(r.series(case.node, ld.dof)).max())
+    amp = ld.amplitude
+    u = static(uncracked, [(ld.node, ld.dof, amp)]).displacement
+    k = ["v", "w"].index(ld.dof) if ld.dof in ("v", "w") else 0
+    return float(np.abs(u[:, k]).max())
+
+
+def rel_l2(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.linalg.norm(a - b) / max(np.linalg.norm(b), 1e-300))
+
+
+def run_case(case: Case, root: Path, out: Path) -> dict:
+    from symrotor.assemble import assemble_system
+    from symrotor.plots import response_figure
+
+    rotor = load_rotor(root / case.rotor)
+    lam = normalizer(case, load_rotor(root / case.uncracked))
+    full = response(rotor, [case.load], case.t_end, case.dt, "full")
+    red = response(rotor, [case.load], case.t_end, case.dt, "reduced", case.reduced_modes) if case.compare_reduced else None
+    n = case.node
+    if case.torsion:
+        d = assemble_system(rotor).disc.diameter_at(assemble_system(rotor).disc.nodes[n - 1])
+        scale = 2 * lam / d
+        series = {"zeta_phi (full)": full.series(n, "phi") / scale}
+        overlay = {"zeta_phi (complex reduced)": red.series(n, "phi") / scale} if red else {}
+    else:
+        series = {"zeta_v, direction of force (full)": full.series(n, "v") / lam,
+                  "zeta_w, perpendicular (full)": full.series(n, "w") / lam}  # fmt: skip
+        overlay = {}
+        if red is not None:
+            overlay = {"zeta_v (complex reduced)": red.series(n, "v") / lam,
+                       "zeta_w (complex reduced)": red.series(n, "w") / lam}  # fmt: skip
+    png = f"fig{case.fig:02d}.png"
+    ylabel = "zeta_phi" if case.torsion else ("zeta (impulse-normalized)" if case.load.kind == "impulse" else "zeta")
+    save_figure(response_figure(full.t, series, f"Fig. {case.fig}: {case.title}", ylabel, overlay), out / png)
+    row = {"fig": case.fig, "title": case.title, "png": png, "rotor": case.rotor, "load": case.load.label(),
+           "node": n, "normalizer": lam, "cpu_full": full.cpu_time, "time_varying": full.time_varying}  # fmt: skip
+    keys = ["phi"] if case.torsion else ["v", "w"]
+    sc = (2 * lam / d) if case.torsion else lam
+    for k in keys:
+        row[f"peak_{k}"] = float(np.abs(full.series(n, k)).max() / sc)
+    if red is not None:
+        row["modes_kept"] = red.modes_kept
+        row["cpu_reduced"] = red.cpu_time
+        for k in keys:
+            row[f"l2_{k}"] = rel_l2(red.series(n, k), full.series(n, k))
+    return row
+
+
+def rotor_drawing(root: Path, out: Path) -> dict:
+    """Fig. 9: the multi-stepped rotor (profile, disk, bearings)."""
+    import matplotlib.pyplot as plt
+
+    from symrotor.assemble import assemble_system
+
+    rotor = load_rotor(root / "ex53_nelson_mcvaugh_cracked.toml")
+    disc = assemble_system(rotor).disc
+    fig, ax = plt.subplots(figsize=(8, 3))
+    x = disc.nodes
+    for e in range(disc.n_elements):
+        do = disc.outer[e]
+        di = disc.params[e, 7:9]
+        ax.fill([x[e], x[e + 1], x[e + 1], x[e]], [-do[0] / 2, -do[1] / 2, do[1] / 2, do[0] / 2], color="0.75", ec="k", lw=0.5)
+        if di.max() > 0:
+            ax.fill([x[e], x[e + 1], x[e + 1], x[e]], [-di[0] / 2, -di[1] / 2, di[1] / 2, di[0] / 2], color="white", ec="k", lw=0.3)
+    for d in rotor.disk:
+        ax.add_patch(plt.Rectangle((x[d.node - 1] - 0.004, -0.06), 0.008, 0.12, color="firebrick"))
+    for b in rotor.bearing:
+        ax.plot([x[b.node - 1]], [-0.045], "k^", ms=10)
+    for c in rotor.crack:
+        ax.plot([c.x, c.x], [0.0, disc.diameter_at(c.x) / 2], "r-", lw=2)
+    for i, xi in enumerate(x, 1):
+        ax.annotate(str(i), (xi, 0.045), fontsize=6, ha="center")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_title("Fig. 9: the multi-stepped rotor-bearing system (Nelson & McVaugh), crack in red")
+    save_figure(fig, out / "fig09.png")
+    return {"fig": 9, "title": "Multi-stepped rotor (drawing)", "png": "fig09.png"}
+
+
+REPORT_HEAD = """# symrotor: reproduction of Mohiuddin & Khulief (2002), Figs 1-11
+
+Generated by `symrotor reproduce`. Each figure shows the full-order response (solid) and,
+where the paper overlays it, the complex modal reduced response (dotted). zeta = v / Lambda
+with Lambda the largest static deflection of the uncracked shaft in the force direction;
+zeta_phi = phi / (2 Lambda / d); impulse responses are divided by the peak of the uncracked
+impulse response. CPU times are process times of this run.
+
+## Choices the paper leaves open
+
+- Crack depth Delta = a/D at the crack section; compliance of Papadopoulos & Dimarogonas
+  (Appendix A), bending that opens the crack only; the crack is open (paper) unless a file says otherwise.
+- 5.1: torsion held at node 1 (the paper's rigid ball bearings do not say).
+- 5.2: R1/L = 0.125 at the wide (clamped) end, taper ratio R2/R1 = 0.5, steel of 5.1. Cantilever:
+  all five DOFs of node 1 clamped. Simply supported: v, w held at both ends, torsion at node 1.
+  Mass eccentricity epsilon = 1 mm on the simply supported cracked shaft (Figs 5, 6): with
+  epsilon = 0 torsion is uncoupled and Fig. 6 would be zero. Other 5.2 shafts: epsilon = 0.
+- 5.3: the paper gives no crack; here a/D = 0.4 in the middle of element 12 (x = 0.20955 m).
+- No structural damping; bearings of 5.3 damped as given.
+- Reduced models: Fig. 1 keeps 4 complex coordinates (the paper's 4x4); the others keep the
+  modes spanning the forcing: |lambda| <= 3x the forcing frequency, then the lowest modes until the
+  static response at the loaded DOF is within 2 %, plus the lowest torsional pair when epsilon > 0.
+
+## Figures
+"""
+
+
+def write_report(rows: list[dict], out: Path) -> str:
+    lines = [REPORT_HEAD]
+    for r in sorted(rows, key=lambda r: r["fig"]):
+        lines.append(f"### Fig. {r['fig']}: {r['title']}\n")
+        lines.append(f"![Fig. {r['fig']}]({r['png']})\n")
+        if "load" in r:
+            facts = [f"rotor `{r['rotor']}`", f"load `{r['load']}`", f"response at node {r['node']}",
+                     f"normalizer {r['normalizer']:.4e}"]  # fmt: skip
+            facts += [f"peak |zeta_{k}| = {r[f'peak_{k}']:.4f}" for k in ("v", "w", "phi") if f"peak_{k}" in r]
+            facts.append(f"CPU full {r['cpu_full']:.3f} s" + (" (time-varying)" if r["time_varying"] else ""))
+            if "modes_kept" in r:
+                facts.append(f"reduced: {r['modes_kept']} complex coordinates, CPU {r['cpu_reduced']:.3f} s")
+                facts += [f"reduced vs full relative L2 ({k}) = {r[f'l2_{k}']:.3e}" for k in ("v", "w", "phi") if f"l2_{k}" in r]
+            lines.append("- " + "\n- ".join(facts) + "\n")
+    text = "\n".join(lines)
+    write_text(out / "report.md", text)
+    return text
+
+
+def reproduce(out: Path, progress: bool = True) -> list[dict]:
+    from tqdm import tqdm
+
+    root = examples_dir()
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    todo = cases()
+    bar = tqdm(total=len(todo) + 1, desc="reproduce", unit="fig", disable=not progress)
+    for case in todo:
+        t0 = time.perf_counter()
+        rows.append(run_case(case, root, out))
+        rows[-1]["wall"] = time.perf_counter() - t0
+        bar.update()
+    rows.append(rotor_drawing(root, out))
+    bar.update()
+    bar.close()
+    write_report(rows, out)
+    return rows

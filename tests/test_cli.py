@@ -1,0 +1,79 @@
+"""The command line: JSON shapes of SPEC §4, CSV columns, plots, exit statuses."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from tests.conftest import EXAMPLES
+
+EX51 = str(EXAMPLES / "ex51_uniform_ss.toml")
+EX53 = str(EXAMPLES / "ex53_nelson_mcvaugh_cracked.toml")
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "symrotor.cli", *args], capture_output=True, text=True, timeout=600)
+
+
+def test_modal_json():
+    p = run("modal", EX53, "--modes", "4", "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert d["speed"] == 2000.0 and len(d["modes"]) == 4
+    assert set(d["modes"][0]) >= {"frequency", "damping_ratio", "log_dec", "whirl"}
+    f = [m["frequency"] for m in d["modes"]]
+    assert f == sorted(f) and d["modes"][0]["whirl"] in ("forward", "backward")
+
+
+def test_campbell_json_and_plot(tmp_path):
+    png = tmp_path / "c.png"
+    p = run("campbell", EX53, "--speeds", "0:4000:5", "--modes", "4", "--plot", str(png), "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert len(d["speeds"]) == 5 and len(d["modes"]) == 4 and "critical_speeds" in d
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_static_json():
+    p = run("static", EX51, "--force", "4:v:1000", "--json")
+    d = json.loads(p.stdout)
+    assert len(d["displacement"]) == 7 * 5
+    node4v = [x for x in d["displacement"] if x[0] == 4 and x[1] == "v"][0][2]
+    assert node4v > 0
+
+
+def test_response_csv_json_plot(tmp_path):
+    csv, png = tmp_path / "r.csv", tmp_path / "r.png"
+    p = run("response", EX51, "--force", "step:4:v:1", "--force", "harmonic:3:w:1:500", "--t-end", "0.01",
+            "--dt", "1e-4", "--method", "reduced", "--modes", "4", "--out", str(csv), "--plot", str(png), "--json")  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert d["method"] == "reduced" and d["modes_kept"] == 4 and "n4_v" in d["peak"]
+    header = csv.read_text().splitlines()[0].split(",")
+    assert header[:3] == ["t", "n1_v", "n1_w"] and len(header) == 1 + 35
+    assert len(csv.read_text().splitlines()) == 1 + 101
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["modal", "missing.toml"], "missing.toml: no such file"),
+    (["static", EX51, "--force", "99:v:1"], "node 99 does not exist"),
+    (["response", EX51, "--force", "kick:4:v:1", "--t-end", "1", "--dt", "1e-3"], "expected step|impulse|harmonic"),
+    (["response", EX51, "--force", "step:4:v:1", "--t-end", "1", "--dt", "-1"], "--dt: -1: must be > 0"),
+    (["campbell", EX51, "--speeds", "0:x:3"], "START and STOP must be numbers"),
+    (["modal", EX51, "--speed", "fast"], "--speed: fast: expected a number"),
+])  # fmt: skip
+def test_bad_input_one_line_exit_2(args, needle):
+    p = run(*args)
+    assert p.returncode == 2
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("symrotor: error: ") and needle in lines[0], p.stderr
+
+
+def test_output_in_missing_folder_is_refused_before_work(tmp_path):
+    p = run("response", EX51, "--force", "step:4:v:1", "--t-end", "0.01", "--dt", "1e-4", "--out", str(tmp_path / "no" / "r.csv"))
+    assert p.returncode == 2 and "does not exist" in p.stderr
+    assert not (tmp_path / "no").exists()

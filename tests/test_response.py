@@ -1,0 +1,131 @@
+"""Time response: full vs reduced, closed forms, energy, frequency domain, time-varying path."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from symrotor.analysis.static import static
+from symrotor.assemble import assemble_system, dof_index
+from symrotor.model import Rotor
+from symrotor.response import Load, response
+from symrotor.verify import ss_shaft
+
+
+def rel(a, b):
+    return np.linalg.norm(a - b) / np.linalg.norm(b)
+
+
+def test_reduced_with_all_modes_equals_full():
+    r = ss_shaft(6, speed=400.0)
+    loads = [Load("step", 4, "v", 1.0), Load("harmonic", 3, "w", 0.5, 900.0), Load("impulse", 2, "v", 1e-3)]
+    full = response(r, loads, 0.02, 1e-5, "full")
+    red = response(r, loads, 0.02, 1e-5, "reduced", modes=10_000)
+    for node, dof in ((4, "v"), (4, "w"), (3, "w"), (2, "gamma")):
+        assert rel(red.series(node, dof), full.series(node, dof)) < 1e-8
+
+
+def test_undamped_step_oscillates_about_static():
+    r = ss_shaft(6)
+    res = response(r, [Load("step", 4, "v", 1.0)], 0.5, 2e-5, "full")
+    lam = static(r, [(4, "v", 1.0)]).displacement[3, 0]
+    z = res.series(4, "v") / lam
+    assert z.max() == pytest.approx(2.0, abs=0.02)
+    assert z.mean() == pytest.approx(1.0, abs=0.02)
+
+
+def test_result_does_not_depend_on_dt_beyond_sampling():
+    r = ss_shaft(6, speed=400.0)
+    loads = [Load("step", 4, "v", 1.0), Load("harmonic", 4, "w", 1.0, 3000.0)]
+    a = response(r, loads, 0.01, 1e-5, "full")
+    b = response(r, loads, 0.01, 5e-5, "full")
+    np.testing.assert_allclose(a.displacement[::5], b.displacement, rtol=0, atol=1e-9 * np.abs(a.displacement).max())
+
+
+def test_energy_conserved_undamped_nonrotating_impulse():
+    r = ss_shaft(6)
+    sysm = assemble_system(r)
+    res = response(r, [Load("impulse", 3, "v", 2.0)], 0.05, 1e-5, "full")
+    e = res.displacement.reshape(len(res.t), -1)[:, sysm.free]
+    v = res.velocity.reshape(len(res.t), -1)[:, sysm.free]
+    M, K = sysm.reduced("M").toarray(), sysm.reduced("K").toarray()
+    energy = 0.5 * np.einsum("ti,ij,tj->t", v, M, v) + 0.5 * np.einsum("ti,ij,tj->t", e, K, e)
+    i = int(np.flatnonzero(sysm.free == dof_index(3, "v"))[0])
+    kinetic0 = 0.5 * 2.0**2 * np.linalg.inv(M)[i, i]  # an impulse P gives P^T M^-1 P / 2
+    assert energy[0] == pytest.approx(kinetic0, rel=1e-12)
+    assert np.ptp(energy) / kinetic0 < 1e-9
+
+
+def test_harmonic_steady_state_equals_frequency_domain():
+    d = ss_shaft(6, speed=400.0).to_dict()
+    d["bearing"] = [{"node": 2, "cyy": 5e3, "czz": 5e3}, {"node": 4, "cyy": 5e3, "czz": 5e3}]
+    r = Rotor.from_dict(d)
+    w = 700.0
+    res = response(r, [Load("harmonic", 4, "v", 1.0, w)], 2.0, 1e-4, "full")
+    s = assemble_system(r)
+    K, M, C, G = (s.reduced(k).toarray() for k in ("K", "M", "C", "G"))
+    F = np.zeros(len(s.free), complex)
+    F[np.flatnonzero(s.free == dof_index(4, "v"))[0]] = -1j  # sin(w t) = Re(-i e^{i w t})
+    X = np.linalg.solve(K - w * w * M + 1j * w * (C + 400.0 * G), F)
+    tail = res.t > 1.9
+    expect = np.real(np.outer(np.exp(1j * w * res.t[tail]), X))
+    got = res.displacement.reshape(len(res.t), -1)[tail][:, s.free]
+    assert np.abs(got - expect).max() < 1e-3 * np.abs(expect).max()
+
+
+def test_paper_4x4_reduced_model_of_example_51():
+    r = ss_shaft(6, speed=400.0)
+    full = response(r, [Load("step", 4, "v", 1.0)], 0.04, 2e-5, "full")
+    red = response(r, [Load("step", 4, "v", 1.0)], 0.04, 2e-5, "reduced", modes=4)
+    assert red.modes_kept == 4
+    assert rel(red.series(4, "v"), full.series(4, "v")) < 0.03
+
+
+def test_time_varying_path_agrees_with_time_invariant_when_eps_zero():
+    d = ss_shaft(6, speed=400.0).to_dict()
+    d["crack"] = [{"x": 0.5, "depth": 0.3}]
+    lti = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.006, 2e-5, "full")
+    d["crack"][0]["model"] = "cosine"
+    d["crack"][0]["frame"] = "rotating"
+    d["speed"] = 0.0  # a 'rotating' crack at rest with cos(0) = fully open: the same system
+    tv = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.006, 2e-5, "full")
+    assert tv.time_varying and not lti.time_varying
+    assert rel(tv.series(4, "v"), lti.series(4, "v")) < 2e-3
+    # reduced: the basis is the turn-averaged system, the rest is projected; with every mode
+    # the projection is exact, with 8 coordinates it is close
+    tv_all = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.006, 2e-5, "reduced", modes=10_000)
+    assert rel(tv_all.series(4, "v"), lti.series(4, "v")) < 2e-3
+    tv8 = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.006, 2e-5, "reduced", modes=8)
+    assert rel(tv8.series(4, "v"), lti.series(4, "v")) < 3e-2
+
+
+def test_eccentricity_couples_torsion():
+    d = ss_shaft(6, speed=400.0).to_dict()
+    zero = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.01, 2e-5, "full")
+    assert np.abs(zero.series(4, "phi")).max() == 0.0
+    d["shaft"][0]["eccentricity"] = 1e-3
+    res = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.01, 2e-5, "full")
+    assert np.abs(res.series(4, "phi")).max() > 0.0
+
+
+def test_rotating_crack_modulates_the_response():
+    d = ss_shaft(6, speed=300.0).to_dict()
+    d["crack"] = [{"x": 0.5, "depth": 0.5, "frame": "rotating"}]
+    rot = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.03, 2e-5, "full")
+    d["crack"][0]["frame"] = "inertial"
+    fix = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.03, 2e-5, "full")
+    assert rel(rot.series(4, "v"), fix.series(4, "v")) > 1e-2
+    assert np.abs(rot.series(4, "w")).max() > np.abs(fix.series(4, "w")).max()
+
+
+def test_unbalance_steady_state_is_a_forward_circle():
+    d = ss_shaft(6, speed=500.0).to_dict()
+    d["disk"] = [{"node": 4, "mass": 5.0, "Ip": 0.02, "Id": 0.01, "unbalance": 1e-4}]
+    d["bearing"] = [{"node": 2, "cyy": 5e3, "czz": 5e3}, {"node": 4, "cyy": 5e3, "czz": 5e3}]
+    res = response(Rotor.from_dict(d), [Load("step", 4, "v", 0.0)], 1.5, 1e-4, "full")
+    tail = res.t > 1.4
+    v, w = res.series(4, "v")[tail], res.series(4, "w")[tail]
+    radius = np.hypot(v, w)
+    assert np.ptp(radius) < 1e-3 * radius.mean()  # isotropic rotor: circular orbit
+    # forward: the orbit turns from +Y to +Z
+    assert np.mean(v[:-1] * np.diff(w) - w[:-1] * np.diff(v)) > 0
