@@ -244,6 +244,28 @@ def cmd_reproduce(args) -> int:
     return 0
 
 
+def cmd_bench(args) -> int:
+    import importlib.util
+
+    from symrotor.paths import PROJECT_ROOT
+
+    path = PROJECT_ROOT / "benchmarks" / "suite.py"
+    if not path.exists():
+        raise InputError("bench", str(path), "the benchmark suite is not installed (a source checkout has it)")
+    spec = importlib.util.spec_from_file_location("symrotor_bench_suite", path)
+    suite = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(suite)
+    res = suite.run(quick=args.quick, progress=not args.json)
+    if args.json:
+        _emit(res)
+    else:
+        print(f"{'benchmark':<72} {'value':>12} {'unit':<4} {'ratio':>8}  baseline")
+        for r in res["results"]:
+            ratio = "" if r["ratio"] is None else f"{r['ratio']:.2f}"
+            print(f"{r['name'][:72]:<72} {r['value']:12.4g} {r['unit']:<4} {ratio:>8}  {r['baseline'] or ''}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from symrotor import __version__
 
@@ -302,6 +324,11 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", default="out", help="output folder (created)")
     rp.add_argument("--json", action="store_true")
     rp.set_defaults(func=cmd_reproduce)
+
+    b = sub.add_parser("bench", help="benchmarks (ratios against baselines measured in the same run)")
+    b.add_argument("--quick", action="store_true", help="smaller sizes, fewer repetitions")
+    b.add_argument("--json", action="store_true")
+    b.set_defaults(func=cmd_bench)
 
     for register in _EXTRA_COMMANDS:
         register(sub)

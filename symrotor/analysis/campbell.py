@@ -75,7 +75,7 @@ def campbell(rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool 
 
         it = tqdm(speeds, desc="campbell", unit="speed", leave=False)
     for w in it:
-        modes = modes_from_eigen(system, eigen(system, w, extra), extra)
+        modes = modes_from_eigen(system, eigen(system, w, extra, left=False), extra)
         shapes = np.column_stack([m.shape for m in modes])
         if prev is not None and shapes.shape[1] == prev.shape[1]:
             p = _track(prev, shapes)

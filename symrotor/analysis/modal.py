@@ -87,36 +87,46 @@ def _dense(A, B) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return lam, vr, np.linalg.solve(Ad.T, vl.conj())
 
 
-def _sparse(A, B, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _sparse(A, B, k: int, left: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Lowest k eigenvalues by shift-invert about a small shift; left vectors from the transpose."""
     sigma = 1e-3
     Ac, Bc = A.tocsc(), B.tocsc()
     lu = spla.splu((-Bc - sigma * Ac).tocsc())
-    lut = spla.splu((-Bc - sigma * Ac).T.tocsc())
     n = A.shape[0]
-    op = spla.LinearOperator((n, n), matvec=lambda x: lu.solve(Ac @ x), dtype=complex)
-    opt = spla.LinearOperator((n, n), matvec=lambda x: lut.solve(Ac.T @ x), dtype=complex)
-    mu, R = spla.eigs(op, k=k, which="LM")
-    mut, L = spla.eigs(opt, k=k, which="LM")
-    lam, lamt = sigma + 1 / mu, sigma + 1 / mut
+    op = spla.LinearOperator((n, n), matvec=lambda x: lu.solve(Ac @ x), dtype=float)
+    mu, R = spla.eigs(op, k=k, which="LM", tol=1e-12)
+    lam = sigma + 1 / mu
+    if not left:
+        return lam, R, np.zeros_like(R)
+    lut = spla.splu((-Bc - sigma * Ac).T.tocsc())
+    opt = spla.LinearOperator((n, n), matvec=lambda x: lut.solve(Ac.T @ x), dtype=float)
+    mut, L = spla.eigs(opt, k=k, which="LM", tol=1e-12)
+    lamt = sigma + 1 / mut
     pair = [int(np.argmin(np.abs(lamt - x))) for x in lam]
     return lam, R, L[:, pair]
 
 
-def eigen(system: System, speed: float | None = None, n_modes: int | None = None) -> Eigen:
+def eigen(system: System, speed: float | None = None, n_modes: int | None = None, left: bool = True) -> Eigen:
     """Eigenvalues and bi-orthonormal left/right eigenvectors, rigid-body modes removed,
-    sorted by |Im lambda| (conjugates adjacent, positive imaginary part first)."""
-    return eigen_pencil(*state_matrices(system, speed), n_modes=n_modes)
+    sorted by |Im lambda| (conjugates adjacent, positive imaginary part first).
+    With left=False (frequencies and shapes only) L is returned as zeros."""
+    return eigen_pencil(*state_matrices(system, speed), n_modes=n_modes, left=left)
 
 
-def eigen_pencil(A, B, n_modes: int | None = None) -> Eigen:
+def eigen_pencil(A, B, n_modes: int | None = None, left: bool = True) -> Eigen:
     """`eigen` for a given state-space pencil (A, B) (sparse or dense)."""
     A, B = sps.csr_matrix(A), sps.csr_matrix(B)
     n = A.shape[0]
-    if n <= DENSE_LIMIT or n_modes is None:
+    k = None if n_modes is None else 2 * n_modes + 12
+    if k is not None and not left and k < n // 3:
+        lam, R, L = _sparse(A, B, k, left=False)  # a few modes: shift-invert Arnoldi
+    elif not left and (n <= DENSE_LIMIT or n_modes is None):
+        lam, R = sla.eig(-np.linalg.solve(A.toarray(), B.toarray()), right=True)
+        L = np.zeros_like(R)
+    elif n <= DENSE_LIMIT or n_modes is None:
         lam, R, L = _dense(A, B)
     else:
-        lam, R, L = _sparse(A, B, min(n - 2, 2 * n_modes + 12))
+        lam, R, L = _sparse(A, B, min(n - 2, k))
     finite = np.isfinite(lam)
     lam, R, L = lam[finite], R[:, finite], L[:, finite]
     kmax = np.sqrt(abs(sps.linalg.norm(B) / max(sps.linalg.norm(A), 1e-300)))
@@ -125,7 +135,8 @@ def eigen_pencil(A, B, n_modes: int | None = None) -> Eigen:
     order = np.lexsort((-lam.imag, np.abs(lam.imag)))
     lam, R, L = lam[order], R[:, order], L[:, order]
     R = R / np.linalg.norm(R, axis=0)
-    L = biorthonormalize(lam, R, L, A)
+    if left:
+        L = biorthonormalize(lam, R, L, A)
     return Eigen(lam, R, L, int(rigid.sum()))
 
 
@@ -170,5 +181,5 @@ def modal(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) 
     """Damped modes of the rotor at `speed` [rad/s] (default: the rotor file's speed)."""
     system = assemble_system(rotor)
     w = rotor.speed if speed is None else speed
-    eig = eigen(system, w, n_modes)
+    eig = eigen(system, w, n_modes, left=False)
     return ModalResult(float(w), modes_from_eigen(system, eig, n_modes), eig.rigid)

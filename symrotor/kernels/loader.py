@@ -20,7 +20,7 @@ import tempfile
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -212,7 +212,7 @@ def load_kernel(directory: Path | None = None, tier: str | None = None) -> Kerne
     return Kernel("casadi", _load_casadi(directory / f"{FUNCTION_NAME}.casadi"), manifest)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _default_kernel() -> Kernel:
     return load_kernel()
 

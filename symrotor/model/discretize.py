@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
-
-import warnings
 
 from symrotor.compliance import RELIABLE_DEPTH, crack_compliance
 from symrotor.kernels.api import element_params

@@ -1,0 +1,168 @@
+"""The benchmark suite run by `symrotor bench`: every result is a ratio against a baseline
+measured in the same run (baseline time / symrotor time; > 1 means symrotor is faster).
+
+Timings are the best of a few repetitions (process noise); counts are exact.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+NM = ROOT / "examples" / "ex53_nelson_mcvaugh_uncracked.toml"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from ross_timing import best  # noqa: E402  (the same timer for both sides)
+
+
+def result(name: str, value: float, unit: str, baseline: str | None, baseline_value: float | None) -> dict:
+    ratio = (baseline_value / value) if (baseline_value is not None and value > 0) else None
+    return {"name": name, "value": value, "unit": unit, "baseline": baseline, "baseline_value": baseline_value,
+            "ratio": ratio}  # fmt: skip
+
+
+def machine() -> dict:
+    return {"python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count(),
+            "processor": platform.processor() or platform.machine()}  # fmt: skip
+
+
+def bench_derivation(quick: bool) -> list[dict]:
+    from symrotor.derive.element import derive
+    from symrotor.generate.writer import render
+
+    t_derive = best(derive, 1)
+    t_render = best(render, 1)
+    return [result("derivation (SymPy, no cache)", t_derive, "s", None, None),
+            result("generation (CSE, CasADi SX, C, templates)", t_render, "s", None, None)]  # fmt: skip
+
+
+def bench_kernels(quick: bool) -> list[dict]:
+    from symrotor.derive import symbolic_element
+    from symrotor.generate.element_function import lambdify_batch
+    from symrotor.kernels.loader import load_kernel, read_manifest
+    from symrotor.paths import generated_dir
+    from symrotor.verify import _random_params
+
+    n = 2_000 if quick else 10_000
+    p = _random_params(n, seed=1)
+    c = load_kernel(tier="c").evaluate
+    cas = load_kernel(tier="casadi").evaluate
+    lam = lambdify_batch(symbolic_element())
+    t_c = best(lambda: c(p), 5) / n * 1e9
+    t_cas = best(lambda: cas(p), 2) / n * 1e9
+    t_lam = best(lambda: lam(p), 2) / n * 1e9
+    ops = read_manifest(generated_dir())["function"]["operations"]["arithmetic"]
+    # the bound set by the operation count: one arithmetic operation per cycle, measured clock
+    ghz = _clock_ghz()
+    bound = ops / ghz
+    return [
+        result(f"element kernel, batched C, ns/element ({n} elements)", t_c, "ns", "numpy lambdify (cse=True)", t_lam),
+        result("element kernel, batched C vs CasADi Function map", t_c, "ns", "casadi Function.map", t_cas),
+        result(f"element kernel vs operation-count bound ({ops} ops at {ghz:.2f} GHz, 1 op/cycle)", t_c, "ns",
+               "operation-count bound", bound),
+    ]  # fmt: skip
+
+
+def _clock_ghz() -> float:
+    """Rough clock from a dependent chain of additions in compiled numpy (lower bound of GHz)."""
+    try:
+        txt = Path("/proc/cpuinfo").read_text()
+        mhz = [float(line.split(":")[1]) for line in txt.splitlines() if line.startswith("cpu MHz")]
+        if mhz:
+            return max(mhz) / 1000.0
+    except OSError:
+        pass
+    return 2.5
+
+
+def bench_assembly(quick: bool) -> list[dict]:
+    from symrotor.assemble import assemble_system
+    from symrotor.model import Rotor
+
+    out = []
+    sizes = [10, 100, 1000, 10_000] + ([] if quick else [100_000])
+    per = {}
+    for n in sizes:
+        r = Rotor.from_dict({
+            "materials": {"s": {"E": 2e11, "rho": 7800.0, "nu": 0.3}},
+            "shaft": [{"length": 1.0, "outer_diameter": [0.1, 0.05], "material": "s", "n_elements": n}],
+            "support": [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": n + 1, "dofs": ["v", "w"]}],
+        })  # fmt: skip
+        t = best(lambda r=r: assemble_system(r), 3 if n < 10_000 else 1)
+        per[n] = t / n * 1e6
+        out.append(result(f"assembly, {n} elements", t, "s", None, None))
+    out.append(result(f"assembly per element at {sizes[-1]} vs at 1000 (linear growth: ratio ~1)", per[sizes[-1]], "us",
+                      "per element at 1000", per[1000]))  # fmt: skip
+    return out
+
+
+def _ross_python() -> str | None:
+    cand = os.environ.get("ROSS_PYTHON") or "/tmp/rossenv/bin/python"
+    return cand if shutil.which(cand) or Path(cand).exists() else None
+
+
+def bench_ross(quick: bool) -> list[dict]:
+    """Nelson-McVaugh rotor: build, one modal, a 40-speed Campbell, 0.05 s step response."""
+    from symrotor.analysis.campbell import campbell
+    from symrotor.analysis.modal import modal
+    from symrotor.assemble import assemble_system
+    from symrotor.model import load_rotor
+    from symrotor.response import Load, response
+
+    rotor = load_rotor(NM)
+    ours = {
+        "build": best(lambda: assemble_system(rotor), 5),
+        "modal": best(lambda: modal(rotor, 2000.0), 3),
+        "campbell40": best(lambda: campbell(rotor, np.linspace(0, 4000, 40), 6), 1),
+    }
+    load = [Load("step", 13, "v", 1.0)]
+    ours["time_full"] = best(lambda: response(rotor, load, 0.05, 1e-5, "full"), 1)
+    ours["time_reduced"] = best(lambda: response(rotor, load, 0.05, 1e-5, "reduced"), 1)
+    full = response(rotor, load, 0.05, 1e-5, "full").series(13, "v")
+    red = response(rotor, load, 0.05, 1e-5, "reduced").series(13, "v")
+    l2 = float(np.linalg.norm(red - full) / np.linalg.norm(full))
+    out = [result("Nelson-McVaugh step response 0.05 s: reduced vs full relative L2", l2, "-", None, None),
+           result("Nelson-McVaugh step response: reduced vs full (time)", ours["time_reduced"], "s",
+                  "symrotor full order", ours["time_full"])]  # fmt: skip
+    py = _ross_python()
+    if py is None:
+        out.append(result("ROSS comparison skipped (set ROSS_PYTHON to an interpreter with ross)", 0.0, "-", None, None))
+        return out
+    proc = subprocess.run([py, str(ROOT / "benchmarks" / "ross_timing.py"), str(NM), "--repeat", "1" if quick else "3"],
+                          capture_output=True, text=True, timeout=1800)  # fmt: skip
+    if proc.returncode != 0:
+        out.append(result("ROSS comparison failed: " + proc.stderr.strip().splitlines()[-1][:200], 0.0, "-", None, None))
+        return out
+    ross = json.loads(proc.stdout.strip().splitlines()[-1])
+    v = ross["version"]
+    out += [
+        result("Nelson-McVaugh build + assembly", ours["build"], "s", f"ross {v} Rotor()", ross["build"]),
+        result("Nelson-McVaugh one modal analysis", ours["modal"], "s", f"ross {v} run_modal", ross["modal"]),
+        result("Nelson-McVaugh 40-speed Campbell", ours["campbell40"], "s", f"ross {v} run_campbell", ross["campbell40"]),
+        result("Nelson-McVaugh step 0.05 s, full order", ours["time_full"], "s", f"ross {v} run_time_response", ross["time_response"]),
+        result("Nelson-McVaugh step 0.05 s, complex reduced", ours["time_reduced"], "s", f"ross {v} run_time_response", ross["time_response"]),
+    ]  # fmt: skip
+    return out
+
+
+SUITE = (bench_derivation, bench_kernels, bench_assembly, bench_ross)
+
+
+def run(quick: bool = False, progress: bool = True) -> dict:
+    from tqdm import tqdm
+
+    results = []
+    for fn in tqdm(SUITE, desc="bench", disable=not progress):
+        results += fn(quick)
+    return {"machine": machine(), "results": results}
+
+
+if __name__ == "__main__":
+    json.dump(run("--quick" in sys.argv), sys.stdout, indent=2)
