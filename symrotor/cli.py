@@ -342,12 +342,20 @@ def main(argv: list[str] | None = None) -> int:
     from symrotor.analysis.static import FreeMotionError
     from symrotor.kernels import KernelError
 
+    import warnings
+
+    def one_line(message, category, filename, lineno, file=None, line=None):
+        print(f"symrotor: warning: {message}", file=sys.stderr)
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         if getattr(args, "modes", None) is not None and args.modes < 1:
             raise InputError("--modes", str(args.modes), "must be >= 1")
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            warnings.simplefilter("default", UserWarning)
+            warnings.showwarning = one_line
+            return int(args.func(args) or 0)
     except InputError as exc:
         if args.debug:
             raise

@@ -118,8 +118,15 @@ def eigen_pencil(A, B, n_modes: int | None = None, left: bool = True) -> Eigen:
     A, B = sps.csr_matrix(A), sps.csr_matrix(B)
     n = A.shape[0]
     k = None if n_modes is None else 2 * n_modes + 12
+    sparse_done = False
     if k is not None and not left and k < n // 3:
-        lam, R, L = _sparse(A, B, k, left=False)  # a few modes: shift-invert Arnoldi
+        try:
+            lam, R, L = _sparse(A, B, k, left=False)  # a few modes: shift-invert Arnoldi
+            sparse_done = True
+        except spla.ArpackNoConvergence:  # repeated eigenvalues at rest can stall ARPACK
+            pass
+    if sparse_done:
+        pass
     elif not left and (n <= DENSE_LIMIT or n_modes is None):
         lam, R = sla.eig(-np.linalg.solve(A.toarray(), B.toarray()), right=True)
         L = np.zeros_like(R)

@@ -1,0 +1,48 @@
+"""The bad-input corpus: each file gets one line `symrotor: error: FILE: key: problem`, exit 2."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from symrotor.cli import main
+
+CORPUS = Path(__file__).resolve().parent / "bad_inputs"
+EXPECTED = json.loads((CORPUS / "expected.json").read_text())
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_corpus_file(name, capsys):
+    path = CORPUS / name
+    before = path.read_bytes()
+    status = main(["modal", str(path)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2
+    assert len(err) == 1, err
+    assert err[0].startswith(f"symrotor: error: {path}: ") and EXPECTED[name] in err[0], err[0]
+    assert path.read_bytes() == before  # the input is never modified
+
+
+def test_corpus_is_large_enough():
+    assert len(EXPECTED) >= 30
+
+
+def test_no_traceback_without_debug_and_traceback_with_it():
+    bad = str(CORPUS / "crack_depth_high.toml")
+    p = subprocess.run([sys.executable, "-m", "symrotor.cli", "modal", bad], capture_output=True, text=True)
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    p = subprocess.run([sys.executable, "-m", "symrotor.cli", "--debug", "modal", bad], capture_output=True, text=True)
+    assert "Traceback" in p.stderr
+
+
+def test_deep_crack_warns_in_one_line(tmp_path, capsys):
+    text = (CORPUS / "crack_depth_high.toml").read_text().replace("depth = 1.2", "depth = 0.7")
+    f = tmp_path / "deep.toml"
+    f.write_text(text)
+    assert main(["modal", str(f), "--modes", "2", "--json"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("symrotor: warning: ") and "beyond the validated range" in err[0]
