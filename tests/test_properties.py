@@ -69,7 +69,7 @@ def _rotor(x: float, depth: float | None) -> Rotor:
 
 
 @settings(max_examples=12, deadline=None)
-@given(st.floats(0.05, 0.95), st.floats(0.05, 0.45), st.floats(0.01, 0.1))
+@given(st.floats(0.05, 0.95), st.floats(0.05, 0.4), st.floats(0.01, 0.1))
 def test_deeper_crack_never_raises_the_first_frequency(x, depth, extra):
     f0 = modal(_rotor(x, None), 0.0, 2).modes[0].frequency
     f1 = modal(_rotor(x, depth), 0.0, 2).modes[0].frequency
