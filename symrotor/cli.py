@@ -266,6 +266,41 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def cmd_sensitivity(args) -> int:
+    from symrotor.detect.sensitivity import sensitivity
+
+    rotor = _load(args.rotor)
+    if not rotor.crack:
+        raise InputError(args.rotor, "crack", "sensitivities are taken at a crack: add a [[crack]]")
+    speed = rotor.speed if args.speed is None else parse_float(args.speed, "--speed")
+    res = sensitivity(rotor, speed, args.modes)
+    if args.json:
+        _emit(res.as_json())
+    else:
+        print(f"{'freq [rad/s]':>13} {'whirl':>9} {'d/dx [1/s/m]':>14} {'d/ddepth [1/s]':>15} {'d/dangle [1/s/deg]':>19}")
+        for f, w, d in zip(res.frequencies, res.whirl, res.derivative, strict=True):
+            print(f"{f:13.3f} {w:>9} {d[0]:14.5g} {d[1]:15.5g} {d[2]:19.5g}")
+    return 0
+
+
+def cmd_identify(args) -> int:
+    from symrotor.detect.identify import identify, load_measurement
+
+    rotor = _load(args.rotor)
+    meas = load_measurement(args.measured)
+    noise = parse_float(args.noise, "--noise", positive=True)
+    res = identify(rotor, meas, noise=noise, n_starts=args.starts)
+    if args.json:
+        _emit(res.as_json())
+    elif res.crack is None:
+        print(f"no significant crack: the uncracked model matches to {res.uncracked_residual:.2e} (rms, relative)")
+    else:
+        c, u = res.crack, res.uncertainty
+        print(f"crack at x = {c['x']:.4f} +- {u['x']:.4f} m, depth a/D = {c['depth']:.4f} +- {u['depth']:.4f}; "
+              f"residual {res.residual:.2e}; identifiable: {res.identifiable}")  # fmt: skip
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from symrotor import __version__
 
@@ -330,6 +365,21 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=cmd_bench)
 
+    se = sub.add_parser("sensitivity", help="d(frequency)/d(crack x, depth, angle), exact")
+    se.add_argument("rotor")
+    se.add_argument("--speed")
+    se.add_argument("--modes", type=int, default=None)
+    se.add_argument("--json", action="store_true")
+    se.set_defaults(func=cmd_sensitivity)
+
+    ide = sub.add_parser("identify", help="estimate a crack from measured natural frequencies (IPOPT)")
+    ide.add_argument("rotor", help="the uncracked rotor")
+    ide.add_argument("--measured", required=True, help='JSON {"frequencies": [{"speed": W, "values": [...]}]}')
+    ide.add_argument("--noise", default="1e-4", help="relative uncertainty of the measured frequencies")
+    ide.add_argument("--starts", type=int, default=4, help="IPOPT starts spread along the shaft")
+    ide.add_argument("--json", action="store_true")
+    ide.set_defaults(func=cmd_identify)
+
     for register in _EXTRA_COMMANDS:
         register(sub)
     return p
@@ -339,10 +389,10 @@ _EXTRA_COMMANDS: list = []
 
 
 def main(argv: list[str] | None = None) -> int:
+    import warnings
+
     from symrotor.analysis.static import FreeMotionError
     from symrotor.kernels import KernelError
-
-    import warnings
 
     def one_line(message, category, filename, lineno, file=None, line=None):
         print(f"symrotor: warning: {message}", file=sys.stderr)

@@ -23,18 +23,33 @@ class ElementFunction:
     n_cse: int  # number of SymPy CSE temporaries
 
 
+UNSYMMETRIC = {"Mr_cu", "E_c", "E_u"}  # every other block is symmetric
+
+
+def _entries(k: str, r: int, c: int) -> list[tuple[int, int]]:
+    """Independent entries of block k: the upper triangle of a symmetric block (its lower
+    triangle, equal but built as a different expression, would double the work)."""
+    return [(i, j) for i in range(r) for j in range(c) if k in UNSYMMETRIC or i <= j]
+
+
 def flatten(el: SymbolicElement) -> list[sp.Expr]:
-    """All block entries, block by block (BLOCKS order), row-major."""
-    return [e for k in BLOCKS for e in el.blocks[k]]
+    """Independent block entries, block by block (BLOCKS order), row-major."""
+    return [el.blocks[k][i, j] for k in BLOCKS for i, j in _entries(k, *el.blocks[k].shape)]
 
 
 def unflatten(values: list, el: SymbolicElement, mat) -> dict:
     """Inverse of `flatten` for any backend's matrix constructor `mat(rows, cols, list)`."""
-    out, i = {}, 0
+    out, n = {}, 0
     for k in BLOCKS:
         r, c = el.blocks[k].shape
-        out[k] = mat(r, c, values[i : i + r * c])
-        i += r * c
+        idx = _entries(k, r, c)
+        full: list = [None] * (r * c)
+        for m, (i, j) in enumerate(idx):
+            full[i * c + j] = values[n + m]
+            if k not in UNSYMMETRIC:
+                full[j * c + i] = values[n + m]
+        out[k] = mat(r, c, full)
+        n += len(idx)
     return out
 
 
@@ -50,6 +65,20 @@ def _sx_matrix(r: int, c: int, vals: list) -> ca.SX:
     return m
 
 
+def mirror(m: ca.SX, sign: float) -> ca.SX:
+    """Use the upper triangle for both halves (symmetric: sign +1, skew: -1), so the lower
+    triangle's separately built (equal) expressions drop out of the generated code."""
+    n = m.shape[0]
+    out = ca.SX(n, n)
+    for i in range(n):
+        for j in range(n):
+            if i <= j:
+                out[i, j] = m[i, j] if (i < j or sign > 0) else 0
+            else:
+                out[i, j] = sign * m[j, i]
+    return ca.densify(out)
+
+
 def build(el: SymbolicElement) -> ElementFunction:
     """Named CasADi Function: scalar inputs (symbols.INPUTS order) -> dense 10x10 outputs."""
     inputs = {sym: ca.SX.sym(name) for sym, (name, _, _) in zip(S.INPUT_SYMBOLS, S.INPUTS, strict=True)}
@@ -61,7 +90,7 @@ def build(el: SymbolicElement) -> ElementFunction:
         tr.env[sym] = tr(expr)
     blocks = unflatten([tr(e) for e in reduced], el, _sx_matrix)
     mats = compose(blocks, tr.env[S.cth], tr.env[S.sth], inputs[S.eps], casadi_ops())
-    outs = [ca.densify(mats[k]) for k in OUTPUTS]
+    outs = [mirror(ca.densify(mats[k]), -1.0 if k == "G" else 1.0) for k in OUTPUTS]
     f = ca.Function(
         FUNCTION_NAME,
         list(inputs.values()),

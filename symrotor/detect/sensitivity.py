@@ -1,0 +1,145 @@
+"""Derivatives of the damped natural frequencies with respect to a crack's position x [m],
+depth a/D and angle [deg].
+
+Element level: CasADi algorithmic differentiation of the generated element function with
+respect to its inputs xi, c and theta (exact). Chain rule to the crack parameters:
+    d xi/dx = 1/l,   d c/dx = -3 c R'(x)/R(x)  (taper),   d c/d depth = (1-nu^2)/(E R^3) d c_bar/d depth,
+    d theta/d angle = pi/180,
+with d c_bar/d depth from the compliance integral's Leibniz rule. Global: eigenvalue
+perturbation with the bi-orthonormal left and right eigenvectors,
+    d lambda = -l^T (lambda dA + dB) r,   dA = [[0, dM], [dM, W dG]],  dB = [[-dM, 0], [0, dK]].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy import integrate
+
+from symrotor.analysis.modal import eigen, modes_from_eigen
+from symrotor.assemble import assemble_system, element_dofs
+from symrotor.compliance import _F
+from symrotor.derive.compose import NDOF, OUTPUTS
+from symrotor.model import Rotor
+
+PARAMS = ("x", "depth", "angle")
+_KERNEL_INPUTS = (9, 10, 11)  # xi, c, theta
+
+
+def dcompliance_ddepth(depth: float) -> float:
+    """d c_bar / d(a/D): by the Leibniz rule the inner integrand at the crack front, x 2."""
+    a = 2.0 * depth
+    b = np.sqrt(1.0 - (1.0 - a) ** 2)
+
+    def front(x: float) -> float:
+        h = 2.0 * np.sqrt(1.0 - x * x)
+        top = min(np.sqrt(1.0 - x * x) - (1.0 - a), h * (1.0 - 1e-12))
+        return 2.0 * top * (1 - x * x) * _F(top / h) ** 2 if top > 0 else 0.0
+
+    res = integrate.quad(front, -b, b, epsabs=1e-14, epsrel=1e-11, limit=200, full_output=1)
+    return 32.0 / np.pi * res[0]
+
+
+@lru_cache(maxsize=1)
+def _element_jacobian():
+    """CasADi Function p (13) -> d(all outputs, column-major)/d(xi, c, theta): (900, 3)."""
+    import casadi as ca
+
+    from symrotor.kernels.loader import read_manifest
+    from symrotor.paths import generated_dir
+
+    read_manifest(generated_dir())  # refuses stale kernels
+    f = ca.Function.deserialize((generated_dir() / "symrotor_element.casadi").read_text())
+    p = ca.SX.sym("p", f.n_in())
+    outs = f(*[p[i] for i in range(f.n_in())])
+    flat = ca.vertcat(*[ca.vec(o) for o in outs])
+    jac = ca.jacobian(flat, ca.vertcat(*[p[i] for i in _KERNEL_INPUTS]))
+    return ca.Function("symrotor_element_crack_jacobian", [p], [jac], ["p"], ["d_outputs_d_xi_c_theta"])
+
+
+def element_derivatives(params: np.ndarray) -> dict[str, np.ndarray]:
+    """{output: (3, 10, 10)} derivatives of one element's matrices w.r.t. (xi, c, theta)."""
+    J = np.asarray(_element_jacobian()(params)).reshape(len(OUTPUTS), NDOF, NDOF, 3)
+    # rows of output i: index col * 10 + row (column-major) -> [out][col][row][param]
+    return {k: np.transpose(J[i], (2, 1, 0)) for i, k in enumerate(OUTPUTS)}
+
+
+@dataclass(frozen=True)
+class Sensitivity:
+    speed: float
+    frequencies: np.ndarray  # (n,) rad/s
+    whirl: list[str]
+    derivative: np.ndarray  # (n, 3): d frequency / d (x [m], depth [-], angle [deg])
+
+    def as_json(self) -> dict:
+        return {"speed": self.speed, "parameters": list(PARAMS), "units": ["rad/s per m", "rad/s", "rad/s per deg"],
+                "modes": [{"frequency": float(f), "whirl": w, "d_frequency": dict(zip(PARAMS, map(float, d), strict=True))}
+                          for f, w, d in zip(self.frequencies, self.whirl, self.derivative, strict=True)]}  # fmt: skip
+
+
+def global_derivatives(rotor: Rotor, crack: int = 0) -> tuple[object, dict[str, list[np.ndarray]]]:
+    """System and {M, G, K: [d/dx, d/ddepth, d/dangle]} on the free DOFs (dense)."""
+    system = assemble_system(rotor)
+    disc = system.disc
+    e = disc.crack_element[crack]
+    cr = rotor.crack[crack]
+    p = disc.params[e]
+    d = element_derivatives(p)
+    l = p[4]
+    E, G = p[0], p[1]
+    nu = E / (2 * G) - 1
+    c = disc.crack_c[crack]
+    R = disc.diameter_at(cr.x) / 2
+    dR_dx = (p[6] - p[5]) / (2 * l)
+    from symrotor.compliance import dimensionless_compliance
+
+    dc_ddepth = c / dimensionless_compliance(cr.depth) * dcompliance_ddepth(cr.depth)
+    chain = np.array([[1 / l, -3 * c / R * dR_dx, 0.0],  # x
+                      [0.0, dc_ddepth, 0.0],  # depth
+                      [0.0, 0.0, np.pi / 180]])  # angle  # fmt: skip
+    idx = element_dofs(e + 1)[e]
+    pos = {int(g): i for i, g in enumerate(system.free)}
+    local = [(a, pos[int(g)]) for a, g in enumerate(idx) if int(g) in pos]
+    nf = len(system.free)
+    out: dict[str, list[np.ndarray]] = {}
+    for key, parts in (("M", ("Mt", "Mr", "Mphi")), ("G", ("G",)), ("K", ("Ke", "Ks", "Kphi"))):
+        dk = sum(d[q] for q in parts)  # (3, 10, 10) w.r.t. (xi, c, theta)
+        mats = []
+        for row in chain:
+            de = np.tensordot(row, dk, axes=1)
+            full = np.zeros((nf, nf))
+            for a, i in local:
+                for b, j in local:
+                    full[i, j] += de[a, b]
+            mats.append(full)
+        out[key] = mats
+    return system, out
+
+
+def sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) -> Sensitivity:
+    """d(damped frequency)/d(crack x, depth, angle) of every mode at `speed`."""
+    if not rotor.crack:
+        raise ValueError("the rotor has no [[crack]]: sensitivities are taken at a crack")
+    w = rotor.speed if speed is None else speed
+    system, dmat = global_derivatives(rotor)
+    eig = eigen(system, w)
+    nf = len(system.free)
+    keep = [i for i, lam in enumerate(eig.lam) if lam.imag > 1e-9 * max(abs(lam), 1.0)]
+    keep.sort(key=lambda i: eig.lam[i].imag)
+    keep = keep[:n_modes] if n_modes else keep
+    modes = modes_from_eigen(system, eig, None)
+    whirl_by_f = {round(m.frequency, 6): m.whirl for m in modes}
+    D = np.zeros((len(keep), 3))
+    for j in range(3):
+        dM, dG, dK = dmat["M"][j], dmat["G"][j], dmat["K"][j]
+        for k, i in enumerate(keep):
+            lam, r, lft = eig.lam[i], eig.R[:, i], eig.L[:, i]
+            rv, re = r[:nf], r[nf:]
+            lv, le = lft[:nf], lft[nf:]
+            # l^T (lam dA + dB) r with dA = [[0, dM], [dM, W dG]], dB = [[-dM, 0], [0, dK]]
+            t = lam * (lv @ (dM @ re) + le @ (dM @ rv + w * (dG @ re))) + (-(lv @ (dM @ rv)) + le @ (dK @ re))
+            D[k, j] = float(np.imag(-t))
+    f = np.array([eig.lam[i].imag for i in keep])
+    return Sensitivity(float(w), f, [whirl_by_f.get(round(x, 6), "mixed") for x in f], D)

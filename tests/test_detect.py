@@ -1,0 +1,76 @@
+"""Crack sensitivities (exact vs finite differences) and identification from frequencies."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from symrotor.analysis.modal import modal
+from symrotor.compliance import dimensionless_compliance
+from symrotor.detect.identify import identify, synthetic
+from symrotor.detect.sensitivity import dcompliance_ddepth, sensitivity
+from symrotor.model import Crack
+from tests.conftest import EXAMPLES
+
+
+def test_compliance_derivative_vs_finite_difference():
+    for d in (0.1, 0.3, 0.45):
+        h = 1e-6
+        fd = (dimensionless_compliance(d + h) - dimensionless_compliance(d - h)) / (2 * h)
+        assert dcompliance_ddepth(d) == pytest.approx(fd, rel=1e-6)
+
+
+@pytest.mark.parametrize("name,speed,angle", [("ex52_cantilever_cracked.toml", 3000.0, 20.0),
+                                              ("ex53_nelson_mcvaugh_cracked.toml", 2000.0, 35.0)])  # fmt: skip
+def test_frequency_sensitivities_vs_finite_differences(example, name, speed, angle):
+    r = example(name)
+    r = r.with_cracks((replace(r.crack[0], depth=0.4, angle=angle),))
+    s = sensitivity(r, speed, 4)
+
+    def f(rr):
+        return modal(rr, speed, 4).frequencies[:4]
+
+    c = r.crack[0]
+    for j, (key, h) in enumerate((("x", 1e-6), ("depth", 1e-6), ("angle", 1e-3))):
+        up = r.with_cracks((replace(c, **{key: getattr(c, key) + h}),))
+        dn = r.with_cracks((replace(c, **{key: getattr(c, key) - h}),))
+        fd = (f(up) - f(dn)) / (2 * h)
+        # eigenvalue round-off (~1e-12 relative) divided by the step bounds the FD noise
+        atol = 2e-4 * np.abs(s.derivative[:, j]).max() + 1e-12 * np.abs(s.frequencies).max() / h
+        np.testing.assert_allclose(s.derivative[:, j], fd, rtol=0, atol=atol)
+
+
+def test_identify_recovers_a_crack_from_noisy_frequencies(example):
+    rotor = example("ex52_cantilever_uncracked.toml")
+    true = Crack(0.42, 0.35)
+    meas = synthetic(rotor, true, [0.0, 3000.0], 6, noise=1e-4, seed=1)
+    res = identify(rotor, meas, noise=1e-4, n_starts=3)
+    assert res.crack is not None and res.identifiable
+    assert abs(res.crack["x"] - true.x) < 0.02 * rotor.length
+    assert abs(res.crack["depth"] - true.depth) < 0.03
+    assert res.uncertainty["x"] < 0.02 and res.uncertainty["depth"] < 0.03
+
+
+def test_no_crack_is_reported_as_none(example, tmp_path):
+    rotor = example("ex52_cantilever_uncracked.toml")
+    vals = [modal(rotor, 3000.0, 6).frequencies[:6] * (1 + 2e-5 * np.random.default_rng(3).standard_normal(6))]
+    f = tmp_path / "m.json"
+    f.write_text(json.dumps({"frequencies": [{"speed": 3000.0, "values": sorted(vals[0].tolist())}]}))
+    p = subprocess.run([sys.executable, "-m", "symrotor.cli", "identify", str(EXAMPLES / "ex52_cantilever_uncracked.toml"),
+                        "--measured", str(f), "--json"], capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert d["crack"] is None and d["identifiable"]
+
+
+def test_sensitivity_cli_json():
+    p = subprocess.run([sys.executable, "-m", "symrotor.cli", "sensitivity", str(EXAMPLES / "ex53_nelson_mcvaugh_cracked.toml"),
+                        "--modes", "3", "--json"], capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert len(d["modes"]) == 3 and set(d["modes"][0]["d_frequency"]) == {"x", "depth", "angle"}
