@@ -40,3 +40,19 @@ def test_ex53_matches_ross_first_modes(example):
     m = lateral(modal(example("ex53_nelson_mcvaugh_uncracked.toml")))
     assert m[0].frequency == pytest.approx(1437.05, rel=1e-4)  # ROSS 3.1.0: see tests/data
     assert m[0].log_dec == pytest.approx(0.1736, rel=2e-3)
+
+
+def test_readme_example_runs():
+    import re
+
+    from tests.conftest import ROOT
+
+    code = re.search(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S).group(1)
+    import os
+
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        exec(compile(code, "README.md", "exec"), {})
+    finally:
+        os.chdir(cwd)

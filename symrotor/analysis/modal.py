@@ -94,13 +94,14 @@ def _sparse(A, B, k: int, left: bool = True) -> tuple[np.ndarray, np.ndarray, np
     lu = spla.splu((-Bc - sigma * Ac).tocsc())
     n = A.shape[0]
     op = spla.LinearOperator((n, n), matvec=lambda x: lu.solve(Ac @ x), dtype=float)
-    mu, R = spla.eigs(op, k=k, which="LM", tol=1e-12)
+    v0 = np.ones(n)  # deterministic start: ARPACK's random one made results vary run to run
+    mu, R = spla.eigs(op, k=k, which="LM", tol=1e-12, v0=v0)
     lam = sigma + 1 / mu
     if not left:
         return lam, R, np.zeros_like(R)
     lut = spla.splu((-Bc - sigma * Ac).T.tocsc())
     opt = spla.LinearOperator((n, n), matvec=lambda x: lut.solve(Ac.T @ x), dtype=float)
-    mut, L = spla.eigs(opt, k=k, which="LM", tol=1e-12)
+    mut, L = spla.eigs(opt, k=k, which="LM", tol=1e-12, v0=v0)
     lamt = sigma + 1 / mut
     pair = [int(np.argmin(np.abs(lamt - x))) for x in lam]
     return lam, R, L[:, pair]
@@ -110,16 +111,20 @@ def eigen(system: System, speed: float | None = None, n_modes: int | None = None
     """Eigenvalues and bi-orthonormal left/right eigenvectors, rigid-body modes removed,
     sorted by |Im lambda| (conjugates adjacent, positive imaginary part first).
     With left=False (frequencies and shapes only) L is returned as zeros."""
-    return eigen_pencil(*state_matrices(system, speed), n_modes=n_modes, left=left)
+    from symrotor.analysis.static import free_motion_counts
+
+    n_rigid = 2 * sum(free_motion_counts(system).values())  # each free motion: a double zero
+    return eigen_pencil(*state_matrices(system, speed), n_modes=n_modes, left=left, n_rigid=n_rigid)
 
 
-def eigen_pencil(A, B, n_modes: int | None = None, left: bool = True) -> Eigen:
-    """`eigen` for a given state-space pencil (A, B) (sparse or dense)."""
+def eigen_pencil(A, B, n_modes: int | None = None, left: bool = True, n_rigid: int | None = None) -> Eigen:
+    """`eigen` for a given state-space pencil (A, B) (sparse or dense). `n_rigid` rigid-body
+    eigenvalues (the smallest |lambda|) are removed; None: those with |lambda| ~ 0."""
     A, B = sps.csr_matrix(A), sps.csr_matrix(B)
     n = A.shape[0]
     k = None if n_modes is None else 2 * n_modes + 12
     sparse_done = False
-    if k is not None and not left and k < n // 3:
+    if k is not None and not left and n > DENSE_LIMIT and k < n // 3:
         try:
             lam, R, L = _sparse(A, B, k, left=False)  # a few modes: shift-invert Arnoldi
             sparse_done = True
@@ -136,8 +141,12 @@ def eigen_pencil(A, B, n_modes: int | None = None, left: bool = True) -> Eigen:
         lam, R, L = _sparse(A, B, min(n - 2, k))
     finite = np.isfinite(lam)
     lam, R, L = lam[finite], R[:, finite], L[:, finite]
-    kmax = np.sqrt(abs(sps.linalg.norm(B) / max(sps.linalg.norm(A), 1e-300)))
-    rigid = np.abs(lam) < 1e-6 * max(kmax, 1.0)
+    if n_rigid is None:
+        kmax = np.sqrt(abs(sps.linalg.norm(B) / max(sps.linalg.norm(A), 1e-300)))
+        rigid = np.abs(lam) < 1e-6 * max(kmax, 1.0)
+    else:
+        rigid = np.zeros(len(lam), bool)
+        rigid[np.argsort(np.abs(lam))[:n_rigid]] = True
     lam, R, L = lam[~rigid], R[:, ~rigid], L[:, ~rigid]
     order = np.lexsort((-lam.imag, np.abs(lam.imag)))
     lam, R, L = lam[order], R[:, order], L[:, order]

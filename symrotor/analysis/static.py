@@ -35,19 +35,22 @@ def _rigid_groups(system: System) -> dict[str, list[np.ndarray]]:
 
 def free_motions(system: System) -> list[str]:
     """Names of the rigid-body motions the supports and bearings leave free."""
+    return [name for name, k in free_motion_counts(system).items() if k]
+
+
+def free_motion_counts(system: System) -> dict[str, int]:
+    """Number of independent free rigid-body motions in each group (plane, torsion)."""
     K = system.K
     fixed = np.setdiff1d(np.arange(system.ndof), system.free)
     scale = abs(K.diagonal()).max()
-    names = []
+    counts = {}
     for name, basis in _rigid_groups(system).items():
         Bm = np.column_stack(basis)
         Bm = Bm / np.abs(Bm).max(axis=0)
         stacked = np.vstack([(K @ Bm) / scale, Bm[fixed]])
         sv = np.linalg.svd(stacked, compute_uv=False)
-        k = int(np.sum(sv < 1e-9 * max(sv.max(), 1.0))) + (len(basis) - len(sv) if len(sv) < len(basis) else 0)
-        if k:
-            names.append(name)
-    return names
+        counts[name] = int(np.sum(sv < 1e-9 * max(sv.max(), 1.0))) + max(len(basis) - len(sv), 0)
+    return counts
 
 
 def check_held(system: System) -> None:

@@ -88,8 +88,7 @@ def global_derivatives(rotor: Rotor, crack: int = 0) -> tuple[object, dict[str, 
     p = disc.params[e]
     d = element_derivatives(p)
     l = p[4]
-    E, G = p[0], p[1]
-    nu = E / (2 * G) - 1
+
     c = disc.crack_c[crack]
     R = disc.diameter_at(cr.x) / 2
     dR_dx = (p[6] - p[5]) / (2 * l)
