@@ -152,7 +152,37 @@ def bench_ross(quick: bool) -> list[dict]:
     return out
 
 
-SUITE = (bench_derivation, bench_kernels, bench_assembly, bench_ross)
+def bench_detection(quick: bool) -> list[dict]:
+    """Sweep throughput on 1 and 2 local workers (scaling), against one-by-one modal analyses;
+    identification time."""
+    from symrotor.analysis.modal import modal
+    from symrotor.detect.identify import identify, synthetic
+    from symrotor.model import Crack, load_rotor
+
+    rotor = load_rotor(ROOT / "examples" / "ex52_cantilever_uncracked.toml")
+    out = []
+    try:
+        from symrotor.detect.sweep import sweep
+    except ImportError:
+        return [result("sweep skipped (pip install -e '.[sweep]')", 0.0, "-", None, None)]
+    n = 6 if quick else 12
+    xs, ds = np.linspace(0.05, 0.95, n), np.linspace(0.1, 0.5, n // 2)
+    one_by_one = best(lambda: [modal(rotor.with_cracks((Crack(x, d),)), 3000.0, 6) for x in xs[:4] for d in ds[:2]], 1) / 8
+    rates = {}
+    for w in (1, 2):
+        r = sweep(rotor, xs, ds, 3000.0, 6, workers=w, progress=False)
+        rates[w] = len(r.x) / r.seconds
+    out.append(result("sweep scenarios/s, 1 local worker (incl. cluster start)", rates[1], "1/s", None, None))
+    out.append(result("sweep scaling, 2 workers vs 1 (scenarios/s ratio; 2 = ideal)", 1 / rates[2], "s",
+                      "1 worker", 1 / rates[1]))  # fmt: skip
+    out.append(result("sweep per scenario (2 workers) vs one-by-one symrotor modal", 1 / rates[2], "s",
+                      "one-by-one modal()", one_by_one))  # fmt: skip
+    meas = synthetic(rotor, Crack(0.42, 0.35), [0.0, 3000.0], 6, 1e-4, 1)
+    out.append(result("identification (IPOPT, 4 starts, 12 frequencies)", best(lambda: identify(rotor, meas), 1), "s", None, None))
+    return out
+
+
+SUITE = (bench_derivation, bench_kernels, bench_assembly, bench_ross, bench_detection)
 
 
 def run(quick: bool = False, progress: bool = True) -> dict:

@@ -301,6 +301,41 @@ def cmd_identify(args) -> int:
     return 0
 
 
+def cmd_sweep(args) -> int:
+    try:
+        import distributed  # noqa: F401
+        import pyarrow  # noqa: F401
+    except ImportError:
+        raise InputError("sweep", "", "needs dask[distributed] and pyarrow: pip install -e '.[sweep]'") from None
+    from symrotor.detect.sweep import contour_figure, sweep, write_parquet
+    from symrotor.output import _check_target
+
+    rotor = _load(args.rotor)
+    xs = parse_range(args.crack_x, "--crack-x")
+    ds = parse_range(args.depth, "--depth")
+    if np.any(xs <= 0) or np.any(xs >= rotor.length):
+        raise InputError("--crack-x", args.crack_x, f"positions must lie inside the shaft (0, {rotor.length:g}) m")
+    if np.any(ds <= 0) or np.any(ds >= 1):
+        raise InputError("--depth", args.depth, "depths a/D must lie in (0, 1)")
+    if not str(args.out).endswith(".parquet"):
+        raise InputError("--out", args.out, "expected a .parquet file")
+    _check_target(Path(args.out), "--out")
+    speed = rotor.speed if args.speed is None else parse_float(args.speed, "--speed")
+    res = sweep(rotor, xs, ds, speed, args.modes or 6, args.scheduler, args.workers, progress=not args.json)
+    write_parquet(res, args.out)
+    if args.plot:
+        from symrotor.output import save_figure
+
+        save_figure(contour_figure(res), args.plot)
+    summary = {"out": args.out, "scenarios": len(res.x), "seconds": res.seconds, "workers": res.workers,
+               "scenarios_per_second": len(res.x) / res.seconds, "baseline": res.baseline.tolist()}  # fmt: skip
+    if args.json:
+        _emit(summary)
+    else:
+        print(f"{len(res.x)} scenarios on {res.workers} workers in {res.seconds:.1f} s; wrote {args.out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from symrotor import __version__
 
@@ -379,6 +414,19 @@ def build_parser() -> argparse.ArgumentParser:
     ide.add_argument("--starts", type=int, default=4, help="IPOPT starts spread along the shaft")
     ide.add_argument("--json", action="store_true")
     ide.set_defaults(func=cmd_identify)
+
+    sw = sub.add_parser("sweep", help="frequencies over a grid of crack positions and depths (Dask)")
+    sw.add_argument("rotor", help="the uncracked rotor")
+    sw.add_argument("--crack-x", required=True, help="START:STOP:N [m]")
+    sw.add_argument("--depth", required=True, help="START:STOP:N (a/D)")
+    sw.add_argument("--speed")
+    sw.add_argument("--modes", type=int, default=None, help="frequencies per scenario (default 6)")
+    sw.add_argument("--scheduler", help="address of a running distributed scheduler (default: a local cluster)")
+    sw.add_argument("--workers", type=int, default=2, help="local cluster size")
+    sw.add_argument("--out", required=True, help="FILE.parquet")
+    sw.add_argument("--plot", help="contour PNG of the first frequency's change")
+    sw.add_argument("--json", action="store_true")
+    sw.set_defaults(func=cmd_sweep)
 
     for register in _EXTRA_COMMANDS:
         register(sub)
