@@ -65,6 +65,13 @@ def element_dofs(n_el: int) -> np.ndarray:
     return NDN * np.arange(n_el)[:, None] + np.arange(2 * NDN)[None, :]
 
 
+def element_free_positions(system: System, e: int) -> tuple[np.ndarray, np.ndarray]:
+    """(local indices 0..9, positions among the free DOFs) of element e's unconstrained DOFs."""
+    pos = {int(g): i for i, g in enumerate(system.free)}
+    pairs = [(a, pos[int(g)]) for a, g in enumerate(element_dofs(e + 1)[e]) if int(g) in pos]
+    return np.array([a for a, _ in pairs], dtype=int), np.array([i for _, i in pairs], dtype=int)
+
+
 def scatter(blocks: np.ndarray, ndof: int) -> sps.csr_matrix:
     """Sum (n_el, 10, 10) element blocks into an ndof x ndof CSR matrix (vectorized COO)."""
     idx = element_dofs(blocks.shape[0])

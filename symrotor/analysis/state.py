@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import scipy.sparse as sps
 
 from symrotor.assemble import System
@@ -19,3 +20,9 @@ def state_matrices(system: System, speed: float | None = None) -> tuple[sps.csr_
     A = sps.bmat([[Z, M], [M, Cs]], format="csr")
     B = sps.bmat([[-M, None], [None, K]], format="csr")
     return A, B
+
+
+def pencil(M: np.ndarray, Cs: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Dense (A, B) of the same form from given free-DOF matrices (Cs = W G + C)."""
+    Z = np.zeros_like(M)
+    return np.block([[Z, M], [M, Cs]]), np.block([[-M, Z], [Z, K]])

@@ -19,7 +19,7 @@ import numpy as np
 from scipy import integrate
 
 from symrotor.analysis.modal import eigen, modes_from_eigen
-from symrotor.assemble import assemble_system, element_dofs
+from symrotor.assemble import assemble_system, element_free_positions
 from symrotor.compliance import _F
 from symrotor.derive.compose import NDOF, OUTPUTS
 from symrotor.model import Rotor
@@ -98,9 +98,7 @@ def global_derivatives(rotor: Rotor, crack: int = 0) -> tuple[object, dict[str, 
     chain = np.array([[1 / l, -3 * c / R * dR_dx, 0.0],  # x
                       [0.0, dc_ddepth, 0.0],  # depth
                       [0.0, 0.0, np.pi / 180]])  # angle  # fmt: skip
-    idx = element_dofs(e + 1)[e]
-    pos = {int(g): i for i, g in enumerate(system.free)}
-    local = [(a, pos[int(g)]) for a, g in enumerate(idx) if int(g) in pos]
+    a_i, f_i = element_free_positions(system, e)
     nf = len(system.free)
     out: dict[str, list[np.ndarray]] = {}
     for key, parts in (("M", ("Mt", "Mr", "Mphi")), ("G", ("G",)), ("K", ("Ke", "Ks", "Kphi"))):
@@ -109,9 +107,7 @@ def global_derivatives(rotor: Rotor, crack: int = 0) -> tuple[object, dict[str, 
         for row in chain:
             de = np.tensordot(row, dk, axes=1)
             full = np.zeros((nf, nf))
-            for a, i in local:
-                for b, j in local:
-                    full[i, j] += de[a, b]
+            full[np.ix_(f_i, f_i)] = de[np.ix_(a_i, a_i)]
             mats.append(full)
         out[key] = mats
     return system, out

@@ -45,14 +45,14 @@ def evaluate_chunk(rotor_dict: dict, xs: np.ndarray, depths: np.ndarray, speed: 
         open(fault_file, "w").close()
         os._exit(17)
     from symrotor.analysis.modal import eigen_pencil, modes_from_eigen
+    from symrotor.analysis.state import pencil
     from symrotor.analysis.static import free_motion_counts
-    from symrotor.assemble import assemble_system, element_dofs
+    from symrotor.assemble import assemble_system, element_free_positions
     from symrotor.kernels import element_batch
     from symrotor.model.discretize import discretize
 
     rotor = Rotor.from_dict(rotor_dict)
     base = assemble_system(rotor)
-    free = base.free
     n_rigid = 2 * sum(free_motion_counts(base).values())
     M0, G0, K0, C0 = (base.reduced(k).toarray() for k in ("M", "G", "K", "C"))
     # every scenario's cracked element in one batched kernel call
@@ -61,20 +61,14 @@ def evaluate_chunk(rotor_dict: dict, xs: np.ndarray, depths: np.ndarray, speed: 
     rows = np.vstack([dz.params[e] for dz, e in zip(discs, elems, strict=True)])
     new = element_batch(rows)
     old = element_batch(base.disc.params[elems])
-    pos = {int(g): i for i, g in enumerate(free)}
     out = np.full((len(xs), n_modes), np.nan)
     for k, e in enumerate(elems):
-        idx = element_dofs(e + 1)[e]
-        loc = [(a, pos[int(g)]) for a, g in enumerate(idx) if int(g) in pos]
-        a_i = np.array([a for a, _ in loc])
-        f_i = np.array([i for _, i in loc])
+        a_i, f_i = element_free_positions(base, int(e))
         M, G, K = M0.copy(), G0.copy(), K0.copy()
         for X, parts in ((M, ("Mt", "Mr", "Mphi")), (G, ("G",)), (K, ("Ke", "Ks", "Kphi"))):
             d = sum(new[p][k] - old[p][k] for p in parts)
             X[np.ix_(f_i, f_i)] += d[np.ix_(a_i, a_i)]
-        Z = np.zeros_like(M)
-        A = np.block([[Z, M], [M, speed * G + C0]])
-        B = np.block([[-M, Z], [Z, K]])
+        A, B = pencil(M, speed * G + C0, K)
         eig = eigen_pencil(A, B, left=False, n_rigid=n_rigid)
         f = [m.frequency for m in modes_from_eigen(base, eig, n_modes)]
         out[k, : len(f)] = f

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from symrotor.assemble import NDN, System, assemble_system, element_dofs
+from symrotor.assemble import NDN, System, assemble_system, element_free_positions
 from symrotor.model import Rotor
 
 N_SAMPLES = 5  # harmonics 0, 2 theta, 4 theta
@@ -124,10 +124,9 @@ def time_varying(rotor: Rotor, speed: float) -> TimeVarying:
     K_u, crack_dofs = None, None
     if rotor.crack and model != "open":
         K_u = dense(assemble_system(rotor.with_cracks(())).K)
-        e = base.disc.crack_element[0]
-        idx = element_dofs(e + 1)[e][[3, 3 + NDN, 2, 2 + NDN]]
-        pos = {int(d): i for i, d in enumerate(free)}
-        crack_dofs = np.array([pos.get(int(d), -1) for d in idx])
+        a_i, f_i = element_free_positions(base, base.disc.crack_element[0])
+        where = dict(zip(a_i.tolist(), f_i.tolist(), strict=True))
+        crack_dofs = np.array([where.get(a, -1) for a in (3, 3 + NDN, 2, 2 + NDN)])  # gamma1, gamma2, beta1, beta2
     theta_abs = np.deg2rad(rotor.crack[0].angle) if rotor.crack else 0.0
     return TimeVarying(base, speed, series["M"], series["G"], series["K"], K_u, dense(base.Me_cos),
                        dense(base.Me_sin), dense(base.C), rotating, model, theta_abs, crack_dofs)  # fmt: skip

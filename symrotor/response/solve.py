@@ -9,7 +9,7 @@ import numpy as np
 import scipy.sparse as sps
 
 from symrotor.analysis.modal import eigen, eigen_pencil
-from symrotor.analysis.state import state_matrices
+from symrotor.analysis.state import pencil, state_matrices
 from symrotor.analysis.static import solve_static
 from symrotor.assemble import NDN, System, assemble_system
 from symrotor.model import DOF_NAMES, InputError, Rotor
@@ -144,10 +144,7 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
         tv = time_varying(rotor, w)
         q0 = initial_state(system, forcing)
         x0 = np.concatenate([q0[nf:], q0[:nf]])
-        M0, Cs0, K0 = tv.mean
-        Z = np.zeros_like(M0)
-        A0 = np.block([[Z, M0], [M0, Cs0]])
-        B0 = np.block([[-M0, Z], [Z, K0]])
+        A0, B0 = pencil(*tv.mean)
         eig = eigen_pencil(sps.csr_matrix(A0), sps.csr_matrix(B0))
         ecc = any(s.eccentricity for s in rotor.shaft)
         basis = select(eig, modes) if modes else default_basis(system, eig, forcing, ecc)
