@@ -77,14 +77,29 @@ def biorthonormalize(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A) -> np.nda
     return L
 
 
+def state_operator(A, B) -> np.ndarray:
+    """S = -A^-1 B = [[-M^-1 Cs, -M^-1 K], [I, 0]] from the blocks of A = [[0, M], [M, Cs]],
+    B = [[-M, 0], [0, K]]: one Cholesky solve with M instead of a solve with A."""
+    n = A.shape[0] // 2
+    Ad, Bd = A.toarray(), B.toarray()
+    M, Cs, K = Ad[:n, n:], Ad[n:, n:], Bd[n:, n:]
+    try:
+        X = sla.cho_solve(sla.cho_factor(M, check_finite=False), np.hstack([Cs, K]), check_finite=False)
+    except np.linalg.LinAlgError:
+        X = np.linalg.solve(M, np.hstack([Cs, K]))
+    S = np.zeros((2 * n, 2 * n))
+    S[:n] = -X
+    S[n:, :n] = np.eye(n)
+    return S
+
+
 def _dense(A, B) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Standard eigenproblem of S = -A^-1 B (QZ on the badly scaled pencil (-B, A) returned
     spurious unstable eigenvalues for stepped rotors). Right vectors of S are those of the
     pencil; a left vector y of S gives the pencil's l = A^-T y."""
-    Ad = A.toarray()
-    S = -np.linalg.solve(Ad, B.toarray())
-    lam, vl, vr = sla.eig(S, left=True, right=True)
-    return lam, vr, np.linalg.solve(Ad.T, vl.conj())
+    S = state_operator(A, B)
+    lam, vl, vr = sla.eig(S, left=True, right=True, overwrite_a=True, check_finite=False)
+    return lam, vr, np.linalg.solve(A.toarray().T, vl.conj())
 
 
 def _sparse(A, B, k: int, left: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -133,7 +148,7 @@ def eigen_pencil(A, B, n_modes: int | None = None, left: bool = True, n_rigid: i
     if sparse_done:
         pass
     elif not left and (n <= DENSE_LIMIT or n_modes is None):
-        lam, R = sla.eig(-np.linalg.solve(A.toarray(), B.toarray()), right=True)
+        lam, R = sla.eig(state_operator(A, B), right=True, overwrite_a=True, check_finite=False)
         L = np.zeros_like(R)
     elif n <= DENSE_LIMIT or n_modes is None:
         lam, R, L = _dense(A, B)
