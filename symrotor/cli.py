@@ -235,7 +235,8 @@ def cmd_reproduce(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InputError("--out", str(out), "exists and is not a folder")
-    _check_target(out / "report.md", "--out") if out.exists() else None
+    if out.exists():
+        _check_target(out / "report.md", "--out")
     rows = reproduce(out, progress=not args.json)
     if args.json:
         _emit({"out": str(out), "figures": rows})

@@ -88,7 +88,8 @@ def run_case(case: Case, root: Path, out: Path) -> dict:
     red = response(rotor, [case.load], case.t_end, case.dt, "reduced", case.reduced_modes) if case.compare_reduced else None
     n = case.node
     if case.torsion:
-        d = assemble_system(rotor).disc.diameter_at(assemble_system(rotor).disc.nodes[n - 1])
+        disc = assemble_system(rotor).disc
+        d = disc.diameter_at(disc.nodes[n - 1])
         scale = 2 * lam / d
         series = {"zeta_phi (full)": full.series(n, "phi") / scale}
         overlay = {"zeta_phi (complex reduced)": red.series(n, "phi") / scale} if red else {}

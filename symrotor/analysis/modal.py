@@ -122,6 +122,21 @@ def _sparse(A, B, k: int, left: bool = True) -> tuple[np.ndarray, np.ndarray, np
     return lam, R, L[:, pair]
 
 
+def _solve_pencil(A, B, k: int | None, left: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Dense LAPACK up to DENSE_LIMIT states (deterministic), shift-invert Arnoldi for a few
+    modes of larger systems (dense again if ARPACK stalls); L = 0 when left is False."""
+    n = A.shape[0]
+    if k is not None and n > DENSE_LIMIT and k < n // 3:
+        try:
+            return _sparse(A, B, k, left=left)
+        except spla.ArpackNoConvergence:  # repeated eigenvalues at rest can stall ARPACK
+            pass
+    if not left:
+        lam, R = sla.eig(state_operator(A, B), right=True, overwrite_a=True, check_finite=False)
+        return lam, R, np.zeros_like(R)
+    return _dense(A, B)
+
+
 def eigen(system: System, speed: float | None = None, n_modes: int | None = None, left: bool = True) -> Eigen:
     """Eigenvalues and bi-orthonormal left/right eigenvectors, rigid-body modes removed,
     sorted by |Im lambda| (conjugates adjacent, positive imaginary part first).
@@ -136,24 +151,8 @@ def eigen_pencil(A, B, n_modes: int | None = None, left: bool = True, n_rigid: i
     """`eigen` for a given state-space pencil (A, B) (sparse or dense). `n_rigid` rigid-body
     eigenvalues (the smallest |lambda|) are removed; None: those with |lambda| ~ 0."""
     A, B = sps.csr_matrix(A), sps.csr_matrix(B)
-    n = A.shape[0]
     k = None if n_modes is None else 2 * n_modes + 12
-    sparse_done = False
-    if k is not None and not left and n > DENSE_LIMIT and k < n // 3:
-        try:
-            lam, R, L = _sparse(A, B, k, left=False)  # a few modes: shift-invert Arnoldi
-            sparse_done = True
-        except spla.ArpackNoConvergence:  # repeated eigenvalues at rest can stall ARPACK
-            pass
-    if sparse_done:
-        pass
-    elif not left and (n <= DENSE_LIMIT or n_modes is None):
-        lam, R = sla.eig(state_operator(A, B), right=True, overwrite_a=True, check_finite=False)
-        L = np.zeros_like(R)
-    elif n <= DENSE_LIMIT or n_modes is None:
-        lam, R, L = _dense(A, B)
-    else:
-        lam, R, L = _sparse(A, B, min(n - 2, k))
+    lam, R, L = _solve_pencil(A, B, k, left)
     finite = np.isfinite(lam)
     lam, R, L = lam[finite], R[:, finite], L[:, finite]
     if n_rigid is None:

@@ -16,7 +16,7 @@ from symrotor.model import DOF_NAMES, InputError, Rotor
 from symrotor.response import integrate
 from symrotor.response.crack_models import is_time_varying, time_varying
 from symrotor.response.forcing import Forcing, Load, build_forcing
-from symrotor.response.lti import full_response, initial_state, particular, state_force
+from symrotor.response.lti import full_response, initial_state, state_force
 from symrotor.response.reduce import ModalBasis, modal_response, select
 
 
@@ -129,8 +129,7 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
         else:
             eig = eigen(system, w)
             basis = select(eig, modes) if modes else default_basis(system, eig, forcing, False)
-            A, B = state_matrices(system, w)
-            qc, harm = particular(system, forcing, w, A, B)
+            A, _ = state_matrices(system, w)
             fc = state_force(system, forcing.constant)
             fh = [(state_force(system, h), om) for h, om in forcing.harmonics if om != 0]
             u0 = basis.reduce_vector(A @ initial_state(system, forcing))
@@ -139,7 +138,6 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
             if correction:
                 e = e + static_correction(system, basis, forcing, t)
             kept = basis.size
-            del qc, harm
     else:
         tv = time_varying(rotor, w)
         q0 = initial_state(system, forcing)
