@@ -64,3 +64,18 @@ def test_edited_or_truncated_source_is_refused(tmp_path):
     (out / "symrotor_element.c").write_bytes(data[: len(data) // 2])
     with pytest.raises(KernelStaleError, match="modified"):
         load_kernel(out)
+
+
+def test_wheel_ships_generated_templates_and_examples(tmp_path):
+    import zipfile
+
+    from tests.conftest import ROOT
+
+    p = subprocess.run([sys.executable, "-m", "pip", "wheel", str(ROOT), "--no-deps", "-q",
+                        "-w", str(tmp_path)], capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    (whl,) = tmp_path.glob("symrotor-*.whl")
+    names = set(zipfile.ZipFile(whl).namelist())
+    for need in ("symrotor/_generated/manifest.json", "symrotor/_generated/symrotor_element.c",
+                 "symrotor/_templates/element.c.jinja", "symrotor/_examples/ex51_uniform_ss.toml"):  # fmt: skip
+        assert need in names

@@ -202,7 +202,7 @@ def modes_from_eigen(system: System, eig: Eigen, n_modes: int | None = None) -> 
         shape = system.expand(eig.R[nf:, i])
         wd = float(lam.imag)
         re = 0.0 if abs(lam.real) < 1e-11 * abs(lam) else float(lam.real)  # round-off of undamped modes
-        out.append(Mode(wd, -re / abs(lam), -2 * np.pi * re / wd, whirl(shape, M_diag), shape))
+        out.append(Mode(wd, -re / abs(lam) + 0.0, -2 * np.pi * re / wd + 0.0, whirl(shape, M_diag), shape))  # + 0.0: no -0
     out.sort(key=lambda m: m.frequency)
     return out[:n_modes] if n_modes else out
 

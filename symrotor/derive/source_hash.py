@@ -13,11 +13,13 @@ def source_files(directory: Path = _DERIVE_DIR) -> list[Path]:
     return sorted(p for p in directory.glob("*.py"))
 
 
-def hash_files(files: list[Path], root: Path) -> str:
-    """sha256 over (relative name, content) of each file, in the given order."""
+def hash_files(files: list[Path], root: Path | None = None, names: list[str] | None = None) -> str:
+    """sha256 over (name, content) of each file, in the given order; names default to the
+    paths relative to `root`."""
     h = hashlib.sha256()
-    for p in files:
-        h.update(p.relative_to(root).as_posix().encode())
+    names = names or [p.relative_to(root).as_posix() for p in files]
+    for p, name in zip(files, names, strict=True):
+        h.update(name.encode())
         h.update(b"\0")
         h.update(p.read_bytes().replace(b"\r\n", b"\n"))
         h.update(b"\0")

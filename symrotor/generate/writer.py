@@ -21,7 +21,7 @@ from symrotor.derive import symbols as S
 from symrotor.derive.compose import OUTPUTS
 from symrotor.derive.source_hash import hash_files
 from symrotor.generate.element_function import FUNCTION_NAME, build, operation_count
-from symrotor.paths import PROJECT_ROOT, templates_dir
+from symrotor.paths import templates_dir
 
 C_FILE = f"{FUNCTION_NAME}.c"
 H_FILE = f"{FUNCTION_NAME}.h"
@@ -32,9 +32,13 @@ MANIFEST_FILE = "manifest.json"
 def inputs_hash() -> str:
     """Hash of everything generation depends on: derive/ and generate/ sources, templates."""
     pkg = Path(__file__).resolve().parent.parent
-    files = sorted((pkg / "derive").glob("*.py")) + sorted((pkg / "generate").glob("*.py"))
-    files += sorted(templates_dir().glob("*.jinja"))
-    return hash_files(files, PROJECT_ROOT)
+    files, names = [], []
+    for folder, label in ((pkg / "derive", "symrotor/derive"), (pkg / "generate", "symrotor/generate"),
+                          (templates_dir(), "templates")):  # fmt: skip
+        for f in sorted(folder.glob("*.jinja" if label == "templates" else "*.py")):
+            files.append(f)
+            names.append(f"{label}/{f.name}")  # the same names in a checkout and in a wheel
+    return hash_files(files, names=names)
 
 
 def _environment() -> jinja2.Environment:
