@@ -73,11 +73,17 @@ def element_free_positions(system: System, e: int) -> tuple[np.ndarray, np.ndarr
 
 
 def scatter(blocks: np.ndarray, ndof: int) -> sps.csr_matrix:
-    """Sum (n_el, 10, 10) element blocks into an ndof x ndof CSR matrix (vectorized COO)."""
+    """Sum (n_el, 10, 10) element blocks into an ndof x ndof CSR matrix (vectorized COO).
+
+    Only the block positions that are nonzero in some element are scattered (torsion blocks
+    have 4 of 100, the eccentricity coupling none when eps = 0)."""
     idx = element_dofs(blocks.shape[0])
-    rows = np.broadcast_to(idx[:, :, None], blocks.shape).ravel()
-    cols = np.broadcast_to(idx[:, None, :], blocks.shape).ravel()
-    return sps.csr_matrix((blocks.ravel(), (rows, cols)), shape=(ndof, ndof))
+    a, b = np.nonzero(np.abs(blocks).max(axis=0))
+    if len(a) == 0:
+        return sps.csr_matrix((ndof, ndof))
+    rows = idx[:, a].ravel()
+    cols = idx[:, b].ravel()
+    return sps.csr_matrix((blocks[:, a, b].ravel(), (rows, cols)), shape=(ndof, ndof))
 
 
 def _point(ndof: int, entries: list[tuple[int, int, float]]) -> sps.csr_matrix:
