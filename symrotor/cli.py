@@ -429,12 +429,9 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--json", action="store_true")
     sw.set_defaults(func=cmd_sweep)
 
-    for register in _EXTRA_COMMANDS:
-        register(sub)
     return p
 
 
-_EXTRA_COMMANDS: list = []
 
 
 def main(argv: list[str] | None = None) -> int:

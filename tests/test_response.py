@@ -129,3 +129,18 @@ def test_unbalance_steady_state_is_a_forward_circle():
     assert np.ptp(radius) < 1e-3 * radius.mean()  # isotropic rotor: circular orbit
     # forward: the orbit turns from +Y to +Z
     assert np.mean(v[:-1] * np.diff(w) - w[:-1] * np.diff(v)) > 0
+
+
+def test_static_correction_recovers_truncated_static_part():
+    r = ss_shaft(6, speed=400.0)
+    loads = [Load("step", 3, "v", 1.0), Load("harmonic", 3, "w", 0.5, 900.0)]
+    full = response(r, loads, 0.02, 1e-5, "full")
+    plain = response(r, loads, 0.02, 1e-5, "reduced", modes=4)
+    corr = response(r, loads, 0.02, 1e-5, "reduced", modes=4, correction=True)
+    for dof in ("v", "w"):
+        e_plain = rel(plain.series(3, dof), full.series(3, dof))
+        e_corr = rel(corr.series(3, dof), full.series(3, dof))
+        assert e_corr < 0.6 * e_plain  # measured: 0.53 (v), 0.28 (w)
+    # with every mode kept there is nothing left to correct
+    every = response(r, loads, 0.02, 1e-5, "reduced", modes=10_000, correction=True)
+    assert rel(every.series(3, "v"), full.series(3, "v")) < 1e-8

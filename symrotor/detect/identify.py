@@ -13,7 +13,7 @@ comparable residual at a distinct position (a symmetric rotor has mirror solutio
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import casadi as ca
@@ -203,4 +203,4 @@ def synthetic(rotor: Rotor, crack: Crack, speeds: list[float], n: int, noise: fl
     return Measurement(list(speeds), [np.sort(v) for v in vals])
 
 
-__all__ = ["Identification", "Measurement", "identify", "load_measurement", "replace", "synthetic"]
+__all__ = ["Identification", "Measurement", "identify", "load_measurement", "synthetic"]

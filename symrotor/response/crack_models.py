@@ -114,10 +114,10 @@ def is_time_varying(rotor: Rotor) -> bool:
 
 def time_varying(rotor: Rotor, speed: float) -> TimeVarying:
     """Sample the system at five crack angles and collect the time-varying parts."""
-    base = assemble_system(rotor)
+    samples = [assemble_system(rotor, np.rad2deg(k * np.pi / N_SAMPLES)) for k in range(N_SAMPLES)]
+    base = samples[0]  # offset 0: the rotor as written
     free = base.free
     dense = lambda m: m[free][:, free].toarray()  # noqa: E731
-    samples = [assemble_system(rotor, np.rad2deg(k * np.pi / N_SAMPLES)) for k in range(N_SAMPLES)]
     series = {k: AngleSeries.from_samples([dense(getattr(s, k)) for s in samples]) for k in ("M", "G", "K")}
     rotating = any(c.frame == "rotating" for c in rotor.crack)
     model = rotor.crack[0].model if rotor.crack else "open"

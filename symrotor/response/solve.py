@@ -80,16 +80,22 @@ def default_basis(system: System, eig, forcing: Forcing, torsion: bool) -> Modal
 
 
 def static_correction(system: System, basis: ModalBasis, forcing: Forcing, t: np.ndarray) -> np.ndarray:
-    """Quasi-static contribution of the truncated modes: (B^-1 - R diag(-1/lam) L^T) f(t)."""
+    """Quasi-static contribution of the truncated modes: D f(t), D = B^-1 - R diag(-1/lam) L^T.
+
+    D is linear, so it is applied once to the constant part and once to each harmonic's
+    amplitude (real and imaginary parts), not at every sample."""
     nf = len(system.free)
-    out = np.zeros((len(t), nf))
-    Qt = forcing.at(t)
-    for k in range(len(t)):
-        if not np.any(Qt[k]):
-            continue
-        full = solve_static(system, Qt[k])[system.free]
-        kept = basis.expand(-basis.reduce_vector(state_force(system, Qt[k])) / basis.lam)[nf:]
-        out[k] = full - kept
+
+    def residual(q: np.ndarray) -> np.ndarray:
+        if not np.any(q):
+            return np.zeros(nf)
+        full = solve_static(system, q)[system.free]
+        return full - basis.expand(-basis.reduce_vector(state_force(system, q)) / basis.lam)[nf:]
+
+    out = np.broadcast_to(residual(forcing.constant), (len(t), nf)).copy()
+    for qh, w in forcing.harmonics:
+        rh = residual(qh.real) + 1j * residual(qh.imag)
+        out += np.real(np.exp(1j * w * t)[:, None] * rh[None, :])
     return out
 
 
