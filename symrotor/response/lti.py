@@ -58,13 +58,21 @@ def evaluate_particular(qc: np.ndarray, harm: list, t: np.ndarray) -> np.ndarray
     return out
 
 
+def expm_balanced(X: np.ndarray) -> np.ndarray:
+    """expm(X) after a diagonal similarity balancing, X = D Xb D^-1: the state matrices mix
+    velocities and displacements (|S dt| ~ 1e6..1e9), balanced |Xb| ~ 10..100, so scaling and
+    squaring needs far fewer squarings and loses less accuracy."""
+    Xb, (d, _) = sla.matrix_balance(X, permute=False, separate=True)
+    return d[:, None] * sla.expm(Xb) / d[None, :]
+
+
 def full_response(system: System, forcing: Forcing, t: np.ndarray, speed: float) -> np.ndarray:
     """States [e'; e](t_k) on the free DOFs, (len(t), 2 n_free); t uniformly spaced from 0."""
     A, B = state_matrices(system, speed)
     nf = len(system.free)
     dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
     S = -np.linalg.solve(A.toarray(), B.toarray())
-    Phi = sla.expm(S * dt)
+    Phi = expm_balanced(S * dt)
     qc, harm = particular(system, forcing, speed, A, B)
     qp = evaluate_particular(qc, harm, t)
     h = initial_state(system, forcing) - qp[0]
