@@ -18,7 +18,8 @@ from functools import lru_cache
 import numpy as np
 from scipy import integrate
 
-from symrotor.analysis.modal import eigen, modes_from_eigen
+from symrotor.analysis.modal import eigen, whirl
+from symrotor.analysis.state import pencil
 from symrotor.assemble import assemble_system, element_free_positions
 from symrotor.compliance import _F
 from symrotor.derive.compose import NDOF, OUTPUTS
@@ -113,6 +114,18 @@ def global_derivatives(rotor: Rotor, crack: int = 0) -> tuple[object, dict[str, 
     return system, out
 
 
+def state_derivatives(dmat: dict[str, list[np.ndarray]], j: int, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """(dA, dB) of the state pencil w.r.t. crack parameter j: the pencil is linear in (M, W G, K)."""
+    return pencil(dmat["M"][j], speed * dmat["G"][j], dmat["K"][j])
+
+
+def oscillating(eig, n_modes: int | None) -> list[int]:
+    """Indices of the eigenvalues with Im lambda > 0, lowest first (one per conjugate pair)."""
+    keep = [i for i, lam in enumerate(eig.lam) if lam.imag > 1e-9 * max(abs(lam), 1.0)]
+    keep.sort(key=lambda i: eig.lam[i].imag)
+    return keep[:n_modes] if n_modes else keep
+
+
 def sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) -> Sensitivity:
     """d(damped frequency)/d(crack x, depth, angle) of every mode at `speed`."""
     if not rotor.crack:
@@ -121,20 +134,14 @@ def sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = 
     system, dmat = global_derivatives(rotor)
     eig = eigen(system, w)
     nf = len(system.free)
-    keep = [i for i, lam in enumerate(eig.lam) if lam.imag > 1e-9 * max(abs(lam), 1.0)]
-    keep.sort(key=lambda i: eig.lam[i].imag)
-    keep = keep[:n_modes] if n_modes else keep
-    modes = modes_from_eigen(system, eig, None)
-    whirl_by_f = {round(m.frequency, 6): m.whirl for m in modes}
+    keep = oscillating(eig, n_modes)
+    M_diag = system.M.diagonal()
     D = np.zeros((len(keep), 3))
     for j in range(3):
-        dM, dG, dK = dmat["M"][j], dmat["G"][j], dmat["K"][j]
+        dA, dB = state_derivatives(dmat, j, w)
         for k, i in enumerate(keep):
-            lam, r, lft = eig.lam[i], eig.R[:, i], eig.L[:, i]
-            rv, re = r[:nf], r[nf:]
-            lv, le = lft[:nf], lft[nf:]
-            # l^T (lam dA + dB) r with dA = [[0, dM], [dM, W dG]], dB = [[-dM, 0], [0, dK]]
-            t = lam * (lv @ (dM @ re) + le @ (dM @ rv + w * (dG @ re))) + (-(lv @ (dM @ rv)) + le @ (dK @ re))
-            D[k, j] = float(np.imag(-t))
+            # d lambda = -l^T (lambda dA + dB) r
+            D[k, j] = float(np.imag(-(eig.L[:, i] @ ((eig.lam[i] * dA + dB) @ eig.R[:, i]))))
     f = np.array([eig.lam[i].imag for i in keep])
-    return Sensitivity(float(w), f, [whirl_by_f.get(round(x, 6), "mixed") for x in f], D)
+    whirls = [whirl(system.expand(eig.R[nf:, i]), M_diag) for i in keep]
+    return Sensitivity(float(w), f, whirls, D)
