@@ -268,37 +268,115 @@ def cmd_bench(args) -> int:
 
 
 def cmd_sensitivity(args) -> int:
-    from symrotor.detect.sensitivity import sensitivity
-
     rotor = _load(args.rotor)
     if not rotor.crack:
         raise InputError(args.rotor, "crack", "sensitivities are taken at a crack: add a [[crack]]")
     speed = rotor.speed if args.speed is None else parse_float(args.speed, "--speed")
+    if args.force:
+        return _response_sensitivity(args, rotor, speed)
+    for opt in ("t_end", "dt", "out", "plot"):
+        if getattr(args, opt):
+            raise InputError(f"--{opt.replace('_', '-')}", str(getattr(args, opt)), "goes with --force (time-response sensitivities)")
+    if args.shapes:
+        from symrotor.detect.shape_sensitivity import shape_sensitivity
+
+        sh = shape_sensitivity(rotor, speed, args.modes)
+        if args.json:
+            _emit(sh.as_json())
+            return 0
+    from symrotor.detect.sensitivity import sensitivity
+
     res = sensitivity(rotor, speed, args.modes)
     if args.json:
         _emit(res.as_json())
+        return 0
+    print(f"{'freq [rad/s]':>13} {'whirl':>9} {'d/dx [1/s/m]':>14} {'d/ddepth [1/s]':>15} {'d/dangle [1/s/deg]':>19}"
+          + (f" {'|d shape/dx|':>13} {'|d shape/ddepth|':>17}" if args.shapes else ""))  # fmt: skip
+    for k, (f, w, d) in enumerate(zip(res.frequencies, res.whirl, res.derivative, strict=True)):
+        tail = ""
+        if args.shapes:
+            nd = np.linalg.norm(sh.derivative[k], axis=0)
+            tail = f" {nd[0]:13.4g} {nd[1]:17.4g}"
+        print(f"{f:13.3f} {w:>9} {d[0]:14.5g} {d[1]:15.5g} {d[2]:19.5g}{tail}")
+    return 0
+
+
+def _response_sensitivity(args, rotor, speed: float) -> int:
+    from symrotor.detect.response_sensitivity import response_sensitivity
+    from symrotor.response import parse_load
+    from symrotor.response.crack_models import is_time_varying
+
+    loads = [parse_load(f, rotor) for f in args.force]
+    if args.t_end is None or args.dt is None:
+        raise InputError("--t-end" if args.t_end is None else "--dt", "", "needed with --force")
+    t_end = parse_float(args.t_end, "--t-end", positive=True)
+    dt = parse_float(args.dt, "--dt", positive=True)
+    if dt > t_end:
+        raise InputError("--dt", args.dt, f"is larger than --t-end {args.t_end}")
+    if is_time_varying(rotor):
+        raise InputError(args.rotor, "crack", "time-response sensitivities need the time-invariant model "
+                         "(an open crack in the inertial frame, no eccentricity)")  # fmt: skip
+    for opt in ("out", "plot"):
+        if getattr(args, opt):
+            from symrotor.output import _check_target
+
+            _check_target(Path(getattr(args, opt)), f"--{opt}")
+    t = np.arange(int(round(t_end / dt)) + 1) * dt
+    res = response_sensitivity(rotor, loads, t, speed)
+    if args.out:
+        from symrotor.output import atomic_path
+
+        with atomic_path(args.out, "--out") as tmp:
+            with open(tmp, "w") as f:
+                f.write(",".join(["t"] + res.columns()) + "\n")
+                np.savetxt(f, np.column_stack([res.t, res.table()]), delimiter=",", fmt="%.10e")
+    ld = loads[0]
+    y, dy = res.series(ld.node, ld.dof)
+    if args.plot:
+        from symrotor.output import save_figure
+        from symrotor.plots import sensitivity_figure
+
+        save_figure(sensitivity_figure(res.t, y, dy, f"n{ld.node}_{ld.dof}"), args.plot)
+    peaks = {p: float(np.abs(dy[:, j]).max()) for j, p in enumerate(("x", "depth", "angle"))}
+    if args.json:
+        _emit({"loads": [x.label() for x in loads], "speed": speed, "n_samples": len(t), "channel": f"n{ld.node}_{ld.dof}",
+               "peak": float(np.abs(y).max()), "peak_derivative": peaks, "out": args.out})  # fmt: skip
     else:
-        print(f"{'freq [rad/s]':>13} {'whirl':>9} {'d/dx [1/s/m]':>14} {'d/ddepth [1/s]':>15} {'d/dangle [1/s/deg]':>19}")
-        for f, w, d in zip(res.frequencies, res.whirl, res.derivative, strict=True):
-            print(f"{f:13.3f} {w:>9} {d[0]:14.5g} {d[1]:15.5g} {d[2]:19.5g}")
+        print(f"n{ld.node}_{ld.dof}: peak {np.abs(y).max():.4g}; peak derivative per m {peaks['x']:.4g}, "
+              f"per unit a/D {peaks['depth']:.4g}, per deg {peaks['angle']:.4g}" + (f"; wrote {args.out}" if args.out else ""))  # fmt: skip
     return 0
 
 
 def cmd_identify(args) -> int:
-    from symrotor.detect.identify import identify, load_measurement
+    from symrotor.detect.identify import identify
+    from symrotor.detect.measured import load_measured
+    from symrotor.response import parse_load
 
     rotor = _load(args.rotor)
-    meas = load_measurement(args.measured)
+    loads = [parse_load(f, rotor) for f in args.force or []]
     noise = parse_float(args.noise, "--noise", positive=True)
+    if args.starts < 1:
+        raise InputError("--starts", str(args.starts), "must be >= 1")
+    if args.plot:
+        from symrotor.output import _check_target
+
+        _check_target(Path(args.plot), "--plot")
+    meas = load_measured(args.measured, rotor, loads)
     res = identify(rotor, meas, noise=noise, n_starts=args.starts)
+    if args.plot:
+        from symrotor.output import save_figure
+        from symrotor.plots import identification_figure
+
+        save_figure(identification_figure(rotor, meas, res), args.plot)
     if args.json:
         _emit(res.as_json())
     elif res.crack is None:
         print(f"no significant crack: the uncracked model matches to {res.uncracked_residual:.2e} (rms, relative)")
     else:
         c, u = res.crack, res.uncertainty
-        print(f"crack at x = {c['x']:.4f} +- {u['x']:.4f} m, depth a/D = {c['depth']:.4f} +- {u['depth']:.4f}; "
-              f"residual {res.residual:.2e}; identifiable: {res.identifiable}")  # fmt: skip
+        angle = "angle not observable" if c["angle"] is None else f"angle {c['angle']:.2f} +- {u['angle']:.2f} deg"
+        print(f"crack at x = {c['x']:.4f} +- {u['x']:.4f} m, depth a/D = {c['depth']:.4f} +- {u['depth']:.4f}, {angle}; "
+              f"residual {res.residual:.2e} (uncracked {res.uncracked_residual:.2e}); identifiable: {res.identifiable}")  # fmt: skip
     return 0
 
 
@@ -401,17 +479,27 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=cmd_bench)
 
-    se = sub.add_parser("sensitivity", help="d(frequency)/d(crack x, depth, angle), exact")
+    se = sub.add_parser("sensitivity", help="d(frequency, mode shape or time response)/d(crack x, depth, angle), exact")
     se.add_argument("rotor")
     se.add_argument("--speed")
     se.add_argument("--modes", type=int, default=None)
+    se.add_argument("--shapes", action="store_true", help="also the mode shapes' derivatives")
+    se.add_argument("--force", action="append", help="time-response sensitivities to these loads (as for response)")
+    se.add_argument("--t-end", help="end time [s] (with --force)")
+    se.add_argument("--dt", help="sampling step [s] (with --force)")
+    se.add_argument("--out", help="CSV: t, then d{x,depth,angle}_n{node}_{dof} (with --force)")
+    se.add_argument("--plot", help="PNG of the first load's DOF and its derivatives (with --force)")
     se.add_argument("--json", action="store_true")
     se.set_defaults(func=cmd_sensitivity)
 
-    ide = sub.add_parser("identify", help="estimate a crack from measured natural frequencies (IPOPT)")
+    ide = sub.add_parser("identify", help="estimate a crack from measured frequencies or a measured response (IPOPT)")
     ide.add_argument("rotor", help="the uncracked rotor")
-    ide.add_argument("--measured", required=True, help='JSON {"frequencies": [{"speed": W, "values": [...]}]}')
-    ide.add_argument("--noise", default="1e-4", help="relative uncertainty of the measured frequencies")
+    ide.add_argument("--measured", required=True,
+                     help='frequencies: JSON/TOML {"frequencies": [{"speed": W, "values": [...]}]}; or a response CSV')
+    ide.add_argument("--force", action="append", help="the loads that produced a measured response (as for response)")
+    ide.add_argument("--noise", default="1e-4",
+                     help="relative uncertainty of a measured frequency, or of a response sample against its RMS")
+    ide.add_argument("--plot", help="PNG: measurement against the identified and the uncracked model")
     ide.add_argument("--starts", type=int, default=4, help="IPOPT starts spread along the shaft")
     ide.add_argument("--json", action="store_true")
     ide.set_defaults(func=cmd_identify)

@@ -65,3 +65,60 @@ def response_figure(t: np.ndarray, series: dict[str, np.ndarray], title: str, yl
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     return fig
+
+
+def sensitivity_figure(t: np.ndarray, y: np.ndarray, dy: np.ndarray, label: str):
+    """A response and its derivatives w.r.t. crack x, depth and angle, one panel each."""
+    fig, axes = plt.subplots(4, 1, figsize=(7, 7.5), sharex=True)
+    units = ("[m/m]", "[m per unit a/D]", "[m/deg]")
+    axes[0].plot(t, y, lw=1.2)
+    axes[0].set_ylabel(f"{label} [m]")
+    for ax, j, name in zip(axes[1:], range(3), ("x", "depth", "angle"), strict=True):
+        ax.plot(t, dy[:, j], lw=1.2, color=f"C{j + 1}")
+        ax.set_ylabel(f"d/d{name} {units[j]}", fontsize=8)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("t [s]")
+    axes[0].set_title(f"{label} and its crack sensitivities (exact)")
+    fig.tight_layout()
+    return fig
+
+
+def identification_figure(rotor, meas, res):
+    """Measured data against the identified and the uncracked model."""
+    from symrotor.detect.identify import prediction
+    from symrotor.detect.measured import Measurement
+
+    fit = prediction(rotor, meas, res.crack) if res.crack else None
+    unc = prediction(rotor, meas, None)
+    c = res.crack
+    title = "no significant crack" if c is None else (
+        f"identified: x = {c['x']:.3f} m, a/D = {c['depth']:.3f}" + ("" if c["angle"] is None else f", {c['angle']:.1f} deg"))
+    if isinstance(meas, Measurement):
+        fig, ax = plt.subplots(figsize=(7, 4))
+        v = np.concatenate(meas.values)
+        k = np.arange(1, len(v) + 1)
+        ax.plot(k, 100 * (unc - v) / v, "s", label="uncracked model")
+        if fit is not None:
+            ax.plot(k, 100 * (fit - v) / v, "o", label="identified model")
+        ax.axhline(0, color="k", lw=0.8)
+        ax.set_xlabel("measured frequency (all speeds, lowest first)")
+        ax.set_ylabel("model - measured [%]")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        ax.set_title(title)
+        return fig
+    n = len(meas.channels)
+    fig, axes = plt.subplots(n, 1, figsize=(7, 1.9 * n + 1), sharex=True, squeeze=False)
+    for j, (ax, (node, dof)) in enumerate(zip(axes[:, 0], meas.channels, strict=True)):
+        ax.plot(meas.t, meas.values[:, j], lw=0.8, color="0.5", label="measured")
+        ax.plot(meas.t, unc[:, j], "--", lw=1.0, label="uncracked model")
+        if fit is not None:
+            ax.plot(meas.t, fit[:, j], lw=1.2, label="identified model")
+        ax.set_ylabel(f"n{node}_{dof}", fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7)
+    axes[0, 0].set_title(title)
+    axes[-1, 0].set_xlabel("t [s]")
+    fig.tight_layout()
+    return fig

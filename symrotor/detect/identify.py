@@ -1,198 +1,272 @@
-"""Crack identification from measured natural frequencies (IPOPT through CasADi's nlpsol).
+"""Crack identification (IPOPT through CasADi's nlpsol) from measured natural frequencies or
+from a measured time response.
 
-Unknowns p = (x [m], depth a/D); the angle is not observable from the frequencies of a rotor
-whose supports are isotropic (rotating the crack only rotates the mode pair), so it is kept
-at 0 and reported as such. Residuals r_j = (w_model,j(p) - w_meas,j) / w_meas,j over every
-measured speed; IPOPT minimizes 1/2 |r|^2 with exact gradients (the CasADi callback returns
-the Jacobian from `sensitivity`) and a limited-memory Hessian, from several starts along the
-shaft. Uncertainty: cov = s^2 (J^T J)^-1 with s^2 = |r|^2 / (m - 2), floored by the stated
-measurement noise. Identifiable: J^T J well conditioned and no other start reaching a
-comparable residual at a distinct position (a symmetric rotor has mirror solutions).
+Unknowns p = (x [m], depth a/D, angle [deg]). Residuals, relative:
+  frequencies  r_j = (w_model,j(p) - w_meas,j) / w_meas,j over every measured speed;
+  response     r_k = (y_model(t_k; p) - y_meas(t_k)) / s_g over samples and channels, s_g the
+               RMS of the measured channels of the same kind (translations, rotations, twist).
+IPOPT minimizes 1/2 |r|^2 with exact gradients (the CasADi callback returns the Jacobian from
+the exact sensitivities: eigenvalue perturbation, or the differentiated time response) and a
+Gauss-Newton Hessian J^T J, from several starts along the shaft (alternating in angle).
+The angle is estimated only where it is observable: on isotropic supports it does not change
+the frequencies at all (rotating the crack only rotates the mode pair), so frequency data
+leave it unestimated (null); a response does see it through the direction of the stiffness
+loss (period 180 deg: an open crack's stiffness is the same at theta and theta + 180). Uncertainty: cov = s^2 (J^T J)^-1 with
+s^2 = |r|^2 / (m - n_p), floored by the stated noise. Identifiable: J^T J well conditioned and
+no other start reaching a comparable residual at a distinct crack (a symmetric rotor has
+mirror solutions).
 """
 
 from __future__ import annotations
 
-import json
+import warnings
 from dataclasses import dataclass
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
 from symrotor.analysis.modal import modal
+from symrotor.detect.measured import Measurement, ResponseMeasurement
+from symrotor.detect.response_sensitivity import response_sensitivity
 from symrotor.detect.sensitivity import sensitivity
-from symrotor.model import Crack, InputError, Rotor
+from symrotor.model import DOF_NAMES, Crack, InputError, Rotor
+from symrotor.response.solve import response
 
 DEPTH_BOUNDS = (0.02, 0.6)
+ANGLE_BOUNDS = (-90.0, 270.0)  # deg: 1.5 periods, so that every angle is interior
+ANGLE_PERIOD = 180.0
 
 
-@dataclass(frozen=True)
-class Measurement:
-    speeds: list[float]
-    values: list[np.ndarray]  # rad/s, lowest first per speed
+def _cracked(rotor: Rotor, p: np.ndarray) -> Rotor:
+    return rotor.with_cracks((Crack(float(p[0]), float(p[1]), float(p[2])),))
 
 
-def load_measurement(path: str) -> Measurement:
-    p = Path(path)
-    if not p.exists():
-        raise InputError(path, "", "no such file")
-    try:
-        d = json.loads(p.read_text())
-    except (ValueError, UnicodeDecodeError) as exc:
-        raise InputError(path, "", f"not valid JSON ({exc})") from None
-    if not isinstance(d, dict) or not isinstance(d.get("frequencies"), list) or not d["frequencies"]:
-        raise InputError(path, "frequencies", 'expected {"frequencies": [{"speed": W, "values": [...]}]}')
-    speeds, values = [], []
-    for i, item in enumerate(d["frequencies"]):
-        key = f"frequencies[{i}]"
-        if not isinstance(item, dict) or "speed" not in item or "values" not in item:
-            raise InputError(path, key, 'expected {"speed": W, "values": [rad/s, ...]}')
-        v = np.asarray(item["values"], dtype=float) if isinstance(item["values"], list) else np.array([])
-        if v.size == 0 or not np.all(np.isfinite(v)) or np.any(v <= 0):
-            raise InputError(path, f"{key}.values", "expected a non-empty list of positive frequencies [rad/s]")
-        speeds.append(float(item["speed"]))
-        values.append(np.sort(v))
-    return Measurement(speeds, values)
+class FrequencyFit:
+    """Residuals of measured natural frequencies."""
 
-
-def _model(rotor: Rotor, p: np.ndarray) -> Rotor:
-    return rotor.with_cracks((Crack(float(p[0]), float(p[1]), 0.0),))
-
-
-def residuals(rotor: Rotor, meas: Measurement, p: np.ndarray) -> np.ndarray:
-    r = _model(rotor, p)
-    out = []
-    for w, vals in zip(meas.speeds, meas.values, strict=True):
-        f = modal(r, w, len(vals)).frequencies[: len(vals)]
-        out.append((f - vals) / vals)
-    return np.concatenate(out)
-
-
-def jacobian(rotor: Rotor, meas: Measurement, p: np.ndarray) -> np.ndarray:
-    r = _model(rotor, p)
-    rows = []
-    for w, vals in zip(meas.speeds, meas.values, strict=True):
-        s = sensitivity(r, w, len(vals))
-        rows.append(s.derivative[: len(vals), :2] / vals[:, None])
-    return np.vstack(rows)
-
-
-class _Residual(ca.Callback):
-    """r(p) with its exact Jacobian, for IPOPT."""
+    kind = "frequencies"
 
     def __init__(self, rotor: Rotor, meas: Measurement):
-        ca.Callback.__init__(self)
         self.rotor, self.meas = rotor, meas
         self.m = sum(len(v) for v in meas.values)
-        self._cache: dict[tuple, np.ndarray] = {}
-        self.construct("crack_residual", {"enable_fd": False})
+
+    def _relative(self, freqs: list[np.ndarray]) -> np.ndarray:
+        return np.concatenate([(f[: len(v)] - v) / v for f, v in zip(freqs, self.meas.values, strict=True)])
+
+    def uncracked(self) -> np.ndarray:
+        return self._relative([modal(self.rotor, w, len(v)).frequencies for w, v in self._pairs()])
+
+    def _pairs(self):
+        return zip(self.meas.speeds, self.meas.values, strict=True)
+
+    def residual(self, p: np.ndarray) -> np.ndarray:
+        r = _cracked(self.rotor, p)
+        return self._relative([modal(r, w, len(v)).frequencies for w, v in self._pairs()])
+
+    def jacobian(self, p: np.ndarray) -> np.ndarray:
+        r = _cracked(self.rotor, p)
+        return np.vstack([sensitivity(r, w, len(v)).derivative[: len(v)] / v[:, None] for w, v in self._pairs()])
+
+
+GROUPS = {"v": 0, "w": 0, "beta": 1, "gamma": 1, "phi": 2}  # channels sharing one scale
+
+
+class ResponseFit:
+    """Residuals of a measured time response (the time-invariant open-crack model)."""
+
+    kind = "response"
+
+    def __init__(self, rotor: Rotor, meas: ResponseMeasurement):
+        self.rotor, self.meas = rotor, meas
+        self.m = meas.values.size
+        self.index = [(node - 1, DOF_NAMES.index(dof)) for node, dof in meas.channels]
+        group = np.array([GROUPS[dof] for _, dof in meas.channels])
+        rms = {g: float(np.sqrt(np.mean(meas.values[:, group == g] ** 2))) for g in set(group.tolist())}
+        self.scale = np.array([rms[g] if rms[g] > 0 else 1.0 for g in group])
+
+    def _pick(self, disp: np.ndarray) -> np.ndarray:
+        return np.stack([disp[:, n, d] for n, d in self.index], axis=1)
+
+    def _relative(self, y: np.ndarray) -> np.ndarray:
+        return ((y - self.meas.values) / self.scale).ravel()
+
+    def uncracked(self) -> np.ndarray:
+        t = self.meas.t
+        res = response(self.rotor.with_cracks(()), self.meas.loads, float(t[-1]), float(t[1] - t[0]))
+        return self._relative(self._pick(res.displacement))
+
+    def residual(self, p: np.ndarray) -> np.ndarray:
+        rs = response_sensitivity(_cracked(self.rotor, p), self.meas.loads, self.meas.t, params=())
+        return self._relative(self._pick(rs.displacement))
+
+    def jacobian(self, p: np.ndarray) -> np.ndarray:
+        rs = response_sensitivity(_cracked(self.rotor, p), self.meas.loads, self.meas.t)
+        d = np.stack([rs.derivative[:, n, k, :] for n, k in self.index], axis=1)  # (nt, nch, 3)
+        return (d / self.scale[None, :, None]).reshape(-1, 3)
+
+
+class _Fn(ca.Callback):
+    """A dense CasADi callback from numpy: `fn(*args) -> list of arrays`, optional Jacobian."""
+
+    def __init__(self, name: str, shapes_in: list, shapes_out: list, fn, jacobian=None):
+        ca.Callback.__init__(self)
+        self.shapes_in, self.shapes_out, self.fn, self.jac_factory = shapes_in, shapes_out, fn, jacobian
+        self.construct(name, {"enable_fd": False})
 
     def get_n_in(self):
-        return 1
+        return len(self.shapes_in)
 
     def get_n_out(self):
-        return 1
+        return len(self.shapes_out)
 
     def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(2, 1)
+        return ca.Sparsity.dense(*self.shapes_in[i])
 
     def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(self.m, 1)
-
-    def cached(self, kind: str, p: np.ndarray) -> np.ndarray:
-        """CasADi asks for r and J at the same point many times: evaluate each once."""
-        key = (kind, *np.round(p, 15))
-        if key not in self._cache:
-            fn = residuals if kind == "r" else jacobian
-            self._cache[key] = fn(self.rotor, self.meas, p)
-        return self._cache[key]
+        return ca.Sparsity.dense(*self.shapes_out[i])
 
     def eval(self, arg):
-        return [self.cached("r", np.asarray(arg[0]).ravel())]
+        return self.fn(*[np.asarray(a) for a in arg])
 
     def has_jacobian(self):
-        return True
+        return self.jac_factory is not None
 
     def get_jacobian(self, name, inames, onames, opts):
-        outer = self
-
-        class Jac(ca.Callback):
-            def __init__(self):
-                ca.Callback.__init__(self)
-                self.construct(name, {})
-
-            def get_n_in(self):
-                return 2
-
-            def get_n_out(self):
-                return 1
-
-            def get_sparsity_in(self, i):
-                return ca.Sparsity.dense(2, 1) if i == 0 else ca.Sparsity.dense(outer.m, 1)
-
-            def get_sparsity_out(self, i):
-                return ca.Sparsity.dense(outer.m, 2)
-
-            def eval(self, arg):
-                return [outer.cached("j", np.asarray(arg[0]).ravel())]
-
-        self._jac = Jac()
+        self._jac = self.jac_factory(name)
         return self._jac
+
+
+class LeastSquares:
+    """f(u) = 1/2 |r(p(u))|^2 for IPOPT with its exact gradient J^T r and the Gauss-Newton
+    Hessian J^T J; u = the active crack parameters over their scales."""
+
+    def __init__(self, fit, active: list[int], scale: np.ndarray, fixed: np.ndarray):
+        self.fit, self.active, self.scale, self.fixed = fit, active, scale, fixed
+        self.n = len(active)
+        self._cache: dict[tuple, np.ndarray] = {}
+        n = self.n
+        self.f = _Fn("crack_misfit", [(n, 1)], [(1, 1)], lambda u: [0.5 * self.r(u) @ self.r(u)],
+                     lambda name: _Fn(name, [(n, 1), (1, 1)], [(1, n)], lambda u, _: [(self.J(u).T @ self.r(u))[None, :]],
+                                      lambda name2: _Fn(name2, [(n, 1), (1, 1), (1, n)], [(n, n), (n, 1)],
+                                                        lambda u, *_: [self.J(u).T @ self.J(u), np.zeros((n, 1))])))  # fmt: skip
+
+    def params(self, u: np.ndarray) -> np.ndarray:
+        p = self.fixed.copy()
+        p[self.active] = np.ravel(u) * self.scale
+        return p
+
+    def _cached(self, kind: str, u: np.ndarray) -> np.ndarray:
+        """IPOPT asks for r and J at the same point several times: evaluate each once."""
+        key = (kind, *np.round(np.ravel(u), 15))
+        if key not in self._cache:
+            p = self.params(u)
+            self._cache[key] = self.fit.residual(p) if kind == "r" else self.fit.jacobian(p)[:, self.active] * self.scale
+        return self._cache[key]
+
+    def r(self, u: np.ndarray) -> np.ndarray:
+        return self._cached("r", u)
+
+    def J(self, u: np.ndarray) -> np.ndarray:
+        return self._cached("j", u)
 
 
 @dataclass(frozen=True)
 class Identification:
-    crack: dict | None
-    uncertainty: dict | None
-    residual: float
+    crack: dict | None  # x [m], depth, angle [deg] (None where not estimated)
+    uncertainty: dict | None  # one standard deviation of each estimated parameter
+    residual: float  # rms of the relative residuals at the estimate
     identifiable: bool
+    observable: dict  # per parameter: estimated and not ambiguous between starts
     starts: list[dict]
     uncracked_residual: float
+    measurement: str
 
     def as_json(self) -> dict:
         return {"crack": self.crack, "uncertainty": self.uncertainty, "residual": self.residual,
-                "identifiable": self.identifiable, "uncracked_residual": self.uncracked_residual,
+                "identifiable": self.identifiable, "observable": self.observable,
+                "uncracked_residual": self.uncracked_residual, "measurement": self.measurement,
                 "starts": self.starts}  # fmt: skip
 
 
-def identify(rotor: Rotor, meas: Measurement, noise: float = 1e-4, n_starts: int = 4) -> Identification:
-    """Estimate (x, depth) of one crack; `noise` is the relative frequency uncertainty."""
+def _angle_distance(a: float, b: float) -> float:
+    d = (a - b) % ANGLE_PERIOD
+    return min(d, ANGLE_PERIOD - d)
+
+
+def angle_observable(fit, rotor: Rotor) -> bool:
+    """Does the angle move the residuals? Probed at a generic crack (0.37 L, a/D 0.3, 45 deg):
+    one degree must change them by more than 1e-6 of what a 0.01 change of depth does."""
+    J = fit.jacobian(np.array([0.37 * rotor.length, 0.3, 45.0]))
+    return bool(np.linalg.norm(J[:, 2]) > 1e-6 * 0.01 * np.linalg.norm(J[:, 1]))
+
+
+def identify(rotor: Rotor, meas: Measurement | ResponseMeasurement, noise: float = 1e-4,
+             n_starts: int = 4) -> Identification:  # fmt: skip
+    """Estimate one crack; `noise` is the relative measurement uncertainty (of a frequency, or
+    of a response sample against its channels' RMS)."""
     L = rotor.length
     base = rotor.with_cracks(())
-    r0 = np.concatenate([(modal(base, w, len(v)).frequencies[: len(v)] - v) / v
-                         for w, v in zip(meas.speeds, meas.values, strict=True)])  # fmt: skip
+    if isinstance(meas, ResponseMeasurement) and any(sh.eccentricity for sh in base.shaft):
+        raise InputError(rotor.source, "shaft.eccentricity", "identification from a response needs the time-invariant "
+                         "model: a mass eccentricity makes it time-varying")  # fmt: skip
+    fit = FrequencyFit(base, meas) if isinstance(meas, Measurement) else ResponseFit(base, meas)
+    r0 = fit.uncracked()
     rms0 = float(np.sqrt(np.mean(r0**2)))
-    m = len(r0)
+    m = fit.m
     if rms0 <= 2.0 * noise:
-        return Identification(None, None, rms0, True, [], rms0)
-    cb = _Residual(base, meas)
-    x = ca.MX.sym("p", 2)
-    res = cb(x)
-    nlp = {"x": x, "f": 0.5 * ca.dot(res, res)}
-    opts = {"ipopt.hessian_approximation": "limited-memory", "ipopt.print_level": 0, "print_time": False,
-            "ipopt.tol": 1e-10, "ipopt.max_iter": 30, "ipopt.sb": "yes"}  # fmt: skip
-    solver = ca.nlpsol("identify", "ipopt", nlp, opts)
+        return Identification(None, None, rms0, True, {"x": False, "depth": False, "angle": False}, [], rms0, fit.kind)
+    with_angle = angle_observable(fit, base)
+    active = [0, 1, 2] if with_angle else [0, 1]
+    scale = np.array([L, 1.0, ANGLE_PERIOD])[active]
+    cb = LeastSquares(fit, active, scale, np.zeros(3))
+    u = ca.MX.sym("u", len(active))
+    opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-8,
+            "ipopt.max_iter": 30, "ipopt.sb": "yes"}  # fmt: skip
+    solver = ca.nlpsol("identify", "ipopt", {"x": u, "f": cb.f(u)}, opts)
     margin = 1e-3 * L
-    lbx, ubx = [margin, DEPTH_BOUNDS[0]], [L - margin, DEPTH_BOUNDS[1]]
+    lb = np.array([margin, DEPTH_BOUNDS[0], ANGLE_BOUNDS[0]])[active] / scale
+    ub = np.array([L - margin, DEPTH_BOUNDS[1], ANGLE_BOUNDS[1]])[active] / scale
     starts = []
-    for x0 in np.linspace(0.1, 0.9, n_starts) * L:
-        sol = solver(x0=[x0, 0.3], lbx=lbx, ubx=ubx)
-        p = np.asarray(sol["x"]).ravel()
-        starts.append({"x0": float(x0), "x": float(p[0]), "depth": float(p[1]),
-                       "rms": float(np.sqrt(2 * float(sol["f"]) / m))})  # fmt: skip
+    with warnings.catch_warnings():  # trial depths beyond a/D 0.5 warn once per evaluation
+        warnings.simplefilter("ignore", UserWarning)
+        for k, x0 in enumerate(np.linspace(0.1, 0.9, n_starts) * L):
+            a0 = (45.0, 135.0)[k % 2] if with_angle else 0.0
+            sol = solver(x0=np.array([x0, 0.3, a0])[active] / scale, lbx=lb, ubx=ub)
+            p = cb.params(np.asarray(sol["x"]).ravel())
+            starts.append({"x0": float(x0), "angle0": a0 if with_angle else None, "x": float(p[0]),
+                           "depth": float(p[1]), "angle": float(p[2] % ANGLE_PERIOD) if with_angle else None,
+                           "rms": float(np.sqrt(2 * float(sol["f"]) / m)), "iterations": solver.stats()["iter_count"]})  # fmt: skip
     starts.sort(key=lambda s: s["rms"])
     best = starts[0]
-    p = np.array([best["x"], best["depth"]])
-    J = jacobian(base, meas, p)
-    s2 = max(best["rms"] ** 2 * m / max(m - 2, 1), noise**2)
+    p = np.array([best["x"], best["depth"], best["angle"] or 0.0])
+    J = fit.jacobian(p)[:, active]
+    s2 = max(best["rms"] ** 2 * m / max(m - len(active), 1), noise**2)
     JtJ = J.T @ J
     cond = np.linalg.cond(JtJ)
-    cov = s2 * np.linalg.pinv(JtJ)
-    sd = np.sqrt(np.abs(np.diag(cov)))
-    rivals = [s for s in starts[1:] if s["rms"] <= 2 * max(best["rms"], noise) and abs(s["x"] - best["x"]) > 0.05 * L]
-    identifiable = bool(m >= 2 and cond < 1e12 and not rivals)
-    crack = {"x": best["x"], "depth": best["depth"], "angle": 0.0}
-    return Identification(crack, {"x": float(sd[0]), "depth": float(sd[1])}, best["rms"], identifiable, starts, rms0)
+    sd = np.sqrt(np.abs(np.diag(s2 * np.linalg.pinv(JtJ))))
+    rivals = [s for s in starts[1:] if s["rms"] <= 2 * max(best["rms"], noise)]
+    observable = {"x": not any(abs(s["x"] - best["x"]) > 0.05 * L for s in rivals),
+                  "depth": not any(abs(s["depth"] - best["depth"]) > 0.03 for s in rivals),
+                  "angle": with_angle and not any(_angle_distance(s["angle"], best["angle"]) > 10.0 for s in rivals)}  # fmt: skip
+    identifiable = bool(m >= len(active) and cond < 1e12 and observable["x"] and observable["depth"])
+    crack = {"x": best["x"], "depth": best["depth"], "angle": best["angle"]}
+    unc = {"x": float(sd[0]), "depth": float(sd[1]), "angle": float(sd[2]) if with_angle else None}
+    return Identification(crack, unc, best["rms"], identifiable, observable, starts, rms0, fit.kind)
+
+
+def prediction(rotor: Rotor, meas: Measurement | ResponseMeasurement, crack: dict | None) -> np.ndarray:
+    """What the model predicts for the measurement, with `crack` (as reported) or without:
+    frequencies (concatenated over speeds) or the response at the channels (nt, n_channels)."""
+    base = rotor.with_cracks(())
+    fit = FrequencyFit(base, meas) if isinstance(meas, Measurement) else ResponseFit(base, meas)
+    if crack is None:
+        r = fit.uncracked()
+    else:
+        r = fit.residual(np.array([crack["x"], crack["depth"], crack["angle"] or 0.0]))
+    if isinstance(meas, Measurement):
+        v = np.concatenate(meas.values)
+        return v * (1 + r)
+    return meas.values + r.reshape(meas.values.shape) * fit.scale
 
 
 def synthetic(rotor: Rotor, crack: Crack, speeds: list[float], n: int, noise: float, seed: int = 0) -> Measurement:
@@ -203,4 +277,15 @@ def synthetic(rotor: Rotor, crack: Crack, speeds: list[float], n: int, noise: fl
     return Measurement(list(speeds), [np.sort(v) for v in vals])
 
 
-__all__ = ["Identification", "Measurement", "identify", "load_measurement", "synthetic"]
+def synthetic_response(rotor: Rotor, crack: Crack, loads: list, channels: list[tuple[int, str]], t_end: float,
+                       dt: float, noise: float, seed: int = 0) -> ResponseMeasurement:  # fmt: skip
+    """The response of `rotor` with `crack` at `channels`, with Gaussian noise of `noise` x the
+    RMS of each channel kind (for tests and demos)."""
+    res = response(rotor.with_cracks((crack,)), loads, t_end, dt)
+    y = np.stack([res.series(node, dof) for node, dof in channels], axis=1)
+    fit = ResponseFit(rotor, ResponseMeasurement(res.t, channels, y, loads))
+    rng = np.random.default_rng(seed)
+    return ResponseMeasurement(res.t, channels, y + noise * fit.scale * rng.standard_normal(y.shape), loads)
+
+
+__all__ = ["Identification", "identify", "prediction", "synthetic", "synthetic_response"]
