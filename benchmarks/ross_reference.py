@@ -22,6 +22,13 @@ import numpy as np
 def build(path: str):
     import ross as rs
 
+    return rs.Rotor(*parts(path))
+
+
+def parts(path: str):
+    """(shaft elements, disks, bearings) of the rotor file, in ROSS."""
+    import ross as rs
+
     d = tomllib.loads(open(path).read())
     mats = {}
     for name, m in d["materials"].items():
@@ -45,7 +52,7 @@ def build(path: str):
                           cyy=b.get("czz", 0.0), cxy=b.get("cyz", 0.0), cyx=b.get("czy", 0.0))
         for b in d.get("bearing", [])
     ]  # fmt: skip
-    return rs.Rotor(shaft, disks, bearings)
+    return shaft, disks, bearings
 
 
 def lateral_modes(rotor, speed: float, n: int = 12) -> list[dict]:

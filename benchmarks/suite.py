@@ -152,33 +152,89 @@ def bench_ross(quick: bool) -> list[dict]:
     return out
 
 
-def bench_detection(quick: bool) -> list[dict]:
-    """Sweep throughput on 1 and 2 local workers (scaling), against one-by-one modal analyses;
-    identification time."""
-    from symrotor.analysis.modal import modal
-    from symrotor.detect.identify import identify, synthetic
-    from symrotor.model import Crack, load_rotor
+def _timed(fn):
+    """(seconds, value) of one call."""
+    import time
 
-    rotor = load_rotor(ROOT / "examples" / "ex52_cantilever_uncracked.toml")
+    t0 = time.perf_counter()
+    value = fn()
+    return time.perf_counter() - t0, value
+
+
+def _ross_scenarios(rotor, xs, ds) -> list[dict]:
+    """Each scenario as ROSS can take it: the cracked element and the modulus factor that adds
+    the crack's compliance c to its bending flexibility, E_eq / E = 1 / (1 + c E I / l)."""
+    from symrotor.model import Crack
+    from symrotor.model.discretize import discretize
+
     out = []
+    for x in xs:
+        for d in ds:
+            disc = discretize(rotor.with_cracks((Crack(float(x), float(d)),)))
+            e = disc.crack_element[0]
+            E, l, do1, do2, di1, di2, xi = (disc.params[e][k] for k in (0, 4, 5, 6, 7, 8, 9))
+            do, di = do1 + xi * (do2 - do1), di1 + xi * (di2 - di1)
+            inertia = np.pi / 64 * (do**4 - di**4)
+            out.append({"element": int(e), "E_factor": float(1 / (1 + disc.crack_c[0] * E * inertia / l))})
+    return out
+
+
+def bench_detection(quick: bool) -> list[dict]:
+    """Sweep throughput on 1 and 2 warm local workers (scaling), against the same scenarios one
+    by one through ROSS; identification times."""
+    import tempfile
+
+    from symrotor.detect.identify import identify, synthetic, synthetic_response
+    from symrotor.model import Crack, load_rotor
+    from symrotor.response import parse_load
+
     try:
         from symrotor.detect.sweep import sweep
     except ImportError:
         return [result("sweep skipped (pip install -e '.[sweep]')", 0.0, "-", None, None)]
-    n = 6 if quick else 12
-    xs, ds = np.linspace(0.05, 0.95, n), np.linspace(0.1, 0.5, n // 2)
-    one_by_one = best(lambda: [modal(rotor.with_cracks((Crack(x, d),)), 3000.0, 6) for x in xs[:4] for d in ds[:2]], 1) / 8
-    rates = {}
-    for w in (1, 2):
-        r = sweep(rotor, xs, ds, 3000.0, 6, workers=w, progress=False)
-        rates[w] = len(r.x) / r.seconds
-    out.append(result("sweep scenarios/s, 1 local worker (incl. cluster start)", rates[1], "1/s", None, None))
-    out.append(result("sweep scaling, 2 workers vs 1 (scenarios/s ratio; 2 = ideal)", 1 / rates[2], "s",
-                      "1 worker", 1 / rates[1]))  # fmt: skip
-    out.append(result("sweep per scenario (2 workers) vs one-by-one symrotor modal", 1 / rates[2], "s",
-                      "one-by-one modal()", one_by_one))  # fmt: skip
-    meas = synthetic(rotor, Crack(0.42, 0.35), [0.0, 3000.0], 6, 1e-4, 1)
-    out.append(result("identification (IPOPT, 4 starts, 12 frequencies)", best(lambda: identify(rotor, meas), 1), "s", None, None))
+    nm = load_rotor(NM)
+    out = []
+    n = 8 if quick else 24
+    L = nm.length
+    xs, ds = np.linspace(0.05, 0.95, n) * L, np.linspace(0.1, 0.5, n // 2)
+    res = {w: sweep(nm, xs, ds, 2000.0, 6, workers=w, progress=False) for w in (1, 2)}
+    out.append(result(f"Nelson-McVaugh sweep, {len(res[1].x)} scenarios/s, 1 warm local worker", res[1].throughput,
+                      "1/s", None, None))  # fmt: skip
+    out.append(result("sweep wall time incl. cluster start and warm-up, 2 workers", res[2].seconds, "s",
+                      "compute only", res[2].compute_seconds))  # fmt: skip
+    out.append(result("sweep scaling, 2 warm workers vs 1 (time ratio; 2 = ideal)", res[2].compute_seconds, "s",
+                      "1 worker", res[1].compute_seconds))  # fmt: skip
+    py = _ross_python()
+    if py is None:
+        out.append(result("ROSS sweep comparison skipped (set ROSS_PYTHON)", 0.0, "-", None, None))
+    else:
+        sub_x, sub_d = xs[:: max(1, n // 4)][:4], ds[:2]
+        job = {"rotor": str(NM), "speed": 2000.0, "n_modes": 6, "scenarios": _ross_scenarios(nm, sub_x, sub_d)}
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump(job, f)
+        proc = subprocess.run([py, str(ROOT / "benchmarks" / "ross_sweep.py"), f.name], capture_output=True, text=True,
+                              timeout=1800)  # fmt: skip
+        os.unlink(f.name)
+        if proc.returncode != 0:
+            out.append(result("ROSS sweep failed: " + proc.stderr.strip().splitlines()[-1][:200], 0.0, "-", None, None))
+        else:
+            ross = json.loads(proc.stdout.strip().splitlines()[-1])
+            per = ross["seconds"] / len(job["scenarios"])
+            out.append(result("sweep per scenario, 2 warm workers", 1 / res[2].throughput, "s",
+                              f"ross {ross['version']} Rotor + run_modal one by one (equivalent element)", per))  # fmt: skip
+    can = load_rotor(ROOT / "examples" / "ex52_cantilever_uncracked.toml")
+    meas = synthetic(can, Crack(0.42, 0.35), [0.0, 3000.0], 6, 1e-4, 1)
+    t, est = _timed(lambda: identify(can, meas).crack)
+    out.append(result(f"identification from 12 frequencies (4 starts): x err {abs(est['x'] - 0.42):.1e} m, "
+                      f"depth err {abs(est['depth'] - 0.35):.1e}", t, "s", None, None))  # fmt: skip
+    ss = load_rotor(ROOT / "examples" / "ex52_ss_uncracked.toml")
+    loads = [parse_load("step:5:v:1000", ss)]
+    rm = synthetic_response(ss, Crack(0.3, 0.35, 30.0), loads, [(4, "v"), (4, "w"), (9, "v"), (9, "w")], 0.004, 2e-5,
+                            0.01, seed=2)  # fmt: skip
+    t, est = _timed(lambda: identify(ss, rm, noise=0.01).crack)
+    out.append(result(f"identification from a response, 4x201 samples, 1 % noise (4 starts): x err "
+                      f"{abs(est['x'] - 0.3):.1e} m, depth err {abs(est['depth'] - 0.35):.1e}, angle err "
+                      f"{abs(est['angle'] - 30.0):.1e} deg", t, "s", None, None))  # fmt: skip
     return out
 
 

@@ -406,12 +406,13 @@ def cmd_sweep(args) -> int:
         from symrotor.output import save_figure
 
         save_figure(contour_figure(res), args.plot)
-    summary = {"out": args.out, "scenarios": len(res.x), "seconds": res.seconds, "workers": res.workers,
-               "scenarios_per_second": len(res.x) / res.seconds, "baseline": res.baseline.tolist()}  # fmt: skip
+    summary = {"out": args.out, "scenarios": len(res.x), "seconds": res.seconds, "compute_seconds": res.compute_seconds,
+               "workers": res.workers, "scenarios_per_second": res.throughput, "baseline": res.baseline.tolist()}  # fmt: skip
     if args.json:
         _emit(summary)
     else:
-        print(f"{len(res.x)} scenarios on {res.workers} workers in {res.seconds:.1f} s; wrote {args.out}")
+        print(f"{len(res.x)} scenarios on {res.workers} workers in {res.seconds:.1f} s ({res.throughput:.1f} per second "
+              f"once the workers were up); wrote {args.out}")  # fmt: skip
     return 0
 
 

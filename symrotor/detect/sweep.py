@@ -24,8 +24,14 @@ class SweepResult:
     frequencies: np.ndarray  # (n, n_modes) rad/s
     baseline: np.ndarray  # (n_modes,) uncracked, rad/s
     speed: float
-    seconds: float
+    seconds: float  # wall time, cluster start included
     workers: int
+    compute_seconds: float = float("nan")  # wall time of the tasks, after every worker is warm
+
+    @property
+    def throughput(self) -> float:
+        """Scenarios per second of the warm workers."""
+        return len(self.x) / self.compute_seconds
 
     def table(self) -> dict[str, np.ndarray]:
         cols = {"x": self.x, "depth": self.depth, "speed": np.full(len(self.x), self.speed)}
@@ -104,6 +110,9 @@ def sweep(rotor: Rotor, xs: np.ndarray, depths: np.ndarray, speed: float, n_mode
         client = Client(cluster)
     try:
         n_workers = len(client.scheduler_info()["workers"]) or workers
+        # warm every worker (imports, kernel load) so that compute_seconds is the steady rate
+        client.run(evaluate_chunk, rd, X[:1], D[:1], speed, n_modes)
+        t1 = time.perf_counter()
         parts = chunks(len(X), n_workers)
         futures = {}
         for j, s in enumerate(parts):
@@ -117,12 +126,13 @@ def sweep(rotor: Rotor, xs: np.ndarray, depths: np.ndarray, speed: float, n_mode
             out[s] = fut.result()  # kept on the client as soon as it is done
             bar.update(s.stop - s.start)
         bar.close()
+        t2 = time.perf_counter()
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
     f0 = modal(base, speed, n_modes).frequencies[:n_modes]
-    return SweepResult(X, D, out, f0, float(speed), time.perf_counter() - t0, n_workers)
+    return SweepResult(X, D, out, f0, float(speed), time.perf_counter() - t0, n_workers, t2 - t1)
 
 
 def write_parquet(result: SweepResult, path: str) -> None:
