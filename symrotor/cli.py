@@ -185,15 +185,14 @@ def cmd_static(args) -> int:
     return 0
 
 
-def write_csv(path: str, res) -> None:
-    """CSV with columns t, then n{node}_{dof} (atomic)."""
+def write_csv(path: str, t: np.ndarray, columns: list[str], table: np.ndarray) -> None:
+    """CSV with columns t, then `columns` (written atomically)."""
     from symrotor.output import atomic_path
 
-    flat = res.displacement.reshape(len(res.t), -1)
     with atomic_path(path, "--out") as tmp:
         with open(tmp, "w") as f:
-            f.write(",".join(["t"] + res.columns()) + "\n")
-            np.savetxt(f, np.column_stack([res.t, flat]), delimiter=",", fmt="%.10e")
+            f.write(",".join(["t", *columns]) + "\n")
+            np.savetxt(f, np.column_stack([t, table]), delimiter=",", fmt="%.10e")
 
 
 def cmd_response(args) -> int:
@@ -209,7 +208,7 @@ def cmd_response(args) -> int:
         _check_target(Path(args.out), "--out")
     res = response(rotor, loads, t_end, dt, args.method, args.modes, correction=args.static_correction)
     if args.out:
-        write_csv(args.out, res)
+        write_csv(args.out, res.t, res.columns(), res.displacement.reshape(len(res.t), -1))
     if args.plot:
         from symrotor.output import save_figure
         from symrotor.plots import response_figure
@@ -324,12 +323,7 @@ def _response_sensitivity(args, rotor, speed: float) -> int:
     t = np.arange(int(round(t_end / dt)) + 1) * dt
     res = response_sensitivity(rotor, loads, t, speed)
     if args.out:
-        from symrotor.output import atomic_path
-
-        with atomic_path(args.out, "--out") as tmp:
-            with open(tmp, "w") as f:
-                f.write(",".join(["t"] + res.columns()) + "\n")
-                np.savetxt(f, np.column_stack([res.t, res.table()]), delimiter=",", fmt="%.10e")
+        write_csv(args.out, res.t, res.columns(), res.table())
     ld = loads[0]
     y, dy = res.series(ld.node, ld.dof)
     if args.plot:

@@ -74,3 +74,17 @@ def test_sensitivity_cli_json():
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert len(d["modes"]) == 3 and set(d["modes"][0]["d_frequency"]) == {"x", "depth", "angle"}
+
+
+def test_symmetric_rotor_reports_the_mirror_ambiguity(example):
+    """A uniform simply supported shaft: x and L - x give the same frequencies."""
+    rotor = example("ex51_uniform_ss.toml")
+    L = rotor.length
+    meas = synthetic(rotor, Crack(0.3 * L, 0.4), [0.0], 6, noise=1e-5, seed=4)
+    res = identify(rotor, meas, noise=1e-5, n_starts=4)
+    assert res.crack is not None and not res.identifiable
+    assert not res.observable["x"] and res.observable["depth"]
+    assert min(abs(res.crack["x"] - 0.3 * L), abs(res.crack["x"] - 0.7 * L)) < 0.02 * L
+    assert abs(res.crack["depth"] - 0.4) < 0.03
+    mirrors = {round(s["x"] / L, 2) for s in res.starts if s["rms"] < 2 * max(res.residual, 1e-5)}
+    assert mirrors >= {0.3, 0.7}

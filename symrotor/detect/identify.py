@@ -144,11 +144,24 @@ class LeastSquares:
         self.fit, self.active, self.scale, self.fixed = fit, active, scale, fixed
         self.n = len(active)
         self._cache: dict[tuple, np.ndarray] = {}
-        n = self.n
-        self.f = _Fn("crack_misfit", [(n, 1)], [(1, 1)], lambda u: [0.5 * self.r(u) @ self.r(u)],
-                     lambda name: _Fn(name, [(n, 1), (1, 1)], [(1, n)], lambda u, _: [(self.J(u).T @ self.r(u))[None, :]],
-                                      lambda name2: _Fn(name2, [(n, 1), (1, 1), (1, n)], [(n, n), (n, 1)],
-                                                        lambda u, *_: [self.J(u).T @ self.J(u), np.zeros((n, 1))])))  # fmt: skip
+        self.f = _Fn("crack_misfit", [(self.n, 1)], [(1, 1)], self._value, self._gradient_function)
+
+    # CasADi asks a callback's Jacobian for a function of (inputs, nominal outputs): the
+    # gradient is a function of (u, f), the Hessian one of (u, f, g) with a zero block for f.
+    def _value(self, u: np.ndarray) -> list:
+        return [0.5 * self.r(u) @ self.r(u)]
+
+    def _gradient_function(self, name: str) -> _Fn:
+        return _Fn(name, [(self.n, 1), (1, 1)], [(1, self.n)], self._gradient, self._hessian_function)
+
+    def _gradient(self, u: np.ndarray, _f) -> list:
+        return [(self.J(u).T @ self.r(u))[None, :]]
+
+    def _hessian_function(self, name: str) -> _Fn:
+        return _Fn(name, [(self.n, 1), (1, 1), (1, self.n)], [(self.n, self.n), (self.n, 1)], self._gauss_newton)
+
+    def _gauss_newton(self, u: np.ndarray, *_) -> list:
+        return [self.J(u).T @ self.J(u), np.zeros((self.n, 1))]
 
     def params(self, u: np.ndarray) -> np.ndarray:
         p = self.fixed.copy()
