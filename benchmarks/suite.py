@@ -56,6 +56,8 @@ def bench_kernels(quick: bool) -> list[dict]:
     cas = load_kernel(tier="casadi").evaluate
     lam = lambdify_batch(symbolic_element())
     t_c = best(lambda: c(p), 5) / n * 1e9
+    buf = np.zeros((n, 9, 10, 10))
+    t_compute = best(lambda: c(p, buf), 5) / n * 1e9
     t_cas = best(lambda: cas(p), 2) / n * 1e9
     t_lam = best(lambda: lam(p), 2) / n * 1e9
     ops = read_manifest(generated_dir())["function"]["operations"]["arithmetic"]
@@ -65,8 +67,10 @@ def bench_kernels(quick: bool) -> list[dict]:
     return [
         result(f"element kernel, batched C, ns/element ({n} elements)", t_c, "ns", "numpy lambdify (cse=True)", t_lam),
         result("element kernel, batched C vs CasADi Function map", t_c, "ns", "casadi Function.map", t_cas),
-        result(f"element kernel vs operation-count bound ({ops} ops at {ghz:.2f} GHz, 1 op/cycle)", t_c, "ns",
-               "operation-count bound", bound),
+        result("element kernel compute only (output buffer reused) vs with a new output array", t_compute, "ns",
+               "new output array (7.2 kB per element)", t_c),  # fmt: skip
+        result(f"element kernel compute vs scalar operation-count bound ({ops} ops at {ghz:.2f} GHz, 1 op/cycle; "
+               f"> 1: SIMD across elements)", t_compute, "ns", "operation-count bound", bound),
     ]  # fmt: skip
 
 

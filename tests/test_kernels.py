@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import os
 import subprocess
 import sys
@@ -130,3 +131,25 @@ def test_element_params_broadcast():
     p = element_params(2e11, 8e10, 7800, [0.1, 0.2], [[0.1, 0.1], [0.2, 0.1]])
     assert p.shape == (2, 13)
     assert p[1, 6] == 0.1 and np.all(p[:, 10] == 0)
+
+
+@needs_cc
+def test_portable_and_native_builds_agree(tmp_path):
+    """SSE2 lanes (SYMROTOR_PORTABLE_KERNEL=1) and -march=native lanes, for batch sizes that
+    exercise the lane and the scalar paths. Not bit for bit: the compilers pick sin/cos or
+    sincos differently, which moves entries that cancel to zero by ~1e-29 of the largest."""
+    code = ("import sys, numpy as np; from symrotor.kernels.loader import load_kernel; from symrotor.verify import "
+            "_random_params\nnp.save(sys.stdout.buffer, np.concatenate([load_kernel(tier='c').evaluate("
+            "_random_params(n, seed=n)) for n in (1, 3, 4, 9, 64)]))")  # fmt: skip
+    outs = []
+    for flag in ("1", "0"):
+        env = _subprocess_env(tmp_path / f"cache{flag}", SYMROTOR_PORTABLE_KERNEL=flag)
+        p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, timeout=600)
+        assert p.returncode == 0, p.stderr.decode()
+        outs.append(np.load(io.BytesIO(p.stdout)))
+    assert outs[0].shape == (81, len(OUTPUTS), 10, 10)
+    assert _rel(outs[0], outs[1]) < 1e-15
+    for n in (1, 3, 4, 9, 64):  # and both equal the CasADi tier
+        p = _random_params(n, seed=n)
+        cas = load_kernel(tier="casadi").evaluate(p)
+        np.testing.assert_allclose(load_kernel(tier="c").evaluate(p), cas, rtol=0, atol=1e-12 * np.abs(cas).max())

@@ -21,6 +21,7 @@ from symrotor.derive import symbols as S
 from symrotor.derive.compose import OUTPUTS
 from symrotor.derive.source_hash import hash_files
 from symrotor.generate.element_function import FUNCTION_NAME, build, operation_count
+from symrotor.generate.lanes import LANES, lanes_body, work_size
 from symrotor.paths import templates_dir
 
 C_FILE = f"{FUNCTION_NAME}.c"
@@ -74,7 +75,10 @@ def render() -> dict[str, bytes]:
         "sz_res": f.sz_res(),
         "sz_iw": f.sz_iw(),
         "sz_w": f.sz_w(),
+        "lanes": LANES,
+        "lane_vars": [f"w{i}" for i in range(work_size(f))],
     }
+    context["lane_body"], context["zero_outputs"] = lanes_body(f, f.n_in(), sum(f.nnz_out(i) for i in range(f.n_out())))
     env = _environment()
     files = {
         C_FILE: env.get_template("element.c.jinja").render(

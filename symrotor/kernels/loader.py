@@ -13,6 +13,7 @@ import ctypes
 import hashlib
 import json
 import os
+import platform
 import shutil
 import subprocess
 import sys
@@ -85,8 +86,34 @@ def compiler() -> str | None:
     return None
 
 
+# no contraction into FMA: the lane and the scalar code then round identically, so an
+# element's matrices do not depend on its position in a batch (bit for bit)
+PORTABLE_FLAGS = ["-O3", "-fPIC", "-shared", "-fno-math-errno", "-ffp-contract=off"]
+
+
+def compile_flags() -> list[str]:
+    """Portable flags, plus -march=native (AVX/FMA for the lane code: about 2x faster than SSE2
+    here) unless SYMROTOR_PORTABLE_KERNEL=1. Native builds are keyed by the CPU's features,
+    so a cache shared between different machines never loads another CPU's library."""
+    native = os.environ.get("SYMROTOR_PORTABLE_KERNEL", "") not in ("1", "true", "yes")
+    return PORTABLE_FLAGS + (["-march=native"] if native else [])
+
+
+def cpu_fingerprint() -> str:
+    """The CPU's instruction-set features (Linux /proc/cpuinfo), else the platform's name."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.split(":")[0].strip() in ("flags", "Features"):
+                return platform.machine() + ":" + " ".join(sorted(line.split(":", 1)[1].split()))
+    except OSError:
+        pass
+    return f"{platform.machine()}:{platform.processor()}"
+
+
 def _library_path(manifest: dict) -> Path:
-    key = hashlib.sha256(json.dumps(manifest["files"], sort_keys=True).encode()).hexdigest()[:20]
+    flags = compile_flags()
+    ident = {"files": manifest["files"], "flags": flags, "cpu": cpu_fingerprint() if "-march=native" in flags else ""}
+    key = hashlib.sha256(json.dumps(ident, sort_keys=True).encode()).hexdigest()[:20]
     suffix = ".dll" if sys.platform == "win32" else ".so"
     return cache_dir() / "kernels" / key / f"{FUNCTION_NAME}{suffix}"
 
@@ -100,9 +127,12 @@ def build_library(source: Path, target: Path, cc: str) -> Path:
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     os.close(fd)
-    cmd = [cc, "-O3", "-fPIC", "-shared", "-fno-math-errno", str(source), "-o", tmp, "-lm"]
+    flags = compile_flags()
     try:
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+        proc = subprocess.run([cc, *flags, str(source), "-o", tmp, "-lm"], capture_output=True, text=True, timeout=600)
+        if proc.returncode != 0 and flags != PORTABLE_FLAGS:  # a compiler without -march=native
+            proc = subprocess.run([cc, *PORTABLE_FLAGS, str(source), "-o", tmp, "-lm"], capture_output=True, text=True,
+                                  timeout=600)  # fmt: skip
         if proc.returncode != 0:
             raise KernelError(f"compiling {source} failed:\n{proc.stderr.strip()[-2000:]}")
         digest = hashlib.sha256(Path(tmp).read_bytes()).hexdigest()
@@ -148,9 +178,13 @@ def _load_c(lib_path: Path, manifest: dict) -> Callable[[np.ndarray], np.ndarray
     batch.restype = ctypes.c_int
     batch.argtypes = [ctypes.c_longlong, ctypes.c_void_p, ctypes.c_void_p]
 
-    def evaluate(params: np.ndarray) -> np.ndarray:
+    def evaluate(params: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """`out`: a zero-filled (n, NOUT, 10, 10) buffer to reuse (its structural zeros stay)."""
         p = np.ascontiguousarray(params, dtype=np.float64).reshape(-1, NP)
-        out = np.empty((p.shape[0], NOUT, NDOF, NDOF))
+        if out is None:
+            out = np.zeros((p.shape[0], NOUT, NDOF, NDOF))  # the kernel leaves structural zeros unwritten
+        elif out.shape != (p.shape[0], NOUT, NDOF, NDOF) or out.dtype != np.float64 or not out.flags.c_contiguous:
+            raise ValueError(f"out must be a C-contiguous float64 array of shape {(p.shape[0], NOUT, NDOF, NDOF)}")
         status = batch(p.shape[0], p.ctypes.data, out.ctypes.data)
         if status:
             raise KernelError(f"element kernel returned status {status}")

@@ -1,0 +1,78 @@
+"""Straight-line C that evaluates a CasADi SX Function for several elements at once.
+
+CasADi's own code generator writes scalar code: one element per call, at about one
+arithmetic operation per cycle. Here the same algorithm (the Function's instruction list,
+after CasADi's CSE and work-variable allocation) is printed with every work variable a GCC
+vector of `LANES` doubles, so that each instruction evaluates `LANES` elements (SIMD across
+elements: SSE2 pairs on any x86-64, wider where the compiler targets it). Inputs are
+gathered from `LANES` parameter rows and outputs scattered back, so the batched entry point
+keeps its row-major layout; structurally zero outputs (more than half of the dense 10x10
+entries) are not stored, so the caller zero-fills the output buffer. Only the operations that occur in the element are supported;
+any other makes generation fail loudly.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+LANES = 4
+
+_BINARY = {ca.OP_ADD: "+", ca.OP_SUB: "-", ca.OP_MUL: "*", ca.OP_DIV: "/"}
+_LANEWISE = {ca.OP_COS: "cos", ca.OP_SIN: "sin", ca.OP_SQRT: "sqrt", ca.OP_LOG: "log", ca.OP_EXP: "exp"}
+
+
+def _const(value: float) -> str:
+    return repr(float(value))
+
+
+def lanes_body(f: ca.Function, n_params: int, n_out_values: int) -> tuple[list[str], int]:
+    """(C statements of f over vectors `w0..` of type symrotor_v, number of zero outputs not
+    stored): inputs from `p[l * n_params + k]`, outputs to `o[l * n_out_values + i * nnz + nz]`
+    for lane l."""
+    if any(f.nnz_in(i) != 1 for i in range(f.n_in())):
+        raise NotImplementedError("lane code needs scalar inputs")
+    nnz = [f.nnz_out(i) for i in range(f.n_out())]
+    offset = [sum(nnz[:i]) for i in range(len(nnz))]
+    lines, skipped = [], 0
+    zero: set[int] = set()  # work variables that hold the constant 0
+    for k in range(f.n_instructions()):
+        op = f.instruction_id(k)
+        a = f.instruction_input(k)
+        o = f.instruction_output(k)
+        if op != ca.OP_OUTPUT:
+            zero.discard(o[0])
+        if op == ca.OP_OUTPUT and a[0] in zero:
+            skipped += 1
+            continue  # structurally zero entry: the caller's buffer is zero-filled
+        if op == ca.OP_CONST and f.instruction_constant(k) == 0.0:
+            zero.add(o[0])
+        if op == ca.OP_INPUT:
+            lines.append(f"for (l = 0; l < SYMROTOR_LANES; ++l) w{o[0]}[l] = p[l * {n_params} + {a[0]}];")
+        elif op == ca.OP_OUTPUT:
+            lines.append(f"for (l = 0; l < SYMROTOR_LANES; ++l) o[l * {n_out_values} + {offset[o[0]] + o[1]}] = w{a[0]}[l];")
+        elif op == ca.OP_CONST:
+            lines.append(f"w{o[0]} = symrotor_zero + {_const(f.instruction_constant(k))};")
+        elif op in _BINARY:
+            lines.append(f"w{o[0]} = w{a[0]} {_BINARY[op]} w{a[1]};")
+        elif op == ca.OP_NEG:
+            lines.append(f"w{o[0]} = -w{a[0]};")
+        elif op == ca.OP_SQ:
+            lines.append(f"w{o[0]} = w{a[0]} * w{a[0]};")
+        elif op == ca.OP_TWICE:
+            lines.append(f"w{o[0]} = w{a[0]} + w{a[0]};")
+        elif op == ca.OP_ASSIGN:
+            lines.append(f"w{o[0]} = w{a[0]};")
+        elif op in _LANEWISE:
+            lines.append(f"for (l = 0; l < SYMROTOR_LANES; ++l) w{o[0]}[l] = {_LANEWISE[op]}(w{a[0]}[l]);")
+        else:
+            names = {getattr(ca, n): n for n in dir(ca) if n.startswith("OP_")}
+            raise NotImplementedError(f"lane code for CasADi operation {names.get(op, op)}")
+    return lines, skipped
+
+
+def work_size(f: ca.Function) -> int:
+    """Number of work variables: every one is written by some instruction before it is read."""
+    return 1 + max(f.instruction_output(k)[0] for k in range(f.n_instructions()) if f.instruction_id(k) != ca.OP_OUTPUT)
+
+
+__all__ = ["LANES", "lanes_body", "work_size"]
