@@ -19,6 +19,7 @@ from symrotor.model import Rotor, load_rotor
 from symrotor.output import save_figure, write_text
 from symrotor.paths import examples_dir
 from symrotor.response import Load, response
+from symrotor.threads import limited_blas
 
 
 @dataclass(frozen=True)
@@ -194,6 +195,7 @@ def write_report(rows: list[dict], out: Path) -> str:
     return text
 
 
+@limited_blas
 def reproduce(out: Path, progress: bool = True) -> list[dict]:
     from tqdm import tqdm
 

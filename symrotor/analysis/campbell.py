@@ -9,6 +9,7 @@ import numpy as np
 from symrotor.analysis.modal import eigen, modes_from_eigen
 from symrotor.assemble import assemble_system
 from symrotor.model import Rotor
+from symrotor.threads import limited_blas
 
 
 @dataclass(frozen=True)
@@ -62,6 +63,7 @@ def crossings(speeds: np.ndarray, freq: np.ndarray) -> list[float]:
     return out
 
 
+@limited_blas
 def campbell(rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool = False) -> CampbellResult:
     """Track the lowest `n_modes` modes over `speeds` [rad/s]."""
     system = assemble_system(rotor)

@@ -17,6 +17,7 @@ import scipy.sparse.linalg as spla
 from symrotor.analysis.state import state_matrices
 from symrotor.assemble import NDN, System, assemble_system
 from symrotor.model import Rotor
+from symrotor.threads import limited_blas
 
 DENSE_LIMIT = 1200  # state size up to which dense LAPACK is used
 
@@ -207,6 +208,7 @@ def modes_from_eigen(system: System, eig: Eigen, n_modes: int | None = None) -> 
     return out[:n_modes] if n_modes else out
 
 
+@limited_blas
 def modal(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) -> ModalResult:
     """Damped modes of the rotor at `speed` [rad/s] (default: the rotor file's speed)."""
     system = assemble_system(rotor)

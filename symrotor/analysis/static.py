@@ -9,6 +9,7 @@ import scipy.sparse.linalg as spla
 
 from symrotor.assemble import NDN, System, assemble_system, dof_index
 from symrotor.model import DOF_NAMES, Rotor
+from symrotor.threads import limited_blas
 
 
 class FreeMotionError(ValueError):
@@ -100,6 +101,7 @@ def solve_static(system: System, force: np.ndarray) -> np.ndarray:
     return system.expand(np.asarray(u))
 
 
+@limited_blas
 def static(rotor: Rotor, forces: list[tuple[int, str, float]]) -> StaticResult:
     """Static deflection under point loads [(node, dof, amplitude N or N m), ...]."""
     system = assemble_system(rotor)

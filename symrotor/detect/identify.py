@@ -31,6 +31,7 @@ from symrotor.detect.response_sensitivity import response_sensitivity
 from symrotor.detect.sensitivity import sensitivity
 from symrotor.model import DOF_NAMES, Crack, InputError, Rotor
 from symrotor.response.solve import response
+from symrotor.threads import limited_blas
 
 DEPTH_BOUNDS = (0.02, 0.6)
 ANGLE_BOUNDS = (-90.0, 270.0)  # deg: 1.5 periods, so that every angle is interior
@@ -63,9 +64,15 @@ class FrequencyFit:
         r = _cracked(self.rotor, p)
         return self._relative([modal(r, w, len(v)).frequencies for w, v in self._pairs()])
 
-    def jacobian(self, p: np.ndarray) -> np.ndarray:
+    def residual_and_jacobian(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Both from one eigen-decomposition (with left vectors) per speed."""
         r = _cracked(self.rotor, p)
-        return np.vstack([sensitivity(r, w, len(v)).derivative[: len(v)] / v[:, None] for w, v in self._pairs()])
+        sens = [(sensitivity(r, w, len(v)), v) for w, v in self._pairs()]
+        J = np.vstack([s.derivative[: len(v)] / v[:, None] for s, v in sens])
+        return self._relative([s.frequencies for s, _ in sens]), J
+
+    def jacobian(self, p: np.ndarray) -> np.ndarray:
+        return self.residual_and_jacobian(p)[1]
 
 
 GROUPS = {"v": 0, "w": 0, "beta": 1, "gamma": 1, "phi": 2}  # channels sharing one scale
@@ -99,10 +106,13 @@ class ResponseFit:
         rs = response_sensitivity(_cracked(self.rotor, p), self.meas.loads, self.meas.t, params=())
         return self._relative(self._pick(rs.displacement))
 
-    def jacobian(self, p: np.ndarray) -> np.ndarray:
+    def residual_and_jacobian(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         rs = response_sensitivity(_cracked(self.rotor, p), self.meas.loads, self.meas.t)
         d = np.stack([rs.derivative[:, n, k, :] for n, k in self.index], axis=1)  # (nt, nch, 3)
-        return (d / self.scale[None, :, None]).reshape(-1, 3)
+        return self._relative(self._pick(rs.displacement)), (d / self.scale[None, :, None]).reshape(-1, 3)
+
+    def jacobian(self, p: np.ndarray) -> np.ndarray:
+        return self.residual_and_jacobian(p)[1]
 
 
 class _Fn(ca.Callback):
@@ -143,7 +153,7 @@ class LeastSquares:
     def __init__(self, fit, active: list[int], scale: np.ndarray, fixed: np.ndarray):
         self.fit, self.active, self.scale, self.fixed = fit, active, scale, fixed
         self.n = len(active)
-        self._cache: dict[tuple, np.ndarray] = {}
+        self._cache: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self.f = _Fn("crack_misfit", [(self.n, 1)], [(1, 1)], self._value, self._gradient_function)
 
     # CasADi asks a callback's Jacobian for a function of (inputs, nominal outputs): the
@@ -168,19 +178,20 @@ class LeastSquares:
         p[self.active] = np.ravel(u) * self.scale
         return p
 
-    def _cached(self, kind: str, u: np.ndarray) -> np.ndarray:
-        """IPOPT asks for r and J at the same point several times: evaluate each once."""
-        key = (kind, *np.round(np.ravel(u), 15))
+    def _evaluate(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """IPOPT asks for r, then J, at the same point (several times): both come from one
+        evaluation (the Jacobian's eigen-decomposition or differentiated response yields r)."""
+        key = tuple(np.round(np.ravel(u), 15))
         if key not in self._cache:
-            p = self.params(u)
-            self._cache[key] = self.fit.residual(p) if kind == "r" else self.fit.jacobian(p)[:, self.active] * self.scale
+            r, J = self.fit.residual_and_jacobian(self.params(u))
+            self._cache[key] = (r, J[:, self.active] * self.scale)
         return self._cache[key]
 
     def r(self, u: np.ndarray) -> np.ndarray:
-        return self._cached("r", u)
+        return self._evaluate(u)[0]
 
     def J(self, u: np.ndarray) -> np.ndarray:
-        return self._cached("j", u)
+        return self._evaluate(u)[1]
 
 
 @dataclass(frozen=True)
@@ -213,6 +224,7 @@ def angle_observable(fit, rotor: Rotor) -> bool:
     return bool(np.linalg.norm(J[:, 2]) > 1e-6 * 0.01 * np.linalg.norm(J[:, 1]))
 
 
+@limited_blas
 def identify(rotor: Rotor, meas: Measurement | ResponseMeasurement, noise: float = 1e-4,
              n_starts: int = 4) -> Identification:  # fmt: skip
     """Estimate one crack; `noise` is the relative measurement uncertainty (of a frequency, or

@@ -28,6 +28,7 @@ from symrotor.model import DOF_NAMES, Rotor
 from symrotor.response.crack_models import is_time_varying
 from symrotor.response.forcing import Load, build_forcing
 from symrotor.response.lti import evaluate_particular, expm_balanced, initial_state, particular
+from symrotor.threads import limited_blas
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,7 @@ class ResponseSensitivity:
         return np.moveaxis(self.derivative, 3, 1).reshape(nt, -1)
 
 
+@limited_blas
 def response_sensitivity(rotor: Rotor, loads: list[Load], t: np.ndarray, speed: float | None = None,
                          params: tuple[int, ...] = (0, 1, 2)) -> ResponseSensitivity:  # fmt: skip
     """Response at the uniformly spaced times t (t[0] = 0) and its derivatives w.r.t. the crack

@@ -24,6 +24,7 @@ from symrotor.assemble import assemble_system, element_free_positions
 from symrotor.compliance import _F
 from symrotor.derive.compose import NDOF, OUTPUTS
 from symrotor.model import Rotor
+from symrotor.threads import limited_blas
 
 PARAMS = ("x", "depth", "angle")
 _KERNEL_INPUTS = (9, 10, 11)  # xi, c, theta
@@ -126,6 +127,7 @@ def oscillating(eig, n_modes: int | None) -> list[int]:
     return keep[:n_modes] if n_modes else keep
 
 
+@limited_blas
 def sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) -> Sensitivity:
     """d(damped frequency)/d(crack x, depth, angle) of every mode at `speed`."""
     if not rotor.crack:

@@ -22,6 +22,7 @@ from symrotor.analysis.modal import eigen
 from symrotor.analysis.state import state_matrices
 from symrotor.detect.sensitivity import PARAMS, global_derivatives, oscillating, state_derivatives
 from symrotor.model import Rotor
+from symrotor.threads import limited_blas
 
 
 @dataclass(frozen=True)
@@ -45,6 +46,7 @@ class ShapeSensitivity:
                                                     self.shapes, self.derivative, strict=True)]}  # fmt: skip
 
 
+@limited_blas
 def shape_sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) -> ShapeSensitivity:
     """d(mode shape)/d(crack x, depth, angle) of the lowest `n_modes` oscillating modes."""
     if not rotor.crack:

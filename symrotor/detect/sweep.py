@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from symrotor.model import Crack, Rotor
+from symrotor.threads import limited_blas
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,7 @@ class SweepResult:
         return cols
 
 
+@limited_blas
 def evaluate_chunk(rotor_dict: dict, xs: np.ndarray, depths: np.ndarray, speed: float, n_modes: int,
                    fault_file: str | None = None) -> np.ndarray:  # fmt: skip
     """Frequencies (len(xs), n_modes) of the rotor with one crack at each (x, depth).

@@ -18,6 +18,7 @@ from symrotor.response.crack_models import is_time_varying, time_varying
 from symrotor.response.forcing import Forcing, Load, build_forcing
 from symrotor.response.lti import full_response, initial_state, state_force
 from symrotor.response.reduce import ModalBasis, modal_response, select
+from symrotor.threads import limited_blas
 
 
 @dataclass(frozen=True)
@@ -99,6 +100,7 @@ def static_correction(system: System, basis: ModalBasis, forcing: Forcing, t: np
     return out
 
 
+@limited_blas
 def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: str = "full",
              modes: int | None = None, correction: bool = False, speed: float | None = None) -> ResponseResult:  # fmt: skip
     """Time response to `loads` on [0, t_end] sampled every dt [s].
