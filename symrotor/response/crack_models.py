@@ -18,6 +18,7 @@ Breathing (stiffness only; mass keeps the open-crack value):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -27,6 +28,16 @@ from symrotor.model import Rotor
 N_SAMPLES = 5  # harmonics 0, 2 theta, 4 theta
 
 
+def angle_basis(theta: float) -> np.ndarray:
+    """[1, cos 2t, sin 2t, cos 4t, sin 4t] at theta [rad]."""
+    return np.array([1.0, np.cos(2 * theta), np.sin(2 * theta), np.cos(4 * theta), np.sin(4 * theta)])
+
+
+def angle_basis_derivative(theta: float) -> np.ndarray:
+    """d/d theta of `angle_basis` (exact)."""
+    return np.array([0.0, -2 * np.sin(2 * theta), 2 * np.cos(2 * theta), -4 * np.sin(4 * theta), 4 * np.cos(4 * theta)])
+
+
 @dataclass(frozen=True)
 class AngleSeries:
     """Dense free-DOF matrices as a trigonometric series in theta: X = sum c_k(theta) X_k."""
@@ -34,21 +45,29 @@ class AngleSeries:
     coeffs: np.ndarray  # (5, n, n): [a0, a1, b1, a2, b2]
 
     def at(self, theta: float) -> np.ndarray:
-        c = self.coeffs
-        return c[0] + c[1] * np.cos(2 * theta) + c[2] * np.sin(2 * theta) + c[3] * np.cos(4 * theta) + c[4] * np.sin(4 * theta)
+        return np.tensordot(angle_basis(theta), self.coeffs, axes=1)
 
     @staticmethod
     def from_samples(samples: list[np.ndarray]) -> AngleSeries:
         th = np.arange(N_SAMPLES) * np.pi / N_SAMPLES
-        basis = np.stack([np.ones(N_SAMPLES), np.cos(2 * th), np.sin(2 * th), np.cos(4 * th), np.sin(4 * th)], axis=1)
+        basis = np.stack([angle_basis(x) for x in th])
         S = np.stack(samples)  # (5, n, n)
         coef = np.linalg.solve(basis, S.reshape(N_SAMPLES, -1)).reshape(S.shape)
         return AngleSeries(coef)
 
 
+# The fixed matrices every time-varying matrix is a weighted sum of (`TimeVarying.parts`):
+# M_0..M_4, G_0..G_4, K_0..K_4 (the angle series), Me_cos, Me_sin, C, K_uncracked.
+_M, _G, _K = slice(0, 5), slice(5, 10), slice(10, 15)
+_ME_COS, _ME_SIN, _C, _KU = 15, 16, 17, 18
+N_PARTS = 19
+
+
 @dataclass(frozen=True)
 class TimeVarying:
-    """Everything needed to evaluate M(t), Cs(t), K(t) on the free DOFs.
+    """Everything needed to evaluate M(t), Cs(t), K(t) on the free DOFs, each as a weighted
+    sum of fixed matrices (`parts`) with scalar weights of time (`weights`), so that a modal
+    basis can project the parts once.
 
     The angle series run in the crack's turn since t = 0 (`offset`); breathing uses the
     crack's absolute angle `theta_abs` + offset.
@@ -68,13 +87,12 @@ class TimeVarying:
     theta_abs: float  # rad, the (first) crack's angle at t = 0
     crack_dofs: np.ndarray | None  # free-DOF positions of gamma1, gamma2, beta1, beta2
 
-    @property
-    def mean(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(M, Cs, K) averaged over a turn (the crack's angle, when it turns; M_e averages out):
-        the system whose modes span the reduced model."""
-        if self.rotating:
-            return self.M.coeffs[0], self.speed * self.G.coeffs[0] + self.C, self.K.coeffs[0]
-        return self.M.at(0.0), self.speed * self.G.at(0.0) + self.C, self.K.at(0.0)
+    @cached_property
+    def parts(self) -> np.ndarray:
+        """(N_PARTS, n, n): the fixed matrices of `weights`."""
+        ku = self.K_uncracked if self.K_uncracked is not None else np.zeros_like(self.C)
+        return np.concatenate([self.M.coeffs, self.G.coeffs, self.K.coeffs,
+                               np.stack([self.Me_cos, self.Me_sin, self.C, ku])])  # fmt: skip
 
     def offset(self, t: float) -> float:
         return self.speed * t if self.rotating else 0.0
@@ -90,20 +108,40 @@ class TimeVarying:
         curvature = np.cos(th) * (g2 - g1) - np.sin(th) * (b2 - b1)
         return 1.0 if curvature > 0 else 0.0
 
-    def matrices(self, t: float, e: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(M(t), Cs(t) = W G + C + M'(t), K(t)) dense on the free DOFs."""
+    def weights(self, t: float, e: np.ndarray | None = None) -> np.ndarray:
+        """(3, N_PARTS): M(t), Cs(t) = W G + C + M'(t), K(t) as weights of `parts`.
+
+        M = M(theta) + 2 (Me_cos cos W t + Me_sin sin W t); M' is exact: W dM/dtheta from the
+        series when the crack turns, plus the eccentricity terms' derivative."""
         th = self.offset(t)
         W = self.speed
         c, s = np.cos(W * t), np.sin(W * t)
-        M = self.M.at(th) + 2 * (self.Me_cos * c + self.Me_sin * s)
-        Mdot = 2 * W * (-self.Me_cos * s + self.Me_sin * c)
+        b = angle_basis(th)
+        w = np.zeros((3, N_PARTS))
+        w[0, _M], w[0, _ME_COS], w[0, _ME_SIN] = b, 2 * c, 2 * s
+        w[1, _G], w[1, _C], w[1, _ME_COS], w[1, _ME_SIN] = W * b, 1.0, -2 * W * s, 2 * W * c
         if self.rotating:
-            h = 1e-6
-            Mdot = Mdot + (self.M.at(th + h) - self.M.at(th - h)) / (2 * h) * W
-        K = self.K.at(th)
-        if self.K_uncracked is not None and self.model != "open":
-            K = self.K_uncracked + self.open_fraction(t, e) * (K - self.K_uncracked)
-        return M, W * self.G.at(th) + self.C + Mdot, K
+            w[1, _M] = W * angle_basis_derivative(th)
+        f = self.open_fraction(t, e) if self.K_uncracked is not None and self.model != "open" else 1.0
+        w[2, _K], w[2, _KU] = f * b, (1.0 - f) if self.K_uncracked is not None else 0.0
+        return w
+
+    def mean_weights(self) -> np.ndarray:
+        """(3, N_PARTS): (M, Cs, K) averaged over a turn (the crack's angle, when it turns;
+        M_e averages out; K of the open crack): the system whose modes span the reduced model."""
+        b = np.eye(5)[0] if self.rotating else angle_basis(0.0)
+        w = np.zeros((3, N_PARTS))
+        w[0, _M], w[1, _G], w[1, _C], w[2, _K] = b, self.speed * b, 1.0, b
+        return w
+
+    @property
+    def mean(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return tuple(np.tensordot(w, self.parts, axes=1) for w in self.mean_weights())
+
+    def matrices(self, t: float, e: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(M(t), Cs(t), K(t)) dense on the free DOFs."""
+        parts = self.parts
+        return tuple(np.tensordot(w, parts, axes=1) for w in self.weights(t, e))
 
 
 def is_time_varying(rotor: Rotor) -> bool:

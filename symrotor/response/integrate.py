@@ -51,21 +51,30 @@ def full_time_varying(tv: TimeVarying, forcing: Forcing, t: np.ndarray, x0: np.n
 
 def reduced_time_varying(tv: TimeVarying, basis: ModalBasis, forcing: Forcing, t: np.ndarray,
                          u0: np.ndarray, w_ref: float) -> np.ndarray:  # fmt: skip
-    """Real states (len(t), 2 n_free) of the kept modes with the time-varying parts projected."""
+    """Real states (len(t), 2 n_free) of the kept modes with the time-varying parts projected.
+
+    Every time-varying matrix is a weighted sum of fixed parts X_i (`TimeVarying.weights`),
+    so each part is projected once: with dM = sum dw_M,i X_i (dw: weights minus the mean's),
+        E = I + sum (dw_M,i Pa_i + dw_C,i Pb_i),   J = Lambda + sum (dw_M,i Pc_i - dw_K,i Pb_i),
+    Pa = Lv^T X Re + Le^T X Rv, Pb = Le^T X Re, Pc = Lv^T X Rv (v: velocity rows, e:
+    displacement rows); a substep then costs N x N work, not n x n."""
     free = tv.system.free
     n = len(free)
-    M0, C0, K0 = tv.mean
     R, L, lam = basis.R, basis.L, basis.lam
-    Rv, Re = R[:n], R[n:]
+    Rv, Re, Lv, Le = R[:n], R[n:], L[:n], L[n:]
     N = basis.size
+    parts = tv.parts
+    Pa = np.einsum("ap,iab,bq->ipq", Lv, parts, Re) + np.einsum("ap,iab,bq->ipq", Le, parts, Rv)
+    Pb = np.einsum("ap,iab,bq->ipq", Le, parts, Re)
+    Pc = np.einsum("ap,iab,bq->ipq", Lv, parts, Rv)
+    w0 = tv.mean_weights()
+    eye, Lam = np.eye(N), np.diag(lam)
 
     def system_at(time: float, u: np.ndarray):
-        q = np.real(R @ u)
-        M, Cs, K = tv.matrices(time, q[n:])
-        dM, dC, dK = M - M0, Cs - C0, K - K0
-        E = np.eye(N) + L.T @ np.vstack([dM @ Re, dM @ Rv + dC @ Re])
-        J = np.diag(lam) - L.T @ np.vstack([-dM @ Rv, dK @ Re])
-        b = L[n:].T @ forcing.at(np.array([time]))[0][free]
+        dw = tv.weights(time, np.real(Re @ u)) - w0
+        E = eye + np.tensordot(dw[0], Pa, axes=1) + np.tensordot(dw[1], Pb, axes=1)
+        J = Lam + np.tensordot(dw[0], Pc, axes=1) - np.tensordot(dw[2], Pb, axes=1)
+        b = Le.T @ forcing.at(np.array([time]))[0][free]
         return E, J, b
 
     dt = float(t[1] - t[0])
