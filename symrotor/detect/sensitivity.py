@@ -127,14 +127,19 @@ def oscillating(eig, n_modes: int | None) -> list[int]:
     return keep[:n_modes] if n_modes else keep
 
 
-@limited_blas
-def sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) -> Sensitivity:
-    """d(damped frequency)/d(crack x, depth, angle) of every mode at `speed`."""
+def at_crack(rotor: Rotor, speed: float | None, left: bool):
+    """(speed, system, derivative matrices, eigen-decomposition) for the sensitivities."""
     if not rotor.crack:
         raise ValueError("the rotor has no [[crack]]: sensitivities are taken at a crack")
     w = rotor.speed if speed is None else speed
     system, dmat = global_derivatives(rotor)
-    eig = eigen(system, w)
+    return w, system, dmat, eigen(system, w, left=left)
+
+
+@limited_blas
+def sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) -> Sensitivity:
+    """d(damped frequency)/d(crack x, depth, angle) of every mode at `speed`."""
+    w, system, dmat, eig = at_crack(rotor, speed, left=True)
     nf = len(system.free)
     keep = oscillating(eig, n_modes)
     M_diag = system.M.diagonal()

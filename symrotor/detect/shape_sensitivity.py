@@ -18,9 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from symrotor.analysis.modal import eigen
 from symrotor.analysis.state import state_matrices
-from symrotor.detect.sensitivity import PARAMS, global_derivatives, oscillating, state_derivatives
+from symrotor.detect.sensitivity import PARAMS, at_crack, oscillating, state_derivatives
 from symrotor.model import Rotor
 from symrotor.threads import limited_blas
 
@@ -49,11 +48,7 @@ class ShapeSensitivity:
 @limited_blas
 def shape_sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) -> ShapeSensitivity:
     """d(mode shape)/d(crack x, depth, angle) of the lowest `n_modes` oscillating modes."""
-    if not rotor.crack:
-        raise ValueError("the rotor has no [[crack]]: sensitivities are taken at a crack")
-    w = rotor.speed if speed is None else speed
-    system, dmat = global_derivatives(rotor)
-    eig = eigen(system, w, left=False)
+    w, system, dmat, eig = at_crack(rotor, speed, left=False)
     A, B = (x.toarray() for x in state_matrices(system, w))
     nf, n = len(system.free), 2 * len(system.free)
     dAB = [state_derivatives(dmat, j, w) for j in range(3)]
