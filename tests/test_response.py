@@ -90,7 +90,7 @@ def test_time_varying_path_agrees_with_time_invariant_when_eps_zero():
     d["speed"] = 0.0  # a 'rotating' crack at rest with cos(0) = fully open: the same system
     tv = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.006, 2e-5, "full")
     assert tv.time_varying and not lti.time_varying
-    assert rel(tv.series(4, "v"), lti.series(4, "v")) < 2e-3
+    assert rel(tv.series(4, "v"), lti.series(4, "v")) < 2e-4  # Gauss-Legendre: 5e-5 (Newmark had 9e-4)
     # reduced: the basis is the turn-averaged system, the rest is projected; with every mode
     # the projection is exact, with 8 coordinates it is close
     tv_all = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.006, 2e-5, "reduced", modes=10_000)
@@ -106,6 +106,34 @@ def test_eccentricity_couples_torsion():
     d["shaft"][0]["eccentricity"] = 1e-3
     res = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.01, 2e-5, "full")
     assert np.abs(res.series(4, "phi")).max() > 0.0
+
+
+def test_time_varying_integrator_is_fourth_order():
+    """Full-order Gauss-Legendre against the exact solution of the same (time-invariant)
+    system with 1, 2 and 4 substeps per sample, the sample step resolving the highest mode
+    (62 000 rad/s; w h = 0.8 at one substep): halving the step divides the error by ~16."""
+    from symrotor.assemble import assemble_system
+    from symrotor.response import integrate
+    from symrotor.response.crack_models import time_varying
+    from symrotor.response.forcing import build_forcing
+    from symrotor.response.lti import full_response, initial_state
+
+    d = ss_shaft(4, speed=0.0).to_dict()
+    d["crack"] = [{"x": 0.5, "depth": 0.3, "model": "cosine", "frame": "rotating"}]  # at rest: fully open
+    rotor = Rotor.from_dict(d)
+    system = assemble_system(rotor)
+    forcing = build_forcing(system, [Load("step", 3, "v", 1.0)], rotor)
+    dt = 0.8 / 62216.9
+    t = np.arange(101) * dt
+    nf = len(system.free)
+    exact = full_response(system, forcing, t, 0.0)[:, nf:]
+    q0 = initial_state(system, forcing)
+    x0 = np.concatenate([q0[nf:], q0[:nf]])
+    tv = time_varying(rotor, 0.0)
+    w1 = integrate.H_OMEGA / dt * (1 - 1e-9)  # a reference frequency that gives one substep
+    assert [integrate.substeps(dt, w1 * m) for m in (1, 2, 4)] == [1, 2, 4]
+    err = [rel(integrate.full_time_varying(tv, forcing, t, x0, w1 * m), exact) for m in (1, 2, 4)]
+    assert err[0] / err[1] > 12 and err[1] / err[2] > 12 and err[2] > 1e-10, err
 
 
 def test_rotating_crack_modulates_the_response():

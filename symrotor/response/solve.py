@@ -155,7 +155,7 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
         ecc = any(s.eccentricity for s in rotor.shaft)
         basis = select(eig, modes) if modes else default_basis(system, eig, forcing, ecc)
         w_ref = float(np.abs(basis.lam).max())
-        method_name = "Newmark average acceleration" if method == "full" else "trapezoidal (modal)"
+        method_name = "Gauss-Legendre 2-stage, order 4" + ("" if method == "full" else " (modal)")
         notes["integrator"] = {"method": method_name, "substeps_per_sample": integrate.substeps(dt, w_ref),
                                "max_omega_h": integrate.H_OMEGA}  # fmt: skip
         if method == "full":
