@@ -1,7 +1,8 @@
 """symrotor — dynamics of rotor-bearing systems with cracked shafts.
 
 Pipeline: derive (SymPy) -> generate (CasADi, C) -> kernels (compiled, loaded) -> model
-(rotor files) -> assemble -> modal / reduce -> response -> reproduce. Heavy stages are
+(rotor files) -> assemble -> modal / reduce -> response -> reproduce, and detect (crack
+sensitivities, identification, sweeps). Heavy stages are
 imported lazily, so `import symrotor` is cheap and never re-derives anything.
 """
 
@@ -20,6 +21,8 @@ _LAZY = {
     "static": "symrotor.analysis.static",
     "campbell": "symrotor.analysis.campbell",
     "response": "symrotor.response",
+    "sensitivity": "symrotor.detect.sensitivity",
+    "identify": "symrotor.detect.identify",
 }
 
 

@@ -1,2 +1,8 @@
-"""Beyond the paper: crack sensitivities (exact, through the CasADi kernels and left/right
-eigenvectors) and crack identification from measured natural frequencies (IPOPT)."""
+"""Beyond the paper: exact crack sensitivities of frequencies, mode shapes and time responses
+(through the CasADi kernels), crack identification from measured frequencies or a measured
+response (IPOPT), and crack sweeps on Dask.
+
+    sensitivity.sensitivity, shape_sensitivity.shape_sensitivity,
+    response_sensitivity.response_sensitivity, identify.identify, measured.load_measured,
+    sweep.sweep
+"""
