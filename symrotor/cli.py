@@ -394,7 +394,17 @@ def cmd_sweep(args) -> int:
         raise InputError("--out", args.out, "expected a .parquet file")
     _check_target(Path(args.out), "--out")
     speed = rotor.speed if args.speed is None else parse_float(args.speed, "--speed")
-    res = sweep(rotor, xs, ds, speed, args.modes or 6, args.scheduler, args.workers, progress=not args.json)
+    load = None
+    if args.force:
+        from symrotor.assemble import assemble_system, dof_index
+        from symrotor.response import parse_load
+
+        load = parse_load(args.force, rotor)
+        if load.kind == "impulse":
+            raise InputError("--force", args.force, "a sweep's response feature needs a step (static) or harmonic load")
+        if dof_index(load.node, load.dof) not in set(assemble_system(rotor.with_cracks(())).free.tolist()):
+            raise InputError("--force", args.force, f"node {load.node} {load.dof} is held by a support")
+    res = sweep(rotor, xs, ds, speed, args.modes or 6, args.scheduler, args.workers, progress=not args.json, load=load)
     write_parquet(res, args.out)
     if args.plot:
         from symrotor.output import save_figure
@@ -402,6 +412,8 @@ def cmd_sweep(args) -> int:
         save_figure(contour_figure(res), args.plot)
     summary = {"out": args.out, "scenarios": len(res.x), "seconds": res.seconds, "compute_seconds": res.compute_seconds,
                "workers": res.workers, "scenarios_per_second": res.throughput, "baseline": res.baseline.tolist()}  # fmt: skip
+    if res.feature is not None:
+        summary["feature"] = {"column": res.feature_name, "uncracked": res.feature_baseline}
     if args.json:
         _emit(summary)
     else:
@@ -506,6 +518,8 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--speed")
     sw.add_argument("--modes", type=int, default=None, help="frequencies per scenario (default 6)")
     sw.add_argument("--scheduler", help="address of a running distributed scheduler (default: a local cluster)")
+    sw.add_argument("--force", help="step|harmonic:NODE:DOF:AMP[:FREQ]: also the static deflection or the "
+                    "steady-state amplitude at that DOF (column static_n{node}_{dof} or amp_n{node}_{dof})")
     sw.add_argument("--workers", type=int, default=2, help="local cluster size")
     sw.add_argument("--out", required=True, help="FILE.parquet")
     sw.add_argument("--plot", help="contour PNG of the first frequency's change")

@@ -42,3 +42,54 @@ def test_sweep_cli_writes_parquet_and_plot(tmp_path):
     t = pq.read_table(out).to_pydict()
     assert set(t) == {"x", "depth", "speed", "f1", "f2", "f3"} and len(t["x"]) == 6
     assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_sweep_response_features_match_independent_solutions(example):
+    """Static deflection (against `static`) and steady-state harmonic amplitude (against the
+    state-space particular solution) at the loaded DOF, per scenario."""
+    from symrotor.analysis.state import state_matrices
+    from symrotor.analysis.static import static
+    from symrotor.assemble import assemble_system, dof_index
+    from symrotor.response import parse_load
+    from symrotor.response.forcing import build_forcing
+    from symrotor.response.lti import particular
+
+    rotor = example("ex52_cantilever_uncracked.toml")
+    xs, ds = np.array([0.2, 0.6]), np.array([0.3])
+    step = parse_load("step:12:v:1000", rotor)
+    res = sweep(rotor, xs, ds, 3000.0, 2, workers=1, progress=False, load=step)
+    assert res.feature_name == "static_n12_v" and res.feature.shape == (2,)
+    for k in range(2):
+        cracked = rotor.with_cracks((Crack(res.x[k], res.depth[k]),))
+        direct = static(cracked, [(12, "v", 1000.0)]).displacement[11, 0]
+        assert res.feature[k] == pytest.approx(direct, rel=1e-9)
+        assert abs(res.feature[k]) > abs(res.feature_baseline)  # a crack softens the cantilever
+    harm = parse_load("harmonic:12:w:1000:300", rotor)
+    res = sweep(rotor, xs, ds, 3000.0, 2, workers=1, progress=False, load=harm)
+    assert res.feature_name == "amp_n12_w"
+    for k in range(2):
+        system = assemble_system(rotor.with_cracks((Crack(res.x[k], res.depth[k]),)))
+        A, B = state_matrices(system, 3000.0)
+        _, h = particular(system, build_forcing(system, [harm], rotor), 3000.0, A, B)
+        nf = len(system.free)
+        at = int(np.flatnonzero(system.free == dof_index(12, "w"))[0])
+        assert res.feature[k] == pytest.approx(abs(h[0][0][nf + at]), rel=1e-9)
+
+
+def test_sweep_cli_force_feature_and_bad_force(tmp_path):
+    out, png = tmp_path / "s.parquet", tmp_path / "s.png"
+    base = [sys.executable, "-m", "symrotor.cli", "sweep", str(EXAMPLES / "ex52_ss_uncracked.toml"), "--crack-x",
+            "0.2:0.8:2", "--depth", "0.3:0.3:1", "--modes", "2", "--workers", "1", "--out", str(out)]  # fmt: skip
+    p = subprocess.run([*base, "--force", "step:6:v:1000", "--plot", str(png), "--json"], capture_output=True, text=True,
+                       timeout=600)  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert d["feature"]["column"] == "static_n6_v" and d["feature"]["uncracked"] > 0
+    t = pq.read_table(out).to_pydict()
+    assert set(t) == {"x", "depth", "speed", "f1", "f2", "static_n6_v"}
+    assert all(v > d["feature"]["uncracked"] for v in t["static_n6_v"])
+    out.unlink()
+    for force, needle in (("impulse:6:v:1", "step (static) or harmonic"), ("step:1:v:1", "held by a support")):
+        p = subprocess.run([*base, "--force", force], capture_output=True, text=True, timeout=600)
+        assert p.returncode == 2 and needle in p.stderr, p.stderr
+        assert not out.exists()

@@ -77,28 +77,32 @@ class StaticResult:
 TORSION = "torsion (phi)"
 
 
+def static_dofs(system: System, force: np.ndarray) -> np.ndarray:
+    """Free-DOF mask of the unknowns of a static solve: all free DOFs, or, for a rotor free only
+    in torsion under a load with no net torque, all but the first node's twist (phi = 0 there,
+    the reference). Raises FreeMotionError for any other free rigid-body motion."""
+    free = free_motions(system)
+    mask = np.ones(len(system.free), bool)
+    if free == [TORSION] and abs(force[4::NDN].sum()) <= 1e-12 * max(np.abs(force).max(), 1e-300):
+        mask[np.flatnonzero(system.free % NDN == 4)[0]] = False
+        return mask
+    check_held(system)
+    return mask
+
+
 def solve_static(system: System, force: np.ndarray) -> np.ndarray:
     """All-DOF displacement for an all-DOF force vector (constrained entries ignored).
 
     A rotor free only in torsion (no torsional support, as on most bearings) is solved for a
     load with no net torque by taking the twist at the first node as the reference (phi = 0).
     """
-    free = free_motions(system)
-    if free == [TORSION] and abs(force[4::NDN].sum()) <= 1e-12 * max(np.abs(force).max(), 1e-300):
-        keep = system.free[system.free != int(system.free[system.free % NDN == 4][0])]
-        Kf = system.K[keep][:, keep].tocsc()
-        u = spla.spsolve(Kf, force[keep])
-        out = np.zeros(system.ndof)
-        out[keep] = u
-        if not np.all(np.isfinite(out)):
-            raise FreeMotionError("the stiffness matrix is singular for this load")
-        return out
-    check_held(system)
-    Kf = system.reduced("K").tocsc()
-    u = spla.spsolve(Kf, force[system.free])
+    keep = system.free[static_dofs(system, force)]
+    u = spla.spsolve(system.K[keep][:, keep].tocsc(), force[keep])
     if not np.all(np.isfinite(u)):
         raise FreeMotionError("the stiffness matrix is singular for this load")
-    return system.expand(np.asarray(u))
+    out = np.zeros(system.ndof)
+    out[keep] = u
+    return out
 
 
 @limited_blas

@@ -28,6 +28,9 @@ class SweepResult:
     seconds: float  # wall time, cluster start included
     workers: int
     compute_seconds: float = float("nan")  # wall time of the tasks, after every worker is warm
+    feature: np.ndarray | None = None  # (n,) response at the loaded DOF [m or rad], with a load
+    feature_name: str | None = None  # its column: static_n{node}_{dof} or amp_n{node}_{dof}
+    feature_baseline: float | None = None  # the feature of the uncracked rotor
 
     @property
     def throughput(self) -> float:
@@ -38,13 +41,22 @@ class SweepResult:
         cols = {"x": self.x, "depth": self.depth, "speed": np.full(len(self.x), self.speed)}
         for j in range(self.frequencies.shape[1]):
             cols[f"f{j + 1}"] = self.frequencies[:, j]
+        if self.feature is not None:
+            cols[self.feature_name] = self.feature
         return cols
 
 
 @limited_blas
+def feature_name(load) -> str:
+    """Column of the response feature of a step (static deflection) or harmonic (amplitude) load."""
+    return f"{'static' if load.kind == 'step' else 'amp'}_n{load.node}_{load.dof}"
+
+
 def evaluate_chunk(rotor_dict: dict, xs: np.ndarray, depths: np.ndarray, speed: float, n_modes: int,
-                   fault_file: str | None = None) -> np.ndarray:  # fmt: skip
-    """Frequencies (len(xs), n_modes) of the rotor with one crack at each (x, depth).
+                   fault_file: str | None = None, load=None) -> np.ndarray:  # fmt: skip
+    """Frequencies (len(xs), n_modes) of the rotor with one crack at each (x, depth); with a
+    `load` (step or harmonic Load) one more column: the static deflection, or the steady-state
+    amplitude |u| of (K - w^2 M + i w (W G + C)) u = F, at the loaded DOF.
 
     `fault_file` is a fault-injection hook for testing resilience: when given and absent, the
     worker creates it and exits abruptly (as a crashed machine would).
@@ -54,8 +66,8 @@ def evaluate_chunk(rotor_dict: dict, xs: np.ndarray, depths: np.ndarray, speed: 
         os._exit(17)
     from symrotor.analysis.modal import eigen_pencil, modes_from_eigen
     from symrotor.analysis.state import pencil
-    from symrotor.analysis.static import free_motion_counts
-    from symrotor.assemble import assemble_system, element_free_positions
+    from symrotor.analysis.static import free_motion_counts, static_dofs
+    from symrotor.assemble import assemble_system, dof_index, element_free_positions
     from symrotor.kernels import element_batch
     from symrotor.model.discretize import discretize
 
@@ -69,7 +81,12 @@ def evaluate_chunk(rotor_dict: dict, xs: np.ndarray, depths: np.ndarray, speed: 
     rows = np.vstack([dz.params[e] for dz, e in zip(discs, elems, strict=True)])
     new = element_batch(rows)
     old = element_batch(base.disc.params[elems])
-    out = np.full((len(xs), n_modes), np.nan)
+    out = np.full((len(xs), n_modes + (load is not None)), np.nan)
+    if load is not None:
+        at = int(np.flatnonzero(base.free == dof_index(load.node, load.dof))[0])
+        F = np.zeros(len(base.free))
+        F[at] = load.amplitude
+        keep = static_dofs(base, base.expand(F)) if load.kind == "step" else None
     for k, e in enumerate(elems):
         a_i, f_i = element_free_positions(base, int(e))
         M, G, K = M0.copy(), G0.copy(), K0.copy()
@@ -80,6 +97,13 @@ def evaluate_chunk(rotor_dict: dict, xs: np.ndarray, depths: np.ndarray, speed: 
         eig = eigen_pencil(A, B, left=False, n_rigid=n_rigid)
         f = [m.frequency for m in modes_from_eigen(base, eig, n_modes)]
         out[k, : len(f)] = f
+        if load is not None and load.kind == "step":
+            u = np.linalg.solve(K[np.ix_(keep, keep)], F[keep])
+            out[k, n_modes] = u[np.flatnonzero(keep) == at][0]
+        elif load is not None:
+            om = load.frequency
+            Z = K - om * om * M + 1j * om * (speed * G + C0)
+            out[k, n_modes] = abs(np.linalg.solve(Z, F)[at])
     return out
 
 
@@ -88,10 +112,28 @@ def chunks(n: int, workers: int, min_size: int = 4) -> list[slice]:
     return [slice(i, min(i + size, n)) for i in range(0, n, size)]
 
 
+def uncracked_feature(rotor_dict: dict, speed: float, load) -> float:
+    """The response feature of the uncracked rotor (as `evaluate_chunk` computes it)."""
+    from symrotor.analysis.static import solve_static
+    from symrotor.assemble import assemble_system, dof_index
+
+    base = assemble_system(Rotor.from_dict(rotor_dict))
+    i = dof_index(load.node, load.dof)
+    F = np.zeros(base.ndof)
+    F[i] = load.amplitude
+    if load.kind == "step":
+        return float(solve_static(base, F)[i])
+    om = load.frequency
+    Mf, Gf, Kf, Cf = (base.reduced(k).toarray() for k in ("M", "G", "K", "C"))
+    Z = Kf - om * om * Mf + 1j * om * (speed * Gf + Cf)
+    return float(abs(np.linalg.solve(Z, F[base.free])[int(np.flatnonzero(base.free == i)[0])]))
+
+
 def sweep(rotor: Rotor, xs: np.ndarray, depths: np.ndarray, speed: float, n_modes: int = 6,
           scheduler: str | None = None, workers: int = 2, progress: bool = True,
-          fault_file: str | None = None) -> SweepResult:  # fmt: skip
-    """Frequencies over the grid xs x depths (every pair) on Dask."""
+          fault_file: str | None = None, load=None) -> SweepResult:  # fmt: skip
+    """Frequencies over the grid xs x depths (every pair) on Dask; with a step or harmonic
+    `load`, also the response at its DOF (`evaluate_chunk`)."""
     import time
 
     from distributed import Client, LocalCluster, as_completed
@@ -113,15 +155,15 @@ def sweep(rotor: Rotor, xs: np.ndarray, depths: np.ndarray, speed: float, n_mode
     try:
         n_workers = len(client.scheduler_info()["workers"]) or workers
         # warm every worker (imports, kernel load) so that compute_seconds is the steady rate
-        client.run(evaluate_chunk, rd, X[:1], D[:1], speed, n_modes)
+        client.run(evaluate_chunk, rd, X[:1], D[:1], speed, n_modes, None, load)
         t1 = time.perf_counter()
         parts = chunks(len(X), n_workers)
         futures = {}
         for j, s in enumerate(parts):
-            fut = client.submit(evaluate_chunk, rd, X[s], D[s], speed, n_modes, fault_file if j == 0 else None,
+            fut = client.submit(evaluate_chunk, rd, X[s], D[s], speed, n_modes, fault_file if j == 0 else None, load,
                                 pure=False, retries=2, key=f"symrotor-sweep-{j}-{os.getpid()}-{time.time_ns()}")  # fmt: skip
             futures[fut] = s
-        out = np.full((len(X), n_modes), np.nan)
+        out = np.full((len(X), n_modes + (load is not None)), np.nan)
         bar = tqdm(total=len(X), desc="sweep", unit="scenario", disable=not progress)
         for fut in as_completed(list(futures)):
             s = futures[fut]
@@ -134,7 +176,10 @@ def sweep(rotor: Rotor, xs: np.ndarray, depths: np.ndarray, speed: float, n_mode
         if cluster is not None:
             cluster.close()
     f0 = modal(base, speed, n_modes).frequencies[:n_modes]
-    return SweepResult(X, D, out, f0, float(speed), time.perf_counter() - t0, n_workers, t2 - t1)
+    feat: tuple = (None, None, None)
+    if load is not None:
+        feat = (out[:, n_modes], feature_name(load), float(uncracked_feature(rd, speed, load)))
+    return SweepResult(X, D, out[:, :n_modes], f0, float(speed), time.perf_counter() - t0, n_workers, t2 - t1, *feat)
 
 
 def write_parquet(result: SweepResult, path: str) -> None:
@@ -149,17 +194,35 @@ def write_parquet(result: SweepResult, path: str) -> None:
 
 
 def contour_figure(result: SweepResult, mode: int = 0):
+    """Change of mode `mode`'s frequency [%] over position and depth; with a response feature,
+    its change [%] beside it."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     xs, ds = np.unique(result.x), np.unique(result.depth)
-    Z = (result.frequencies[:, mode] / result.baseline[mode] - 1).reshape(len(xs), len(ds)) * 100
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    cs = ax.contourf(xs, ds, Z.T, levels=20, cmap="viridis")
-    fig.colorbar(cs, ax=ax, label=f"change of mode {mode + 1} frequency [%]")
-    ax.set_xlabel("crack position x [m]")
-    ax.set_ylabel("crack depth a/D")
-    ax.set_title(f"Crack sweep at {result.speed:g} rad/s")
+    panels = [((result.frequencies[:, mode] / result.baseline[mode] - 1) * 100,
+               f"change of mode {mode + 1} frequency [%]")]  # fmt: skip
+    if result.feature is not None:
+        panels.append((100 * (result.feature / result.feature_baseline - 1), f"change of {result.feature_name} [%]"))
+    fig, axes = plt.subplots(1, len(panels), figsize=(7 * len(panels), 4.5), squeeze=False)
+    for ax, (z, label) in zip(axes[0], panels, strict=True):
+        Z = z.reshape(len(xs), len(ds))
+        if len(xs) > 1 and len(ds) > 1:
+            cs = ax.contourf(xs, ds, Z.T, levels=20, cmap="viridis")
+            fig.colorbar(cs, ax=ax, label=label)
+            ax.set_xlabel("crack position x [m]")
+            ax.set_ylabel("crack depth a/D")
+        else:  # a one-dimensional grid: lines (one per depth, or one per position)
+            by_x = len(xs) > 1 or len(ds) == 1
+            for j in range(len(ds) if by_x else len(xs)):
+                ax.plot(xs if by_x else ds, Z[:, j] if by_x else Z[j, :], "o-",
+                        label=f"a/D = {ds[j]:g}" if by_x else f"x = {xs[j]:g} m")  # fmt: skip
+            ax.set_xlabel("crack position x [m]" if by_x else "crack depth a/D")
+            ax.set_ylabel(label)
+            ax.legend(fontsize=8)
+            ax.grid(alpha=0.3)
+        ax.set_title(f"Crack sweep at {result.speed:g} rad/s")
+    fig.tight_layout()
     return fig
