@@ -18,6 +18,7 @@ import casadi as ca
 LANES = 4
 
 _BINARY = {ca.OP_ADD: "+", ca.OP_SUB: "-", ca.OP_MUL: "*", ca.OP_DIV: "/"}
+_UNARY = {ca.OP_NEG: "-{0}", ca.OP_SQ: "{0} * {0}", ca.OP_TWICE: "{0} + {0}", ca.OP_ASSIGN: "{0}"}
 _LANEWISE = {ca.OP_COS: "cos", ca.OP_SIN: "sin", ca.OP_SQRT: "sqrt", ca.OP_LOG: "log", ca.OP_EXP: "exp"}
 
 
@@ -54,14 +55,8 @@ def lanes_body(f: ca.Function, n_params: int, n_out_values: int) -> tuple[list[s
             lines.append(f"w{o[0]} = symrotor_zero + {_const(f.instruction_constant(k))};")
         elif op in _BINARY:
             lines.append(f"w{o[0]} = w{a[0]} {_BINARY[op]} w{a[1]};")
-        elif op == ca.OP_NEG:
-            lines.append(f"w{o[0]} = -w{a[0]};")
-        elif op == ca.OP_SQ:
-            lines.append(f"w{o[0]} = w{a[0]} * w{a[0]};")
-        elif op == ca.OP_TWICE:
-            lines.append(f"w{o[0]} = w{a[0]} + w{a[0]};")
-        elif op == ca.OP_ASSIGN:
-            lines.append(f"w{o[0]} = w{a[0]};")
+        elif op in _UNARY:
+            lines.append(f"w{o[0]} = " + _UNARY[op].format(f"w{a[0]}") + ";")
         elif op in _LANEWISE:
             lines.append(f"for (l = 0; l < SYMROTOR_LANES; ++l) w{o[0]}[l] = {_LANEWISE[op]}(w{a[0]}[l]);")
         else:
