@@ -46,12 +46,29 @@ class SweepResult:
         return cols
 
 
-@limited_blas
 def feature_name(load) -> str:
     """Column of the response feature of a step (static deflection) or harmonic (amplitude) load."""
     return f"{'static' if load.kind == 'step' else 'amp'}_n{load.node}_{load.dof}"
 
 
+def response_feature(load, system, M: np.ndarray, G: np.ndarray, K: np.ndarray, C: np.ndarray, speed: float) -> float:
+    """The response at the loaded DOF from free-DOF matrices: static deflection for a step
+    (with `static_dofs`' reference for a rotor free in torsion), steady-state amplitude |u| of
+    (K - w^2 M + i w (W G + C)) u = F for a harmonic load."""
+    from symrotor.analysis.static import static_dofs
+    from symrotor.assemble import dof_index
+
+    at = int(np.flatnonzero(system.free == dof_index(load.node, load.dof))[0])
+    F = np.zeros(len(system.free))
+    F[at] = load.amplitude
+    if load.kind == "step":
+        keep = static_dofs(system, system.expand(F))
+        return float(np.linalg.solve(K[np.ix_(keep, keep)], F[keep])[np.flatnonzero(keep) == at][0])
+    om = load.frequency
+    return float(abs(np.linalg.solve(K - om * om * M + 1j * om * (speed * G + C), F)[at]))
+
+
+@limited_blas
 def evaluate_chunk(rotor_dict: dict, xs: np.ndarray, depths: np.ndarray, speed: float, n_modes: int,
                    fault_file: str | None = None, load=None) -> np.ndarray:  # fmt: skip
     """Frequencies (len(xs), n_modes) of the rotor with one crack at each (x, depth); with a
@@ -66,8 +83,8 @@ def evaluate_chunk(rotor_dict: dict, xs: np.ndarray, depths: np.ndarray, speed: 
         os._exit(17)
     from symrotor.analysis.modal import eigen_pencil, modes_from_eigen
     from symrotor.analysis.state import pencil
-    from symrotor.analysis.static import free_motion_counts, static_dofs
-    from symrotor.assemble import assemble_system, dof_index, element_free_positions
+    from symrotor.analysis.static import free_motion_counts
+    from symrotor.assemble import assemble_system, element_free_positions
     from symrotor.kernels import element_batch
     from symrotor.model.discretize import discretize
 
@@ -82,11 +99,6 @@ def evaluate_chunk(rotor_dict: dict, xs: np.ndarray, depths: np.ndarray, speed: 
     new = element_batch(rows)
     old = element_batch(base.disc.params[elems])
     out = np.full((len(xs), n_modes + (load is not None)), np.nan)
-    if load is not None:
-        at = int(np.flatnonzero(base.free == dof_index(load.node, load.dof))[0])
-        F = np.zeros(len(base.free))
-        F[at] = load.amplitude
-        keep = static_dofs(base, base.expand(F)) if load.kind == "step" else None
     for k, e in enumerate(elems):
         a_i, f_i = element_free_positions(base, int(e))
         M, G, K = M0.copy(), G0.copy(), K0.copy()
@@ -97,13 +109,8 @@ def evaluate_chunk(rotor_dict: dict, xs: np.ndarray, depths: np.ndarray, speed: 
         eig = eigen_pencil(A, B, left=False, n_rigid=n_rigid)
         f = [m.frequency for m in modes_from_eigen(base, eig, n_modes)]
         out[k, : len(f)] = f
-        if load is not None and load.kind == "step":
-            u = np.linalg.solve(K[np.ix_(keep, keep)], F[keep])
-            out[k, n_modes] = u[np.flatnonzero(keep) == at][0]
-        elif load is not None:
-            om = load.frequency
-            Z = K - om * om * M + 1j * om * (speed * G + C0)
-            out[k, n_modes] = abs(np.linalg.solve(Z, F)[at])
+        if load is not None:
+            out[k, n_modes] = response_feature(load, base, M, G, K, C0, speed)
     return out
 
 
@@ -114,19 +121,10 @@ def chunks(n: int, workers: int, min_size: int = 4) -> list[slice]:
 
 def uncracked_feature(rotor_dict: dict, speed: float, load) -> float:
     """The response feature of the uncracked rotor (as `evaluate_chunk` computes it)."""
-    from symrotor.analysis.static import solve_static
-    from symrotor.assemble import assemble_system, dof_index
+    from symrotor.assemble import assemble_system
 
     base = assemble_system(Rotor.from_dict(rotor_dict))
-    i = dof_index(load.node, load.dof)
-    F = np.zeros(base.ndof)
-    F[i] = load.amplitude
-    if load.kind == "step":
-        return float(solve_static(base, F)[i])
-    om = load.frequency
-    Mf, Gf, Kf, Cf = (base.reduced(k).toarray() for k in ("M", "G", "K", "C"))
-    Z = Kf - om * om * Mf + 1j * om * (speed * Gf + Cf)
-    return float(abs(np.linalg.solve(Z, F[base.free])[int(np.flatnonzero(base.free == i)[0])]))
+    return response_feature(load, base, *(base.reduced(k).toarray() for k in ("M", "G", "K", "C")), speed)
 
 
 def sweep(rotor: Rotor, xs: np.ndarray, depths: np.ndarray, speed: float, n_modes: int = 6,
