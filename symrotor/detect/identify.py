@@ -30,6 +30,7 @@ from symrotor.detect.measured import Measurement, ResponseMeasurement
 from symrotor.detect.response_sensitivity import response_sensitivity
 from symrotor.detect.sensitivity import sensitivity
 from symrotor.model import DOF_NAMES, Crack, InputError, Rotor
+from symrotor.response.crack_models import is_time_varying
 from symrotor.response.solve import response
 from symrotor.threads import limited_blas
 
@@ -113,6 +114,12 @@ class ResponseFit:
 
     def jacobian(self, p: np.ndarray) -> np.ndarray:
         return self.residual_and_jacobian(p)[1]
+
+
+def fit_for(rotor: Rotor, meas: Measurement | ResponseMeasurement) -> FrequencyFit | ResponseFit:
+    """The residual model of a measurement, on the uncracked `rotor`."""
+    base = rotor.with_cracks(())
+    return FrequencyFit(base, meas) if isinstance(meas, Measurement) else ResponseFit(base, meas)
 
 
 class _Fn(ca.Callback):
@@ -230,17 +237,16 @@ def identify(rotor: Rotor, meas: Measurement | ResponseMeasurement, noise: float
     """Estimate one crack; `noise` is the relative measurement uncertainty (of a frequency, or
     of a response sample against its channels' RMS)."""
     L = rotor.length
-    base = rotor.with_cracks(())
-    if isinstance(meas, ResponseMeasurement) and any(sh.eccentricity for sh in base.shaft):
+    fit = fit_for(rotor, meas)
+    if isinstance(meas, ResponseMeasurement) and is_time_varying(fit.rotor):
         raise InputError(rotor.source, "shaft.eccentricity", "identification from a response needs the time-invariant "
                          "model: a mass eccentricity makes it time-varying")  # fmt: skip
-    fit = FrequencyFit(base, meas) if isinstance(meas, Measurement) else ResponseFit(base, meas)
     r0 = fit.uncracked()
     rms0 = float(np.sqrt(np.mean(r0**2)))
     m = fit.m
     if rms0 <= 2.0 * noise:
         return Identification(None, None, rms0, True, {"x": False, "depth": False, "angle": False}, [], rms0, fit.kind)
-    with_angle = angle_observable(fit, base)
+    with_angle = angle_observable(fit, fit.rotor)
     active = [0, 1, 2] if with_angle else [0, 1]
     scale = np.array([L, 1.0, ANGLE_PERIOD])[active]
     cb = LeastSquares(fit, active, scale, np.zeros(3))
@@ -282,8 +288,7 @@ def identify(rotor: Rotor, meas: Measurement | ResponseMeasurement, noise: float
 def prediction(rotor: Rotor, meas: Measurement | ResponseMeasurement, crack: dict | None) -> np.ndarray:
     """What the model predicts for the measurement, with `crack` (as reported) or without:
     frequencies (concatenated over speeds) or the response at the channels (nt, n_channels)."""
-    base = rotor.with_cracks(())
-    fit = FrequencyFit(base, meas) if isinstance(meas, Measurement) else ResponseFit(base, meas)
+    fit = fit_for(rotor, meas)
     if crack is None:
         r = fit.uncracked()
     else:
