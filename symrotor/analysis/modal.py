@@ -192,20 +192,26 @@ def whirl(shape: np.ndarray, M_diag: np.ndarray | None = None) -> str:
     return "forward" if fwd > bwd else "backward"
 
 
+def oscillating(eig: Eigen, n_modes: int | None = None) -> list[int]:
+    """Indices of the eigenvalues with Im lambda > 0 (one per conjugate pair; real ones are
+    overdamped), lowest damped frequency first, at most `n_modes`."""
+    keep = [i for i, lam in enumerate(eig.lam) if lam.imag > 1e-9 * max(abs(lam), 1.0)]
+    keep.sort(key=lambda i: eig.lam[i].imag)
+    return keep[:n_modes] if n_modes else keep
+
+
 def modes_from_eigen(system: System, eig: Eigen, n_modes: int | None = None) -> list[Mode]:
     """One Mode per conjugate pair (Im lambda > 0; real eigenvalues = overdamped, skipped)."""
     nf = len(system.free)
     M_diag = system.M.diagonal()
     out = []
-    for i, lam in enumerate(eig.lam):
-        if lam.imag <= 1e-9 * max(abs(lam), 1.0):
-            continue
+    for i in oscillating(eig, n_modes):
+        lam = eig.lam[i]
         shape = system.expand(eig.R[nf:, i])
         wd = float(lam.imag)
         re = 0.0 if abs(lam.real) < 1e-11 * abs(lam) else float(lam.real)  # round-off of undamped modes
         out.append(Mode(wd, -re / abs(lam) + 0.0, -2 * np.pi * re / wd + 0.0, whirl(shape, M_diag), shape))  # + 0.0: no -0
-    out.sort(key=lambda m: m.frequency)
-    return out[:n_modes] if n_modes else out
+    return out
 
 
 @limited_blas

@@ -18,7 +18,7 @@ from functools import lru_cache
 import numpy as np
 from scipy import integrate
 
-from symrotor.analysis.modal import eigen, whirl
+from symrotor.analysis.modal import eigen, oscillating, whirl
 from symrotor.analysis.state import pencil
 from symrotor.assemble import assemble_system, element_free_positions
 from symrotor.compliance import _F
@@ -118,13 +118,6 @@ def global_derivatives(rotor: Rotor, crack: int = 0) -> tuple[object, dict[str, 
 def state_derivatives(dmat: dict[str, list[np.ndarray]], j: int, speed: float) -> tuple[np.ndarray, np.ndarray]:
     """(dA, dB) of the state pencil w.r.t. crack parameter j: the pencil is linear in (M, W G, K)."""
     return pencil(dmat["M"][j], speed * dmat["G"][j], dmat["K"][j])
-
-
-def oscillating(eig, n_modes: int | None) -> list[int]:
-    """Indices of the eigenvalues with Im lambda > 0, lowest first (one per conjugate pair)."""
-    keep = [i for i, lam in enumerate(eig.lam) if lam.imag > 1e-9 * max(abs(lam), 1.0)]
-    keep.sort(key=lambda i: eig.lam[i].imag)
-    return keep[:n_modes] if n_modes else keep
 
 
 def at_crack(rotor: Rotor, speed: float | None, left: bool):

@@ -18,8 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from symrotor.analysis.modal import oscillating
 from symrotor.analysis.state import state_matrices
-from symrotor.detect.sensitivity import PARAMS, at_crack, oscillating, state_derivatives
+from symrotor.detect.sensitivity import PARAMS, at_crack, state_derivatives
 from symrotor.model import Rotor
 from symrotor.threads import limited_blas
 

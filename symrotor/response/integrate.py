@@ -4,7 +4,7 @@ onto kept complex modes.
 Both paths write the system as P(t) x' = Q(t) x + r(t) and take 2-stage Gauss-Legendre steps
 (the implicit Runge-Kutta method of order 4; A-stable, no numerical damping, and for
 x' = i w x its amplification is the (2,2) Pade approximant of e^{i w h}: phase error
-(w h)^4 / 4320 per radian). The step h = dt / m is chosen so that h * w_ref <= H_OMEGA = 0.39
+(w h)^4 / 4320 per radian). The step h = dt / m is chosen so that h * w_ref <= H_OMEGA = 0.1
 (w_ref: the highest natural frequency of the modes the load excites, at most 3x the lowest):
 the phase error per radian is 2e-8 at w_ref and 2e-4 at 10 w_ref, where the trapezoidal rule
 at the former w h = 0.02 had 3.3e-5 and 3.3e-3. Measured on Figs 5-6 against a converged
