@@ -304,14 +304,12 @@ def _response_sensitivity(args, rotor, speed: float) -> int:
     from symrotor.detect.response_sensitivity import response_sensitivity
     from symrotor.response import parse_load
     from symrotor.response.crack_models import is_time_varying
+    from symrotor.response.solve import sample_times
 
     loads = [parse_load(f, rotor) for f in args.force]
     if args.t_end is None or args.dt is None:
         raise InputError("--t-end" if args.t_end is None else "--dt", "", "needed with --force")
-    t_end = parse_float(args.t_end, "--t-end", positive=True)
-    dt = parse_float(args.dt, "--dt", positive=True)
-    if dt > t_end:
-        raise InputError("--dt", args.dt, f"is larger than --t-end {args.t_end}")
+    t = sample_times(parse_float(args.t_end, "--t-end", positive=True), parse_float(args.dt, "--dt", positive=True))
     if is_time_varying(rotor):
         raise InputError(args.rotor, "crack", "time-response sensitivities need the time-invariant model "
                          "(an open crack in the inertial frame, no eccentricity)")  # fmt: skip
@@ -320,7 +318,6 @@ def _response_sensitivity(args, rotor, speed: float) -> int:
             from symrotor.output import _check_target
 
             _check_target(Path(getattr(args, opt)), f"--{opt}")
-    t = np.arange(int(round(t_end / dt)) + 1) * dt
     res = response_sensitivity(rotor, loads, t, speed)
     if args.out:
         write_csv(args.out, res.t, res.columns(), res.table())

@@ -100,15 +100,8 @@ def static_correction(system: System, basis: ModalBasis, forcing: Forcing, t: np
     return out
 
 
-@limited_blas
-def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: str = "full",
-             modes: int | None = None, correction: bool = False, speed: float | None = None) -> ResponseResult:  # fmt: skip
-    """Time response to `loads` on [0, t_end] sampled every dt [s].
-
-    method: "full" (exact discretization of the state-space model; a Radau integrator when the
-    system is time-varying) or "reduced" (complex modal reduction with `modes` complex
-    coordinates, default: the modes spanning the forcing spectrum).
-    """
+def sample_times(t_end: float, dt: float) -> np.ndarray:
+    """0, dt, ..., t_end [s], checked: both > 0, dt <= t_end, at most 2e6 samples."""
     if not (np.isfinite(t_end) and t_end > 0):
         raise InputError("--t-end", str(t_end), "must be > 0")
     if not (np.isfinite(dt) and dt > 0):
@@ -118,10 +111,22 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
     n_steps = int(round(t_end / dt))
     if n_steps > 2_000_000:
         raise InputError("--dt", str(dt), f"gives {n_steps} samples; at most 2e6")
+    return np.arange(n_steps + 1) * dt
+
+
+@limited_blas
+def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: str = "full",
+             modes: int | None = None, correction: bool = False, speed: float | None = None) -> ResponseResult:  # fmt: skip
+    """Time response to `loads` on [0, t_end] sampled every dt [s].
+
+    method: "full" (exact discretization of the state-space model; Gauss-Legendre steps when the
+    system is time-varying) or "reduced" (complex modal reduction with `modes` complex
+    coordinates, default: the modes spanning the forcing spectrum).
+    """
+    t = sample_times(t_end, dt)
     if method not in ("full", "reduced"):
         raise InputError("--method", method, "expected 'full' or 'reduced'")
     w = rotor.speed if speed is None else speed
-    t = np.arange(n_steps + 1) * dt
     t0 = time.process_time()
     vel = None
     system = assemble_system(rotor)
