@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from symrotor.analysis.modal import state_operator
 from symrotor.analysis.state import state_matrices
 from symrotor.analysis.static import solve_static
 from symrotor.detect.sensitivity import PARAMS, global_derivatives, state_derivatives
@@ -67,7 +68,7 @@ def response_sensitivity(rotor: Rotor, loads: list[Load], t: np.ndarray, speed: 
     nf, nt = len(system.free), len(t)
     As, Bs = state_matrices(system, w)
     A, B = As.toarray(), Bs.toarray()
-    S = -np.linalg.solve(A, B)
+    S = state_operator(As, Bs)
     dt = float(t[1] - t[0]) if nt > 1 else 0.0
     qc, harm = particular(system, forcing, w, As, Bs)
     qp = evaluate_particular(qc, harm, t)

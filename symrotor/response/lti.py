@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 
+from symrotor.analysis.modal import state_operator
 from symrotor.analysis.state import state_matrices
 from symrotor.analysis.static import solve_static
 from symrotor.assemble import System
@@ -71,7 +72,7 @@ def full_response(system: System, forcing: Forcing, t: np.ndarray, speed: float)
     A, B = state_matrices(system, speed)
     nf = len(system.free)
     dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
-    S = -np.linalg.solve(A.toarray(), B.toarray())
+    S = state_operator(A, B)
     Phi = expm_balanced(S * dt)
     qc, harm = particular(system, forcing, speed, A, B)
     qp = evaluate_particular(qc, harm, t)
