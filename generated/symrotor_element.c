@@ -4,7 +4,7 @@
  *
  * The cracked Timoshenko rotor-shaft element of Mohiuddin & Khulief (2002), derived with
  * sympy 1.14.0, generated with casadi 3.8.2.
- * Derivation hash: 17298e45777d6ee48ab5d1540ca932417d76c70671809af6e00165bc65b58f0f
+ * Derivation hash: 4f5878bad5fd5f81649f103e6ef2c6be8d8e4fc464b5909183a8d36f3b5b91ec
  *
  * symrotor_element(arg, res, iw, w, mem): CasADi calling convention, one element.
  * Parameters (arg[k] points to one double), in this order:
@@ -7984,5 +7984,5 @@ CASADI_SYMBOL_EXPORT int symrotor_element_layout(int* np, int* nout, int* nnz) {
 
 /* The derivation hash these kernels were generated from. */
 CASADI_SYMBOL_EXPORT const char* symrotor_element_derivation_hash(void) {
-  return "17298e45777d6ee48ab5d1540ca932417d76c70671809af6e00165bc65b58f0f";
+  return "4f5878bad5fd5f81649f103e6ef2c6be8d8e4fc464b5909183a8d36f3b5b91ec";
 }

@@ -11,10 +11,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 import scipy.sparse as sps
 
-from symrotor.kernels import element_batch
-from symrotor.model import DOF_NAMES, Discretization, Rotor, discretize
-
-NDN = 5  # DOFs per node
+from symrotor.kernels import element_batch, group_sums
+from symrotor.model import Discretization, Rotor, discretize
+from symrotor.spec import DOF_NAMES, ELEMENT, NDN, dof_position
 
 
 @dataclass(frozen=True)
@@ -60,6 +59,11 @@ def dof_index(node: int, dof: str | int) -> int:
     return NDN * (node - 1) + d
 
 
+def dof_mask(system: System, name: str) -> np.ndarray:
+    """Boolean mask over the free DOFs: those that are DOF `name` of some node."""
+    return system.free % NDN == dof_position(name)
+
+
 def element_dofs(n_el: int) -> np.ndarray:
     """(n_el, 10) global DOF indices of each element."""
     return NDN * np.arange(n_el)[:, None] + np.arange(2 * NDN)[None, :]
@@ -97,22 +101,20 @@ def assemble_elements(mats: dict[str, np.ndarray], rotor: Rotor, disc: Discretiz
     """Global system from evaluated element matrices plus disks, bearings and supports."""
     n_nodes = disc.n_elements + 1
     ndof = NDN * n_nodes
-    M = scatter(mats["Mt"] + mats["Mr"] + mats["Mphi"], ndof)
-    K = scatter(mats["Ke"] + mats["Ks"] + mats["Kphi"], ndof)
-    G = scatter(mats["G"], ndof)
-    Me_cos = scatter(mats["Me_cos"], ndof)
-    Me_sin = scatter(mats["Me_sin"], ndof)
+    g = {k: scatter(v, ndof) for k, v in group_sums(mats).items()}
+    M, K, G, Me_cos, Me_sin = g["M"], g["K"], g["G"], g["Me_cos"], g["Me_sin"]
     md, gd, kb, cb = [], [], [], []
     for d in rotor.disk:
-        i = dof_index(d.node, 0)
-        md += [(i, i, d.mass), (i + 1, i + 1, d.mass), (i + 2, i + 2, d.Id), (i + 3, i + 3, d.Id), (i + 4, i + 4, d.Ip)]
-        gd += [(i + 2, i + 3, d.Ip), (i + 3, i + 2, -d.Ip)]
-    for b in rotor.bearing:
-        i = dof_index(b.node, 0)
-        kb += [(i, i, b.kyy), (i, i + 1, b.kyz), (i + 1, i, b.kzy), (i + 1, i + 1, b.kzz)]
-        cb += [(i, i, b.cyy), (i, i + 1, b.cyz), (i + 1, i, b.czy), (i + 1, i + 1, b.czz)]
-    fixed = sorted({dof_index(s.node, name) for s in rotor.support for name in s.dofs})
-    free = np.setdiff1d(np.arange(ndof), fixed)
+        v, w, b, gm, ph = (dof_index(d.node, n) for n in DOF_NAMES)
+        md += [(v, v, d.mass), (w, w, d.mass), (b, b, d.Id), (gm, gm, d.Id), (ph, ph, d.Ip)]
+        gd += [(b, gm, d.Ip), (gm, b, -d.Ip)]
+    for br in rotor.bearing:
+        v, w = dof_index(br.node, "v"), dof_index(br.node, "w")
+        kb += [(v, v, br.kyy), (v, w, br.kyz), (w, v, br.kzy), (w, w, br.kzz)]
+        cb += [(v, v, br.cyy), (v, w, br.cyz), (w, v, br.czy), (w, w, br.czz)]
+    is_free = np.ones(ndof, bool)
+    is_free[[dof_index(s.node, name) for s in rotor.support for name in s.dofs]] = False
+    free = np.flatnonzero(is_free)
     return System(
         M=(M + _point(ndof, md)).tocsr(), G=(G + _point(ndof, gd)).tocsr(),
         K=(K + _point(ndof, kb)).tocsr(), C=_point(ndof, cb), Me_cos=Me_cos, Me_sin=Me_sin,
@@ -126,7 +128,7 @@ def assemble_system(rotor: Rotor, crack_angle_offset: float = 0.0) -> System:
     params = disc.params
     if crack_angle_offset and disc.crack_element:
         params = params.copy()
-        params[list(disc.crack_element), 11] += np.deg2rad(crack_angle_offset)
+        params[list(disc.crack_element), ELEMENT.index("theta")] += np.deg2rad(crack_angle_offset)
         disc = replace(disc, params=params)
     return assemble_elements(element_batch(params), rotor, disc)
 

@@ -1,28 +1,85 @@
-"""Where the checked-in artifacts live: `generated/` and `templates/` at the project root."""
+"""Where things live: the package's own data (generated kernels, templates, example rotors)
+and the per-user cache.
+
+The data folders are the package's `_generated`, `_templates`, `_examples` (symlinks to the
+top-level folders in a checkout, real folders in a wheel), found through importlib.resources,
+so an unrelated `generated/` beside an installed package is never picked up.
+
+The cache (derivations, compiled kernels) is created private (0700); a cache file owned by
+another user or writable by others is never loaded (`trusted`).
+"""
 
 from __future__ import annotations
 
 import os
+import stat
+from importlib import resources
 from pathlib import Path
 
-PROJECT_ROOT = Path(__file__).resolve().parent.parent
-_PACKAGE = Path(__file__).resolve().parent
+PROJECT_ROOT = Path(__file__).resolve().parent.parent  # a source checkout's root (benchmarks/)
 
 
-def _located(name: str) -> Path:
-    """The project's top-level folder in a checkout, else the copy a wheel ships (_name)."""
-    top = PROJECT_ROOT / name
-    return top if top.is_dir() else _PACKAGE / f"_{name}"
+def _package_data(name: str) -> Path:
+    return Path(str(resources.files("symrotor") / f"_{name}"))
 
 
 def generated_dir() -> Path:
     """The checked-in generated kernels (override with SYMROTOR_GENERATED)."""
-    return Path(os.environ.get("SYMROTOR_GENERATED") or _located("generated"))
+    return Path(os.environ.get("SYMROTOR_GENERATED") or _package_data("generated"))
 
 
 def templates_dir() -> Path:
-    return _located("templates")
+    return _package_data("templates")
 
 
 def examples_dir() -> Path:
-    return _located("examples")
+    return _package_data("examples")
+
+
+def example(name: str) -> Path:
+    """An example rotor file shipped with the package (e.g. "ex51_uniform_ss.toml")."""
+    return examples_dir() / name
+
+
+class CacheError(OSError):
+    """The cache folder cannot be used (not a folder, not ours, not writable)."""
+
+
+def cache_dir(create: bool = False) -> Path:
+    """Per-user cache: SYMROTOR_CACHE, else $XDG_CACHE_HOME/symrotor, else ~/.cache/symrotor.
+
+    With `create`, the folder is made (mode 0700) and checked to be a folder we own."""
+    root = Path(os.environ.get("SYMROTOR_CACHE") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "symrotor"))  # fmt: skip
+    if create:
+        make_private_dir(root)
+    return root
+
+
+def make_private_dir(path: Path) -> Path:
+    """mkdir -p with mode 0700 for new folders; CacheError when `path` is not a usable folder."""
+    try:
+        path.mkdir(mode=0o700, parents=True, exist_ok=True)
+    except FileExistsError:
+        raise CacheError(f"cache {path} exists and is not a folder (SYMROTOR_CACHE)") from None
+    except OSError as exc:
+        raise CacheError(f"cache {path} cannot be created ({exc.strerror})") from None
+    if not path.is_dir():
+        raise CacheError(f"cache {path} is not a folder (SYMROTOR_CACHE)")
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise CacheError(f"cache {path} is not writable")
+    return path
+
+
+def trusted(path: Path) -> bool:
+    """True when `path` is a regular file owned by this user (or root) and not writable by
+    group or others: only such cache files are loaded."""
+    try:
+        st = os.lstat(path)
+    except OSError:
+        return False
+    if not stat.S_ISREG(st.st_mode):
+        return False
+    if hasattr(os, "getuid") and st.st_uid not in (os.getuid(), 0):
+        return False
+    return not st.st_mode & (stat.S_IWGRP | stat.S_IWOTH)

@@ -8,6 +8,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from symrotor.spec import dof_position  # noqa: E402
+
+PHI = dof_position("phi")
+
 
 def campbell_figure(result, title: str = "Campbell diagram"):
     fig, ax = plt.subplots(figsize=(7, 5))
@@ -36,10 +40,10 @@ def mode_shapes_figure(nodes: np.ndarray, modes: list, n: int = 6, title: str = 
         k = np.argmax(np.abs(s[:, :2]).max(axis=1))
         ref = s[k, 0] if abs(s[k, 0]) >= abs(s[k, 1]) else s[k, 1]
         if m.whirl == "torsional":
-            ref = s[np.argmax(np.abs(s[:, 4])), 4]
+            ref = s[np.argmax(np.abs(s[:, PHI])), PHI]
         s = s / (ref if ref != 0 else 1)
         if m.whirl == "torsional":
-            ax.plot(nodes, s[:, 4].real, "g-o", ms=2, label="phi")
+            ax.plot(nodes, s[:, PHI].real, "g-o", ms=2, label="phi")
         else:
             ax.plot(nodes, s[:, 0].real, "b-o", ms=2, label="v")
             ax.plot(nodes, s[:, 1].real, "r-o", ms=2, label="w")

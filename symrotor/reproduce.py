@@ -19,6 +19,7 @@ from symrotor.model import Rotor, load_rotor
 from symrotor.output import save_figure, write_text
 from symrotor.paths import examples_dir
 from symrotor.response import Load, response
+from symrotor.spec import ELEMENT
 from symrotor.threads import limited_blas
 
 
@@ -130,7 +131,7 @@ def rotor_drawing(root: Path, out: Path) -> dict:
     x = disc.nodes
     for e in range(disc.n_elements):
         do = disc.outer[e]
-        di = disc.params[e, 7:9]
+        di = disc.params[e, [ELEMENT.index("di1"), ELEMENT.index("di2")]]
         ax.fill([x[e], x[e + 1], x[e + 1], x[e]], [-do[0] / 2, -do[1] / 2, do[1] / 2, do[0] / 2], color="0.75", ec="k", lw=0.5)
         if di.max() > 0:
             ax.fill([x[e], x[e + 1], x[e + 1], x[e]], [-di[0] / 2, -di[1] / 2, di[1] / 2, di[0] / 2], color="white", ec="k", lw=0.3)

@@ -39,10 +39,12 @@ def test_no_traceback_without_debug_and_traceback_with_it():
     assert "Traceback" in p.stderr
 
 
-def test_deep_crack_warns_in_one_line(tmp_path, capsys):
-    text = (CORPUS / "crack_depth_high.toml").read_text().replace("depth = 1.2", "depth = 0.7")
+@pytest.mark.parametrize("depth", ["0.7", "0.99", "0.9999999999999999"])
+def test_crack_deeper_than_the_compliance_law_is_refused(tmp_path, capsys, depth):
+    """Beyond a/D 0.5 the strip integral diverges: a nearly cut shaft is never reported healthy."""
+    text = (CORPUS / "crack_depth_high.toml").read_text().replace("depth = 1.2", f"depth = {depth}")
     f = tmp_path / "deep.toml"
     f.write_text(text)
-    assert main(["modal", str(f), "--modes", "2", "--json"]) == 0
+    assert main(["modal", str(f), "--modes", "2", "--json"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("symrotor: warning: ") and "beyond the validated range" in err[0]
+    assert len(err) == 1 and err[0].startswith(f"symrotor: error: {f}: crack[0].depth: ") and "diverges" in err[0]

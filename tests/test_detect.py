@@ -12,8 +12,9 @@ import pytest
 
 from symrotor.analysis.modal import modal
 from symrotor.compliance import dimensionless_compliance
+from symrotor.compliance import dimensionless_compliance_derivative as dcompliance_ddepth
 from symrotor.detect.identify import identify, synthetic
-from symrotor.detect.sensitivity import dcompliance_ddepth, sensitivity
+from symrotor.detect.sensitivity import sensitivity
 from symrotor.model import Crack
 from tests.conftest import EXAMPLES
 

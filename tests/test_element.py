@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from symrotor import verify
@@ -17,9 +18,17 @@ def test_verify_group(group):
 def test_compliance_monotone_and_validated():
     from symrotor.compliance import crack_compliance, dimensionless_compliance
 
-    vals = [dimensionless_compliance(d) for d in (0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6)]
+    depths = np.linspace(0.01, 0.5, 50)
+    vals = [dimensionless_compliance(d) for d in depths]
     assert all(b > a for a, b in zip(vals, vals[1:], strict=False))
-    with pytest.raises(ValueError):
-        dimensionless_compliance(1.0)
+    # shallow cracks, closed form: F -> F(0) = 1.122, top(x) -> a - x^2/2 over |x| <= sqrt(2a), so
+    # c_bar -> (16/pi) F(0)^2 (16/15) sqrt(2) a^(5/2), a = 2 depth
+    for d in (1e-5, 1e-4):
+        a = 2 * d
+        shallow = 16 / np.pi * 1.122**2 * 16 / 15 * np.sqrt(2) * a**2.5
+        assert dimensionless_compliance(d) == pytest.approx(shallow, rel=20 * a)
+    for bad in (0.0, 0.5000001, 0.7, 1.0):
+        with pytest.raises(ValueError):
+            dimensionless_compliance(bad)
     # scaling: c ~ (1 - nu^2) / (E R^3)
     assert crack_compliance(0.3, 0.1, 2e11, 0.3) == pytest.approx(8 * crack_compliance(0.3, 0.2, 2e11, 0.3))

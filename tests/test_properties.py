@@ -18,7 +18,7 @@ element_cases = st.fixed_dictionaries({
     "length": st.floats(0.01, 0.5),
     "d1": st.floats(0.02, 0.2), "taper": st.floats(0.4, 1.6),
     "hollow": st.floats(0.0, 0.8),
-    "xi": st.floats(0.0, 1.0), "depth": st.floats(0.02, 0.6), "angle": st.floats(0.0, 360.0),
+    "xi": st.floats(0.0, 1.0), "depth": st.floats(0.02, 0.5), "angle": st.floats(0.0, 360.0),
     "eps": st.floats(0.0, 1e-3),
 })  # fmt: skip
 

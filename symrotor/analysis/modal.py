@@ -17,6 +17,7 @@ import scipy.sparse.linalg as spla
 from symrotor.analysis.state import state_matrices
 from symrotor.assemble import NDN, System, assemble_system
 from symrotor.model import Rotor
+from symrotor.spec import dof_position
 from symrotor.threads import limited_blas
 
 DENSE_LIMIT = 1200  # state size up to which dense LAPACK is used
@@ -180,7 +181,7 @@ def whirl(shape: np.ndarray, M_diag: np.ndarray | None = None) -> str:
     total = energy.sum()
     if total == 0:
         return "mixed"
-    if energy[:, 4].sum() > 0.5 * total:
+    if energy[:, dof_position("phi")].sum() > 0.5 * total:
         return "torsional"
     amp = np.abs(nodes[:, 0]) ** 2 + np.abs(nodes[:, 1]) ** 2
     k = int(np.argmax(amp))

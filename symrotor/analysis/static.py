@@ -7,8 +7,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from symrotor.assemble import NDN, System, assemble_system, dof_index
+from symrotor.assemble import NDN, System, assemble_system, dof_index, dof_mask
 from symrotor.model import DOF_NAMES, Rotor
+from symrotor.spec import dof_position
 from symrotor.threads import limited_blas
 
 
@@ -27,10 +28,11 @@ def _rigid_groups(system: System) -> dict[str, list[np.ndarray]]:
         return r
 
     one = np.ones(n)
-    return {
-        "lateral motion in the x-v (Y) plane": [vec([(0, one)]), vec([(0, x), (3, one)])],
-        "lateral motion in the x-w (Z) plane": [vec([(1, one)]), vec([(1, -x), (2, one)])],
-        "torsion (phi)": [vec([(4, one)])],
+    v, w, beta, gamma, phi = (dof_position(name) for name in DOF_NAMES)
+    return {  # rigid translation and rotation in each plane (gamma = v', beta = -w'), twist
+        "lateral motion in the x-v (Y) plane": [vec([(v, one)]), vec([(v, x), (gamma, one)])],
+        "lateral motion in the x-w (Z) plane": [vec([(w, one)]), vec([(w, -x), (beta, one)])],
+        "torsion (phi)": [vec([(phi, one)])],
     }
 
 
@@ -83,8 +85,8 @@ def static_dofs(system: System, force: np.ndarray) -> np.ndarray:
     the reference). Raises FreeMotionError for any other free rigid-body motion."""
     free = free_motions(system)
     mask = np.ones(len(system.free), bool)
-    if free == [TORSION] and abs(force[4::NDN].sum()) <= 1e-12 * max(np.abs(force).max(), 1e-300):
-        mask[np.flatnonzero(system.free % NDN == 4)[0]] = False
+    if free == [TORSION] and abs(force[dof_position("phi")::NDN].sum()) <= 1e-12 * max(np.abs(force).max(), 1e-300):
+        mask[np.flatnonzero(dof_mask(system, 'phi'))[0]] = False
         return mask
     check_held(system)
     return mask

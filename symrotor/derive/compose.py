@@ -17,8 +17,10 @@ from typing import Any
 
 import numpy as np
 
-NDOF = 10
-OUTPUTS = ("Mt", "Mr", "Mphi", "G", "Ke", "Ks", "Kphi", "Me_cos", "Me_sin")
+from symrotor.spec import ELEMENT
+
+NDOF = ELEMENT.ndof
+OUTPUTS = ELEMENT.output_names
 
 
 def _selector(rows: list[tuple[int, float]]) -> np.ndarray:

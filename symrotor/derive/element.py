@@ -24,13 +24,13 @@ import os
 import pickle
 import tempfile
 from dataclasses import dataclass
-from pathlib import Path
 
 import sympy as sp
 
 from symrotor.derive import symbols as S
 from symrotor.derive.shape import Segment, cracked_plane, uncracked_plane
 from symrotor.derive.source_hash import derivation_hash
+from symrotor.paths import cache_dir, make_private_dir, trusted
 
 BLOCKS = (
     "Mt_c", "Mt_u", "Mr_c", "Mr_u", "Mr_cu", "Ke_c", "Ke_u", "Ks_c", "Ks_u",
@@ -125,19 +125,13 @@ def derive() -> SymbolicElement:
     return SymbolicElement({k: blocks[k] for k in BLOCKS}, derivation_hash())
 
 
-def cache_dir() -> Path:
-    """Per-user cache folder (SYMROTOR_CACHE, else XDG cache) for derivations and kernels."""
-    root = os.environ.get("SYMROTOR_CACHE") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "symrotor"
-    )
-    return Path(root)
-
-
 def symbolic_element() -> SymbolicElement:
-    """The derived element, loaded from the per-user cache when its source hash matches."""
+    """The derived element, loaded from the per-user cache when its key (the derivation's source
+    hash and SymPy's version) matches and the cache file is trusted (ours, not writable by
+    others); otherwise derived again."""
     h = derivation_hash()
-    path = cache_dir() / f"derive-{h[:16]}.pkl"
-    if path.exists():
+    path = cache_dir() / f"derive-{h[:16]}-sympy{sp.__version__}.pkl"
+    if trusted(path):
         try:
             with path.open("rb") as f:
                 el = pickle.load(f)
@@ -146,9 +140,12 @@ def symbolic_element() -> SymbolicElement:
         except Exception:  # a corrupt cache entry is re-derived, never trusted
             pass
     el = derive()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".derive-")
-    with os.fdopen(fd, "wb") as f:
-        pickle.dump(el, f)
-    os.replace(tmp, path)
+    try:
+        make_private_dir(path.parent)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".derive-")  # mode 0600
+        with os.fdopen(fd, "wb") as f:
+            pickle.dump(el, f)
+        os.replace(tmp, path)
+    except OSError:  # an unusable cache costs a derivation next time, nothing else
+        pass
     return el

@@ -26,6 +26,21 @@ def hash_files(files: list[Path], root: Path | None = None, names: list[str] | N
     return h.hexdigest()
 
 
+def inputs_hash() -> str:
+    """Hash of everything generation depends on: the element spec, the derive/ and generate/
+    sources and the templates (the same names in a checkout and in a wheel)."""
+    from symrotor.paths import templates_dir
+
+    pkg = _DERIVE_DIR.parent
+    files, names = [pkg / "spec.py"], ["symrotor/spec.py"]
+    for folder, label in ((pkg / "derive", "symrotor/derive"), (pkg / "generate", "symrotor/generate"),
+                          (templates_dir(), "templates")):  # fmt: skip
+        for f in sorted(folder.glob("*.jinja" if label == "templates" else "*.py")):
+            files.append(f)
+            names.append(f"{label}/{f.name}")
+    return hash_files(files, names=names)
+
+
 def derivation_hash() -> str:
     """Hex digest identifying the symbolic derivation (changes whenever its source does)."""
     return hash_files(source_files(), _DERIVE_DIR)

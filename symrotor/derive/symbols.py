@@ -13,22 +13,10 @@ from __future__ import annotations
 
 import sympy as sp
 
-# Element inputs, in the order of the generated kernels' parameter vector.
-INPUTS: tuple[tuple[str, str, str], ...] = (
-    ("E", "Pa", "Young's modulus"),
-    ("G_shear", "Pa", "shear modulus"),
-    ("rho", "kg/m^3", "density"),
-    ("kappa", "-", "Timoshenko shear coefficient"),
-    ("l", "m", "element length"),
-    ("do1", "m", "outer diameter at the left node"),
-    ("do2", "m", "outer diameter at the right node"),
-    ("di1", "m", "inner diameter at the left node"),
-    ("di2", "m", "inner diameter at the right node"),
-    ("xi", "-", "crack position / element length, in (0, 1)"),
-    ("c", "1/(N m)", "crack flexibility (slope jump per unit bending moment)"),
-    ("theta", "rad", "crack orientation: 0 = softens bending in the x-v (Y) plane"),
-    ("eps", "m", "mass-centre eccentricity of the section (drives M_e)"),
-)
+from symrotor.spec import ELEMENT
+
+# Element inputs (name, unit, meaning), in the order of the kernels' parameter rows (the spec's).
+INPUTS: tuple[tuple[str, str, str], ...] = tuple((p.name, p.unit, p.doc) for p in ELEMENT.inputs)
 
 E, G, rho, kappa, l, do1, do2, di1, di2, xi, c, theta, eps = sp.symbols(
     [name for name, _, _ in INPUTS], positive=True

@@ -26,6 +26,7 @@ import casadi as ca
 import numpy as np
 
 from symrotor.analysis.modal import modal
+from symrotor.compliance import MAX_DEPTH
 from symrotor.detect.measured import Measurement, ResponseMeasurement
 from symrotor.detect.response_sensitivity import response_sensitivity
 from symrotor.detect.sensitivity import sensitivity
@@ -34,7 +35,7 @@ from symrotor.response.crack_models import is_time_varying
 from symrotor.response.solve import response
 from symrotor.threads import limited_blas
 
-DEPTH_BOUNDS = (0.02, 0.6)
+DEPTH_BOUNDS = (0.02, MAX_DEPTH)  # the compliance law's whole range
 ANGLE_BOUNDS = (-90.0, 270.0)  # deg: 1.5 periods, so that every angle is interior
 ANGLE_PERIOD = 180.0
 

@@ -16,32 +16,17 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy import integrate
 
 from symrotor.analysis.modal import eigen, oscillating, whirl
 from symrotor.analysis.state import pencil
 from symrotor.assemble import assemble_system, element_free_positions
-from symrotor.compliance import _F
-from symrotor.derive.compose import NDOF, OUTPUTS
+from symrotor.compliance import dimensionless_compliance, dimensionless_compliance_derivative
 from symrotor.model import Rotor
+from symrotor.spec import ELEMENT
 from symrotor.threads import limited_blas
 
 PARAMS = ("x", "depth", "angle")
-_KERNEL_INPUTS = (9, 10, 11)  # xi, c, theta
-
-
-def dcompliance_ddepth(depth: float) -> float:
-    """d c_bar / d(a/D): by the Leibniz rule the inner integrand at the crack front, x 2."""
-    a = 2.0 * depth
-    b = np.sqrt(1.0 - (1.0 - a) ** 2)
-
-    def front(x: float) -> float:
-        h = 2.0 * np.sqrt(1.0 - x * x)
-        top = min(np.sqrt(1.0 - x * x) - (1.0 - a), h * (1.0 - 1e-12))
-        return 2.0 * top * (1 - x * x) * _F(top / h) ** 2 if top > 0 else 0.0
-
-    res = integrate.quad(front, -b, b, epsabs=1e-14, epsrel=1e-11, limit=200, full_output=1)
-    return 32.0 / np.pi * res[0]
+_KERNEL_INPUTS = tuple(ELEMENT.index(n) for n in ("xi", "c", "theta"))
 
 
 @lru_cache(maxsize=1)
@@ -49,23 +34,21 @@ def _element_jacobian():
     """CasADi Function p (13) -> d(all outputs, column-major)/d(xi, c, theta): (900, 3)."""
     import casadi as ca
 
-    from symrotor.kernels.loader import read_manifest
-    from symrotor.paths import generated_dir
+    from symrotor.kernels.loader import casadi_function
 
-    read_manifest(generated_dir())  # refuses stale kernels
-    f = ca.Function.deserialize((generated_dir() / "symrotor_element.casadi").read_text())
+    f = casadi_function()  # refuses stale kernels
     p = ca.SX.sym("p", f.n_in())
     outs = f(*[p[i] for i in range(f.n_in())])
     flat = ca.vertcat(*[ca.vec(o) for o in outs])
     jac = ca.jacobian(flat, ca.vertcat(*[p[i] for i in _KERNEL_INPUTS]))
-    return ca.Function("symrotor_element_crack_jacobian", [p], [jac], ["p"], ["d_outputs_d_xi_c_theta"])
+    return ca.Function(f"{ELEMENT.name}_crack_jacobian", [p], [jac], ["p"], ["d_outputs_d_xi_c_theta"])
 
 
 def element_derivatives(params: np.ndarray) -> dict[str, np.ndarray]:
     """{output: (3, 10, 10)} derivatives of one element's matrices w.r.t. (xi, c, theta)."""
-    J = np.asarray(_element_jacobian()(params)).reshape(len(OUTPUTS), NDOF, NDOF, 3)
+    J = np.asarray(_element_jacobian()(params)).reshape(ELEMENT.n_outputs, ELEMENT.ndof, ELEMENT.ndof, 3)
     # rows of output i: index col * 10 + row (column-major) -> [out][col][row][param]
-    return {k: np.transpose(J[i], (2, 1, 0)) for i, k in enumerate(OUTPUTS)}
+    return {k: np.transpose(J[i], (2, 1, 0)) for i, k in enumerate(ELEMENT.output_names)}
 
 
 @dataclass(frozen=True)
@@ -89,14 +72,12 @@ def global_derivatives(rotor: Rotor, crack: int = 0) -> tuple[object, dict[str, 
     cr = rotor.crack[crack]
     p = disc.params[e]
     d = element_derivatives(p)
-    l = p[4]
+    l = p[ELEMENT.index("l")]
 
     c = disc.crack_c[crack]
     R = disc.diameter_at(cr.x) / 2
-    dR_dx = (p[6] - p[5]) / (2 * l)
-    from symrotor.compliance import dimensionless_compliance
-
-    dc_ddepth = c / dimensionless_compliance(cr.depth) * dcompliance_ddepth(cr.depth)
+    dR_dx = (p[ELEMENT.index("do2")] - p[ELEMENT.index("do1")]) / (2 * l)
+    dc_ddepth = c / dimensionless_compliance(cr.depth) * dimensionless_compliance_derivative(cr.depth)
     chain = np.array([[1 / l, -3 * c / R * dR_dx, 0.0],  # x
                       [0.0, dc_ddepth, 0.0],  # depth
                       [0.0, 0.0, np.pi / 180]])  # angle  # fmt: skip

@@ -13,8 +13,9 @@ from symrotor.derive import symbols as S
 from symrotor.derive.compose import OUTPUTS, Ops, compose
 from symrotor.derive.element import BLOCKS
 from symrotor.generate.translate import Translator
+from symrotor.spec import ELEMENT
 
-FUNCTION_NAME = "symrotor_element"
+FUNCTION_NAME = ELEMENT.name
 
 
 @dataclass(frozen=True)
@@ -129,7 +130,7 @@ def lambdify_batch(el: SymbolicElement):
             args.append(np.broadcast_to(np.asarray(fd(*args), dtype=float), (n,)))
         vals = [np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in f_vals(*args)]
         blocks = unflatten(vals, el, lambda r, c, v: np.stack(v, axis=-1).reshape(n, r, c))
-        cth, sth, eps = args[len(S.INPUTS) + def_syms.index(S.cth)], args[len(S.INPUTS) + def_syms.index(S.sth)], p[:, 12]
+        cth, sth, eps = args[len(S.INPUTS) + def_syms.index(S.cth)], args[len(S.INPUTS) + def_syms.index(S.sth)], p[:, ELEMENT.index("eps")]
         return compose(blocks, cth, sth, eps, numpy_batch_ops())
 
     return evaluate

@@ -19,7 +19,7 @@ import symrotor
 from symrotor.derive import derivation_hash, symbolic_element
 from symrotor.derive import symbols as S
 from symrotor.derive.compose import OUTPUTS
-from symrotor.derive.source_hash import hash_files
+from symrotor.derive.source_hash import inputs_hash
 from symrotor.generate.element_function import FUNCTION_NAME, build, operation_count
 from symrotor.generate.lanes import LANES, lanes_body, work_size
 from symrotor.paths import templates_dir
@@ -28,18 +28,6 @@ C_FILE = f"{FUNCTION_NAME}.c"
 H_FILE = f"{FUNCTION_NAME}.h"
 SERIALIZED_FILE = f"{FUNCTION_NAME}.casadi"
 MANIFEST_FILE = "manifest.json"
-
-
-def inputs_hash() -> str:
-    """Hash of everything generation depends on: derive/ and generate/ sources, templates."""
-    pkg = Path(__file__).resolve().parent.parent
-    files, names = [], []
-    for folder, label in ((pkg / "derive", "symrotor/derive"), (pkg / "generate", "symrotor/generate"),
-                          (templates_dir(), "templates")):  # fmt: skip
-        for f in sorted(folder.glob("*.jinja" if label == "templates" else "*.py")):
-            files.append(f)
-            names.append(f"{label}/{f.name}")  # the same names in a checkout and in a wheel
-    return hash_files(files, names=names)
 
 
 def _environment() -> jinja2.Environment:

@@ -10,6 +10,7 @@ from symrotor.kernels.api import (
     element,
     element_batch,
     element_params,
+    group_sums,
     shear_coefficient,
 )
 from symrotor.kernels.loader import KernelError, KernelStaleError, active_tier, load_kernel
@@ -22,6 +23,7 @@ __all__ = [
     "element",
     "element_batch",
     "element_params",
+    "group_sums",
     "load_kernel",
     "shear_coefficient",
 ]

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from symrotor.derive.compose import OUTPUTS
 from symrotor.kernels import loader
+from symrotor.spec import ELEMENT
 
 
 def shear_coefficient(nu: np.ndarray | float, d_out: np.ndarray | float, d_in: np.ndarray | float = 0.0):
@@ -22,7 +22,7 @@ def element_params(
     E, G, rho, length, outer_diameter, inner_diameter=(0.0, 0.0), crack_x=None,
     crack_compliance=0.0, crack_angle=0.0, eccentricity=0.0, kappa=None,
 ) -> np.ndarray:  # fmt: skip
-    """Kernel parameter rows (n, 13) from physical element data; arrays broadcast.
+    """Kernel parameter rows (n, ELEMENT.n_params) from physical element data; arrays broadcast.
 
     crack_x [m] from the element's left node (None = no crack), crack_angle [deg],
     kappa defaults to Cowper's value at the mean section with nu = E/(2G) - 1.
@@ -40,14 +40,21 @@ def element_params(
         xi = np.asarray(crack_x, dtype=float) / length
         c = np.asarray(crack_compliance, dtype=float)
     theta = np.deg2rad(np.asarray(crack_angle, dtype=float))
-    cols = np.broadcast_arrays(E, G, rho, kappa, length, do1, do2, di1, di2, xi, c, theta, eccentricity)
-    return np.stack([np.asarray(a, dtype=float) for a in cols], axis=-1).reshape(-1, loader.NP)
+    named = {"E": E, "G_shear": G, "rho": rho, "kappa": kappa, "l": length, "do1": do1, "do2": do2,
+             "di1": di1, "di2": di2, "xi": xi, "c": c, "theta": theta, "eps": eccentricity}  # fmt: skip
+    cols = np.broadcast_arrays(*[named[name] for name in ELEMENT.input_names])
+    return np.stack([np.asarray(a, dtype=float) for a in cols], axis=-1).reshape(-1, ELEMENT.n_params)
 
 
 def element_batch(params: np.ndarray) -> dict[str, np.ndarray]:
     """Evaluate many elements in one kernel call: {output name: (n, 10, 10)}."""
     out = loader.evaluate(params)
-    return {k: out[:, i] for i, k in enumerate(OUTPUTS)}
+    return {k: out[:, i] for i, k in enumerate(ELEMENT.output_names)}
+
+
+def group_sums(mats: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Element outputs summed by the global matrix they belong to (spec groups M, G, K, ...)."""
+    return {g: sum(mats[k] for k in names) for g, names in ELEMENT.groups.items()}
 
 
 @dataclass(frozen=True)
@@ -69,11 +76,11 @@ class ElementMatrices:
 
     @property
     def M(self) -> np.ndarray:
-        return self.Mt + self.Mr + self.Mphi
+        return sum(getattr(self, k) for k in ELEMENT.groups["M"])
 
     @property
     def K(self) -> np.ndarray:
-        return self.Ke + self.Ks + self.Kphi
+        return sum(getattr(self, k) for k in ELEMENT.groups["K"])
 
 
 def element(

@@ -26,16 +26,15 @@ from pathlib import Path
 
 import numpy as np
 
-from symrotor.derive.compose import NDOF, OUTPUTS
-from symrotor.derive.element import cache_dir
-from symrotor.derive.source_hash import derivation_hash
-from symrotor.derive.symbols import INPUTS
-from symrotor.paths import generated_dir
+from symrotor.derive.source_hash import derivation_hash, inputs_hash
+from symrotor.paths import cache_dir, generated_dir, make_private_dir, trusted
+from symrotor.spec import ELEMENT
 
-NP = len(INPUTS)
-NOUT = len(OUTPUTS)
+NP = ELEMENT.n_params
+NOUT = ELEMENT.n_outputs
+NDOF = ELEMENT.ndof
 NNZ = NDOF * NDOF
-FUNCTION_NAME = "symrotor_element"
+FUNCTION_NAME = ELEMENT.name
 
 
 class KernelError(RuntimeError):
@@ -68,6 +67,11 @@ def read_manifest(directory: Path) -> dict:
         raise KernelStaleError(
             f"{directory}: generated kernels are stale (derivation hash {recorded[:12]} != "
             f"{derivation_hash()[:12]} of the installed source); run `symrotor generate`"
+        )
+    if manifest.get("inputs_hash") != inputs_hash():
+        raise KernelStaleError(
+            f"{directory}: generated kernels are stale (the generator, templates or element spec "
+            "changed since they were generated); run `symrotor generate`"
         )
     for name, digest in files.items():
         p = directory / name
@@ -122,9 +126,13 @@ def build_library(source: Path, target: Path, cc: str) -> Path:
     """Compile `source` into `target` atomically (temporary name, then rename).
 
     Two processes building at once each compile their own temporary file; the last rename
-    wins and both end with a complete library.
+    wins and both end with a complete library. The first build takes seconds to a minute:
+    it says so on stderr.
     """
-    target.parent.mkdir(parents=True, exist_ok=True)
+    make_private_dir(target.parent)
+    if os.environ.get("SYMROTOR_QUIET_BUILD", "") in ("", "0"):
+        print(f"symrotor: compiling the element kernel {source.name} into {target.parent} (once per cache)",
+              file=sys.stderr)  # fmt: skip
     fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     os.close(fd)
     flags = compile_flags()
@@ -155,8 +163,11 @@ def _write_digest(lib: Path, digest: str) -> None:
 
 
 def library_intact(lib: Path) -> bool:
-    """True when `lib` matches the digest recorded at build time (a truncated, edited or
-    foreign file would crash the process when loaded, so it is never loaded)."""
+    """True when `lib` is a trusted file (ours, not writable by others) that matches the digest
+    recorded at build time (a truncated, edited or foreign file would crash the process when
+    loaded, so it is never loaded)."""
+    if not (trusted(lib) and trusted(_digest_path(lib))):
+        return False
     try:
         recorded = _digest_path(lib).read_text().strip()
         return hashlib.sha256(lib.read_bytes()).hexdigest() == recorded
@@ -194,10 +205,18 @@ def _load_c(lib_path: Path, manifest: dict) -> Callable[[np.ndarray], np.ndarray
     return evaluate
 
 
-def _load_casadi(path: Path) -> Callable[[np.ndarray], np.ndarray]:
+def casadi_function(directory: Path | None = None):
+    """The kernel as a CasADi Function (scalar inputs in spec order -> dense outputs), after
+    the manifest check: for algorithmic differentiation and the no-compiler tier."""
     import casadi as ca
 
-    f = ca.Function.deserialize(path.read_text())
+    directory = directory or generated_dir()
+    read_manifest(directory)
+    return ca.Function.deserialize((directory / f"{FUNCTION_NAME}.casadi").read_text())
+
+
+def _load_casadi(directory: Path) -> Callable[[np.ndarray], np.ndarray]:
+    f = casadi_function(directory)
 
     def evaluate(params: np.ndarray) -> np.ndarray:
         p = np.asarray(params, dtype=np.float64).reshape(-1, NP)
@@ -222,12 +241,13 @@ def load_kernel(directory: Path | None = None, tier: str | None = None) -> Kerne
             lib = _library_path(manifest)
             try:
                 if not library_intact(lib):
+                    _clear(lib)
                     build_library(directory / f"{FUNCTION_NAME}.c", lib, cc)
                 return Kernel("c", _load_c(lib, manifest), manifest)
             except (OSError, KernelError) as exc:
                 # A truncated or foreign cached library: rebuild once, never use it.
-                lib.unlink(missing_ok=True)
                 try:
+                    _clear(lib)
                     build_library(directory / f"{FUNCTION_NAME}.c", lib, cc)
                     return Kernel("c", _load_c(lib, manifest), manifest)
                 except (OSError, KernelError) as exc2:
@@ -243,7 +263,16 @@ def load_kernel(directory: Path | None = None, tier: str | None = None) -> Kerne
             )
     elif tier != "casadi":
         raise KernelError(f"SYMROTOR_KERNEL={tier!r}: expected 'c', 'casadi' or 'auto'")
-    return Kernel("casadi", _load_casadi(directory / f"{FUNCTION_NAME}.casadi"), manifest)
+    return Kernel("casadi", _load_casadi(directory), manifest)
+
+
+def _clear(lib: Path) -> None:
+    """Remove whatever occupies a cached library's place (file, link or folder) and its digest."""
+    for p in (lib, _digest_path(lib)):
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p)
+        elif p.exists() or p.is_symlink():
+            p.unlink()
 
 
 @cache

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from symrotor.compliance import RELIABLE_DEPTH, crack_compliance
+from symrotor.compliance import crack_compliance
 from symrotor.kernels.api import element_params
 from symrotor.model.errors import InputError
 from symrotor.model.schema import Rotor
@@ -75,12 +74,6 @@ def discretize(rotor: Rotor) -> Discretization:
         s = local / rows["l"][e]
         d_out = outer[e, 0] + s * (outer[e, 1] - outer[e, 0])
         mat_E, mat_G = rows["E"][e], rows["G"][e]
-        if cr.depth > RELIABLE_DEPTH:
-            warnings.warn(
-                f"{rotor.source}: crack[{i}].depth: a/D = {cr.depth} is beyond the validated range "
-                f"(<= {RELIABLE_DEPTH}) of the Papadopoulos-Dimarogonas compliance; extrapolated",
-                stacklevel=2,
-            )
         c = crack_compliance(cr.depth, d_out, mat_E, mat_E / (2 * mat_G) - 1)
         crack_x[e], comp[e], angle[e] = local, c, cr.angle
         crack_element.append(e)

@@ -14,9 +14,9 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+from symrotor.compliance import MAX_DEPTH
 from symrotor.model.errors import InputError
-
-DOF_NAMES = ("v", "w", "beta", "gamma", "phi")
+from symrotor.spec import DOF_NAMES  # re-exported: the rotor file names DOFs
 
 
 @dataclass(frozen=True)
@@ -272,6 +272,9 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
         depth = _number(t["depth"], source, f"{w}.depth")
         if not 0.0 < depth < 1.0:
             _fail(source, f"{w}.depth", f"crack depth a/D must be in (0, 1), got {depth}")
+        if depth > MAX_DEPTH:
+            _fail(source, f"{w}.depth", f"a/D = {depth} is beyond {MAX_DEPTH}, where the Papadopoulos-Dimarogonas "
+                  "compliance integral diverges (the crack front passes the centre; docs/derivation.md)")  # fmt: skip
         angle = _number(t.get("angle", 0.0), source, f"{w}.angle")
         frame = t.get("frame", "inertial")
         if frame not in ("inertial", "rotating"):

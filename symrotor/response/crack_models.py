@@ -24,6 +24,7 @@ import numpy as np
 
 from symrotor.assemble import NDN, System, assemble_system, element_free_positions
 from symrotor.model import Rotor
+from symrotor.spec import dof_position
 
 N_SAMPLES = 5  # harmonics 0, 2 theta, 4 theta
 
@@ -164,7 +165,8 @@ def time_varying(rotor: Rotor, speed: float) -> TimeVarying:
         K_u = dense(assemble_system(rotor.with_cracks(())).K)
         a_i, f_i = element_free_positions(base, base.disc.crack_element[0])
         where = dict(zip(a_i.tolist(), f_i.tolist(), strict=True))
-        crack_dofs = np.array([where.get(a, -1) for a in (3, 3 + NDN, 2, 2 + NDN)])  # gamma1, gamma2, beta1, beta2
+        g, b = dof_position("gamma"), dof_position("beta")
+        crack_dofs = np.array([where.get(a, -1) for a in (g, g + NDN, b, b + NDN)])  # gamma1, gamma2, beta1, beta2
     theta_abs = np.deg2rad(rotor.crack[0].angle) if rotor.crack else 0.0
     return TimeVarying(base, speed, series["M"], series["G"], series["K"], K_u, dense(base.Me_cos),
                        dense(base.Me_sin), dense(base.C), rotating, model, theta_abs, crack_dofs)  # fmt: skip

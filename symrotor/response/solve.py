@@ -11,7 +11,7 @@ import scipy.sparse as sps
 from symrotor.analysis.modal import eigen, eigen_pencil
 from symrotor.analysis.state import pencil, state_matrices
 from symrotor.analysis.static import solve_static
-from symrotor.assemble import NDN, System, assemble_system
+from symrotor.assemble import NDN, System, assemble_system, dof_mask
 from symrotor.model import DOF_NAMES, InputError, Rotor
 from symrotor.response import integrate
 from symrotor.response.crack_models import is_time_varying, time_varying
@@ -73,7 +73,7 @@ def default_basis(system: System, eig, forcing: Forcing, torsion: bool) -> Modal
             keep.append(int(i))
     if torsion:
         phi = np.zeros(nf, bool)
-        phi[np.flatnonzero(system.free % NDN == 4)] = True
+        phi[dof_mask(system, "phi")] = True
         energy = np.abs(eig.R[nf:]) ** 2
         tors = [i for i in order if energy[phi, i].sum() > 0.5 * energy[:, i].sum()]
         keep += [i for i in tors[:2] if i not in keep]

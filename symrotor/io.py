@@ -1,0 +1,284 @@
+"""Files in and out: safe reading, atomic writing, the result formats and the column codec.
+
+Every file symrotor writes goes through here:
+- `check_writable` refuses, before any work, an output that is a folder, a device, a FIFO,
+  in a missing or read-only folder, or that resolves (symlinks and hard links included) to
+  one of the command's inputs;
+- `Outputs` gathers a command's outputs: all are checked together first, each is written to
+  a temporary name beside its target, and all are renamed into place together only when
+  the command succeeds, so a failed command never replaces an earlier result;
+- temporary names carry the writer's process id; ones left by a killed process are removed
+  the next time the same output is written.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import re
+import stat
+import tempfile
+from collections.abc import Iterable, Iterator
+from pathlib import Path
+
+import numpy as np
+
+from symrotor.model.errors import InputError
+from symrotor.model.layout import DOF_NAMES
+
+MAX_INPUT_BYTES = 64 * 1024 * 1024  # a rotor or measurement file larger than this is refused
+_TMP = ".symrotor-part"
+
+# ---- the column codec: n{node}_{dof} --------------------------------------------------------
+
+CHANNEL = re.compile(r"^n(\d+)_(" + "|".join(DOF_NAMES) + r")$")
+
+
+def channel_name(node: int, dof: str) -> str:
+    """Column name of a DOF: node numbered from 1, dof by name (`n4_v`)."""
+    return f"n{node}_{dof}"
+
+
+def channel_names(n_nodes: int) -> list[str]:
+    """Every DOF's column name, node by node in DOF order."""
+    return [channel_name(i + 1, d) for i in range(n_nodes) for d in DOF_NAMES]
+
+
+def parse_channel(name: str) -> tuple[int, str] | None:
+    """`n4_v` -> (4, "v"); None when `name` is not a DOF column."""
+    m = CHANNEL.match(name)
+    return (int(m.group(1)), m.group(2)) if m else None
+
+
+# ---- reading ----------------------------------------------------------------------------------
+
+
+def read_text(path: str | Path, what: str = "file", limit: int = MAX_INPUT_BYTES) -> str:
+    """UTF-8 text of a regular file, at most `limit` bytes; InputError otherwise (a FIFO or a
+    device such as /dev/zero is refused before it is opened, so reading never blocks)."""
+    source = str(path)
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise InputError(source, "", "no such file") from None
+    except OSError as exc:
+        raise InputError(source, "", f"cannot be read ({exc.strerror})") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise InputError(source, "", f"is a directory, expected a {what}")
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(source, "", f"is not a regular file (a device, FIFO or socket), expected a {what}")
+    if st.st_size > limit:
+        raise InputError(source, "", f"is {st.st_size} bytes; a {what} of at most {limit} bytes is expected")
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise InputError(source, "", f"cannot be read ({exc.strerror})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputError(source, "", "not a text file (not UTF-8)") from None
+    if not text.strip():
+        raise InputError(source, "", "empty file")
+    return text
+
+
+# ---- checking outputs ---------------------------------------------------------------------------
+
+
+def _same_file(a: os.stat_result, b: os.stat_result) -> bool:
+    return (a.st_dev, a.st_ino) == (b.st_dev, b.st_ino)
+
+
+def check_writable(path: str | Path, key: str, inputs: Iterable[str | Path] = ()) -> Path:
+    """The real path an output will be written to, after refusing (InputError named `key`)
+    a folder, a device or FIFO, a missing or read-only folder, or any of `inputs` reached
+    through symlinks or hard links."""
+    text = str(path)
+    if not text:
+        raise InputError(key, text, "empty file name")
+    target = Path(os.path.realpath(path))
+    parent = target.parent
+    if target.is_dir():
+        raise InputError(key, text, "is a directory")
+    if not parent.is_dir():
+        raise InputError(key, text, f"folder {Path(text).parent} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise InputError(key, text, f"folder {Path(text).parent} is not writable")
+    try:
+        st = os.stat(target)
+    except FileNotFoundError:
+        return target
+    except OSError as exc:
+        raise InputError(key, text, f"cannot be checked ({exc.strerror})") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(key, text, "exists and is not a regular file (a device, FIFO or socket); not overwritten")
+    for inp in inputs:
+        try:
+            if _same_file(st, os.stat(inp)):
+                raise InputError(key, text, f"is the input file {inp}; not overwritten")
+        except OSError:
+            continue
+    return target
+
+
+# ---- writing -----------------------------------------------------------------------------------
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale_parts(target: Path) -> None:
+    """Remove temporary files of `target` left by processes that no longer run."""
+    prefix = f".{target.name}."
+    try:
+        entries = list(target.parent.iterdir())
+    except OSError:
+        return
+    for p in entries:
+        name = p.name
+        if not (name.startswith(prefix) and name.endswith(_TMP)):
+            continue
+        pid = name[len(prefix):].split(".", 1)[0]
+        if pid.isdigit() and not _pid_alive(int(pid)):
+            with contextlib.suppress(OSError):
+                p.unlink()
+
+
+def temporary_beside(target: Path) -> Path:
+    """A new empty file next to `target` (same folder, so the final rename is atomic)."""
+    remove_stale_parts(target)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.{os.getpid()}.", suffix=_TMP)
+    os.close(fd)
+    return Path(tmp)
+
+
+def commit(tmp: Path, target: Path, mode: int = 0o644) -> None:
+    """Rename a finished temporary file onto its target."""
+    os.chmod(tmp, mode)
+    os.replace(tmp, target)
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | Path, key: str = "out", inputs: Iterable[str | Path] = ()) -> Iterator[Path]:
+    """Yield a temporary path beside `path`; it replaces `path` only if the block succeeds."""
+    target = check_writable(path, key, inputs)
+    tmp = temporary_beside(target)
+    try:
+        yield tmp
+        commit(tmp, target)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def write_text(path: str | Path, text: str, key: str = "out") -> None:
+    with atomic_path(path, key) as tmp:
+        tmp.write_text(text)
+
+
+def json_default(o):
+    """JSON for numpy scalars and arrays."""
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(type(o))
+
+
+def dumps_json(obj: object) -> str:
+    """One JSON document (numpy values converted; NaN and infinity refused)."""
+    return json.dumps(obj, indent=2, default=json_default, allow_nan=False) + "\n"
+
+
+def write_json(path: str | Path, obj: object, key: str = "out") -> None:
+    write_text(path, dumps_json(obj), key)
+
+
+def csv_to(file, t: np.ndarray, columns: list[str], table: np.ndarray) -> None:
+    """CSV text: a header `t,<columns>` then one row per sample."""
+    file.write(",".join(["t", *columns]) + "\n")
+    np.savetxt(file, np.column_stack([t, table]), delimiter=",", fmt="%.10e")
+
+
+def figure_to(path: Path, fig) -> None:
+    """A matplotlib figure as PNG at `path`, then closed."""
+    import matplotlib.pyplot as plt
+
+    try:
+        fig.savefig(path, dpi=120, format="png", bbox_inches="tight")
+    finally:
+        plt.close(fig)
+
+
+def save_figure(fig, path: str | Path, key: str = "plot") -> None:
+    """Save a matplotlib figure atomically as PNG, then close it."""
+    with atomic_path(path, key) as tmp:
+        figure_to(tmp, fig)
+
+
+def parquet_to(path: Path, columns: dict) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    pq.write_table(pa.table(columns), path)
+
+
+def plain_text(text: str) -> str:
+    """Text safe for a matplotlib label: `$` (mathtext) escaped."""
+    return str(text).replace("$", r"\$")
+
+
+class Outputs:
+    """A command's output files, written all-or-nothing.
+
+    `declare` checks an output before any work; `path(key)` gives the temporary file to write
+    it to; `commit()` renames every written output into place; anything not committed is
+    removed on exit. Use as a context manager.
+    """
+
+    def __init__(self, inputs: Iterable[str | Path] = ()):
+        self.inputs = [str(p) for p in inputs if p]
+        self._targets: dict[str, Path] = {}
+        self._tmp: dict[str, Path] = {}
+
+    def declare(self, key: str, path: str | Path | None) -> Path | None:
+        if path is None:
+            return None
+        target = check_writable(path, key, self.inputs)
+        for other_key, other in self._targets.items():
+            if other == target:
+                raise InputError(key, str(path), f"is also the output of {other_key}")
+        self._targets[key] = target
+        return target
+
+    def __contains__(self, key: str) -> bool:
+        return key in self._targets
+
+    def path(self, key: str) -> Path:
+        """The temporary file that becomes output `key` on commit."""
+        if key not in self._tmp:
+            self._tmp[key] = temporary_beside(self._targets[key])
+        return self._tmp[key]
+
+    def commit(self) -> None:
+        for key, tmp in list(self._tmp.items()):
+            commit(tmp, self._targets[key])
+            del self._tmp[key]
+
+    def discard(self) -> None:
+        for tmp in self._tmp.values():
+            tmp.unlink(missing_ok=True)
+        self._tmp.clear()
+
+    def __enter__(self) -> Outputs:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        self.discard()

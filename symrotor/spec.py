@@ -1,0 +1,143 @@
+"""The declared layouts every stage shares, as plain data (no SymPy): the node DOFs, and the
+element kernels' inputs and outputs.
+
+Nothing downstream writes a DOF index or a kernel column by hand: `dof_position("phi")` is the twist's
+place in a node, `ELEMENT.index("theta")` the crack angle's column of the parameter rows,
+`ELEMENT.groups["K"]` the outputs that sum to the stiffness matrix.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+# ---- node DOFs -------------------------------------------------------------------------------
+
+DOF_NAMES: tuple[str, ...] = ("v", "w", "beta", "gamma", "phi")
+DOF_UNITS: dict[str, str] = {"v": "m", "w": "m", "beta": "rad", "gamma": "rad", "phi": "rad"}
+NDN = len(DOF_NAMES)  # DOFs per node
+LATERAL = ("v", "w")  # translations of the bending planes x-v (Y) and x-w (Z)
+
+
+def dof_position(name: str) -> int:
+    """Place of a DOF within a node (v = 0 ... phi = 4)."""
+    return DOF_NAMES.index(name)
+
+
+# ---- element kernels -------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Param:
+    """One named kernel input: name, SI unit, meaning."""
+
+    name: str
+    unit: str
+    doc: str
+
+
+@dataclass(frozen=True)
+class Output:
+    """One kernel output: a square matrix on the element DOFs.
+
+    symmetry: "symmetric" or "skew"; group: the global matrix it is summed into."""
+
+    name: str
+    symmetry: str
+    group: str
+    doc: str
+
+
+@dataclass(frozen=True)
+class ElementSpec:
+    """A kernel's whole interface: its name, node DOFs, inputs (parameter-row columns, in
+    order) and outputs (the layout of the output tensor, in order)."""
+
+    name: str
+    node_dofs: tuple[str, ...]
+    nodes: int
+    inputs: tuple[Param, ...]
+    outputs: tuple[Output, ...]
+
+    @property
+    def n_params(self) -> int:
+        return len(self.inputs)
+
+    @property
+    def n_outputs(self) -> int:
+        return len(self.outputs)
+
+    @property
+    def ndof(self) -> int:
+        """Rows (= columns) of each output matrix."""
+        return self.nodes * len(self.node_dofs)
+
+    @cached_property
+    def _input_index(self) -> dict[str, int]:
+        return {p.name: i for i, p in enumerate(self.inputs)}
+
+    def index(self, name: str) -> int:
+        """Column of input `name` in a parameter row."""
+        try:
+            return self._input_index[name]
+        except KeyError:
+            raise KeyError(f"{self.name} has no input {name!r} (inputs: {', '.join(self.input_names)})") from None
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.inputs)
+
+    @property
+    def output_names(self) -> tuple[str, ...]:
+        return tuple(o.name for o in self.outputs)
+
+    @cached_property
+    def groups(self) -> dict[str, tuple[str, ...]]:
+        """Global matrix -> the outputs summed into it, in output order."""
+        out: dict[str, list[str]] = {}
+        for o in self.outputs:
+            out.setdefault(o.group, []).append(o.name)
+        return {k: tuple(v) for k, v in out.items()}
+
+
+ELEMENT = ElementSpec(
+    name="symrotor_element",
+    node_dofs=DOF_NAMES,
+    nodes=2,
+    inputs=(
+        Param("E", "Pa", "Young's modulus"),
+        Param("G_shear", "Pa", "shear modulus"),
+        Param("rho", "kg/m^3", "density"),
+        Param("kappa", "-", "Timoshenko shear coefficient"),
+        Param("l", "m", "element length"),
+        Param("do1", "m", "outer diameter at the left node"),
+        Param("do2", "m", "outer diameter at the right node"),
+        Param("di1", "m", "inner diameter at the left node"),
+        Param("di2", "m", "inner diameter at the right node"),
+        Param("xi", "-", "crack position / element length, in (0, 1)"),
+        Param("c", "1/(N m)", "crack flexibility (slope jump per unit bending moment)"),
+        Param("theta", "rad", "crack orientation: 0 = softens bending in the x-v (Y) plane"),
+        Param("eps", "m", "mass-centre eccentricity of the section (drives M_e)"),
+    ),
+    outputs=(
+        Output("Mt", "symmetric", "M", "translational inertia [kg]"),
+        Output("Mr", "symmetric", "M", "rotary inertia [kg m^2]"),
+        Output("Mphi", "symmetric", "M", "torsional inertia [kg m^2]"),
+        Output("G", "skew", "G", "gyroscopic matrix per unit spin speed [kg m^2]"),
+        Output("Ke", "symmetric", "K", "bending stiffness [N/m]"),
+        Output("Ks", "symmetric", "K", "shear stiffness [N/m]"),
+        Output("Kphi", "symmetric", "K", "torsional stiffness [N m/rad]"),
+        Output("Me_cos", "symmetric", "Me_cos", "eccentricity coupling, cos(W t) part [kg m]"),
+        Output("Me_sin", "symmetric", "Me_sin", "eccentricity coupling, sin(W t) part [kg m]"),
+    ),
+)
+
+KERNELS: dict[str, ElementSpec] = {ELEMENT.name: ELEMENT}
+
+
+def kernel_spec(name: str) -> ElementSpec:
+    """The registered spec of kernel `name`."""
+    try:
+        return KERNELS[name]
+    except KeyError:
+        raise KeyError(f"no kernel {name!r} (registered: {', '.join(KERNELS)})") from None

@@ -1,0 +1,46 @@
+"""The shape of the package: a SymPy-free runtime and one declared element layout."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+from tests.conftest import EXAMPLES
+
+
+def test_runtime_loads_no_sympy():
+    code = (
+        "import sys\n"
+        "import symrotor, symrotor.cli\n"
+        "from symrotor.cli import main\n"
+        f"assert main(['modal', {str(EXAMPLES / 'ex53_nelson_mcvaugh_cracked.toml')!r}, '--modes', '2', '--json']) == 0\n"
+        f"assert main(['static', {str(EXAMPLES / 'ex51_uniform_ss.toml')!r}, '--force', '4:v:1', '--json']) == 0\n"
+        "bad = sorted(m for m in sys.modules if m == 'sympy' or m.startswith('sympy.'))\n"
+        "print('SYMPY' if bad else 'CLEAN')\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip().splitlines()[-1] == "CLEAN"
+
+
+def test_spec_is_the_derivation_s_parameter_order():
+    from symrotor.derive import symbols as S
+    from symrotor.derive.compose import NDOF, OUTPUTS
+    from symrotor.spec import ELEMENT, NDN
+
+    assert [str(s) for s in S.INPUT_SYMBOLS] == list(ELEMENT.input_names)
+    assert OUTPUTS == ELEMENT.output_names and NDOF == ELEMENT.ndof == 2 * NDN
+    assert set(ELEMENT.groups) == {"M", "G", "K", "Me_cos", "Me_sin"}
+    assert ELEMENT.groups["K"] == ("Ke", "Ks", "Kphi")
+
+
+def test_no_kernel_column_literals_outside_the_spec():
+    """Parameter columns are looked up by name (ELEMENT.index), never written as numbers."""
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent / "symrotor"
+    pattern = re.compile(r"params\[[^\]]*,\s*\d+\s*\]|params\[[^\]]*,\s*\d+:\d+\]|p\[:,\s*\d+\]")
+    hits = [f"{p.name}:{i}" for p in root.rglob("*.py") for i, line in enumerate(p.read_text().splitlines(), 1)
+            if pattern.search(line)]  # fmt: skip
+    assert not hits, hits
