@@ -87,7 +87,7 @@ def _clock_ghz() -> float:
 
 
 def bench_assembly(quick: bool) -> list[dict]:
-    from symrotor.assemble import assemble_system
+    from symrotor.assembly import assemble_system
     from symrotor.model import Rotor
 
     out = []
@@ -116,9 +116,9 @@ def bench_ross(quick: bool) -> list[dict]:
     """Nelson-McVaugh rotor: build, one modal, a 40-speed Campbell, 0.05 s step response."""
     from symrotor.analysis.campbell import campbell
     from symrotor.analysis.modal import modal
-    from symrotor.assemble import assemble_system
+    from symrotor.assembly import assemble_system
     from symrotor.model import load_rotor
-    from symrotor.response import Load, response
+    from symrotor.transient import Load, response
 
     rotor = load_rotor(NM)
     ours = {
@@ -190,7 +190,7 @@ def bench_detection(quick: bool) -> list[dict]:
 
     from symrotor.detect.identify import identify, synthetic, synthetic_response
     from symrotor.model import Crack, load_rotor
-    from symrotor.response import parse_load
+    from symrotor.transient import parse_load
 
     try:
         from symrotor.detect.sweep import sweep

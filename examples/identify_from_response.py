@@ -12,10 +12,10 @@ import sys
 from pathlib import Path
 
 from symrotor.detect.identify import identify, synthetic_response
+from symrotor.io import save_figure
 from symrotor.model import Crack, load_rotor
-from symrotor.output import save_figure
 from symrotor.plots import identification_figure
-from symrotor.response import parse_load
+from symrotor.transient import parse_load
 
 HERE = Path(__file__).resolve().parent
 

@@ -1,9 +1,11 @@
 """symrotor — dynamics of rotor-bearing systems with cracked shafts.
 
-Pipeline: derive (SymPy) -> generate (CasADi, C) -> kernels (compiled, loaded) -> model
-(rotor files) -> assemble -> modal / reduce -> response -> reproduce, and detect (crack
-sensitivities, identification, sweeps). Heavy stages are
-imported lazily, so `import symrotor` is cheap and never re-derives anything.
+Pipeline: spec (layouts) -> derive (SymPy) -> generate (CasADi, C) -> kernels (compiled,
+loaded) -> model (rotor files) -> assembly -> analysis (modal, static, Campbell, frequency
+domain) -> transient (time response) -> reproduce; and detect (crack sensitivities,
+identification, sweeps). Heavy stages are imported lazily, so `import symrotor` is cheap and
+never re-derives anything. The public functions (`assemble`, `response`, ...) are never
+shadowed by a submodule of the same name.
 """
 
 from __future__ import annotations
@@ -16,11 +18,11 @@ __version__ = "0.1.0"
 _LAZY = {
     "load_rotor": "symrotor.model",
     "Rotor": "symrotor.model",
-    "assemble": "symrotor.assemble",
+    "assemble": "symrotor.assembly",
     "modal": "symrotor.analysis.modal",
     "static": "symrotor.analysis.static",
     "campbell": "symrotor.analysis.campbell",
-    "response": "symrotor.response",
+    "response": "symrotor.transient",
     "sensitivity": "symrotor.detect.sensitivity",
     "identify": "symrotor.detect.identify",
 }

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from symrotor.model.errors import InputError
-from symrotor.model.layout import DOF_NAMES
+from symrotor.spec import DOF_NAMES
 
 MAX_INPUT_BYTES = 64 * 1024 * 1024  # a rotor or measurement file larger than this is refused
 _TMP = ".symrotor-part"

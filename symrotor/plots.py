@@ -8,7 +8,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from symrotor.spec import dof_position  # noqa: E402
+from symrotor.spec import DOF_UNITS, dof_position  # noqa: E402
 
 PHI = dof_position("phi")
 
@@ -119,7 +119,7 @@ def identification_figure(rotor, meas, res):
         ax.plot(meas.t, unc[:, j], "--", lw=1.0, label="uncracked model")
         if fit is not None:
             ax.plot(meas.t, fit[:, j], lw=1.2, label="identified model")
-        ax.set_ylabel(f"n{node}_{dof}", fontsize=8)
+        ax.set_ylabel(f"n{node}_{dof} [{DOF_UNITS[dof]}]", fontsize=8)
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=7)
     axes[0, 0].set_title(title)

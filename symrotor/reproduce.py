@@ -15,12 +15,12 @@ from pathlib import Path
 import numpy as np
 
 from symrotor.analysis.static import static
+from symrotor.io import save_figure, write_text
 from symrotor.model import Rotor, load_rotor
-from symrotor.output import save_figure, write_text
 from symrotor.paths import examples_dir
-from symrotor.response import Load, response
 from symrotor.spec import ELEMENT
 from symrotor.threads import limited_blas
+from symrotor.transient import Load, response
 
 
 @dataclass(frozen=True)
@@ -81,7 +81,7 @@ def rel_l2(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def run_case(case: Case, root: Path, out: Path) -> dict:
-    from symrotor.assemble import assemble_system
+    from symrotor.assembly import assemble_system
     from symrotor.plots import response_figure
 
     rotor = load_rotor(root / case.rotor)
@@ -123,7 +123,7 @@ def rotor_drawing(root: Path, out: Path) -> dict:
     """Fig. 9: the multi-stepped rotor (profile, disk, bearings)."""
     import matplotlib.pyplot as plt
 
-    from symrotor.assemble import assemble_system
+    from symrotor.assembly import assemble_system
 
     rotor = load_rotor(root / "ex53_nelson_mcvaugh_cracked.toml")
     disc = assemble_system(rotor).disc

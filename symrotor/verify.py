@@ -295,8 +295,11 @@ CHECKS: tuple[Callable[[], list[Check]], ...] = (
 )  # fmt: skip
 
 
-def run_checks() -> list[Check]:
+def run_checks(progress: bool = False) -> list[Check]:
+    """Every check group in turn (`progress`: a bar over the groups, on stderr)."""
+    from tqdm import tqdm
+
     out: list[Check] = []
-    for fn in CHECKS:
+    for fn in tqdm(CHECKS, desc="verify", unit="group", leave=False, disable=not progress):
         out += fn()
     return out

@@ -17,7 +17,7 @@ from symrotor.detect.response_sensitivity import response_sensitivity
 from symrotor.detect.sensitivity import sensitivity
 from symrotor.detect.shape_sensitivity import shape_sensitivity
 from symrotor.model import Crack, InputError
-from symrotor.response import parse_load, response
+from symrotor.transient import parse_load, response
 from tests.conftest import EXAMPLES
 
 SS = EXAMPLES / "ex52_ss_uncracked.toml"

@@ -11,7 +11,7 @@ import pytest
 
 from symrotor.analysis.modal import eigen, modal
 from symrotor.analysis.state import state_matrices
-from symrotor.assemble import assemble_system
+from symrotor.assembly import assemble_system
 from symrotor.kernels import shear_coefficient
 from symrotor.verify import ss_shaft, timoshenko_ss_frequency, timoshenko_ss_whirl
 from tests.conftest import DATA, EXAMPLES

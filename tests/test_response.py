@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from symrotor.analysis.static import static
-from symrotor.assemble import assemble_system, dof_index
+from symrotor.assembly import assemble_system, dof_index
 from symrotor.model import Rotor
-from symrotor.response import Load, response
+from symrotor.transient import Load, response
 from symrotor.verify import ss_shaft
 
 
@@ -112,11 +112,11 @@ def test_time_varying_integrator_is_fourth_order():
     """Full-order Gauss-Legendre against the exact solution of the same (time-invariant)
     system with 1, 2 and 4 substeps per sample, the sample step resolving the highest mode
     (62 000 rad/s; w h = 0.8 at one substep): halving the step divides the error by ~16."""
-    from symrotor.assemble import assemble_system
-    from symrotor.response import integrate
-    from symrotor.response.crack_models import time_varying
-    from symrotor.response.forcing import build_forcing
-    from symrotor.response.lti import full_response, initial_state
+    from symrotor.assembly import assemble_system
+    from symrotor.transient import integrate
+    from symrotor.transient.crack_models import time_varying
+    from symrotor.transient.forcing import build_forcing
+    from symrotor.transient.lti import full_response, initial_state
 
     d = ss_shaft(4, speed=0.0).to_dict()
     d["crack"] = [{"x": 0.5, "depth": 0.3, "model": "cosine", "frame": "rotating"}]  # at rest: fully open

@@ -49,10 +49,10 @@ def test_sweep_response_features_match_independent_solutions(example):
     state-space particular solution) at the loaded DOF, per scenario."""
     from symrotor.analysis.state import state_matrices
     from symrotor.analysis.static import static
-    from symrotor.assemble import assemble_system, dof_index
-    from symrotor.response import parse_load
-    from symrotor.response.forcing import build_forcing
-    from symrotor.response.lti import particular
+    from symrotor.assembly import assemble_system, dof_index
+    from symrotor.transient import parse_load
+    from symrotor.transient.forcing import build_forcing
+    from symrotor.transient.lti import particular
 
     rotor = example("ex52_cantilever_uncracked.toml")
     xs, ds = np.array([0.2, 0.6]), np.array([0.3])

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from symrotor.analysis.modal import eigen, modes_from_eigen
-from symrotor.assemble import assemble_system
+from symrotor.assembly import assemble_system
 from symrotor.model import Rotor
 from symrotor.threads import limited_blas
 

@@ -15,7 +15,7 @@ import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
 from symrotor.analysis.state import state_matrices
-from symrotor.assemble import NDN, System, assemble_system
+from symrotor.assembly import NDN, System, assemble_system
 from symrotor.model import Rotor
 from symrotor.spec import dof_position
 from symrotor.threads import limited_blas
@@ -33,7 +33,7 @@ class Eigen:
     rigid: int  # number of rigid-body eigenvalues removed
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Mode:
     frequency: float  # damped natural frequency [rad/s]
     damping_ratio: float
@@ -45,12 +45,23 @@ class Mode:
         return {"frequency": self.frequency, "damping_ratio": self.damping_ratio,
                 "log_dec": self.log_dec, "whirl": self.whirl}  # fmt: skip
 
+    def __repr__(self) -> str:
+        return f"Mode({self.frequency:.6g} rad/s, zeta {self.damping_ratio:.3g}, {self.whirl})"
 
-@dataclass(frozen=True)
+
+@dataclass(frozen=True, repr=False)
 class ModalResult:
+    """Damped modes at one spin speed [rad/s]; `nodes` [m] are the node positions of the shapes."""
+
     speed: float
     modes: list[Mode]
     rigid_body_modes: int
+    nodes: np.ndarray
+
+    def __repr__(self) -> str:
+        f = ", ".join(f"{m.frequency:.4g}" for m in self.modes[:6])
+        more = ", ..." if len(self.modes) > 6 else ""
+        return f"ModalResult(speed={self.speed:g} rad/s, {len(self.modes)} modes: [{f}{more}] rad/s)"
 
     def as_json(self) -> dict:
         return {"speed": self.speed, "modes": [m.as_json() for m in self.modes],
@@ -221,4 +232,4 @@ def modal(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) 
     system = assemble_system(rotor)
     w = rotor.speed if speed is None else speed
     eig = eigen(system, w, n_modes, left=False)
-    return ModalResult(float(w), modes_from_eigen(system, eig, n_modes), eig.rigid)
+    return ModalResult(float(w), modes_from_eigen(system, eig, n_modes), eig.rigid, system.disc.nodes)

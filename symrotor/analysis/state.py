@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sps
 
-from symrotor.assemble import System
+from symrotor.assembly import System
 
 
 def state_matrices(system: System, speed: float | None = None) -> tuple[sps.csr_matrix, sps.csr_matrix]:

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from symrotor.assemble import NDN, System, assemble_system, dof_index, dof_mask
+from symrotor.assembly import NDN, System, assemble_system, dof_mask, loaded_index
 from symrotor.model import DOF_NAMES, Rotor
 from symrotor.spec import dof_position
 from symrotor.threads import limited_blas
@@ -113,5 +113,5 @@ def static(rotor: Rotor, forces: list[tuple[int, str, float]]) -> StaticResult:
     system = assemble_system(rotor)
     f = np.zeros(system.ndof)
     for node, dof, amp in forces:
-        f[dof_index(node, dof)] += amp
+        f[loaded_index(system, node, dof, f"{node}:{dof}:{amp:g}")] += amp
     return StaticResult(solve_static(system, f).reshape(-1, NDN))

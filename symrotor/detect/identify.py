@@ -31,9 +31,9 @@ from symrotor.detect.measured import Measurement, ResponseMeasurement
 from symrotor.detect.response_sensitivity import response_sensitivity
 from symrotor.detect.sensitivity import sensitivity
 from symrotor.model import DOF_NAMES, Crack, InputError, Rotor
-from symrotor.response.crack_models import is_time_varying
-from symrotor.response.solve import response
 from symrotor.threads import limited_blas
+from symrotor.transient.crack_models import is_time_varying
+from symrotor.transient.solve import response
 
 DEPTH_BOUNDS = (0.02, MAX_DEPTH)  # the compliance law's whole range
 ANGLE_BOUNDS = (-90.0, 270.0)  # deg: 1.5 periods, so that every angle is interior
@@ -234,9 +234,11 @@ def angle_observable(fit, rotor: Rotor) -> bool:
 
 @limited_blas
 def identify(rotor: Rotor, meas: Measurement | ResponseMeasurement, noise: float = 1e-4,
-             n_starts: int = 4) -> Identification:  # fmt: skip
+             n_starts: int = 4, progress: bool = False) -> Identification:  # fmt: skip
     """Estimate one crack; `noise` is the relative measurement uncertainty (of a frequency, or
-    of a response sample against its channels' RMS)."""
+    of a response sample against its channels' RMS); `progress` shows a bar over the starts."""
+    from tqdm import tqdm
+
     L = rotor.length
     fit = fit_for(rotor, meas)
     if isinstance(meas, ResponseMeasurement) and is_time_varying(fit.rotor):
@@ -259,9 +261,10 @@ def identify(rotor: Rotor, meas: Measurement | ResponseMeasurement, noise: float
     lb = np.array([margin, DEPTH_BOUNDS[0], ANGLE_BOUNDS[0]])[active] / scale
     ub = np.array([L - margin, DEPTH_BOUNDS[1], ANGLE_BOUNDS[1]])[active] / scale
     starts = []
-    with warnings.catch_warnings():  # trial depths beyond a/D 0.5 warn once per evaluation
+    with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
-        for k, x0 in enumerate(np.linspace(0.1, 0.9, n_starts) * L):
+        starts_x = np.linspace(0.1, 0.9, n_starts) * L
+        for k, x0 in enumerate(tqdm(starts_x, desc="identify", unit="start", leave=False, disable=not progress)):
             a0 = (45.0, 135.0)[k % 2] if with_angle else 0.0
             sol = solver(x0=np.array([x0, 0.3, a0])[active] / scale, lbx=lb, ubx=ub)
             p = cb.params(np.asarray(sol["x"]).ravel())

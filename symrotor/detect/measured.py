@@ -10,15 +10,18 @@ displacements [m] and rotations [rad]; the loads that produced it are given sepa
 from __future__ import annotations
 
 import json
-import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from symrotor.io import parse_channel, read_text
 from symrotor.model import DOF_NAMES, InputError, Rotor
-from symrotor.response.forcing import Load
+from symrotor.transient.forcing import Load
+
+MAX_VALUES = 60  # measured frequencies per speed (each one a mode the model must solve for)
+MAX_SPEEDS = 200
 
 
 @dataclass(frozen=True)
@@ -39,17 +42,20 @@ class ResponseMeasurement:
     loads: list[Load]
 
 
-CHANNEL = re.compile(r"^n(\d+)_(" + "|".join(DOF_NAMES) + r")$")
 
 
 def load_frequencies(path: str, text: str) -> Measurement:
     try:
         d = tomllib.loads(text) if path.endswith(".toml") else json.loads(text)
+    except RecursionError:
+        raise InputError(path, "", "nested too deeply") from None
     except (ValueError, tomllib.TOMLDecodeError) as exc:
         kind = "TOML" if path.endswith(".toml") else "JSON"
         raise InputError(path, "", f"not valid {kind} ({str(exc).splitlines()[0]})") from None
     if not isinstance(d, dict) or not isinstance(d.get("frequencies"), list) or not d["frequencies"]:
         raise InputError(path, "frequencies", 'expected {"frequencies": [{"speed": W, "values": [...]}]}')
+    if len(d["frequencies"]) > MAX_SPEEDS:
+        raise InputError(path, "frequencies", f"{len(d['frequencies'])} speeds; at most {MAX_SPEEDS}")
     speeds, values = [], []
     for i, item in enumerate(d["frequencies"]):
         key = f"frequencies[{i}]"
@@ -62,6 +68,8 @@ def load_frequencies(path: str, text: str) -> Measurement:
         v = np.asarray(item["values"], dtype=float) if ok else np.array([])
         if v.size == 0 or not np.all(np.isfinite(v)) or np.any(v <= 0):
             raise InputError(path, f"{key}.values", "expected a non-empty list of positive frequencies [rad/s]")
+        if v.size > MAX_VALUES:
+            raise InputError(path, f"{key}.values", f"{v.size} frequencies; at most {MAX_VALUES} per speed")
         speeds.append(float(item["speed"]))
         values.append(np.sort(v))
     return Measurement(speeds, values)
@@ -78,15 +86,14 @@ def load_response(path: str, text: str, rotor: Rotor, loads: list[Load]) -> Resp
         raise InputError(path, "", "no measured channel: expected columns n{node}_{dof} after t")
     channels = []
     for h in header[1:]:
-        m = CHANNEL.match(h)
-        if not m:
+        ch = parse_channel(h)
+        if ch is None:
             raise InputError(path, h, f"not a channel name: expected n{{node}}_{{dof}}, dof one of {', '.join(DOF_NAMES)}")
-        node = int(m.group(1))
-        if not 1 <= node <= rotor.n_nodes:
-            raise InputError(path, h, f"node {node} does not exist in the rotor (nodes 1..{rotor.n_nodes})")
-        if (node, m.group(2)) in channels:
+        if not 1 <= ch[0] <= rotor.n_nodes:
+            raise InputError(path, h, f"node {ch[0]} does not exist in the rotor (nodes 1..{rotor.n_nodes})")
+        if ch in channels:
             raise InputError(path, h, "column appears twice")
-        channels.append((node, m.group(2)))
+        channels.append(ch)
     rows = []
     for i, line in enumerate(lines[1:], start=2):
         if not line.strip():
@@ -114,12 +121,7 @@ def load_response(path: str, text: str, rotor: Rotor, loads: list[Load]) -> Resp
 def load_measured(path: str, rotor: Rotor, loads: list[Load] | None = None) -> Measurement | ResponseMeasurement:
     """A frequency file (.json, .toml) or, with the `loads` used, a response CSV (.csv)."""
     p = Path(path)
-    if not p.is_file():
-        raise InputError(path, "", "no such file")
-    try:
-        text = p.read_text()
-    except UnicodeDecodeError:
-        raise InputError(path, "", "not a text file") from None
+    text = read_text(path, "measurement file")
     if path.endswith(".csv"):
         if not loads:
             raise InputError("--force", "", f"a measured response ({p.name}) needs the --force loads that produced it")

@@ -26,10 +26,10 @@ from symrotor.analysis.state import state_matrices
 from symrotor.analysis.static import solve_static
 from symrotor.detect.sensitivity import PARAMS, global_derivatives, state_derivatives
 from symrotor.model import DOF_NAMES, Rotor
-from symrotor.response.crack_models import is_time_varying
-from symrotor.response.forcing import Load, build_forcing
-from symrotor.response.lti import evaluate_particular, expm_balanced, initial_state, particular
 from symrotor.threads import limited_blas
+from symrotor.transient.crack_models import is_time_varying
+from symrotor.transient.forcing import Load, build_forcing
+from symrotor.transient.lti import evaluate_particular, expm_balanced, initial_state, particular
 
 
 @dataclass(frozen=True)
@@ -45,7 +45,9 @@ class ResponseSensitivity:
 
     def columns(self) -> list[str]:
         n = self.displacement.shape[1]
-        return [f"d{p}_n{i + 1}_{d}" for p in PARAMS for i in range(n) for d in DOF_NAMES]
+        from symrotor.io import channel_names
+
+        return [f"d{p}_{c}" for p in PARAMS for c in channel_names(n)]
 
     def table(self) -> np.ndarray:
         """(nt, 3 x n_nodes x 5): the derivatives, parameter-major, in `columns()` order."""

@@ -19,7 +19,7 @@ import numpy as np
 
 from symrotor.analysis.modal import eigen, oscillating, whirl
 from symrotor.analysis.state import pencil
-from symrotor.assemble import assemble_system, element_free_positions
+from symrotor.assembly import assemble_system, element_free_positions
 from symrotor.compliance import dimensionless_compliance, dimensionless_compliance_derivative
 from symrotor.model import Rotor
 from symrotor.spec import ELEMENT

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from symrotor.model import Crack, Rotor
+from symrotor.model import Crack, InputError, Rotor
 from symrotor.threads import limited_blas
 
 
@@ -48,7 +48,9 @@ class SweepResult:
 
 def feature_name(load) -> str:
     """Column of the response feature of a step (static deflection) or harmonic (amplitude) load."""
-    return f"{'static' if load.kind == 'step' else 'amp'}_n{load.node}_{load.dof}"
+    from symrotor.io import channel_name
+
+    return f"{'static' if load.kind == 'step' else 'amp'}_{channel_name(load.node, load.dof)}"
 
 
 def response_feature(load, system, M: np.ndarray, G: np.ndarray, K: np.ndarray, C: np.ndarray, speed: float) -> float:
@@ -56,7 +58,7 @@ def response_feature(load, system, M: np.ndarray, G: np.ndarray, K: np.ndarray, 
     (with `static_dofs`' reference for a rotor free in torsion), steady-state amplitude |u| of
     (K - w^2 M + i w (W G + C)) u = F for a harmonic load."""
     from symrotor.analysis.static import static_dofs
-    from symrotor.assemble import dof_index
+    from symrotor.assembly import dof_index
 
     at = int(np.flatnonzero(system.free == dof_index(load.node, load.dof))[0])
     F = np.zeros(len(system.free))
@@ -84,7 +86,7 @@ def evaluate_chunk(rotor_dict: dict, xs: np.ndarray, depths: np.ndarray, speed: 
     from symrotor.analysis.modal import eigen_pencil, modes_from_eigen
     from symrotor.analysis.state import pencil
     from symrotor.analysis.static import free_motion_counts
-    from symrotor.assemble import assemble_system, element_free_positions
+    from symrotor.assembly import assemble_system, element_free_positions
     from symrotor.kernels import element_batch
     from symrotor.model.discretize import discretize
 
@@ -121,7 +123,7 @@ def chunks(n: int, workers: int, min_size: int = 4) -> list[slice]:
 
 def uncracked_feature(rotor_dict: dict, speed: float, load) -> float:
     """The response feature of the uncracked rotor (as `evaluate_chunk` computes it)."""
-    from symrotor.assemble import assemble_system
+    from symrotor.assembly import assemble_system
 
     base = assemble_system(Rotor.from_dict(rotor_dict))
     return response_feature(load, base, *(base.reduced(k).toarray() for k in ("M", "G", "K", "C")), speed)
@@ -146,9 +148,14 @@ def sweep(rotor: Rotor, xs: np.ndarray, depths: np.ndarray, speed: float, n_mode
     t0 = time.perf_counter()
     cluster = None
     if scheduler:
-        client = Client(scheduler)
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            raise InputError("scheduler", scheduler, f"cannot be reached ({type(exc).__name__})") from None
     else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        # no fixed ports (scheduler and dashboard on free ones), no more workers than scenarios
+        cluster = LocalCluster(n_workers=max(1, min(workers, len(X))), threads_per_worker=1, processes=True,
+                               scheduler_port=0, dashboard_address=":0")  # fmt: skip
         client = Client(cluster)
     try:
         n_workers = len(client.scheduler_info()["workers"]) or workers
@@ -178,17 +185,6 @@ def sweep(rotor: Rotor, xs: np.ndarray, depths: np.ndarray, speed: float, n_mode
     if load is not None:
         feat = (out[:, n_modes], feature_name(load), float(uncracked_feature(rd, speed, load)))
     return SweepResult(X, D, out[:, :n_modes], f0, float(speed), time.perf_counter() - t0, n_workers, t2 - t1, *feat)
-
-
-def write_parquet(result: SweepResult, path: str) -> None:
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    from symrotor.output import atomic_path
-
-    table = pa.table(result.table())
-    with atomic_path(path, "--out") as tmp:
-        pq.write_table(table, tmp)
 
 
 def contour_figure(result: SweepResult, mode: int = 0):

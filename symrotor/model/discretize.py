@@ -16,7 +16,7 @@ from symrotor.model.schema import Rotor
 class Discretization:
     """Element data of a rotor (arrays over elements, SI units).
 
-    nodes: x [m] of the n_nodes nodes; params: (n_el, 13) kernel parameter rows;
+    nodes: x [m] of the n_nodes nodes; params: (n_el, ELEMENT.n_params) kernel parameter rows;
     crack_element[k]: element index of rotor.crack[k]; crack_c[k]: its compliance [1/(N m)].
     """
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import difflib
 import math
 import tomllib
+from contextvars import ContextVar
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
@@ -17,6 +18,8 @@ from typing import Any
 from symrotor.compliance import MAX_DEPTH
 from symrotor.model.errors import InputError
 from symrotor.spec import DOF_NAMES  # re-exported: the rotor file names DOFs
+
+_VALIDATED: ContextVar[bool] = ContextVar("symrotor_rotor_validated", default=False)
 
 
 @dataclass(frozen=True)
@@ -108,6 +111,12 @@ class Rotor:
     support: tuple[Support, ...] = ()
     source: str = field(default="<dict>", compare=False)
 
+    def __post_init__(self) -> None:
+        # A Rotor built in Python gets the rotor file's checks and messages (parse builds its
+        # Rotor after validating, so it is not checked twice).
+        if not _VALIDATED.get():
+            parse(unparse(self), self.source if self.source != "<dict>" else "<python>")
+
     @property
     def n_elements(self) -> int:
         return sum(s.n_elements for s in self.shaft)
@@ -142,17 +151,39 @@ def _fail(source: str, key: str, problem: str) -> None:
     raise InputError(source, key, problem)
 
 
-def _number(v: Any, source: str, key: str, sign: str = _ANY) -> float:
+# Physical bounds (SI): beyond them a model is a typo, or its matrices leave what double
+# precision and LAPACK handle (E = 1e308 overflows the stiffness, rho = 1e-300 underflows mass).
+BOUNDS: dict[str, tuple[float, float]] = {
+    "E": (1e3, 1e14), "G": (1e3, 1e14), "rho": (1e-3, 1e6), "length": (1e-6, 1e4), "diameter": (1e-6, 1e2),
+    "eccentricity": (0.0, 1.0), "speed": (-1e7, 1e7), "mass": (1e-9, 1e9), "inertia": (0.0, 1e9),
+    "unbalance": (0.0, 1e6), "stiffness": (-1e15, 1e15), "damping": (-1e12, 1e12), "gravity": (-1e4, 1e4),
+}  # fmt: skip
+MAX_ELEMENTS = 2_000_000
+
+
+def _number(v: Any, source: str, key: str, sign: str = _ANY, bound: str | None = None) -> float:
     if isinstance(v, bool) or not isinstance(v, int | float):
-        _fail(source, key, f"expected a number, got {type(v).__name__} {v!r}")
-    x = float(v)
+        _fail(source, key, f"expected a number, got {type(v).__name__} {_short(v)}")
+    try:
+        x = float(v)
+    except OverflowError:
+        _fail(source, key, f"the integer {str(v)[:12]}... is too large for a number")
     if not math.isfinite(x):
         _fail(source, key, f"must be finite, got {v!r}")
     if sign == _POS and x <= 0:
         _fail(source, key, f"must be > 0, got {v!r}")
     if sign == _NONNEG and x < 0:
         _fail(source, key, f"must be >= 0, got {v!r}")
+    if bound is not None:
+        lo, hi = BOUNDS[bound]
+        if not lo <= x <= hi:
+            _fail(source, key, f"{x:g} is outside the physical range [{lo:g}, {hi:g}] for a {bound}")
     return x
+
+
+def _short(v: Any) -> str:
+    text = repr(v)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _integer(v: Any, source: str, key: str, minimum: int) -> int:
@@ -163,12 +194,12 @@ def _integer(v: Any, source: str, key: str, minimum: int) -> int:
     return int(v)
 
 
-def _pair(v: Any, source: str, key: str, sign: str) -> tuple[float, float]:
+def _pair(v: Any, source: str, key: str, sign: str, bound: str | None = None) -> tuple[float, float]:
     if isinstance(v, int | float) and not isinstance(v, bool):
         v = [v, v]
     if not isinstance(v, list) or len(v) != 2:
         _fail(source, key, f"expected [left, right] (2 numbers), got {v!r}")
-    return (_number(v[0], source, f"{key}[0]", sign), _number(v[1], source, f"{key}[1]", sign))
+    return (_number(v[0], source, f"{key}[0]", sign, bound), _number(v[1], source, f"{key}[1]", sign, bound))
 
 
 def _check_keys(table: Any, allowed: list[str], required: list[str], source: str, where: str) -> None:
@@ -206,8 +237,8 @@ def _array(d: dict, name: str, source: str) -> list:
 def _material(name: str, t: Any, source: str) -> Material:
     w = f"materials.{name}"
     _check_keys(t, _names(Material), ["E", "rho"], source, w)
-    E = _number(t["E"], source, f"{w}.E", _POS)
-    rho = _number(t["rho"], source, f"{w}.rho", _POS)
+    E = _number(t["E"], source, f"{w}.E", _POS, "E")
+    rho = _number(t["rho"], source, f"{w}.rho", _POS, "rho")
     if ("nu" in t) == ("G" in t):
         _fail(source, w, "give exactly one of nu or G")
     if "nu" in t:
@@ -215,7 +246,7 @@ def _material(name: str, t: Any, source: str) -> Material:
         if not 0.0 <= nu < 0.5:
             _fail(source, f"{w}.nu", f"Poisson's ratio must be in [0, 0.5), got {nu}")
         return Material(E, rho, nu=nu)
-    G = _number(t["G"], source, f"{w}.G", _POS)
+    G = _number(t["G"], source, f"{w}.G", _POS, "G")
     if not 0.0 <= E / (2 * G) - 1 < 0.5:
         _fail(source, f"{w}.G", f"implies nu = {E / (2 * G) - 1:.3g}, outside [0, 0.5)")
     return Material(E, rho, G=G)
@@ -224,8 +255,8 @@ def _material(name: str, t: Any, source: str) -> Material:
 def _shaft(i: int, t: Any, source: str, materials: dict) -> Shaft:
     w = f"shaft[{i}]"
     _check_keys(t, _names(Shaft), _required(Shaft), source, w)
-    length = _number(t["length"], source, f"{w}.length", _POS)
-    do = _pair(t["outer_diameter"], source, f"{w}.outer_diameter", _POS)
+    length = _number(t["length"], source, f"{w}.length", _POS, "length")
+    do = _pair(t["outer_diameter"], source, f"{w}.outer_diameter", _POS, "diameter")
     di = _pair(t.get("inner_diameter", [0.0, 0.0]), source, f"{w}.inner_diameter", _NONNEG)
     for k in range(2):
         if di[k] >= do[k]:
@@ -236,7 +267,9 @@ def _shaft(i: int, t: Any, source: str, materials: dict) -> Shaft:
         hint = f" (did you mean '{close[0]}'?)" if close else f" (defined: {', '.join(materials) or 'none'})"
         _fail(source, f"{w}.material", f"no material {mat!r}{hint}")
     n = _integer(t.get("n_elements", 1), source, f"{w}.n_elements", 1)
-    ecc = _number(t.get("eccentricity", 0.0), source, f"{w}.eccentricity", _NONNEG)
+    if n > MAX_ELEMENTS:
+        _fail(source, f"{w}.n_elements", f"{n} elements; at most {MAX_ELEMENTS} in a rotor")
+    ecc = _number(t.get("eccentricity", 0.0), source, f"{w}.eccentricity", _NONNEG, "eccentricity")
     return Shaft(length, do, mat, n, di, ecc)
 
 
@@ -251,7 +284,7 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
     """Validate a rotor dictionary (as read from TOML) into a Rotor; raises InputError."""
     top = ["speed", "materials", "shaft", "crack", "disk", "bearing", "support"]
     _check_keys(d, top, ["materials", "shaft"], source, "")
-    speed = _number(d.get("speed", 0.0), source, "speed")
+    speed = _number(d.get("speed", 0.0), source, "speed", bound="speed")
     if not isinstance(d["materials"], dict) or not d["materials"]:
         _fail(source, "materials", "expected at least one [materials.NAME] table")
     materials = {k: _material(k, v, source) for k, v in d["materials"].items()}
@@ -260,6 +293,8 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
         _fail(source, "shaft", "the rotor needs at least one [[shaft]] segment")
     shaft = tuple(_shaft(i, t, source, materials) for i, t in enumerate(shafts))
     n_nodes = sum(s.n_elements for s in shaft) + 1
+    if n_nodes - 1 > MAX_ELEMENTS:
+        _fail(source, "shaft", f"{n_nodes - 1} elements in all; at most {MAX_ELEMENTS} in a rotor")
     total = sum(s.length for s in shaft)
 
     cracks = []
@@ -290,10 +325,10 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
         _check_keys(t, _names(Disk), _required(Disk), source, w)
         disks.append(Disk(
             _node(t["node"], source, f"{w}.node", n_nodes),
-            _number(t["mass"], source, f"{w}.mass", _POS),
-            _number(t["Ip"], source, f"{w}.Ip", _NONNEG),
-            _number(t["Id"], source, f"{w}.Id", _NONNEG),
-            _number(t.get("unbalance", 0.0), source, f"{w}.unbalance", _NONNEG),
+            _number(t["mass"], source, f"{w}.mass", _POS, "mass"),
+            _number(t["Ip"], source, f"{w}.Ip", _NONNEG, "inertia"),
+            _number(t["Id"], source, f"{w}.Id", _NONNEG, "inertia"),
+            _number(t.get("unbalance", 0.0), source, f"{w}.unbalance", _NONNEG, "unbalance"),
             _number(t.get("phase", 0.0), source, f"{w}.phase"),
         ))  # fmt: skip
 
@@ -302,7 +337,8 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
         w = f"bearing[{i}]"
         _check_keys(t, _names(Bearing), ["node"], source, w)
         node = _node(t["node"], source, f"{w}.node", n_nodes)
-        vals = {k: _number(t.get(k, 0.0), source, f"{w}.{k}") for k in _names(Bearing)[1:]}
+        vals = {k: _number(t.get(k, 0.0), source, f"{w}.{k}", bound="stiffness" if k[0] == "k" else "damping")
+                for k in _names(Bearing)[1:]}
         for k in ("kyy", "kzz", "cyy", "czz"):
             if vals[k] < 0:
                 _fail(source, f"{w}.{k}", f"direct coefficient must be >= 0, got {vals[k]}")
@@ -323,47 +359,30 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
                 _fail(source, f"{w}.dofs", f"unknown DOF {name!r} (valid: {', '.join(DOF_NAMES)})")
         supports.append(Support(node, tuple(dofs)))
 
-    return Rotor(speed, materials, shaft, tuple(cracks), tuple(disks), tuple(bearings),
-                 tuple(supports), source)  # fmt: skip
+    token = _VALIDATED.set(True)
+    try:
+        return Rotor(speed, materials, shaft, tuple(cracks), tuple(disks), tuple(bearings),
+                     tuple(supports), source)  # fmt: skip
+    finally:
+        _VALIDATED.reset(token)
 
 
 def load_rotor(path: str | Path) -> Rotor:
     """Read and validate a rotor TOML file; raises InputError naming the file and key."""
-    p = Path(path)
+    from symrotor.io import read_text
+
     source = str(path)
-    if not p.exists():
-        raise InputError(source, "", "no such file")
-    if p.is_dir():
-        raise InputError(source, "", "is a directory, expected a rotor TOML file")
-    raw = p.read_bytes()
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise InputError(source, "", "not a text file (not UTF-8)") from None
-    if not text.strip():
-        raise InputError(source, "", "empty file")
+    text = read_text(path, "rotor TOML file", limit=16 * 1024 * 1024)
     try:
         d = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(source, "", f"TOML syntax error: {exc}") from None
+    except RecursionError:
+        raise InputError(source, "", "TOML nested too deeply") from None
     return parse(d, source)
 
 
 # ---- saving -----------------------------------------------------------------------------
-
-
-def _toml_value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        return repr(v)
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(v, list | tuple):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(type(v))
 
 
 def unparse(rotor: Rotor) -> dict:
@@ -378,16 +397,8 @@ def unparse(rotor: Rotor) -> dict:
 
 
 def dumps(rotor: Rotor) -> str:
-    """TOML text of the rotor (round-trips through load_rotor)."""
-    d = unparse(rotor)
-    lines = [f"speed = {_toml_value(d['speed'])}", ""]
-    for name, m in d["materials"].items():
-        lines.append(f"[materials.{name}]")
-        lines += [f"{k} = {_toml_value(v)}" for k, v in m.items()]
-        lines.append("")
-    for section in ("shaft", "crack", "disk", "bearing", "support"):
-        for item in d.get(section, []):
-            lines.append(f"[[{section}]]")
-            lines += [f"{k} = {_toml_value(v)}" for k, v in item.items()]
-            lines.append("")
-    return "\n".join(lines)
+    """TOML text of the rotor (round-trips through load_rotor; any material name is quoted as
+    TOML requires, by tomli_w)."""
+    import tomli_w
+
+    return tomli_w.dumps(unparse(rotor))

@@ -14,8 +14,8 @@ import scipy.linalg as sla
 from symrotor.analysis.modal import state_operator
 from symrotor.analysis.state import state_matrices
 from symrotor.analysis.static import solve_static
-from symrotor.assemble import System
-from symrotor.response.forcing import Forcing
+from symrotor.assembly import System
+from symrotor.transient.forcing import Forcing
 
 
 def state_force(system: System, q: np.ndarray) -> np.ndarray:

@@ -12,7 +12,7 @@ import numpy as np
 import scipy.sparse as sps
 
 from symrotor.kernels import element_batch, group_sums
-from symrotor.model import Discretization, Rotor, discretize
+from symrotor.model import Discretization, InputError, Rotor, discretize
 from symrotor.spec import DOF_NAMES, ELEMENT, NDN, dof_position
 
 
@@ -41,6 +41,11 @@ class System:
     def ndof(self) -> int:
         return NDN * self.n_nodes
 
+    def is_free(self, i: int) -> bool:
+        """True when global DOF i is not held by a rigid support."""
+        k = int(np.searchsorted(self.free, i))
+        return k < len(self.free) and int(self.free[k]) == i
+
     def reduced(self, name: str) -> sps.csr_matrix:
         """Matrix `name` restricted to the free DOFs."""
         m = getattr(self, name)
@@ -57,6 +62,15 @@ def dof_index(node: int, dof: str | int) -> int:
     """Global index of a DOF; node numbered from 1, dof by name or 0..4."""
     d = DOF_NAMES.index(dof) if isinstance(dof, str) else int(dof)
     return NDN * (node - 1) + d
+
+
+def loaded_index(system: System, node: int, dof: str, label: str) -> int:
+    """Global index of a loaded DOF; InputError (parameter `loads`) when a support holds it, as
+    the load would silently do nothing."""
+    i = dof_index(node, dof)
+    if not system.is_free(i):
+        raise InputError("loads", label, f"node {node} {dof} is held by a support; a load there does nothing")
+    return i
 
 
 def dof_mask(system: System, name: str) -> np.ndarray:
@@ -115,6 +129,8 @@ def assemble_elements(mats: dict[str, np.ndarray], rotor: Rotor, disc: Discretiz
     is_free = np.ones(ndof, bool)
     is_free[[dof_index(s.node, name) for s in rotor.support for name in s.dofs]] = False
     free = np.flatnonzero(is_free)
+    if len(free) == 0:
+        raise InputError(rotor.source, "support", "every DOF is held by a support: nothing can move")
     return System(
         M=(M + _point(ndof, md)).tocsr(), G=(G + _point(ndof, gd)).tocsr(),
         K=(K + _point(ndof, kb)).tocsr(), C=_point(ndof, cb), Me_cos=Me_cos, Me_sin=Me_sin,

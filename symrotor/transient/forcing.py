@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from symrotor.assemble import System, dof_index
+from symrotor.assembly import System, dof_index, loaded_index
 from symrotor.model import DOF_NAMES, InputError, Rotor
 
 KINDS = ("step", "impulse", "harmonic")
@@ -84,7 +84,7 @@ def build_forcing(system: System, loads: list[Load], rotor: Rotor) -> Forcing:
     q0, p = np.zeros(n), np.zeros(n)
     harm: dict[float, np.ndarray] = {}
     for ld in loads:
-        i = dof_index(ld.node, ld.dof)
+        i = loaded_index(system, ld.node, ld.dof, ld.label())
         if ld.kind == "step":
             q0[i] += ld.amplitude
         elif ld.kind == "impulse":

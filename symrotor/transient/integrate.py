@@ -21,9 +21,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from symrotor.response.crack_models import TimeVarying
-from symrotor.response.forcing import Forcing
-from symrotor.response.reduce import ModalBasis
+from symrotor.transient.crack_models import TimeVarying
+from symrotor.transient.forcing import Forcing
+from symrotor.transient.reduce import ModalBasis
 
 H_OMEGA = 0.1  # max (step x reference frequency): Gauss-Legendre phase error 2e-8 per radian there
 

@@ -22,7 +22,7 @@ from functools import cached_property
 
 import numpy as np
 
-from symrotor.assemble import NDN, System, assemble_system, element_free_positions
+from symrotor.assembly import NDN, System, assemble_system, element_free_positions
 from symrotor.model import Rotor
 from symrotor.spec import dof_position
 

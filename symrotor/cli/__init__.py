@@ -1,0 +1,90 @@
+"""The `symrotor` command line (SPEC §4). Every command has --help; --json prints one document.
+
+One exit path: bad input of any kind is one line `symrotor: error: SOURCE: key: problem` on
+stderr with exit status 2; an interrupt exits 130; an internal failure is one line with exit
+status 1. Tracebacks only with --debug. Each command lives next to its parser in a module of
+its group (analysis, transient, detect, tools).
+"""
+
+from __future__ import annotations
+
+import sys
+
+from symrotor.cli.common import Parser, UsageError, check_environment, option_name, printable
+from symrotor.model.errors import InputError
+
+GROUPS = ("analysis_cmds", "transient_cmds", "detect_cmds", "tools_cmds")
+
+
+def build_parser() -> Parser:
+    from importlib import import_module
+
+    from symrotor import __version__
+
+    p = Parser(prog="symrotor", description="Dynamics of rotor-bearing systems with cracked shafts.")
+    p.add_argument("--version", action="version", version=f"symrotor {__version__}")
+    p.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
+    for group in GROUPS:
+        import_module(f"symrotor.cli.{group}").register(sub)
+    return p
+
+
+def _fail(message: str, status: int) -> int:
+    print(f"symrotor: error: {printable(message)}", file=sys.stderr)
+    return status
+
+
+def main(argv: list[str] | None = None) -> int:
+    import warnings
+
+    from symrotor.analysis.static import FreeMotionError
+    from symrotor.kernels import KernelError
+
+    def one_line(message, category, filename, lineno, file=None, line=None):
+        print(f"symrotor: warning: {printable(message)}", file=sys.stderr)
+
+    argv = sys.argv[1:] if argv is None else argv
+    debug = "--debug" in argv
+    try:
+        args = build_parser().parse_args(argv)
+    except UsageError as exc:
+        return _fail(str(exc), 2)
+    except SystemExit as exc:  # --help, --version
+        return int(exc.code or 0)
+    try:
+        check_environment()
+        if getattr(args, "modes", None) is not None and not 1 <= args.modes <= 10_000:
+            raise InputError("--modes", str(args.modes), "must be in 1..10000")
+        with warnings.catch_warnings():
+            warnings.simplefilter("default", UserWarning)
+            warnings.showwarning = one_line
+            return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        if debug:
+            raise
+        return _fail("interrupted", 130)
+    except InputError as exc:
+        if debug:
+            raise
+        src = option_name(exc.source)
+        return _fail(f"{src}: {exc.key}: {exc.problem}" if exc.key else f"{src}: {exc.problem}", 2)
+    except FreeMotionError as exc:
+        if debug:
+            raise
+        return _fail(f"{getattr(args, 'rotor', '')}: {exc}", 2)
+    except KernelError as exc:
+        if debug:
+            raise
+        return _fail(str(exc), 1)
+    except MemoryError:
+        if debug:
+            raise
+        return _fail("out of memory: reduce the model, the number of samples or the speed range", 2)
+    except Exception as exc:  # noqa: BLE001  (the contract: never a traceback without --debug)
+        if debug:
+            raise
+        return _fail(f"internal error ({type(exc).__name__}: {exc}); rerun with --debug for the traceback", 1)
+
+
+__all__ = ["build_parser", "main"]

@@ -1,0 +1,5 @@
+import sys
+
+from symrotor.cli import main
+
+sys.exit(main())

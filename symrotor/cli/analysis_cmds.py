@@ -1,0 +1,103 @@
+"""Commands on the assembled rotor at fixed speeds: modal, campbell, static."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from symrotor.cli.common import (
+    emit,
+    load,
+    outputs,
+    parse_point_force,
+    parse_range,
+    save_plot,
+    speed_of,
+    title_name,
+)
+
+
+def cmd_modal(args) -> int:
+    from symrotor.analysis.modal import modal
+
+    rotor = load(args.rotor)
+    with outputs(args, [args.rotor], ("plot",)) as out:
+        speed = speed_of(args, rotor)
+        res = modal(rotor, speed, args.modes)
+        if args.plot:
+            from symrotor.plots import mode_shapes_figure
+
+            save_plot(out, "--plot", mode_shapes_figure(res.nodes, res.modes, n=min(args.modes or 6, 8),
+                                                        title=f"{title_name(args.rotor)} at {speed:g} rad/s"))  # fmt: skip
+        out.commit()
+    if args.json:
+        emit(res.as_json())
+        return 0
+    print(f"speed {speed:g} rad/s; {res.rigid_body_modes} rigid-body eigenvalues left out")
+    print(f"{'mode':>4} {'freq [rad/s]':>14} {'freq [Hz]':>11} {'zeta':>10} {'log dec':>10}  whirl")
+    for i, m in enumerate(res.modes, 1):
+        print(f"{i:4d} {m.frequency:14.4f} {m.frequency / 2 / np.pi:11.4f} {m.damping_ratio:10.5f} {m.log_dec:10.5f}  {m.whirl}")
+    return 0
+
+
+def cmd_campbell(args) -> int:
+    from symrotor.analysis.campbell import campbell
+
+    rotor = load(args.rotor)
+    with outputs(args, [args.rotor], ("plot",)) as out:
+        speeds = parse_range(args.speeds, "--speeds", max_n=2000)
+        res = campbell(rotor, speeds, n_modes=args.modes, progress=not args.json)
+        if args.plot:
+            from symrotor.plots import campbell_figure
+
+            save_plot(out, "--plot", campbell_figure(res, f"Campbell diagram: {title_name(args.rotor)}"))
+        out.commit()
+    if args.json:
+        emit(res.as_json())
+        return 0
+    for j in range(res.frequencies.shape[1]):
+        print(f"mode {j + 1}: {res.frequencies[0, j]:.2f} -> {res.frequencies[-1, j]:.2f} rad/s")
+    for c in res.critical:
+        print(f"critical speed {c['speed']:.2f} rad/s (mode {c['mode']}, {c['whirl']})")
+    return 0
+
+
+def cmd_static(args) -> int:
+    from symrotor.analysis.static import static
+
+    rotor = load(args.rotor)
+    forces = [parse_point_force(f, "--force", rotor) for f in args.force]
+    res = static(rotor, forces)
+    if args.json:
+        emit(res.as_json())
+        return 0
+    print(f"{'node':>4} {'v [m]':>13} {'w [m]':>13} {'beta':>13} {'gamma':>13} {'phi':>13}")
+    for i, row in enumerate(res.displacement, 1):
+        print(f"{i:4d} " + " ".join(f"{x:13.5e}" for x in row))
+    return 0
+
+
+def register(sub) -> None:
+    m = sub.add_parser("modal", help="damped modes at a speed",
+                       epilog="example: symrotor modal examples/ex53_nelson_mcvaugh_cracked.toml --modes 6 --json")
+    m.add_argument("rotor", help="rotor TOML file")
+    m.add_argument("--speed", help="spin speed [rad/s] (default: the file's speed)")
+    m.add_argument("--modes", type=int, default=None, help="number of modes (conjugate pairs) to report")
+    m.add_argument("--plot", help="write mode shapes to this PNG")
+    m.add_argument("--json", action="store_true", help="print one JSON document")
+    m.set_defaults(func=cmd_modal)
+
+    c = sub.add_parser("campbell", help="Campbell diagram over a speed range",
+                       epilog="example: symrotor campbell ROTOR.toml --speeds 0:4000:41 --plot campbell.png")
+    c.add_argument("rotor", help="rotor TOML file")
+    c.add_argument("--speeds", required=True, help="START:STOP:N [rad/s], at most 2000 speeds")
+    c.add_argument("--modes", type=int, default=6, help="modes (conjugate pairs) tracked")
+    c.add_argument("--plot", help="write the diagram to this PNG")
+    c.add_argument("--json", action="store_true", help="print one JSON document")
+    c.set_defaults(func=cmd_campbell)
+
+    s = sub.add_parser("static", help="static deflection under point loads",
+                       epilog="example: symrotor static examples/ex51_uniform_ss.toml --force 4:v:1000")
+    s.add_argument("rotor", help="rotor TOML file")
+    s.add_argument("--force", action="append", required=True, help="NODE:DOF:AMP [N or N m] (repeatable)")
+    s.add_argument("--json", action="store_true", help="print one JSON document")
+    s.set_defaults(func=cmd_static)

@@ -1,0 +1,182 @@
+"""What every command shares: option parsers, the JSON printer, outputs, environment checks.
+
+Library functions raise InputError with their own parameter names (`t_end`, `loads`); the
+CLI maps them to its options (`--t-end`, `--force`) when it prints the error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from symrotor.model.errors import InputError
+
+# library parameter -> command-line option, for error messages
+OPTION_OF = {
+    "t_end": "--t-end", "dt": "--dt", "method": "--method", "loads": "--force", "n_modes": "--modes",
+    "tol": "--tol", "scheduler": "--scheduler", "speeds": "--speeds", "speed": "--speed", "freqs": "--freqs", "out": "--out", "plot": "--plot",
+}  # fmt: skip
+
+MAX_SPEEDS = 10_000  # speeds (or frequencies) in one range option
+
+
+def option_name(source: str) -> str:
+    return OPTION_OF.get(source, source)
+
+
+def printable(text: str) -> str:
+    """One printable line: control characters (newlines, ANSI escapes) shown escaped."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
+
+
+def emit(obj: dict) -> None:
+    """Print one JSON document on stdout."""
+    from symrotor.io import dumps_json
+
+    sys.stdout.write(dumps_json(obj))
+
+
+def parse_range(text: str, option: str, max_n: int = MAX_SPEEDS) -> np.ndarray:
+    """START:STOP:N -> N evenly spaced values (1 <= N <= max_n)."""
+    parts = str(text).split(":")
+    if len(parts) != 3:
+        raise InputError(option, text, "expected START:STOP:N")
+    try:
+        start, stop = float(parts[0]), float(parts[1])
+        n = int(parts[2])
+    except ValueError:
+        raise InputError(option, text, "START and STOP must be numbers and N an integer") from None
+    if not (np.isfinite(start) and np.isfinite(stop)):
+        raise InputError(option, text, "START and STOP must be finite")
+    if n < 1:
+        raise InputError(option, text, "N must be >= 1")
+    if n > max_n:
+        raise InputError(option, text, f"N = {n} is more than {max_n} points")
+    return np.linspace(start, stop, n)
+
+
+def parse_float(text: str, option: str, positive: bool = False) -> float:
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        raise InputError(option, str(text), "expected a number") from None
+    if not np.isfinite(v):
+        raise InputError(option, str(text), "must be finite")
+    if positive and v <= 0:
+        raise InputError(option, str(text), "must be > 0")
+    return v
+
+
+def parse_dof_ref(text: str, option: str, rotor) -> tuple[int, str]:
+    """NODE:DOF -> (node, dof name), checked against the rotor."""
+    from symrotor.spec import DOF_NAMES
+
+    parts = str(text).split(":")
+    if len(parts) != 2:
+        raise InputError(option, text, "expected NODE:DOF, e.g. 4:v")
+    try:
+        node = int(parts[0])
+    except ValueError:
+        raise InputError(option, text, f"node {parts[0]!r} is not an integer") from None
+    if not 1 <= node <= rotor.n_nodes:
+        raise InputError(option, text, f"node {node} does not exist (nodes 1..{rotor.n_nodes})")
+    if parts[1] not in DOF_NAMES:
+        raise InputError(option, text, f"unknown DOF {parts[1]!r} (valid: {', '.join(DOF_NAMES)})")
+    return node, parts[1]
+
+
+def parse_point_force(text: str, option: str, rotor) -> tuple[int, str, float]:
+    """NODE:DOF:AMP for static loads."""
+    parts = str(text).split(":")
+    if len(parts) != 3:
+        raise InputError(option, text, "expected NODE:DOF:AMP, e.g. 4:v:1000")
+    node, dof = parse_dof_ref(":".join(parts[:2]), option, rotor)
+    return node, dof, parse_float(parts[2], option)
+
+
+def load(path: str):
+    from symrotor.model import load_rotor
+
+    return load_rotor(path)
+
+
+def speed_of(args, rotor) -> float:
+    return rotor.speed if getattr(args, "speed", None) is None else parse_float(args.speed, "--speed")
+
+
+def title_name(path: str) -> str:
+    """A file's name for a plot title (mathtext escaped)."""
+    from symrotor.io import plain_text
+
+    return plain_text(Path(path).name)
+
+
+def outputs(args, inputs: list[str], keys: tuple[str, ...] = ("out", "plot")):
+    """The command's declared outputs (`--out`, `--plot` ...), checked now against each other and
+    the inputs; written all-or-nothing (see symrotor.io.Outputs)."""
+    from symrotor.io import Outputs
+
+    out = Outputs(inputs)
+    for key in keys:
+        out.declare(f"--{key}", getattr(args, key, None))
+    return out
+
+
+def save_plot(out, key: str, fig) -> None:
+    from symrotor.io import figure_to
+
+    figure_to(out.path(key), fig)
+
+
+# ---- environment ------------------------------------------------------------------------------
+
+_FLAGS = ("", "0", "1", "true", "false", "yes", "no")
+
+
+def check_environment() -> None:
+    """Refuse invalid SYMROTOR_* settings with one line before any work."""
+    env = os.environ
+    kernel = env.get("SYMROTOR_KERNEL")
+    if kernel is not None and kernel not in ("", "auto", "c", "casadi"):
+        raise InputError("SYMROTOR_KERNEL", kernel, "expected 'c', 'casadi' or 'auto'")
+    threads = env.get("SYMROTOR_BLAS_THREADS")
+    if threads is not None and threads != "" and not re.fullmatch(r"\d{1,4}", threads.strip()):
+        raise InputError("SYMROTOR_BLAS_THREADS", threads, "expected a whole number >= 0 (0 = no limit)")
+    for flag in ("SYMROTOR_PORTABLE_KERNEL", "SYMROTOR_QUIET_BUILD"):
+        v = env.get(flag)
+        if v is not None and v.strip().lower() not in _FLAGS:
+            raise InputError(flag, v, "expected 1 or 0")
+    cache = env.get("SYMROTOR_CACHE")
+    if cache and os.path.exists(cache) and not os.path.isdir(cache):
+        raise InputError("SYMROTOR_CACHE", cache, "exists and is not a folder")
+    gen = env.get("SYMROTOR_GENERATED")
+    if gen and not os.path.isdir(gen):
+        raise InputError("SYMROTOR_GENERATED", gen, "is not a folder")
+
+
+# ---- the parser -------------------------------------------------------------------------------
+
+
+class UsageError(Exception):
+    """A command line argparse cannot read."""
+
+
+NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (raised, printed by main) and negative numbers in any
+    notation read as values (`--dt -1e-5` is a value, then refused as not > 0)."""
+
+    def __init__(self, *a, **kw):
+        kw.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        super().__init__(*a, **kw)
+        self._negative_number_matcher = NUMBER
+
+    def error(self, message: str):
+        raise UsageError(f"{self.prog}: {message}")

@@ -1,0 +1,84 @@
+"""Commands in time: response, reproduce."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from symrotor.cli.common import emit, load, outputs, parse_float, save_plot, title_name
+from symrotor.model.errors import InputError
+
+
+def cmd_response(args) -> int:
+    from symrotor.io import channel_name, csv_to
+    from symrotor.transient import parse_load, response
+
+    rotor = load(args.rotor)
+    with outputs(args, [args.rotor]) as out:
+        loads = [parse_load(f, rotor) for f in args.force]
+        t_end = parse_float(args.t_end, "--t-end", positive=True)
+        dt = parse_float(args.dt, "--dt", positive=True)
+        res = response(rotor, loads, t_end, dt, args.method, args.modes, correction=args.static_correction)
+        if args.out:
+            with open(out.path("--out"), "w") as f:
+                csv_to(f, res.t, res.columns(), res.displacement.reshape(len(res.t), -1))
+        if args.plot:
+            from symrotor.plots import response_figure
+
+            ld = loads[0]
+            series = {channel_name(ld.node, d): res.series(ld.node, d) for d in ("v", "w")}
+            title = f"{title_name(args.rotor)}: {', '.join(x.label() for x in loads)} ({args.method})"
+            save_plot(out, "--plot", response_figure(res.t, series, title, "displacement [m]"))
+        out.commit()
+    if args.json:
+        s = res.summary()
+        s["loads"] = [x.label() for x in loads]
+        emit(s)
+    else:
+        print(f"{args.method} model{'' if res.modes_kept is None else f', {res.modes_kept} modal coordinates'}; "
+              f"{len(res.t)} samples; CPU {res.cpu_time:.3f} s" + (f"; wrote {args.out}" if args.out else ""))  # fmt: skip
+    return 0
+
+
+def cmd_reproduce(args) -> int:
+    import os
+
+    from symrotor.reproduce import reproduce
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError("--out", str(out), "exists and is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError("--out", str(out), f"cannot be created ({exc.strerror})") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise InputError("--out", str(out), "folder is not writable")
+    rows = reproduce(out, progress=not args.json)
+    if args.json:
+        emit({"out": str(out), "figures": rows})
+    else:
+        print(f"wrote {len(rows)} figures and report.md to {out}")
+    return 0
+
+
+def register(sub) -> None:
+    r = sub.add_parser("response", help="time response to step, impulse and harmonic loads",
+                       epilog="example: symrotor response examples/ex53_nelson_mcvaugh_cracked.toml "
+                              "--force step:13:v:1 --t-end 0.05 --dt 1e-5 --method reduced --out r.csv")  # fmt: skip
+    r.add_argument("rotor", help="rotor TOML file")
+    r.add_argument("--force", action="append", required=True,
+                   help="step|impulse|harmonic:NODE:DOF:AMP[:FREQ] (repeatable; N, N s; FREQ in rad/s)")
+    r.add_argument("--t-end", required=True, help="end time [s]")
+    r.add_argument("--dt", required=True, help="sampling step [s]")
+    r.add_argument("--method", choices=["full", "reduced"], default="full", help="full order or complex modal reduction")
+    r.add_argument("--modes", type=int, default=None, help="complex modal coordinates kept (reduced; default: chosen)")
+    r.add_argument("--static-correction", action="store_true", help="add the truncated modes' static part")
+    r.add_argument("--out", help="CSV: t, then n{node}_{dof}")
+    r.add_argument("--plot", help="PNG of the loaded node's v and w")
+    r.add_argument("--json", action="store_true", help="print one JSON document")
+    r.set_defaults(func=cmd_response)
+
+    rp = sub.add_parser("reproduce", help="the paper's Figs 1-11 and report.md", epilog="example: symrotor reproduce --out out")
+    rp.add_argument("--out", default="out", help="output folder (created)")
+    rp.add_argument("--json", action="store_true", help="print one JSON document")
+    rp.set_defaults(func=cmd_reproduce)
