@@ -1,0 +1,285 @@
+"""The reliability contract, class by class: a user's files are never destroyed, every bad input
+is one line `symrotor: error: ...` with exit status 2, resources are bounded, and a fuzzer
+holds the contract over random rotor files and arguments."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from symrotor.cli import main
+from tests.conftest import EXAMPLES
+
+EX51 = EXAMPLES / "ex51_uniform_ss.toml"
+EX53 = EXAMPLES / "ex53_nelson_mcvaugh_cracked.toml"
+
+
+def one_error(capsys, status: int, expected: str = "") -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    lines = [e for e in err if not e.startswith("symrotor: warning:")]
+    assert status == 2, err
+    assert len(lines) == 1 and lines[0].startswith("symrotor: error: "), err
+    assert expected in lines[0], lines[0]
+    return lines[0]
+
+
+@pytest.fixture
+def rotor(tmp_path) -> Path:
+    p = tmp_path / "R.toml"
+    shutil.copy(EX51, p)
+    return p
+
+
+# ---- outputs never destroy inputs or earlier results ------------------------------------------
+
+
+@pytest.mark.parametrize("how", ["same", "symlink", "hardlink"])
+def test_an_output_that_is_the_input_is_refused(rotor, tmp_path, capsys, how):
+    before = rotor.read_bytes()
+    target = rotor
+    if how == "symlink":
+        target = tmp_path / "link.png"
+        target.symlink_to(rotor)
+    elif how == "hardlink":
+        target = tmp_path / "hard.png"
+        os.link(rotor, target)
+    one_error(capsys, main(["modal", str(rotor), "--plot", str(target)]), "is the input file")
+    one_error(capsys, main(["response", str(rotor), "--force", "step:4:v:1", "--t-end", "0.01", "--dt", "1e-3",
+                            "--out", str(target)]), "is the input file")  # fmt: skip
+    assert rotor.read_bytes() == before
+
+
+def test_devices_and_duplicate_outputs_are_refused(rotor, tmp_path, capsys):
+    one_error(capsys, main(["modal", str(rotor), "--plot", "/dev/null"]), "not a regular file")
+    same = str(tmp_path / "x.csv")
+    one_error(capsys, main(["response", str(rotor), "--force", "step:4:v:1", "--t-end", "0.01", "--dt", "1e-3",
+                            "--out", same, "--plot", same]), "is also the output of --out")  # fmt: skip
+
+
+def test_a_failed_command_replaces_no_earlier_output(rotor, tmp_path, capsys):
+    keep = tmp_path / "keep.csv"
+    keep.write_text("earlier result\n")
+    args = ["response", str(rotor), "--force", "step:4:v:1", "--t-end", "0.01", "--dt", "1e-3", "--out", str(keep)]
+    one_error(capsys, main(args + ["--plot", str(tmp_path / "missing" / "p.png")]), "does not exist")
+    assert keep.read_text() == "earlier result\n"
+    # a failure during the work (after the outputs were checked) leaves it too
+    one_error(capsys, main(args[:-6] + ["--t-end", "0.01", "--dt", "1e-3", "--method", "reduced", "--modes", "0",
+                                        "--out", str(keep)]), "--modes")  # fmt: skip
+    assert keep.read_text() == "earlier result\n"
+    assert main(args) == 0 and keep.read_text().startswith("t,n1_v")
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".keep.csv.")]
+
+
+def test_temporary_files_of_a_killed_run_are_removed(rotor, tmp_path):
+    stale = tmp_path / ".f.csv.999999999.abc.symrotor-part"  # a pid that cannot be running
+    stale.write_text("partial")
+    live = tmp_path / f".f.csv.{os.getpid()}.abc.symrotor-part"
+    live.write_text("being written")
+    assert main(["response", str(rotor), "--force", "step:4:v:1", "--t-end", "0.01", "--dt", "1e-3",
+                 "--out", str(tmp_path / "f.csv")]) == 0  # fmt: skip
+    assert not stale.exists() and live.exists()
+
+
+def test_plot_names_with_mathtext_are_written(tmp_path):
+    r = tmp_path / "a$\\frac$b.toml"
+    shutil.copy(EX51, r)
+    out = tmp_path / "$x^$.png"
+    assert main(["modal", str(r), "--plot", str(out), "--modes", "2"]) == 0
+    assert out.read_bytes()[:4] == b"\x89PNG"
+
+
+# ---- inputs that must not hang, crash or compute nonsense -----------------------------------------
+
+
+def test_fifo_and_devices_as_rotor_files(tmp_path, capsys):
+    fifo = tmp_path / "r.toml"
+    os.mkfifo(fifo)
+    one_error(capsys, main(["modal", str(fifo)]), "not a regular file")
+    one_error(capsys, main(["modal", "/dev/zero"]), "not a regular file")
+
+
+def test_unreadable_file(tmp_path, capsys):
+    if os.geteuid() == 0:
+        pytest.skip("root reads every file")
+    p = tmp_path / "r.toml"
+    shutil.copy(EX51, p)
+    p.chmod(0)
+    one_error(capsys, main(["modal", str(p)]), "cannot be read")
+
+
+@pytest.mark.parametrize("text,expected", [
+    ("x = " + "[" * 5000 + "]" * 5000, "nested too deeply"),
+    ("bad\nkey = 1", "TOML syntax error"),
+])  # fmt: skip
+def test_malformed_toml(tmp_path, capsys, text, expected):
+    p = tmp_path / "r.toml"
+    p.write_text(text)
+    one_error(capsys, main(["modal", str(p)]), expected)
+
+
+@pytest.mark.parametrize("old,new,expected", [
+    ("speed = 400.0", "speed = 1" + "0" * 400, "too large"),
+    ("E = 2.068e11", "E = 1e308", "physical range"),
+    ("rho = 7833.0", "rho = 1e-300", "physical range"),
+    ("length = 1.27", "length = 5e-324", "physical range"),
+    ("n_elements = 6", "n_elements = 100000000", "at most"),
+    ('dofs = ["v", "w"]', 'dofs = ["v", "w"]\n[[disk]]\nnode = 3\nmass = 1e308\nIp = 1.0\nId = 1.0', "physical range"),
+])  # fmt: skip
+def test_physically_impossible_numbers(tmp_path, capsys, old, new, expected):
+    p = tmp_path / "r.toml"
+    p.write_text(EX51.read_text().replace(old, new))
+    one_error(capsys, main(["modal", str(p)]), expected)
+
+
+def test_control_characters_in_keys_do_not_forge_lines(tmp_path, capsys):
+    p = tmp_path / "r.toml"
+    p.write_text(EX51.read_text() + '\n"evil\\nsymrotor: error: forged\\u001b[31m" = 1\n')
+    line = one_error(capsys, main(["modal", str(p)]), "unknown key")
+    assert "\x1b" not in line and "\\n" in line
+
+
+def test_impossible_models(tmp_path, capsys):
+    held = tmp_path / "held.toml"
+    text = EX51.read_text().replace("n_elements = 6", "n_elements = 1").replace("node = 7", "node = 2")
+    text = text.replace('dofs = ["v", "w", "phi"]', 'dofs = ["v", "w", "beta", "gamma", "phi"]')
+    held.write_text(text.replace('dofs = ["v", "w"]', 'dofs = ["v", "w", "beta", "gamma", "phi"]'))
+    one_error(capsys, main(["modal", str(held)]), "every DOF is held")
+    one_error(capsys, main(["static", str(EX51), "--force", "1:v:100"]), "held by a support")
+    one_error(capsys, main(["response", str(EX51), "--force", "step:7:v:1", "--t-end", "0.01", "--dt", "1e-3"]),
+              "held by a support")  # fmt: skip
+
+
+def test_resource_bounds(capsys):
+    one_error(capsys, main(["campbell", str(EX51), "--speeds", "0:4000:100000000"]), "more than")
+    one_error(capsys, main(["response", str(EX53), "--force", "step:13:v:1", "--t-end", "20", "--dt", "1e-5"]),
+              "at most")  # fmt: skip
+    one_error(capsys, main(["sweep", str(EX51), "--crack-x", "0.1:0.5:2", "--depth", "0.1:0.3:2", "--workers", "0",
+                            "--out", "/tmp/never.parquet"]), "--workers")  # fmt: skip
+
+
+def test_command_line_errors_are_one_line(capsys):
+    one_error(capsys, main(["modal"]), "the following arguments are required")
+    one_error(capsys, main(["nosuchcommand"]), "invalid choice")
+    one_error(capsys, main(["response", str(EX51), "--force", "step:4:v:1", "--t-end", "0.1", "--dt", "-1e-5"]),
+              "--dt: -1e-5: must be > 0")  # fmt: skip
+
+
+@pytest.mark.parametrize("var,value", [("SYMROTOR_KERNEL", "fast"), ("SYMROTOR_BLAS_THREADS", "many"),
+                                       ("SYMROTOR_PORTABLE_KERNEL", "maybe")])  # fmt: skip
+def test_invalid_environment_values(monkeypatch, capsys, var, value):
+    monkeypatch.setenv(var, value)
+    one_error(capsys, main(["modal", str(EX51)]), var)
+
+
+def test_cache_that_is_a_file(monkeypatch, tmp_path, capsys):
+    f = tmp_path / "cache"
+    f.write_text("")
+    monkeypatch.setenv("SYMROTOR_CACHE", str(f))
+    one_error(capsys, main(["modal", str(EX51)]), "SYMROTOR_CACHE")
+
+
+def test_unstable_rotor_warns_and_stops_before_overflow(tmp_path, capsys):
+    p = tmp_path / "unstable.toml"
+    p.write_text(EX53.read_text().replace("kyz = -8.756e6", "kyz = 5e7").replace("kzy = -8.756e6", "kzy = -5e7"))
+    status = main(["response", str(p), "--force", "step:13:v:1", "--t-end", "5", "--dt", "1e-3"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2
+    assert any(e.startswith("symrotor: warning:") and "unstable" in e and "log dec" in e for e in err), err
+    assert err[-1].startswith("symrotor: error:") and "unstable" in err[-1]
+
+
+def test_interrupt_exits_130_in_one_line():
+    proc = subprocess.Popen([sys.executable, "-m", "symrotor.cli", "campbell", str(EX53), "--speeds", "0:4000:2000"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    time.sleep(4.0)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    lines = [e for e in err.strip().splitlines() if e.startswith("symrotor:")]
+    assert lines == ["symrotor: error: interrupted"] and "Traceback" not in err
+
+
+def test_public_functions_stay_callable_after_use():
+    import symrotor
+
+    rotor = symrotor.load_rotor(EX51)
+    for _ in range(2):
+        M, G, K, C = symrotor.assemble(rotor)
+        res = symrotor.response(rotor, [], 0.01, 1e-3)
+        assert M.shape == K.shape and res.displacement.shape[0] == 11
+        assert symrotor.modal(rotor).modes and callable(symrotor.static) and callable(symrotor.campbell)
+        import symrotor.assembly  # noqa: F401
+        import symrotor.transient  # noqa: F401
+
+
+# ---- the contract fuzzer ---------------------------------------------------------------------------
+
+EDGE = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from([0.0, -0.0, 5e-324, 1e-300, 1e308, -1.0, 1e20]),
+    st.integers(min_value=-(10**30), max_value=10**30),
+    st.text(max_size=5), st.booleans(), st.lists(st.floats(-10, 10), max_size=3),
+)  # fmt: skip
+
+
+def _mutations():
+    keys = [("speed",), ("materials", "steel", "E"), ("materials", "steel", "rho"), ("materials", "steel", "nu"),
+            ("shaft", 0, "length"), ("shaft", 0, "n_elements"), ("shaft", 0, "outer_diameter"),
+            ("support", 0, "node"), ("support", 1, "dofs"), ("extra",)]  # fmt: skip
+    return st.lists(st.tuples(st.sampled_from(keys), EDGE), min_size=1, max_size=3)
+
+
+def _apply(d: dict, path: tuple, value) -> None:
+    for k in path[:-1]:
+        d = d[k]
+    d[path[-1]] = value
+
+
+COMMANDS = st.sampled_from([
+    ["modal", "{R}", "--modes", "2", "--json"], ["static", "{R}", "--force", "4:v:1e3", "--json"],
+    ["campbell", "{R}", "--speeds", "0:100:2", "--modes", "2", "--json"],
+    ["response", "{R}", "--force", "step:4:v:1", "--t-end", "0.002", "--dt", "1e-3", "--out", "{D}/o.csv"],
+])  # fmt: skip
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(mutations=_mutations(), command=COMMANDS)
+def test_contract_fuzzer(tmp_path_factory, capsys, mutations, command):
+    """Exit 0 with output, or exit 2 with exactly one error line; no traceback; no file but the
+    named outputs changes."""
+    import tomllib
+
+    import tomli_w
+
+    d = tomllib.loads(EX51.read_text())
+    for path, value in mutations:
+        _apply(d, path, value)
+    folder = tmp_path_factory.mktemp("fuzz")
+    r = folder / "r.toml"
+    try:
+        r.write_text(tomli_w.dumps(d))
+    except (TypeError, ValueError):
+        return  # not representable as TOML (e.g. NaN keys): nothing to feed
+    before = r.read_bytes()
+    args = [a.replace("{R}", str(r)).replace("{D}", str(folder)) for a in command]
+    status = main(args)
+    captured = capsys.readouterr()
+    errors = [e for e in captured.err.strip().splitlines() if e and not e.startswith("symrotor: warning:")]
+    assert "Traceback" not in captured.err
+    if status == 0:
+        assert not errors, errors
+        assert captured.out or (folder / "o.csv").exists()
+    else:
+        assert status == 2, captured.err
+        assert len(errors) == 1 and errors[0].startswith("symrotor: error: "), errors
+    assert r.read_bytes() == before
+    assert sorted(p.name for p in folder.iterdir()) in (["r.toml"], ["o.csv", "r.toml"])
