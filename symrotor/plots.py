@@ -126,3 +126,74 @@ def identification_figure(rotor, meas, res):
     axes[-1, 0].set_xlabel("t [s]")
     fig.tight_layout()
     return fig
+
+
+def bode_figure(result, title: str = "Unbalance response"):
+    """Amplitude (0-peak) and phase of v and w at each node against spin speed, with the peaks."""
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    for n in result.nodes:
+        for d, style in (("v", "-"), ("w", "--")):
+            ax1.semilogy(result.speeds, result.amplitude(n, d), style, label=f"node {n} {d}")
+            ax2.plot(result.speeds, result.phase_deg(n, d), style)
+    for p in result.peaks:
+        ax1.plot(p.speed, p.amplitude, "ro", ms=4)
+        af = "" if p.amplification_factor is None else f" AF {p.amplification_factor:.1f}"
+        ax1.annotate(f"{p.speed:.0f}{af}", (p.speed, p.amplitude), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    if result.operating_speed:
+        for ax in (ax1, ax2):
+            ax.axvline(result.operating_speed, color="0.5", lw=0.8, ls=":")
+    ax1.set_ylabel("amplitude, 0-peak [m]")
+    ax2.set_ylabel("phase [deg]")
+    ax2.set_xlabel("spin speed [rad/s]")
+    ax1.set_title(title)
+    ax1.legend(fontsize=7)
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3)
+    return fig
+
+
+def polar_figure(result, title: str = "Unbalance response (polar)"):
+    """Re and Im of the v amplitude at each node, speed along the curve."""
+    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    for k, n in enumerate(result.nodes):
+        x = result.X[:, k, 0]
+        ax.plot(x.real, x.imag, "-o", ms=2, label=f"node {n} v")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.axvline(0, color="k", lw=0.5)
+    ax.set_xlabel("Re v [m]")
+    ax.set_ylabel("Im v [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    return fig
+
+
+def frf_figure(result, title: str = "Frequency response"):
+    """Magnitude and phase of a receptance against frequency."""
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
+    ax1.semilogy(result.freqs, np.abs(result.H))
+    ax2.plot(result.freqs, np.rad2deg(np.angle(result.H)))
+    unit = f"{DOF_UNITS[result.output[1]]}/{'N' if result.input[1] in ('v', 'w') else 'N m'}"
+    ax1.set_ylabel(f"|H| [{unit}]")
+    ax2.set_ylabel("phase [deg]")
+    ax2.set_xlabel("frequency [rad/s]")
+    ax1.set_title(title)
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3)
+    return fig
+
+
+def critical_map_figure(cmap: dict, title: str = "Undamped critical speed map"):
+    """Forward critical speeds against isotropic bearing stiffness (log axes)."""
+    fig, ax = plt.subplots(figsize=(7, 5))
+    k = np.asarray(cmap["stiffness"])
+    n = max((len(r) for r in cmap["critical_speeds"]), default=0)
+    for j in range(n):
+        s = np.array([r[j] if len(r) > j else np.nan for r in cmap["critical_speeds"]])
+        ax.loglog(k, s, "-o", ms=3, label=f"critical {j + 1}")
+    ax.set_xlabel("bearing stiffness [N/m]")
+    ax.set_ylabel("critical speed [rad/s]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    return fig

@@ -19,7 +19,8 @@ from symrotor.model.errors import InputError
 # library parameter -> command-line option, for error messages
 OPTION_OF = {
     "t_end": "--t-end", "dt": "--dt", "method": "--method", "loads": "--force", "n_modes": "--modes",
-    "tol": "--tol", "scheduler": "--scheduler", "speeds": "--speeds", "speed": "--speed", "freqs": "--freqs", "out": "--out", "plot": "--plot",
+    "tol": "--tol", "scheduler": "--scheduler", "speeds": "--speeds", "nodes": "--nodes", "slope": "--slope",
+    "max_speed": "--max-speed", "input": "--input", "output": "--output", "speed": "--speed", "freqs": "--freqs", "out": "--out", "plot": "--plot",
 }  # fmt: skip
 
 MAX_SPEEDS = 10_000  # speeds (or frequencies) in one range option

@@ -1,0 +1,267 @@
+"""Steady-state harmonic response: unbalance response over speed and frequency response functions.
+
+A harmonic load Q = Re(F e^{i w t}) on M e'' + (Omega G + C) e' + K e = Q has the steady state
+e = Re(X e^{i w t}) with the dynamic stiffness
+
+    Z(Omega, w) X = F,   Z = K - w^2 M + i w (C + Omega G),
+
+solved on the free DOFs (sparse LU per frequency). Unbalance: a disk's U [kg m] at phase p
+spins with the shaft, w = Omega, F_v = U Omega^2 e^{i p}, F_w = -i U Omega^2 e^{i p}
+(F_v = U Omega^2 cos(Omega t + p), F_w = U Omega^2 sin(Omega t + p), as in the time response).
+Amplitudes are 0-peak; the phase is that of X (deg, lag negative); the orbit ellipse of a
+node follows from its v and w amplitudes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sps
+import scipy.sparse.linalg as spla
+
+from symrotor.assembly import System, assemble_system, dof_index
+from symrotor.model import InputError, Rotor
+from symrotor.spec import DOF_NAMES, LATERAL
+from symrotor.threads import limited_blas
+
+
+def dynamic_stiffness(system: System, speed: float, freq: float) -> sps.csc_matrix:
+    """Z = K - w^2 M + i w (C + Omega G) on the free DOFs, spin `speed` and frequency `freq` [rad/s]."""
+    M, K = system.reduced("M"), system.reduced("K")
+    D = system.reduced("C") + speed * system.reduced("G")
+    return (K - freq**2 * M + 1j * freq * D).tocsc()
+
+
+def solve_harmonic(system: System, speed: float, freq: float, force: np.ndarray) -> np.ndarray:
+    """Complex amplitudes X on all DOFs for the all-DOF force amplitudes `force` (columns allowed)."""
+    Z = dynamic_stiffness(system, speed, freq)
+    try:
+        x = spla.splu(Z).solve(np.ascontiguousarray(force[system.free], dtype=complex))
+    except RuntimeError:  # exactly singular: a resonance of an undamped model, or a free rigid motion
+        raise InputError("freqs", f"{freq:g}", f"the dynamic stiffness is singular at {freq:g} rad/s "
+                         "(an undamped resonance or a free rigid-body motion)") from None  # fmt: skip
+    return system.expand(x)
+
+
+def unbalance_force(system: System, rotor: Rotor, speed: float) -> np.ndarray:
+    """All-DOF complex force amplitudes of the disks' unbalance at spin `speed` [rad/s]."""
+    f = np.zeros(system.ndof, complex)
+    for d in rotor.disk:
+        if d.unbalance:
+            a = d.unbalance * speed * speed * np.exp(1j * np.deg2rad(d.phase))
+            f[dof_index(d.node, "v")] += a
+            f[dof_index(d.node, "w")] += -1j * a
+    return f
+
+
+def orbit_axes(v: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(major, minor) semi-axes [m] of the ellipse traced by (Re(v e^{iwt}), Re(w e^{iwt})):
+    v + i w = c+ e^{iwt} + c- e^{-iwt}, c+ = (v + i w)/2, c- = (conj v + i conj w)/2."""
+    cp = np.abs(v + 1j * w) / 2
+    cm = np.abs(np.conj(v) + 1j * np.conj(w)) / 2
+    return cp + cm, np.abs(cp - cm)
+
+
+@dataclass(frozen=True)
+class Peak:
+    node: int
+    dof: str
+    speed: float  # rad/s
+    amplitude: float  # m or rad, 0-peak
+    amplification_factor: float | None  # half-power method; None when a half-power point is out of range
+    separation_margin: float | None  # % of the operating speed; None at zero operating speed
+
+    def as_dict(self) -> dict:
+        return {"node": self.node, "dof": self.dof, "speed": self.speed, "amplitude": self.amplitude,
+                "amplification_factor": self.amplification_factor, "separation_margin": self.separation_margin}  # fmt: skip
+
+
+def find_peaks(speeds: np.ndarray, amp: np.ndarray, operating: float) -> list[tuple[float, float, float | None, float | None]]:
+    """(speed, amplitude, amplification factor, separation margin %) of each interior maximum.
+
+    The peak is refined by a parabola through the three samples around it; the half-power
+    speeds N1 < Nc < N2 where amp = peak/sqrt(2) are interpolated linearly, AF = Nc/(N2 - N1)
+    (API 684); SM = 100 |Nc - N_op| / N_op."""
+    out = []
+    for k in range(1, len(speeds) - 1):
+        if not (amp[k] > amp[k - 1] and amp[k] >= amp[k + 1]):
+            continue
+        x0, x1, x2 = speeds[k - 1 : k + 2]
+        y0, y1, y2 = amp[k - 1 : k + 2]
+        denom = (x0 - x1) * (x0 - x2) * (x1 - x2)
+        a = (x2 * (y1 - y0) + x1 * (y0 - y2) + x0 * (y2 - y1)) / denom
+        b = (x2**2 * (y0 - y1) + x1**2 * (y2 - y0) + x0**2 * (y1 - y2)) / denom
+        nc, peak = float(x1), float(y1)
+        if a < 0 and x0 <= -b / (2 * a) <= x2:  # the parabola's vertex
+            nc = float(-b / (2 * a))
+            peak = float(y1 + a * (nc**2 - x1**2) + b * (nc - x1))
+        half = peak / np.sqrt(2)
+        n1 = n2 = None
+        for j in range(k, 0, -1):
+            if amp[j - 1] <= half <= amp[j]:
+                n1 = speeds[j - 1] + (half - amp[j - 1]) * (speeds[j] - speeds[j - 1]) / (amp[j] - amp[j - 1])
+                break
+        for j in range(k, len(speeds) - 1):
+            if amp[j + 1] <= half <= amp[j]:
+                n2 = speeds[j] + (amp[j] - half) * (speeds[j + 1] - speeds[j]) / (amp[j] - amp[j + 1])
+                break
+        af = float(nc / (n2 - n1)) if n1 is not None and n2 is not None and n2 > n1 else None
+        sm = float(100 * abs(nc - operating) / abs(operating)) if operating else None
+        out.append((nc, peak, af, sm))
+    return out
+
+
+@dataclass(frozen=True, repr=False)
+class UnbalanceResult:
+    """Steady unbalance response over speed: complex amplitudes X[speed, node, dof]."""
+
+    speeds: np.ndarray  # (n,) rad/s
+    nodes: list[int]
+    X: np.ndarray  # (n, len(nodes), 5) complex [m, rad]
+    operating_speed: float
+
+    def amplitude(self, node: int, dof: str) -> np.ndarray:
+        return np.abs(self.X[:, self.nodes.index(node), DOF_NAMES.index(dof)])
+
+    def phase_deg(self, node: int, dof: str) -> np.ndarray:
+        return np.rad2deg(np.angle(self.X[:, self.nodes.index(node), DOF_NAMES.index(dof)]))
+
+    def major_axis(self, node: int) -> np.ndarray:
+        k = self.nodes.index(node)
+        return orbit_axes(self.X[:, k, 0], self.X[:, k, 1])[0]
+
+    @property
+    def peaks(self) -> list[Peak]:
+        out = []
+        for n in self.nodes:
+            for d in LATERAL:
+                for nc, a, af, sm in find_peaks(self.speeds, self.amplitude(n, d), self.operating_speed):
+                    out.append(Peak(n, d, nc, a, af, sm))
+        return out
+
+    def as_dict(self) -> dict:
+        resp = [{"node": n, "dof": d, "amplitude": self.amplitude(n, d).tolist(),
+                 "phase_deg": self.phase_deg(n, d).tolist()} for n in self.nodes for d in LATERAL]  # fmt: skip
+        major = [{"node": n, "major_semi_axis": self.major_axis(n).tolist()} for n in self.nodes]
+        return {"speed": self.speeds.tolist(), "response": resp, "orbit": major,
+                "peaks": [p.as_dict() for p in self.peaks], "operating_speed": self.operating_speed}  # fmt: skip
+
+    def __repr__(self) -> str:
+        return f"UnbalanceResult({len(self.speeds)} speeds {self.speeds[0]:g}..{self.speeds[-1]:g} rad/s, nodes {self.nodes})"
+
+
+@limited_blas
+def unbalance_response(rotor: Rotor, speeds: np.ndarray, nodes: list[int] | None = None) -> UnbalanceResult:
+    """Steady response to the rotor file's disk unbalances at each spin speed [rad/s] (w = Omega),
+    at `nodes` (default: the unbalanced disks' nodes)."""
+    speeds = np.asarray(speeds, dtype=float)
+    if not any(d.unbalance for d in rotor.disk):
+        raise InputError(rotor.source, "disk.unbalance", "no disk has an unbalance: nothing drives the response")
+    if np.any(np.diff(speeds) <= 0):
+        raise InputError("speeds", f"{speeds[0]:g}..{speeds[-1]:g}", "must be increasing")
+    nodes = sorted({d.node for d in rotor.disk if d.unbalance}) if nodes is None else list(nodes)
+    for n in nodes:
+        if not 1 <= n <= rotor.n_nodes:
+            raise InputError("nodes", str(n), f"node {n} does not exist (nodes 1..{rotor.n_nodes})")
+    system = assemble_system(rotor)
+    X = np.zeros((len(speeds), len(nodes), len(DOF_NAMES)), complex)
+    for i, s in enumerate(speeds):
+        x = solve_harmonic(system, s, s, unbalance_force(system, rotor, s)).reshape(-1, len(DOF_NAMES))
+        X[i] = x[np.asarray(nodes) - 1]
+    return UnbalanceResult(speeds, nodes, X, float(rotor.speed))
+
+
+# ---- frequency response functions ----------------------------------------------------------------
+
+
+@dataclass(frozen=True, repr=False)
+class FRFResult:
+    """H(w) = X_out / F_in [m/N, rad/(N m), ...] at frequencies w [rad/s], spin `speed`."""
+
+    freqs: np.ndarray
+    H: np.ndarray  # complex
+    speed: float
+    input: tuple[int, str]
+    output: tuple[int, str]
+    method: str
+    modes_kept: int | None = None
+    error_estimate: float | None = None  # reduced: max relative difference to full order at check frequencies
+
+    def as_dict(self) -> dict:
+        return {"speed": self.speed, "input": {"node": self.input[0], "dof": self.input[1]},
+                "output": {"node": self.output[0], "dof": self.output[1]}, "method": self.method,
+                "freq": self.freqs.tolist(), "magnitude": np.abs(self.H).tolist(),
+                "phase_deg": np.rad2deg(np.angle(self.H)).tolist(), "modes_kept": self.modes_kept,
+                "error_estimate": self.error_estimate}  # fmt: skip
+
+    def __repr__(self) -> str:
+        return (f"FRFResult({self.method}, n{self.input[0]}_{self.input[1]} -> n{self.output[0]}_{self.output[1]}, "
+                f"{len(self.freqs)} frequencies at {self.speed:g} rad/s)")  # fmt: skip
+
+
+def _frf_full(system: System, speed: float, freqs: np.ndarray, i_in: int, i_out: int) -> np.ndarray:
+    f = np.zeros(system.ndof, complex)
+    f[i_in] = 1.0
+    return np.array([solve_harmonic(system, speed, w, f)[i_out] for w in freqs])
+
+
+def _frf_modal(eig, system: System, freqs: np.ndarray, i_in: int, i_out: int, keep: np.ndarray,
+               static_full: complex) -> np.ndarray:  # fmt: skip
+    """Sum over the kept modes of R_out L_in / (i w - lambda), plus the truncated modes' static part
+    (residual flexibility: full static receptance minus the kept modes' static part)."""
+    nf = len(system.free)
+    ro = eig.R[nf + int(np.searchsorted(system.free, i_out)), keep]
+    li = eig.L[nf + int(np.searchsorted(system.free, i_in)), keep]
+    lam = eig.lam[keep]
+    c = ro * li
+    residual = static_full - np.sum(c / (-lam))
+    return (c[None, :] / (1j * freqs[:, None] - lam[None, :])).sum(axis=1) + residual
+
+
+@limited_blas
+def frf(rotor: Rotor, inp: tuple[int, str], out: tuple[int, str], freqs: np.ndarray, speed: float | None = None,
+        method: str = "full", tol: float = 0.01) -> FRFResult:  # fmt: skip
+    """Receptance H(w) from a force at `inp` (node, dof) to the displacement at `out`.
+
+    method "reduced": complex modes with |lambda| up to 1.5 x the highest frequency plus the
+    truncated modes' residual flexibility, widened until the difference to full order at three
+    check frequencies is below `tol` (reported as error_estimate)."""
+    from symrotor.analysis.modal import eigen
+
+    freqs = np.asarray(freqs, dtype=float)
+    if method not in ("full", "reduced"):
+        raise InputError("method", method, "expected 'full' or 'reduced'")
+    if not 0 < tol < 0.5:
+        raise InputError("tol", f"{tol:g}", "must be in (0, 0.5)")
+    if np.any(np.diff(freqs) <= 0) or freqs[0] < 0:
+        raise InputError("freqs", f"{freqs[0]:g}..{freqs[-1]:g}", "must be >= 0 and increasing")
+    w = rotor.speed if speed is None else float(speed)
+    system = assemble_system(rotor)
+    i_in, i_out = dof_index(*inp), dof_index(*out)
+    for i, (n, d), key in ((i_in, inp, "input"), (i_out, out, "output")):
+        if not system.is_free(i):
+            raise InputError(key, f"{n}:{d}", f"node {n} {d} is held by a support")
+    if method == "full":
+        return FRFResult(freqs, _frf_full(system, w, freqs, i_in, i_out), w, inp, out, "full")
+    eig = eigen(system, w)
+    try:  # the static receptance, for the truncated modes' residual flexibility
+        static_full = complex(_frf_full(system, w, np.array([0.0]), i_in, i_out)[0])
+    except InputError:  # a free rigid-body motion (e.g. torsion on bearings): no static part
+        static_full = complex(np.sum(eig.R[len(system.free) + int(np.searchsorted(system.free, i_out))]
+                                     * eig.L[len(system.free) + int(np.searchsorted(system.free, i_in))] / -eig.lam))  # fmt: skip
+    checks = np.unique(np.array([freqs[0], freqs[len(freqs) // 2], freqs[-1]]))
+    ref = _frf_full(system, w, checks, i_in, i_out)
+    order = np.argsort(np.abs(eig.lam), kind="stable")
+    n = max(2, int(np.sum(np.abs(eig.lam) <= 1.5 * max(freqs[-1], 1.0))))
+    while True:
+        keep = order[: min(n, len(order))]
+        approx = _frf_modal(eig, system, checks, i_in, i_out, keep, static_full)
+        err = float(np.max(np.abs(approx - ref) / np.maximum(np.abs(ref), 1e-300)))
+        if err <= tol or n >= len(order):
+            break
+        n = min(len(order), 2 * n)
+    if err > tol:
+        raise InputError("tol", f"{tol:g}", f"the modal basis reaches only {err:.3g} (all {len(order)} modes)")
+    H = _frf_modal(eig, system, freqs, i_in, i_out, keep, static_full)
+    return FRFResult(freqs, H, w, inp, out, "reduced", len(keep), err)

@@ -1,0 +1,146 @@
+"""Frequency-domain commands: unbalance, frf, critical."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from symrotor.cli.common import (
+    emit,
+    load,
+    outputs,
+    parse_dof_ref,
+    parse_float,
+    parse_range,
+    save_plot,
+    speed_of,
+    title_name,
+)
+from symrotor.model.errors import InputError
+
+
+def _nodes(text: str | None, rotor) -> list[int] | None:
+    if text is None:
+        return None
+    try:
+        nodes = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise InputError("--nodes", text, "expected node numbers separated by commas, e.g. 1,13") from None
+    for n in nodes:
+        if not 1 <= n <= rotor.n_nodes:
+            raise InputError("--nodes", text, f"node {n} does not exist (nodes 1..{rotor.n_nodes})")
+    return nodes or None
+
+
+def cmd_unbalance(args) -> int:
+    from symrotor.analysis.harmonic import unbalance_response
+
+    rotor = load(args.rotor)
+    with outputs(args, [args.rotor], ("plot", "polar")) as out:
+        speeds = parse_range(args.speeds, "--speeds")
+        res = unbalance_response(rotor, speeds, _nodes(args.nodes, rotor))
+        if args.plot:
+            from symrotor.plots import bode_figure
+
+            save_plot(out, "--plot", bode_figure(res, f"Unbalance response: {title_name(args.rotor)}"))
+        if args.polar:
+            from symrotor.plots import polar_figure
+
+            save_plot(out, "--polar", polar_figure(res, f"Unbalance response: {title_name(args.rotor)}"))
+        out.commit()
+    if args.json:
+        emit(res.as_dict())
+        return 0
+    print(f"{'node':>4} {'dof':>3} {'peak speed [rad/s]':>19} {'amplitude [m]':>14} {'AF':>7} {'SM [%]':>8}")
+    for p in res.peaks:
+        af = "-" if p.amplification_factor is None else f"{p.amplification_factor:.2f}"
+        sm = "-" if p.separation_margin is None else f"{p.separation_margin:.1f}"
+        print(f"{p.node:4d} {p.dof:>3} {p.speed:19.2f} {p.amplitude:14.4e} {af:>7} {sm:>8}")
+    return 0
+
+
+def cmd_frf(args) -> int:
+    from symrotor.analysis.harmonic import frf
+
+    rotor = load(args.rotor)
+    with outputs(args, [args.rotor], ("plot",)) as out:
+        inp = parse_dof_ref(args.input, "--input", rotor)
+        outp = parse_dof_ref(args.output, "--output", rotor)
+        freqs = parse_range(args.freqs, "--freqs")
+        tol = parse_float(args.tol, "--tol", positive=True)
+        res = frf(rotor, inp, outp, freqs, speed_of(args, rotor), args.method, tol)
+        if args.plot:
+            from symrotor.plots import frf_figure
+
+            save_plot(out, "--plot", frf_figure(res, f"FRF {args.input} -> {args.output}: {title_name(args.rotor)}"))
+        out.commit()
+    if args.json:
+        emit(res.as_dict())
+        return 0
+    k = int(np.argmax(np.abs(res.H)))
+    extra = "" if res.modes_kept is None else f"; {res.modes_kept} modes, error estimate {res.error_estimate:.2e}"
+    print(f"{args.method} FRF {args.input} -> {args.output} at {res.speed:g} rad/s: largest |H| = {abs(res.H[k]):.4e} "
+          f"at {res.freqs[k]:.2f} rad/s{extra}")  # fmt: skip
+    return 0
+
+
+def cmd_critical(args) -> int:
+    from symrotor.analysis.critical import critical_speed_map, critical_speeds
+
+    rotor = load(args.rotor)
+    with outputs(args, [args.rotor], ("plot",)) as out:
+        slope = parse_float(args.slope, "--slope", positive=True)
+        top = None if args.max_speed is None else parse_float(args.max_speed, "--max-speed", positive=True)
+        cs = critical_speeds(rotor, slope, top, args.modes or 8)
+        doc = {"slope": slope, "critical_speeds": [c.as_dict() for c in cs]}
+        if args.map:
+            stiff = np.logspace(5, 10, 11)
+            doc["map"] = critical_speed_map(rotor, stiff, top or 2 * abs(rotor.speed), args.modes or 8)
+            if args.plot:
+                from symrotor.plots import critical_map_figure
+
+                save_plot(out, "--plot", critical_map_figure(doc["map"], f"Critical speed map: {title_name(args.rotor)}"))
+        elif args.plot:
+            raise InputError("--plot", args.plot, "goes with --map (the critical speed map)")
+        out.commit()
+    if args.json:
+        emit(doc)
+        return 0
+    for c in cs:
+        print(f"{c.speed:12.3f} rad/s ({c.speed * 30 / np.pi:10.1f} rpm)  mode {c.mode}  {c.whirl}")
+    return 0
+
+
+def register(sub) -> None:
+    u = sub.add_parser("unbalance", help="steady unbalance response over speed (Bode, polar, peaks per API 684)",
+                       epilog="example: symrotor unbalance ROTOR.toml --speeds 100:4000:200 --nodes 13 --plot bode.png")
+    u.add_argument("rotor", help="rotor TOML file with disk unbalances")
+    u.add_argument("--speeds", required=True, help="START:STOP:N [rad/s], increasing")
+    u.add_argument("--nodes", help="nodes to report, comma-separated (default: the unbalanced disks' nodes)")
+    u.add_argument("--plot", help="Bode PNG (amplitude and phase against speed)")
+    u.add_argument("--polar", help="polar PNG")
+    u.add_argument("--json", action="store_true", help="print one JSON document")
+    u.set_defaults(func=cmd_unbalance)
+
+    f = sub.add_parser("frf", help="frequency response function (receptance) between two DOFs",
+                       epilog="example: symrotor frf ROTOR.toml --input 13:v --output 1:v --freqs 10:5000:500")
+    f.add_argument("rotor", help="rotor TOML file")
+    f.add_argument("--input", required=True, help="NODE:DOF of the force")
+    f.add_argument("--output", required=True, help="NODE:DOF of the response")
+    f.add_argument("--freqs", required=True, help="START:STOP:N [rad/s], increasing")
+    f.add_argument("--speed", help="spin speed [rad/s] (default: the file's)")
+    f.add_argument("--method", choices=["full", "reduced"], default="full", help="full order or complex modes")
+    f.add_argument("--tol", default="0.01", help="reduced: largest relative error at the check frequencies")
+    f.add_argument("--plot", help="PNG of magnitude and phase")
+    f.add_argument("--json", action="store_true", help="print one JSON document")
+    f.set_defaults(func=cmd_frf)
+
+    c = sub.add_parser("critical", help="critical speeds (whirl frequency = slope x spin), forward and backward",
+                       epilog="example: symrotor critical examples/ex53_nelson_mcvaugh_uncracked.toml --max-speed 8000")
+    c.add_argument("rotor", help="rotor TOML file")
+    c.add_argument("--slope", default="1", help="excitation order S (1: unbalance, 2: a cracked rotor's 2X)")
+    c.add_argument("--max-speed", help="highest spin speed [rad/s] (default: 2 x the file's speed)")
+    c.add_argument("--modes", type=int, default=None, help="Campbell branches searched (default 8)")
+    c.add_argument("--map", action="store_true", help="also the undamped critical speed map over bearing stiffness")
+    c.add_argument("--plot", help="PNG of the map (with --map)")
+    c.add_argument("--json", action="store_true", help="print one JSON document")
+    c.set_defaults(func=cmd_critical)
