@@ -122,6 +122,21 @@ def check_writable(path: str | Path, key: str, inputs: Iterable[str | Path] = ()
     return target
 
 
+def writable_folder(path: str | Path, key: str) -> Path:
+    """An output folder, created if missing; InputError when it is a file, cannot be created or
+    is not writable."""
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise InputError(key, str(out), "exists and is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(key, str(out), f"cannot be created ({exc.strerror})") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise InputError(key, str(out), "folder is not writable")
+    return out
+
+
 # ---- writing -----------------------------------------------------------------------------------
 
 

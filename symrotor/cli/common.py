@@ -75,20 +75,12 @@ def parse_float(text: str, option: str, positive: bool = False) -> float:
 
 def parse_dof_ref(text: str, option: str, rotor) -> tuple[int, str]:
     """NODE:DOF -> (node, dof name), checked against the rotor."""
-    from symrotor.spec import DOF_NAMES
+    from symrotor.model.schema import node_dof
 
     parts = str(text).split(":")
     if len(parts) != 2:
         raise InputError(option, text, "expected NODE:DOF, e.g. 4:v")
-    try:
-        node = int(parts[0])
-    except ValueError:
-        raise InputError(option, text, f"node {parts[0]!r} is not an integer") from None
-    if not 1 <= node <= rotor.n_nodes:
-        raise InputError(option, text, f"node {node} does not exist (nodes 1..{rotor.n_nodes})")
-    if parts[1] not in DOF_NAMES:
-        raise InputError(option, text, f"unknown DOF {parts[1]!r} (valid: {', '.join(DOF_NAMES)})")
-    return node, parts[1]
+    return node_dof(parts[0], parts[1], rotor, option, text)
 
 
 def parse_point_force(text: str, option: str, rotor) -> tuple[int, str, float]:

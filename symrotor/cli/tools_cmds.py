@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 from symrotor.cli.common import emit
+from symrotor.io import writable_folder
 from symrotor.model.errors import InputError
 
 
@@ -28,14 +29,7 @@ def cmd_generate(args) -> int:
         else:
             print(f"{out}: up to date")
         return 1 if stale else 0
-    if out.exists() and not out.is_dir():
-        raise InputError("--out", str(out), "exists and is not a folder")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError("--out", str(out), f"cannot be created ({exc.strerror})") from None
-    if not os.access(out, os.W_OK | os.X_OK):
-        raise InputError("--out", str(out), "folder is not writable")
+    writable_folder(out, "--out")
     t0 = time.perf_counter()
     files = write(out)
     if args.json:

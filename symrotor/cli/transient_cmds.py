@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from symrotor.cli.common import emit, load, outputs, parse_float, save_plot, title_name
-from symrotor.model.errors import InputError
 
 
 def cmd_response(args) -> int:
@@ -40,19 +37,10 @@ def cmd_response(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    import os
-
+    from symrotor.io import writable_folder
     from symrotor.reproduce import reproduce
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError("--out", str(out), "exists and is not a folder")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError("--out", str(out), f"cannot be created ({exc.strerror})") from None
-    if not os.access(out, os.W_OK | os.X_OK):
-        raise InputError("--out", str(out), "folder is not writable")
+    out = writable_folder(args.out, "--out")
     rows = reproduce(out, progress=not args.json)
     if args.json:
         emit({"out": str(out), "figures": rows})

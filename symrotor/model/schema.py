@@ -367,6 +367,19 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
         _VALIDATED.reset(token)
 
 
+def node_dof(node_text: str, dof: str, rotor: Rotor, source: str, key: str) -> tuple[int, str]:
+    """(node, dof) from the fields of an option such as NODE:DOF:..., checked against the rotor."""
+    try:
+        node = int(node_text)
+    except ValueError:
+        raise InputError(source, key, f"node {node_text!r} is not an integer") from None
+    if not 1 <= node <= rotor.n_nodes:
+        raise InputError(source, key, f"node {node} does not exist (nodes 1..{rotor.n_nodes})")
+    if dof not in DOF_NAMES:
+        raise InputError(source, key, f"unknown DOF {dof!r} (valid: {', '.join(DOF_NAMES)})")
+    return node, dof
+
+
 def load_rotor(path: str | Path) -> Rotor:
     """Read and validate a rotor TOML file; raises InputError naming the file and key."""
     from symrotor.io import read_text

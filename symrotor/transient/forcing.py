@@ -11,7 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from symrotor.assembly import System, dof_index, loaded_index
-from symrotor.model import DOF_NAMES, InputError, Rotor
+from symrotor.model import InputError, Rotor
+from symrotor.model.schema import node_dof
 
 KINDS = ("step", "impulse", "harmonic")
 
@@ -39,14 +40,7 @@ def parse_load(text: str, rotor: Rotor, option: str = "--force") -> Load:
     kind = parts[0]
     if len(parts) > (5 if kind == "harmonic" else 4):
         raise InputError(option, text, f"too many fields for a {kind} load")
-    try:
-        node = int(parts[1])
-    except ValueError:
-        raise InputError(option, text, f"node {parts[1]!r} is not an integer") from None
-    if not 1 <= node <= rotor.n_nodes:
-        raise InputError(option, text, f"node {node} does not exist (nodes 1..{rotor.n_nodes})")
-    if parts[2] not in DOF_NAMES:
-        raise InputError(option, text, f"unknown DOF {parts[2]!r} (valid: {', '.join(DOF_NAMES)})")
+    node, _ = node_dof(parts[1], parts[2], rotor, option, text)
     try:
         amp = float(parts[3])
         freq = float(parts[4]) if len(parts) == 5 else rotor.speed
