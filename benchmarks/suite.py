@@ -107,9 +107,19 @@ def bench_assembly(quick: bool) -> list[dict]:
     return out
 
 
+def pinned_env() -> dict:
+    """The environment for a baseline subprocess: its BLAS pinned to the threads symrotor uses
+    (SYMROTOR_BLAS_THREADS, default 1), so the ratio compares like with like."""
+    from symrotor.threads import blas_threads
+
+    n = str(blas_threads() or os.cpu_count() or 1)
+    return {**os.environ, **{k: n for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
+                                             "NUMBA_NUM_THREADS")}}  # fmt: skip
+
+
 def _ross_python() -> str | None:
-    cand = os.environ.get("ROSS_PYTHON") or "/tmp/rossenv/bin/python"
-    return cand if shutil.which(cand) or Path(cand).exists() else None
+    cand = os.environ.get("ROSS_PYTHON", "")
+    return cand if cand and (shutil.which(cand) or Path(cand).exists()) else None
 
 
 def bench_ross(quick: bool) -> list[dict]:
@@ -139,7 +149,7 @@ def bench_ross(quick: bool) -> list[dict]:
     if py is None:
         out.append(result("ROSS comparison skipped (set ROSS_PYTHON to an interpreter with ross)", 0.0, "-", None, None))
         return out
-    proc = subprocess.run([py, str(ROOT / "benchmarks" / "ross_timing.py"), str(NM), "--repeat", "1" if quick else "3"],
+    proc = subprocess.run([py, str(ROOT / "benchmarks" / "ross_timing.py"), str(NM), "--repeat", "1" if quick else "3"], env=pinned_env(),
                           capture_output=True, text=True, timeout=1800)  # fmt: skip
     if proc.returncode != 0:
         out.append(result("ROSS comparison failed: " + proc.stderr.strip().splitlines()[-1][:200], 0.0, "-", None, None))
@@ -216,7 +226,7 @@ def bench_detection(quick: bool) -> list[dict]:
         job = {"rotor": str(NM), "speed": 2000.0, "n_modes": 6, "scenarios": _ross_scenarios(nm, sub_x, sub_d)}
         with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
             json.dump(job, f)
-        proc = subprocess.run([py, str(ROOT / "benchmarks" / "ross_sweep.py"), f.name], capture_output=True, text=True,
+        proc = subprocess.run([py, str(ROOT / "benchmarks" / "ross_sweep.py"), f.name], env=pinned_env(), capture_output=True, text=True,
                               timeout=1800)  # fmt: skip
         os.unlink(f.name)
         if proc.returncode != 0:

@@ -99,10 +99,11 @@ def test_nelson_mcvaugh_against_stored_ross_numbers(example):
     assert worst < 5e-3
 
 
-ROSS_PY = shutil.which("ross-python") or "/tmp/rossenv/bin/python"
+ROSS_PY = shutil.os.environ.get("ROSS_PYTHON", "")
 
 
-@pytest.mark.skipif(not shutil.os.path.exists(ROSS_PY), reason="no interpreter with ross-rotordynamics")
+@pytest.mark.skipif(not (ROSS_PY and shutil.os.path.exists(ROSS_PY)),
+                    reason="set ROSS_PYTHON to an interpreter with ross-rotordynamics 3.1.0")  # fmt: skip
 def test_recompute_with_ross(tmp_path):
     out = tmp_path / "ross.json"
     subprocess.run([ROSS_PY, str(EXAMPLES.parent / "benchmarks" / "ross_reference.py"),
