@@ -32,7 +32,8 @@ class CriticalSpeed:
 
 def _branch_frequency(rotor: Rotor, speed: float, near: float, whirl: str, n_modes: int) -> float:
     """Damped frequency, at `speed`, of the lateral mode of the given whirl nearest `near`."""
-    modes = [m for m in modal(rotor, speed, n_modes).modes if m.whirl == whirl] or modal(rotor, speed, n_modes).modes
+    every = modal(rotor, speed, n_modes).modes
+    modes = [m for m in every if m.whirl == whirl] or every
     return min((m.frequency for m in modes), key=lambda f: abs(f - near))
 
 

@@ -206,15 +206,19 @@ def _frf_full(system: System, speed: float, freqs: np.ndarray, i_in: int, i_out:
     return np.array([solve_harmonic(system, speed, w, f)[i_out] for w in freqs])
 
 
+def _modal_terms(eig, system: System, i_in: int, i_out: int, keep) -> tuple[np.ndarray, np.ndarray]:
+    """(R_out L_in, lambda) of the modes `keep`: the receptance is sum c / (i w - lambda)."""
+    nf = len(system.free)
+    ro = eig.R[nf + int(np.searchsorted(system.free, i_out)), keep]
+    li = eig.L[nf + int(np.searchsorted(system.free, i_in)), keep]
+    return ro * li, eig.lam[keep]
+
+
 def _frf_modal(eig, system: System, freqs: np.ndarray, i_in: int, i_out: int, keep: np.ndarray,
                static_full: complex) -> np.ndarray:  # fmt: skip
     """Sum over the kept modes of R_out L_in / (i w - lambda), plus the truncated modes' static part
     (residual flexibility: full static receptance minus the kept modes' static part)."""
-    nf = len(system.free)
-    ro = eig.R[nf + int(np.searchsorted(system.free, i_out)), keep]
-    li = eig.L[nf + int(np.searchsorted(system.free, i_in)), keep]
-    lam = eig.lam[keep]
-    c = ro * li
+    c, lam = _modal_terms(eig, system, i_in, i_out, keep)
     residual = static_full - np.sum(c / (-lam))
     return (c[None, :] / (1j * freqs[:, None] - lam[None, :])).sum(axis=1) + residual
 
@@ -248,8 +252,8 @@ def frf(rotor: Rotor, inp: tuple[int, str], out: tuple[int, str], freqs: np.ndar
     try:  # the static receptance, for the truncated modes' residual flexibility
         static_full = complex(_frf_full(system, w, np.array([0.0]), i_in, i_out)[0])
     except InputError:  # a free rigid-body motion (e.g. torsion on bearings): no static part
-        static_full = complex(np.sum(eig.R[len(system.free) + int(np.searchsorted(system.free, i_out))]
-                                     * eig.L[len(system.free) + int(np.searchsorted(system.free, i_in))] / -eig.lam))  # fmt: skip
+        c, lam = _modal_terms(eig, system, i_in, i_out, slice(None))  # every elastic mode's static part
+        static_full = complex(np.sum(c / -lam))
     checks = np.unique(np.array([freqs[0], freqs[len(freqs) // 2], freqs[-1]]))
     ref = _frf_full(system, w, checks, i_in, i_out)
     order = np.argsort(np.abs(eig.lam), kind="stable")
