@@ -6,7 +6,7 @@ Rigid supports are eliminated: `free` lists the retained DOFs; `expand` puts res
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sps
@@ -36,6 +36,7 @@ class System:
     n_nodes: int
     speed: float
     disc: Discretization
+    _reduced: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
     def ndof(self) -> int:
@@ -47,9 +48,10 @@ class System:
         return k < len(self.free) and int(self.free[k]) == i
 
     def reduced(self, name: str) -> sps.csr_matrix:
-        """Matrix `name` restricted to the free DOFs."""
-        m = getattr(self, name)
-        return m[self.free][:, self.free]
+        """Matrix `name` restricted to the free DOFs (computed once per system; do not modify it)."""
+        if name not in self._reduced:
+            self._reduced[name] = getattr(self, name)[self.free][:, self.free].tocsr()
+        return self._reduced[name]
 
     def expand(self, x: np.ndarray) -> np.ndarray:
         """Free-DOF vector(s) (first axis) -> all DOFs, zeros at constrained ones."""

@@ -1,4 +1,8 @@
-"""Campbell diagram: damped frequencies against spin speed, modes tracked by MAC."""
+"""Campbell diagram: damped frequencies against spin speed, modes tracked by MAC.
+
+The rotor is assembled once; every speed is solved on one verified reduced basis
+(`analysis.ritz`: each pair's residual checked in the full model, the basis enriched where a
+pair fails, the exact partial solver where enrichment does not suffice)."""
 
 from __future__ import annotations
 
@@ -7,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from symrotor.analysis.modal import eigen, modes_from_eigen
+from symrotor.analysis.ritz import RitzBasis
 from symrotor.assembly import assemble_system
 from symrotor.model import Rotor
 from symrotor.threads import limited_blas
@@ -66,9 +71,13 @@ def crossings(speeds: np.ndarray, freq: np.ndarray) -> list[float]:
 @limited_blas
 def campbell(rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool = False) -> CampbellResult:
     """Track the lowest `n_modes` modes over `speeds` [rad/s]."""
+    from symrotor.analysis.static import free_motion_counts
+
     system = assemble_system(rotor)
     speeds = np.asarray(speeds, dtype=float)
     extra = n_modes + 4  # track a few more than shown, so modes can swap order
+    n_rigid = 2 * sum(free_motion_counts(system).values())
+    basis = RitzBasis.build(system, extra)
     freqs, decs, whirls = [], [], []
     prev = None
     it = speeds
@@ -77,7 +86,10 @@ def campbell(rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool 
 
         it = tqdm(speeds, desc="campbell", unit="speed", leave=False)
     for w in it:
-        modes = modes_from_eigen(system, eigen(system, w, extra, left=False), extra)
+        eig = basis.eigen(w, extra, n_rigid)
+        if eig is None or len(eig.lam) < 2 * extra:
+            eig = eigen(system, w, extra, left=False)
+        modes = modes_from_eigen(system, eig, extra)
         shapes = np.column_stack([m.shape for m in modes])
         if prev is not None and shapes.shape[1] == prev.shape[1]:
             p = _track(prev, shapes)

@@ -10,17 +10,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
 import scipy.sparse as sps
-import scipy.sparse.linalg as spla
 
+from symrotor.analysis.eigensolve import nearest
 from symrotor.analysis.state import state_matrices
 from symrotor.assembly import NDN, System, assemble_system
 from symrotor.model import Rotor
 from symrotor.spec import dof_position
 from symrotor.threads import limited_blas
 
-DENSE_LIMIT = 1200  # state size up to which dense LAPACK is used
+SHIFT = 1e-3  # [rad/s] shift for the lowest modes: near zero, but not at a rigid-body eigenvalue
 
 
 @dataclass(frozen=True)
@@ -90,66 +89,6 @@ def biorthonormalize(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A) -> np.nda
     return L
 
 
-def state_operator(A, B) -> np.ndarray:
-    """S = -A^-1 B = [[-M^-1 Cs, -M^-1 K], [I, 0]] from the blocks of A = [[0, M], [M, Cs]],
-    B = [[-M, 0], [0, K]]: one Cholesky solve with M instead of a solve with A."""
-    n = A.shape[0] // 2
-    Ad, Bd = A.toarray(), B.toarray()
-    M, Cs, K = Ad[:n, n:], Ad[n:, n:], Bd[n:, n:]
-    try:
-        X = sla.cho_solve(sla.cho_factor(M, check_finite=False), np.hstack([Cs, K]), check_finite=False)
-    except np.linalg.LinAlgError:
-        X = np.linalg.solve(M, np.hstack([Cs, K]))
-    S = np.zeros((2 * n, 2 * n))
-    S[:n] = -X
-    S[n:, :n] = np.eye(n)
-    return S
-
-
-def _dense(A, B) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Standard eigenproblem of S = -A^-1 B (QZ on the badly scaled pencil (-B, A) returned
-    spurious unstable eigenvalues for stepped rotors). Right vectors of S are those of the
-    pencil; a left vector y of S gives the pencil's l = A^-T y."""
-    S = state_operator(A, B)
-    lam, vl, vr = sla.eig(S, left=True, right=True, overwrite_a=True, check_finite=False)
-    return lam, vr, np.linalg.solve(A.toarray().T, vl.conj())
-
-
-def _sparse(A, B, k: int, left: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Lowest k eigenvalues by shift-invert about a small shift; left vectors from the transpose."""
-    sigma = 1e-3
-    Ac, Bc = A.tocsc(), B.tocsc()
-    lu = spla.splu((-Bc - sigma * Ac).tocsc())
-    n = A.shape[0]
-    op = spla.LinearOperator((n, n), matvec=lambda x: lu.solve(Ac @ x), dtype=float)
-    v0 = np.ones(n)  # deterministic start: ARPACK's random one made results vary run to run
-    mu, R = spla.eigs(op, k=k, which="LM", tol=1e-12, v0=v0)
-    lam = sigma + 1 / mu
-    if not left:
-        return lam, R, np.zeros_like(R)
-    lut = spla.splu((-Bc - sigma * Ac).T.tocsc())
-    opt = spla.LinearOperator((n, n), matvec=lambda x: lut.solve(Ac.T @ x), dtype=float)
-    mut, L = spla.eigs(opt, k=k, which="LM", tol=1e-12, v0=v0)
-    lamt = sigma + 1 / mut
-    pair = [int(np.argmin(np.abs(lamt - x))) for x in lam]
-    return lam, R, L[:, pair]
-
-
-def _solve_pencil(A, B, k: int | None, left: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Dense LAPACK up to DENSE_LIMIT states (deterministic), shift-invert Arnoldi for a few
-    modes of larger systems (dense again if ARPACK stalls); L = 0 when left is False."""
-    n = A.shape[0]
-    if k is not None and n > DENSE_LIMIT and k < n // 3:
-        try:
-            return _sparse(A, B, k, left=left)
-        except spla.ArpackNoConvergence:  # repeated eigenvalues at rest can stall ARPACK
-            pass
-    if not left:
-        lam, R = sla.eig(state_operator(A, B), right=True, overwrite_a=True, check_finite=False)
-        return lam, R, np.zeros_like(R)
-    return _dense(A, B)
-
-
 def eigen(system: System, speed: float | None = None, n_modes: int | None = None, left: bool = True) -> Eigen:
     """Eigenvalues and bi-orthonormal left/right eigenvectors, rigid-body modes removed,
     sorted by |Im lambda| (conjugates adjacent, positive imaginary part first).
@@ -164,10 +103,8 @@ def eigen_pencil(A, B, n_modes: int | None = None, left: bool = True, n_rigid: i
     """`eigen` for a given state-space pencil (A, B) (sparse or dense). `n_rigid` rigid-body
     eigenvalues (the smallest |lambda|) are removed; None: those with |lambda| ~ 0."""
     A, B = sps.csr_matrix(A), sps.csr_matrix(B)
-    k = None if n_modes is None else 2 * n_modes + 12
-    lam, R, L = _solve_pencil(A, B, k, left)
-    finite = np.isfinite(lam)
-    lam, R, L = lam[finite], R[:, finite], L[:, finite]
+    k = None if n_modes is None else 2 * n_modes + (12 if n_rigid is None else n_rigid + 8)
+    lam, R, L = nearest(A, B, k, left, sigma=SHIFT)
     if n_rigid is None:
         kmax = np.sqrt(abs(sps.linalg.norm(B) / max(sps.linalg.norm(A), 1e-300)))
         rigid = np.abs(lam) < 1e-6 * max(kmax, 1.0)

@@ -16,10 +16,20 @@ def state_matrices(system: System, speed: float | None = None) -> tuple[sps.csr_
     w = system.speed if speed is None else speed
     M, K = system.reduced("M"), system.reduced("K")
     Cs = w * system.reduced("G") + system.reduced("C")
-    Z = sps.csr_matrix(M.shape)
-    A = sps.bmat([[Z, M], [M, Cs]], format="csr")
-    B = sps.bmat([[-M, None], [None, K]], format="csr")
+    n = M.shape[0]
+    A = block_csr([(M, 0, n), (M, n, 0), (Cs, n, n)], 2 * n)
+    B = block_csr([(-M, 0, 0), (K, n, n)], 2 * n)
     return A, B
+
+
+def block_csr(blocks: list[tuple], size: int) -> sps.csr_matrix:
+    """A size x size CSR matrix from (sparse block, row offset, column offset) entries (one COO
+    concatenation: sps.bmat's general checks cost more than the solve on small rotors)."""
+    coo = [(b.tocoo(), r, c) for b, r, c in blocks]
+    rows = np.concatenate([m.row + r for m, r, _ in coo])
+    cols = np.concatenate([m.col + c for m, _, c in coo])
+    data = np.concatenate([m.data for m, _, _ in coo])
+    return sps.csr_matrix((data, (rows, cols)), shape=(size, size))
 
 
 def pencil(M: np.ndarray, Cs: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from symrotor.analysis.modal import state_operator
+from symrotor.analysis.eigensolve import state_operator
 from symrotor.analysis.state import state_matrices
 from symrotor.analysis.static import solve_static
 from symrotor.detect.sensitivity import PARAMS, global_derivatives, state_derivatives

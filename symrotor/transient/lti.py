@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 
-from symrotor.analysis.modal import state_operator
+from symrotor.analysis.eigensolve import state_operator
 from symrotor.analysis.state import state_matrices
 from symrotor.analysis.static import solve_static
 from symrotor.assembly import System

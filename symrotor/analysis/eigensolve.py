@@ -1,0 +1,157 @@
+"""Eigenpairs of the state pencil (lambda A + B) r = 0 with left vectors l^T (lambda A + B) = 0.
+
+Two solvers, chosen by measured cost (`benchmarks/suite.py`, "eigensolver crossover"):
+
+- `dense`: every eigenvalue, LAPACK on S = -A^-1 B (one Cholesky solve with M); cubic in the
+  state size (73 ms at 358 states, 1.0 s at 1008, one BLAS thread).
+- `ShiftInvert`: the k eigenvalues nearest a shift sigma by implicitly restarted Arnoldi
+  (ARPACK) on (B + sigma A)^-1 A. The shifted pencil is factorized once (SuperLU); the same
+  factors solve the adjoint (`trans="T"`), so the left vectors cost a second Arnoldi run and
+  no second factorization, and asking for more modes reuses the factors too
+  (14 ms for 36 pairs with left vectors at 358 states, 26 ms at 1008).
+
+Every returned pair passes a residual check, ||(lambda A + B) r|| <= RESIDUAL_TOL
+(|lambda| ||A|| + ||B||) ||r|| and the same for l; a failing pair is never returned.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sps
+import scipy.sparse.linalg as spla
+from scipy.optimize import linear_sum_assignment
+
+RESIDUAL_TOL = 1e-8
+DENSE_STATES = 160  # measured crossover: dense LAPACK is cheaper below this many states
+DENSE_FRACTION = 0.25  # ... and whenever more than this fraction of the spectrum is wanted
+DENSE_MAX = 6000  # largest state space the dense fallback may take (memory ~ 16 n^2 bytes x 4)
+
+
+class EigenError(RuntimeError):
+    """An eigenproblem that did not converge to pairs passing the residual check."""
+
+
+def state_operator(A, B) -> np.ndarray:
+    """S = -A^-1 B = [[-M^-1 Cs, -M^-1 K], [I, 0]] from the blocks of A = [[0, M], [M, Cs]],
+    B = [[-M, 0], [0, K]]: one Cholesky solve with M instead of a solve with A."""
+    n = A.shape[0] // 2
+    Ad, Bd = _dense_array(A), _dense_array(B)
+    M, Cs, K = Ad[:n, n:], Ad[n:, n:], Bd[n:, n:]
+    try:
+        X = sla.cho_solve(sla.cho_factor(M, check_finite=False), np.hstack([Cs, K]), check_finite=False)
+    except np.linalg.LinAlgError:
+        X = np.linalg.solve(M, np.hstack([Cs, K]))
+    S = np.zeros((2 * n, 2 * n))
+    S[:n] = -X
+    S[n:, :n] = np.eye(n)
+    return S
+
+
+def _dense_array(X) -> np.ndarray:
+    return X.toarray() if sps.issparse(X) else np.asarray(X)
+
+
+def dense(A, B, left: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All eigenpairs: standard eigenproblem of S = -A^-1 B (QZ on the badly scaled pencil
+    (-B, A) returned spurious unstable eigenvalues for stepped rotors). Right vectors of S are
+    the pencil's; a left vector y of S gives the pencil's l = A^-T y. L = 0 without `left`."""
+    S = state_operator(A, B)
+    if not left:
+        lam, R = sla.eig(S, right=True, overwrite_a=True, check_finite=False)
+        return lam, R, np.zeros_like(R)
+    lam, vl, vr = sla.eig(S, left=True, right=True, overwrite_a=True, check_finite=False)
+    return lam, vr, np.linalg.solve(_dense_array(A).T, vl.conj())
+
+
+class ShiftInvert:
+    """The pencil factorized at one shift `sigma` (real: a real factorization), for any number
+    of eigenpairs nearest to it, right and left."""
+
+    def __init__(self, A, B, sigma: complex = 0.0):
+        self.A, self.B = sps.csc_matrix(A), sps.csc_matrix(B)
+        self.sigma = sigma
+        shifted = self.B + sigma * self.A
+        self.lu = spla.splu(shifted.tocsc())
+        self.n = self.A.shape[0]
+        self.dtype = np.result_type(float, type(sigma))
+        self.AT = self.A.T.tocsc()
+
+    def _op(self, adjoint: bool) -> spla.LinearOperator:
+        # (lambda A + B) r = 0  <=>  -(B + sigma A)^-1 A r = r / (lambda - sigma)
+        if adjoint:
+            mv = lambda x: -self.lu.solve(self.AT @ x, trans="T")  # noqa: E731
+        else:
+            mv = lambda x: -self.lu.solve(self.A @ x)  # noqa: E731
+        return spla.LinearOperator((self.n, self.n), matvec=mv, dtype=self.dtype)
+
+    def _arnoldi(self, k: int, adjoint: bool) -> tuple[np.ndarray, np.ndarray]:
+        v0 = np.ones(self.n, dtype=self.dtype)  # deterministic start (ARPACK's random one varies run to run)
+        ncv = min(self.n - 1, max(2 * k + 1, k + 20))
+        try:
+            mu, V = spla.eigs(self._op(adjoint), k=k, which="LM", tol=1e-13, v0=v0, ncv=ncv, maxiter=50 * self.n)
+        except spla.ArpackNoConvergence as exc:
+            raise EigenError(f"Arnoldi did not converge for {k} eigenpairs near {self.sigma}") from exc
+        return self.sigma + 1.0 / mu, V
+
+    def eigs(self, k: int, left: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The k eigenpairs nearest sigma: (lam, R, L); L = 0 without `left`. Left and right
+        runs are paired by an optimal assignment on the eigenvalues, so a repeated eigenvalue
+        gets as many distinct left vectors as right ones."""
+        lam, R = self._arnoldi(k, adjoint=False)
+        if not left:
+            return lam, R, np.zeros_like(R)
+        lamt, L = self._arnoldi(k, adjoint=True)
+        rows, cols = linear_sum_assignment(np.abs(lam[:, None] - lamt[None, :]))
+        order = np.empty(k, dtype=int)
+        order[rows] = cols
+        return lam, R, L[:, order]
+
+
+def residuals(A, B, lam: np.ndarray, X: np.ndarray, adjoint: bool = False) -> np.ndarray:
+    """Relative residuals ||(lam A + B) x|| / ((|lam| ||A|| + ||B||) ||x||) per column
+    (transposed pencil with `adjoint`)."""
+    A, B = sps.csr_matrix(A), sps.csr_matrix(B)
+    if adjoint:
+        A, B = A.T, B.T
+    nA, nB = spla.norm(A, 1), spla.norm(B, 1)
+    res = A @ X * lam[None, :] + B @ X
+    scale = (np.abs(lam) * nA + nB) * np.maximum(np.linalg.norm(X, axis=0), 1e-300)
+    return np.linalg.norm(res, axis=0) / scale
+
+
+def checked(A, B, lam: np.ndarray, R: np.ndarray, L: np.ndarray, left: bool) -> np.ndarray:
+    """Boolean mask of the pairs that pass RESIDUAL_TOL (right, and left with `left`)."""
+    ok = residuals(A, B, lam, R) <= RESIDUAL_TOL
+    if left:
+        ok &= residuals(A, B, lam, L, adjoint=True) <= RESIDUAL_TOL
+    return ok
+
+
+def nearest(A, B, k: int | None, left: bool, sigma: complex = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The k eigenpairs nearest `sigma` (None: all), by the cheaper solver for the size;
+    every pair residual-checked. Raises EigenError when a pair fails and no dense fallback fits."""
+    n = A.shape[0]
+    use_dense = k is None or n <= DENSE_STATES or k >= DENSE_FRACTION * n
+    if not use_dense:
+        try:
+            lam, R, L = ShiftInvert(A, B, sigma).eigs(k, left)
+            ok = checked(A, B, lam, R, L, left)
+            if ok.all():
+                return lam, R, L
+            problem = f"{int((~ok).sum())} of {k} Arnoldi eigenpairs fail the residual check"
+        except EigenError as exc:  # repeated eigenvalues at rest can stall ARPACK
+            problem = str(exc)
+        if n > DENSE_MAX:
+            raise EigenError(f"{problem}; the {n}-state problem is too large for the dense fallback")
+    lam, R, L = dense(A, B, left)
+    finite = np.isfinite(lam)
+    lam, R, L = lam[finite], R[:, finite], L[:, finite]
+    ok = checked(A, B, lam, R, L, left)
+    if not ok.all():
+        worst = residuals(A, B, lam[~ok], R[:, ~ok]).max()
+        raise EigenError(f"{int((~ok).sum())} eigenpairs fail the residual check (worst {worst:.1e})")
+    if k is not None and k < len(lam):
+        keep = np.argsort(np.abs(lam - sigma), kind="stable")[:k]
+        lam, R, L = lam[keep], R[:, keep], L[:, keep]
+    return lam, R, L

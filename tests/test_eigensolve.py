@@ -1,0 +1,100 @@
+"""The partial eigensolver and the verified reduced basis, against dense LAPACK on the same
+pencils (an independent solver: QR on S = -A^-1 B)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from symrotor.analysis import eigensolve as es
+from symrotor.analysis.campbell import campbell
+from symrotor.analysis.modal import eigen_pencil, modal
+from symrotor.analysis.ritz import RitzBasis, backward_error
+from symrotor.analysis.state import state_matrices
+from symrotor.assembly import assemble_system
+from symrotor.model import Rotor
+
+
+def bearing_shaft(n: int, cross: float = 0.0, speed: float = 3000.0) -> Rotor:
+    """A 1.5 m shaft with one disk on damped bearings, torsion free (a rigid-body mode),
+    optionally with cross-coupled bearing stiffness (non-symmetric K)."""
+    brg = {"kyy": 2e7, "kzz": 3e7, "kyz": cross, "kzy": -cross, "cyy": 2e3, "czz": 1e3}
+    return Rotor.from_dict({
+        "speed": speed, "materials": {"steel": {"E": 2.068e11, "rho": 7833.0, "nu": 0.3}},
+        "shaft": [{"length": 1.5, "outer_diameter": [0.06, 0.06], "material": "steel", "n_elements": n}],
+        "disk": [{"node": n // 3 + 1, "mass": 12.0, "Ip": 0.12, "Id": 0.06}],
+        "bearing": [{"node": 1, **brg}, {"node": n + 1, **brg}],
+    })  # fmt: skip
+
+
+def lowest(lam: np.ndarray, k: int) -> np.ndarray:
+    lam = lam[np.abs(lam) > 1.0]  # the rigid-body pair of free torsion
+    return lam[np.argsort(np.abs(lam))][:k]
+
+
+def assert_biorthonormal(A, eig, k: int) -> None:
+    """L^T A R = I on the lowest k pairs (the margin Arnoldi adds converges less far),
+    off-diagonals relative to the vectors' norms."""
+    R, L = eig.R[:, :k], eig.L[:, :k]
+    AR = A @ R
+    LA = L.T @ AR
+    scale = np.outer(np.linalg.norm(L, axis=0), np.linalg.norm(AR, axis=0))
+    np.testing.assert_allclose(np.diag(LA), 1.0, atol=1e-10)
+    assert np.max(np.abs(LA - np.eye(k)) / scale) < 1e-9
+
+
+@pytest.mark.parametrize("cross", [0.0, 5e6])
+def test_partial_solver_matches_dense_with_left_vectors(cross):
+    A, B = state_matrices(assemble_system(bearing_shaft(60, cross)), 3000.0)
+    assert A.shape[0] > es.DENSE_STATES  # the partial path is the one taken
+    lam, R, L = es.nearest(A, B, 24, left=True, sigma=1e-3)
+    ref = es.dense(A, B, left=False)[0]
+    for x in lowest(lam, 20):
+        assert np.min(np.abs(ref - x)) / abs(x) < 1e-10
+    assert es.checked(A, B, lam, R, L, left=True).all()
+    assert_biorthonormal(A, eigen_pencil(A, B, n_modes=10, n_rigid=2), 20)
+
+
+def test_partial_solver_pairs_repeated_eigenvalues():
+    """Isotropic, undamped, at rest: every bending eigenvalue is double, and the left and
+    right Arnoldi runs each return some basis of each double eigenspace; the result must still
+    be biorthonormal."""
+    rotor = Rotor.from_dict({
+        "speed": 0.0, "materials": {"steel": {"E": 2.068e11, "rho": 7833.0, "nu": 0.3}},
+        "shaft": [{"length": 1.27, "outer_diameter": [0.1016, 0.1016], "material": "steel", "n_elements": 40}],
+        "support": [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": 41, "dofs": ["v", "w"]}],
+    })  # fmt: skip
+    A, B = state_matrices(assemble_system(rotor), 0.0)
+    assert_biorthonormal(A, eigen_pencil(A, B, n_modes=8, n_rigid=0), 16)
+
+
+def test_residual_check_rejects_a_wrong_pair():
+    A, B = state_matrices(assemble_system(bearing_shaft(20)), 3000.0)
+    lam, R, L = es.dense(A, B)
+    assert es.checked(A, B, lam, R, L, left=True).all()
+    R2 = R.copy()
+    R2[:, 3] += 1e-4 * np.linalg.norm(R2[:, 3])  # a slightly wrong vector
+    assert not es.checked(A, B, lam, R2, L, left=True)[3]
+
+
+@pytest.mark.parametrize("cross", [0.0, 5e6])
+def test_campbell_on_the_reduced_basis_matches_exact_modes(cross):
+    rotor = bearing_shaft(60, cross)
+    speeds = np.linspace(0.0, 6000.0, 7)
+    c = campbell(rotor, speeds, 6)
+    for i, w in enumerate(speeds):
+        exact = modal(rotor, w, 12).frequencies
+        for f in c.frequencies[i]:
+            assert np.min(np.abs(exact - f)) / f < 1e-7
+
+
+def test_ritz_pairs_pass_the_backward_error_check_and_enrich():
+    system = assemble_system(bearing_shaft(80, 5e6))
+    basis = RitzBasis.build(system, 2)  # a basis for 2 pairs, asked for 10: it must enrich
+    size = basis.Q.shape[1]
+    eig = basis.eigen(5000.0, 10, n_rigid=2)
+    assert eig is not None and basis.Q.shape[1] > size
+    up = eig.lam.imag >= 0
+    n = len(system.free)
+    err = backward_error(basis.mats, basis.norms, eig.lam[up], eig.R[n:, up], 5000.0)
+    assert err.max() <= 1e-6
