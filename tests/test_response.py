@@ -163,8 +163,8 @@ def test_static_correction_recovers_truncated_static_part():
     r = ss_shaft(6, speed=400.0)
     loads = [Load("step", 3, "v", 1.0), Load("harmonic", 3, "w", 0.5, 900.0)]
     full = response(r, loads, 0.02, 1e-5, "full")
-    plain = response(r, loads, 0.02, 1e-5, "reduced", modes=4)
-    corr = response(r, loads, 0.02, 1e-5, "reduced", modes=4, correction=True)
+    plain = response(r, loads, 0.02, 1e-5, "reduced", modes=4, correction=False)
+    corr = response(r, loads, 0.02, 1e-5, "reduced", modes=4)  # the correction is on by default
     for dof in ("v", "w"):
         e_plain = rel(plain.series(3, dof), full.series(3, dof))
         e_corr = rel(corr.series(3, dof), full.series(3, dof))

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from symrotor.analysis.modal import eigen, modes_from_eigen
+from symrotor.analysis.modal import eigen, modes_from_eigen, rigid_count
 from symrotor.analysis.ritz import RitzBasis
 from symrotor.assembly import assemble_system
 from symrotor.model import Rotor
@@ -71,12 +71,10 @@ def crossings(speeds: np.ndarray, freq: np.ndarray) -> list[float]:
 @limited_blas
 def campbell(rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool = False) -> CampbellResult:
     """Track the lowest `n_modes` modes over `speeds` [rad/s]."""
-    from symrotor.analysis.static import free_motion_counts
-
     system = assemble_system(rotor)
     speeds = np.asarray(speeds, dtype=float)
     extra = n_modes + 4  # track a few more than shown, so modes can swap order
-    n_rigid = 2 * sum(free_motion_counts(system).values())
+    n_rigid = rigid_count(system)
     basis = RitzBasis.build(system, extra)
     freqs, decs, whirls = [], [], []
     prev = None

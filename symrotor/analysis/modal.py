@@ -93,10 +93,14 @@ def eigen(system: System, speed: float | None = None, n_modes: int | None = None
     """Eigenvalues and bi-orthonormal left/right eigenvectors, rigid-body modes removed,
     sorted by |Im lambda| (conjugates adjacent, positive imaginary part first).
     With left=False (frequencies and shapes only) L is returned as zeros."""
+    return eigen_pencil(*state_matrices(system, speed), n_modes=n_modes, left=left, n_rigid=rigid_count(system))
+
+
+def rigid_count(system: System) -> int:
+    """Number of rigid-body eigenvalues of the state pencil: each free motion is a double zero."""
     from symrotor.analysis.static import free_motion_counts
 
-    n_rigid = 2 * sum(free_motion_counts(system).values())  # each free motion: a double zero
-    return eigen_pencil(*state_matrices(system, speed), n_modes=n_modes, left=left, n_rigid=n_rigid)
+    return 2 * sum(free_motion_counts(system).values())
 
 
 def eigen_pencil(A, B, n_modes: int | None = None, left: bool = True, n_rigid: int | None = None) -> Eigen:
@@ -105,6 +109,12 @@ def eigen_pencil(A, B, n_modes: int | None = None, left: bool = True, n_rigid: i
     A, B = sps.csr_matrix(A), sps.csr_matrix(B)
     k = None if n_modes is None else 2 * n_modes + (12 if n_rigid is None else n_rigid + 8)
     lam, R, L = nearest(A, B, k, left, sigma=SHIFT)
+    return finish(lam, R, L, A, B, n_rigid, left)
+
+
+def finish(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A, B, n_rigid: int | None, left: bool) -> Eigen:
+    """Checked eigenpairs -> `Eigen`: rigid-body eigenvalues removed (`n_rigid` smallest |lambda|,
+    or None: those with |lambda| ~ 0), sorted by |Im lambda|, R normalized, L bi-orthonormal."""
     if n_rigid is None:
         kmax = np.sqrt(abs(sps.linalg.norm(B) / max(sps.linalg.norm(A), 1e-300)))
         rigid = np.abs(lam) < 1e-6 * max(kmax, 1.0)

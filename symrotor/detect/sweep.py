@@ -83,16 +83,15 @@ def evaluate_chunk(rotor_dict: dict, xs: np.ndarray, depths: np.ndarray, speed: 
     if fault_file is not None and not os.path.exists(fault_file):
         open(fault_file, "w").close()
         os._exit(17)
-    from symrotor.analysis.modal import eigen_pencil, modes_from_eigen
+    from symrotor.analysis.modal import eigen_pencil, modes_from_eigen, rigid_count
     from symrotor.analysis.state import pencil
-    from symrotor.analysis.static import free_motion_counts
     from symrotor.assembly import assemble_system, element_free_positions
     from symrotor.kernels import element_batch
     from symrotor.model.discretize import discretize
 
     rotor = Rotor.from_dict(rotor_dict)
     base = assemble_system(rotor)
-    n_rigid = 2 * sum(free_motion_counts(base).values())
+    n_rigid = rigid_count(base)
     M0, G0, K0, C0 = (base.reduced(k).toarray() for k in ("M", "G", "K", "C"))
     # every scenario's cracked element in one batched kernel call
     discs = [discretize(rotor.with_cracks((Crack(float(x), float(d)),))) for x, d in zip(xs, depths, strict=True)]

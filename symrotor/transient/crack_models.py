@@ -30,13 +30,15 @@ N_SAMPLES = 5  # harmonics 0, 2 theta, 4 theta
 
 
 def angle_basis(theta: float) -> np.ndarray:
-    """[1, cos 2t, sin 2t, cos 4t, sin 4t] at theta [rad]."""
-    return np.array([1.0, np.cos(2 * theta), np.sin(2 * theta), np.cos(4 * theta), np.sin(4 * theta)])
+    """[1, cos 2t, sin 2t, cos 4t, sin 4t] at theta [rad] (an array theta: a leading axis of 5)."""
+    th = np.asarray(theta, dtype=float)
+    return np.stack([np.ones_like(th), np.cos(2 * th), np.sin(2 * th), np.cos(4 * th), np.sin(4 * th)])
 
 
 def angle_basis_derivative(theta: float) -> np.ndarray:
     """d/d theta of `angle_basis` (exact)."""
-    return np.array([0.0, -2 * np.sin(2 * theta), 2 * np.cos(2 * theta), -4 * np.sin(4 * theta), 4 * np.cos(4 * theta)])
+    th = np.asarray(theta, dtype=float)
+    return np.stack([np.zeros_like(th), -2 * np.sin(2 * th), 2 * np.cos(2 * th), -4 * np.sin(4 * th), 4 * np.cos(4 * th)])
 
 
 @dataclass(frozen=True)
@@ -109,22 +111,39 @@ class TimeVarying:
         curvature = np.cos(th) * (g2 - g1) - np.sin(th) * (b2 - b1)
         return 1.0 if curvature > 0 else 0.0
 
+    @property
+    def state_dependent(self) -> bool:
+        """True when the breathing follows the response (switch), so weights need the state."""
+        return self.K_uncracked is not None and self.model == "switch"
+
     def weights(self, t: float, e: np.ndarray | None = None) -> np.ndarray:
-        """(3, N_PARTS): M(t), Cs(t) = W G + C + M'(t), K(t) as weights of `parts`.
+        """(3, N_PARTS): M(t), Cs(t) = W G + C + M'(t), K(t) as weights of `parts`."""
+        f = self.open_fraction(t, e) if self.K_uncracked is not None and self.model != "open" else 1.0
+        return self.weights_many(np.array([t]), np.array([f]))[0]
+
+    def weights_many(self, times: np.ndarray, fractions: np.ndarray | None = None) -> np.ndarray:
+        """(T, 3, N_PARTS) weights at many times [s]; `fractions` (T,): the crack's open fraction
+        (default: from the crack angle; a state-driven law must pass it).
 
         M = M(theta) + 2 (Me_cos cos W t + Me_sin sin W t); M' is exact: W dM/dtheta from the
         series when the crack turns, plus the eccentricity terms' derivative."""
-        th = self.offset(t)
+        t = np.asarray(times, dtype=float)
+        th = self.speed * t if self.rotating else np.zeros_like(t)
         W = self.speed
         c, s = np.cos(W * t), np.sin(W * t)
-        b = angle_basis(th)
-        w = np.zeros((3, N_PARTS))
-        w[0, _M], w[0, _ME_COS], w[0, _ME_SIN] = b, 2 * c, 2 * s
-        w[1, _G], w[1, _C], w[1, _ME_COS], w[1, _ME_SIN] = W * b, 1.0, -2 * W * s, 2 * W * c
+        b = angle_basis(th).T  # (T, 5)
+        if fractions is None:
+            if self.state_dependent:
+                raise ValueError("a state-driven breathing law needs the open fractions")
+            fractions = 0.5 * (1.0 + np.cos(self.theta_abs + th)) if self.model == "cosine" else np.ones_like(t)
+        f = fractions if self.K_uncracked is not None and self.model != "open" else np.ones_like(t)
+        w = np.zeros((len(t), 3, N_PARTS))
+        w[:, 0, _M], w[:, 0, _ME_COS], w[:, 0, _ME_SIN] = b, 2 * c, 2 * s
+        w[:, 1, _G], w[:, 1, _C], w[:, 1, _ME_COS], w[:, 1, _ME_SIN] = W * b, 1.0, -2 * W * s, 2 * W * c
         if self.rotating:
-            w[1, _M] = W * angle_basis_derivative(th)
-        f = self.open_fraction(t, e) if self.K_uncracked is not None and self.model != "open" else 1.0
-        w[2, _K], w[2, _KU] = f * b, (1.0 - f) if self.K_uncracked is not None else 0.0
+            w[:, 1, _M] = W * angle_basis_derivative(th).T
+        w[:, 2, _K] = f[:, None] * b
+        w[:, 2, _KU] = (1.0 - f) if self.K_uncracked is not None else 0.0
         return w
 
     def mean_weights(self) -> np.ndarray:
@@ -139,10 +158,36 @@ class TimeVarying:
     def mean(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return tuple(np.tensordot(w, self.parts, axes=1) for w in self.mean_weights())
 
+    @cached_property
+    def varying(self) -> np.ndarray:
+        """(3, N_PARTS) mask of the weights that change with time (or with the state); the others
+        keep their t = 0 values, so their sum is formed once (`constant`)."""
+        m = np.zeros((3, N_PARTS), bool)
+        if np.any(self.Me_cos) or np.any(self.Me_sin):
+            m[:2, [_ME_COS, _ME_SIN]] = True
+        if self.rotating:
+            m[0, _M] = m[1, _G] = m[1, _M] = m[2, _K] = True
+        if self.K_uncracked is not None and self.model != "open":
+            m[2, _K] = m[2, _KU] = True
+        return m
+
+    @cached_property
+    def constant(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The time-invariant parts of (M, Cs, K): the weights outside `varying`, at t = 0."""
+        w = np.where(self.varying, 0.0, self.weights(0.0, np.zeros(len(self.C))))
+        return tuple(np.tensordot(wr, self.parts, axes=1) for wr in w)
+
+    @cached_property
+    def _stacks(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        n = len(self.C)
+        return [(np.flatnonzero(v), self.parts[v].reshape(-1, n * n)) for v in self.varying]
+
     def matrices(self, t: float, e: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(M(t), Cs(t), K(t)) dense on the free DOFs."""
-        parts = self.parts
-        return tuple(np.tensordot(w, parts, axes=1) for w in self.weights(t, e))
+        """(M(t), Cs(t), K(t)) dense on the free DOFs: the constant parts plus the varying ones."""
+        w = self.weights(t, e)
+        n = len(self.C)
+        return tuple(base + (w[r, idx] @ stack).reshape(n, n) if len(idx) else base
+                     for r, (base, (idx, stack)) in enumerate(zip(self.constant, self._stacks, strict=True)))  # fmt: skip
 
 
 def is_time_varying(rotor: Rotor) -> bool:

@@ -65,15 +65,19 @@ def full_time_varying(tv: TimeVarying, forcing: Forcing, t: np.ndarray, x0: np.n
     out[0] = e
     big = np.empty((2 * n, 2 * n))
     rhs = np.empty(2 * n)
+    c = np.array(GAUSS_C)
     for k in range(1, len(t)):
+        forces = forcing.at(t[k - 1] + (np.arange(m)[:, None] + c[None, :]).ravel() * h)[:, free].reshape(m, 2, n)
         for j in range(m):
             t0 = t[k - 1] + j * h
             for i, ci in enumerate(GAUSS_C):
                 M, Cs, K = tv.matrices(t0 + ci * h, e)  # breathing by switching: e at the step's start
+                hCs, h2K = h * Cs, (h * h) * K
                 rows = slice(i * n, (i + 1) * n)
                 for jj in range(2):
-                    big[rows, jj * n : (jj + 1) * n] = (M if i == jj else 0.0) + h * A[i, jj] * Cs + h * h * A2[i, jj] * K
-                rhs[rows] = forcing.at(np.array([t0 + ci * h]))[0][free] - Cs @ v - K @ (e + ci * h * v)
+                    blk = A[i, jj] * hCs + A2[i, jj] * h2K
+                    big[rows, jj * n : (jj + 1) * n] = blk + M if i == jj else blk
+                rhs[rows] = forces[j, i] - Cs @ v - K @ (e + ci * h * v)
             kv = np.linalg.solve(big, rhs).reshape(2, n)
             ke = v[None, :] + h * (A @ kv)
             e = e + 0.5 * h * (ke[0] + ke[1])
@@ -96,24 +100,41 @@ def reduced_time_varying(tv: TimeVarying, basis: ModalBasis, forcing: Forcing, t
     R, L, lam = basis.R, basis.L, basis.lam
     Rv, Re, Lv, Le = R[:n], R[n:], L[:n], L[n:]
     N = basis.size
-    parts = tv.parts
+    w0 = tv.mean_weights()
+    var = tv.varying
+    dw_fixed = np.where(var, 0.0, tv.weights(0.0, np.zeros(n)) - w0)  # the constant part of dw
+    used = np.flatnonzero(var.any(axis=0) | (dw_fixed != 0).any(axis=0))  # only these parts are projected
+    parts = tv.parts[used]
     Pa = np.einsum("ap,iab,bq->ipq", Lv, parts, Re) + np.einsum("ap,iab,bq->ipq", Le, parts, Rv)
     Pb = np.einsum("ap,iab,bq->ipq", Le, parts, Re)
     Pc = np.einsum("ap,iab,bq->ipq", Lv, parts, Rv)
-    w0 = tv.mean_weights()
-    eye, Lam = np.eye(N), np.diag(lam)
 
+    def terms(dw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return (np.tensordot(dw[0], Pa, axes=1) + np.tensordot(dw[1], Pb, axes=1),
+                np.tensordot(dw[0], Pc, axes=1) - np.tensordot(dw[2], Pb, axes=1))  # fmt: skip
+
+    terms.Pa, terms.Pb, terms.Pc = Pa, Pb, Pc
+
+    dE, dJ = terms(dw_fixed[:, used])
+    E0, J0 = np.eye(N) + dE, np.diag(lam) + dJ
+    var_used = var[:, used]
+    moving = var_used.any()
     state = {"e": np.real(Re @ u0)}  # displacements at the step's start (breathing by switching)
 
     def system_at(time: float):
-        dw = tv.weights(time, state["e"]) - w0
-        E = eye + np.tensordot(dw[0], Pa, axes=1) + np.tensordot(dw[1], Pb, axes=1)
-        J = Lam + np.tensordot(dw[0], Pc, axes=1) - np.tensordot(dw[2], Pb, axes=1)
-        return E, J, Le.T @ forcing.at(np.array([time]))[0][free]
+        b = Le.T @ forcing.at(np.array([time]))[0][free]
+        if not moving:
+            return E0, J0, b
+        dw = np.where(var_used, tv.weights(time, state["e"])[:, used] - w0[:, used], 0.0)
+        dE, dJ = terms(dw)
+        return E0 + dE, J0 + dJ, b
 
     dt = float(t[1] - t[0])
     m = substeps(dt, w_ref)
     h = dt / m
+    if not tv.state_dependent:
+        U = _batched_modal_steps(tv, Le, E0, J0, terms, used, var_used, w0, forcing, t, m, h, u0)
+        return np.real(U @ R.T)
     u = u0.astype(complex).copy()
     out = np.empty((len(t), 2 * n))
     out[0] = np.real(R @ u)
@@ -123,3 +144,49 @@ def reduced_time_varying(tv: TimeVarying, basis: ModalBasis, forcing: Forcing, t
             u = gauss_step(system_at, t[k - 1] + j * h, u, h)
         out[k] = np.real(R @ u)
     return out
+
+
+CHUNK_BYTES = 32 * 1024**2  # working memory of one batch of Gauss-Legendre step matrices
+
+
+def _batched_modal_steps(tv: TimeVarying, Le: np.ndarray, E0: np.ndarray, J0: np.ndarray, terms, used: np.ndarray,
+                         var_used: np.ndarray, w0: np.ndarray, forcing: Forcing, t: np.ndarray, m: int, h: float,
+                         u0: np.ndarray) -> np.ndarray:  # fmt: skip
+    """Modal coordinates (len(t), N) when the system does not depend on the state: every step's
+    matrices are formed and factorized in batches. A Gauss-Legendre step of E u' = J u + b is
+    affine, u+ = Phi u + g, with [k1; k2] = big^-1 ([J1; J2] u + [b1; b2]); the m substeps of
+    each sample are composed in batch (Psi = Phi_m ... Phi_1), leaving one N x N product per
+    sample for the sequential recurrence."""
+    N = len(u0)
+    free = tv.system.free
+    (a11, a12), (a21, a22) = GAUSS_A
+    c = np.array(GAUSS_C)
+    per_sample = m * 2 * (2 * N) * (2 * N + N + 1) * 16
+    S = max(1, min(len(t) - 1, CHUNK_BYTES // max(per_sample, 1)))
+    eye = np.eye(N)
+    U = np.empty((len(t), N), dtype=complex)
+    U[0] = u = u0.astype(complex)
+    for k0 in range(1, len(t), S):
+        ks = np.arange(k0, min(k0 + S, len(t)))
+        tau = (t[ks - 1][:, None, None] + (np.arange(m)[None, :, None] + c[None, None, :]) * h).ravel()  # (S m 2,)
+        dw = np.where(var_used, tv.weights_many(tau)[:, :, used] - w0[None, :, used], 0.0)
+        dE = np.einsum("tu,upq->tpq", dw[:, 0], terms.Pa) + np.einsum("tu,upq->tpq", dw[:, 1], terms.Pb)
+        dJ = np.einsum("tu,upq->tpq", dw[:, 0], terms.Pc) - np.einsum("tu,upq->tpq", dw[:, 2], terms.Pb)
+        E = (E0 + dE).reshape(-1, 2, N, N)
+        J = (J0 + dJ).reshape(-1, 2, N, N)
+        b = (forcing.at(tau)[:, free] @ Le).reshape(-1, 2, N)
+        big = np.block([[E[:, 0] - h * a11 * J[:, 0], -h * a12 * J[:, 0]], [-h * a21 * J[:, 1], E[:, 1] - h * a22 * J[:, 1]]])
+        rhs = np.concatenate([np.concatenate([J[:, 0], b[:, 0, :, None]], axis=2),
+                              np.concatenate([J[:, 1], b[:, 1, :, None]], axis=2)], axis=1)  # fmt: skip
+        X = np.linalg.solve(big, rhs)
+        half = 0.5 * h * (X[:, :N] + X[:, N:])  # (S m, N, N + 1)
+        Phi = (eye + half[:, :, :N]).reshape(len(ks), m, N, N)
+        g = half[:, :, N].reshape(len(ks), m, N)
+        Psi, G = Phi[:, 0], g[:, 0]
+        for j in range(1, m):
+            Psi = Phi[:, j] @ Psi
+            G = np.einsum("spq,sq->sp", Phi[:, j], G) + g[:, j]
+        for i in range(len(ks)):
+            u = Psi[i] @ u + G[i]
+            U[ks[i]] = u
+    return U

@@ -9,17 +9,19 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sps
 
-from symrotor.analysis.modal import eigen, eigen_pencil
+from symrotor.analysis.eigensolve import state_operator
+from symrotor.analysis.modal import eigen_pencil, rigid_count
 from symrotor.analysis.state import pencil, state_matrices
 from symrotor.analysis.static import solve_static
 from symrotor.assembly import NDN, System, assemble_system, dof_mask
 from symrotor.model import DOF_NAMES, InputError, Rotor
 from symrotor.threads import limited_blas
 from symrotor.transient import integrate
+from symrotor.transient.basis_control import DEFAULT_TOL, check_tol, reduced_response
 from symrotor.transient.crack_models import is_time_varying, time_varying
 from symrotor.transient.forcing import Forcing, Load, build_forcing
-from symrotor.transient.lti import full_response, initial_state, state_force
-from symrotor.transient.reduce import ModalBasis, modal_response, select
+from symrotor.transient.lti import full_response, initial_state
+from symrotor.transient.reduce import ModalBasis, select
 
 
 @dataclass(frozen=True)
@@ -82,26 +84,6 @@ def default_basis(system: System, eig, forcing: Forcing, torsion: bool) -> Modal
     return select(eig, n_modes=None, cutoff=None, indices=keep)
 
 
-def static_correction(system: System, basis: ModalBasis, forcing: Forcing, t: np.ndarray) -> np.ndarray:
-    """Quasi-static contribution of the truncated modes: D f(t), D = B^-1 - R diag(-1/lam) L^T.
-
-    D is linear, so it is applied once to the constant part and once to each harmonic's
-    amplitude (real and imaginary parts), not at every sample."""
-    nf = len(system.free)
-
-    def residual(q: np.ndarray) -> np.ndarray:
-        if not np.any(q):
-            return np.zeros(nf)
-        full = solve_static(system, q)[system.free]
-        return full - basis.expand(-basis.reduce_vector(state_force(system, q)) / basis.lam)[nf:]
-
-    out = np.broadcast_to(residual(forcing.constant), (len(t), nf)).copy()
-    for qh, w in forcing.harmonics:
-        rh = residual(qh.real) + 1j * residual(qh.imag)
-        out += np.real(np.exp(1j * w * t)[:, None] * rh[None, :])
-    return out
-
-
 MAX_SAMPLES = 2_000_000
 MAX_RESULT_BYTES = 2 * 1024**3  # displacement and velocity histories of one response
 
@@ -127,15 +109,18 @@ def sample_times(t_end: float, dt: float, ndof: int = 0) -> np.ndarray:
 
 @limited_blas
 def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: str = "full",
-             modes: int | None = None, correction: bool = False, speed: float | None = None) -> ResponseResult:  # fmt: skip
+             modes: int | None = None, correction: bool = True, speed: float | None = None,
+             tol: float = DEFAULT_TOL) -> ResponseResult:  # fmt: skip
     """Time response to `loads` on [0, t_end] sampled every dt [s].
 
     method: "full" (exact discretization of the state-space model; Gauss-Legendre steps when the
-    system is time-varying) or "reduced" (complex modal reduction with `modes` complex
-    coordinates, default: the modes spanning the forcing spectrum).
+    system is time-varying) or "reduced" (complex modal reduction on the fewest coordinates whose
+    a-posteriori error estimate is within `tol`, or exactly `modes` complex coordinates; with
+    `correction`, the truncated modes' static part is added).
     """
     if method not in ("full", "reduced"):
         raise InputError("method", method, "expected 'full' or 'reduced'")
+    tol = check_tol(tol)
     t = sample_times(t_end, dt, 5 * rotor.n_nodes)
     w = rotor.speed if speed is None else speed
     t0 = time.process_time()
@@ -144,15 +129,17 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
     tv_flag = is_time_varying(rotor)
     notes: dict = {}
     small = 0 < 2 * len(system.free) <= STABILITY_STATES
-    eig = eigen(system, w, left=method == "reduced") if not tv_flag and (small or method == "reduced") else None
-    unstable = least_stable(eig) if eig is not None else None
+    lam = None
+    if not tv_flag and small:
+        lam = np.linalg.eigvals(state_operator(*state_matrices(system, w)))
+    unstable = least_stable(lam, rigid_count(system)) if lam is not None else None
     if unstable is not None:
         warnings.warn(f"{rotor.source}: the rotor is unstable at {w:g} rad/s: the mode at {unstable[0]:.6g} rad/s "
                       f"has log dec {unstable[1]:.4g}; its response grows without bound", stacklevel=2)  # fmt: skip
         notes["unstable_mode"] = {"frequency": unstable[0], "log_dec": unstable[1]}
     with np.errstate(over="ignore", invalid="ignore"):
         if not tv_flag:
-            e, vel, kept = _time_invariant(system, forcing, t, w, method, modes, correction, eig)
+            e, vel, kept = _time_invariant(system, forcing, t, w, method, modes, correction, tol, notes)
         else:
             e, vel, kept = _time_varying(rotor, system, forcing, t, w, method, modes, notes)
     cpu = time.process_time() - t0
@@ -174,33 +161,31 @@ MAX_DISPLACEMENT = 1e3  # [m or rad]: beyond it a linear rotor model has long st
 STABILITY_STATES = 4000  # largest full-order state space whose spectrum is checked before integrating
 
 
-def least_stable(eig) -> tuple[float, float] | None:
-    """(frequency [rad/s], log dec) of the least stable mode when some mode grows, else None."""
-    lam = eig.lam[np.argmax(eig.lam.real)] if len(eig.lam) else 0.0
-    if not len(eig.lam) or lam.real <= 1e-9 * max(abs(lam), 1.0):
+def least_stable(eigenvalues: np.ndarray, n_rigid: int = 0) -> tuple[float, float] | None:
+    """(frequency [rad/s], log dec) of the least stable mode when some mode grows, else None;
+    the `n_rigid` eigenvalues of smallest |lambda| (rigid-body motion) are left out."""
+    eigenvalues = eigenvalues[np.isfinite(eigenvalues)]
+    eigenvalues = eigenvalues[np.argsort(np.abs(eigenvalues))[n_rigid:]]
+    lam = eigenvalues[np.argmax(eigenvalues.real)] if len(eigenvalues) else 0.0
+    if not len(eigenvalues) or lam.real <= 1e-9 * max(abs(lam), 1.0):
         return None
     wd = abs(lam.imag)
     return float(wd), float(-2 * np.pi * lam.real / wd) if wd > 0 else float("-inf")
 
 
 def _time_invariant(system: System, forcing: Forcing, t: np.ndarray, w: float, method: str, modes: int | None,
-                    correction: bool, eig) -> tuple[np.ndarray, np.ndarray, int | None]:  # fmt: skip
-    """Exact LTI solution, full order (expm) or on a complex modal basis `eig` (with left
-    vectors): (e, e', modes kept)."""
+                    correction: bool, tol: float, notes: dict) -> tuple[np.ndarray, np.ndarray, int | None]:  # fmt: skip
+    """Exact LTI solution, full order (expm) or on an error-controlled complex modal basis:
+    (e, e', modes kept)."""
     nf = len(system.free)
     if method == "full":
         q = full_response(system, forcing, t, w)
         return q[:, nf:], q[:, :nf], None
-    basis = select(eig, modes) if modes else default_basis(system, eig, forcing, False)
-    A, _ = state_matrices(system, w)
-    fc = state_force(system, forcing.constant)
-    fh = [(state_force(system, h), om) for h, om in forcing.harmonics if om != 0]
-    u0 = basis.reduce_vector(A @ initial_state(system, forcing))
-    q = modal_response(basis, fc, fh, u0, t)
-    e, vel = q[:, nf:], q[:, :nf]
-    if correction:
-        e = e + static_correction(system, basis, forcing, t)
-    return e, vel, basis.size
+    red = reduced_response(system, forcing, t, w, tol, modes, correction)
+    notes["error_estimate"] = red.error_estimate
+    notes["tol"] = tol
+    notes["static_correction"] = correction
+    return red.e, red.v, red.size
 
 
 def _time_varying(rotor: Rotor, system: System, forcing: Forcing, t: np.ndarray, w: float, method: str,
