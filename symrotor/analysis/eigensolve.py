@@ -89,9 +89,14 @@ class ShiftInvert:
         v0 = np.ones(self.n, dtype=self.dtype)  # deterministic start (ARPACK's random one varies run to run)
         ncv = min(self.n - 1, max(2 * k + 1, k + 20))
         try:
-            mu, V = spla.eigs(self._op(adjoint), k=k, which="LM", tol=1e-13, v0=v0, ncv=ncv, maxiter=50 * self.n)
+            mu, V = spla.eigs(self._op(adjoint), k=k, which="LM", tol=1e-13, v0=v0, ncv=ncv, maxiter=max(300, 10 * k))
         except spla.ArpackNoConvergence as exc:
-            raise EigenError(f"Arnoldi did not converge for {k} eigenpairs near {self.sigma}") from exc
+            # With exactly repeated, purely imaginary eigenvalues (an undamped isotropic rotor at
+            # rest) ARPACK can report every wanted pair converged and still end without success;
+            # those pairs are used, as every pair faces the residual check anyway.
+            if len(exc.eigenvalues) < k:
+                raise EigenError(f"Arnoldi did not converge for {k} eigenpairs near {self.sigma}") from exc
+            mu, V = exc.eigenvalues, exc.eigenvectors
         return self.sigma + 1.0 / mu, V
 
     def eigs(self, k: int, left: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

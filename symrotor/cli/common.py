@@ -19,7 +19,7 @@ from symrotor.model.errors import InputError
 # library parameter -> command-line option, for error messages
 OPTION_OF = {
     "t_end": "--t-end", "dt": "--dt", "method": "--method", "loads": "--force", "n_modes": "--modes",
-    "tol": "--tol", "scheduler": "--scheduler", "speeds": "--speeds", "nodes": "--nodes", "slope": "--slope",
+    "tol": "--tol", "watch": "--watch", "scheduler": "--scheduler", "speeds": "--speeds", "nodes": "--nodes", "slope": "--slope",
     "max_speed": "--max-speed", "input": "--input", "output": "--output", "speed": "--speed", "freqs": "--freqs", "out": "--out", "plot": "--plot",
 }  # fmt: skip
 

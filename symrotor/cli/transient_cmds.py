@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+
 from symrotor.cli.common import emit, load, outputs, parse_float, save_plot, title_name
 
 
@@ -14,7 +16,10 @@ def cmd_response(args) -> int:
         loads = [parse_load(f, rotor) for f in args.force]
         t_end = parse_float(args.t_end, "--t-end", positive=True)
         dt = parse_float(args.dt, "--dt", positive=True)
-        res = response(rotor, loads, t_end, dt, args.method, args.modes, correction=args.static_correction)
+        tol = parse_float(args.tol, "--tol", positive=True)
+        watch = tuple(w.strip() for w in args.watch.split(",")) if args.watch else None
+        res = response(rotor, loads, t_end, dt, args.method, args.modes, correction=args.static_correction, tol=tol,
+                       watch=watch)  # fmt: skip
         if args.out:
             with open(out.path("--out"), "w") as f:
                 csv_to(f, res.t, res.columns(), res.displacement.reshape(len(res.t), -1))
@@ -31,8 +36,11 @@ def cmd_response(args) -> int:
         s["loads"] = [x.label() for x in loads]
         emit(s)
     else:
-        print(f"{args.method} model{'' if res.modes_kept is None else f', {res.modes_kept} modal coordinates'}; "
-              f"{len(res.t)} samples; CPU {res.cpu_time:.3f} s" + (f"; wrote {args.out}" if args.out else ""))  # fmt: skip
+        kept = "" if res.modes_kept is None else f", {res.modes_kept} modal coordinates"
+        if "error_estimate" in res.notes:
+            kept += f" (estimated error {res.notes['error_estimate']:.2g}, tol {res.notes['tol']:g})"
+        print(f"{args.method} model{kept}; {len(res.t)} samples; CPU {res.cpu_time:.3f} s"
+              + (f"; wrote {args.out}" if args.out else ""))  # fmt: skip
     return 0
 
 
@@ -59,8 +67,11 @@ def register(sub) -> None:
     r.add_argument("--t-end", required=True, help="end time [s]")
     r.add_argument("--dt", required=True, help="sampling step [s]")
     r.add_argument("--method", choices=["full", "reduced"], default="full", help="full order or complex modal reduction")
-    r.add_argument("--modes", type=int, default=None, help="complex modal coordinates kept (reduced; default: chosen)")
-    r.add_argument("--static-correction", action="store_true", help="add the truncated modes' static part")
+    r.add_argument("--tol", default="0.01", help="reduced: error estimate to reach, in (0, 0.5) (default 0.01)")
+    r.add_argument("--modes", type=int, default=None, help="reduced: exactly N complex coordinates (overrides --tol)")
+    r.add_argument("--watch", help="reduced: groups the estimate watches, lateral,torsion (default: the loaded ones)")
+    r.add_argument("--static-correction", action=argparse.BooleanOptionalAction, default=True,
+                   help="reduced: add the truncated modes' static part (default on)")
     r.add_argument("--out", help="CSV: t, then n{node}_{dof}")
     r.add_argument("--plot", help="PNG of the loaded node's v and w")
     r.add_argument("--json", action="store_true", help="print one JSON document")

@@ -14,6 +14,7 @@ the constant and harmonic loads; the full static solutions it needs are computed
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -87,30 +88,47 @@ class Spectrum:
         return self.eig
 
 
-def relative_change(a: np.ndarray, b: np.ndarray, free: np.ndarray) -> float:
-    """Relative L2 change ||a - b|| / ||b|| of (nt, n_free) displacement histories, the larger
-    of the lateral one (v and w together, as the orbit) and the torsional one (phi); a kind with
-    no response is skipped. The section slopes (beta, gamma) are left out: they converge an
+GROUPS = {"lateral": ("v", "w"), "torsion": ("phi",)}  # what an error estimate can watch
+
+
+def watched_groups(forcing: Forcing, system: System) -> tuple[str, ...]:
+    """The response groups of the loaded DOFs (a moment load counts as lateral)."""
+    load = np.abs(forcing.constant) + np.abs(forcing.impulse)
+    for h, _ in forcing.harmonics:
+        load = load + np.abs(h)
+    kinds = set(np.flatnonzero(load) % NDN)
+    tors = dof_position("phi")
+    out = (("lateral",) if kinds - {tors} else ()) + (("torsion",) if tors in kinds else ())
+    return out or ("lateral",)
+
+
+def relative_change(a: np.ndarray, b: np.ndarray, free: np.ndarray, groups: tuple[str, ...] = ("lateral", "torsion")) -> float:
+    """Relative L2 change ||a - b|| / ||b|| of (nt, n_free) displacement histories, the largest
+    over the `groups` watched (lateral: v and w together, as the orbit; torsion: phi); a group
+    with no response is skipped. The section slopes (beta, gamma) are left out: they converge an
     order slower under truncation and are not what a response is read for."""
     kinds = free % NDN
-    groups = [np.isin(kinds, [dof_position("v"), dof_position("w")]), kinds == dof_position("phi")]
     errs = []
-    for cols in groups:
+    for g in groups:
+        cols = np.isin(kinds, [dof_position(d) for d in GROUPS[g]])
         nb = float(np.linalg.norm(b[:, cols])) if cols.any() else 0.0
         if nb > 0:
             errs.append(float(np.linalg.norm(a[:, cols] - b[:, cols])) / nb)
     return max(errs, default=0.0)
 
 
-def content_order(eig: Eigen, nf: int, u0: np.ndarray, g: np.ndarray, harmonics: list) -> np.ndarray:
-    """Indices of `eig` by decreasing modal content of the response: the displacement norm of each
-    mode times the amplitude of its coordinate, |u0| (initial state, impulses) + |g / lam| (constant
-    load) + sum |g_h / (i w - lam)| (harmonics). Lowest |lambda| breaks ties."""
+def amplitudes(eig: Eigen, u0: np.ndarray, g: np.ndarray, harmonics: list) -> np.ndarray:
+    """Amplitude of each modal coordinate: |u0| (initial state, impulses) + |g / lam| (constant
+    load) + sum |g_h / (i w - lam)| (harmonics)."""
     lam = eig.lam
     amp = np.abs(u0) + np.abs(g / lam)
     for gh, w in harmonics:
         amp = amp + np.abs(gh / (1j * w - lam))
-    content = np.linalg.norm(eig.R[nf:], axis=0) * amp
+    return amp
+
+
+def content_order(content: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    """Indices by decreasing content; lowest |lambda| breaks ties."""
     return np.lexsort((np.abs(lam), -np.round(content / max(content.max(), 1e-300), 12)))
 
 
@@ -123,10 +141,8 @@ class StaticParts:
     harmonics: list[tuple[np.ndarray, float]]
 
     @staticmethod
-    def of(system: System, forcing: Forcing) -> StaticParts:
-        def solve(q: np.ndarray) -> np.ndarray:
-            return solve_static(system, q)[system.free]
-
+    def of(solve: Callable[[np.ndarray], np.ndarray], forcing: Forcing) -> StaticParts:
+        """`solve(Q)`: the static displacements on the free DOFs under the all-DOF load Q."""
         c = solve(forcing.constant) if np.any(forcing.constant) else None
         h = [(solve(q.real) + 1j * solve(q.imag), w) for q, w in forcing.harmonics if np.any(q)]
         return StaticParts(c, h)
@@ -153,68 +169,114 @@ def corrected(system: System, basis: ModalBasis, parts: StaticParts, forcing: Fo
 @dataclass(frozen=True)
 class Controlled:
     e: np.ndarray  # (nt, n_free) displacements
-    v: np.ndarray  # (nt, n_free) velocities
-    size: int  # complex coordinates kept
+    v: np.ndarray | None  # (nt, n_free) velocities, where the solver has them
+    basis: ModalBasis
     error_estimate: float
     widenings: int
+
+    @property
+    def size(self) -> int:
+        return self.basis.size
 
 
 def wider(n: int) -> int:
     return n + max(MIN_COORDS, n // 2)
 
 
+@dataclass(frozen=True)
+class Reduction:
+    """What an error-controlled reduction needs: the spectrum of the (mean) system, the
+    projections that rank the modes, and the band that must be kept."""
+
+    system: System
+    spec: Spectrum
+    Aq0: np.ndarray  # A q(0), state form
+    fc: np.ndarray  # constant load, state form
+    fh: list[tuple[np.ndarray, float]]  # harmonic loads, state form
+    band: float
+    groups: tuple[str, ...]  # what the error estimate watches
+    coupling: Callable[[Eigen, np.ndarray], np.ndarray] | None = None  # amplitudes passed on by time-varying parts
+
+    @staticmethod
+    def of(system: System, forcing: Forcing, A, B, coupling=None, watch: tuple[str, ...] | None = None) -> Reduction:
+        """`watch`: the groups the estimate controls (default: those of the loaded DOFs)."""
+        if watch is not None and not set(watch) <= set(GROUPS):
+            raise InputError("watch", ",".join(watch), f"expected groups among {', '.join(GROUPS)}")
+        return Reduction(system, Spectrum(sps.csr_matrix(A), sps.csr_matrix(B), rigid_count(system)),
+                         A @ initial_state(system, forcing), state_force(system, forcing.constant),
+                         [(state_force(system, h), om) for h, om in forcing.harmonics if om != 0],
+                         BAND_FACTOR * forcing.max_frequency, tuple(watch or watched_groups(forcing, system)),
+                         coupling)  # fmt: skip
+
+    def content(self, eig: Eigen) -> np.ndarray:
+        """Modal content of the response per mode: its displacement norm times the amplitude of
+        its coordinate (from the loads, plus what the coupling passes on)."""
+        amp = amplitudes(eig, eig.L.T @ self.Aq0, eig.L.T @ self.fc, [(eig.L.T @ f, w) for f, w in self.fh])
+        if self.coupling is not None:
+            amp = amp + self.coupling(eig, amp)
+        return np.linalg.norm(eig.R[len(self.system.free) :], axis=0) * amp
+
+    def basis(self, n: int) -> ModalBasis:
+        """n complex coordinates: the modes inside the band, then by decreasing content."""
+        eig = self.spec.lowest(n)
+        order = content_order(self.content(eig), eig.lam)
+        inside = np.abs(eig.lam[order]) <= self.band
+        order = np.concatenate([order[inside], order[~inside]])
+        return select(eig, indices=list(order[: min(n, len(order))]))
+
+    def first_size(self) -> int:
+        """Coordinates holding every mode inside the band (at least MIN_COORDS)."""
+        n = MIN_COORDS
+        while True:
+            eig = self.spec.lowest(n)
+            inside = int(np.sum(np.abs(eig.lam) <= self.band))
+            if inside < len(eig.lam) or self.spec.complete:
+                return max(n, inside)
+            n = 2 * n
+
+    def run(self, solve: Callable[[ModalBasis], tuple[np.ndarray, np.ndarray | None]], tol: float,
+            modes: int | None = None, affordable: Callable[[ModalBasis], bool] | None = None) -> Controlled:  # fmt: skip
+        """Widen the basis until the estimate meets `tol` (or use exactly `modes` coordinates,
+        reporting the estimate); `solve(basis) -> (e, v)` histories on the free DOFs. With
+        `affordable`, a wider basis it rejects (one that would cost more than full order)
+        ends the search with the tolerance error."""
+        tol = check_tol(tol)
+        free = self.system.free
+        if modes is not None:
+            basis = self.basis(modes)
+            e, v = solve(basis)
+            e_wide, _ = solve(self.basis(wider(basis.size)))
+            return Controlled(e, v, basis, relative_change(e, e_wide, free, self.groups), 0)
+        basis = self.basis(self.first_size())
+        e, v = solve(basis)
+        est = float("nan")
+        for widenings in range(64):
+            wide = self.basis(wider(basis.size))
+            if affordable is not None and not affordable(wide):
+                break
+            e_wide, v_wide = solve(wide)
+            est = relative_change(e, e_wide, free, self.groups)
+            if est <= tol or wide.size == basis.size:
+                return Controlled(e_wide, v_wide, wide, est, widenings)
+            basis, e, v = wide, e_wide, v_wide
+        reached = f"reaches only {est:.2g}" if np.isfinite(est) else "is not checked"
+        raise InputError("tol", f"{tol:g}", f"the reduced basis {reached} with {basis.size} coordinates, and a wider one "
+                         "would cost more than full order; use --method full or a larger --tol")  # fmt: skip
+
+
 def reduced_response(system: System, forcing: Forcing, t: np.ndarray, speed: float, tol: float = DEFAULT_TOL,
-                     modes: int | None = None, correction: bool = True) -> Controlled:  # fmt: skip
-    """Complex modal response on the fewest coordinates whose a-posteriori error estimate is at
-    most `tol` (or exactly `modes` coordinates, with the estimate reported); InputError naming
-    the tolerance reached when no basis meets it.
-
-    The basis holds every mode inside the forcing band (|lambda| <= BAND_FACTOR x the highest
-    forcing frequency) and then the modes of largest content (`content_order`)."""
-    tol = check_tol(tol)
+                     modes: int | None = None, correction: bool = True, watch: tuple[str, ...] | None = None) -> Controlled:  # fmt: skip
+    """Complex modal response of the time-invariant system on the fewest coordinates whose
+    a-posteriori error estimate is at most `tol` (or exactly `modes` coordinates, with the
+    estimate reported); InputError naming the tolerance reached when no basis meets it."""
     nf = len(system.free)
-    A, B = state_matrices(system, speed)
-    spec = Spectrum(A, B, rigid_count(system))
-    Aq0 = A @ initial_state(system, forcing)
-    fc = state_force(system, forcing.constant)
-    fh = [(state_force(system, h), om) for h, om in forcing.harmonics if om != 0]
-    parts = StaticParts.of(system, forcing) if correction else None
-    band = BAND_FACTOR * forcing.max_frequency
+    red = Reduction.of(system, forcing, *state_matrices(system, speed), watch=watch)
+    parts = StaticParts.of(lambda q: solve_static(system, q)[system.free], forcing) if correction else None
 
-    def ranked(n: int) -> tuple[Eigen, np.ndarray]:
-        eig = spec.lowest(n)
-        gh = [(eig.L.T @ f, w) for f, w in fh]
-        order = content_order(eig, nf, eig.L.T @ Aq0, eig.L.T @ fc, gh)
-        inside = np.abs(eig.lam[order]) <= band
-        return eig, np.concatenate([order[inside], order[~inside]])
-
-    def solve(n: int) -> tuple[ModalBasis, np.ndarray]:
-        eig, order = ranked(n)
-        basis = select(eig, indices=list(order[: min(n, len(order))]))
-        q = modal_response(basis, fc, fh, basis.reduce_vector(Aq0), t)
+    def solve(basis: ModalBasis) -> tuple[np.ndarray, np.ndarray]:
+        q = modal_response(basis, red.fc, red.fh, basis.reduce_vector(red.Aq0), t)
         if parts is not None:
             q[:, nf:] += corrected(system, basis, parts, forcing, t)
-        return basis, q
+        return q[:, nf:], q[:, :nf]
 
-    if modes is not None:
-        basis, q = solve(modes)
-        _, q_wide = solve(wider(basis.size))
-        est = relative_change(q[:, nf:], q_wide[:, nf:], system.free)
-        return Controlled(q[:, nf:], q[:, :nf], basis.size, est, 0)
-    n = MIN_COORDS
-    while True:  # every mode inside the forcing band
-        eig = spec.lowest(n)
-        inside = int(np.sum(np.abs(eig.lam) <= band))
-        if inside < len(eig.lam) or spec.complete:
-            n = max(n, inside)
-            break
-        n = 2 * n
-    basis, q = solve(n)
-    for widenings in range(64):
-        wide, q_wide = solve(wider(basis.size))
-        est = relative_change(q[:, nf:], q_wide[:, nf:], system.free)
-        if est <= tol or wide.size == basis.size:
-            return Controlled(q_wide[:, nf:], q_wide[:, :nf], wide.size, est, widenings)
-        basis, q = wide, q_wide
-    raise InputError("tol", f"{tol:g}", f"the reduced basis reaches only {est:.2g} with {basis.size} coordinates; "
-                     "use --method full or a larger --tol")  # fmt: skip
+    return red.run(solve, tol, modes)

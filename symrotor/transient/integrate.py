@@ -18,6 +18,7 @@ Breathing by switching is evaluated at the start of each step.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -86,54 +87,101 @@ def full_time_varying(tv: TimeVarying, forcing: Forcing, t: np.ndarray, x0: np.n
     return out
 
 
+@dataclass(frozen=True)
+class Projected:
+    """The time-varying parts projected on a modal basis (R, L): with dw the weights minus the
+    mean system's, E = I + sum (dw_M,i Pa_i + dw_C,i Pb_i), J = Lambda + sum (dw_M,i Pc_i -
+    dw_K,i Pb_i), Pa = Lv^T X Re + Le^T X Rv, Pb = Le^T X Re, Pc = Lv^T X Rv (v: velocity rows,
+    e: displacement rows). Only the parts whose weights differ from the mean's are projected;
+    the constant differences are in E0, J0."""
+
+    used: np.ndarray  # indices of the projected parts
+    var: np.ndarray  # (3, len(used)) the weights that change with time
+    w0: np.ndarray  # (3, len(used)) mean weights
+    Pa: np.ndarray
+    Pb: np.ndarray
+    Pc: np.ndarray
+    E0: np.ndarray
+    J0: np.ndarray
+
+    @staticmethod
+    def of(tv: TimeVarying, lam: np.ndarray, R: np.ndarray, L: np.ndarray) -> Projected:
+        n = len(tv.system.free)
+        Rv, Re, Lv, Le = R[:n], R[n:], L[:n], L[n:]
+        w0 = tv.mean_weights()
+        var = tv.varying
+        dw_fixed = np.where(var, 0.0, tv.weights(0.0, np.zeros(n)) - w0)  # the constant part of dw
+        used = np.flatnonzero(var.any(axis=0) | (dw_fixed != 0).any(axis=0))
+        parts = tv.parts[used]
+        Pa = np.einsum("ap,iab,bq->ipq", Lv, parts, Re) + np.einsum("ap,iab,bq->ipq", Le, parts, Rv)
+        Pb = np.einsum("ap,iab,bq->ipq", Le, parts, Re)
+        Pc = np.einsum("ap,iab,bq->ipq", Lv, parts, Rv)
+        dE, dJ = _terms(dw_fixed[:, used], Pa, Pb, Pc)
+        return Projected(used, var[:, used], w0[:, used], Pa, Pb, Pc, np.eye(len(lam)) + dE, np.diag(lam) + dJ)
+
+    def terms(self, dw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(dE, dJ) for weight differences dw (..., 3, len(used)) at the varying entries."""
+        return _terms(dw, self.Pa, self.Pb, self.Pc)
+
+    def varying_dw(self, weights: np.ndarray) -> np.ndarray:
+        """Weights (..., 3, N_PARTS) -> their differences from the mean at the varying entries."""
+        return np.where(self.var, weights[..., self.used] - self.w0, 0.0)
+
+
+def _terms(dw: np.ndarray, Pa: np.ndarray, Pb: np.ndarray, Pc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    m, c, k = dw[..., 0, :], dw[..., 1, :], dw[..., 2, :]
+    return (np.tensordot(m, Pa, axes=1) + np.tensordot(c, Pb, axes=1),
+            np.tensordot(m, Pc, axes=1) - np.tensordot(k, Pb, axes=1))  # fmt: skip
+
+
+def coupled_amplitudes(tv: TimeVarying, lam: np.ndarray, R: np.ndarray, L: np.ndarray, amp: np.ndarray) -> np.ndarray:
+    """First-order estimate of the amplitudes the time-varying parts pass from modes with
+    coordinate amplitudes `amp` to every mode j: u_j' = lam_j u_j + sum_i (dJ_ji - dE_ji lam_i) u_i,
+    driven near the frequency of i, so |u_j| ~ sum_i |dJ_ji - dE_ji lam_i| amp_i / |i Im lam_i - lam_j|,
+    with the largest weights over a turn (a mode the loads do not reach, such as torsion through
+    the eccentricity coupling, still ranks by what the coupling gives it)."""
+    proj = Projected.of(tv, lam, R, L)
+    if not proj.var.any():
+        return np.zeros_like(amp)
+    times = np.linspace(0.0, 2 * np.pi / max(abs(tv.speed), 1.0), 33)
+    if tv.state_dependent:  # the crack fully open and fully closed at every angle
+        times = np.concatenate([times, times])
+        turn = tv.weights_many(times, np.repeat([0.0, 1.0], 33))
+    else:
+        turn = tv.weights_many(times)
+    dw = np.abs(proj.varying_dw(turn)).max(axis=0)
+    absP = [np.abs(P) for P in (proj.Pa, proj.Pb, proj.Pc)]
+    dE, dJ = _terms(dw, *absP)
+    dJ = dJ + 2 * np.tensordot(dw[2], absP[1], axes=1)  # |a - b| <= |a| + |b|: the K term with its sign made positive
+    drive = (dJ + dE * np.abs(lam)[None, :]) * amp[None, :]
+    gap = np.abs(1j * lam.imag[None, :] - lam[:, None])
+    return (drive / np.maximum(gap, 1e-9 * np.abs(lam).max())).sum(axis=1)
+
+
 def reduced_time_varying(tv: TimeVarying, basis: ModalBasis, forcing: Forcing, t: np.ndarray,
                          u0: np.ndarray, w_ref: float) -> np.ndarray:  # fmt: skip
-    """Real states (len(t), 2 n_free) of the kept modes with the time-varying parts projected.
-
-    Every time-varying matrix is a weighted sum of fixed parts X_i (`TimeVarying.weights`),
-    so each part is projected once: with dM = sum dw_M,i X_i (dw: weights minus the mean's),
-        E = I + sum (dw_M,i Pa_i + dw_C,i Pb_i),   J = Lambda + sum (dw_M,i Pc_i - dw_K,i Pb_i),
-    Pa = Lv^T X Re + Le^T X Rv, Pb = Le^T X Re, Pc = Lv^T X Rv (v: velocity rows, e:
-    displacement rows); a substep then costs N x N work, not n x n."""
+    """Real states (len(t), 2 n_free) of the kept modes with the time-varying parts projected
+    (`Projected`): a substep costs N x N work, not n x n."""
     free = tv.system.free
     n = len(free)
     R, L, lam = basis.R, basis.L, basis.lam
-    Rv, Re, Lv, Le = R[:n], R[n:], L[:n], L[n:]
-    N = basis.size
-    w0 = tv.mean_weights()
-    var = tv.varying
-    dw_fixed = np.where(var, 0.0, tv.weights(0.0, np.zeros(n)) - w0)  # the constant part of dw
-    used = np.flatnonzero(var.any(axis=0) | (dw_fixed != 0).any(axis=0))  # only these parts are projected
-    parts = tv.parts[used]
-    Pa = np.einsum("ap,iab,bq->ipq", Lv, parts, Re) + np.einsum("ap,iab,bq->ipq", Le, parts, Rv)
-    Pb = np.einsum("ap,iab,bq->ipq", Le, parts, Re)
-    Pc = np.einsum("ap,iab,bq->ipq", Lv, parts, Rv)
-
-    def terms(dw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return (np.tensordot(dw[0], Pa, axes=1) + np.tensordot(dw[1], Pb, axes=1),
-                np.tensordot(dw[0], Pc, axes=1) - np.tensordot(dw[2], Pb, axes=1))  # fmt: skip
-
-    terms.Pa, terms.Pb, terms.Pc = Pa, Pb, Pc
-
-    dE, dJ = terms(dw_fixed[:, used])
-    E0, J0 = np.eye(N) + dE, np.diag(lam) + dJ
-    var_used = var[:, used]
-    moving = var_used.any()
+    Re, Le = R[n:], L[n:]
+    proj = Projected.of(tv, lam, R, L)
+    moving = proj.var.any()
     state = {"e": np.real(Re @ u0)}  # displacements at the step's start (breathing by switching)
 
     def system_at(time: float):
         b = Le.T @ forcing.at(np.array([time]))[0][free]
         if not moving:
-            return E0, J0, b
-        dw = np.where(var_used, tv.weights(time, state["e"])[:, used] - w0[:, used], 0.0)
-        dE, dJ = terms(dw)
-        return E0 + dE, J0 + dJ, b
+            return proj.E0, proj.J0, b
+        dE, dJ = proj.terms(proj.varying_dw(tv.weights(time, state["e"])))
+        return proj.E0 + dE, proj.J0 + dJ, b
 
     dt = float(t[1] - t[0])
     m = substeps(dt, w_ref)
     h = dt / m
-    if not tv.state_dependent:
-        U = _batched_modal_steps(tv, Le, E0, J0, terms, used, var_used, w0, forcing, t, m, h, u0)
+    if not tv.state_dependent and basis.size < BATCH_BELOW:
+        U = _batched_modal_steps(tv, Le, proj, forcing, t, m, h, u0)
         return np.real(U @ R.T)
     u = u0.astype(complex).copy()
     out = np.empty((len(t), 2 * n))
@@ -146,12 +194,12 @@ def reduced_time_varying(tv: TimeVarying, basis: ModalBasis, forcing: Forcing, t
     return out
 
 
+BATCH_BELOW = 24  # modal coordinates below which batched step matrices are cheaper (measured, Fig. 5 rotor)
 CHUNK_BYTES = 32 * 1024**2  # working memory of one batch of Gauss-Legendre step matrices
 
 
-def _batched_modal_steps(tv: TimeVarying, Le: np.ndarray, E0: np.ndarray, J0: np.ndarray, terms, used: np.ndarray,
-                         var_used: np.ndarray, w0: np.ndarray, forcing: Forcing, t: np.ndarray, m: int, h: float,
-                         u0: np.ndarray) -> np.ndarray:  # fmt: skip
+def _batched_modal_steps(tv: TimeVarying, Le: np.ndarray, proj: Projected, forcing: Forcing, t: np.ndarray, m: int,
+                         h: float, u0: np.ndarray) -> np.ndarray:  # fmt: skip
     """Modal coordinates (len(t), N) when the system does not depend on the state: every step's
     matrices are formed and factorized in batches. A Gauss-Legendre step of E u' = J u + b is
     affine, u+ = Phi u + g, with [k1; k2] = big^-1 ([J1; J2] u + [b1; b2]); the m substeps of
@@ -169,11 +217,9 @@ def _batched_modal_steps(tv: TimeVarying, Le: np.ndarray, E0: np.ndarray, J0: np
     for k0 in range(1, len(t), S):
         ks = np.arange(k0, min(k0 + S, len(t)))
         tau = (t[ks - 1][:, None, None] + (np.arange(m)[None, :, None] + c[None, None, :]) * h).ravel()  # (S m 2,)
-        dw = np.where(var_used, tv.weights_many(tau)[:, :, used] - w0[None, :, used], 0.0)
-        dE = np.einsum("tu,upq->tpq", dw[:, 0], terms.Pa) + np.einsum("tu,upq->tpq", dw[:, 1], terms.Pb)
-        dJ = np.einsum("tu,upq->tpq", dw[:, 0], terms.Pc) - np.einsum("tu,upq->tpq", dw[:, 2], terms.Pb)
-        E = (E0 + dE).reshape(-1, 2, N, N)
-        J = (J0 + dJ).reshape(-1, 2, N, N)
+        dE, dJ = proj.terms(proj.varying_dw(tv.weights_many(tau)))
+        E = (proj.E0 + dE).reshape(-1, 2, N, N)
+        J = (proj.J0 + dJ).reshape(-1, 2, N, N)
         b = (forcing.at(tau)[:, free] @ Le).reshape(-1, 2, N)
         big = np.block([[E[:, 0] - h * a11 * J[:, 0], -h * a12 * J[:, 0]], [-h * a21 * J[:, 1], E[:, 1] - h * a22 * J[:, 1]]])
         rhs = np.concatenate([np.concatenate([J[:, 0], b[:, 0, :, None]], axis=2),

@@ -7,21 +7,28 @@ import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sps
+import scipy.linalg as sla
 
 from symrotor.analysis.eigensolve import state_operator
-from symrotor.analysis.modal import eigen_pencil, rigid_count
+from symrotor.analysis.modal import rigid_count
 from symrotor.analysis.state import pencil, state_matrices
-from symrotor.analysis.static import solve_static
-from symrotor.assembly import NDN, System, assemble_system, dof_mask
+from symrotor.assembly import NDN, System, assemble_system
 from symrotor.model import DOF_NAMES, InputError, Rotor
 from symrotor.threads import limited_blas
 from symrotor.transient import integrate
-from symrotor.transient.basis_control import DEFAULT_TOL, check_tol, reduced_response
+from symrotor.transient.basis_control import (
+    DEFAULT_TOL,
+    Reduction,
+    StaticParts,
+    check_tol,
+    corrected,
+    reduced_response,
+    watched_groups,
+)
 from symrotor.transient.crack_models import is_time_varying, time_varying
 from symrotor.transient.forcing import Forcing, Load, build_forcing
 from symrotor.transient.lti import full_response, initial_state
-from symrotor.transient.reduce import ModalBasis, select
+from symrotor.transient.reduce import ModalBasis
 
 
 @dataclass(frozen=True)
@@ -51,39 +58,6 @@ class ResponseResult:
                 "peak": peaks, **self.notes}  # fmt: skip
 
 
-STATIC_TOL = 0.02  # default reduced basis: static response at the loaded DOFs within 2 %
-
-
-def default_basis(system: System, eig, forcing: Forcing, torsion: bool) -> ModalBasis:
-    """Modes spanning the forcing: every mode with |lambda| <= 3 x the highest forcing
-    frequency, then further modes (lowest first, whole conjugate pairs) until the modal static
-    response at the loaded DOFs is within STATIC_TOL of the full one; with `torsion` (M_e
-    coupling), the lowest torsional pair as well."""
-    nf = len(system.free)
-    lam = eig.lam
-    order = np.argsort(np.abs(lam), kind="stable")
-    load = forcing.constant + forcing.impulse + sum((np.abs(h) for h, _ in forcing.harmonics), np.zeros(system.ndof))
-    loaded = np.flatnonzero(load[system.free])
-    f = np.zeros(2 * nf)
-    f[nf:] = load[system.free]
-    target = solve_static(system, load)[system.free][loaded]
-    contrib = np.real(eig.R[nf:][loaded] * (-(eig.L.T @ f) / lam)[None, :])  # (n_loaded, modes)
-    keep: list[int] = [i for i in order if abs(lam[i]) <= 3.0 * forcing.max_frequency]
-    for i in order:
-        acc = contrib[:, keep].sum(axis=1) if keep else np.zeros(len(loaded))
-        if np.linalg.norm(acc - target) <= STATIC_TOL * np.linalg.norm(target):
-            break
-        if i not in keep:
-            keep.append(int(i))
-    if torsion:
-        phi = np.zeros(nf, bool)
-        phi[dof_mask(system, "phi")] = True
-        energy = np.abs(eig.R[nf:]) ** 2
-        tors = [i for i in order if energy[phi, i].sum() > 0.5 * energy[:, i].sum()]
-        keep += [i for i in tors[:2] if i not in keep]
-    return select(eig, n_modes=None, cutoff=None, indices=keep)
-
-
 MAX_SAMPLES = 2_000_000
 MAX_RESULT_BYTES = 2 * 1024**3  # displacement and velocity histories of one response
 
@@ -110,13 +84,14 @@ def sample_times(t_end: float, dt: float, ndof: int = 0) -> np.ndarray:
 @limited_blas
 def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: str = "full",
              modes: int | None = None, correction: bool = True, speed: float | None = None,
-             tol: float = DEFAULT_TOL) -> ResponseResult:  # fmt: skip
+             tol: float = DEFAULT_TOL, watch: tuple[str, ...] | None = None) -> ResponseResult:  # fmt: skip
     """Time response to `loads` on [0, t_end] sampled every dt [s].
 
     method: "full" (exact discretization of the state-space model; Gauss-Legendre steps when the
     system is time-varying) or "reduced" (complex modal reduction on the fewest coordinates whose
     a-posteriori error estimate is within `tol`, or exactly `modes` complex coordinates; with
-    `correction`, the truncated modes' static part is added).
+    `correction`, the truncated modes' static part is added). The estimate watches the response
+    groups `watch` ("lateral", "torsion"; default: the groups of the loaded DOFs).
     """
     if method not in ("full", "reduced"):
         raise InputError("method", method, "expected 'full' or 'reduced'")
@@ -139,9 +114,9 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
         notes["unstable_mode"] = {"frequency": unstable[0], "log_dec": unstable[1]}
     with np.errstate(over="ignore", invalid="ignore"):
         if not tv_flag:
-            e, vel, kept = _time_invariant(system, forcing, t, w, method, modes, correction, tol, notes)
+            e, vel, kept = _time_invariant(system, forcing, t, w, method, modes, correction, tol, watch, notes)
         else:
-            e, vel, kept = _time_varying(rotor, system, forcing, t, w, method, modes, notes)
+            e, vel, kept = _time_varying(rotor, system, forcing, t, w, method, modes, correction, tol, watch, notes)
     cpu = time.process_time() - t0
     if not np.all(np.isfinite(e)) or np.abs(e).max() > MAX_DISPLACEMENT:
         grow = "" if unstable is None else f" (unstable mode at {unstable[0]:.6g} rad/s, log dec {unstable[1]:.4g})"
@@ -174,37 +149,66 @@ def least_stable(eigenvalues: np.ndarray, n_rigid: int = 0) -> tuple[float, floa
 
 
 def _time_invariant(system: System, forcing: Forcing, t: np.ndarray, w: float, method: str, modes: int | None,
-                    correction: bool, tol: float, notes: dict) -> tuple[np.ndarray, np.ndarray, int | None]:  # fmt: skip
+                    correction: bool, tol: float, watch, notes: dict) -> tuple[np.ndarray, np.ndarray, int | None]:  # fmt: skip
     """Exact LTI solution, full order (expm) or on an error-controlled complex modal basis:
     (e, e', modes kept)."""
     nf = len(system.free)
     if method == "full":
         q = full_response(system, forcing, t, w)
         return q[:, nf:], q[:, :nf], None
-    red = reduced_response(system, forcing, t, w, tol, modes, correction)
+    red = reduced_response(system, forcing, t, w, tol, modes, correction, watch)
     notes["error_estimate"] = red.error_estimate
+    notes["watched"] = list(watch or watched_groups(forcing, system))
     notes["tol"] = tol
     notes["static_correction"] = correction
     return red.e, red.v, red.size
 
 
 def _time_varying(rotor: Rotor, system: System, forcing: Forcing, t: np.ndarray, w: float, method: str,
-                  modes: int | None, notes: dict) -> tuple[np.ndarray, None, int | None]:  # fmt: skip
-    """Gauss-Legendre steps of the time-varying model, full order or projected: (e, None, kept)."""
+                  modes: int | None, correction: bool, tol: float, watch, notes: dict) -> tuple[np.ndarray, None, int | None]:  # fmt: skip
+    """Gauss-Legendre steps of the time-varying model, full order or projected on an
+    error-controlled basis of the mean system's modes: (e, None, kept)."""
     nf = len(system.free)
     dt = float(t[1] - t[0]) if len(t) > 1 else float(t[0])
     tv = time_varying(rotor, w)
-    q0 = initial_state(system, forcing)
-    x0 = np.concatenate([q0[nf:], q0[:nf]])
     A0, B0 = pencil(*tv.mean)
-    eig = eigen_pencil(sps.csr_matrix(A0), sps.csr_matrix(B0))
-    ecc = any(s.eccentricity for s in rotor.shaft)
-    basis = select(eig, modes) if modes else default_basis(system, eig, forcing, ecc)
-    w_ref = float(np.abs(basis.lam).max())
-    method_name = "Gauss-Legendre 2-stage, order 4" + ("" if method == "full" else " (modal)")
-    notes["integrator"] = {"method": method_name, "substeps_per_sample": integrate.substeps(dt, w_ref),
-                           "max_omega_h": integrate.H_OMEGA}  # fmt: skip
+    red = Reduction.of(system, forcing, A0, B0, lambda eig, amp: integrate.coupled_amplitudes(tv, eig.lam, eig.R, eig.L, amp),
+                       watch)  # fmt: skip
+    w_full = excited_frequency(red, tol)
     if method == "full":
-        return integrate.full_time_varying(tv, forcing, t, x0, w_ref), None, None
-    u0 = basis.reduce_vector(A0 @ q0)
-    return integrate.reduced_time_varying(tv, basis, forcing, t, u0, w_ref)[:, nf:], None, basis.size
+        w_ref = w_full
+        notes["integrator"] = integrator_note(dt, w_ref, "Gauss-Legendre 2-stage, order 4")
+        q0 = initial_state(system, forcing)
+        return integrate.full_time_varying(tv, forcing, t, np.concatenate([q0[nf:], q0[:nf]]), w_ref), None, None
+    parts = None
+    if correction:
+        K_mean = sla.lu_factor(tv.mean[2])
+        parts = StaticParts.of(lambda q: sla.lu_solve(K_mean, q[system.free]), forcing)
+
+    def solve(basis: ModalBasis) -> tuple[np.ndarray, None]:
+        w_ref = float(np.abs(basis.lam).max())
+        e = integrate.reduced_time_varying(tv, basis, forcing, t, basis.reduce_vector(red.Aq0), w_ref)[:, nf:]
+        return (e + corrected(system, basis, parts, forcing, t) if parts is not None else e), None
+
+    def affordable(basis: ModalBasis) -> bool:  # step work: (2N)^3 complex per substep against (2n)^3 real
+        reduced = integrate.substeps(dt, float(np.abs(basis.lam).max())) * 4 * (2 * basis.size) ** 3
+        return reduced < integrate.substeps(dt, w_full) * (2 * nf) ** 3
+
+    c = red.run(solve, tol, modes, affordable)
+    notes["integrator"] = integrator_note(dt, float(np.abs(c.basis.lam).max()), "Gauss-Legendre 2-stage, order 4 (modal)")
+    notes.update(error_estimate=c.error_estimate, tol=tol, static_correction=correction, watched=list(red.groups))
+    return c.e, None, c.size
+
+
+def integrator_note(dt: float, w_ref: float, method: str) -> dict:
+    return {"method": method, "substeps_per_sample": integrate.substeps(dt, w_ref), "max_omega_h": integrate.H_OMEGA,
+            "resolved_frequency": w_ref}  # fmt: skip
+
+
+def excited_frequency(red: Reduction, tol: float) -> float:
+    """[rad/s] The highest |lambda| among the modes that carry the response: content (see
+    `content_order`) at least tol^2 of the largest; the full-order step is chosen to resolve it."""
+    eig = red.spec.lowest(red.spec.n_states)
+    c = red.content(eig)
+    keep = c >= tol**2 * max(c.max(), 1e-300)
+    return float(max(np.abs(eig.lam[keep]).max(initial=0.0), red.band))

@@ -1,0 +1,88 @@
+"""Error-controlled complex modal reduction, against the exact full-order solution (expm of
+the state matrix at the samples: an independent solver of the same model)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from symrotor.model import InputError
+from symrotor.transient import Load, response
+from tests.conftest import EXAMPLES
+
+NM = EXAMPLES / "ex53_nelson_mcvaugh_cracked.toml"
+CANTILEVER = EXAMPLES / "ex52_cantilever_cracked.toml"
+
+
+def rel(a, b):
+    return float(np.linalg.norm(a - b) / np.linalg.norm(b))
+
+
+def lateral_error(red, full) -> float:
+    """Relative L2 error of v and w over every node, as the estimate watches them."""
+    a, b = red.displacement[:, :, :2], full.displacement[:, :, :2]
+    return rel(a, b)
+
+
+@pytest.mark.parametrize("tol", [0.01, 0.001])
+def test_reduced_meets_its_tolerance_with_fewer_coordinates(example, tol):
+    rotor = example(NM.name)
+    loads = [Load("step", 13, "v", 1.0)]
+    full = response(rotor, loads, 0.02, 1e-5, "full")
+    red = response(rotor, loads, 0.02, 1e-5, "reduced", tol=tol)
+    n_states = 2 * int(np.count_nonzero(np.abs(full.displacement).max(axis=0)))
+    assert red.modes_kept < 0.5 * n_states  # a reduction, not the full basis
+    assert red.notes["error_estimate"] <= tol
+    assert lateral_error(red, full) <= tol
+    assert rel(red.series(13, "v"), full.series(13, "v")) <= tol
+
+
+def test_estimate_tracks_the_true_error_of_a_fixed_basis(example):
+    """With `modes` fixed the estimate is reported, not met; it must be of the size of the
+    true error (within a factor 10 either way), so it can be trusted to stop the widening."""
+    rotor = example(CANTILEVER.name)
+    loads = [Load("step", 5, "v", 1.0)]
+    full = response(rotor, loads, 0.05, 2e-5, "full")
+    for n in (8, 12):
+        red = response(rotor, loads, 0.05, 2e-5, "reduced", modes=n)
+        true, est = lateral_error(red, full), red.notes["error_estimate"]
+        assert true / 10 <= est <= 10 * true, (n, true, est)
+
+
+def test_harmonic_band_is_kept_and_static_correction_helps(example):
+    rotor = example(CANTILEVER.name)
+    loads = [Load("harmonic", 5, "v", 1.0, 3000.0)]
+    full = response(rotor, loads, 0.05, 2e-5, "full")
+    red = response(rotor, loads, 0.05, 2e-5, "reduced")
+    plain = response(rotor, loads, 0.05, 2e-5, "reduced", modes=red.modes_kept, correction=False)
+    assert lateral_error(red, full) <= 0.01
+    assert lateral_error(red, full) < lateral_error(plain, full)
+
+
+def test_impulse_widens_to_what_it_needs(example):
+    """An impulse on the discrete model excites mesh-scale modes (a local initial velocity):
+    the widening keeps going until the estimate is met, here to the whole basis."""
+    rotor = example(CANTILEVER.name)
+    loads = [Load("impulse", 5, "v", 1.0)]
+    full = response(rotor, loads, 0.05, 2e-5, "full")
+    red = response(rotor, loads, 0.05, 2e-5, "reduced")
+    assert lateral_error(red, full) <= 0.01
+
+
+@pytest.mark.parametrize("tol", [0.0, 0.5, -1.0, float("nan")])
+def test_bad_tolerance(example, tol):
+    with pytest.raises(InputError, match="tol"):
+        response(example(NM.name), [Load("step", 13, "v", 1.0)], 0.01, 1e-5, "reduced", tol=tol)
+
+
+def test_cli_reports_the_estimate(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    p = subprocess.run([sys.executable, "-m", "symrotor.cli", "response", str(NM), "--force", "step:13:v:1",
+                        "--t-end", "0.01", "--dt", "1e-5", "--method", "reduced", "--tol", "0.02", "--json"],
+                       capture_output=True, text=True, check=True)  # fmt: skip
+    doc = json.loads(p.stdout)
+    assert doc["error_estimate"] <= 0.02 and doc["tol"] == 0.02 and doc["static_correction"] is True
+    assert doc["watched"] == ["lateral"]
