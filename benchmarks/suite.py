@@ -133,18 +133,26 @@ def bench_ross(quick: bool) -> list[dict]:
     rotor = load_rotor(NM)
     ours = {
         "build": best(lambda: assemble_system(rotor), 5),
-        "modal": best(lambda: modal(rotor, 2000.0), 3),
-        "campbell40": best(lambda: campbell(rotor, np.linspace(0, 4000, 40), 6), 1),
+        "modal": best(lambda: modal(rotor, 2000.0, 6), 5),  # 6 pairs: ROSS's default num_modes=12 eigenvalues
+        "modal12": best(lambda: modal(rotor, 2000.0, 12), 5),
+        "campbell40": best(lambda: campbell(rotor, np.linspace(0, 4000, 40), 6), 3),
     }
+    from symrotor.transient.stepping import stepped
+
     load = [Load("step", 13, "v", 1.0)]
-    ours["time_full"] = best(lambda: response(rotor, load, 0.05, 1e-5, "full"), 1)
-    ours["time_reduced"] = best(lambda: response(rotor, load, 0.05, 1e-5, "reduced"), 1)
-    full = response(rotor, load, 0.05, 1e-5, "full").series(13, "v")
-    red = response(rotor, load, 0.05, 1e-5, "reduced").series(13, "v")
-    l2 = float(np.linalg.norm(red - full) / np.linalg.norm(full))
-    out = [result("Nelson-McVaugh step response 0.05 s: reduced vs full relative L2", l2, "-", None, None),
-           result("Nelson-McVaugh step response: reduced vs full (time)", ours["time_reduced"], "s",
-                  "symrotor full order", ours["time_full"])]  # fmt: skip
+    ours["time_full"] = best(lambda: response(rotor, load, 0.05, 1e-5, "full"), 3)
+    ours["time_reduced"] = best(lambda: response(rotor, load, 0.05, 1e-5, "reduced", tol=0.01), 3)
+    full = response(rotor, load, 0.05, 1e-5, "full")
+    red = response(rotor, load, 0.05, 1e-5, "reduced", tol=0.01)
+    l2 = float(np.linalg.norm(red.series(13, "v") - full.series(13, "v")) / np.linalg.norm(full.series(13, "v")))
+    ours["time_stepping"] = best(lambda: stepped(rotor, load, full.t, 1), 1)
+    step_err = float(np.linalg.norm(stepped(rotor, load, full.t, 1)[0][:, 12, 0] - full.series(13, "v"))
+                     / np.linalg.norm(full.series(13, "v")))  # fmt: skip
+    out = [result("Nelson-McVaugh step response 0.05 s: reduced (tol 1 %) vs exact relative L2", l2, "-", None, None),
+           result("Nelson-McVaugh step response: reduced vs exact (expm) full order (time)", ours["time_reduced"], "s",
+                  "symrotor full order exact", ours["time_full"]),
+           result(f"Nelson-McVaugh step response: reduced vs full Gauss-Legendre stepping (error {step_err:.1e})",
+                  ours["time_reduced"], "s", "symrotor full-order stepping", ours["time_stepping"])]  # fmt: skip
     py = _ross_python()
     if py is None:
         out.append(result("ROSS comparison skipped (set ROSS_PYTHON to an interpreter with ross)", 0.0, "-", None, None))
@@ -158,10 +166,15 @@ def bench_ross(quick: bool) -> list[dict]:
     v = ross["version"]
     out += [
         result("Nelson-McVaugh build + assembly", ours["build"], "s", f"ross {v} Rotor()", ross["build"]),
-        result("Nelson-McVaugh one modal analysis", ours["modal"], "s", f"ross {v} run_modal", ross["modal"]),
+        result("Nelson-McVaugh one modal analysis, lowest 6 pairs (warm)", ours["modal"], "s", f"ross {v} run_modal default",
+               ross["modal"]),
+        result("Nelson-McVaugh one modal analysis, 12 pairs vs ROSS dense", ours["modal12"], "s",
+               f"ross {v} run_modal(sparse=False)", ross["modal_dense"]),
+        result("ROSS JIT on the first run_modal (not in the ratios)", ross["jit_first_modal"], "s", None, None),
         result("Nelson-McVaugh 40-speed Campbell", ours["campbell40"], "s", f"ross {v} run_campbell", ross["campbell40"]),
         result("Nelson-McVaugh step 0.05 s, full order", ours["time_full"], "s", f"ross {v} run_time_response", ross["time_response"]),
-        result("Nelson-McVaugh step 0.05 s, complex reduced", ours["time_reduced"], "s", f"ross {v} run_time_response", ross["time_response"]),
+        result("Nelson-McVaugh step 0.05 s, complex reduced (tol 1 %)", ours["time_reduced"], "s",
+               f"ross {v} run_time_response", ross["time_response"]),
     ]  # fmt: skip
     return out
 

@@ -18,7 +18,7 @@ from symrotor.analysis.static import static
 from symrotor.io import save_figure, write_text
 from symrotor.model import Rotor, load_rotor
 from symrotor.paths import examples_dir
-from symrotor.spec import ELEMENT
+from symrotor.spec import ELEMENT, dof_position
 from symrotor.threads import limited_blas
 from symrotor.transient import Load, response
 
@@ -36,6 +36,7 @@ class Case:
     uncracked: str  # rotor file for Lambda / impulse normalization
     torsion: bool = False
     compare_reduced: bool = True
+    tol: float = 0.01  # the reduced model's error tolerance (its a-posteriori estimate)
 
 
 def cases() -> list[Case]:
@@ -45,16 +46,16 @@ def cases() -> list[Case]:
              Load("step", 4, "v", 1.0), 4, 0.04, 2e-5, 4, "ex51_uniform_ss.toml"),
         Case(2, "Tapered cracked cantilever, step at node 5", "ex52_cantilever_cracked.toml", step5, 5, 0.05, 2e-5,
              None, "ex52_cantilever_uncracked.toml"),
-        Case(3, "Tapered uncracked cantilever, step at node 5", "ex52_cantilever_uncracked.toml", step5, 5, 0.05,
-             2e-5, None, "ex52_cantilever_uncracked.toml", compare_reduced=False),
+        Case(3, "Tapered uncracked cantilever, step at node 5 (two beat periods)", "ex52_cantilever_uncracked.toml",
+             step5, 5, 0.2, 2e-5, None, "ex52_cantilever_uncracked.toml", compare_reduced=False),
         Case(4, "Tapered cracked cantilever, impulse at node 5", "ex52_cantilever_cracked.toml",
              Load("impulse", 5, "v", 1.0), 5, 0.05, 2e-5, None, "ex52_cantilever_uncracked.toml"),
         Case(5, "Tapered cracked simply supported shaft, step at node 5", "ex52_ss_cracked.toml", step5, 5, 0.03,
              2e-5, None, "ex52_ss_uncracked.toml"),
         Case(6, "Torsional response of the cracked simply supported shaft (inertial coupling)", "ex52_ss_cracked.toml",
-             step5, 5, 0.03, 2e-5, None, "ex52_ss_uncracked.toml", torsion=True),
-        Case(7, "Tapered uncracked simply supported shaft, step at node 5", "ex52_ss_uncracked.toml", step5, 5, 0.03,
-             2e-5, None, "ex52_ss_uncracked.toml", compare_reduced=False),
+             step5, 5, 0.03, 2e-5, None, "ex52_ss_uncracked.toml", torsion=True, tol=0.2),
+        Case(7, "Tapered uncracked simply supported shaft, step at node 5 (two beat periods)", "ex52_ss_uncracked.toml",
+             step5, 5, 0.1, 2e-5, None, "ex52_ss_uncracked.toml", compare_reduced=False),
         Case(8, "Tapered cracked cantilever, force sin(3000 t) at node 5", "ex52_cantilever_cracked.toml",
              Load("harmonic", 5, "v", 1.0, 3000.0), 5, 0.05, 2e-5, None, "ex52_cantilever_uncracked.toml"),
         Case(10, "Cracked Nelson-McVaugh rotor, step at node 13, response at node 13", "ex53_nelson_mcvaugh_cracked.toml",
@@ -87,36 +88,65 @@ def run_case(case: Case, root: Path, out: Path) -> dict:
     rotor = load_rotor(root / case.rotor)
     lam = normalizer(case, load_rotor(root / case.uncracked))
     full = response(rotor, [case.load], case.t_end, case.dt, "full")
-    red = response(rotor, [case.load], case.t_end, case.dt, "reduced", case.reduced_modes) if case.compare_reduced else None
+    watch = ("torsion",) if case.torsion else None
+    red = (response(rotor, [case.load], case.t_end, case.dt, "reduced", case.reduced_modes, tol=case.tol, watch=watch)
+           if case.compare_reduced else None)  # fmt: skip
     n = case.node
+    keys = ["phi"] if case.torsion else ["v", "w"]
     if case.torsion:
         disc = assemble_system(rotor).disc
-        d = disc.diameter_at(disc.nodes[n - 1])
-        scale = 2 * lam / d
-        series = {"zeta_phi (full)": full.series(n, "phi") / scale}
-        overlay = {"zeta_phi (complex reduced)": red.series(n, "phi") / scale} if red else {}
+        sc = 2 * lam / disc.diameter_at(disc.nodes[n - 1])
+        names = {"phi": "zeta_phi"}
     else:
-        series = {"zeta_v, direction of force (full)": full.series(n, "v") / lam,
-                  "zeta_w, perpendicular (full)": full.series(n, "w") / lam}  # fmt: skip
-        overlay = {}
-        if red is not None:
-            overlay = {"zeta_v (complex reduced)": red.series(n, "v") / lam,
-                       "zeta_w (complex reduced)": red.series(n, "w") / lam}  # fmt: skip
+        sc = lam
+        names = {"v": "zeta_v, direction of force", "w": "zeta_w, perpendicular"}
+    series = {f"{names[k]} (full)": full.series(n, k) / sc for k in keys}
+    overlay = {f"{names[k].split(',')[0]} (complex reduced)": red.series(n, k) / sc for k in keys} if red else {}
     png = f"fig{case.fig:02d}.png"
     ylabel = "zeta_phi" if case.torsion else ("zeta (impulse-normalized)" if case.load.kind == "impulse" else "zeta")
     save_figure(response_figure(full.t, series, f"Fig. {case.fig}: {case.title}", ylabel, overlay), out / png)
     row = {"fig": case.fig, "title": case.title, "png": png, "rotor": case.rotor, "load": case.load.label(),
            "node": n, "normalizer": lam, "cpu_full": full.cpu_time, "time_varying": full.time_varying}  # fmt: skip
-    keys = ["phi"] if case.torsion else ["v", "w"]
-    sc = (2 * lam / d) if case.torsion else lam
     for k in keys:
         row[f"peak_{k}"] = float(np.abs(full.series(n, k)).max() / sc)
     if red is not None:
         row["modes_kept"] = red.modes_kept
         row["cpu_reduced"] = red.cpu_time
+        row["error_estimate"] = red.notes.get("error_estimate")
+        row["tol"] = case.tol
         for k in keys:
             row[f"l2_{k}"] = rel_l2(red.series(n, k), full.series(n, k))
+        row["l2"] = rel_l2(at_node(red.displacement, n, keys), at_node(full.displacement, n, keys))
+        row.update(efficiency(case, rotor, full, max(case.tol, row["l2"]), keys))
     return row
+
+
+MAX_SUBSTEPS = 256
+
+
+def at_node(displacement: np.ndarray, node: int, keys: list[str]) -> np.ndarray:
+    """(nt, len(keys)) histories of the DOFs `keys` at `node` (v and w together: the orbit)."""
+    return displacement[:, node - 1, [dof_position(k) for k in keys]]
+
+
+def efficiency(case: Case, rotor: Rotor, reference, target: float, keys: list[str]) -> dict:
+    """Full-order time stepping at the reduced model's accuracy: the fewest Gauss-Legendre
+    substeps per sample (1, 2, 4, ...) whose error against the reference (exact for
+    time-invariant systems, converged steps otherwise) at the response node is at most
+    `target` (the reduced model's error, or its tolerance when it does better); its CPU time
+    and error."""
+    from symrotor.transient.stepping import stepped
+
+    n = case.node
+    t = reference.t
+    m, err, cpu = 1, float("inf"), 0.0
+    while m <= MAX_SUBSTEPS:
+        disp, cpu = stepped(rotor, [case.load], t, m)
+        err = rel_l2(at_node(disp, n, keys), at_node(reference.displacement, n, keys))
+        if err <= max(target, 1e-9):
+            break
+        m *= 2
+    return {"stepping_substeps": m, "cpu_stepping": cpu, "l2_stepping": err}
 
 
 def rotor_drawing(root: Path, out: Path) -> dict:
@@ -169,16 +199,29 @@ impulse response. CPU times are process times of this run.
   epsilon = 0 torsion is uncoupled and Fig. 6 would be zero. Other 5.2 shafts: epsilon = 0.
 - 5.3: the paper gives no crack; here a/D = 0.4 in the middle of element 12 (x = 0.20955 m).
 - No structural damping; bearings of 5.3 damped as given.
-- Reduced models: Fig. 1 keeps 4 complex coordinates (the paper's 4x4); the others keep the
-  modes spanning the forcing: |lambda| <= 3x the forcing frequency, then the lowest modes until the
-  static response at the loaded DOF is within 2 %, plus the lowest torsional pair when epsilon > 0.
+- Reduced models: Fig. 1 keeps 4 complex coordinates (the paper's 4x4); the others are
+  error-controlled: every mode inside 3x the forcing frequency, then the modes of largest
+  response content, widened until the a-posteriori estimate (the change of the displacement
+  histories when the basis widens) is within 1 %, with the static correction of the truncated
+  modes. Fig. 6 watches the torsion and allows 20 %: the torsion comes through the first-order
+  eccentricity coupling from the lateral accelerations, and a step's initial acceleration
+  M^-1 F is local to one node, so every lateral mode carries it; no basis cheaper than full
+  order reaches a few per cent there (docs/reduction.md).
 
-## Figures
+## Efficiency (the paper's claim)
+
+For each figure with a reduced model, three runs of the same model: **exact** (the matrix
+exponential of the full state space, exact at the samples; for the time-varying Figs 5-6 the
+full model's Gauss-Legendre steps resolving its excited spectrum, converged to 1e-6), **full
+stepping** (the paper's way: Gauss-Legendre steps of the full state space with the fewest
+substeps per sample that reach the reduced model's accuracy or its tolerance, whichever is
+larger; step matrix factorized once when time-invariant) and **reduced**. Errors are relative L2 at the response node against the exact
+run, of v and w together (the orbit) or of phi for Fig. 6; CPU is process time.
 """
 
 
 def write_report(rows: list[dict], out: Path) -> str:
-    lines = [REPORT_HEAD]
+    lines = [REPORT_HEAD, efficiency_table(rows), "\n## Figures\n"]
     for r in sorted(rows, key=lambda r: r["fig"]):
         lines.append(f"### Fig. {r['fig']}: {r['title']}\n")
         lines.append(f"![Fig. {r['fig']}]({r['png']})\n")
@@ -186,14 +229,29 @@ def write_report(rows: list[dict], out: Path) -> str:
             facts = [f"rotor `{r['rotor']}`", f"load `{r['load']}`", f"response at node {r['node']}",
                      f"normalizer {r['normalizer']:.4e}"]  # fmt: skip
             facts += [f"peak |zeta_{k}| = {r[f'peak_{k}']:.4f}" for k in ("v", "w", "phi") if f"peak_{k}" in r]
-            facts.append(f"CPU full {r['cpu_full']:.3f} s" + (" (time-varying)" if r["time_varying"] else ""))
+            facts.append(f"CPU exact {r['cpu_full']:.3f} s" + (" (time-varying)" if r["time_varying"] else ""))
             if "modes_kept" in r:
-                facts.append(f"reduced: {r['modes_kept']} complex coordinates, CPU {r['cpu_reduced']:.3f} s")
-                facts += [f"reduced vs full relative L2 ({k}) = {r[f'l2_{k}']:.3e}" for k in ("v", "w", "phi") if f"l2_{k}" in r]
+                facts.append(f"reduced: {r['modes_kept']} complex coordinates, CPU {r['cpu_reduced']:.3f} s, "
+                             f"estimated error {r['error_estimate']:.2g} (tol {r['tol']:g})")  # fmt: skip
+                facts += [f"reduced vs exact relative L2 ({k}) = {r[f'l2_{k}']:.3e}" for k in ("v", "w", "phi") if f"l2_{k}" in r]
             lines.append("- " + "\n- ".join(facts) + "\n")
     text = "\n".join(lines)
     write_text(out / "report.md", text)
     return text
+
+
+def efficiency_table(rows: list[dict]) -> str:
+    head = ("| Fig. | exact CPU [s] | full stepping: substeps, CPU [s], error | reduced: coordinates, CPU [s], error "
+            "| stepping / reduced CPU |\n|---|---|---|---|---|")  # fmt: skip
+    body = []
+    for r in sorted(rows, key=lambda r: r["fig"]):
+        if "cpu_stepping" not in r:
+            continue
+        err = r["l2"]
+        body.append(f"| {r['fig']} | {r['cpu_full']:.3f} | {r['stepping_substeps']}, {r['cpu_stepping']:.3f}, "
+                    f"{r['l2_stepping']:.1e} | {r['modes_kept']}, {r['cpu_reduced']:.3f}, {err:.1e} | "
+                    f"{r['cpu_stepping'] / max(r['cpu_reduced'], 1e-9):.1f} |")  # fmt: skip
+    return head + "\n" + "\n".join(body) + "\n"
 
 
 @limited_blas

@@ -130,10 +130,26 @@ def test_time_varying_integrator_is_fourth_order():
     q0 = initial_state(system, forcing)
     x0 = np.concatenate([q0[nf:], q0[:nf]])
     tv = time_varying(rotor, 0.0)
-    w1 = integrate.H_OMEGA / dt * (1 - 1e-9)  # a reference frequency that gives one substep
-    assert [integrate.substeps(dt, w1 * m) for m in (1, 2, 4)] == [1, 2, 4]
-    err = [rel(integrate.full_time_varying(tv, forcing, t, x0, w1 * m), exact) for m in (1, 2, 4)]
+    err = [rel(integrate.full_time_varying(tv, forcing, t, x0, m), exact) for m in (1, 2, 4)]
     assert err[0] / err[1] > 12 and err[1] / err[2] > 12 and err[2] > 1e-10, err
+
+
+def test_step_doubling_meets_its_tolerance():
+    """The error-controlled full-order steps of a time-varying system (eccentricity: M(t)),
+    against a converged run of the same integrator (64 substeps, 8x finer than needed)."""
+    rotor = Rotor.from_dict({**ss_shaft(6, speed=300.0).to_dict(), "crack": [{"x": 0.5, "depth": 0.4}]})
+    d = rotor.to_dict()
+    d["shaft"][0]["eccentricity"] = 1e-3
+    rotor = Rotor.from_dict(d)
+    loads = [Load("step", 4, "v", 1.0)]
+    res = response(rotor, loads, 0.01, 5e-5, "full", tol=0.01)
+    from symrotor.transient.stepping import stepped
+
+    ref, _ = stepped(rotor, loads, res.t, 64)
+    m = res.notes["integrator"]["substeps_per_sample"]
+    assert 1 < m < 64
+    for node, dof in ((4, "v"), (4, "phi")):
+        assert rel(res.series(node, dof), ref[:, node - 1, "v w beta gamma phi".split().index(dof)]) < 0.01
 
 
 def test_rotating_crack_modulates_the_response():

@@ -87,7 +87,9 @@ class ShiftInvert:
 
     def _arnoldi(self, k: int, adjoint: bool) -> tuple[np.ndarray, np.ndarray]:
         v0 = np.ones(self.n, dtype=self.dtype)  # deterministic start (ARPACK's random one varies run to run)
-        ncv = min(self.n - 1, max(2 * k + 1, k + 20))
+        # 3k + 1 Lanczos vectors: with 2k + 1 a rigid-body (defective) zero eigenvalue next to the
+        # shift made ARPACK restart for 100-190 ms on the NM rotor (26 or 40 pairs), 6-13 ms with 3k + 1
+        ncv = min(self.n - 1, max(3 * k + 1, k + 20))
         try:
             mu, V = spla.eigs(self._op(adjoint), k=k, which="LM", tol=1e-13, v0=v0, ncv=ncv, maxiter=max(300, 10 * k))
         except spla.ArpackNoConvergence as exc:

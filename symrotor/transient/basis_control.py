@@ -15,7 +15,7 @@ the constant and harmonic loads; the full static solutions it needs are computed
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sps
@@ -173,6 +173,7 @@ class Controlled:
     basis: ModalBasis
     error_estimate: float
     widenings: int
+    eigenvalues: np.ndarray | None = None  # every eigenvalue computed (rigid-body ones removed)
 
     @property
     def size(self) -> int:
@@ -279,4 +280,5 @@ def reduced_response(system: System, forcing: Forcing, t: np.ndarray, speed: flo
             q[:, nf:] += corrected(system, basis, parts, forcing, t)
         return q[:, nf:], q[:, :nf]
 
-    return red.run(solve, tol, modes)
+    out = red.run(solve, tol, modes)
+    return replace(out, eigenvalues=red.spec.eig.lam)

@@ -4,11 +4,12 @@ onto kept complex modes.
 Both paths write the system as P(t) x' = Q(t) x + r(t) and take 2-stage Gauss-Legendre steps
 (the implicit Runge-Kutta method of order 4; A-stable, no numerical damping, and for
 x' = i w x its amplification is the (2,2) Pade approximant of e^{i w h}: phase error
-(w h)^4 / 4320 per radian). The step h = dt / m is chosen so that h * w_ref <= H_OMEGA = 0.1
-(w_ref: the highest natural frequency of the modes the load excites, at most 3x the lowest):
-the phase error per radian is 2e-8 at w_ref and 2e-4 at 10 w_ref, where the trapezoidal rule
-at the former w h = 0.02 had 3.3e-5 and 3.3e-3. Measured on Figs 5-6 against a converged
-reference: full-order errors 0.13 % (v), 0.2 % (w), 5.7 % (phi), were 0.19 %, 1.0 %, 19 %.
+(w h)^4 / 4320 per radian). The number of substeps m per sample interval is error-controlled
+(`doubled`): m = 1, 2, 4, ... until the change of the displacement histories from m to 2m is
+within the tolerance (the finer run's error is then about 1/15 of it, order 4), at most the m
+that resolves the highest frequency with h * w <= H_OMEGA = 0.1 (phase error 2e-8 per radian).
+Measured on Fig. 6 against a converged reference: with a fixed h * w_ref <= 0.1 on the reduced
+basis's frequency the full-order phi was 4.9 % off; error-controlled at 1 % it is 0.3 %.
   Full order: x = [e; v], P = diag(I, M(t)), Q = [[0, I], [-K(t), -Cs(t)]], r = [0; F(t)]
   (solved for the stage accelerations only, see `full_time_varying`).
   Reduced: E(t) u' = J(t) u + b(t), E = I + L^T dA(t) R, J = Lambda - L^T dB(t) R, b = L^T f(t).
@@ -21,6 +22,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg as sla
 
 from symrotor.transient.crack_models import TimeVarying
 from symrotor.transient.forcing import Forcing
@@ -47,18 +49,38 @@ def gauss_step(system: Callable[[float], tuple], t: float, x: np.ndarray, h: flo
     return x + 0.5 * h * (k[:n] + k[n:])
 
 
-def full_time_varying(tv: TimeVarying, forcing: Forcing, t: np.ndarray, x0: np.ndarray, w_ref: float) -> np.ndarray:
-    """Displacements (len(t), n_free), x0 = [e0; v0], by Gauss-Legendre steps.
+def doubled(run: Callable[[int], np.ndarray], change: Callable[[np.ndarray, np.ndarray], float], tol: float,
+            m_max: int) -> tuple[np.ndarray, int, float]:  # fmt: skip
+    """Step doubling: (histories, substeps m, estimate) with m = 1, 2, 4, ... until
+    change(run(m/2), run(m)) <= tol or m >= m_max; the estimate is that change (it bounds the
+    coarser run; the finer one returned is about 15x better for an order-4 method)."""
+    m, e = 1, run(1)
+    est = float("inf")
+    while m < m_max:
+        e2 = run(2 * m)
+        est = change(e, e2)
+        m, e = 2 * m, e2
+        if est <= tol:
+            break
+    return e, m, est
+
+
+def full_time_varying(tv: TimeVarying, forcing: Forcing, t: np.ndarray, x0: np.ndarray, m: int) -> np.ndarray:
+    """Displacements (len(t), n_free), x0 = [e0; v0], by m Gauss-Legendre steps per sample."""
+    return gauss_legendre_full(tv.matrices, forcing, tv.system.free, t, x0, m, constant=not tv.varying.any())
+
+
+def gauss_legendre_full(matrices: Callable[[float, np.ndarray], tuple], forcing: Forcing, free: np.ndarray,
+                        t: np.ndarray, x0: np.ndarray, m: int, constant: bool = False) -> np.ndarray:  # fmt: skip
+    """Displacements (len(t), n_free) by m Gauss-Legendre steps per sample of M e'' + Cs e' + K e = F,
+    `matrices(t, e) -> (M, Cs, K)` dense on the free DOFs (`constant`: factorized once).
 
     The stage slopes of e are eliminated (k_e,i = v + h sum_j a_ij k_v,j), leaving one 2n
     system for the stage accelerations k_v,i:
         sum_j [delta_ij M_i + h a_ij Cs_i + h^2 (a^2)_ij K_i] k_v,j = F_i - Cs_i v - K_i (e + c_i h v),
     with M_i, Cs_i, K_i, F_i at t + c_i h."""
-    free = tv.system.free
     n = len(free)
-    dt = float(t[1] - t[0])
-    m = substeps(dt, w_ref)
-    h = dt / m
+    h = float(t[1] - t[0]) / m
     A = np.array(GAUSS_A)
     A2 = A @ A
     e, v = x0[:n].astype(float).copy(), x0[n:].astype(float).copy()
@@ -67,19 +89,25 @@ def full_time_varying(tv: TimeVarying, forcing: Forcing, t: np.ndarray, x0: np.n
     big = np.empty((2 * n, 2 * n))
     rhs = np.empty(2 * n)
     c = np.array(GAUSS_C)
+    factors = None
     for k in range(1, len(t)):
         forces = forcing.at(t[k - 1] + (np.arange(m)[:, None] + c[None, :]).ravel() * h)[:, free].reshape(m, 2, n)
         for j in range(m):
             t0 = t[k - 1] + j * h
             for i, ci in enumerate(GAUSS_C):
-                M, Cs, K = tv.matrices(t0 + ci * h, e)  # breathing by switching: e at the step's start
-                hCs, h2K = h * Cs, (h * h) * K
+                M, Cs, K = matrices(t0 + ci * h, e)  # breathing by switching: e at the step's start
                 rows = slice(i * n, (i + 1) * n)
-                for jj in range(2):
-                    blk = A[i, jj] * hCs + A2[i, jj] * h2K
-                    big[rows, jj * n : (jj + 1) * n] = blk + M if i == jj else blk
+                if factors is None:
+                    hCs, h2K = h * Cs, (h * h) * K
+                    for jj in range(2):
+                        blk = A[i, jj] * hCs + A2[i, jj] * h2K
+                        big[rows, jj * n : (jj + 1) * n] = blk + M if i == jj else blk
                 rhs[rows] = forces[j, i] - Cs @ v - K @ (e + ci * h * v)
-            kv = np.linalg.solve(big, rhs).reshape(2, n)
+            if constant:
+                factors = factors or sla.lu_factor(big)
+                kv = sla.lu_solve(factors, rhs).reshape(2, n)
+            else:
+                kv = np.linalg.solve(big, rhs).reshape(2, n)
             ke = v[None, :] + h * (A @ kv)
             e = e + 0.5 * h * (ke[0] + ke[1])
             v = v + 0.5 * h * (kv[0] + kv[1])
@@ -113,9 +141,9 @@ class Projected:
         dw_fixed = np.where(var, 0.0, tv.weights(0.0, np.zeros(n)) - w0)  # the constant part of dw
         used = np.flatnonzero(var.any(axis=0) | (dw_fixed != 0).any(axis=0))
         parts = tv.parts[used]
-        Pa = np.einsum("ap,iab,bq->ipq", Lv, parts, Re) + np.einsum("ap,iab,bq->ipq", Le, parts, Rv)
-        Pb = np.einsum("ap,iab,bq->ipq", Le, parts, Re)
-        Pc = np.einsum("ap,iab,bq->ipq", Lv, parts, Rv)
+        XRe, XRv = parts @ Re, parts @ Rv  # (parts, n, N): matrix products, not a 4-index einsum
+        Pa = Lv.T @ XRe + Le.T @ XRv
+        Pb, Pc = Le.T @ XRe, Lv.T @ XRv
         dE, dJ = _terms(dw_fixed[:, used], Pa, Pb, Pc)
         return Projected(used, var[:, used], w0[:, used], Pa, Pb, Pc, np.eye(len(lam)) + dE, np.diag(lam) + dJ)
 
@@ -159,9 +187,9 @@ def coupled_amplitudes(tv: TimeVarying, lam: np.ndarray, R: np.ndarray, L: np.nd
 
 
 def reduced_time_varying(tv: TimeVarying, basis: ModalBasis, forcing: Forcing, t: np.ndarray,
-                         u0: np.ndarray, w_ref: float) -> np.ndarray:  # fmt: skip
+                         u0: np.ndarray, m: int) -> np.ndarray:  # fmt: skip
     """Real states (len(t), 2 n_free) of the kept modes with the time-varying parts projected
-    (`Projected`): a substep costs N x N work, not n x n."""
+    (`Projected`), m Gauss-Legendre steps per sample: a substep costs N x N work, not n x n."""
     free = tv.system.free
     n = len(free)
     R, L, lam = basis.R, basis.L, basis.lam
@@ -177,9 +205,7 @@ def reduced_time_varying(tv: TimeVarying, basis: ModalBasis, forcing: Forcing, t
         dE, dJ = proj.terms(proj.varying_dw(tv.weights(time, state["e"])))
         return proj.E0 + dE, proj.J0 + dJ, b
 
-    dt = float(t[1] - t[0])
-    m = substeps(dt, w_ref)
-    h = dt / m
+    h = float(t[1] - t[0]) / m
     if not tv.state_dependent and basis.size < BATCH_BELOW:
         U = _batched_modal_steps(tv, Le, proj, forcing, t, m, h, u0)
         return np.real(U @ R.T)

@@ -23,6 +23,7 @@ from symrotor.transient.basis_control import (
     check_tol,
     corrected,
     reduced_response,
+    relative_change,
     watched_groups,
 )
 from symrotor.transient.crack_models import is_time_varying, time_varying
@@ -104,17 +105,15 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
     tv_flag = is_time_varying(rotor)
     notes: dict = {}
     small = 0 < 2 * len(system.free) <= STABILITY_STATES
-    lam = None
-    if not tv_flag and small:
+    unstable = None
+    if not tv_flag and small and method == "full":  # the reduced path checks the modes it computes
         lam = np.linalg.eigvals(state_operator(*state_matrices(system, w)))
-    unstable = least_stable(lam, rigid_count(system)) if lam is not None else None
-    if unstable is not None:
-        warnings.warn(f"{rotor.source}: the rotor is unstable at {w:g} rad/s: the mode at {unstable[0]:.6g} rad/s "
-                      f"has log dec {unstable[1]:.4g}; its response grows without bound", stacklevel=2)  # fmt: skip
-        notes["unstable_mode"] = {"frequency": unstable[0], "log_dec": unstable[1]}
+        unstable = warn_unstable(rotor, w, least_stable(lam, rigid_count(system)), notes)
     with np.errstate(over="ignore", invalid="ignore"):
         if not tv_flag:
             e, vel, kept = _time_invariant(system, forcing, t, w, method, modes, correction, tol, watch, notes)
+            if "eigenvalues" in notes:
+                unstable = warn_unstable(rotor, w, least_stable(notes.pop("eigenvalues")), notes)
         else:
             e, vel, kept = _time_varying(rotor, system, forcing, t, w, method, modes, correction, tol, watch, notes)
     cpu = time.process_time() - t0
@@ -134,6 +133,15 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
 
 MAX_DISPLACEMENT = 1e3  # [m or rad]: beyond it a linear rotor model has long stopped meaning anything
 STABILITY_STATES = 4000  # largest full-order state space whose spectrum is checked before integrating
+
+
+def warn_unstable(rotor: Rotor, w: float, unstable: tuple[float, float] | None, notes: dict):
+    """Warn (and note) about an unstable mode; returns it."""
+    if unstable is not None:
+        warnings.warn(f"{rotor.source}: the rotor is unstable at {w:g} rad/s: the mode at {unstable[0]:.6g} rad/s "
+                      f"has log dec {unstable[1]:.4g}; its response grows without bound", stacklevel=3)  # fmt: skip
+        notes["unstable_mode"] = {"frequency": unstable[0], "log_dec": unstable[1]}
+    return unstable
 
 
 def least_stable(eigenvalues: np.ndarray, n_rigid: int = 0) -> tuple[float, float] | None:
@@ -157,6 +165,7 @@ def _time_invariant(system: System, forcing: Forcing, t: np.ndarray, w: float, m
         q = full_response(system, forcing, t, w)
         return q[:, nf:], q[:, :nf], None
     red = reduced_response(system, forcing, t, w, tol, modes, correction, watch)
+    notes["eigenvalues"] = red.eigenvalues
     notes["error_estimate"] = red.error_estimate
     notes["watched"] = list(watch or watched_groups(forcing, system))
     notes["tol"] = tol
@@ -172,43 +181,48 @@ def _time_varying(rotor: Rotor, system: System, forcing: Forcing, t: np.ndarray,
     dt = float(t[1] - t[0]) if len(t) > 1 else float(t[0])
     tv = time_varying(rotor, w)
     A0, B0 = pencil(*tv.mean)
-    red = Reduction.of(system, forcing, A0, B0, lambda eig, amp: integrate.coupled_amplitudes(tv, eig.lam, eig.R, eig.L, amp),
-                       watch)  # fmt: skip
-    w_full = excited_frequency(red, tol)
-    if method == "full":
-        w_ref = w_full
-        notes["integrator"] = integrator_note(dt, w_ref, "Gauss-Legendre 2-stage, order 4")
+    memo: dict = {}
+
+    def coupling(eig, amp: np.ndarray) -> np.ndarray:  # once per spectrum (the basis widens on the same one)
+        key = (id(eig), amp.tobytes())
+        if key not in memo:
+            memo.clear()
+            memo[key] = integrate.coupled_amplitudes(tv, eig.lam, eig.R, eig.L, amp)
+        return memo[key]
+
+    red = Reduction.of(system, forcing, A0, B0, coupling, watch)
+    resolved = lambda lam: integrate.substeps(dt, float(np.abs(lam).max()))  # noqa: E731
+    if method == "full":  # every group, error-controlled steps
         q0 = initial_state(system, forcing)
-        return integrate.full_time_varying(tv, forcing, t, np.concatenate([q0[nf:], q0[:nf]]), w_ref), None, None
+        x0 = np.concatenate([q0[nf:], q0[:nf]])
+        change = lambda a, b: relative_change(a, b, system.free)  # noqa: E731
+        m_max = resolved(red.spec.lowest(red.spec.n_states).lam)
+        e, m, est = integrate.doubled(lambda m: integrate.full_time_varying(tv, forcing, t, x0, m), change, tol, m_max)
+        notes["integrator"] = integrator_note(m, est, "Gauss-Legendre 2-stage, order 4")
+        return e, None, None
     parts = None
     if correction:
         K_mean = sla.lu_factor(tv.mean[2])
         parts = StaticParts.of(lambda q: sla.lu_solve(K_mean, q[system.free]), forcing)
+    steps = {"m": 1, "est": 0.0}
 
     def solve(basis: ModalBasis) -> tuple[np.ndarray, None]:
-        w_ref = float(np.abs(basis.lam).max())
-        e = integrate.reduced_time_varying(tv, basis, forcing, t, basis.reduce_vector(red.Aq0), w_ref)[:, nf:]
+        u0 = basis.reduce_vector(red.Aq0)
+        change = lambda a, b: relative_change(a[:, nf:], b[:, nf:], system.free, red.groups)  # noqa: E731
+        run = lambda m: integrate.reduced_time_varying(tv, basis, forcing, t, u0, m * steps["m"])  # noqa: E731
+        q, m, est = integrate.doubled(run, change, tol / 2, max(1, resolved(basis.lam) // steps["m"]))
+        steps["m"], steps["est"] = m * steps["m"], est  # a wider basis starts from the steps found
+        e = q[:, nf:]
         return (e + corrected(system, basis, parts, forcing, t) if parts is not None else e), None
 
-    def affordable(basis: ModalBasis) -> bool:  # step work: (2N)^3 complex per substep against (2n)^3 real
-        reduced = integrate.substeps(dt, float(np.abs(basis.lam).max())) * 4 * (2 * basis.size) ** 3
-        return reduced < integrate.substeps(dt, w_full) * (2 * nf) ** 3
+    def affordable(basis: ModalBasis) -> bool:  # complex (2N)^3 against real (2n)^3 step work
+        return 4 * (2 * basis.size) ** 3 < (2 * nf) ** 3
 
     c = red.run(solve, tol, modes, affordable)
-    notes["integrator"] = integrator_note(dt, float(np.abs(c.basis.lam).max()), "Gauss-Legendre 2-stage, order 4 (modal)")
+    notes["integrator"] = integrator_note(steps["m"], steps["est"], "Gauss-Legendre 2-stage, order 4 (modal)")
     notes.update(error_estimate=c.error_estimate, tol=tol, static_correction=correction, watched=list(red.groups))
     return c.e, None, c.size
 
 
-def integrator_note(dt: float, w_ref: float, method: str) -> dict:
-    return {"method": method, "substeps_per_sample": integrate.substeps(dt, w_ref), "max_omega_h": integrate.H_OMEGA,
-            "resolved_frequency": w_ref}  # fmt: skip
-
-
-def excited_frequency(red: Reduction, tol: float) -> float:
-    """[rad/s] The highest |lambda| among the modes that carry the response: content (see
-    `content_order`) at least tol^2 of the largest; the full-order step is chosen to resolve it."""
-    eig = red.spec.lowest(red.spec.n_states)
-    c = red.content(eig)
-    keep = c >= tol**2 * max(c.max(), 1e-300)
-    return float(max(np.abs(eig.lam[keep]).max(initial=0.0), red.band))
+def integrator_note(m: int, estimate: float, method: str) -> dict:
+    return {"method": method, "substeps_per_sample": m, "step_error_estimate": estimate}

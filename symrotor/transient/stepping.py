@@ -1,0 +1,40 @@
+"""Full-order time stepping, the way the paper's comparison solves the full model: 2-stage
+Gauss-Legendre steps of the whole state space with a fixed number of substeps per sample
+(time-invariant systems: the step matrix factorized once). Used to measure what the complex
+modal reduction saves at matched accuracy (`symrotor reproduce`, `symrotor bench`)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from symrotor.assembly import NDN, assemble_system
+from symrotor.model import Rotor
+from symrotor.threads import limited_blas
+from symrotor.transient import integrate
+from symrotor.transient.crack_models import is_time_varying, time_varying
+from symrotor.transient.forcing import Load, build_forcing
+from symrotor.transient.lti import initial_state
+
+
+@limited_blas
+def stepped(rotor: Rotor, loads: list[Load], t: np.ndarray, substeps: int) -> tuple[np.ndarray, float]:
+    """(displacements (len(t), n_nodes, 5) [m, rad], CPU seconds) of the full model by `substeps`
+    Gauss-Legendre steps per sample interval of t (uniform, from 0)."""
+    t0 = time.process_time()
+    system = assemble_system(rotor)
+    forcing = build_forcing(system, loads, rotor)
+    nf = len(system.free)
+    q0 = initial_state(system, forcing)
+    x0 = np.concatenate([q0[nf:], q0[:nf]])
+    if is_time_varying(rotor):
+        tv = time_varying(rotor, rotor.speed)
+        e = integrate.gauss_legendre_full(tv.matrices, forcing, system.free, t, x0, substeps, constant=not tv.varying.any())
+    else:
+        M, K = system.reduced("M").toarray(), system.reduced("K").toarray()
+        Cs = (rotor.speed * system.reduced("G") + system.reduced("C")).toarray()
+        e = integrate.gauss_legendre_full(lambda _t, _e: (M, Cs, K), forcing, system.free, t, x0, substeps, constant=True)
+    out = np.zeros((len(t), system.ndof))
+    out[:, system.free] = e
+    return out.reshape(len(t), -1, NDN), time.process_time() - t0
