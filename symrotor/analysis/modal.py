@@ -107,7 +107,7 @@ def eigen_pencil(A, B, n_modes: int | None = None, left: bool = True, n_rigid: i
     """`eigen` for a given state-space pencil (A, B) (sparse or dense). `n_rigid` rigid-body
     eigenvalues (the smallest |lambda|) are removed; None: those with |lambda| ~ 0."""
     A, B = sps.csr_matrix(A), sps.csr_matrix(B)
-    k = None if n_modes is None else 2 * n_modes + (12 if n_rigid is None else n_rigid + 8)
+    k = None if n_modes is None else 2 * n_modes + (12 if n_rigid is None else n_rigid + 4)
     lam, R, L = nearest(A, B, k, left, sigma=SHIFT)
     return finish(lam, R, L, A, B, n_rigid, left)
 
