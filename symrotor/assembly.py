@@ -75,6 +75,17 @@ def loaded_index(system: System, node: int, dof: str, label: str) -> int:
     return i
 
 
+def gravity_load(system: System, gravity: tuple[float, float]) -> np.ndarray:
+    """All-DOF consistent weight [N, N m] for gravity (g_v, g_w) [m/s^2]: M times the rigid
+    translation g. The shape functions reproduce a rigid translation exactly (and with it zero
+    section rotation), so M t = integral of N^T rho A dx + the disk masses: the consistent load
+    of the distributed weight, cracked elements included."""
+    t = np.zeros(system.ndof)
+    t[dof_position("v") :: NDN] = gravity[0]
+    t[dof_position("w") :: NDN] = gravity[1]
+    return system.M @ t
+
+
 def dof_mask(system: System, name: str) -> np.ndarray:
     """Boolean mask over the free DOFs: those that are DOF `name` of some node."""
     return system.free % NDN == dof_position(name)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from symrotor.assembly import NDN, System, assemble_system, dof_mask, loaded_index
+from symrotor.assembly import NDN, System, assemble_system, dof_mask, gravity_load, loaded_index
 from symrotor.model import DOF_NAMES, Rotor
 from symrotor.spec import dof_position
 from symrotor.threads import limited_blas
@@ -109,9 +109,10 @@ def solve_static(system: System, force: np.ndarray) -> np.ndarray:
 
 @limited_blas
 def static(rotor: Rotor, forces: list[tuple[int, str, float]]) -> StaticResult:
-    """Static deflection under point loads [(node, dof, amplitude N or N m), ...]."""
+    """Static deflection under point loads [(node, dof, amplitude N or N m), ...] and the
+    rotor's weight when its file gives `gravity`."""
     system = assemble_system(rotor)
-    f = np.zeros(system.ndof)
+    f = gravity_load(system, rotor.gravity) if any(rotor.gravity) else np.zeros(system.ndof)
     for node, dof, amp in forces:
         f[loaded_index(system, node, dof, f"{node}:{dof}:{amp:g}")] += amp
     return StaticResult(solve_static(system, f).reshape(-1, NDN))

@@ -14,6 +14,7 @@ from symrotor.cli.common import (
     speed_of,
     title_name,
 )
+from symrotor.model.errors import InputError
 
 
 def cmd_modal(args) -> int:
@@ -65,7 +66,9 @@ def cmd_static(args) -> int:
     from symrotor.analysis.static import static
 
     rotor = load(args.rotor)
-    forces = [parse_point_force(f, "--force", rotor) for f in args.force]
+    forces = [parse_point_force(f, "--force", rotor) for f in args.force or []]
+    if not forces and not any(rotor.gravity):
+        raise InputError("--force", "", "nothing to solve: give --force NODE:DOF:AMP, or gravity in the rotor file")
     res = static(rotor, forces)
     if args.json:
         emit(res.as_json())
@@ -95,9 +98,9 @@ def register(sub) -> None:
     c.add_argument("--json", action="store_true", help="print one JSON document")
     c.set_defaults(func=cmd_campbell)
 
-    s = sub.add_parser("static", help="static deflection under point loads",
+    s = sub.add_parser("static", help="static deflection under point loads and the rotor's weight",
                        epilog="example: symrotor static examples/ex51_uniform_ss.toml --force 4:v:1000")
     s.add_argument("rotor", help="rotor TOML file")
-    s.add_argument("--force", action="append", required=True, help="NODE:DOF:AMP [N or N m] (repeatable)")
+    s.add_argument("--force", action="append", help="NODE:DOF:AMP [N or N m] (repeatable; optional with gravity)")
     s.add_argument("--json", action="store_true", help="print one JSON document")
     s.set_defaults(func=cmd_static)

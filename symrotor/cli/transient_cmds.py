@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from symrotor.cli.common import emit, load, outputs, parse_float, save_plot, title_name
+from symrotor.model.errors import InputError
 
 
 def cmd_response(args) -> int:
@@ -13,7 +14,10 @@ def cmd_response(args) -> int:
 
     rotor = load(args.rotor)
     with outputs(args, [args.rotor]) as out:
-        loads = [parse_load(f, rotor) for f in args.force]
+        loads = [parse_load(f, rotor) for f in args.force or []]
+        if not loads and not any(rotor.gravity) and not any(d.unbalance for d in rotor.disk):
+            raise InputError("--force", "", "nothing drives the response: give --force, or gravity or disk unbalance "
+                             "in the rotor file")  # fmt: skip
         t_end = parse_float(args.t_end, "--t-end", positive=True)
         dt = parse_float(args.dt, "--dt", positive=True)
         tol = parse_float(args.tol, "--tol", positive=True)
@@ -26,9 +30,9 @@ def cmd_response(args) -> int:
         if args.plot:
             from symrotor.plots import response_figure
 
-            ld = loads[0]
-            series = {channel_name(ld.node, d): res.series(ld.node, d) for d in ("v", "w")}
-            title = f"{title_name(args.rotor)}: {', '.join(x.label() for x in loads)} ({args.method})"
+            node = plotted_node(loads, rotor)
+            series = {channel_name(node, d): res.series(node, d) for d in ("v", "w")}
+            title = f"{title_name(args.rotor)}: {', '.join(x.label() for x in loads) or 'weight and unbalance'} ({args.method})"
             save_plot(out, "--plot", response_figure(res.t, series, title, "displacement [m]"))
         out.commit()
     if args.json:
@@ -42,6 +46,14 @@ def cmd_response(args) -> int:
         print(f"{args.method} model{kept}; {len(res.t)} samples; CPU {res.cpu_time:.3f} s"
               + (f"; wrote {args.out}" if args.out else ""))  # fmt: skip
     return 0
+
+
+def plotted_node(loads, rotor) -> int:
+    """The node a response plot shows: the first load's, else the most unbalanced disk's, else mid-span."""
+    if loads:
+        return loads[0].node
+    disks = [d for d in rotor.disk if d.unbalance]
+    return max(disks, key=lambda d: d.unbalance).node if disks else rotor.n_nodes // 2 + 1
 
 
 def cmd_reproduce(args) -> int:
@@ -62,8 +74,9 @@ def register(sub) -> None:
                        epilog="example: symrotor response examples/ex53_nelson_mcvaugh_cracked.toml "
                               "--force step:13:v:1 --t-end 0.05 --dt 1e-5 --method reduced --out r.csv")  # fmt: skip
     r.add_argument("rotor", help="rotor TOML file")
-    r.add_argument("--force", action="append", required=True,
-                   help="step|impulse|harmonic:NODE:DOF:AMP[:FREQ] (repeatable; N, N s; FREQ in rad/s)")
+    r.add_argument("--force", action="append",
+                   help="step|impulse|harmonic:NODE:DOF:AMP[:FREQ] (repeatable; N, N s; FREQ in rad/s); the file's "
+                        "gravity and unbalance act as well")  # fmt: skip
     r.add_argument("--t-end", required=True, help="end time [s]")
     r.add_argument("--dt", required=True, help="sampling step [s]")
     r.add_argument("--method", choices=["full", "reduced"], default="full", help="full order or complex modal reduction")

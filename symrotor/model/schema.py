@@ -109,6 +109,7 @@ class Rotor:
     disk: tuple[Disk, ...] = ()
     bearing: tuple[Bearing, ...] = ()
     support: tuple[Support, ...] = ()
+    gravity: tuple[float, float] = (0.0, 0.0)  # [m/s^2] in (v, w); the weight of shaft and disks
     source: str = field(default="<dict>", compare=False)
 
     def __post_init__(self) -> None:
@@ -145,6 +146,7 @@ class Rotor:
 # ---- validation -------------------------------------------------------------------------
 
 _POS, _NONNEG, _ANY = "positive", "non-negative", "any"
+BREATHING_LAWS = ("open", "cosine", "switch")  # symrotor.transient.crack_models documents each
 
 
 def _fail(source: str, key: str, problem: str) -> None:
@@ -282,7 +284,7 @@ def _node(v: Any, source: str, key: str, n_nodes: int) -> int:
 
 def parse(d: dict, source: str = "<dict>") -> Rotor:
     """Validate a rotor dictionary (as read from TOML) into a Rotor; raises InputError."""
-    top = ["speed", "materials", "shaft", "crack", "disk", "bearing", "support"]
+    top = ["speed", "gravity", "materials", "shaft", "crack", "disk", "bearing", "support"]
     _check_keys(d, top, ["materials", "shaft"], source, "")
     speed = _number(d.get("speed", 0.0), source, "speed", bound="speed")
     if not isinstance(d["materials"], dict) or not d["materials"]:
@@ -315,8 +317,10 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
         if frame not in ("inertial", "rotating"):
             _fail(source, f"{w}.frame", f"expected 'inertial' or 'rotating', got {frame!r}")
         model = t.get("model", "open")
-        if model not in ("open", "cosine", "switch"):
-            _fail(source, f"{w}.model", f"expected 'open', 'cosine' or 'switch', got {model!r}")
+        if model not in BREATHING_LAWS:
+            close = difflib.get_close_matches(str(model), BREATHING_LAWS, n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            _fail(source, f"{w}.model", f"unknown breathing law {model!r}{hint}; expected one of {', '.join(BREATHING_LAWS)}")
         cracks.append(Crack(x, depth, angle, frame, model))
 
     disks = []
@@ -359,10 +363,15 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
                 _fail(source, f"{w}.dofs", f"unknown DOF {name!r} (valid: {', '.join(DOF_NAMES)})")
         supports.append(Support(node, tuple(dofs)))
 
+    gravity = d.get("gravity", [0.0, 0.0])
+    if not isinstance(gravity, list) or len(gravity) != 2:
+        _fail(source, "gravity", f"expected [g_v, g_w] (2 numbers, m/s^2), got {_short(gravity)}")
+    g = (_number(gravity[0], source, "gravity[0]", bound="gravity"), _number(gravity[1], source, "gravity[1]", bound="gravity"))
+
     token = _VALIDATED.set(True)
     try:
         return Rotor(speed, materials, shaft, tuple(cracks), tuple(disks), tuple(bearings),
-                     tuple(supports), source)  # fmt: skip
+                     tuple(supports), g, source)  # fmt: skip
     finally:
         _VALIDATED.reset(token)
 
@@ -401,6 +410,8 @@ def load_rotor(path: str | Path) -> Rotor:
 def unparse(rotor: Rotor) -> dict:
     """Rotor -> plain dictionary with the file's keys (None fields dropped)."""
     d: dict[str, Any] = {"speed": rotor.speed}
+    if any(rotor.gravity):
+        d["gravity"] = list(rotor.gravity)
     d["materials"] = {k: {a: b for a, b in asdict(m).items() if b is not None} for k, m in rotor.materials.items()}
     for name in ("shaft", "crack", "disk", "bearing", "support"):
         items = [{k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(x).items()} for x in getattr(rotor, name)]

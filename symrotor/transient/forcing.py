@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from symrotor.assembly import System, dof_index, loaded_index
+from symrotor.assembly import System, dof_index, gravity_load, loaded_index
 from symrotor.model import InputError, Rotor
 from symrotor.model.schema import node_dof
 
@@ -73,9 +73,12 @@ class Forcing:
 
 
 def build_forcing(system: System, loads: list[Load], rotor: Rotor) -> Forcing:
-    """Loads of the command line plus the disks' unbalance (a force rotating at the speed)."""
+    """Loads of the command line plus the rotor's weight (`gravity`) and the disks' unbalance
+    (a force rotating at the speed)."""
     n = system.ndof
     q0, p = np.zeros(n), np.zeros(n)
+    if any(rotor.gravity):
+        q0 += gravity_load(system, rotor.gravity)
     harm: dict[float, np.ndarray] = {}
     for ld in loads:
         i = loaded_index(system, ld.node, ld.dof, ld.label())
