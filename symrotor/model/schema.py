@@ -146,7 +146,7 @@ class Rotor:
 # ---- validation -------------------------------------------------------------------------
 
 _POS, _NONNEG, _ANY = "positive", "non-negative", "any"
-BREATHING_LAWS = ("open", "cosine", "switch")  # symrotor.transient.crack_models documents each
+BREATHING_LAWS = ("open", "cosine", "switch", "moment")  # symrotor.transient.crack_models documents each
 
 
 def _fail(source: str, key: str, problem: str) -> None:

@@ -1,18 +1,29 @@
 """Time-varying system matrices: the eccentricity coupling M_e(t), cracks that turn with the
-shaft, and breathing cracks.
+shaft, and breathing cracks, each crack with its own frame, angle and breathing law.
 
-A crack at angle theta enters the cracked element through cos and sin of theta to the fourth
-degree at most (the gyroscopic matrix is quartic, mass and stiffness quadratic), so each
-global matrix is exactly X(theta) = sum_k a_k cos(2k theta) + b_k sin(2k theta), k <= 2.
-It is sampled at five angles and rebuilt exactly at any angle.
+A crack at angle theta enters its element through cos and sin of theta to the fourth degree
+at most (the gyroscopic matrix is quartic, mass and stiffness quadratic), so the change it
+makes, dX_i(theta) = X(crack i at theta) - X(uncracked), is exactly
+sum_k a_k cos(2k theta) + b_k sin(2k theta), k <= 2. It is sampled at five angles and rebuilt
+exactly at any angle. Cracks sit in distinct elements, so their changes add:
+    M(t) = M_u + sum_i dM_i(theta_i) + 2 (Me_cos cos W t + Me_sin sin W t),
+    K(t) = K_u + sum_i f_i(t) dK_i(theta_i),
+with theta_i = theta_i0 (+ W t in the rotating frame) and f_i the open fraction of crack i.
 
-Breathing (stiffness only; mass keeps the open-crack value):
-  open   — always open (the paper's model);
-  cosine — K = K_u + f (K_c(theta) - K_u), f = (1 + cos theta(t)) / 2: fully open when the
-           crack faces +Y (theta = 0), closed at 180 deg (Mayes & Davies' weight-dominated
-           breathing);
-  switch — f = 1 while the crack element's mean curvature along the crack direction n is
-           positive (the crack, on the -n surface, in tension), else 0.
+Breathing laws (stiffness only; mass and gyroscopic keep the open-crack values):
+  open   — f = 1, always open (the paper's model).
+  cosine — f = (1 + cos theta_i(t)) / 2, driven by the angle: fully open when the crack faces
+           +Y (theta = 0), closed at 180 deg; the weight-dominated breathing of Mayes & Davies
+           (1984) for a load along -Y.
+  switch — f = 1 while the curvature of the crack element along the crack direction n puts
+           the crack (on the -n surface) in tension, else 0: the hinge model of Gasch (1976,
+           1993), driven by the response.
+  moment — f = (1 + kappa_n / |kappa|) / 2, with kappa the element's mean bending curvature
+           (the bending moment over EI) and kappa_n its component along n: Mayes' cosine law
+           with the angle between the crack and the bending moment taken from the response,
+           so it follows whatever bends the shaft (weight, unbalance, transients). Smooth
+           (Penny & Friswell 2002 compare it with the switch).
+The response-driven laws use the displacements at the start of each step.
 """
 
 from __future__ import annotations
@@ -60,115 +71,128 @@ class AngleSeries:
 
 
 # The fixed matrices every time-varying matrix is a weighted sum of (`TimeVarying.parts`):
-# M_0..M_4, G_0..G_4, K_0..K_4 (the angle series), Me_cos, Me_sin, C, K_uncracked.
-_M, _G, _K = slice(0, 5), slice(5, 10), slice(10, 15)
-_ME_COS, _ME_SIN, _C, _KU = 15, 16, 17, 18
-N_PARTS = 19
+# M_u, G_u, K_u (all cracks closed up), C, Me_cos, Me_sin, then for each crack its angle series
+# dM (5), dG (5), dK (5).
+_MU, _GU, _KU, _C, _ME_COS, _ME_SIN = range(6)
+N_FIXED = 6
+PER_CRACK = 3 * N_SAMPLES
+RESPONSE_DRIVEN = ("switch", "moment")
+
+
+@dataclass(frozen=True)
+class CrackTerm:
+    """One crack's place in the parts and what drives its breathing."""
+
+    law: str
+    rotating: bool
+    theta0: float  # rad, the crack's angle at t = 0
+    dofs: np.ndarray  # free-DOF positions of gamma1, gamma2, beta1, beta2 of its element (-1: held)
+    first: int  # index of its dM series in `parts`
+
+    @property
+    def dM(self) -> slice:
+        return slice(self.first, self.first + N_SAMPLES)
+
+    @property
+    def dG(self) -> slice:
+        return slice(self.first + N_SAMPLES, self.first + 2 * N_SAMPLES)
+
+    @property
+    def dK(self) -> slice:
+        return slice(self.first + 2 * N_SAMPLES, self.first + 3 * N_SAMPLES)
 
 
 @dataclass(frozen=True)
 class TimeVarying:
     """Everything needed to evaluate M(t), Cs(t), K(t) on the free DOFs, each as a weighted
     sum of fixed matrices (`parts`) with scalar weights of time (`weights`), so that a modal
-    basis can project the parts once.
+    basis can project the parts once."""
 
-    The angle series run in the crack's turn since t = 0 (`offset`); breathing uses the
-    crack's absolute angle `theta_abs` + offset.
-    """
-
-    system: System  # at the rotor's crack angles (t = 0)
+    system: System  # at the rotor's crack angles (t = 0), all cracks open
     speed: float
-    M: AngleSeries
-    G: AngleSeries
-    K: AngleSeries
-    K_uncracked: np.ndarray | None
-    Me_cos: np.ndarray
-    Me_sin: np.ndarray
-    C: np.ndarray
-    rotating: bool
-    model: str
-    theta_abs: float  # rad, the (first) crack's angle at t = 0
-    crack_dofs: np.ndarray | None  # free-DOF positions of gamma1, gamma2, beta1, beta2
+    parts: np.ndarray  # (N_PARTS, n, n)
+    cracks: tuple[CrackTerm, ...]
 
-    @cached_property
-    def parts(self) -> np.ndarray:
-        """(N_PARTS, n, n): the fixed matrices of `weights`."""
-        ku = self.K_uncracked if self.K_uncracked is not None else np.zeros_like(self.C)
-        return np.concatenate([self.M.coeffs, self.G.coeffs, self.K.coeffs,
-                               np.stack([self.Me_cos, self.Me_sin, self.C, ku])])  # fmt: skip
+    @property
+    def C(self) -> np.ndarray:
+        return self.parts[_C]
 
-    def offset(self, t: float) -> float:
-        return self.speed * t if self.rotating else 0.0
-
-    def open_fraction(self, t: float, e: np.ndarray | None) -> float:
-        if self.model == "open":
-            return 1.0
-        th = self.theta_abs + self.offset(t)
-        if self.model == "cosine":
-            return 0.5 * (1.0 + np.cos(th))
-        g1, g2, b1, b2 = (e[i] if i >= 0 else 0.0 for i in self.crack_dofs)
-        # psi_n = cos(th) psi_Y + sin(th) psi_Z with psi_Y = gamma, psi_Z = -beta
-        curvature = np.cos(th) * (g2 - g1) - np.sin(th) * (b2 - b1)
-        return 1.0 if curvature > 0 else 0.0
+    @property
+    def n_parts(self) -> int:
+        return len(self.parts)
 
     @property
     def state_dependent(self) -> bool:
-        """True when the breathing follows the response (switch), so weights need the state."""
-        return self.K_uncracked is not None and self.model == "switch"
+        """True when some crack breathes with the response, so weights need the state."""
+        return any(c.law in RESPONSE_DRIVEN for c in self.cracks)
+
+    def angles(self, t: np.ndarray) -> np.ndarray:
+        """(T, n_cracks) crack angles [rad] at times t [s]."""
+        t = np.asarray(t, dtype=float)
+        return np.stack([c.theta0 + (self.speed * t if c.rotating else 0.0 * t) for c in self.cracks], axis=-1) \
+            if self.cracks else np.zeros((len(t), 0))
+
+    def open_fractions(self, t: float, e: np.ndarray | None) -> np.ndarray:
+        """(n_cracks,) open fraction of each crack at time t with displacements e (free DOFs)."""
+        th = self.angles(np.array([t]))[0]
+        out = np.ones(len(self.cracks))
+        for i, c in enumerate(self.cracks):
+            if c.law == "cosine":
+                out[i] = 0.5 * (1.0 + np.cos(th[i]))
+            elif c.law in RESPONSE_DRIVEN:
+                g1, g2, b1, b2 = (e[k] if (e is not None and k >= 0) else 0.0 for k in c.dofs)
+                # psi_n = cos(th) psi_Y + sin(th) psi_Z with psi_Y = gamma, psi_Z = -beta
+                kn = np.cos(th[i]) * (g2 - g1) - np.sin(th[i]) * (b2 - b1)
+                if c.law == "switch":
+                    out[i] = 1.0 if kn > 0 else 0.0
+                else:
+                    size = np.hypot(g2 - g1, b2 - b1)
+                    out[i] = 0.5 * (1.0 + kn / size) if size > 0 else 1.0
+        return out
 
     def weights(self, t: float, e: np.ndarray | None = None) -> np.ndarray:
         """(3, N_PARTS): M(t), Cs(t) = W G + C + M'(t), K(t) as weights of `parts`."""
-        f = self.open_fraction(t, e) if self.K_uncracked is not None and self.model != "open" else 1.0
-        return self.weights_many(np.array([t]), np.array([f]))[0]
+        return self.weights_many(np.array([t]), self.open_fractions(t, e)[None, :])[0]
 
     def weights_many(self, times: np.ndarray, fractions: np.ndarray | None = None) -> np.ndarray:
-        """(T, 3, N_PARTS) weights at many times [s]; `fractions` (T,): the crack's open fraction
-        (default: from the crack angle; a state-driven law must pass it).
+        """(T, 3, N_PARTS) weights at many times [s]; `fractions` (T, n_cracks): the cracks'
+        open fractions (default: from the angles; response-driven laws must pass them).
 
-        M = M(theta) + 2 (Me_cos cos W t + Me_sin sin W t); M' is exact: W dM/dtheta from the
-        series when the crack turns, plus the eccentricity terms' derivative."""
+        M' is exact: W dM/dtheta from the series for a crack that turns, plus the eccentricity
+        terms' derivative."""
         t = np.asarray(times, dtype=float)
-        th = self.speed * t if self.rotating else np.zeros_like(t)
         W = self.speed
         c, s = np.cos(W * t), np.sin(W * t)
-        b = angle_basis(th).T  # (T, 5)
         if fractions is None:
             if self.state_dependent:
-                raise ValueError("a state-driven breathing law needs the open fractions")
-            fractions = 0.5 * (1.0 + np.cos(self.theta_abs + th)) if self.model == "cosine" else np.ones_like(t)
-        f = fractions if self.K_uncracked is not None and self.model != "open" else np.ones_like(t)
-        w = np.zeros((len(t), 3, N_PARTS))
-        w[:, 0, _M], w[:, 0, _ME_COS], w[:, 0, _ME_SIN] = b, 2 * c, 2 * s
-        w[:, 1, _G], w[:, 1, _C], w[:, 1, _ME_COS], w[:, 1, _ME_SIN] = W * b, 1.0, -2 * W * s, 2 * W * c
-        if self.rotating:
-            w[:, 1, _M] = W * angle_basis_derivative(th).T
-        w[:, 2, _K] = f[:, None] * b
-        w[:, 2, _KU] = (1.0 - f) if self.K_uncracked is not None else 0.0
+                raise ValueError("a response-driven breathing law needs the open fractions")
+            th = self.angles(t)
+            fractions = np.stack([0.5 * (1.0 + np.cos(th[:, i])) if k.law == "cosine" else np.ones_like(t)
+                                  for i, k in enumerate(self.cracks)], axis=-1) if self.cracks else None  # fmt: skip
+        w = np.zeros((len(t), 3, self.n_parts))
+        w[:, 0, _MU], w[:, 1, _GU], w[:, 2, _KU], w[:, 1, _C] = 1.0, W, 1.0, 1.0
+        w[:, 0, _ME_COS], w[:, 0, _ME_SIN] = 2 * c, 2 * s
+        w[:, 1, _ME_COS], w[:, 1, _ME_SIN] = -2 * W * s, 2 * W * c
+        th = self.angles(t)
+        for i, k in enumerate(self.cracks):
+            b = angle_basis(th[:, i]).T  # (T, 5)
+            w[:, 0, k.dM], w[:, 1, k.dG], w[:, 2, k.dK] = b, W * b, fractions[:, i, None] * b
+            if k.rotating:
+                w[:, 1, k.dM] = W * angle_basis_derivative(th[:, i]).T
         return w
-
-    def mean_weights(self) -> np.ndarray:
-        """(3, N_PARTS): (M, Cs, K) averaged over a turn (the crack's angle, when it turns;
-        M_e averages out; K of the open crack): the system whose modes span the reduced model."""
-        b = np.eye(5)[0] if self.rotating else angle_basis(0.0)
-        w = np.zeros((3, N_PARTS))
-        w[0, _M], w[1, _G], w[1, _C], w[2, _K] = b, self.speed * b, 1.0, b
-        return w
-
-    @property
-    def mean(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return tuple(np.tensordot(w, self.parts, axes=1) for w in self.mean_weights())
 
     @cached_property
     def varying(self) -> np.ndarray:
         """(3, N_PARTS) mask of the weights that change with time (or with the state); the others
         keep their t = 0 values, so their sum is formed once (`constant`)."""
-        m = np.zeros((3, N_PARTS), bool)
-        if np.any(self.Me_cos) or np.any(self.Me_sin):
+        m = np.zeros((3, self.n_parts), bool)
+        if np.any(self.parts[_ME_COS]) or np.any(self.parts[_ME_SIN]):
             m[:2, [_ME_COS, _ME_SIN]] = True
-        if self.rotating:
-            m[0, _M] = m[1, _G] = m[1, _M] = m[2, _K] = True
-        if self.K_uncracked is not None and self.model != "open":
-            m[2, _K] = m[2, _KU] = True
+        for k in self.cracks:
+            if k.rotating:
+                m[0, k.dM] = m[1, k.dG] = m[1, k.dM] = m[2, k.dK] = True
+            if k.law in RESPONSE_DRIVEN or (k.law == "cosine" and k.rotating):
+                m[2, k.dK] = True
         return m
 
     @cached_property
@@ -176,6 +200,21 @@ class TimeVarying:
         """The time-invariant parts of (M, Cs, K): the weights outside `varying`, at t = 0."""
         w = np.where(self.varying, 0.0, self.weights(0.0, np.zeros(len(self.C))))
         return tuple(np.tensordot(wr, self.parts, axes=1) for wr in w)
+
+    def mean_weights(self) -> np.ndarray:
+        """(3, N_PARTS): (M, Cs, K) averaged over a turn (a turning crack's angle series averages
+        to its constant term; M_e averages out; cracks open): the system whose modes span the
+        reduced model."""
+        w = np.zeros((3, self.n_parts))
+        w[0, _MU], w[1, _GU], w[2, _KU], w[1, _C] = 1.0, self.speed, 1.0, 1.0
+        for k in self.cracks:
+            b = np.eye(N_SAMPLES)[0] if k.rotating else angle_basis(k.theta0)
+            w[0, k.dM], w[1, k.dG], w[2, k.dK] = b, self.speed * b, b
+        return w
+
+    @property
+    def mean(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return tuple(np.tensordot(w, self.parts, axes=1) for w in self.mean_weights())
 
     @cached_property
     def _stacks(self) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -197,21 +236,25 @@ def is_time_varying(rotor: Rotor) -> bool:
 
 
 def time_varying(rotor: Rotor, speed: float) -> TimeVarying:
-    """Sample the system at five crack angles and collect the time-varying parts."""
-    samples = [assemble_system(rotor, np.rad2deg(k * np.pi / N_SAMPLES)) for k in range(N_SAMPLES)]
-    base = samples[0]  # offset 0: the rotor as written
+    """The uncracked system, and for each crack its change sampled at five angles."""
+    from dataclasses import replace
+
+    base = assemble_system(rotor)  # every crack open at its angle: M_e, C and the free DOFs
     free = base.free
     dense = lambda m: m[free][:, free].toarray()  # noqa: E731
-    series = {k: AngleSeries.from_samples([dense(getattr(s, k)) for s in samples]) for k in ("M", "G", "K")}
-    rotating = any(c.frame == "rotating" for c in rotor.crack)
-    model = rotor.crack[0].model if rotor.crack else "open"
-    K_u, crack_dofs = None, None
-    if rotor.crack and model != "open":
-        K_u = dense(assemble_system(rotor.with_cracks(())).K)
-        a_i, f_i = element_free_positions(base, base.disc.crack_element[0])
+    plain = assemble_system(rotor.with_cracks(()))
+    fixed = [dense(plain.M), dense(plain.G), dense(plain.K), dense(base.C), dense(base.Me_cos), dense(base.Me_sin)]
+    terms, series = [], []
+    g, b = dof_position("gamma"), dof_position("beta")
+    for i, crack in enumerate(rotor.crack):
+        samples = [assemble_system(rotor.with_cracks((replace(crack, angle=float(np.rad2deg(k * np.pi / N_SAMPLES))),)))
+                   for k in range(N_SAMPLES)]  # fmt: skip
+        for name, ref in (("M", plain.M), ("G", plain.G), ("K", plain.K)):
+            series.append(AngleSeries.from_samples([dense(getattr(sm, name) - ref) for sm in samples]).coeffs)
+        a_i, f_i = element_free_positions(base, base.disc.crack_element[i])
         where = dict(zip(a_i.tolist(), f_i.tolist(), strict=True))
-        g, b = dof_position("gamma"), dof_position("beta")
-        crack_dofs = np.array([where.get(a, -1) for a in (g, g + NDN, b, b + NDN)])  # gamma1, gamma2, beta1, beta2
-    theta_abs = np.deg2rad(rotor.crack[0].angle) if rotor.crack else 0.0
-    return TimeVarying(base, speed, series["M"], series["G"], series["K"], K_u, dense(base.Me_cos),
-                       dense(base.Me_sin), dense(base.C), rotating, model, theta_abs, crack_dofs)  # fmt: skip
+        dofs = np.array([where.get(a, -1) for a in (g, g + NDN, b, b + NDN)])  # gamma1, gamma2, beta1, beta2
+        terms.append(CrackTerm(crack.model, crack.frame == "rotating", float(np.deg2rad(crack.angle)), dofs,
+                               N_FIXED + PER_CRACK * i))  # fmt: skip
+    parts = np.concatenate([np.stack(fixed)] + series) if series else np.stack(fixed)
+    return TimeVarying(base, speed, parts, tuple(terms))

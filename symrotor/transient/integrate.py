@@ -174,7 +174,7 @@ def coupled_amplitudes(tv: TimeVarying, lam: np.ndarray, R: np.ndarray, L: np.nd
     times = np.linspace(0.0, 2 * np.pi / max(abs(tv.speed), 1.0), 33)
     if tv.state_dependent:  # the crack fully open and fully closed at every angle
         times = np.concatenate([times, times])
-        turn = tv.weights_many(times, np.repeat([0.0, 1.0], 33))
+        turn = tv.weights_many(times, np.repeat([0.0, 1.0], 33)[:, None] * np.ones(len(tv.cracks)))
     else:
         turn = tv.weights_many(times)
     dw = np.abs(proj.varying_dw(turn)).max(axis=0)
