@@ -54,6 +54,52 @@ def parse_channel(name: str) -> tuple[int, str] | None:
 # ---- reading ----------------------------------------------------------------------------------
 
 
+def parse_response_csv(path: str, text: str) -> tuple[np.ndarray, list[tuple[int, str]], np.ndarray]:
+    """(t [s] uniform from 0, channels [(node, dof)], data (nt, n_channels)) of a response CSV
+    as `symrotor response --out` writes it; InputError naming the line or column otherwise."""
+    from symrotor.model.errors import InputError
+    from symrotor.spec import DOF_NAMES
+
+    lines = text.splitlines()
+    if not lines:
+        raise InputError(path, "", "empty file")
+    header = [h.strip() for h in lines[0].split(",")]
+    if header[0] != "t":
+        raise InputError(path, "t", "the first column must be t [s] (the CSV of `symrotor response`)")
+    if len(header) < 2:
+        raise InputError(path, "", "no measured channel: expected columns n{node}_{dof} after t")
+    channels = []
+    for h in header[1:]:
+        ch = parse_channel(h)
+        if ch is None:
+            raise InputError(path, h, f"not a channel name: expected n{{node}}_{{dof}}, dof one of {', '.join(DOF_NAMES)}")
+        if ch in channels:
+            raise InputError(path, h, "column appears twice")
+        channels.append(ch)
+    rows = []
+    for i, line in enumerate(lines[1:], start=2):
+        if not line.strip():
+            continue
+        cells = line.split(",")
+        if len(cells) != len(header):
+            raise InputError(path, f"line {i}", f"{len(cells)} values, expected {len(header)}")
+        try:
+            rows.append([float(c) for c in cells])
+        except ValueError:
+            raise InputError(path, f"line {i}", "a value is not a number") from None
+    data = np.asarray(rows, dtype=float).reshape(-1, len(header))
+    if len(data) < 3:
+        raise InputError(path, "t", "at least 3 samples are needed")
+    if not np.all(np.isfinite(data)):
+        bad = int(np.flatnonzero(~np.all(np.isfinite(data), axis=1))[0]) + 2
+        raise InputError(path, f"line {bad}", "NaN or infinite value")
+    t = data[:, 0]
+    dt = (t[-1] - t[0]) / (len(t) - 1)
+    if abs(t[0]) > 1e-9 * max(dt, 1e-300) or dt <= 0 or np.abs(np.diff(t) - dt).max() > 1e-6 * dt:
+        raise InputError(path, "t", "samples must be uniformly spaced and start at t = 0")
+    return np.arange(len(t)) * dt, channels, data[:, 1:]
+
+
 def read_text(path: str | Path, what: str = "file", limit: int = MAX_INPUT_BYTES) -> str:
     """UTF-8 text of a regular file, at most `limit` bytes; InputError otherwise (a FIFO or a
     device such as /dev/zero is refused before it is opened, so reading never blocks)."""

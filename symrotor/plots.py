@@ -197,3 +197,53 @@ def critical_map_figure(cmap: dict, title: str = "Undamped critical speed map"):
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)
     return fig
+
+
+def stability_figure(chart, title: str = "Stability (Floquet)"):
+    """Largest Floquet multiplier against spin speed; over crack depth a map with the
+    boundary |mu| = 1."""
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    mu = np.asarray(chart.max_multiplier)
+    if chart.depths is None:
+        ax.plot(chart.speeds, mu, "-o", ms=3)
+        ax.axhline(1.0, color="k", lw=0.8, ls="--")
+        ax.set_ylabel("largest |Floquet multiplier|")
+    else:
+        grid = ax.pcolormesh(chart.speeds, chart.depths, np.log10(np.maximum(mu, 1e-300)), shading="auto", cmap="magma")
+        ax.contour(chart.speeds, chart.depths, mu, levels=[1.0 + 1e-6], colors="cyan", linewidths=1.0)
+        fig.colorbar(grid, ax=ax, label="log10 largest |multiplier|")
+        ax.set_ylabel("crack depth a/D")
+    ax.set_xlabel("spin speed [rad/s]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def orbit_figure(v: np.ndarray, w: np.ndarray, marks: np.ndarray, title: str = "Orbit"):
+    """Orbit w against v [m], with a dot at each once-per-revolution mark (the keyphasor)."""
+    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    ax.plot(v, w, lw=0.8)
+    if len(marks):
+        ax.plot(v[marks], w[marks], "o", ms=4, color="firebrick", label="once per revolution")
+        ax.legend(fontsize=7)
+    ax.set_xlabel("v [m]")
+    ax.set_ylabel("w [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def spectrum_figure(freq: np.ndarray, amp: np.ndarray, speed: float, orders, title: str = "Spectrum"):
+    """Amplitude spectrum [m] against frequency / spin speed, the fitted orders marked."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.semilogy(freq / speed, np.maximum(amp, 1e-300), lw=0.8)
+    for k, a in zip(orders.orders, orders.amplitude, strict=True):
+        ax.plot([k], [max(a, 1e-300)], "o", color="firebrick")
+        ax.annotate(f"{k}X", (k, max(a, 1e-300)), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    ax.set_xlabel("frequency / spin speed (order)")
+    ax.set_ylabel("amplitude (0-peak)")
+    ax.set_xlim(0, max(6, len(orders.orders) + 2))
+    ax.set_title(title)
+    ax.grid(alpha=0.3, which="both")
+    return fig

@@ -23,7 +23,7 @@ def cmd_response(args) -> int:
         tol = parse_float(args.tol, "--tol", positive=True)
         watch = tuple(w.strip() for w in args.watch.split(",")) if args.watch else None
         res = response(rotor, loads, t_end, dt, args.method, args.modes, correction=args.static_correction, tol=tol,
-                       watch=watch)  # fmt: skip
+                       watch=watch, start=args.start)  # fmt: skip
         if args.out:
             with open(out.path("--out"), "w") as f:
                 csv_to(f, res.t, res.columns(), res.displacement.reshape(len(res.t), -1))
@@ -80,6 +80,8 @@ def register(sub) -> None:
     r.add_argument("--t-end", required=True, help="end time [s]")
     r.add_argument("--dt", required=True, help="sampling step [s]")
     r.add_argument("--method", choices=["full", "reduced"], default="full", help="full order or complex modal reduction")
+    r.add_argument("--start", choices=["rest", "static"], default="rest",
+                   help="initial state: at rest, or in the static deflection under the constant loads and gravity")
     r.add_argument("--tol", default="0.01", help="reduced: error estimate to reach, in (0, 0.5) (default 0.01)")
     r.add_argument("--modes", type=int, default=None, help="reduced: exactly N complex coordinates (overrides --tol)")
     r.add_argument("--watch", help="reduced: groups the estimate watches, lateral,torsion (default: the loaded ones)")

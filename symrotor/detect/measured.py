@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from symrotor.io import parse_channel, read_text
-from symrotor.model import DOF_NAMES, InputError, Rotor
+from symrotor.io import channel_name, parse_response_csv, read_text
+from symrotor.model import InputError, Rotor
 from symrotor.transient.forcing import Load
 
 MAX_VALUES = 60  # measured frequencies per speed (each one a mode the model must solve for)
@@ -76,46 +76,11 @@ def load_frequencies(path: str, text: str) -> Measurement:
 
 
 def load_response(path: str, text: str, rotor: Rotor, loads: list[Load]) -> ResponseMeasurement:
-    lines = text.splitlines()
-    if not lines:
-        raise InputError(path, "", "empty file")
-    header = [h.strip() for h in lines[0].split(",")]
-    if header[0] != "t":
-        raise InputError(path, "t", "the first column must be t [s] (the CSV of `symrotor response`)")
-    if len(header) < 2:
-        raise InputError(path, "", "no measured channel: expected columns n{node}_{dof} after t")
-    channels = []
-    for h in header[1:]:
-        ch = parse_channel(h)
-        if ch is None:
-            raise InputError(path, h, f"not a channel name: expected n{{node}}_{{dof}}, dof one of {', '.join(DOF_NAMES)}")
-        if not 1 <= ch[0] <= rotor.n_nodes:
-            raise InputError(path, h, f"node {ch[0]} does not exist in the rotor (nodes 1..{rotor.n_nodes})")
-        if ch in channels:
-            raise InputError(path, h, "column appears twice")
-        channels.append(ch)
-    rows = []
-    for i, line in enumerate(lines[1:], start=2):
-        if not line.strip():
-            continue
-        cells = line.split(",")
-        if len(cells) != len(header):
-            raise InputError(path, f"line {i}", f"{len(cells)} values, expected {len(header)}")
-        try:
-            rows.append([float(c) for c in cells])
-        except ValueError:
-            raise InputError(path, f"line {i}", "a value is not a number") from None
-    data = np.asarray(rows, dtype=float).reshape(-1, len(header))
-    if len(data) < 3:
-        raise InputError(path, "t", "at least 3 samples are needed")
-    if not np.all(np.isfinite(data)):
-        bad = int(np.flatnonzero(~np.all(np.isfinite(data), axis=1))[0]) + 2
-        raise InputError(path, f"line {bad}", "NaN or infinite value")
-    t = data[:, 0]
-    dt = (t[-1] - t[0]) / (len(t) - 1)
-    if abs(t[0]) > 1e-9 * max(dt, 1e-300) or dt <= 0 or np.abs(np.diff(t) - dt).max() > 1e-6 * dt:
-        raise InputError(path, "t", "samples must be uniformly spaced and start at t = 0")
-    return ResponseMeasurement(np.arange(len(t)) * dt, channels, data[:, 1:], loads)
+    t, channels, data = parse_response_csv(path, text)
+    for node, dof in channels:
+        if not 1 <= node <= rotor.n_nodes:
+            raise InputError(path, channel_name(node, dof), f"node {node} does not exist in the rotor (nodes 1..{rotor.n_nodes})")
+    return ResponseMeasurement(t, channels, data, loads)
 
 
 def load_measured(path: str, rotor: Rotor, loads: list[Load] | None = None) -> Measurement | ResponseMeasurement:

@@ -53,11 +53,13 @@ def parse_load(text: str, rotor: Rotor, option: str = "--force") -> Load:
 
 @dataclass(frozen=True)
 class Forcing:
-    """All-DOF vectors: constant q0, harmonics [(Qhat complex, w)], impulse p [N s]."""
+    """All-DOF vectors: constant q0, harmonics [(Qhat complex, w)], impulse p [N s], and the
+    displacement at t = 0 (zero: from rest; or the static deflection under q0)."""
 
     constant: np.ndarray
     harmonics: list[tuple[np.ndarray, float]]
     impulse: np.ndarray
+    initial_displacement: np.ndarray | None = None
 
     def at(self, t: np.ndarray) -> np.ndarray:
         """Q(t) for times t: (len(t), ndof)."""
@@ -72,9 +74,16 @@ class Forcing:
         return max([w for _, w in self.harmonics], default=0.0)
 
 
-def build_forcing(system: System, loads: list[Load], rotor: Rotor) -> Forcing:
+STARTS = ("rest", "static")
+
+
+def build_forcing(system: System, loads: list[Load], rotor: Rotor, start: str = "rest") -> Forcing:
     """Loads of the command line plus the rotor's weight (`gravity`) and the disks' unbalance
-    (a force rotating at the speed)."""
+    (a force rotating at the speed). `start`: "rest" (zero displacement and velocity at t = 0)
+    or "static" (at rest in the static deflection under the constant loads and the weight, as a
+    rotor sagging in its bearings before it is excited)."""
+    if start not in STARTS:
+        raise InputError("start", start, f"expected one of {', '.join(STARTS)}")
     n = system.ndof
     q0, p = np.zeros(n), np.zeros(n)
     if any(rotor.gravity):
@@ -96,4 +105,9 @@ def build_forcing(system: System, loads: list[Load], rotor: Rotor) -> Forcing:
             h = harm.setdefault(W, np.zeros(n, complex))
             h[dof_index(d.node, "v")] += f
             h[dof_index(d.node, "w")] += -1j * f
-    return Forcing(q0, sorted(((v, w) for w, v in harm.items()), key=lambda x: x[1]), p)
+    e0 = None
+    if start == "static" and np.any(q0):
+        from symrotor.analysis.static import solve_static
+
+        e0 = solve_static(system, q0)
+    return Forcing(q0, sorted(((v, w) for w, v in harm.items()), key=lambda x: x[1]), p, e0)

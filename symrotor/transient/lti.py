@@ -42,9 +42,12 @@ def particular(system: System, forcing: Forcing, speed: float, A, B):
 
 
 def initial_state(system: System, forcing: Forcing) -> np.ndarray:
-    """q(0) = [M^-1 P; 0]: an impulse P [N s] is an initial velocity."""
+    """q(0) = [M^-1 P; e0]: an impulse P [N s] is an initial velocity; e0 the initial
+    displacement (zero from rest)."""
     nf = len(system.free)
     q0 = np.zeros(2 * nf)
+    if forcing.initial_displacement is not None:
+        q0[nf:] = forcing.initial_displacement[system.free]
     if np.any(forcing.impulse):
         Mf = system.reduced("M").toarray()
         q0[:nf] = np.linalg.solve(Mf, forcing.impulse[system.free])

@@ -85,14 +85,15 @@ def sample_times(t_end: float, dt: float, ndof: int = 0) -> np.ndarray:
 @limited_blas
 def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: str = "full",
              modes: int | None = None, correction: bool = True, speed: float | None = None,
-             tol: float = DEFAULT_TOL, watch: tuple[str, ...] | None = None) -> ResponseResult:  # fmt: skip
+             tol: float = DEFAULT_TOL, watch: tuple[str, ...] | None = None, start: str = "rest") -> ResponseResult:  # fmt: skip
     """Time response to `loads` on [0, t_end] sampled every dt [s].
 
     method: "full" (exact discretization of the state-space model; Gauss-Legendre steps when the
     system is time-varying) or "reduced" (complex modal reduction on the fewest coordinates whose
     a-posteriori error estimate is within `tol`, or exactly `modes` complex coordinates; with
     `correction`, the truncated modes' static part is added). The estimate watches the response
-    groups `watch` ("lateral", "torsion"; default: the groups of the loaded DOFs).
+    groups `watch` ("lateral", "torsion"; default: the groups of the loaded DOFs). `start`:
+    "rest", or "static" (in the static deflection under the constant loads and the weight).
     """
     if method not in ("full", "reduced"):
         raise InputError("method", method, "expected 'full' or 'reduced'")
@@ -101,7 +102,7 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
     w = rotor.speed if speed is None else speed
     t0 = time.process_time()
     system = assemble_system(rotor)
-    forcing = build_forcing(system, loads, rotor)
+    forcing = build_forcing(system, loads, rotor, start)
     tv_flag = is_time_varying(rotor)
     notes: dict = {}
     small = 0 < 2 * len(system.free) <= STABILITY_STATES

@@ -1,0 +1,132 @@
+"""Stability of the time-periodic rotor: Floquet multipliers of the monodromy matrix.
+
+With a rotating crack (open or breathing with the angle) or mass eccentricity, the free motion
+M(t) e'' + Cs(t) e' + K(t) e = 0 has coefficients of period T = 2 pi / W. Its monodromy matrix
+Phi(T) maps the state x = [e; e'] at t over one period; the system is asymptotically stable
+when every Floquet multiplier mu (eigenvalue of Phi(T)) lies inside the unit circle, and an
+undamped stable system has |mu| = 1.
+
+Phi(T) is the product of 2-stage Gauss-Legendre steps, each affine in x: for P x' = Q x with
+P = diag(I, M), Q = [[0, I], [-K, -Cs]], the step is x+ = (I + h/2 [I I] big^-1 [Q1; Q2]) x.
+The method is A-stable and its amplification has modulus 1 on the imaginary axis, so an
+undamped stable mode keeps |mu| = 1 to round-off, and the steps per period double until the
+largest |mu| changes by less than MULTIPLIER_TOL. Response-driven breathing makes the system
+nonlinear; it has no monodromy matrix and is refused (use `periodic`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from symrotor.model import InputError, Rotor
+from symrotor.threads import limited_blas
+from symrotor.transient.crack_models import TimeVarying, time_varying
+from symrotor.transient.integrate import GAUSS_A, GAUSS_C
+
+MULTIPLIER_TOL = 1e-7
+STABLE_MARGIN = 1e-6  # |mu| <= 1 + this counts as stable (an undamped mode sits on the circle)
+MAX_STEPS = 4096
+
+
+def _step_matrix(tv: TimeVarying, t: float, h: float) -> np.ndarray:
+    """The Gauss-Legendre step x+ = Phi x of the free motion on [t, t + h]."""
+    n = len(tv.C)
+    (a11, a12), (a21, a22) = GAUSS_A
+    stages = []
+    for c in GAUSS_C:
+        M, Cs, K = tv.matrices(t + c * h)
+        P = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
+        Q = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -Cs]])
+        stages.append((P, Q))
+    (P1, Q1), (P2, Q2) = stages
+    big = np.block([[P1 - h * a11 * Q1, -h * a12 * Q1], [-h * a21 * Q2, P2 - h * a22 * Q2]])
+    X = np.linalg.solve(big, np.vstack([Q1, Q2]))
+    return np.eye(2 * n) + 0.5 * h * (X[: 2 * n] + X[2 * n :])
+
+
+def monodromy(tv: TimeVarying, steps: int) -> np.ndarray:
+    """Phi(T), T = 2 pi / W, from `steps` Gauss-Legendre steps over the period."""
+    T = 2 * np.pi / abs(tv.speed)
+    h = T / steps
+    Phi = np.eye(2 * len(tv.C))
+    for j in range(steps):
+        Phi = _step_matrix(tv, j * h, h) @ Phi
+    return Phi
+
+
+@dataclass(frozen=True)
+class FloquetResult:
+    speed: float  # rad/s
+    multipliers: np.ndarray  # complex, every Floquet multiplier
+    steps: int  # Gauss-Legendre steps per period
+    change: float  # change of the largest |mu| at the last doubling
+
+    @property
+    def max_multiplier(self) -> float:
+        return float(np.abs(self.multipliers).max())
+
+    @property
+    def stable(self) -> bool:
+        return self.max_multiplier <= 1.0 + STABLE_MARGIN
+
+
+def floquet(rotor: Rotor, speed: float) -> FloquetResult:
+    """Floquet multipliers of the rotor's free motion at spin speed `speed` [rad/s] (> 0)."""
+    if not np.isfinite(speed) or speed == 0:
+        raise InputError("speeds", f"{speed:g}", "a periodic system needs a nonzero spin speed")
+    tv = time_varying(rotor, speed)
+    if tv.state_dependent:
+        bad = next(c for c in rotor.crack if c.model in ("switch", "moment"))
+        raise InputError(rotor.source, "crack.model", f"{bad.model!r} breathes with the response: the system is "
+                         "nonlinear and has no Floquet multipliers; use 'cosine' or 'open', or symrotor periodic")  # fmt: skip
+    steps, prev, mu = 32, None, None
+    while steps <= MAX_STEPS:
+        mu = np.linalg.eigvals(monodromy(tv, steps))
+        top = float(np.abs(mu).max())
+        if prev is not None and abs(top - prev) <= MULTIPLIER_TOL * max(top, 1.0):
+            return FloquetResult(float(speed), mu, steps, abs(top - prev))
+        prev, steps = top, 2 * steps
+    raise InputError("speeds", f"{speed:g}", f"the Floquet multipliers did not settle with {MAX_STEPS} steps per period")
+
+
+@dataclass(frozen=True)
+class StabilityChart:
+    speeds: np.ndarray
+    depths: np.ndarray | None  # crack depths a/D of the first crack (rows), or None
+    max_multiplier: np.ndarray  # (n_speeds,) or (n_depths, n_speeds)
+
+    @property
+    def stable(self) -> np.ndarray:
+        return self.max_multiplier <= 1.0 + STABLE_MARGIN
+
+    def as_json(self) -> dict:
+        out = {"speed": self.speeds.tolist(), "max_floquet_multiplier": self.max_multiplier.tolist(),
+               "stable": self.stable.tolist()}  # fmt: skip
+        if self.depths is not None:
+            out["depth"] = self.depths.tolist()
+        return out
+
+
+@limited_blas
+def stability(rotor: Rotor, speeds: np.ndarray, depths: np.ndarray | None = None, progress: bool = False) -> StabilityChart:
+    """Largest Floquet multiplier over `speeds` [rad/s], and over the first crack's `depths`."""
+    from tqdm import tqdm
+
+    speeds = np.asarray(speeds, dtype=float)
+    if depths is not None and not rotor.crack:
+        raise InputError("depths", "", "the rotor has no crack to vary")
+    rotors = [rotor] if depths is None else [rotor.with_cracks((replace(rotor.crack[0], depth=float(d)),)
+                                                               + rotor.crack[1:]) for d in depths]  # fmt: skip
+    bar = tqdm(total=len(rotors) * len(speeds), desc="floquet", unit="speed", disable=not progress, leave=False)
+    rows = []
+    for r in rotors:
+        row = []
+        for w in speeds:
+            row.append(floquet(r, float(w)).max_multiplier)
+            bar.update()
+        rows.append(row)
+    bar.close()
+    mm = np.array(rows)
+    return StabilityChart(speeds, None if depths is None else np.asarray(depths, float), mm[0] if depths is None else mm)

@@ -1,0 +1,145 @@
+"""The crack's signature: stability of the periodic rotor, orbits and order spectra."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from symrotor.cli.common import emit, load, outputs, parse_float, parse_range, save_plot, title_name
+from symrotor.model.errors import InputError
+
+MAX_FLOQUET = 400  # speeds x depths of one stability chart (each a monodromy matrix)
+
+
+def _depths(text: str | None) -> np.ndarray | None:
+    if text is None:
+        return None
+    try:
+        d = np.array([float(x) for x in text.split(",") if x.strip()])
+    except ValueError:
+        raise InputError("--depths", text, "expected crack depths a/D separated by commas, e.g. 0.1,0.2,0.3") from None
+    if d.size == 0 or np.any(~np.isfinite(d)) or np.any(d <= 0) or np.any(d > 0.5):
+        raise InputError("--depths", text, "each depth a/D must be in (0, 0.5]")
+    return d
+
+
+def cmd_stability(args) -> int:
+    from symrotor.analysis.floquet import stability
+
+    rotor = load(args.rotor)
+    with outputs(args, [args.rotor], ("plot",)) as out:
+        speeds = parse_range(args.speeds, "--speeds", max_n=MAX_FLOQUET)
+        if np.any(speeds <= 0):
+            raise InputError("--speeds", args.speeds, "spin speeds must be > 0 (the period is 2 pi / W)")
+        depths = _depths(args.depths)
+        if len(speeds) * (1 if depths is None else len(depths)) > MAX_FLOQUET:
+            raise InputError("--depths", args.depths, f"at most {MAX_FLOQUET} speed-depth points in one chart")
+        chart = stability(rotor, speeds, depths, progress=not args.json)
+        if args.plot:
+            from symrotor.plots import stability_figure
+
+            save_plot(out, "--plot", stability_figure(chart, f"{title_name(args.rotor)}: stability (Floquet)"))
+        out.commit()
+    if args.json:
+        emit(chart.as_json())
+        return 0
+    if depths is None:
+        for w, mu in zip(chart.speeds, chart.max_multiplier, strict=True):
+            print(f"{w:10.2f} rad/s  max |mu| {mu:.8f}  {'stable' if mu <= 1 + 1e-6 else 'UNSTABLE'}")
+    else:
+        print(f"{int(np.sum(~chart.stable))} of {chart.stable.size} speed-depth points unstable")
+    return 0
+
+
+def _channel(args, t, channels, data, dof: str) -> np.ndarray:
+    from symrotor.io import channel_name
+
+    key = (args.node, dof)
+    if key not in channels:
+        have = ", ".join(channel_name(*c) for c in channels[:8])
+        raise InputError(args.response, channel_name(*key), f"no such column (the file has {have}...)")
+    return data[:, channels.index(key)]
+
+
+def _read(args):
+    from symrotor.io import parse_response_csv, read_text
+
+    return parse_response_csv(args.response, read_text(args.response, "response CSV", limit=2 * 1024**3))
+
+
+def cmd_spectrum(args) -> int:
+    from symrotor.analysis.spectrum import orders, spectrum
+
+    with outputs(args, [args.response], ("plot",)) as out:
+        t, channels, data = _read(args)
+        x = _channel(args, t, channels, data, args.dof)
+        speed = parse_float(args.speed, "--speed", positive=True)
+        res = orders(t, x, speed, int(args.orders))
+        if args.plot:
+            from symrotor.plots import spectrum_figure
+
+            f, a = spectrum(t, x)
+            save_plot(out, "--plot", spectrum_figure(f, a, speed, res, f"{title_name(args.response)}: n{args.node}_{args.dof}"))
+        out.commit()
+    if args.json:
+        emit({"node": args.node, "dof": args.dof, **res.as_json()})
+        return 0
+    for k, a, p in zip(res.orders, res.amplitude, res.phase_deg, strict=True):
+        print(f"{k}X  amplitude {a:.6e}  phase {p:8.2f} deg")
+    print(f"over the last {res.revolutions} revolutions; residual {res.residual:.2g}")
+    return 0
+
+
+def cmd_orbit(args) -> int:
+    with outputs(args, [args.response], ("plot",)) as out:
+        t, channels, data = _read(args)
+        v, w = (_channel(args, t, channels, data, d) for d in ("v", "w"))
+        marks = np.array([], dtype=int)
+        if args.speed is not None:
+            speed = parse_float(args.speed, "--speed", positive=True)
+            period = 2 * np.pi / speed
+            marks = np.unique(np.searchsorted(t, np.arange(0.0, t[-1], period)))
+            marks = marks[marks < len(t)]
+        if args.plot:
+            from symrotor.plots import orbit_figure
+
+            save_plot(out, "--plot", orbit_figure(v, w, marks, f"{title_name(args.response)}: orbit at node {args.node}"))
+        out.commit()
+    doc = {"node": args.node, "v_range": [float(v.min()), float(v.max())], "w_range": [float(w.min()), float(w.max())],
+           "marks": int(len(marks))}  # fmt: skip
+    if args.json:
+        emit(doc)
+    else:
+        print(f"node {args.node}: v in [{doc['v_range'][0]:.4e}, {doc['v_range'][1]:.4e}] m, "
+              f"w in [{doc['w_range'][0]:.4e}, {doc['w_range'][1]:.4e}] m")  # fmt: skip
+    return 0
+
+
+def register(sub) -> None:
+    s = sub.add_parser("stability", help="Floquet stability of the periodic rotor (rotating crack, eccentricity)",
+                       epilog="example: symrotor stability ROTOR.toml --speeds 100:2000:40 --plot chart.png")
+    s.add_argument("rotor", help="rotor TOML file")
+    s.add_argument("--speeds", required=True, help="START:STOP:N [rad/s], > 0")
+    s.add_argument("--depths", help="crack depths a/D of the first crack, comma-separated: a stability chart")
+    s.add_argument("--plot", help="PNG: largest multiplier over speed (a map over depth with --depths)")
+    s.add_argument("--json", action="store_true", help="print one JSON document")
+    s.set_defaults(func=cmd_stability)
+
+    p = sub.add_parser("spectrum", help="1X, 2X, 3X amplitude and phase of a response, and its spectrum",
+                       epilog="example: symrotor spectrum r.csv --node 13 --dof v --speed 1000 --plot s.png")
+    p.add_argument("response", help="response CSV (symrotor response --out)")
+    p.add_argument("--node", type=int, required=True, help="node")
+    p.add_argument("--dof", default="v", choices=["v", "w", "beta", "gamma", "phi"], help="DOF (default v)")
+    p.add_argument("--speed", required=True, help="spin speed [rad/s] of the record")
+    p.add_argument("--orders", default="3", choices=[str(k) for k in range(1, 9)], help="orders fitted (default 3)")
+    p.add_argument("--plot", help="PNG of the spectrum against order")
+    p.add_argument("--json", action="store_true", help="print one JSON document")
+    p.set_defaults(func=cmd_spectrum)
+
+    o = sub.add_parser("orbit", help="the orbit (w against v) of a node, with once-per-revolution marks",
+                       epilog="example: symrotor orbit r.csv --node 13 --speed 1000 --plot orbit.png")
+    o.add_argument("response", help="response CSV (symrotor response --out)")
+    o.add_argument("--node", type=int, required=True, help="node")
+    o.add_argument("--speed", help="spin speed [rad/s]: marks once per revolution")
+    o.add_argument("--plot", help="PNG of the orbit")
+    o.add_argument("--json", action="store_true", help="print one JSON document")
+    o.set_defaults(func=cmd_orbit)
