@@ -56,7 +56,9 @@ def bench_kernels(quick: bool) -> list[dict]:
     cas = load_kernel(tier="casadi").evaluate
     lam = lambdify_batch(symbolic_element())
     t_c = best(lambda: c(p), 5) / n * 1e9
-    buf = np.zeros((n, 9, 10, 10))
+    from symrotor.spec import ELEMENT
+
+    buf = np.zeros((n, ELEMENT.n_outputs, ELEMENT.ndof, ELEMENT.ndof))
     t_compute = best(lambda: c(p, buf), 5) / n * 1e9
     t_cas = best(lambda: cas(p), 2) / n * 1e9
     t_lam = best(lambda: lam(p), 2) / n * 1e9

@@ -30,6 +30,7 @@ class System:
     G: sps.csr_matrix
     K: sps.csr_matrix
     C: sps.csr_matrix
+    Gst: sps.csr_matrix  # spin-acceleration stiffness per unit dW/dt (G = Gst - Gst^T)
     Me_cos: sps.csr_matrix
     Me_sin: sps.csr_matrix
     free: np.ndarray
@@ -129,12 +130,13 @@ def assemble_elements(mats: dict[str, np.ndarray], rotor: Rotor, disc: Discretiz
     n_nodes = disc.n_elements + 1
     ndof = NDN * n_nodes
     g = {k: scatter(v, ndof) for k, v in group_sums(mats).items()}
-    M, K, G, Me_cos, Me_sin = g["M"], g["K"], g["G"], g["Me_cos"], g["Me_sin"]
-    md, gd, kb, cb = [], [], [], []
+    M, K, G, Gst, Me_cos, Me_sin = g["M"], g["K"], g["G"], g["Gst"], g["Me_cos"], g["Me_sin"]
+    md, gd, sd, kb, cb = [], [], [], [], []
     for d in rotor.disk:
         v, w, b, gm, ph = (dof_index(d.node, n) for n in DOF_NAMES)
         md += [(v, v, d.mass), (w, w, d.mass), (b, b, d.Id), (gm, gm, d.Id), (ph, ph, d.Ip)]
         gd += [(b, gm, d.Ip), (gm, b, -d.Ip)]
+        sd += [(b, gm, d.Ip)]  # the disk's kinetic energy W Ip beta_dot gamma, as the shaft's
     for br in rotor.bearing:
         v, w = dof_index(br.node, "v"), dof_index(br.node, "w")
         kb += [(v, v, br.kyy), (v, w, br.kyz), (w, v, br.kzy), (w, w, br.kzz)]
@@ -146,7 +148,8 @@ def assemble_elements(mats: dict[str, np.ndarray], rotor: Rotor, disc: Discretiz
         raise InputError(rotor.source, "support", "every DOF is held by a support: nothing can move")
     return System(
         M=(M + _point(ndof, md)).tocsr(), G=(G + _point(ndof, gd)).tocsr(),
-        K=(K + _point(ndof, kb)).tocsr(), C=_point(ndof, cb), Me_cos=Me_cos, Me_sin=Me_sin,
+        K=(K + _point(ndof, kb)).tocsr(), C=_point(ndof, cb), Gst=(Gst + _point(ndof, sd)).tocsr(),
+        Me_cos=Me_cos, Me_sin=Me_sin,
         free=free, n_nodes=n_nodes, speed=rotor.speed, disc=disc,
     )  # fmt: skip
 

@@ -40,7 +40,7 @@ class Param:
 class Output:
     """One kernel output: a square matrix on the element DOFs.
 
-    symmetry: "symmetric" or "skew"; group: the global matrix it is summed into."""
+    symmetry: "symmetric", "skew" or "general"; group: the global matrix it is summed into."""
 
     name: str
     symmetry: str
@@ -124,6 +124,7 @@ ELEMENT = ElementSpec(
         Output("Mr", "symmetric", "M", "rotary inertia [kg m^2]"),
         Output("Mphi", "symmetric", "M", "torsional inertia [kg m^2]"),
         Output("G", "skew", "G", "gyroscopic matrix per unit spin speed [kg m^2]"),
+        Output("Gst", "general", "Gst", "spin-acceleration stiffness per unit dW/dt, G = Gst - Gst^T [kg m^2]"),
         Output("Ke", "symmetric", "K", "bending stiffness [N/m]"),
         Output("Ks", "symmetric", "K", "shear stiffness [N/m]"),
         Output("Kphi", "symmetric", "K", "torsional stiffness [N m/rad]"),

@@ -40,7 +40,7 @@ def test_manifest_describes_the_kernel():
     m = read_manifest(generated_dir())
     f = m["function"]
     assert [i["name"] for i in f["inputs"]][:5] == ["E", "G_shear", "rho", "kappa", "l"]
-    assert [o["name"] for o in f["outputs"]] == ["Mt", "Mr", "Mphi", "G", "Ke", "Ks", "Kphi", "Me_cos", "Me_sin"]
+    assert [o["name"] for o in f["outputs"]] == ["Mt", "Mr", "Mphi", "G", "Gst", "Ke", "Ks", "Kphi", "Me_cos", "Me_sin"]
     assert f["operations"]["arithmetic"] > 100
     assert set(m["versions"]) == {"sympy", "casadi"}
     header = (generated_dir() / "symrotor_element.c").read_text()[:3000]

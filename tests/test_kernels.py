@@ -153,3 +153,22 @@ def test_portable_and_native_builds_agree(tmp_path):
         p = _random_params(n, seed=n)
         cas = load_kernel(tier="casadi").evaluate(p)
         np.testing.assert_allclose(load_kernel(tier="c").evaluate(p), cas, rtol=0, atol=1e-12 * np.abs(cas).max())
+
+
+def test_spin_acceleration_stiffness_is_the_gyroscopic_energy_form():
+    """Gst is the matrix of the gyroscopic kinetic energy W e_dot^T Gst e, so G = Gst - Gst^T
+    (random cracked, tapered elements), and for an uncracked element it maps the Y-plane DOFs
+    (v, gamma: gamma interpolated) into the Z-plane rows (w, beta: beta_dot interpolated) only."""
+    p = _random_params(200, seed=11)
+    m = element_batch(p)
+    scale = np.abs(m["G"]).max(axis=(1, 2), keepdims=True)
+    assert np.abs(m["G"] - (m["Gst"] - m["Gst"].transpose(0, 2, 1))).max() <= 1e-12 * scale.max()
+    from symrotor.spec import ELEMENT
+
+    p[:, ELEMENT.index("c")] = 0.0  # uncracked
+    g = element_batch(p)["Gst"]
+    rows, cols = [1, 2, 6, 7], [0, 3, 5, 8]  # (w, beta) and (v, gamma) of both nodes
+    outside = g.copy()
+    outside[:, np.ix_(rows, cols)[0], np.ix_(rows, cols)[1]] = 0.0
+    assert np.abs(outside).max() <= 1e-14 * np.abs(g).max()
+    assert np.abs(g[:, 2, 3]).min() > 0  # beta1 row, gamma1 column: the rotary inertia term

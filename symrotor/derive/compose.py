@@ -70,6 +70,9 @@ def compose(b: Mapping[str, Any], cth: Any, sth: Any, eps: Any, ops: Ops) -> dic
         + tr(n_beta_t) @ b["Mr_u"] @ n_gam_t,
     )
     out["G"] = ghat - tr(ghat)
+    # The gyroscopic kinetic energy is W e_dot^T G^ e (W Ip beta_dot gamma per unit length), so a
+    # varying spin adds dW/dt G^ e to the equations (Lagrange: d/dt dT/de_dot - dT/de).
+    out["Gst"] = ghat
     # Flexural-torsional inertia coupling from the eccentricity eps (docs/derivation.md):
     # T contains rho A eps phi_dot (-v_dot sin Wt + w_dot cos Wt); M(t) = M + 2 (Me_cos cos + Me_sin sin).
     xv = ops.scale(eps, (ops.scale(cth, tr(tn)) @ b["E_c"] - ops.scale(sth, tr(tt)) @ b["E_u"]) @ tphi)

@@ -91,7 +91,9 @@ def build(el: SymbolicElement) -> ElementFunction:
         tr.env[sym] = tr(expr)
     blocks = unflatten([tr(e) for e in reduced], el, _sx_matrix)
     mats = compose(blocks, tr.env[S.cth], tr.env[S.sth], inputs[S.eps], casadi_ops())
-    outs = [mirror(ca.densify(mats[k]), -1.0 if k == "G" else 1.0) for k in OUTPUTS]
+    sign = {"symmetric": 1.0, "skew": -1.0}
+    outs = [mirror(ca.densify(mats[o.name]), sign[o.symmetry]) if o.symmetry in sign else ca.densify(mats[o.name])
+            for o in ELEMENT.outputs]  # fmt: skip
     f = ca.Function(
         FUNCTION_NAME,
         list(inputs.values()),

@@ -61,13 +61,15 @@ def group_sums(mats: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
 class ElementMatrices:
     """Constituent matrices of one element, DOF order [v1 w1 b1 g1 f1 v2 w2 b2 g2 f2].
 
-    M(t) = M + 2 (Me_cos cos(W t) + Me_sin sin(W t)); G is per unit spin speed [kg m^2].
+    M(t) = M + 2 (Me_cos cos(W t) + Me_sin sin(W t)); G is per unit spin speed [kg m^2];
+    Gst per unit spin acceleration (a stiffness dW/dt Gst; G = Gst - Gst^T).
     """
 
     Mt: np.ndarray
     Mr: np.ndarray
     Mphi: np.ndarray
     G: np.ndarray
+    Gst: np.ndarray
     Ke: np.ndarray
     Ks: np.ndarray
     Kphi: np.ndarray

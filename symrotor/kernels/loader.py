@@ -91,8 +91,11 @@ def compiler() -> str | None:
 
 
 # no contraction into FMA: the lane and the scalar code then round identically, so an
-# element's matrices do not depend on its position in a batch (bit for bit)
-PORTABLE_FLAGS = ["-O3", "-fPIC", "-shared", "-fno-math-errno", "-ffp-contract=off"]
+# element's matrices do not depend on its position in a batch (bit for bit). GCC 12's SLP
+# vectorizer fuses add/sub pairs of the scalar code into vfmsubadd even with contraction off
+# (found when the Gst output was added: 1-ulp differences); the lanes are explicit vectors, so
+# switching SLP off costs them nothing.
+PORTABLE_FLAGS = ["-O3", "-fPIC", "-shared", "-fno-math-errno", "-ffp-contract=off", "-fno-tree-slp-vectorize"]
 
 
 def compile_flags() -> list[str]:
