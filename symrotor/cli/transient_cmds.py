@@ -22,8 +22,14 @@ def cmd_response(args) -> int:
         dt = parse_float(args.dt, "--dt", positive=True)
         tol = parse_float(args.tol, "--tol", positive=True)
         watch = tuple(w.strip() for w in args.watch.split(",")) if args.watch else None
+        profile = None
+        if args.speed_profile:
+            from symrotor.transient.speed import SpeedProfile
+
+            p = SpeedProfile.parse(args.speed_profile, t_end)
+            profile = (p.w0, p.w1)
         res = response(rotor, loads, t_end, dt, args.method, args.modes, correction=args.static_correction, tol=tol,
-                       watch=watch, start=args.start)  # fmt: skip
+                       watch=watch, start=args.start, speed_profile=profile)  # fmt: skip
         if args.out:
             with open(out.path("--out"), "w") as f:
                 csv_to(f, res.t, res.columns(), res.displacement.reshape(len(res.t), -1))
@@ -80,6 +86,7 @@ def register(sub) -> None:
     r.add_argument("--t-end", required=True, help="end time [s]")
     r.add_argument("--dt", required=True, help="sampling step [s]")
     r.add_argument("--method", choices=["full", "reduced"], default="full", help="full order or complex modal reduction")
+    r.add_argument("--speed-profile", help="W0:W1 [rad/s]: run-up or coast-down, the spin speed linear over the run")
     r.add_argument("--start", choices=["rest", "static"], default="rest",
                    help="initial state: at rest, or in the static deflection under the constant loads and gravity")
     r.add_argument("--tol", default="0.01", help="reduced: error estimate to reach, in (0, 0.5) (default 0.01)")

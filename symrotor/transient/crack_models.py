@@ -36,6 +36,7 @@ import numpy as np
 from symrotor.assembly import NDN, System, assemble_system, element_free_positions
 from symrotor.model import Rotor
 from symrotor.spec import dof_position
+from symrotor.transient.speed import SpeedProfile
 
 N_SAMPLES = 5  # harmonics 0, 2 theta, 4 theta
 
@@ -71,10 +72,10 @@ class AngleSeries:
 
 
 # The fixed matrices every time-varying matrix is a weighted sum of (`TimeVarying.parts`):
-# M_u, G_u, K_u (all cracks closed up), C, Me_cos, Me_sin, then for each crack its angle series
+# M_u, G_u, K_u (all cracks closed up), C, Me_cos, Me_sin, Gst, then for each crack its angle series
 # dM (5), dG (5), dK (5).
-_MU, _GU, _KU, _C, _ME_COS, _ME_SIN = range(6)
-N_FIXED = 6
+_MU, _GU, _KU, _C, _ME_COS, _ME_SIN, _GST = range(7)
+N_FIXED = 7
 PER_CRACK = 3 * N_SAMPLES
 RESPONSE_DRIVEN = ("switch", "moment")
 
@@ -109,9 +110,14 @@ class TimeVarying:
     basis can project the parts once."""
 
     system: System  # at the rotor's crack angles (t = 0), all cracks open
-    speed: float
+    profile: SpeedProfile
     parts: np.ndarray  # (N_PARTS, n, n)
     cracks: tuple[CrackTerm, ...]
+
+    @property
+    def speed(self) -> float:
+        """The spin speed [rad/s] of a constant profile (its mean otherwise)."""
+        return self.profile.mean
 
     @property
     def C(self) -> np.ndarray:
@@ -129,7 +135,8 @@ class TimeVarying:
     def angles(self, t: np.ndarray) -> np.ndarray:
         """(T, n_cracks) crack angles [rad] at times t [s]."""
         t = np.asarray(t, dtype=float)
-        return np.stack([c.theta0 + (self.speed * t if c.rotating else 0.0 * t) for c in self.cracks], axis=-1) \
+        turn = self.profile.angle(t)
+        return np.stack([c.theta0 + (turn if c.rotating else 0.0 * t) for c in self.cracks], axis=-1) \
             if self.cracks else np.zeros((len(t), 0))
 
     def open_fractions(self, t: float, e: np.ndarray | None) -> np.ndarray:
@@ -161,8 +168,9 @@ class TimeVarying:
         M' is exact: W dM/dtheta from the series for a crack that turns, plus the eccentricity
         terms' derivative."""
         t = np.asarray(times, dtype=float)
-        W = self.speed
-        c, s = np.cos(W * t), np.sin(W * t)
+        W = self.profile.speed(t)  # (T,)
+        turn = self.profile.angle(t)
+        c, s = np.cos(turn), np.sin(turn)
         if fractions is None:
             if self.state_dependent:
                 raise ValueError("a response-driven breathing law needs the open fractions")
@@ -173,12 +181,13 @@ class TimeVarying:
         w[:, 0, _MU], w[:, 1, _GU], w[:, 2, _KU], w[:, 1, _C] = 1.0, W, 1.0, 1.0
         w[:, 0, _ME_COS], w[:, 0, _ME_SIN] = 2 * c, 2 * s
         w[:, 1, _ME_COS], w[:, 1, _ME_SIN] = -2 * W * s, 2 * W * c
+        w[:, 2, _GST] = self.profile.alpha
         th = self.angles(t)
         for i, k in enumerate(self.cracks):
             b = angle_basis(th[:, i]).T  # (T, 5)
-            w[:, 0, k.dM], w[:, 1, k.dG], w[:, 2, k.dK] = b, W * b, fractions[:, i, None] * b
+            w[:, 0, k.dM], w[:, 1, k.dG], w[:, 2, k.dK] = b, W[:, None] * b, fractions[:, i, None] * b
             if k.rotating:
-                w[:, 1, k.dM] = W * angle_basis_derivative(th[:, i]).T
+                w[:, 1, k.dM] = W[:, None] * angle_basis_derivative(th[:, i]).T
         return w
 
     @cached_property
@@ -188,6 +197,12 @@ class TimeVarying:
         m = np.zeros((3, self.n_parts), bool)
         if np.any(self.parts[_ME_COS]) or np.any(self.parts[_ME_SIN]):
             m[:2, [_ME_COS, _ME_SIN]] = True
+        if not self.profile.is_constant:  # W(t) multiplies every gyroscopic part
+            m[1, _GU] = True
+            for k in self.cracks:
+                m[1, k.dG] = True
+                if k.rotating:
+                    m[1, k.dM] = True
         for k in self.cracks:
             if k.rotating:
                 m[0, k.dM] = m[1, k.dG] = m[1, k.dM] = m[2, k.dK] = True
@@ -206,7 +221,7 @@ class TimeVarying:
         to its constant term; M_e averages out; cracks open): the system whose modes span the
         reduced model."""
         w = np.zeros((3, self.n_parts))
-        w[0, _MU], w[1, _GU], w[2, _KU], w[1, _C] = 1.0, self.speed, 1.0, 1.0
+        w[0, _MU], w[1, _GU], w[2, _KU], w[1, _C], w[2, _GST] = 1.0, self.speed, 1.0, 1.0, self.profile.alpha
         for k in self.cracks:
             b = np.eye(N_SAMPLES)[0] if k.rotating else angle_basis(k.theta0)
             w[0, k.dM], w[1, k.dG], w[2, k.dK] = b, self.speed * b, b
@@ -229,21 +244,23 @@ class TimeVarying:
                      for r, (base, (idx, stack)) in enumerate(zip(self.constant, self._stacks, strict=True)))  # fmt: skip
 
 
-def is_time_varying(rotor: Rotor) -> bool:
-    return any(s.eccentricity for s in rotor.shaft) or any(
+def is_time_varying(rotor: Rotor, profile: SpeedProfile | None = None) -> bool:
+    return (profile is not None and not profile.is_constant) or any(s.eccentricity for s in rotor.shaft) or any(
         c.frame == "rotating" or c.model != "open" for c in rotor.crack
     )
 
 
-def time_varying(rotor: Rotor, speed: float) -> TimeVarying:
-    """The uncracked system, and for each crack its change sampled at five angles."""
+def time_varying(rotor: Rotor, speed: float | SpeedProfile) -> TimeVarying:
+    """The uncracked system, and for each crack its change sampled at five angles; `speed`
+    [rad/s] or a speed profile."""
     from dataclasses import replace
 
     base = assemble_system(rotor)  # every crack open at its angle: M_e, C and the free DOFs
     free = base.free
     dense = lambda m: m[free][:, free].toarray()  # noqa: E731
     plain = assemble_system(rotor.with_cracks(()))
-    fixed = [dense(plain.M), dense(plain.G), dense(plain.K), dense(base.C), dense(base.Me_cos), dense(base.Me_sin)]
+    fixed = [dense(plain.M), dense(plain.G), dense(plain.K), dense(base.C), dense(base.Me_cos), dense(base.Me_sin),
+             dense(base.Gst)]  # the cracked elements' Gst changes are small beside their G: kept at the open crack
     terms, series = [], []
     g, b = dof_position("gamma"), dof_position("beta")
     for i, crack in enumerate(rotor.crack):
@@ -257,4 +274,5 @@ def time_varying(rotor: Rotor, speed: float) -> TimeVarying:
         terms.append(CrackTerm(crack.model, crack.frame == "rotating", float(np.deg2rad(crack.angle)), dofs,
                                N_FIXED + PER_CRACK * i))  # fmt: skip
     parts = np.concatenate([np.stack(fixed)] + series) if series else np.stack(fixed)
-    return TimeVarying(base, speed, parts, tuple(terms))
+    profile = speed if isinstance(speed, SpeedProfile) else SpeedProfile.constant(speed)
+    return TimeVarying(base, profile, parts, tuple(terms))

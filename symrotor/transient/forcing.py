@@ -13,6 +13,7 @@ import numpy as np
 from symrotor.assembly import System, dof_index, gravity_load, loaded_index
 from symrotor.model import InputError, Rotor
 from symrotor.model.schema import node_dof
+from symrotor.transient.speed import SpeedProfile
 
 KINDS = ("step", "impulse", "harmonic")
 
@@ -60,6 +61,8 @@ class Forcing:
     harmonics: list[tuple[np.ndarray, float]]
     impulse: np.ndarray
     initial_displacement: np.ndarray | None = None
+    unbalance: tuple[tuple[int, int, float, float], ...] = ()  # (v index, w index, U [kg m], phase [rad]) at varying speed
+    profile: SpeedProfile | None = None
 
     def at(self, t: np.ndarray) -> np.ndarray:
         """Q(t) for times t: (len(t), ndof)."""
@@ -67,21 +70,32 @@ class Forcing:
         out = np.broadcast_to(self.constant, (len(t), len(self.constant))).copy()
         for qh, w in self.harmonics:
             out += np.real(np.exp(1j * w * t)[:, None] * qh[None, :])
+        if self.unbalance:
+            # an unbalance U at angle phi = theta(t) + phase: F = U (W^2 cos phi + a sin phi,
+            # W^2 sin phi - a cos phi), W = theta', a = theta'' (centrifugal and tangential)
+            W2, a, turn = self.profile.speed(t) ** 2, self.profile.alpha, self.profile.angle(t)
+            for iv, iw, U, ph in self.unbalance:
+                c, s = np.cos(turn + ph), np.sin(turn + ph)
+                out[:, iv] += U * (W2 * c + a * s)
+                out[:, iw] += U * (W2 * s - a * c)
         return out
 
     @property
     def max_frequency(self) -> float:
-        return max([w for _, w in self.harmonics], default=0.0)
+        top = self.profile.top if self.unbalance else 0.0
+        return max([w for _, w in self.harmonics] + [top], default=0.0)
 
 
 STARTS = ("rest", "static")
 
 
-def build_forcing(system: System, loads: list[Load], rotor: Rotor, start: str = "rest") -> Forcing:
+def build_forcing(system: System, loads: list[Load], rotor: Rotor, start: str = "rest",
+                  profile: SpeedProfile | None = None) -> Forcing:  # fmt: skip
     """Loads of the command line plus the rotor's weight (`gravity`) and the disks' unbalance
     (a force rotating at the speed). `start`: "rest" (zero displacement and velocity at t = 0)
     or "static" (at rest in the static deflection under the constant loads and the weight, as a
-    rotor sagging in its bearings before it is excited)."""
+    rotor sagging in its bearings before it is excited). With a varying speed `profile` the
+    unbalance follows the shaft's angle, with its tangential part."""
     if start not in STARTS:
         raise InputError("start", start, f"expected one of {', '.join(STARTS)}")
     n = system.ndof
@@ -97,9 +111,13 @@ def build_forcing(system: System, loads: list[Load], rotor: Rotor, start: str = 
             p[i] += ld.amplitude
         else:  # amp sin(w t) = Re(-i amp e^{i w t})
             harm.setdefault(ld.frequency, np.zeros(n, complex))[i] += -1j * ld.amplitude
-    W = rotor.speed
+    W = rotor.speed if profile is None else profile.w0
+    varying = profile is not None and not profile.is_constant
+    turning = []
     for d in rotor.disk:
-        if d.unbalance:
+        if d.unbalance and varying:
+            turning.append((dof_index(d.node, "v"), dof_index(d.node, "w"), d.unbalance, np.deg2rad(d.phase)))
+        elif d.unbalance:
             # F_v = U W^2 cos(W t + ph), F_w = U W^2 sin(W t + ph)
             f = d.unbalance * W * W * np.exp(1j * np.deg2rad(d.phase))
             h = harm.setdefault(W, np.zeros(n, complex))
@@ -110,4 +128,5 @@ def build_forcing(system: System, loads: list[Load], rotor: Rotor, start: str = 
         from symrotor.analysis.static import solve_static
 
         e0 = solve_static(system, q0)
-    return Forcing(q0, sorted(((v, w) for w, v in harm.items()), key=lambda x: x[1]), p, e0)
+    return Forcing(q0, sorted(((v, w) for w, v in harm.items()), key=lambda x: x[1]), p, e0, tuple(turning),
+                   profile if varying else None)  # fmt: skip

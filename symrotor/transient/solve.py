@@ -30,6 +30,7 @@ from symrotor.transient.crack_models import is_time_varying, time_varying
 from symrotor.transient.forcing import Forcing, Load, build_forcing
 from symrotor.transient.lti import full_response, initial_state
 from symrotor.transient.reduce import ModalBasis
+from symrotor.transient.speed import SpeedProfile
 
 
 @dataclass(frozen=True)
@@ -85,7 +86,8 @@ def sample_times(t_end: float, dt: float, ndof: int = 0) -> np.ndarray:
 @limited_blas
 def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: str = "full",
              modes: int | None = None, correction: bool = True, speed: float | None = None,
-             tol: float = DEFAULT_TOL, watch: tuple[str, ...] | None = None, start: str = "rest") -> ResponseResult:  # fmt: skip
+             tol: float = DEFAULT_TOL, watch: tuple[str, ...] | None = None, start: str = "rest",
+             speed_profile: tuple[float, float] | None = None) -> ResponseResult:  # fmt: skip
     """Time response to `loads` on [0, t_end] sampled every dt [s].
 
     method: "full" (exact discretization of the state-space model; Gauss-Legendre steps when the
@@ -94,16 +96,20 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
     `correction`, the truncated modes' static part is added). The estimate watches the response
     groups `watch` ("lateral", "torsion"; default: the groups of the loaded DOFs). `start`:
     "rest", or "static" (in the static deflection under the constant loads and the weight).
+    `speed_profile` (W0, W1) [rad/s]: run-up or coast-down, the spin speed linear over [0, t_end]
+    (symrotor.transient.speed), overriding `speed`.
     """
     if method not in ("full", "reduced"):
         raise InputError("method", method, "expected 'full' or 'reduced'")
     tol = check_tol(tol)
     t = sample_times(t_end, dt, 5 * rotor.n_nodes)
     w = rotor.speed if speed is None else speed
+    profile = SpeedProfile.constant(w) if speed_profile is None else SpeedProfile(*map(float, speed_profile), float(t[-1]))
+    w = profile.w0
     t0 = time.process_time()
     system = assemble_system(rotor)
-    forcing = build_forcing(system, loads, rotor, start)
-    tv_flag = is_time_varying(rotor)
+    forcing = build_forcing(system, loads, rotor, start, profile)
+    tv_flag = is_time_varying(rotor, profile)
     notes: dict = {}
     small = 0 < 2 * len(system.free) <= STABILITY_STATES
     unstable = None
@@ -116,7 +122,7 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
             if "eigenvalues" in notes:
                 unstable = warn_unstable(rotor, w, least_stable(notes.pop("eigenvalues")), notes)
         else:
-            e, vel, kept = _time_varying(rotor, system, forcing, t, w, method, modes, correction, tol, watch, notes)
+            e, vel, kept = _time_varying(rotor, system, forcing, t, profile, method, modes, correction, tol, watch, notes)
     cpu = time.process_time() - t0
     if not np.all(np.isfinite(e)) or np.abs(e).max() > MAX_DISPLACEMENT:
         grow = "" if unstable is None else f" (unstable mode at {unstable[0]:.6g} rad/s, log dec {unstable[1]:.4g})"
@@ -174,13 +180,13 @@ def _time_invariant(system: System, forcing: Forcing, t: np.ndarray, w: float, m
     return red.e, red.v, red.size
 
 
-def _time_varying(rotor: Rotor, system: System, forcing: Forcing, t: np.ndarray, w: float, method: str,
+def _time_varying(rotor: Rotor, system: System, forcing: Forcing, t: np.ndarray, profile: SpeedProfile, method: str,
                   modes: int | None, correction: bool, tol: float, watch, notes: dict) -> tuple[np.ndarray, None, int | None]:  # fmt: skip
     """Gauss-Legendre steps of the time-varying model, full order or projected on an
     error-controlled basis of the mean system's modes: (e, None, kept)."""
     nf = len(system.free)
     dt = float(t[1] - t[0]) if len(t) > 1 else float(t[0])
-    tv = time_varying(rotor, w)
+    tv = time_varying(rotor, profile)
     A0, B0 = pencil(*tv.mean)
     memo: dict = {}
 

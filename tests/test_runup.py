@@ -1,0 +1,84 @@
+"""Run-up and coast-down (`speed_profile`): the equations checked by an independent
+integrator, and the classic transient passage through a critical speed (Lewis 1932: the
+peak comes late on a run-up, early on a coast-down, and below the steady-state peak)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from symrotor.analysis.critical import critical_speeds
+from symrotor.analysis.harmonic import unbalance_response
+from symrotor.assembly import assemble_system, dof_index
+from symrotor.model import InputError, Rotor
+from symrotor.transient import response
+from symrotor.transient.speed import SpeedProfile
+
+U = 1e-4
+
+
+def jeffcott_like(**extra) -> Rotor:
+    d = {"speed": 0.0, "materials": {"steel": {"E": 2.068e11, "rho": 7833.0, "nu": 0.3}},
+         "shaft": [{"length": 1.2, "outer_diameter": [0.04, 0.04], "material": "steel", "n_elements": 6}],
+         "disk": [{"node": 4, "mass": 20.0, "Ip": 0.2, "Id": 0.1, "unbalance": U}],
+         "bearing": [{"node": n, "kyy": 1e8, "kzz": 1e8, "cyy": 200.0, "czz": 200.0} for n in (1, 7)],
+         "support": [{"node": 1, "dofs": ["phi"]}]}  # fmt: skip
+    d.update(extra)
+    return Rotor.from_dict(d)
+
+
+def test_run_up_solves_the_variable_speed_equations():
+    """Against scipy's DOP853 on M e'' + (C + W(t) G) e' + (K + a Gst) e = F(t), with the
+    unbalance force written out here: U (W^2 cos phi + a sin phi, W^2 sin phi - a cos phi)."""
+    rotor = jeffcott_like()
+    w0, w1, T = 50.0, 450.0, 0.2
+    res = response(rotor, [], T, 2e-4, "full", speed_profile=(w0, w1), tol=1e-4)
+    s = assemble_system(rotor)
+    f = s.free
+    M, C, G, K, Gst = (getattr(s, k)[f][:, f].toarray() for k in ("M", "C", "G", "K", "Gst"))
+    a = (w1 - w0) / T
+    iv, iw = (int(np.searchsorted(f, dof_index(4, d))) for d in ("v", "w"))
+    Minv = np.linalg.inv(M)
+    n = len(f)
+
+    def rhs(t, x):
+        e, v = x[:n], x[n:]
+        W, phi = w0 + a * t, w0 * t + 0.5 * a * t * t
+        F = np.zeros(n)
+        F[iv] = U * (W * W * np.cos(phi) + a * np.sin(phi))
+        F[iw] = U * (W * W * np.sin(phi) - a * np.cos(phi))
+        return np.concatenate([v, Minv @ (F - (C + W * G) @ v - (K + a * Gst) @ e)])
+
+    ref = solve_ivp(rhs, (0, T), np.zeros(2 * n), method="DOP853", t_eval=res.t, rtol=1e-10, atol=1e-16)
+    for dof, i in (("v", iv), ("w", iw)):
+        err = np.linalg.norm(res.series(4, dof) - ref.y[i]) / np.linalg.norm(ref.y[i])
+        assert err < 1e-4, (dof, err)
+
+
+def test_constant_profile_is_the_constant_speed_response():
+    rotor = jeffcott_like(speed=300.0)
+    a = response(rotor, [], 0.05, 2e-4, "full")
+    b = response(rotor, [], 0.05, 2e-4, "full", speed_profile=(300.0, 300.0))
+    np.testing.assert_allclose(b.series(4, "v"), a.series(4, "v"), rtol=0, atol=1e-12 * np.abs(a.series(4, "v")).max())
+
+
+def test_passage_through_the_critical_speed():
+    rotor = jeffcott_like()
+    crit = next(c.speed for c in critical_speeds(rotor, max_speed=400.0) if c.whirl == "forward")
+    steady = unbalance_response(rotor, np.linspace(0.9 * crit, 1.1 * crit, 81), [4])
+    steady_peak = steady.amplitude(4, "v").max()
+    T, top = 1.0, 2.2 * crit
+    for w0, w1, late in ((0.0, top, True), (top, 0.0, False)):
+        res = response(rotor, [], T, 2e-4, "full", speed_profile=(w0, w1))
+        v = np.abs(res.series(4, "v"))
+        at = w0 + (w1 - w0) * res.t[np.argmax(v)] / T
+        assert (at > crit) if late else (at < crit), (w0, w1, at, crit)
+        assert v.max() < steady_peak
+
+
+def test_bad_profile():
+    with pytest.raises(InputError, match="W0:W1"):
+        SpeedProfile.parse("fast", 1.0)
+    with pytest.raises(InputError, match="physical range"):
+        SpeedProfile.parse("0:1e9", 1.0)
