@@ -247,3 +247,20 @@ def spectrum_figure(freq: np.ndarray, amp: np.ndarray, speed: float, orders, tit
     ax.set_title(title)
     ax.grid(alpha=0.3, which="both")
     return fig
+
+
+def periodic_figure(sweep, title: str = "Periodic steady state"):
+    """Order amplitudes (v) against spin speed, unstable speeds shaded."""
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for k in range(1, sweep.n_orders + 1):
+        ax.semilogy(sweep.speeds, np.maximum(sweep.amplitude(k, "v"), 1e-300), "-o", ms=3, label=f"{k}X (v)")
+    unstable = np.array([s.max_multiplier > 1 + 1e-6 for s in sweep.states])
+    for w, bad in zip(sweep.speeds, unstable, strict=True):
+        if bad:
+            ax.axvline(w, color="firebrick", alpha=0.15, lw=4)
+    ax.set_xlabel("spin speed [rad/s]")
+    ax.set_ylabel(f"amplitude at node {sweep.node} [m] (0-peak)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    return fig

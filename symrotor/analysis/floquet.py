@@ -16,6 +16,7 @@ nonlinear; it has no monodromy matrix and is refused (use `periodic`).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -30,20 +31,35 @@ STABLE_MARGIN = 1e-6  # |mu| <= 1 + this counts as stable (an undamped mode sits
 MAX_STEPS = 4096
 
 
-def _step_matrix(tv: TimeVarying, t: float, h: float) -> np.ndarray:
-    """The Gauss-Legendre step x+ = Phi x of the free motion on [t, t + h]."""
+def stage_system(tv: TimeVarying, t0: float, h: float, e: np.ndarray | None = None,
+                 force: Callable[[float], np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """One Gauss-Legendre step of P x' = Q x + r on [t0, t0 + h], x = [e; e'], P = diag(I, M),
+    Q = [[0, I], [-K, -Cs]], r = [0; F]: (big, [Q1; Q2], [r1; r2]) with the stage slopes
+    k = big^-1 ([Q1; Q2] x + [r1; r2]) and x+ = x + h/2 (k1 + k2). `e`: the displacements the
+    response-driven breathing sees; `force(t)`: the free-DOF load (None: free motion)."""
     n = len(tv.C)
     (a11, a12), (a21, a22) = GAUSS_A
+    Z, I = np.zeros((n, n)), np.eye(n)
     stages = []
     for c in GAUSS_C:
-        M, Cs, K = tv.matrices(t + c * h)
-        P = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
-        Q = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -Cs]])
-        stages.append((P, Q))
-    (P1, Q1), (P2, Q2) = stages
+        M, Cs, K = tv.matrices(t0 + c * h, e)
+        r = np.zeros(2 * n)
+        if force is not None:
+            r[n:] = force(t0 + c * h)
+        stages.append((np.block([[I, Z], [Z, M]]), np.block([[Z, I], [-K, -Cs]]), r))
+    (P1, Q1, r1), (P2, Q2, r2) = stages
     big = np.block([[P1 - h * a11 * Q1, -h * a12 * Q1], [-h * a21 * Q2, P2 - h * a22 * Q2]])
-    X = np.linalg.solve(big, np.vstack([Q1, Q2]))
-    return np.eye(2 * n) + 0.5 * h * (X[: 2 * n] + X[2 * n :])
+    return big, np.vstack([Q1, Q2]), np.concatenate([r1, r2])
+
+
+def affine_step(tv: TimeVarying, t0: float, h: float, e: np.ndarray | None = None,
+                force: Callable[[float], np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The step as an affine map x+ = S x + s."""
+    big, Q, r = stage_system(tv, t0, h, e, force)
+    m = len(r) // 2
+    X = np.linalg.solve(big, np.column_stack([Q, r]))
+    half = 0.5 * h * (X[:m] + X[m:])
+    return np.eye(m) + half[:, :m], half[:, m]
 
 
 def monodromy(tv: TimeVarying, steps: int) -> np.ndarray:
@@ -52,7 +68,7 @@ def monodromy(tv: TimeVarying, steps: int) -> np.ndarray:
     h = T / steps
     Phi = np.eye(2 * len(tv.C))
     for j in range(steps):
-        Phi = _step_matrix(tv, j * h, h) @ Phi
+        Phi = affine_step(tv, j * h, h)[0] @ Phi
     return Phi
 
 

@@ -44,7 +44,8 @@ def orders(t: np.ndarray, x: np.ndarray, speed: float, n_orders: int = 3, revolu
         raise InputError("speed", f"{speed:g}", f"the record ({t[-1] - t[0]:.3g} s) is shorter than one revolution "
                          f"({period:.3g} s)")  # fmt: skip
     n_rev = min(whole, 50) if revolutions is None else min(int(revolutions), whole)
-    keep = t >= t[-1] - n_rev * period - 1e-12
+    dt = float(t[1] - t[0])
+    keep = t > t[-1] - n_rev * period + 0.5 * dt  # one end only: both ends would count a sample twice
     tt, xx = t[keep], x[keep]
     if len(tt) < 4 * n_orders + 2:
         raise InputError("speed", f"{speed:g}", f"{len(tt)} samples per {n_rev} revolutions cannot resolve order {n_orders}")

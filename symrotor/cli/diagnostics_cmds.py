@@ -50,6 +50,39 @@ def cmd_stability(args) -> int:
     return 0
 
 
+MAX_PERIODIC = 500  # speeds in one periodic sweep
+
+
+def cmd_periodic(args) -> int:
+    from symrotor.analysis.periodic import periodic
+
+    rotor = load(args.rotor)
+    with outputs(args, [args.rotor], ("plot",)) as out:
+        speeds = parse_range(args.speeds, "--speeds", max_n=MAX_PERIODIC)
+        if np.any(speeds <= 0):
+            raise InputError("--speeds", args.speeds, "spin speeds must be > 0: the range may not reach or cross zero")
+        if not 1 <= args.harmonics <= 8:
+            raise InputError("--harmonics", str(args.harmonics), "must be in 1..8")
+        node = args.node if args.node is not None else rotor.n_nodes // 2 + 1
+        if not 1 <= node <= rotor.n_nodes:
+            raise InputError("--node", str(node), f"node {node} does not exist (nodes 1..{rotor.n_nodes})")
+        sweep = periodic(rotor, speeds, node, args.harmonics, progress=not args.json)
+        if args.plot:
+            from symrotor.plots import periodic_figure
+
+            save_plot(out, "--plot", periodic_figure(sweep, f"{title_name(args.rotor)}: periodic steady state"))
+        out.commit()
+    doc = sweep.as_json()
+    if args.json:
+        emit(doc)
+        return 0
+    for i, w in enumerate(sweep.speeds):
+        amps = "  ".join(f"{k}X {sweep.amplitude(k)[i]:.4e}" for k in range(1, sweep.n_orders + 1))
+        flag = "" if doc["converged"][i] else "  NOT CONVERGED"
+        print(f"{w:10.2f} rad/s  {amps}  max|mu| {doc['max_floquet_multiplier'][i]:.6f}{flag}")
+    return 0
+
+
 def _channel(args, t, channels, data, dof: str) -> np.ndarray:
     from symrotor.io import channel_name
 
@@ -123,6 +156,16 @@ def register(sub) -> None:
     s.add_argument("--plot", help="PNG: largest multiplier over speed (a map over depth with --depths)")
     s.add_argument("--json", action="store_true", help="print one JSON document")
     s.set_defaults(func=cmd_stability)
+
+    h = sub.add_parser("periodic", help="periodic steady states under weight and unbalance (1X, 2X, 3X), with stability",
+                       epilog="example: symrotor periodic ROTOR.toml --speeds 200:400:41 --harmonics 3 --node 4 --plot p.png")
+    h.add_argument("rotor", help="rotor TOML file (gravity, unbalance, breathing or turning cracks)")
+    h.add_argument("--speeds", required=True, help="START:STOP:N [rad/s], > 0")
+    h.add_argument("--harmonics", type=int, default=3, help="orders reported, 1..8 (default 3)")
+    h.add_argument("--node", type=int, help="node reported (default: mid-span)")
+    h.add_argument("--plot", help="PNG: order amplitudes over speed, unstable speeds shaded")
+    h.add_argument("--json", action="store_true", help="print one JSON document")
+    h.set_defaults(func=cmd_periodic)
 
     p = sub.add_parser("spectrum", help="1X, 2X, 3X amplitude and phase of a response, and its spectrum",
                        epilog="example: symrotor spectrum r.csv --node 13 --dof v --speed 1000 --plot s.png")

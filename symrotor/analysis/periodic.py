@@ -1,0 +1,193 @@
+"""Periodic steady states of the rotor under its weight and unbalance, with their stability.
+
+At a constant spin speed W every coefficient and load has the period T = 2 pi / W (turning
+cracks, breathing with the angle, eccentricity, unbalance; the weight is constant), so the
+steady state is the periodic solution x(t + T) = x(t). Over one period, m Gauss-Legendre steps
+of the linear system map x(0) affinely: x(T) = Phi x(0) + g, where Phi is the monodromy matrix
+(`floquet`). The periodic solution starts at x0 = (I - Phi)^-1 g, exactly (shooting, one
+sweep), and the Floquet multipliers (eigenvalues of Phi) say whether it is stable.
+
+Breathing that follows the response (`switch`, `moment`) makes the system nonlinear: then the
+open fractions along the orbit are fixed from the previous iterate, the affine map is built
+for them and x0 solved again, until the orbit repeats (a Picard iteration on the breathing
+pattern; `converged` and `residual` are reported per speed, never silently). The multipliers
+are then those of the system with the converged pattern frozen.
+
+With a response-driven law the breathing is taken at each step's start, so the orbit is first
+order in the step (3e-4 between 128 and 256 steps per period on the moment law); the steps are
+capped at MAX_STEPS_RESPONSE_DRIVEN there.
+
+The orders (1X, 2X, ...) are the discrete Fourier coefficients of the orbit sampled at the m
+step points of one period: exact for the orders below m / 2. m doubles until the largest order
+amplitude changes by less than `tol`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from symrotor.analysis.floquet import affine_step, stage_system
+from symrotor.assembly import assemble_system
+from symrotor.model import InputError, Rotor
+from symrotor.spec import DOF_NAMES, NDN
+from symrotor.threads import limited_blas
+from symrotor.transient.crack_models import TimeVarying, time_varying
+from symrotor.transient.forcing import Forcing, build_forcing
+
+MAX_PICARD = 40
+MAX_STEPS = 2048
+MAX_STEPS_RESPONSE_DRIVEN = 256  # the breathing is taken at each step's start (first order in h):
+# measured 3e-4 between 128 and 256 steps on the moment law, at 2 s per doubling
+
+
+def affine_period(tv: TimeVarying, forcing: Forcing, steps: int, orbit: np.ndarray | None = None):
+    """(Phi, g): x(T) = Phi x(0) + g over one period by `steps` Gauss-Legendre steps; the
+    response-driven breathing is evaluated on `orbit` (displacements at the step starts,
+    (steps, n)) when given."""
+    n = len(tv.C)
+    h = 2 * np.pi / abs(tv.speed) / steps
+    force = _free_force(tv, forcing)
+    Phi, g = np.eye(2 * n), np.zeros(2 * n)
+    for j in range(steps):
+        S, s = affine_step(tv, j * h, h, None if orbit is None else orbit[j], force)
+        Phi, g = S @ Phi, S @ g + s
+    return Phi, g
+
+
+def _free_force(tv: TimeVarying, forcing: Forcing):
+    free = tv.system.free
+    return lambda t: forcing.at(np.array([t]))[0][free]
+
+
+def _orbit(tv: TimeVarying, forcing: Forcing, x0: np.ndarray, steps: int, orbit: np.ndarray | None) -> np.ndarray:
+    """States (steps + 1, 2n) at the step starts of one period from x0 (the steps of
+    affine_period; breathing on `orbit`, or on the states themselves when None)."""
+    n = len(tv.C)
+    h = 2 * np.pi / abs(tv.speed) / steps
+    force = _free_force(tv, forcing)
+    out = np.empty((steps + 1, 2 * n))
+    out[0] = x = x0
+    for j in range(steps):
+        big, Q, r = stage_system(tv, j * h, h, x[:n] if orbit is None else orbit[j], force)
+        k = np.linalg.solve(big, Q @ x + r)
+        x = x + 0.5 * h * (k[: 2 * n] + k[2 * n :])
+        out[j + 1] = x
+    return out
+
+
+@dataclass(frozen=True)
+class PeriodicState:
+    speed: float  # rad/s
+    orbit: np.ndarray  # (steps, n_free) displacements at the step starts of one period
+    free: np.ndarray
+    n_nodes: int
+    multipliers: np.ndarray
+    steps: int
+    converged: bool
+    residual: float  # |x(T) - x(0)| / |x(0)| of the returned orbit
+
+    def harmonic(self, node: int, dof: str, order: int) -> complex:
+        """Complex amplitude A e^{i phase} of order k at (node, dof): x ~ A cos(k W t + phase)."""
+        i = NDN * (node - 1) + DOF_NAMES.index(dof)
+        k = int(np.searchsorted(self.free, i))
+        if k >= len(self.free) or self.free[k] != i:
+            return 0j
+        c = np.fft.rfft(self.orbit[:, k]) / len(self.orbit)
+        return 2 * c[order] if order > 0 else c[0]
+
+    @property
+    def max_multiplier(self) -> float:
+        return float(np.abs(self.multipliers).max())
+
+
+def periodic_state(rotor: Rotor, speed: float, tol: float = 1e-5, steps: int = 64, n_orders: int = 3) -> PeriodicState:
+    """The periodic steady state at `speed` [rad/s] (> 0) under the rotor's weight and unbalance;
+    the steps per period double until the orders 1..n_orders (every DOF) change by at most
+    `tol` relative to the largest."""
+    if not (np.isfinite(speed) and speed > 0):
+        raise InputError("speeds", f"{speed:g}", "periodic steady states need spin speeds > 0")
+    r = _at_speed(rotor, speed)
+    tv = time_varying(r, speed)
+    system = assemble_system(r)
+    forcing = build_forcing(system, [], r)
+    n = len(system.free)
+    prev = None
+    while True:
+        state = _solve(tv, forcing, steps, n, system.n_nodes)
+        z = np.fft.rfft(state.orbit, axis=0)[1 : n_orders + 1] / len(state.orbit)
+        cap = MAX_STEPS_RESPONSE_DRIVEN if tv.state_dependent else MAX_STEPS
+        mean = np.abs(state.orbit.mean(axis=0)).max()
+        scale = max(np.abs(z).max(), 1e-9 * mean, 1e-300)  # no orders at all (a system that does not vary): round-off
+        if prev is not None and np.abs(z - prev).max() <= tol * scale or steps >= cap:
+            return state
+        prev, steps = z, 2 * steps
+
+
+def _at_speed(rotor: Rotor, speed: float) -> Rotor:
+    from dataclasses import replace
+
+    return replace(rotor, speed=float(speed))
+
+
+def _solve(tv: TimeVarying, forcing: Forcing, steps: int, n: int, n_nodes: int) -> PeriodicState:
+    orbit_e = None
+    converged, residual = True, 0.0
+    for _ in range(MAX_PICARD if tv.state_dependent else 1):
+        Phi, g = affine_period(tv, forcing, steps, orbit_e)
+        x0 = np.linalg.solve(np.eye(2 * n) - Phi, g)
+        states = _orbit(tv, forcing, x0, steps, orbit_e)
+        if not tv.state_dependent:
+            break
+        new = states[:-1, :n]
+        change = np.linalg.norm(new - orbit_e) / max(np.linalg.norm(new), 1e-300) if orbit_e is not None else np.inf
+        orbit_e = new
+        if change <= 1e-10:
+            break
+    else:
+        converged = False
+    if tv.state_dependent:  # the orbit from the converged pattern, breathing on its own response
+        states = _orbit(tv, forcing, x0, steps, None)
+    residual = float(np.linalg.norm(states[-1] - states[0]) / max(np.linalg.norm(states[0]), 1e-300))
+    converged = converged and residual <= 1e-6
+    return PeriodicState(float(tv.speed), states[:-1, :n], tv.system.free, n_nodes, np.linalg.eigvals(Phi), steps,
+                         converged, residual)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class PeriodicSweep:
+    speeds: np.ndarray
+    states: list[PeriodicState]
+    node: int
+    n_orders: int
+
+    def as_json(self) -> dict:
+        orders = []
+        for k in range(1, self.n_orders + 1):
+            for dof in ("v", "w"):
+                z = np.array([s.harmonic(self.node, dof, k) for s in self.states])
+                orders.append({"order": k, "node": self.node, "dof": dof, "amplitude": np.abs(z).tolist(),
+                               "phase_deg": np.degrees(np.angle(z)).tolist()})  # fmt: skip
+        return {"speed": self.speeds.tolist(), "orders": orders,
+                "stable": [bool(s.max_multiplier <= 1 + 1e-6) for s in self.states],
+                "max_floquet_multiplier": [s.max_multiplier for s in self.states],
+                "converged": [s.converged for s in self.states], "residual": [s.residual for s in self.states]}  # fmt: skip
+
+    def amplitude(self, order: int, dof: str = "v") -> np.ndarray:
+        return np.abs([s.harmonic(self.node, dof, order) for s in self.states])
+
+
+@limited_blas
+def periodic(rotor: Rotor, speeds: np.ndarray, node: int, n_orders: int = 3, progress: bool = False) -> PeriodicSweep:
+    """Periodic steady states over `speeds` [rad/s], orders 1..n_orders at `node`."""
+    from tqdm import tqdm
+
+    speeds = np.asarray(speeds, dtype=float)
+    if np.any(speeds <= 0):
+        raise InputError("speeds", f"{speeds.min():g}", "periodic steady states need spin speeds > 0 (no zero crossing)")
+    if n_orders < 1:
+        raise InputError("harmonics", str(n_orders), "must be >= 1")
+    states = [periodic_state(rotor, float(w), steps=max(64, 8 * n_orders), n_orders=n_orders)
+              for w in tqdm(speeds, desc="periodic", unit="speed", disable=not progress, leave=False)]  # fmt: skip
+    return PeriodicSweep(speeds, states, node, n_orders)

@@ -1,0 +1,89 @@
+"""Periodic steady states (shooting over one period) against long time integration, and the
+weight-dominated breathing crack's signature: 2X peaks at half the first critical speed and
+grows with the crack."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from symrotor.analysis.modal import modal
+from symrotor.analysis.periodic import periodic, periodic_state
+from symrotor.analysis.spectrum import orders
+from symrotor.model import Rotor
+from symrotor.model.schema import dumps
+from symrotor.transient import response
+from symrotor.verify import ss_shaft
+
+
+def rotor(depth=0.4, law="cosine", frame="rotating", W=150.0, unbalance=0.0) -> Rotor:
+    d = ss_shaft(6).to_dict()
+    d["crack"] = [{"x": 0.635, "depth": depth, "frame": frame, "model": law}]
+    d["speed"], d["gravity"] = W, [-9.81, 0.0]
+    d["support"] = [{"node": 1, "dofs": ["phi"]}]
+    d["bearing"] = [{"node": n, "kyy": 2e7, "kzz": 2e7, "cyy": 2e4, "czz": 2e4} for n in (1, 7)]
+    if unbalance:
+        d["disk"] = [{"node": 4, "mass": 1.0, "Ip": 0.0, "Id": 0.0, "unbalance": unbalance}]
+    return Rotor.from_dict(d)
+
+
+@pytest.mark.parametrize("law,unbalance", [("cosine", 0.0), ("cosine", 2e-5)])
+def test_periodic_state_equals_long_time_integration(law, unbalance):
+    W = 150.0
+    r = rotor(law=law, W=W, unbalance=unbalance)
+    st = periodic_state(r, W, tol=1e-6)
+    assert st.converged and st.residual < 1e-6
+    res = response(r, [], 15 * 2 * np.pi / W, 2 * np.pi / W / 64, "full", start="static", tol=1e-6)  # zeta 0.13: settled
+    o = orders(res.t, res.series(4, "v"), W, 3, revolutions=5)
+    ours = np.abs([st.harmonic(4, "v", k) for k in (1, 2, 3)])
+    np.testing.assert_allclose(ours, o.amplitude, rtol=1e-4)
+
+
+def test_response_driven_breathing_converges_to_its_own_pattern():
+    """The moment law breathes with the orbit it produces: the Picard iteration on the pattern
+    must close the orbit, and its 2X must differ from the angle-driven law's (the unbalance
+    turns the bending moment away from the weight's)."""
+    W = 150.0
+    st = periodic_state(rotor(law="moment", unbalance=2e-5), W)
+    assert st.converged and st.residual < 1e-6 and st.steps <= 256
+    cos = periodic_state(rotor(law="cosine", unbalance=2e-5), W)
+    a, b = abs(st.harmonic(4, "v", 2)), abs(cos.harmonic(4, "v", 2))
+    assert abs(a - b) > 1e-3 * b
+
+
+def test_an_open_crack_that_does_not_turn_gives_no_orders_under_weight():
+    st = periodic_state(rotor(frame="inertial", law="open"), 150.0)
+    sag = abs(st.harmonic(4, "v", 0))
+    assert sag > 0 and max(abs(st.harmonic(4, "v", k)) for k in (1, 2, 3)) < 1e-10 * sag
+
+
+def test_weight_dominated_breathing_2x_peaks_at_half_the_critical_speed_and_grows_with_depth():
+    w1 = next(m.frequency for m in modal(rotor(), 0.0).modes if m.whirl != "torsional")
+    speeds = np.linspace(0.44, 0.56, 7) * w1
+    peaks = []
+    for depth in (0.25, 0.4):
+        a2 = periodic(rotor(depth=depth), speeds, 4).amplitude(2)
+        at = speeds[int(np.argmax(a2))] / w1
+        assert abs(at - 0.5) <= 0.03, (depth, at)  # within a few percent of half the first critical
+        peaks.append(a2.max())
+    assert peaks[1] > 1.5 * peaks[0]
+
+
+def test_cli_periodic(tmp_path):
+    path = tmp_path / "r.toml"
+    path.write_text(dumps(rotor()))
+    run = lambda *a: subprocess.run([sys.executable, "-m", "symrotor.cli", *a], capture_output=True, text=True)  # noqa: E731
+    p = run("periodic", str(path), "--speeds", "200:300:3", "--harmonics", "3", "--node", "4", "--json",
+            "--plot", str(tmp_path / "p.png"))  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    doc = json.loads(p.stdout)
+    assert len(doc["speed"]) == 3 and {o["order"] for o in doc["orders"]} == {1, 2, 3} and all(doc["converged"])
+    assert len(doc["stable"]) == len(doc["max_floquet_multiplier"]) == 3
+    for args, key in ((["--speeds", "-100:100:5"], "--speeds"), (["--speeds", "100:200:3", "--harmonics", "0"], "--harmonics"),
+                      (["--speeds", "100:200:3", "--node", "99"], "--node")):  # fmt: skip
+        p = run("periodic", str(path), *args)
+        assert p.returncode == 2 and key in p.stderr and len(p.stderr.strip().splitlines()) == 1
