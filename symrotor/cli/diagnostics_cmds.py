@@ -22,14 +22,21 @@ def _depths(text: str | None) -> np.ndarray | None:
     return d
 
 
+def positive_speeds(text: str, max_n: int) -> np.ndarray:
+    """--speeds START:STOP:N for a periodic analysis (period 2 pi / W): every speed > 0."""
+    speeds = parse_range(text, "--speeds", max_n=max_n)
+    if np.any(speeds <= 0):
+        raise InputError("--speeds", text, "spin speeds must be > 0 (the period is 2 pi / W): the range may not reach "
+                         "or cross zero")  # fmt: skip
+    return speeds
+
+
 def cmd_stability(args) -> int:
     from symrotor.analysis.floquet import stability
 
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot",)) as out:
-        speeds = parse_range(args.speeds, "--speeds", max_n=MAX_FLOQUET)
-        if np.any(speeds <= 0):
-            raise InputError("--speeds", args.speeds, "spin speeds must be > 0 (the period is 2 pi / W)")
+        speeds = positive_speeds(args.speeds, MAX_FLOQUET)
         depths = _depths(args.depths)
         if len(speeds) * (1 if depths is None else len(depths)) > MAX_FLOQUET:
             raise InputError("--depths", args.depths, f"at most {MAX_FLOQUET} speed-depth points in one chart")
@@ -58,9 +65,7 @@ def cmd_periodic(args) -> int:
 
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot",)) as out:
-        speeds = parse_range(args.speeds, "--speeds", max_n=MAX_PERIODIC)
-        if np.any(speeds <= 0):
-            raise InputError("--speeds", args.speeds, "spin speeds must be > 0: the range may not reach or cross zero")
+        speeds = positive_speeds(args.speeds, MAX_PERIODIC)
         if not 1 <= args.harmonics <= 8:
             raise InputError("--harmonics", str(args.harmonics), "must be in 1..8")
         node = args.node if args.node is not None else rotor.n_nodes // 2 + 1
