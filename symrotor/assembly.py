@@ -154,8 +154,33 @@ def assemble_elements(mats: dict[str, np.ndarray], rotor: Rotor, disc: Discretiz
     )  # fmt: skip
 
 
+ASSEMBLY_BYTES_PER_ELEMENT = 16_000  # measured peak: 3.2 GB for 200 000 elements (dense kernel output, COO, CSR)
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available now (Linux MemAvailable), or None when unknown."""
+    try:
+        for line in open("/proc/meminfo"):
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except OSError:
+        return None
+    return None
+
+
+def check_memory(rotor: Rotor, available: int | None = None) -> None:
+    """InputError (key `shaft`) when assembling the rotor would need more memory than is free."""
+    need = rotor.n_elements * ASSEMBLY_BYTES_PER_ELEMENT
+    free = available_memory() if available is None else available
+    if free is not None and need > 0.8 * free:
+        raise InputError(rotor.source, "shaft", f"{rotor.n_elements} elements need about {need / 1024**3:.1f} GiB to "
+                         f"assemble; {free / 1024**3:.1f} GiB are free: use fewer elements (n_elements)")  # fmt: skip
+
+
 def assemble_system(rotor: Rotor, crack_angle_offset: float = 0.0) -> System:
     """Assemble the rotor; `crack_angle_offset` [deg] turns every crack (rotating-crack models)."""
+    if rotor.n_elements > 50_000:
+        check_memory(rotor)
     disc = discretize(rotor)
     params = disc.params
     if crack_angle_offset and disc.crack_element:

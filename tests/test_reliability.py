@@ -283,3 +283,16 @@ def test_contract_fuzzer(tmp_path_factory, capsys, mutations, command):
         assert len(errors) == 1 and errors[0].startswith("symrotor: error: "), errors
     assert r.read_bytes() == before
     assert sorted(p.name for p in folder.iterdir()) in (["r.toml"], ["o.csv", "r.toml"])
+
+
+def test_assembly_refuses_what_does_not_fit_in_memory():
+    """Estimated before the work (16 kB per element, measured), named by the key to change."""
+    from symrotor.assembly import check_memory
+    from symrotor.model import InputError
+    from symrotor.verify import ss_shaft
+
+    rotor = ss_shaft(1_000_000)
+    with pytest.raises(InputError, match="n_elements") as err:
+        check_memory(rotor, available=8 * 1024**3)
+    assert "GiB" in str(err.value) and err.value.key == "shaft"
+    check_memory(ss_shaft(1000), available=8 * 1024**3)  # small models pass
