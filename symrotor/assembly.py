@@ -125,10 +125,15 @@ def _point(ndof: int, entries: list[tuple[int, int, float]]) -> sps.csr_matrix:
     return sps.csr_matrix((v, (r, c)), shape=(ndof, ndof))
 
 
+ROTARY = ("Mr", "G", "Gst")  # the element outputs of the sections' rotary inertia
+
+
 def assemble_elements(mats: dict[str, np.ndarray], rotor: Rotor, disc: Discretization) -> System:
     """Global system from evaluated element matrices plus disks, bearings and supports."""
     n_nodes = disc.n_elements + 1
     ndof = NDN * n_nodes
+    if disc.no_rotary is not None and disc.no_rotary.any():  # Euler-Bernoulli elements: no rotary inertia
+        mats = {k: (np.where(disc.no_rotary[:, None, None], 0.0, v) if k in ROTARY else v) for k, v in mats.items()}
     g = {k: scatter(v, ndof) for k, v in group_sums(mats).items()}
     M, K, G, Gst, Me_cos, Me_sin = g["M"], g["K"], g["G"], g["Gst"], g["Me_cos"], g["Me_sin"]
     md, gd, sd, kb, cb = [], [], [], [], []

@@ -114,3 +114,32 @@ def test_recompute_with_ross(tmp_path):
     (old,) = [s["modes"] for s in stored["speeds"] if s["speed"] == 2000.0]
     for a, b in zip(fresh, old, strict=True):
         assert a["frequency"] == pytest.approx(b["frequency"], rel=1e-9)
+
+
+@pytest.mark.parametrize("beam", ["rayleigh", "euler-bernoulli"])
+def test_beam_theories_against_their_closed_forms(beam):
+    """Simply supported shaft, 24 elements: Euler-Bernoulli w = k^2 sqrt(EI / rho A), k = n pi / L;
+    Rayleigh (rotary inertia, no shear) the same over sqrt(1 + k^2 I / A). Both from the one
+    Timoshenko derivation (shear-rigid limit; rotary inertia dropped for Euler-Bernoulli)."""
+    from symrotor.model import Rotor
+
+    d = ss_shaft(24).to_dict()
+    d["shaft"][0]["beam"] = beam
+    rotor = Rotor.from_dict(d)
+    assert Rotor.from_dict(rotor.to_dict()).shaft[0].beam == beam
+    area, inertia = np.pi * D**2 / 4, np.pi * D**4 / 64
+    for n, f in enumerate([m.frequency for m in bending(modal(rotor))][0::2][:3], 1):
+        k = n * np.pi / L
+        ref = k * k * np.sqrt(E * inertia / (RHO * area))
+        if beam == "rayleigh":
+            ref /= np.sqrt(1 + k * k * inertia / area)
+        assert f == pytest.approx(ref, rel=5e-5)
+
+
+def test_unknown_beam_theory():
+    from symrotor.model import InputError, Rotor
+
+    d = ss_shaft(4).to_dict()
+    d["shaft"][0]["beam"] = "euler"
+    with pytest.raises(InputError, match="shaft\[0\].beam: unknown beam theory 'euler'; expected one of"):
+        Rotor.from_dict(d)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from symrotor.compliance import crack_compliance
-from symrotor.kernels.api import element_params
+from symrotor.kernels.api import element_params, shear_coefficient
 from symrotor.model.errors import InputError
 from symrotor.model.schema import Rotor
 
@@ -25,6 +25,7 @@ class Discretization:
     outer: np.ndarray  # (n_el, 2) outer diameters [m]
     crack_element: tuple[int, ...]
     crack_c: tuple[float, ...]
+    no_rotary: np.ndarray | None = None  # (n_el,) True: Euler-Bernoulli element (no rotary inertia)
 
     @property
     def n_elements(self) -> int:
@@ -37,9 +38,16 @@ class Discretization:
         return float(self.outer[e, 0] + s * (self.outer[e, 1] - self.outer[e, 0]))
 
 
+# Beam theories from the one Timoshenko derivation: "rayleigh" takes the shear coefficient
+# times NO_SHEAR (phi = 12 EI / (kappa G A l^2) -> 1e-12 phi: the shear-rigid limit of the same
+# polynomials, 1e-12 relative); "euler-bernoulli" also drops the rotary inertia (and with it the
+# gyroscopic matrices) of its elements at assembly. Disks keep theirs.
+NO_SHEAR = 1e12
+
+
 def discretize(rotor: Rotor) -> Discretization:
     """Element parameter rows for the kernel, with each crack in its element."""
-    rows: dict[str, list] = {k: [] for k in ("E", "G", "rho", "l", "do", "di", "eps")}
+    rows: dict[str, list] = {k: [] for k in ("E", "G", "rho", "l", "do", "di", "eps", "shear")}
     x0 = 0.0
     nodes = [0.0]
     for seg in rotor.shaft:
@@ -56,6 +64,7 @@ def discretize(rotor: Rotor) -> Discretization:
             rows["do"].append((do[k], do[k + 1]))
             rows["di"].append((di[k], di[k + 1]))
             rows["eps"].append(seg.eccentricity)
+            rows["shear"].append(seg.beam == "timoshenko")
         nodes += list(x0 + seg.length * s[1:])
         x0 += seg.length
     nodes_a = np.array(nodes)
@@ -78,8 +87,10 @@ def discretize(rotor: Rotor) -> Discretization:
         crack_x[e], comp[e], angle[e] = local, c, cr.angle
         crack_element.append(e)
         crack_c.append(c)
-    params = element_params(
-        np.array(rows["E"]), np.array(rows["G"]), np.array(rows["rho"]), np.array(rows["l"]),
-        outer, np.array(rows["di"]), crack_x, comp, angle, np.array(rows["eps"]),
-    )  # fmt: skip
-    return Discretization(nodes_a, params, outer, tuple(crack_element), tuple(crack_c))
+    E, G, di = np.array(rows["E"]), np.array(rows["G"]), np.array(rows["di"])
+    kappa = shear_coefficient(E / (2 * G) - 1, outer.mean(axis=1), di.mean(axis=1))
+    kappa = np.where(rows["shear"], kappa, kappa * NO_SHEAR)
+    params = element_params(E, G, np.array(rows["rho"]), np.array(rows["l"]), outer, di, crack_x, comp, angle,
+                            np.array(rows["eps"]), kappa)  # fmt: skip
+    no_rotary = np.array([seg.beam == "euler-bernoulli" for seg in rotor.shaft for _ in range(seg.n_elements)])
+    return Discretization(nodes_a, params, outer, tuple(crack_element), tuple(crack_c), no_rotary)

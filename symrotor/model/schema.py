@@ -50,6 +50,7 @@ class Shaft:
     n_elements: int = 1
     inner_diameter: tuple[float, float] = (0.0, 0.0)
     eccentricity: float = 0.0
+    beam: str = "timoshenko"  # or "rayleigh" (no shear deformation), "euler-bernoulli" (no shear, no rotary inertia)
 
 
 @dataclass(frozen=True)
@@ -146,6 +147,7 @@ class Rotor:
 # ---- validation -------------------------------------------------------------------------
 
 _POS, _NONNEG, _ANY = "positive", "non-negative", "any"
+BEAMS = ("timoshenko", "rayleigh", "euler-bernoulli")  # symrotor.model.discretize: how each is obtained
 BREATHING_LAWS = ("open", "cosine", "switch", "moment")  # symrotor.transient.crack_models documents each
 
 
@@ -272,7 +274,12 @@ def _shaft(i: int, t: Any, source: str, materials: dict) -> Shaft:
     if n > MAX_ELEMENTS:
         _fail(source, f"{w}.n_elements", f"{n} elements; at most {MAX_ELEMENTS} in a rotor")
     ecc = _number(t.get("eccentricity", 0.0), source, f"{w}.eccentricity", _NONNEG, "eccentricity")
-    return Shaft(length, do, mat, n, di, ecc)
+    beam = t.get("beam", "timoshenko")
+    if beam not in BEAMS:
+        close = difflib.get_close_matches(str(beam), BEAMS, n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        _fail(source, f"{w}.beam", f"unknown beam theory {beam!r}{hint}; expected one of {', '.join(BEAMS)}")
+    return Shaft(length, do, mat, n, di, ecc, beam)
 
 
 def _node(v: Any, source: str, key: str, n_nodes: int) -> int:
