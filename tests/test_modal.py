@@ -141,5 +141,5 @@ def test_unknown_beam_theory():
 
     d = ss_shaft(4).to_dict()
     d["shaft"][0]["beam"] = "euler"
-    with pytest.raises(InputError, match="shaft\[0\].beam: unknown beam theory 'euler'; expected one of"):
+    with pytest.raises(InputError, match=r"shaft\[0\]\.beam: unknown beam theory 'euler'; expected one of"):
         Rotor.from_dict(d)
