@@ -142,6 +142,9 @@ def assemble_elements(mats: dict[str, np.ndarray], rotor: Rotor, disc: Discretiz
         md += [(v, v, d.mass), (w, w, d.mass), (b, b, d.Id), (gm, gm, d.Id), (ph, ph, d.Ip)]
         gd += [(b, gm, d.Ip), (gm, b, -d.Ip)]
         sd += [(b, gm, d.Ip)]  # the disk's kinetic energy W Ip beta_dot gamma, as the shaft's
+    for pm in rotor.mass:  # point masses: inertia only, no gyroscopic term
+        v, w, b, gm, ph = (dof_index(pm.node, n) for n in DOF_NAMES)
+        md += [(v, v, pm.mass), (w, w, pm.mass), (b, b, pm.Id), (gm, gm, pm.Id), (ph, ph, pm.Ip)]
     for br in rotor.bearing:
         v, w = dof_index(br.node, "v"), dof_index(br.node, "w")
         kb += [(v, v, br.kyy), (v, w, br.kyz), (w, v, br.kzy), (w, w, br.kzz)]

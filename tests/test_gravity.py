@@ -62,3 +62,34 @@ def test_bad_gravity(value, problem):
 def test_gravity_round_trips():
     r = ss(4, (-G0, 0.5))
     assert Rotor.from_dict(r.to_dict()).gravity == (-G0, 0.5)
+
+
+def test_point_mass_sag_and_round_trip():
+    """A [[mass]] at mid-span weighs like a disk: P L^3 / 48 EI + P L / 4 kGA on top of the shaft."""
+    d = ss(10, (-G0, 0.0)).to_dict()
+    d["mass"] = [{"node": 6, "mass": 25.0, "Id": 0.01}]
+    r = Rotor.from_dict(d)
+    assert Rotor.from_dict(r.to_dict()).mass == r.mass
+    mid = static(r, []).displacement[5, 0]
+    assert mid == pytest.approx(-midspan_sag(RHO * AREA * G0, 25.0 * G0), rel=1e-9)
+    d["mass"][0]["node"] = 99
+    with pytest.raises(InputError, match=r"mass\[0\]\.node"):
+        Rotor.from_dict(d)
+
+
+def test_point_mass_is_a_disk_without_gyroscopics():
+    from symrotor.analysis.modal import modal
+
+    d = ss(10, (0.0, 0.0)).to_dict()
+    d["speed"] = 500.0
+    d["mass"] = [{"node": 4, "mass": 5.0, "Ip": 0.3, "Id": 0.2}]
+    with_mass = modal(Rotor.from_dict(d)).frequencies[:6]
+    del d["mass"]
+    d["disk"] = [{"node": 4, "mass": 5.0, "Ip": 0.3, "Id": 0.2}]
+    with_disk = modal(Rotor.from_dict(d)).frequencies[:6]
+    d["disk"][0]["Ip"] = 0.0
+    no_spin = [m for m in modal(Rotor.from_dict(d)).modes if m.whirl != "torsional"]
+    assert not np.allclose(with_mass, with_disk, rtol=1e-6)  # the disk's Ip splits its whirl
+    mass_bending = [m.frequency for m in modal(Rotor.from_dict({**d, "disk": [], "mass": [
+        {"node": 4, "mass": 5.0, "Ip": 0.3, "Id": 0.2}]})).modes if m.whirl != "torsional"][:4]  # fmt: skip
+    np.testing.assert_allclose(mass_bending, [m.frequency for m in no_spin][:4], rtol=1e-9)

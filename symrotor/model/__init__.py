@@ -8,6 +8,7 @@ from symrotor.model.schema import (
     Crack,
     Disk,
     Material,
+    PointMass,
     Rotor,
     Shaft,
     Support,
@@ -17,5 +18,5 @@ from symrotor.model.schema import (
 
 __all__ = [
     "DOF_NAMES", "Bearing", "Crack", "Discretization", "Disk", "InputError", "Material",
-    "Rotor", "Shaft", "Support", "discretize", "dumps", "load_rotor",
+    "PointMass", "Rotor", "Shaft", "Support", "discretize", "dumps", "load_rotor",
 ]  # fmt: skip

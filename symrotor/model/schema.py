@@ -77,6 +77,17 @@ class Disk:
 
 
 @dataclass(frozen=True)
+class PointMass:
+    """A point mass [kg] at a node, with optional polar and diametral inertia [kg m^2]: a disk
+    without unbalance or gyroscopic effect of its own (Ip enters the torsional inertia only)."""
+
+    node: int
+    mass: float
+    Ip: float = 0.0
+    Id: float = 0.0
+
+
+@dataclass(frozen=True)
 class Bearing:
     """Linear bearing at a node: stiffness [N/m] and damping [N s/m] in (v, w)."""
 
@@ -111,6 +122,7 @@ class Rotor:
     bearing: tuple[Bearing, ...] = ()
     support: tuple[Support, ...] = ()
     gravity: tuple[float, float] = (0.0, 0.0)  # [m/s^2] in (v, w); the weight of shaft and disks
+    mass: tuple[PointMass, ...] = ()
     source: str = field(default="<dict>", compare=False)
 
     def __post_init__(self) -> None:
@@ -291,7 +303,7 @@ def _node(v: Any, source: str, key: str, n_nodes: int) -> int:
 
 def parse(d: dict, source: str = "<dict>") -> Rotor:
     """Validate a rotor dictionary (as read from TOML) into a Rotor; raises InputError."""
-    top = ["speed", "gravity", "materials", "shaft", "crack", "disk", "bearing", "support"]
+    top = ["speed", "gravity", "materials", "shaft", "crack", "disk", "mass", "bearing", "support"]
     _check_keys(d, top, ["materials", "shaft"], source, "")
     speed = _number(d.get("speed", 0.0), source, "speed", bound="speed")
     if not isinstance(d["materials"], dict) or not d["materials"]:
@@ -343,6 +355,17 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
             _number(t.get("phase", 0.0), source, f"{w}.phase"),
         ))  # fmt: skip
 
+    masses = []
+    for i, t in enumerate(_array(d, "mass", source)):
+        w = f"mass[{i}]"
+        _check_keys(t, _names(PointMass), _required(PointMass), source, w)
+        masses.append(PointMass(
+            _node(t["node"], source, f"{w}.node", n_nodes),
+            _number(t["mass"], source, f"{w}.mass", _POS, "mass"),
+            _number(t.get("Ip", 0.0), source, f"{w}.Ip", _NONNEG, "inertia"),
+            _number(t.get("Id", 0.0), source, f"{w}.Id", _NONNEG, "inertia"),
+        ))  # fmt: skip
+
     bearings = []
     for i, t in enumerate(_array(d, "bearing", source)):
         w = f"bearing[{i}]"
@@ -378,7 +401,7 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
     token = _VALIDATED.set(True)
     try:
         return Rotor(speed, materials, shaft, tuple(cracks), tuple(disks), tuple(bearings),
-                     tuple(supports), g, source)  # fmt: skip
+                     tuple(supports), g, tuple(masses), source)  # fmt: skip
     finally:
         _VALIDATED.reset(token)
 
@@ -420,7 +443,7 @@ def unparse(rotor: Rotor) -> dict:
     if any(rotor.gravity):
         d["gravity"] = list(rotor.gravity)
     d["materials"] = {k: {a: b for a, b in asdict(m).items() if b is not None} for k, m in rotor.materials.items()}
-    for name in ("shaft", "crack", "disk", "bearing", "support"):
+    for name in ("shaft", "crack", "disk", "mass", "bearing", "support"):
         items = [{k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(x).items()} for x in getattr(rotor, name)]
         if items:
             d[name] = items
