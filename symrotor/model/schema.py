@@ -301,6 +301,14 @@ def _node(v: Any, source: str, key: str, n_nodes: int) -> int:
     return n
 
 
+def _inertia(t: Any, w: str, cls: type, source: str, n_nodes: int) -> tuple[int, float, float, float]:
+    """(node, mass [kg], Ip, Id [kg m^2]) of a disk or point mass table `w`."""
+    _check_keys(t, _names(cls), _required(cls), source, w)
+    return (_node(t["node"], source, f"{w}.node", n_nodes), _number(t["mass"], source, f"{w}.mass", _POS, "mass"),
+            _number(t.get("Ip", 0.0), source, f"{w}.Ip", _NONNEG, "inertia"),
+            _number(t.get("Id", 0.0), source, f"{w}.Id", _NONNEG, "inertia"))  # fmt: skip
+
+
 def parse(d: dict, source: str = "<dict>") -> Rotor:
     """Validate a rotor dictionary (as read from TOML) into a Rotor; raises InputError."""
     top = ["speed", "gravity", "materials", "shaft", "crack", "disk", "mass", "bearing", "support"]
@@ -342,29 +350,11 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
             _fail(source, f"{w}.model", f"unknown breathing law {model!r}{hint}; expected one of {', '.join(BREATHING_LAWS)}")
         cracks.append(Crack(x, depth, angle, frame, model))
 
-    disks = []
-    for i, t in enumerate(_array(d, "disk", source)):
-        w = f"disk[{i}]"
-        _check_keys(t, _names(Disk), _required(Disk), source, w)
-        disks.append(Disk(
-            _node(t["node"], source, f"{w}.node", n_nodes),
-            _number(t["mass"], source, f"{w}.mass", _POS, "mass"),
-            _number(t["Ip"], source, f"{w}.Ip", _NONNEG, "inertia"),
-            _number(t["Id"], source, f"{w}.Id", _NONNEG, "inertia"),
-            _number(t.get("unbalance", 0.0), source, f"{w}.unbalance", _NONNEG, "unbalance"),
-            _number(t.get("phase", 0.0), source, f"{w}.phase"),
-        ))  # fmt: skip
-
-    masses = []
-    for i, t in enumerate(_array(d, "mass", source)):
-        w = f"mass[{i}]"
-        _check_keys(t, _names(PointMass), _required(PointMass), source, w)
-        masses.append(PointMass(
-            _node(t["node"], source, f"{w}.node", n_nodes),
-            _number(t["mass"], source, f"{w}.mass", _POS, "mass"),
-            _number(t.get("Ip", 0.0), source, f"{w}.Ip", _NONNEG, "inertia"),
-            _number(t.get("Id", 0.0), source, f"{w}.Id", _NONNEG, "inertia"),
-        ))  # fmt: skip
+    disks = [Disk(*_inertia(t, f"disk[{i}]", Disk, source, n_nodes),
+                  _number(t.get("unbalance", 0.0), source, f"disk[{i}].unbalance", _NONNEG, "unbalance"),
+                  _number(t.get("phase", 0.0), source, f"disk[{i}].phase"))
+             for i, t in enumerate(_array(d, "disk", source))]  # fmt: skip
+    masses = [PointMass(*_inertia(t, f"mass[{i}]", PointMass, source, n_nodes)) for i, t in enumerate(_array(d, "mass", source))]
 
     bearings = []
     for i, t in enumerate(_array(d, "bearing", source)):
