@@ -36,6 +36,7 @@ from symrotor.threads import limited_blas
 from symrotor.transient.crack_models import TimeVarying, time_varying
 from symrotor.transient.forcing import Forcing, build_forcing
 
+MAPS_BYTES = 256 * 1024**2  # step maps kept to trace the orbit (else it is stepped again)
 MAX_PICARD = 40
 MAX_STEPS = 2048
 MAX_STEPS_RESPONSE_DRIVEN = 256  # the breathing is taken at each step's start (first order in h):
@@ -43,17 +44,31 @@ MAX_STEPS_RESPONSE_DRIVEN = 256  # the breathing is taken at each step's start (
 
 
 def affine_period(tv: TimeVarying, forcing: Forcing, steps: int, orbit: np.ndarray | None = None):
-    """(Phi, g): x(T) = Phi x(0) + g over one period by `steps` Gauss-Legendre steps; the
+    """(Phi, g, maps): x(T) = Phi x(0) + g over one period by `steps` Gauss-Legendre steps, and
+    each step's map (S, s), x+ = S x + s, to trace the orbit without solving again; the
     response-driven breathing is evaluated on `orbit` (displacements at the step starts,
     (steps, n)) when given."""
     n = len(tv.C)
     h = 2 * np.pi / abs(tv.speed) / steps
     force = _free_force(tv, forcing)
     Phi, g = np.eye(2 * n), np.zeros(2 * n)
+    keep = steps * (2 * n) ** 2 * 8 <= MAPS_BYTES
+    maps = []
     for j in range(steps):
         S, s = affine_step(tv, j * h, h, None if orbit is None else orbit[j], force)
         Phi, g = S @ Phi, S @ g + s
-    return Phi, g
+        if keep:
+            maps.append((S, s))
+    return Phi, g, maps if keep else None
+
+
+def _traced(maps: list, x0: np.ndarray) -> np.ndarray:
+    """States (steps + 1, 2n) at the step starts from x0 through the step maps."""
+    out = np.empty((len(maps) + 1, len(x0)))
+    out[0] = x = x0
+    for j, (S, s) in enumerate(maps):
+        out[j + 1] = x = S @ x + s
+    return out
 
 
 def _free_force(tv: TimeVarying, forcing: Forcing):
@@ -135,9 +150,10 @@ def _solve(tv: TimeVarying, forcing: Forcing, steps: int, n: int, n_nodes: int) 
     orbit_e = None
     converged, residual = True, 0.0
     for _ in range(MAX_PICARD if tv.state_dependent else 1):
-        Phi, g = affine_period(tv, forcing, steps, orbit_e)
+        Phi, g, maps = affine_period(tv, forcing, steps, orbit_e)
         x0 = np.linalg.solve(np.eye(2 * n) - Phi, g)
-        states = _orbit(tv, forcing, x0, steps, orbit_e)
+        # the same steps as the map: traced through the kept maps, or solved again when they did not fit
+        states = _traced(maps, x0) if maps is not None else _orbit(tv, forcing, x0, steps, orbit_e)
         if not tv.state_dependent:
             break
         new = states[:-1, :n]
