@@ -24,7 +24,7 @@ import numpy as np
 from symrotor.model import InputError, Rotor
 from symrotor.threads import limited_blas
 from symrotor.transient.crack_models import TimeVarying, time_varying
-from symrotor.transient.integrate import GAUSS_A, GAUSS_C
+from symrotor.transient.integrate import GAUSS_C, stage_matrix
 
 MULTIPLIER_TOL = 1e-7
 STABLE_MARGIN = 1e-6  # |mu| <= 1 + this counts as stable (an undamped mode sits on the circle)
@@ -38,7 +38,6 @@ def stage_system(tv: TimeVarying, t0: float, h: float, e: np.ndarray | None = No
     k = big^-1 ([Q1; Q2] x + [r1; r2]) and x+ = x + h/2 (k1 + k2). `e`: the displacements the
     response-driven breathing sees; `force(t)`: the free-DOF load (None: free motion)."""
     n = len(tv.C)
-    (a11, a12), (a21, a22) = GAUSS_A
     Z, I = np.zeros((n, n)), np.eye(n)
     stages = []
     for c in GAUSS_C:
@@ -48,8 +47,7 @@ def stage_system(tv: TimeVarying, t0: float, h: float, e: np.ndarray | None = No
             r[n:] = force(t0 + c * h)
         stages.append((np.block([[I, Z], [Z, M]]), np.block([[Z, I], [-K, -Cs]]), r))
     (P1, Q1, r1), (P2, Q2, r2) = stages
-    big = np.block([[P1 - h * a11 * Q1, -h * a12 * Q1], [-h * a21 * Q2, P2 - h * a22 * Q2]])
-    return big, np.vstack([Q1, Q2]), np.concatenate([r1, r2])
+    return stage_matrix(P1, Q1, P2, Q2, h), np.vstack([Q1, Q2]), np.concatenate([r1, r2])
 
 
 def affine_step(tv: TimeVarying, t0: float, h: float, e: np.ndarray | None = None,

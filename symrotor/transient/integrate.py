@@ -39,11 +39,18 @@ def substeps(dt: float, w_ref: float) -> int:
     return max(1, int(np.ceil(dt * w_ref / H_OMEGA)))
 
 
+def stage_matrix(P1: np.ndarray, Q1: np.ndarray, P2: np.ndarray, Q2: np.ndarray, h: float) -> np.ndarray:
+    """The matrix of the stage slopes of a 2-stage Gauss-Legendre step of P x' = Q x + r:
+    [[P1 - h a11 Q1, -h a12 Q1], [-h a21 Q2, P2 - h a22 Q2]] (P, Q at the two stage times;
+    stacks of matrices give a stack)."""
+    (a11, a12), (a21, a22) = GAUSS_A
+    return np.block([[P1 - h * a11 * Q1, -h * a12 * Q1], [-h * a21 * Q2, P2 - h * a22 * Q2]])
+
+
 def gauss_step(system: Callable[[float], tuple], t: float, x: np.ndarray, h: float) -> np.ndarray:
     """One 2-stage Gauss-Legendre step of P(t) x' = Q(t) x + r(t); `system(t) -> (P, Q, r)`."""
     (P1, Q1, r1), (P2, Q2, r2) = system(t + GAUSS_C[0] * h), system(t + GAUSS_C[1] * h)
-    (a11, a12), (a21, a22) = GAUSS_A
-    big = np.block([[P1 - h * a11 * Q1, -h * a12 * Q1], [-h * a21 * Q2, P2 - h * a22 * Q2]])
+    big = stage_matrix(P1, Q1, P2, Q2, h)
     k = np.linalg.solve(big, np.concatenate([Q1 @ x + r1, Q2 @ x + r2]))
     n = len(x)
     return x + 0.5 * h * (k[:n] + k[n:])
@@ -233,7 +240,6 @@ def _batched_modal_steps(tv: TimeVarying, Le: np.ndarray, proj: Projected, forci
     sample for the sequential recurrence."""
     N = len(u0)
     free = tv.system.free
-    (a11, a12), (a21, a22) = GAUSS_A
     c = np.array(GAUSS_C)
     per_sample = m * 2 * (2 * N) * (2 * N + N + 1) * 16
     S = max(1, min(len(t) - 1, CHUNK_BYTES // max(per_sample, 1)))
@@ -247,7 +253,7 @@ def _batched_modal_steps(tv: TimeVarying, Le: np.ndarray, proj: Projected, forci
         E = (proj.E0 + dE).reshape(-1, 2, N, N)
         J = (proj.J0 + dJ).reshape(-1, 2, N, N)
         b = (forcing.at(tau)[:, free] @ Le).reshape(-1, 2, N)
-        big = np.block([[E[:, 0] - h * a11 * J[:, 0], -h * a12 * J[:, 0]], [-h * a21 * J[:, 1], E[:, 1] - h * a22 * J[:, 1]]])
+        big = stage_matrix(E[:, 0], J[:, 0], E[:, 1], J[:, 1], h)
         rhs = np.concatenate([np.concatenate([J[:, 0], b[:, 0, :, None]], axis=2),
                               np.concatenate([J[:, 1], b[:, 1, :, None]], axis=2)], axis=1)  # fmt: skip
         X = np.linalg.solve(big, rhs)
