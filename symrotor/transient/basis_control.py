@@ -173,7 +173,13 @@ class Controlled:
     basis: ModalBasis
     error_estimate: float
     widenings: int
+    groups: tuple[str, ...]  # what the estimate watched
     eigenvalues: np.ndarray | None = None  # every eigenvalue computed (rigid-body ones removed)
+
+    def notes(self, tol: float, correction: bool) -> dict:
+        """The run's entries in a response's notes (and --json)."""
+        return {"error_estimate": self.error_estimate, "tol": tol, "static_correction": correction,
+                "watched": list(self.groups)}  # fmt: skip
 
     @property
     def size(self) -> int:
@@ -247,7 +253,7 @@ class Reduction:
             basis = self.basis(modes)
             e, v = solve(basis)
             e_wide, _ = solve(self.basis(wider(basis.size)))
-            return Controlled(e, v, basis, relative_change(e, e_wide, free, self.groups), 0)
+            return Controlled(e, v, basis, relative_change(e, e_wide, free, self.groups), 0, self.groups)
         basis = self.basis(self.first_size())
         e, v = solve(basis)
         est = float("nan")
@@ -258,7 +264,7 @@ class Reduction:
             e_wide, v_wide = solve(wide)
             est = relative_change(e, e_wide, free, self.groups)
             if est <= tol or wide.size == basis.size:
-                return Controlled(e_wide, v_wide, wide, est, widenings)
+                return Controlled(e_wide, v_wide, wide, est, widenings, self.groups)
             basis, e, v = wide, e_wide, v_wide
         reached = f"reaches only {est:.2g}" if np.isfinite(est) else "is not checked"
         raise InputError("tol", f"{tol:g}", f"the reduced basis {reached} with {basis.size} coordinates, and a wider one "

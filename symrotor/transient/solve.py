@@ -24,7 +24,6 @@ from symrotor.transient.basis_control import (
     corrected,
     reduced_response,
     relative_change,
-    watched_groups,
 )
 from symrotor.transient.crack_models import is_time_varying, time_varying
 from symrotor.transient.forcing import Forcing, Load, build_forcing
@@ -173,10 +172,7 @@ def _time_invariant(system: System, forcing: Forcing, t: np.ndarray, w: float, m
         return q[:, nf:], q[:, :nf], None
     red = reduced_response(system, forcing, t, w, tol, modes, correction, watch)
     notes["eigenvalues"] = red.eigenvalues
-    notes["error_estimate"] = red.error_estimate
-    notes["watched"] = list(watch or watched_groups(forcing, system))
-    notes["tol"] = tol
-    notes["static_correction"] = correction
+    notes.update(red.notes(tol, correction))
     return red.e, red.v, red.size
 
 
@@ -227,7 +223,7 @@ def _time_varying(rotor: Rotor, system: System, forcing: Forcing, t: np.ndarray,
 
     c = red.run(solve, tol, modes, affordable)
     notes["integrator"] = integrator_note(steps["m"], steps["est"], "Gauss-Legendre 2-stage, order 4 (modal)")
-    notes.update(error_estimate=c.error_estimate, tol=tol, static_correction=correction, watched=list(red.groups))
+    notes.update(c.notes(tol, correction))
     return c.e, None, c.size
 
 
