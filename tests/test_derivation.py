@@ -5,6 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import pytest
 import sympy as sp
 
 from symrotor.derive import symbolic_element
@@ -59,8 +60,38 @@ def test_cache_is_keyed_by_source_hash(tmp_path, monkeypatch):
 
     monkeypatch.setenv("SYMROTOR_CACHE", str(tmp_path))
     first = E.symbolic_element()
-    files = list(tmp_path.glob("derive-*.pkl"))
+    files = list(tmp_path.glob("derive-*.json"))
     assert len(files) == 1 and first.source_hash[:16] in files[0].name
     files[0].write_bytes(b"garbage")  # a corrupt cache entry is re-derived, not trusted
     again = E.symbolic_element()
     assert again.blocks["Ke_c"] == first.blocks["Ke_c"]
+
+
+def test_cache_is_data_and_round_trips(tmp_path, monkeypatch):
+    """The cache holds JSON data: it decodes to exactly the derived matrices, and a forged
+    entry (unknown symbol, foreign node type, code) is derived again, never evaluated."""
+    import json
+
+    from symrotor.derive import element as E
+    from symrotor.derive.codec import CodecError, decode, encode
+
+    monkeypatch.setenv("SYMROTOR_CACHE", str(tmp_path))
+    fresh = E.derive()
+    stored = decode(encode(fresh.blocks), E._known_symbols())
+    for k in E.BLOCKS:
+        assert stored[k] == fresh.blocks[k], k  # structurally identical, not just equal values
+    known = E._known_symbols()
+    forged = [
+        {"format": 1, "nodes": [["s", "__import__('os').system('true')"]], "blocks": {"x": [1, 1, [0]]}},
+        {"format": 1, "nodes": [["f", "exp", 0]], "blocks": {"x": [1, 1, [0]]}},
+        {"format": 1, "nodes": [["q", 1, 0]], "blocks": {"x": [1, 1, [0]]}},
+        {"format": 1, "nodes": [["+", 5]], "blocks": {"x": [1, 1, [0]]}},
+        {"format": 2},
+    ]
+    for doc in forged:
+        with pytest.raises(CodecError):
+            decode(json.dumps(doc), known)
+    E.symbolic_element()
+    (path,) = tmp_path.glob("derive-*.json")
+    path.write_text(json.dumps(forged[0]))
+    assert E.symbolic_element().blocks["Ke_c"] == fresh.blocks["Ke_c"]

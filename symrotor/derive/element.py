@@ -21,13 +21,13 @@ No simplification: one CSE in the generator does the sharing (NOTES-derivation).
 from __future__ import annotations
 
 import os
-import pickle
 import tempfile
 from dataclasses import dataclass
 
 import sympy as sp
 
 from symrotor.derive import symbols as S
+from symrotor.derive.codec import CodecError, decode, encode
 from symrotor.derive.shape import Segment, cracked_plane, uncracked_plane
 from symrotor.derive.source_hash import derivation_hash
 from symrotor.paths import cache_dir, make_private_dir, trusted
@@ -125,26 +125,31 @@ def derive() -> SymbolicElement:
     return SymbolicElement({k: blocks[k] for k in BLOCKS}, derivation_hash())
 
 
+def _known_symbols() -> dict[str, sp.Symbol]:
+    """Every symbol the derivation may contain, by name (the cache decoder's whitelist)."""
+    syms = [*S.INPUT_SYMBOLS, S.s, *S.A, *S.I, S.Phi, S.gam, S.cth, S.sth]
+    return {x.name: x for x in syms}
+
+
 def symbolic_element() -> SymbolicElement:
     """The derived element, loaded from the per-user cache when its key (the derivation's source
     hash and SymPy's version) matches and the cache file is trusted (ours, not writable by
-    others); otherwise derived again."""
+    others); otherwise derived again. The cache is JSON data (`codec`), never code."""
     h = derivation_hash()
-    path = cache_dir() / f"derive-{h[:16]}-sympy{sp.__version__}.pkl"
+    path = cache_dir() / f"derive-{h[:16]}-sympy{sp.__version__}.json"
     if trusted(path):
         try:
-            with path.open("rb") as f:
-                el = pickle.load(f)
-            if isinstance(el, SymbolicElement) and el.source_hash == h:
-                return el
-        except Exception:  # a corrupt cache entry is re-derived, never trusted
+            blocks = decode(path.read_text(encoding="utf-8"), _known_symbols())
+            if set(blocks) == set(BLOCKS):
+                return SymbolicElement({k: blocks[k] for k in BLOCKS}, h)
+        except (OSError, UnicodeDecodeError, CodecError):  # a bad entry is derived again
             pass
     el = derive()
     try:
         make_private_dir(path.parent)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".derive-")  # mode 0600
-        with os.fdopen(fd, "wb") as f:
-            pickle.dump(el, f)
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(encode(el.blocks))
         os.replace(tmp, path)
     except OSError:  # an unusable cache costs a derivation next time, nothing else
         pass
