@@ -66,3 +66,50 @@ def test_unheld_rotor_names_the_free_motion():
             "shaft": [{"length": 1.0, "outer_diameter": [0.05, 0.05], "material": "s", "n_elements": 2}],
             "support": [{"node": 1, "dofs": ["v", "w", "beta", "gamma"]}],
         }), [(3, "phi", 1.0)])  # fmt: skip
+
+
+def stepped(crack_x: float, d1=0.05, d2=0.04, a=0.45, L=0.9, depth=0.4) -> Rotor:
+    return Rotor.from_dict({
+        "materials": {"steel": {"E": E, "rho": RHO, "nu": NU}},
+        "shaft": [{"length": a, "outer_diameter": [d1, d1], "material": "steel", "n_elements": 3},
+                  {"length": L - a, "outer_diameter": [d2, d2], "material": "steel", "n_elements": 3}],
+        "support": [{"node": 1, "dofs": ["v", "w", "beta", "gamma", "phi"]}],
+        "crack": [{"x": crack_x, "depth": depth}],
+    })  # fmt: skip
+
+
+@pytest.mark.parametrize("d1,d2", [(0.05, 0.04), (0.04, 0.05)])
+@pytest.mark.parametrize("offset", [0.0, 1e-13, -1e-13])
+def test_crack_on_a_shoulder_is_in_the_smaller_section(d1, d2, offset):
+    """A crack on the node where the diameter steps sits in the thinner section (its compliance
+    uses that diameter), whichever side of the node it is given on within round-off: the tip
+    deflection of the stepped cantilever equals the closed form with c(D_min)."""
+    a, L, P, depth = 0.45, 0.9, 250.0, 0.4
+    u = static(stepped(a + offset, d1, d2), [(7, "v", P)]).displacement
+    ref = 0.0
+    for d, x0, x1 in ((d1, 0.0, a), (d2, a, L)):
+        I, A = np.pi * d**4 / 64, np.pi * d**2 / 4
+        ref += P * ((L - x0) ** 3 - (L - x1) ** 3) / (3 * E * I) + P * (x1 - x0) / (float(shear_coefficient(NU, d)) * G * A)
+    ref += crack_compliance(depth, min(d1, d2), E, NU) * P * (L - a) ** 2
+    assert u[-1, 0] == pytest.approx(ref, rel=1e-9)
+
+
+def test_crack_through_the_wall_of_a_tube_warns():
+    from symrotor.model import discretize
+
+    def tube(depth):
+        return Rotor.from_dict({
+            "materials": {"steel": {"E": E, "rho": RHO, "nu": NU}},
+            "shaft": [{"length": 0.9, "outer_diameter": [0.04, 0.04], "inner_diameter": [0.03, 0.03],
+                       "material": "steel", "n_elements": 4}],
+            "support": [{"node": 1, "dofs": ["v", "w", "beta", "gamma", "phi"]}],
+            "crack": [{"x": 0.3, "depth": depth}],
+        })  # fmt: skip
+
+    with pytest.warns(UserWarning, match=r"crack\[0\]\.depth: a/D = 0.2 reaches the bore"):
+        discretize(tube(0.2))  # a = 8 mm through a 5 mm wall
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        discretize(tube(0.1))  # 4 mm: inside the wall

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,10 +33,42 @@ class Discretization:
         return self.params.shape[0]
 
     def diameter_at(self, x: float) -> float:
-        """Outer diameter [m] at position x along the rotor."""
-        e = int(np.clip(np.searchsorted(self.nodes, x, side="right") - 1, 0, self.n_elements - 1))
-        s = (x - self.nodes[e]) / (self.nodes[e + 1] - self.nodes[e])
+        """Outer diameter [m] at position x along the rotor (at a step: the smaller side, the
+        side `crack_host` puts a crack on)."""
+        e, local = crack_host(self.nodes, self.outer, x)
+        s = local / (self.nodes[e + 1] - self.nodes[e])
         return float(self.outer[e, 0] + s * (self.outer[e, 1] - self.outer[e, 0]))
+
+
+# A crack within NODE_TOL element lengths of a node is on the node.
+NODE_TOL = 1e-9
+
+
+def crack_host(nodes: np.ndarray, outer: np.ndarray, x: float) -> tuple[int, float]:
+    """(element index, local position [m]) of a crack at x [m].
+
+    Inside an element: that element. On an interior node (within NODE_TOL): the element on the
+    node's thinner side, since a shoulder's fillet cracks in its smaller section and the
+    compliance depends on that diameter; between equal sections, the element to the right.
+    The position is snapped to the element's end, so a crack 1e-12 m either side of a node and
+    one exactly on it give the same model.
+    """
+    n_el = len(nodes) - 1
+    e = int(np.clip(np.searchsorted(nodes, x, side="right") - 1, 0, n_el - 1))
+    k = int(np.argmin(np.abs(nodes - x)))  # nearest node
+    if 0 < k < n_el and abs(nodes[k] - x) <= NODE_TOL * min(nodes[k] - nodes[k - 1], nodes[k + 1] - nodes[k]):
+        if outer[k - 1, 1] < outer[k, 0]:
+            return k - 1, float(nodes[k] - nodes[k - 1])
+        return k, 0.0
+    return e, float(x - nodes[e])
+
+
+def warn_through_wall(source: str, i: int, depth: float, d_out: float, d_in: float) -> None:
+    """Warn that crack i reaches the bore: its compliance is the solid section's (Dimarogonas'
+    strip integral), which underestimates a cut through the wall of a tube."""
+    warnings.warn(f"{source}: crack[{i}].depth: a/D = {depth:g} reaches the bore (wall {(d_out - d_in) / 2:.4g} m "
+                  f"of D = {d_out:.4g} m); the solid-section compliance is used and underestimates the "
+                  "crack's flexibility in a tube (docs/derivation.md)", stacklevel=3)  # fmt: skip
 
 
 # Beam theories from the one Timoshenko derivation: "rayleigh" takes the shear coefficient
@@ -75,13 +108,15 @@ def discretize(rotor: Rotor) -> Discretization:
     crack_element, crack_c = [], []
     outer = np.array(rows["do"])
     for i, cr in enumerate(rotor.crack):
-        e = int(np.clip(np.searchsorted(nodes_a, cr.x, side="right") - 1, 0, n_el - 1))
+        e, local = crack_host(nodes_a, outer, cr.x)
         if e in crack_element:
             raise InputError(rotor.source, f"crack[{i}].x",
                              f"a second crack in element {e + 1}; refine that segment (n_elements)")  # fmt: skip
-        local = cr.x - nodes_a[e]
         s = local / rows["l"][e]
         d_out = outer[e, 0] + s * (outer[e, 1] - outer[e, 0])
+        d_in = rows["di"][e][0] + s * (rows["di"][e][1] - rows["di"][e][0])
+        if d_in > 0 and cr.depth * d_out >= (d_out - d_in) / 2:
+            warn_through_wall(rotor.source, i, cr.depth, d_out, d_in)
         mat_E, mat_G = rows["E"][e], rows["G"][e]
         c = crack_compliance(cr.depth, d_out, mat_E, mat_E / (2 * mat_G) - 1)
         crack_x[e], comp[e], angle[e] = local, c, cr.angle
