@@ -267,7 +267,22 @@ def bench_detection(quick: bool) -> list[dict]:
     return out
 
 
-SUITE = (bench_derivation, bench_kernels, bench_assembly, bench_ross, bench_detection)
+def bench_fuzzer(quick: bool) -> list[dict]:
+    """The contract fuzzer's long profile (CI runs 60 cases): every case exits 0 with output or 2
+    with one error line, and changes no file but its outputs. A failure fails the benchmark."""
+    n = 150 if quick else 1500
+    env = os.environ | {"SYMROTOR_FUZZ_EXAMPLES": str(n)}
+    cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(ROOT / "tests" / "test_reliability.py"),
+           "-k", "contract_fuzzer"]  # fmt: skip
+    t, proc = _timed(lambda: subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=ROOT))
+    if proc.returncode != 0:
+        tail = "\n".join(proc.stdout.splitlines()[-30:])
+        raise RuntimeError(f"the contract fuzzer failed on its long profile ({n} cases):\n{tail}")
+    return [result(f"contract fuzzer, long profile: {n} cases over rotor files and commands, all passed", t, "s",
+                   None, None)]  # fmt: skip
+
+
+SUITE = (bench_derivation, bench_kernels, bench_assembly, bench_ross, bench_detection, bench_fuzzer)
 
 
 def run(quick: bool = False, progress: bool = True) -> dict:

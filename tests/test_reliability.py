@@ -251,7 +251,11 @@ COMMANDS = st.sampled_from([
 ])  # fmt: skip
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+# CI runs 60 cases; the benchmark's long profile sets SYMROTOR_FUZZ_EXAMPLES (benchmarks/suite.py).
+FUZZ_EXAMPLES = int(os.environ.get("SYMROTOR_FUZZ_EXAMPLES", "60"))
+
+
+@settings(max_examples=FUZZ_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(mutations=_mutations(), command=COMMANDS)
 def test_contract_fuzzer(tmp_path_factory, capsys, mutations, command):
     """Exit 0 with output, or exit 2 with exactly one error line; no traceback; no file but the
