@@ -6,13 +6,14 @@ Rigid supports are eliminated: `free` lists the retained DOFs; `expand` puts res
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sps
 
 from symrotor.kernels import element_batch, group_sums
-from symrotor.model import Discretization, InputError, Rotor, discretize
+from symrotor.model import Bearing, Discretization, InputError, Rotor, discretize
 from symrotor.spec import DOF_NAMES, ELEMENT, NDN, dof_position
 
 
@@ -37,11 +38,32 @@ class System:
     n_nodes: int
     speed: float
     disc: Discretization
+    # Speed-dependent bearings: K and C above hold them at `speed`; K_base and C_base hold
+    # everything else, so `at_speed` re-evaluates only the bearing tables.
+    bearings: tuple[Bearing, ...] = ()
+    K_base: sps.csr_matrix | None = None
+    C_base: sps.csr_matrix | None = None
+    source: str = "<rotor>"
     _reduced: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
     def ndof(self) -> int:
         return NDN * self.n_nodes
+
+    @property
+    def speed_dependent(self) -> bool:
+        """True when some bearing's coefficients depend on the spin speed."""
+        return bool(self.bearings)
+
+    def at_speed(self, speed: float) -> System:
+        """The system with its speed-dependent bearings evaluated at `speed` [rad/s] (this same
+        system, and its cached reductions, when nothing depends on speed)."""
+        if not self.bearings or speed == self.speed:
+            return self
+        Kb, Cb = bearing_matrices(self.bearings, self.ndof, speed, self.source)
+        out = replace(self, K=(self.K_base + Kb).tocsr(), C=(self.C_base + Cb).tocsr(), speed=float(speed))
+        out._reduced.update({k: v for k, v in self._reduced.items() if k not in ("K", "C")})  # M, G, ... unchanged
+        return out
 
     def is_free(self, i: int) -> bool:
         """True when global DOF i is not held by a rigid support."""
@@ -145,21 +167,47 @@ def assemble_elements(mats: dict[str, np.ndarray], rotor: Rotor, disc: Discretiz
     for pm in rotor.mass:  # point masses: inertia only, no gyroscopic term
         v, w, b, gm, ph = (dof_index(pm.node, n) for n in DOF_NAMES)
         md += [(v, v, pm.mass), (w, w, pm.mass), (b, b, pm.Id), (gm, gm, pm.Id), (ph, ph, pm.Ip)]
+    tables = tuple(b for b in rotor.bearing if b.speed_dependent)
     for br in rotor.bearing:
-        v, w = dof_index(br.node, "v"), dof_index(br.node, "w")
-        kb += [(v, v, br.kyy), (v, w, br.kyz), (w, v, br.kzy), (w, w, br.kzz)]
-        cb += [(v, v, br.cyy), (v, w, br.cyz), (w, v, br.czy), (w, w, br.czz)]
+        if not br.speed_dependent:
+            k, c = _bearing_entries(br)
+            kb += k
+            cb += c
     is_free = np.ones(ndof, bool)
     is_free[[dof_index(s.node, name) for s in rotor.support for name in s.dofs]] = False
     free = np.flatnonzero(is_free)
     if len(free) == 0:
         raise InputError(rotor.source, "support", "every DOF is held by a support: nothing can move")
+    K_base, C_base = (K + _point(ndof, kb)).tocsr(), _point(ndof, cb)
+    Kb, Cb = bearing_matrices(tables, ndof, rotor.speed, rotor.source)
     return System(
         M=(M + _point(ndof, md)).tocsr(), G=(G + _point(ndof, gd)).tocsr(),
-        K=(K + _point(ndof, kb)).tocsr(), C=_point(ndof, cb), Gst=(Gst + _point(ndof, sd)).tocsr(),
+        K=(K_base + Kb).tocsr(), C=(C_base + Cb).tocsr(), Gst=(Gst + _point(ndof, sd)).tocsr(),
         Me_cos=Me_cos, Me_sin=Me_sin,
         free=free, n_nodes=n_nodes, speed=rotor.speed, disc=disc,
+        bearings=tables, K_base=K_base, C_base=C_base, source=rotor.source,
     )  # fmt: skip
+
+
+def _bearing_entries(br: Bearing) -> tuple[list, list]:
+    """(stiffness, damping) COO entries of one constant bearing."""
+    v, w = dof_index(br.node, "v"), dof_index(br.node, "w")
+    return ([(v, v, br.kyy), (v, w, br.kyz), (w, v, br.kzy), (w, w, br.kzz)],
+            [(v, v, br.cyy), (v, w, br.cyz), (w, v, br.czy), (w, w, br.czz)])  # fmt: skip
+
+
+def bearing_matrices(bearings: tuple[Bearing, ...], ndof: int, speed: float, source: str) -> tuple:
+    """(K, C) of speed-dependent bearings at `speed` [rad/s], interpolated linearly in speed;
+    a speed outside a bearing's table holds its end values, with a warning (no extrapolation)."""
+    kb, cb = [], []
+    for br in bearings:
+        if not br.covers(speed):
+            warnings.warn(f"{source}: bearing at node {br.node}: speeds outside its table [{br.speeds[0]:g}, "
+                          f"{br.speeds[-1]:g}] rad/s use the end coefficients (no extrapolation)", stacklevel=3)  # fmt: skip
+        k, c = _bearing_entries(br.at(speed))
+        kb += k
+        cb += c
+    return _point(ndof, kb), _point(ndof, cb)
 
 
 ASSEMBLY_BYTES_PER_ELEMENT = 16_000  # measured peak: 3.2 GB for 200 000 elements (dense kernel output, COO, CSR)

@@ -75,7 +75,9 @@ def campbell(rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool 
     speeds = np.asarray(speeds, dtype=float)
     extra = n_modes + 4  # track a few more than shown, so modes can swap order
     n_rigid = rigid_count(system)
-    basis = RitzBasis.build(system, extra)
+    # A Ritz basis is verified against one K and C: with speed-dependent bearings every speed
+    # is solved exactly instead.
+    basis = None if system.speed_dependent else RitzBasis.build(system, extra)
     freqs, decs, whirls = [], [], []
     prev = None
     it = speeds
@@ -84,7 +86,7 @@ def campbell(rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool 
 
         it = tqdm(speeds, desc="campbell", unit="speed", leave=False)
     for w in it:
-        eig = basis.eigen(w, extra, n_rigid)
+        eig = basis.eigen(w, extra, n_rigid) if basis is not None else None
         if eig is None or len(eig.lam) < 2 * extra:
             eig = eigen(system, w, extra, left=False)
         modes = modes_from_eigen(system, eig, extra)

@@ -71,7 +71,8 @@ def critical_speeds(rotor: Rotor, slope: float = 1.0, max_speed: float | None = 
 
 def isotropic_bearings(rotor: Rotor, k: float) -> Rotor:
     """The rotor with every bearing replaced by an undamped isotropic spring k [N/m]."""
-    bearings = tuple(replace(b, kyy=k, kzz=k, kyz=0.0, kzy=0.0, cyy=0.0, czz=0.0, cyz=0.0, czy=0.0) for b in rotor.bearing)
+    bearings = tuple(replace(b, kyy=k, kzz=k, kyz=0.0, kzy=0.0, cyy=0.0, czz=0.0, cyz=0.0, czy=0.0, speeds=())
+                     for b in rotor.bearing)  # fmt: skip
     return replace(rotor, bearing=bearings)
 
 

@@ -27,7 +27,9 @@ from symrotor.threads import limited_blas
 
 
 def dynamic_stiffness(system: System, speed: float, freq: float) -> sps.csc_matrix:
-    """Z = K - w^2 M + i w (C + Omega G) on the free DOFs, spin `speed` and frequency `freq` [rad/s]."""
+    """Z = K - w^2 M + i w (C + Omega G) on the free DOFs, spin `speed` and frequency `freq` [rad/s]
+    (speed-dependent bearings at the spin speed)."""
+    system = system.at_speed(speed)
     M, K = system.reduced("M"), system.reduced("K")
     D = system.reduced("C") + speed * system.reduced("G")
     return (K - freq**2 * M + 1j * freq * D).tocsc()

@@ -14,6 +14,7 @@ from symrotor.assembly import System
 def state_matrices(system: System, speed: float | None = None) -> tuple[sps.csr_matrix, sps.csr_matrix]:
     """(A, B) on the free DOFs at spin speed `speed` [rad/s] (default: the rotor's)."""
     w = system.speed if speed is None else speed
+    system = system.at_speed(w)  # speed-dependent bearings
     M, K = system.reduced("M"), system.reduced("K")
     Cs = w * system.reduced("G") + system.reduced("C")
     n = M.shape[0]

@@ -7,6 +7,7 @@ round-trips without losing anything.
 
 from __future__ import annotations
 
+import bisect
 import difflib
 import math
 import tomllib
@@ -87,19 +88,49 @@ class PointMass:
     Id: float = 0.0
 
 
+BEARING_COEFFICIENTS = ("kyy", "kyz", "kzy", "kzz", "cyy", "cyz", "czy", "czz")
+
+
 @dataclass(frozen=True)
 class Bearing:
-    """Linear bearing at a node: stiffness [N/m] and damping [N s/m] in (v, w)."""
+    """Linear bearing at a node: stiffness [N/m] and damping [N s/m] in (v, w).
+
+    With `speeds` [rad/s] (strictly increasing), each coefficient is one number or one value
+    per speed; `at(speed)` interpolates them linearly in speed and holds the end values outside
+    the table (no extrapolation: assembly warns when that happens).
+    """
 
     node: int
-    kyy: float = 0.0
-    kyz: float = 0.0
-    kzy: float = 0.0
-    kzz: float = 0.0
-    cyy: float = 0.0
-    cyz: float = 0.0
-    czy: float = 0.0
-    czz: float = 0.0
+    kyy: float | tuple[float, ...] = 0.0
+    kyz: float | tuple[float, ...] = 0.0
+    kzy: float | tuple[float, ...] = 0.0
+    kzz: float | tuple[float, ...] = 0.0
+    cyy: float | tuple[float, ...] = 0.0
+    cyz: float | tuple[float, ...] = 0.0
+    czy: float | tuple[float, ...] = 0.0
+    czz: float | tuple[float, ...] = 0.0
+    speeds: tuple[float, ...] = ()
+
+    @property
+    def speed_dependent(self) -> bool:
+        return bool(self.speeds)
+
+    def covers(self, speed: float) -> bool:
+        """True when `speed` [rad/s] lies inside the table (always, for a constant bearing)."""
+        return not self.speeds or self.speeds[0] <= speed <= self.speeds[-1]
+
+    def at(self, speed: float) -> Bearing:
+        """The constant bearing at `speed` [rad/s] (linear in speed, end values held)."""
+        if not self.speeds:
+            return self
+        s = self.speeds
+        k = max(1, min(len(s) - 1, bisect.bisect_right(s, speed)))
+        f = min(1.0, max(0.0, (speed - s[k - 1]) / (s[k] - s[k - 1])))
+
+        def value(v: float | tuple[float, ...]) -> float:
+            return float(v) if not isinstance(v, tuple) else (1 - f) * v[k - 1] + f * v[k]
+
+        return Bearing(self.node, **{c: value(getattr(self, c)) for c in BEARING_COEFFICIENTS})
 
 
 @dataclass(frozen=True)
@@ -356,17 +387,7 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
              for i, t in enumerate(_array(d, "disk", source))]  # fmt: skip
     masses = [PointMass(*_inertia(t, f"mass[{i}]", PointMass, source, n_nodes)) for i, t in enumerate(_array(d, "mass", source))]
 
-    bearings = []
-    for i, t in enumerate(_array(d, "bearing", source)):
-        w = f"bearing[{i}]"
-        _check_keys(t, _names(Bearing), ["node"], source, w)
-        node = _node(t["node"], source, f"{w}.node", n_nodes)
-        vals = {k: _number(t.get(k, 0.0), source, f"{w}.{k}", bound="stiffness" if k[0] == "k" else "damping")
-                for k in _names(Bearing)[1:]}
-        for k in ("kyy", "kzz", "cyy", "czz"):
-            if vals[k] < 0:
-                _fail(source, f"{w}.{k}", f"direct coefficient must be >= 0, got {vals[k]}")
-        bearings.append(Bearing(node, **vals))
+    bearings = [_bearing(t, f"bearing[{i}]", source, n_nodes) for i, t in enumerate(_array(d, "bearing", source))]
 
     supports = []
     for i, t in enumerate(_array(d, "support", source)):
@@ -394,6 +415,35 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
                      tuple(supports), g, tuple(masses), source)  # fmt: skip
     finally:
         _VALIDATED.reset(token)
+
+
+def _bearing(t: Any, w: str, source: str, n_nodes: int) -> Bearing:
+    """One [[bearing]] table: constant coefficients, or a table over `speeds`."""
+    _check_keys(t, _names(Bearing), ["node"], source, w)
+    node = _node(t["node"], source, f"{w}.node", n_nodes)
+    speeds: tuple[float, ...] = ()
+    if "speeds" in t:
+        raw = t["speeds"]
+        if not isinstance(raw, list) or len(raw) < 2:
+            _fail(source, f"{w}.speeds", f"expected a list of at least 2 speeds [rad/s], got {_short(raw)}")
+        speeds = tuple(_number(v, source, f"{w}.speeds[{j}]", bound="speed") for j, v in enumerate(raw))
+        if any(b <= a for a, b in zip(speeds, speeds[1:])):
+            _fail(source, f"{w}.speeds", "speeds must be strictly increasing")
+    vals: dict[str, float | tuple[float, ...]] = {}
+    for k in BEARING_COEFFICIENTS:
+        bound = "stiffness" if k[0] == "k" else "damping"
+        v = t.get(k, 0.0)
+        if isinstance(v, list):
+            if not speeds:
+                _fail(source, f"{w}.{k}", "one value per speed needs the bearing's speeds = [...] [rad/s]")
+            if len(v) != len(speeds):
+                _fail(source, f"{w}.{k}", f"expected {len(speeds)} values (one per speed), got {len(v)}")
+            vals[k] = tuple(_number(x, source, f"{w}.{k}[{j}]", bound=bound) for j, x in enumerate(v))
+        else:
+            vals[k] = _number(v, source, f"{w}.{k}", bound=bound)
+        if k in ("kyy", "kzz", "cyy", "czz") and min(vals[k] if isinstance(vals[k], tuple) else (vals[k],)) < 0:
+            _fail(source, f"{w}.{k}", f"direct coefficient must be >= 0, got {_short(v)}")
+    return Bearing(node, **vals, speeds=speeds)
 
 
 def node_dof(node_text: str, dof: str, rotor: Rotor, source: str, key: str) -> tuple[int, str]:
@@ -434,7 +484,8 @@ def unparse(rotor: Rotor) -> dict:
         d["gravity"] = list(rotor.gravity)
     d["materials"] = {k: {a: b for a, b in asdict(m).items() if b is not None} for k, m in rotor.materials.items()}
     for name in ("shaft", "crack", "disk", "mass", "bearing", "support"):
-        items = [{k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(x).items()} for x in getattr(rotor, name)]
+        items = [{k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(x).items() if v != ()}
+                 for x in getattr(rotor, name)]
         if items:
             d[name] = items
     return d

@@ -1,0 +1,112 @@
+"""Bearings with speed-dependent coefficients: linear interpolation in speed, checked in every
+analysis against the same rotor with constant bearings set by hand to the interpolated values
+(and the dense complex solve for the unbalance response)."""
+
+from __future__ import annotations
+
+import tomllib
+import warnings
+
+import numpy as np
+import pytest
+
+from symrotor.analysis.campbell import campbell
+from symrotor.analysis.harmonic import unbalance_response
+from symrotor.analysis.modal import modal
+from symrotor.assembly import assemble_system, dof_index
+from symrotor.model import InputError, Rotor, dumps
+from tests.conftest import EXAMPLES
+
+UNB = EXAMPLES / "ex53_nelson_mcvaugh_unbalance.toml"
+SPEEDS = [0.0, 1000.0, 2500.0, 4000.0]
+KYY = [1.0e7, 2.0e7, 3.5e7, 6.0e7]
+KYZ = [0.0, -2.0e6, -8.0e6, -1.5e7]
+CZZ = [500.0, 800.0, 1200.0, 1500.0]
+
+
+def table_rotor() -> Rotor:
+    d = tomllib.loads(UNB.read_text())
+    for b in d["bearing"]:
+        b.update(speeds=SPEEDS, kyy=KYY, kzz=[1.2 * k for k in KYY], kyz=KYZ, czz=CZZ, cyy=700.0)
+    return Rotor.from_dict(d, "table")
+
+
+def by_hand(speed: float) -> Rotor:
+    """The same rotor with constant bearings: each coefficient interpolated with np.interp."""
+    d = tomllib.loads(UNB.read_text())
+    for b in d["bearing"]:
+        b.update(kyy=np.interp(speed, SPEEDS, KYY), kzz=1.2 * np.interp(speed, SPEEDS, KYY),
+                 kyz=np.interp(speed, SPEEDS, KYZ), czz=np.interp(speed, SPEEDS, CZZ), cyy=700.0)  # fmt: skip
+    return Rotor.from_dict(d, "hand")
+
+
+@pytest.mark.parametrize("speed", [0.0, 700.0, 2500.0, 3100.0])
+def test_modal_uses_the_coefficients_at_its_speed(speed):
+    got, want = modal(table_rotor(), speed, 8).modes, modal(by_hand(speed), speed, 8).modes
+    for a, b in zip(got, want, strict=True):
+        assert a.frequency == pytest.approx(b.frequency, rel=1e-10)
+        assert a.log_dec == pytest.approx(b.log_dec, rel=1e-8, abs=1e-10)
+
+
+def test_campbell_tracks_the_coefficients_over_speed():
+    speeds = np.array([300.0, 1800.0, 3300.0])
+    cb = campbell(table_rotor(), speeds, n_modes=4)
+    for i, w in enumerate(speeds):
+        ref = sorted(m.frequency for m in modal(by_hand(w), w, 8).modes)
+        for f in cb.frequencies[i]:
+            assert min(abs(f - r) for r in ref) < 1e-9 * f
+
+
+def test_unbalance_response_is_the_complex_solve_with_coefficients_at_each_speed():
+    rotor = table_rotor()
+    speeds = np.array([600.0, 2000.0, 3700.0])
+    res = unbalance_response(rotor, speeds, nodes=[5])
+    disk = rotor.disk[0]
+    for i, W in enumerate(speeds):
+        s = assemble_system(by_hand(W))
+        M, G, K, C = (m.toarray() for m in (s.M, s.G, s.K, s.C))
+        Z = K - W**2 * M + 1j * W * (C + W * G)
+        F = np.zeros(len(M), complex)
+        F[dof_index(disk.node, "v")] = disk.unbalance * W**2
+        F[dof_index(disk.node, "w")] = -1j * disk.unbalance * W**2
+        X = np.zeros(len(M), complex)
+        X[s.free] = np.linalg.solve(Z[np.ix_(s.free, s.free)], F[s.free])
+        want = X[dof_index(5, "v") : dof_index(5, "v") + 5]
+        np.testing.assert_allclose(res.X[i, 0], want, rtol=1e-9, atol=1e-12 * np.abs(want).max())
+
+
+def test_outside_the_table_the_end_values_are_held_with_a_warning():
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        got = modal(table_rotor(), 5000.0, 4).modes
+    messages = {str(w.message) for w in seen}
+    for node in (11, 15):
+        assert f"table: bearing at node {node}: speeds outside its table [0, 4000] rad/s use the end coefficients " \
+               "(no extrapolation)" in messages
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        want = modal(by_hand(4000.0), 5000.0, 4).modes
+    assert [m.frequency for m in got] == pytest.approx([m.frequency for m in want], rel=1e-10)
+
+
+def test_tables_round_trip_and_constant_bearings_keep_their_form():
+    r = table_rotor()
+    again = Rotor.from_dict(tomllib.loads(dumps(r)))
+    assert again.bearing == r.bearing
+    assert "speeds" not in dumps(by_hand(100.0))
+
+
+@pytest.mark.parametrize("change,key,problem", [
+    ({"speeds": [0.0, 10.0, 5.0], "kyy": [1.0, 2.0, 3.0]}, "bearing[0].speeds", "strictly increasing"),
+    ({"speeds": [0.0, 10.0], "kyy": [1.0, 2.0, 3.0]}, "bearing[0].kyy", "expected 2 values (one per speed), got 3"),
+    ({"kyy": [1.0, 2.0]}, "bearing[0].kyy", "needs the bearing's speeds"),
+    ({"speeds": [100.0]}, "bearing[0].speeds", "at least 2 speeds"),
+    ({"speeds": [0.0, 10.0], "czz": [1.0, -2.0]}, "bearing[0].czz", "direct coefficient must be >= 0"),
+    ({"speeds": [0.0, 10.0], "kyz": [1.0, "x"]}, "bearing[0].kyz[1]", "expected a number"),
+])  # fmt: skip
+def test_bad_tables_are_named(change, key, problem):
+    d = tomllib.loads(UNB.read_text())
+    d["bearing"][0].update(change)
+    with pytest.raises(InputError) as err:
+        Rotor.from_dict(d, "bad.toml")
+    assert err.value.key == key and problem in str(err.value)
