@@ -46,13 +46,24 @@ def parts(path: str):
                                          material=mats[seg["material"]], shear_effects=True,
                                          rotary_inertia=True, gyroscopic=True))  # fmt: skip
     disks = [rs.DiskElement(n=x["node"] - 1, m=x["mass"], Id=x["Id"], Ip=x["Ip"]) for x in d.get("disk", [])]
-    bearings = [
-        rs.BearingElement(n=b["node"] - 1, kxx=b.get("kyy", 0.0), kyy=b.get("kzz", 0.0),
-                          kxy=b.get("kyz", 0.0), kyx=b.get("kzy", 0.0), cxx=b.get("cyy", 0.0),
-                          cyy=b.get("czz", 0.0), cxy=b.get("cyz", 0.0), cyx=b.get("czy", 0.0))
-        for b in d.get("bearing", [])
-    ]  # fmt: skip
+    bearings = [bearing(rs, b) for b in d.get("bearing", [])]
     return shaft, disks, bearings
+
+
+NAMES = {"kxx": "kyy", "kyy": "kzz", "kxy": "kyz", "kyx": "kzy", "cxx": "cyy", "cyy": "czz", "cxy": "cyz", "cyx": "czy"}
+
+
+def bearing(rs, b: dict):
+    """A ROSS bearing from a [[bearing]] table (ROSS x, y = symrotor v, w); a speed table becomes
+    ROSS's `speed` axis with linear interpolation, as symrotor interpolates."""
+    speeds = b.get("speeds")
+    kw = {}
+    for ross_name, ours in NAMES.items():
+        v = b.get(ours, 0.0)
+        kw[ross_name] = (list(v) if isinstance(v, list) else [float(v)] * len(speeds)) if speeds else v
+    if speeds:
+        kw |= {"speed": list(speeds), "interpolation": "linear"}
+    return rs.BearingElement(n=b["node"] - 1, **kw)
 
 
 def lateral_modes(rotor, speed: float, n: int = 12) -> list[dict]:

@@ -4,6 +4,9 @@ analysis against the same rotor with constant bearings set by hand to the interp
 
 from __future__ import annotations
 
+import json
+import os
+import subprocess
 import tomllib
 import warnings
 
@@ -15,7 +18,7 @@ from symrotor.analysis.harmonic import unbalance_response
 from symrotor.analysis.modal import modal
 from symrotor.assembly import assemble_system, dof_index
 from symrotor.model import InputError, Rotor, dumps
-from tests.conftest import EXAMPLES
+from tests.conftest import DATA, EXAMPLES, ROOT
 
 UNB = EXAMPLES / "ex53_nelson_mcvaugh_unbalance.toml"
 SPEEDS = [0.0, 1000.0, 2500.0, 4000.0]
@@ -110,3 +113,30 @@ def test_bad_tables_are_named(change, key, problem):
     with pytest.raises(InputError) as err:
         Rotor.from_dict(d, "bad.toml")
     assert err.value.key == key and problem in str(err.value)
+
+
+def _compare_with_ross(result: dict) -> None:
+    for s in result["speeds"]:
+        ours = modal(table_rotor(), s["speed"], 12).modes
+        for ref in s["modes"][:6]:
+            m = min(ours, key=lambda m: abs(m.frequency - ref["frequency"]))
+            assert m.frequency == pytest.approx(ref["frequency"], rel=1e-10)
+            assert m.log_dec == pytest.approx(ref["log_dec"], rel=1e-7, abs=1e-9)
+
+
+def test_speed_tables_agree_with_ross_stored():
+    """ROSS 3.1.0's BearingElement(speed=..., interpolation="linear") on the same rotor
+    (benchmarks/ross_reference.py), at speeds between the table's knots."""
+    _compare_with_ross(json.loads((DATA / "ross_bearing_table.json").read_text()))
+
+
+ROSS_PY = os.environ.get("ROSS_PYTHON", "")
+
+
+@pytest.mark.skipif(not (ROSS_PY and os.path.exists(ROSS_PY)), reason="set ROSS_PYTHON to an interpreter with ross-rotordynamics 3.1.0")
+def test_speed_tables_agree_with_ross_live(tmp_path):
+    path, out = tmp_path / "table.toml", tmp_path / "ross.json"
+    path.write_text(dumps(table_rotor()))
+    subprocess.run([ROSS_PY, str(ROOT / "benchmarks" / "ross_reference.py"), str(path), "--speeds", "700,3100",
+                    "--out", str(out)], check=True, capture_output=True, timeout=600)  # fmt: skip
+    _compare_with_ross(json.loads(out.read_text()))

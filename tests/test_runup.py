@@ -28,27 +28,40 @@ def jeffcott_like(**extra) -> Rotor:
     return Rotor.from_dict(d)
 
 
-def test_run_up_solves_the_variable_speed_equations():
-    """Against scipy's DOP853 on M e'' + (C + W(t) G) e' + (K + a Gst) e = F(t), with the
-    unbalance force written out here: U (W^2 cos phi + a sin phi, W^2 sin phi - a cos phi)."""
-    rotor = jeffcott_like()
+KNOTS, K_TABLE, C_TABLE = [0.0, 200.0, 500.0], [5e7, 1e8, 3e8], [400.0, 200.0, 100.0]
+
+
+@pytest.mark.parametrize("tables", [False, True])
+def test_run_up_solves_the_variable_speed_equations(tables):
+    """Against scipy's DOP853 on M e'' + (C(W) + W(t) G) e' + (K(W) + a Gst) e = F(t), with the
+    unbalance force written out here: U (W^2 cos phi + a sin phi, W^2 sin phi - a cos phi);
+    with `tables`, bearings whose kyy, kzz, cyy, czz follow a speed table (interpolated here
+    by np.interp at every evaluation)."""
+    table = {"speeds": KNOTS, "kyy": K_TABLE, "kzz": K_TABLE, "cyy": C_TABLE, "czz": C_TABLE}
+    rotor = jeffcott_like(**({"bearing": [{"node": n, **table} for n in (1, 7)]} if tables else {}))
     w0, w1, T = 50.0, 450.0, 0.2
     res = response(rotor, [], T, 2e-4, "full", speed_profile=(w0, w1), tol=1e-4)
-    s = assemble_system(rotor)
+    bare = jeffcott_like(bearing=[]) if tables else rotor
+    s = assemble_system(bare)
     f = s.free
     M, C, G, K, Gst = (getattr(s, k)[f][:, f].toarray() for k in ("M", "C", "G", "K", "Gst"))
     a = (w1 - w0) / T
     iv, iw = (int(np.searchsorted(f, dof_index(4, d))) for d in ("v", "w"))
+    ends = [int(np.searchsorted(f, dof_index(node, d))) for node in (1, 7) for d in ("v", "w")]
     Minv = np.linalg.inv(M)
     n = len(f)
 
     def rhs(t, x):
         e, v = x[:n], x[n:]
         W, phi = w0 + a * t, w0 * t + 0.5 * a * t * t
+        Kt, Ct = K.copy(), C.copy()
+        if tables:
+            Kt[ends, ends] += np.interp(W, KNOTS, K_TABLE)
+            Ct[ends, ends] += np.interp(W, KNOTS, C_TABLE)
         F = np.zeros(n)
         F[iv] = U * (W * W * np.cos(phi) + a * np.sin(phi))
         F[iw] = U * (W * W * np.sin(phi) - a * np.cos(phi))
-        return np.concatenate([v, Minv @ (F - (C + W * G) @ v - (K + a * Gst) @ e)])
+        return np.concatenate([v, Minv @ (F - (Ct + W * G) @ v - (Kt + a * Gst) @ e)])
 
     ref = solve_ivp(rhs, (0, T), np.zeros(2 * n), method="DOP853", t_eval=res.t, rtol=1e-10, atol=1e-16)
     for dof, i in (("v", iv), ("w", iw)):

@@ -33,7 +33,7 @@ from functools import cached_property
 
 import numpy as np
 
-from symrotor.assembly import NDN, System, assemble_system, element_free_positions
+from symrotor.assembly import NDN, System, assemble_system, bearing_matrices, element_free_positions
 from symrotor.model import Rotor
 from symrotor.spec import dof_position
 from symrotor.transient.speed import SpeedProfile
@@ -104,6 +104,29 @@ class CrackTerm:
 
 
 @dataclass(frozen=True)
+class BearingTerm:
+    """Speed-dependent bearings in the parts: their K and C at each knot of the union of the
+    bearings' speed tables, weighted by the hat functions of the spin speed (exactly the
+    piecewise-linear interpolation of every table; end values held)."""
+
+    knots: np.ndarray  # (S,) rad/s
+    first: int  # index of the K at the first knot in `parts`; the C follow the S K's
+
+    @property
+    def K(self) -> slice:
+        return slice(self.first, self.first + len(self.knots))
+
+    @property
+    def C(self) -> slice:
+        return slice(self.first + len(self.knots), self.first + 2 * len(self.knots))
+
+    def hats(self, speed: np.ndarray) -> np.ndarray:
+        """(T, S) weights of the knots at spin speeds `speed` (T,) [rad/s]."""
+        eye = np.eye(len(self.knots))
+        return np.stack([np.interp(speed, self.knots, eye[j]) for j in range(len(self.knots))], axis=-1)
+
+
+@dataclass(frozen=True)
 class TimeVarying:
     """Everything needed to evaluate M(t), Cs(t), K(t) on the free DOFs, each as a weighted
     sum of fixed matrices (`parts`) with scalar weights of time (`weights`), so that a modal
@@ -113,6 +136,7 @@ class TimeVarying:
     profile: SpeedProfile
     parts: np.ndarray  # (N_PARTS, n, n)
     cracks: tuple[CrackTerm, ...]
+    bearings: BearingTerm | None = None  # speed-dependent bearings (else in K_u and C)
 
     @property
     def speed(self) -> float:
@@ -188,6 +212,9 @@ class TimeVarying:
             w[:, 0, k.dM], w[:, 1, k.dG], w[:, 2, k.dK] = b, W[:, None] * b, fractions[:, i, None] * b
             if k.rotating:
                 w[:, 1, k.dM] = W[:, None] * angle_basis_derivative(th[:, i]).T
+        if self.bearings is not None:
+            h = self.bearings.hats(W)
+            w[:, 2, self.bearings.K], w[:, 1, self.bearings.C] = h, h
         return w
 
     @cached_property
@@ -208,6 +235,8 @@ class TimeVarying:
                 m[0, k.dM] = m[1, k.dG] = m[1, k.dM] = m[2, k.dK] = True
             if k.law in RESPONSE_DRIVEN or (k.law == "cosine" and k.rotating):
                 m[2, k.dK] = True
+        if self.bearings is not None and not self.profile.is_constant:
+            m[2, self.bearings.K] = m[1, self.bearings.C] = True
         return m
 
     @cached_property
@@ -225,6 +254,9 @@ class TimeVarying:
         for k in self.cracks:
             b = np.eye(N_SAMPLES)[0] if k.rotating else angle_basis(k.theta0)
             w[0, k.dM], w[1, k.dG], w[2, k.dK] = b, self.speed * b, b
+        if self.bearings is not None:
+            h = self.bearings.hats(np.array([self.speed]))[0]
+            w[2, self.bearings.K], w[1, self.bearings.C] = h, h
         return w
 
     @property
@@ -245,6 +277,8 @@ class TimeVarying:
 
 
 def is_time_varying(rotor: Rotor, profile: SpeedProfile | None = None) -> bool:
+    """True when M, C or K change with time: a varying speed, eccentricity, a turning or
+    breathing crack (speed-dependent bearings at a constant speed are constant)."""
     return (profile is not None and not profile.is_constant) or any(s.eccentricity for s in rotor.shaft) or any(
         c.frame == "rotating" or c.model != "open" for c in rotor.crack
     )
@@ -259,7 +293,8 @@ def time_varying(rotor: Rotor, speed: float | SpeedProfile) -> TimeVarying:
     free = base.free
     dense = lambda m: m[free][:, free].toarray()  # noqa: E731
     plain = assemble_system(rotor.with_cracks(()))
-    fixed = [dense(plain.M), dense(plain.G), dense(plain.K), dense(base.C), dense(base.Me_cos), dense(base.Me_sin),
+    K_u, C = (plain.K_base, base.C_base) if base.speed_dependent else (plain.K, base.C)
+    fixed = [dense(plain.M), dense(plain.G), dense(K_u), dense(C), dense(base.Me_cos), dense(base.Me_sin),
              dense(base.Gst)]  # the cracked elements' Gst changes are small beside their G: kept at the open crack
     terms, series = [], []
     g, b = dof_position("gamma"), dof_position("beta")
@@ -273,6 +308,14 @@ def time_varying(rotor: Rotor, speed: float | SpeedProfile) -> TimeVarying:
         dofs = np.array([where.get(a, -1) for a in (g, g + NDN, b, b + NDN)])  # gamma1, gamma2, beta1, beta2
         terms.append(CrackTerm(crack.model, crack.frame == "rotating", float(np.deg2rad(crack.angle)), dofs,
                                N_FIXED + PER_CRACK * i))  # fmt: skip
-    parts = np.concatenate([np.stack(fixed)] + series) if series else np.stack(fixed)
     profile = speed if isinstance(speed, SpeedProfile) else SpeedProfile.constant(speed)
-    return TimeVarying(base, profile, parts, tuple(terms))
+    bearings = None
+    if base.speed_dependent:
+        knots = np.unique(np.concatenate([b.speeds for b in base.bearings]))
+        for w in {profile.w0, profile.w1}:  # warns when the run leaves a table
+            bearing_matrices(base.bearings, base.ndof, w, base.source)
+        tables = [bearing_matrices(base.bearings, base.ndof, float(s), base.source) for s in knots]
+        series.append(np.stack([dense(k) for k, _ in tables] + [dense(c) for _, c in tables]))
+        bearings = BearingTerm(knots, N_FIXED + PER_CRACK * len(terms))
+    parts = np.concatenate([np.stack(fixed)] + series) if series else np.stack(fixed)
+    return TimeVarying(base, profile, parts, tuple(terms), bearings)
