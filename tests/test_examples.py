@@ -37,9 +37,15 @@ def test_crack_lowers_frequencies_and_raises_deflection(example):
 
 
 def test_ex53_matches_ross_first_modes(example):
+    import json
+
+    from tests.conftest import DATA
+
+    stored = json.loads((DATA / "ross_nelson_mcvaugh.json").read_text())  # ROSS 3.1.0
+    (ref,) = [s["modes"][0] for s in stored["speeds"] if s["speed"] == 2000.0]
     m = lateral(modal(example("ex53_nelson_mcvaugh_uncracked.toml")))
-    assert m[0].frequency == pytest.approx(1437.05, rel=1e-4)  # ROSS 3.1.0: see tests/data
-    assert m[0].log_dec == pytest.approx(0.1736, rel=2e-3)
+    assert m[0].frequency == pytest.approx(ref["frequency"], rel=1e-9)
+    assert m[0].log_dec == pytest.approx(ref["log_dec"], rel=1e-6)
 
 
 def test_readme_example_runs():
@@ -56,3 +62,24 @@ def test_readme_example_runs():
         exec(compile(code, "README.md", "exec"), {})
     finally:
         os.chdir(cwd)
+
+
+# Nelson & McVaugh's published critical speeds [rpm], quoted by ANSYS VM247 (slope 1 and 4).
+VM247 = {1: [15470, 17159, 46612, 49983, 64752, 96457], 4: [4015, 4120.25, 11989.25, 12200, 18184.25, 20162.25]}
+
+
+@pytest.mark.parametrize("slope", [1, 4])
+def test_vm247_published_critical_speeds(example, slope):
+    """The N&M rotor without shear (VM247's setup): backward and forward critical speeds
+    alternate as published; 11 of 12 within 0.3 %. The sixth at slope 1 (the third forward,
+    96 457 rpm) is 0.6 % low here and stays there on a 4x finer mesh (95 871 rpm), so it is the
+    model, not the mesh: it is kept at 0.7 % and named rather than hidden."""
+    from symrotor.analysis.critical import critical_speeds
+
+    rpm = 3.141592653589793 / 30
+    rotor = example("vm247_nelson_mcvaugh.toml")
+    found = critical_speeds(rotor, slope, 1.15 * VM247[slope][-1] * rpm, n_modes=8)
+    assert [c.whirl for c in found] == ["backward", "forward"] * 3
+    for k, (c, ref) in enumerate(zip(found, VM247[slope], strict=True)):
+        tol = 7e-3 if (slope, k) == (1, 5) else 3e-3
+        assert c.speed / rpm == pytest.approx(ref, rel=tol), (k, c.speed / rpm, ref)

@@ -95,8 +95,8 @@ def test_nelson_mcvaugh_against_stored_ross_numbers(example):
         ours = _ours(rotor, entry["speed"], len(theirs))
         for a, b in zip(ours, theirs, strict=True):
             worst = max(worst, abs(a.frequency - b["frequency"]) / b["frequency"])
-            assert a.log_dec == pytest.approx(b["log_dec"], rel=5e-3, abs=1e-4)
-    assert worst < 5e-3
+            assert a.log_dec == pytest.approx(b["log_dec"], rel=1e-7, abs=1e-9)
+    assert worst < 1e-9  # measured 6.7e-11 (ROSS 3.1.0, same geometry)
 
 
 ROSS_PY = shutil.os.environ.get("ROSS_PYTHON", "")
