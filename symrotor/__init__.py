@@ -25,6 +25,8 @@ _LAZY = {
     "response": "symrotor.transient",
     "sensitivity": "symrotor.detect.sensitivity",
     "identify": "symrotor.detect.identify",
+    "from_ross": "symrotor.model.ross",
+    "to_ross": "symrotor.model.ross",
 }
 
 

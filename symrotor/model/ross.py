@@ -1,0 +1,316 @@
+"""The ROSS bridge: ROSS rotors (live objects or their saved .toml files) <-> symrotor rotors.
+
+ROSS has six DOFs per node (x, y, z, alpha, beta, theta; spin about z) and numbers nodes from
+0; symrotor's (v, w) are ROSS's (x, y), so
+    kxx -> kyy, kyy -> kzz, kxy -> kyz, kyx -> kzy (and the same for c), node n -> n + 1.
+The axial DOF (z) and ROSS's kzz, czz act on it alone; they are dropped. Each ROSS shaft
+element becomes one element (runs of identical uniform elements one segment); ROSS's
+`shear_effects` / `rotary_inertia` map to `beam`. What one side cannot express is an
+InputError naming the element and the key, never a silent approximation.
+
+The file converter works on the saved data alone (no ROSS needed): `read_ross_file`,
+`write_ross_file`. `from_ross` / `to_ross` convert live objects through the same data.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import tomllib
+import warnings
+from pathlib import Path
+from typing import Any
+
+from symrotor.model.errors import InputError
+from symrotor.model.schema import Rotor, dumps
+
+# ROSS coefficient name -> symrotor's (x, y = v, w).
+COEFFICIENTS = {"kxx": "kyy", "kyy": "kzz", "kxy": "kyz", "kyx": "kzy", "cxx": "cyy", "cyy": "czz", "cxy": "cyz", "cyx": "czy"}
+BEARING_CLASSES = ("BearingElement", "SealElement", "BallBearingElement", "RollerBearingElement")
+_BEAMS = {(True, True): "timoshenko", (False, True): "rayleigh", (False, False): "euler-bernoulli"}
+
+
+def _fail(source: str, key: str, problem: str):
+    raise InputError(source, key, problem)
+
+
+def is_ross_data(data: Any) -> bool:
+    """True for the contents of a file written by ROSS's `Rotor.save`."""
+    return isinstance(data, dict) and "ross_version" in data and "parameters" in data
+
+
+# ---- ROSS -> symrotor --------------------------------------------------------------------
+
+
+def from_ross_data(data: dict, source: str = "<ross>") -> Rotor:
+    """The symrotor rotor of a ROSS saved-rotor dictionary (`tomllib.load` of its file)."""
+    if not is_ross_data(data):
+        _fail(source, "", "not a rotor saved by ROSS (no ross_version and [parameters])")
+    params = data["parameters"]
+    for k in ("alpha", "beta", "default_damping_ratio"):
+        if _scalar(params.get(k, 0.0), source, f"parameters.{k}"):
+            _fail(source, f"parameters.{k}", "ROSS's proportional shaft damping has no symrotor equivalent")
+    shafts, disks, bearings, masses = [], [], [], []
+    for key, el in data.items():
+        if key in ("parameters", "ross_version") or key.startswith("_"):
+            continue
+        cls = key.split("_")[0]
+        if not isinstance(el, dict):
+            _fail(source, key, f"expected a table, got {type(el).__name__}")
+        if cls == "ShaftElement":
+            shafts.append((key, el))
+        elif cls == "DiskElement":
+            disks.append(_disk(key, el, source))
+        elif cls in BEARING_CLASSES:
+            bearings.append(_bearing(key, el, source))
+        elif cls == "PointMass":
+            masses.append(_point_mass(key, el, source))
+        else:
+            _fail(source, key, f"a ROSS {cls} cannot be expressed in symrotor (shaft, disk, bearing, seal and "
+                  "point-mass elements can)")  # fmt: skip
+    if not shafts:
+        _fail(source, "", "the ROSS rotor has no shaft elements")
+    materials, segments = _shaft(shafts, source)
+    d = {"speed": 0.0, "materials": materials, "shaft": segments, "disk": disks, "bearing": bearings, "mass": masses}
+    return Rotor.from_dict({k: v for k, v in d.items() if v != []}, source)
+
+
+def _scalar(v: Any, source: str, key: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+        _fail(source, key, f"expected a finite number, got {v!r}")
+    return float(v)
+
+
+def _node(el: dict, source: str, key: str) -> int:
+    n = el.get("n")
+    if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+        _fail(source, f"{key}.n", f"expected a node number >= 0, got {n!r}")
+    return n + 1
+
+
+def _shaft(shafts: list[tuple[str, dict]], source: str) -> tuple[dict, list[dict]]:
+    """Materials and segments from the ROSS shaft elements, in element order."""
+    by_n: dict[int, tuple[str, dict]] = {}
+    for key, el in shafts:
+        n = _node(el, source, key) - 1
+        if n in by_n:
+            _fail(source, key, f"a second layer on shaft element {n} (a ROSS sleeve or parallel element, after "
+                  f"{by_n[n][0]!r}): symrotor has one section per element")  # fmt: skip
+        by_n[n] = (key, el)
+    if sorted(by_n) != list(range(len(by_n))):
+        _fail(source, "ShaftElement", f"element numbers must run 0..{len(by_n) - 1} without gaps, got {sorted(by_n)}")
+    materials: dict[str, dict] = {}
+    segments: list[dict] = []
+    for n in range(len(by_n)):
+        key, el = by_n[n]
+        for k in ("axial_force", "torque"):
+            if _scalar(el.get(k, 0.0), source, f"{key}.{k}"):
+                _fail(source, f"{key}.{k}", "axial load and torque (geometric stiffness) cannot be expressed in symrotor")
+        for k in ("alpha", "beta"):
+            if _scalar(el.get(k, 0.0) or 0.0, source, f"{key}.{k}"):
+                _fail(source, f"{key}.{k}", "proportional element damping cannot be expressed in symrotor")
+        flags = tuple(bool(el.get(k, True)) for k in ("shear_effects", "rotary_inertia", "gyroscopic"))
+        beam = _BEAMS.get(flags[:2])
+        if beam is None or flags[2] != flags[1]:
+            _fail(source, key, f"shear_effects={flags[0]}, rotary_inertia={flags[1]}, gyroscopic={flags[2]} has no "
+                  "symrotor beam theory (timoshenko: all on; rayleigh: no shear; euler-bernoulli: all off)")  # fmt: skip
+        if beam == "timoshenko" and el.get("shear_method_calc", "cowper") != "cowper":
+            _fail(source, f"{key}.shear_method_calc", "symrotor uses Cowper's shear coefficient (ROSS's 'cowper')")
+        name = _material(materials, el.get("material"), source, f"{key}.material")
+        geo = {k: _scalar(el.get(k, 0.0), source, f"{key}.{k}") for k in ("L", "odl", "odr", "idl", "idr")}
+        seg = {"length": geo["L"], "outer_diameter": [geo["odl"], geo["odr"]],
+               "inner_diameter": [geo["idl"], geo["idr"]], "material": name, "n_elements": 1, "beam": beam}  # fmt: skip
+        last = segments[-1] if segments else None
+        uniform = geo["odl"] == geo["odr"] and geo["idl"] == geo["idr"]
+        if last and uniform and last["length"] / last["n_elements"] == geo["L"] and \
+                {k: v for k, v in last.items() if k not in ("length", "n_elements")} == \
+                {k: v for k, v in seg.items() if k not in ("length", "n_elements")}:  # fmt: skip
+            last["length"] += geo["L"]
+            last["n_elements"] += 1
+        else:
+            segments.append(seg)
+    return materials, segments
+
+
+def _material(materials: dict[str, dict], m: Any, source: str, key: str) -> str:
+    """The key of ROSS material `m` in `materials` (added, renamed when a name is reused)."""
+    if not isinstance(m, dict):
+        _fail(source, key, "missing material table")
+    props = {"E": _scalar(m.get("E"), source, f"{key}.E"), "rho": _scalar(m.get("rho"), source, f"{key}.rho"),
+             "G": _scalar(m.get("G_s"), source, f"{key}.G_s")}  # fmt: skip
+    base = str(m.get("name") or "material")
+    name, k = base, 1
+    while name in materials and materials[name] != props:
+        k += 1
+        name = f"{base}_{k}"
+    materials[name] = props
+    return name
+
+
+def _disk(key: str, el: dict, source: str) -> dict:
+    return {"node": _node(el, source, key), "mass": _scalar(el.get("m"), source, f"{key}.m"),
+            "Ip": _scalar(el.get("Ip"), source, f"{key}.Ip"), "Id": _scalar(el.get("Id"), source, f"{key}.Id")}  # fmt: skip
+
+
+def _point_mass(key: str, el: dict, source: str) -> dict:
+    m = el.get("m")
+    mx, my = el.get("mx", m), el.get("my", m)
+    mx, my = _scalar(mx, source, f"{key}.mx"), _scalar(my, source, f"{key}.my")
+    if mx != my:
+        _fail(source, key, f"mx = {mx:g} and my = {my:g} differ: symrotor point masses are isotropic")
+    return {"node": _node(el, source, key), "mass": mx}
+
+
+def _bearing(key: str, el: dict, source: str) -> dict:
+    if el.get("n_link") is not None:
+        _fail(source, f"{key}.n_link", "bearings linked to a support node cannot be expressed in symrotor")
+    if el.get("frequency") is not None:
+        _fail(source, f"{key}.frequency", "coefficients that depend on the whirl frequency cannot be expressed in "
+              "symrotor (tables over the spin speed can)")  # fmt: skip
+    speeds = el.get("speed")
+    speeds = [_scalar(s, source, f"{key}.speed") for s in speeds] if isinstance(speeds, list) else \
+        ([] if speeds is None else [_scalar(speeds, source, f"{key}.speed")])  # fmt: skip
+    n_rows = len(speeds) if len(speeds) > 1 else 1
+    for k in ("mxx", "mxy", "myx", "myy"):
+        if any(_values(el.get(k, 0.0), n_rows, source, f"{key}.{k}")):
+            _fail(source, f"{key}.{k}", "bearing mass coefficients cannot be expressed in symrotor")
+    out: dict[str, Any] = {"node": _node(el, source, key)}
+    for ross_name, ours in COEFFICIENTS.items():
+        v = el.get(ross_name)
+        if v is None and ross_name in ("kyy", "cyy"):  # ROSS: kyy, cyy default to kxx, cxx
+            v = el.get(ross_name[0] + "xx")
+        vals = _values(0.0 if v is None else v, n_rows, source, f"{key}.{ross_name}")
+        out[ours] = vals if n_rows > 1 else vals[0]
+    if n_rows > 1:
+        out["speeds"] = speeds
+        if el.get("interpolation", "pchip") != "linear" and len(speeds) > 2:
+            warnings.warn(f"{source}: {key}: ROSS interpolates this table with PCHIP; symrotor interpolates "
+                          "linearly between the same speeds", stacklevel=3)  # fmt: skip
+    return out
+
+
+def _values(v: Any, n: int, source: str, key: str) -> list[float]:
+    vals = v if isinstance(v, list) else [v]
+    if len(vals) == 1:
+        vals = vals * n
+    if len(vals) != n:
+        _fail(source, key, f"expected {n} values (one per speed), got {len(vals)}")
+    return [_scalar(x, source, key) for x in vals]
+
+
+def read_ross_file(path: str | Path) -> Rotor:
+    """The symrotor rotor of a file saved by ROSS's `Rotor.save` (.toml)."""
+    from symrotor.io import read_text
+
+    text = read_text(path, "ROSS rotor file", limit=64 * 1024 * 1024)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(str(path), "", f"TOML syntax error: {exc}") from None
+    return from_ross_data(data, str(path))
+
+
+def from_ross(rotor: Any) -> Rotor:
+    """The symrotor rotor of a live `ross.Rotor` (through its own saved form)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "rotor.toml"
+        rotor.save(path)
+        return read_ross_file(path)
+
+
+# ---- symrotor -> ROSS --------------------------------------------------------------------
+
+
+def to_ross_data(rotor: Rotor) -> dict:
+    """ROSS's saved-rotor dictionary of a symrotor rotor (loadable by `ross.Rotor.load`)."""
+    src = rotor.source
+    if rotor.crack:
+        _fail(src, "crack", "ROSS rotors have no crack element (ROSS adds cracks per analysis, in run_crack)")
+    if rotor.support:
+        _fail(src, "support", "ROSS has no rigid supports: use stiff [[bearing]] entries")
+    if any(rotor.gravity):
+        _fail(src, "gravity", "ROSS applies gravity per analysis (run_static), not in the rotor")
+    data: dict[str, Any] = {"ross_version": _ross_version(),
+                            "parameters": {"default_damping_ratio": 0.0, "alpha": 0.0, "beta": 0.0}}  # fmt: skip
+    n = 0
+    for i, seg in enumerate(rotor.shaft):
+        if seg.eccentricity:
+            _fail(src, f"shaft[{i}].eccentricity", "ROSS shaft elements have no mass eccentricity")
+        mat = rotor.materials[seg.material]
+        shear, rotary = seg.beam == "timoshenko", seg.beam != "euler-bernoulli"
+        (o0, o1), (i0, i1) = seg.outer_diameter, seg.inner_diameter
+        for k in range(seg.n_elements):
+            a, b = k / seg.n_elements, (k + 1) / seg.n_elements
+            data[f"ShaftElement_{n}"] = {
+                "L": seg.length / seg.n_elements, "idl": i0 + a * (i1 - i0), "odl": o0 + a * (o1 - o0),
+                "idr": i0 + b * (i1 - i0), "odr": o0 + b * (o1 - o0), "n": n, "axial_force": 0, "torque": 0,
+                "shear_effects": shear, "rotary_inertia": rotary, "gyroscopic": rotary, "shear_method_calc": "cowper",
+                "tag": f"ShaftElement {n}",
+                "material": {"name": seg.material, "rho": mat.rho, "E": mat.E, "G_s": mat.shear_modulus},
+            }  # fmt: skip
+            n += 1
+    for i, d in enumerate(rotor.disk):
+        if d.unbalance:
+            warnings.warn(f"{src}: disk[{i}].unbalance is a load in ROSS (run_unbalance_response(node={d.node - 1}, "
+                          f"unbalance_magnitude={d.unbalance:g}, unbalance_phase=...)); not written", stacklevel=2)  # fmt: skip
+        data[f"DiskElement_{i}"] = {"n": d.node - 1, "m": d.mass, "Id": d.Id, "Ip": d.Ip, "tag": f"Disk {i}"}
+    for i, m in enumerate(rotor.mass):
+        if m.Ip or m.Id:
+            _fail(src, f"mass[{i}]", "ROSS point masses carry no rotary inertia (use a [[disk]])")
+        data[f"PointMass_{i}"] = {"n": m.node - 1, "m": m.mass, "tag": f"PointMass {i}"}
+    for i, b in enumerate(rotor.bearing):
+        rows = len(b.speeds) or 1
+        el: dict[str, Any] = {"n": b.node - 1, "tag": f"Bearing {i}", "interpolation": "linear"}
+        for ross_name, ours in COEFFICIENTS.items():
+            v = getattr(b, ours)
+            el[ross_name] = list(v) if isinstance(v, tuple) else [float(v)] * rows
+        if b.speeds:
+            el["speed"] = list(b.speeds)
+        data[f"BearingElement_{i}"] = el
+    return data
+
+
+def _ross_version() -> str:
+    try:
+        from importlib.metadata import version
+
+        return version("ross-rotordynamics")
+    except Exception:  # ROSS not installed here: the file is still ROSS's format
+        return "3.1.0"
+
+
+def write_ross_text(rotor: Rotor) -> str:
+    """TOML text of `to_ross_data(rotor)`."""
+    import tomli_w
+
+    return tomli_w.dumps(to_ross_data(rotor))
+
+
+def to_ross(rotor: Rotor) -> Any:
+    """A live `ross.Rotor` of the symrotor rotor (needs ROSS)."""
+    import ross
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "rotor.toml"
+        path.write_text(write_ross_text(rotor))
+        return ross.Rotor.load(path)
+
+
+def convert_text(path: str | Path) -> tuple[str, str]:
+    """(output TOML text, "ross" | "symrotor": the format written) for the file at `path`: a
+    ROSS saved rotor becomes a symrotor rotor file, a symrotor rotor file a ROSS one."""
+    from symrotor.io import read_text
+    from symrotor.model.schema import load_rotor
+
+    text = read_text(path, "rotor file", limit=64 * 1024 * 1024)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(str(path), "", f"TOML syntax error: {exc}") from None
+    if is_ross_data(data):
+        return dumps(from_ross_data(data, str(path))), "symrotor"
+    return write_ross_text(load_rotor(path)), "ross"
+
+
+__all__ = ["convert_text", "from_ross", "from_ross_data", "read_ross_file", "to_ross",
+           "to_ross_data", "write_ross_text"]  # fmt: skip
