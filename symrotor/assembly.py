@@ -58,9 +58,12 @@ class System:
     def at_speed(self, speed: float) -> System:
         """The system with its speed-dependent bearings evaluated at `speed` [rad/s] (this same
         system, and its cached reductions, when nothing depends on speed)."""
-        if not self.bearings or speed == self.speed:
+        if not self.bearings:
             return self
-        Kb, Cb = bearing_matrices(self.bearings, self.ndof, speed, self.source)
+        warn_outside_tables(self.bearings, speed, self.source)
+        if speed == self.speed:
+            return self
+        Kb, Cb = bearing_matrices(self.bearings, self.ndof, speed)
         out = replace(self, K=(self.K_base + Kb).tocsr(), C=(self.C_base + Cb).tocsr(), speed=float(speed))
         out._reduced.update({k: v for k, v in self._reduced.items() if k not in ("K", "C")})  # M, G, ... unchanged
         return out
@@ -179,7 +182,7 @@ def assemble_elements(mats: dict[str, np.ndarray], rotor: Rotor, disc: Discretiz
     if len(free) == 0:
         raise InputError(rotor.source, "support", "every DOF is held by a support: nothing can move")
     K_base, C_base = (K + _point(ndof, kb)).tocsr(), _point(ndof, cb)
-    Kb, Cb = bearing_matrices(tables, ndof, rotor.speed, rotor.source)
+    Kb, Cb = bearing_matrices(tables, ndof, rotor.speed)  # each analysis warns at its own speed (at_speed)
     return System(
         M=(M + _point(ndof, md)).tocsr(), G=(G + _point(ndof, gd)).tocsr(),
         K=(K_base + Kb).tocsr(), C=(C_base + Cb).tocsr(), Gst=(Gst + _point(ndof, sd)).tocsr(),
@@ -196,14 +199,21 @@ def _bearing_entries(br: Bearing) -> tuple[list, list]:
             [(v, v, br.cyy), (v, w, br.cyz), (w, v, br.czy), (w, w, br.czz)])  # fmt: skip
 
 
-def bearing_matrices(bearings: tuple[Bearing, ...], ndof: int, speed: float, source: str) -> tuple:
+def warn_outside_tables(bearings: tuple[Bearing, ...], speed: float, source: str) -> None:
+    """One warning naming the bearings whose speed table does not cover `speed` [rad/s]."""
+    out = [b for b in bearings if not b.covers(speed)]
+    if out:
+        nodes = ", ".join(str(b.node) for b in out[:6]) + (", ..." if len(out) > 6 else "")
+        span = f"[{out[0].speeds[0]:g}, {out[0].speeds[-1]:g}] rad/s" if len(out) == 1 else "their tables"
+        warnings.warn(f"{source}: bearing{'s' if len(out) > 1 else ''} at node{'s' if len(out) > 1 else ''} {nodes}: "
+                      f"speeds outside {span} use the end coefficients (no extrapolation)", stacklevel=3)  # fmt: skip
+
+
+def bearing_matrices(bearings: tuple[Bearing, ...], ndof: int, speed: float) -> tuple:
     """(K, C) of speed-dependent bearings at `speed` [rad/s], interpolated linearly in speed;
-    a speed outside a bearing's table holds its end values, with a warning (no extrapolation)."""
+    outside a bearing's table its end values are held (`warn_outside_tables` says so)."""
     kb, cb = [], []
     for br in bearings:
-        if not br.covers(speed):
-            warnings.warn(f"{source}: bearing at node {br.node}: speeds outside its table [{br.speeds[0]:g}, "
-                          f"{br.speeds[-1]:g}] rad/s use the end coefficients (no extrapolation)", stacklevel=3)  # fmt: skip
         k, c = _bearing_entries(br.at(speed))
         kb += k
         cb += c

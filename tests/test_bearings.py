@@ -83,9 +83,12 @@ def test_outside_the_table_the_end_values_are_held_with_a_warning():
         warnings.simplefilter("always")
         got = modal(table_rotor(), 5000.0, 4).modes
     messages = {str(w.message) for w in seen}
-    for node in (11, 15):
-        assert f"table: bearing at node {node}: speeds outside its table [0, 4000] rad/s use the end coefficients " \
-               "(no extrapolation)" in messages
+    assert messages == {"table: bearings at nodes 11, 15: speeds outside their tables use the end coefficients "
+                        "(no extrapolation)"}, messages
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        modal(table_rotor(), 3000.0, 4)  # inside: no warning, though the file's speed is the same
+    assert not seen
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         want = modal(by_hand(4000.0), 5000.0, 4).modes
@@ -140,3 +143,20 @@ def test_speed_tables_agree_with_ross_live(tmp_path):
     subprocess.run([ROSS_PY, str(ROOT / "benchmarks" / "ross_reference.py"), str(path), "--speeds", "700,3100",
                     "--out", str(out)], check=True, capture_output=True, timeout=600)  # fmt: skip
     _compare_with_ross(json.loads(out.read_text()))
+
+
+def test_response_and_static_use_the_coefficients_at_their_speed():
+    from dataclasses import replace
+
+    from symrotor.analysis.static import static
+    from symrotor.transient import response
+    from symrotor.transient.forcing import parse_load
+
+    rotor = table_rotor()
+    loads = [parse_load("step:5:v:100", rotor)]
+    a = response(rotor, loads, 0.004, 1e-4, "full", speed=3000.0)
+    b = response(replace(by_hand(3000.0), speed=3000.0), loads, 0.004, 1e-4, "full")
+    np.testing.assert_allclose(a.series(5, "v"), b.series(5, "v"), rtol=0, atol=1e-10 * np.abs(b.series(5, "v")).max())
+    sa = static(replace(rotor, speed=900.0), [(5, "v", 100.0)]).displacement
+    sb = static(by_hand(900.0), [(5, "v", 100.0)]).displacement
+    np.testing.assert_allclose(sa, sb, rtol=1e-12, atol=0)

@@ -111,7 +111,7 @@ def solve_static(system: System, force: np.ndarray) -> np.ndarray:
 def static(rotor: Rotor, forces: list[tuple[int, str, float]]) -> StaticResult:
     """Static deflection under point loads [(node, dof, amplitude N or N m), ...] and the
     rotor's weight when its file gives `gravity`."""
-    system = assemble_system(rotor)
+    system = assemble_system(rotor).at_speed(rotor.speed)  # speed-dependent bearings: at the file's speed
     f = gravity_load(system, rotor.gravity) if any(rotor.gravity) else np.zeros(system.ndof)
     for node, dof, amp in forces:
         f[loaded_index(system, node, dof, f"{node}:{dof}:{amp:g}")] += amp

@@ -71,6 +71,10 @@ def from_ross_data(data: dict, source: str = "<ross>") -> Rotor:
     if not shafts:
         _fail(source, "", "the ROSS rotor has no shaft elements")
     materials, segments = _shaft(shafts, source)
+    pchip = _pchip_tables(data)
+    if pchip:
+        warnings.warn(f"{source}: {len(pchip)} bearing tables ({pchip[0]}, ...) are PCHIP-interpolated in ROSS; "
+                      "symrotor interpolates linearly between the same speeds", stacklevel=2)  # fmt: skip
     d = {"speed": 0.0, "materials": materials, "shaft": segments, "disk": disks, "bearing": bearings, "mass": masses}
     return Rotor.from_dict({k: v for k, v in d.items() if v != []}, source)
 
@@ -183,10 +187,14 @@ def _bearing(key: str, el: dict, source: str) -> dict:
         out[ours] = vals if n_rows > 1 else vals[0]
     if n_rows > 1:
         out["speeds"] = speeds
-        if el.get("interpolation", "pchip") != "linear" and len(speeds) > 2:
-            warnings.warn(f"{source}: {key}: ROSS interpolates this table with PCHIP; symrotor interpolates "
-                          "linearly between the same speeds", stacklevel=3)  # fmt: skip
     return out
+
+
+def _pchip_tables(data: dict) -> list[str]:
+    """Names of the bearing tables ROSS interpolates with PCHIP (more than two speeds)."""
+    return [k for k, el in data.items() if k.split("_")[0] in BEARING_CLASSES and isinstance(el, dict)
+            and isinstance(el.get("speed"), list) and len(el["speed"]) > 2
+            and el.get("interpolation", "pchip") != "linear"]  # fmt: skip
 
 
 def _values(v: Any, n: int, source: str, key: str) -> list[float]:

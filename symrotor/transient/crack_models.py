@@ -33,7 +33,14 @@ from functools import cached_property
 
 import numpy as np
 
-from symrotor.assembly import NDN, System, assemble_system, bearing_matrices, element_free_positions
+from symrotor.assembly import (
+    NDN,
+    System,
+    assemble_system,
+    bearing_matrices,
+    element_free_positions,
+    warn_outside_tables,
+)
 from symrotor.model import Rotor
 from symrotor.spec import dof_position
 from symrotor.transient.speed import SpeedProfile
@@ -313,8 +320,8 @@ def time_varying(rotor: Rotor, speed: float | SpeedProfile) -> TimeVarying:
     if base.speed_dependent:
         knots = np.unique(np.concatenate([b.speeds for b in base.bearings]))
         for w in {profile.w0, profile.w1}:  # warns when the run leaves a table
-            bearing_matrices(base.bearings, base.ndof, w, base.source)
-        tables = [bearing_matrices(base.bearings, base.ndof, float(s), base.source) for s in knots]
+            warn_outside_tables(base.bearings, w, base.source)
+        tables = [bearing_matrices(base.bearings, base.ndof, float(s)) for s in knots]
         series.append(np.stack([dense(k) for k, _ in tables] + [dense(c) for _, c in tables]))
         bearings = BearingTerm(knots, N_FIXED + PER_CRACK * len(terms))
     parts = np.concatenate([np.stack(fixed)] + series) if series else np.stack(fixed)

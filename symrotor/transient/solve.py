@@ -106,7 +106,7 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
     profile = SpeedProfile.constant(w) if speed_profile is None else SpeedProfile(*map(float, speed_profile), float(t[-1]))
     w = profile.w0
     t0 = time.process_time()
-    system = assemble_system(rotor)
+    system = assemble_system(rotor).at_speed(w)  # speed-dependent bearings at the run's (starting) speed
     forcing = build_forcing(system, loads, rotor, start, profile)
     tv_flag = is_time_varying(rotor, profile)
     notes: dict = {}

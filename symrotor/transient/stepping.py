@@ -23,7 +23,7 @@ def stepped(rotor: Rotor, loads: list[Load], t: np.ndarray, substeps: int) -> tu
     """(displacements (len(t), n_nodes, 5) [m, rad], CPU seconds) of the full model by `substeps`
     Gauss-Legendre steps per sample interval of t (uniform, from 0)."""
     t0 = time.process_time()
-    system = assemble_system(rotor)
+    system = assemble_system(rotor).at_speed(rotor.speed)
     forcing = build_forcing(system, loads, rotor)
     nf = len(system.free)
     q0 = initial_state(system, forcing)
