@@ -13,19 +13,37 @@ from symrotor.spec import DOF_UNITS, dof_position  # noqa: E402
 PHI = dof_position("phi")
 
 
-def campbell_figure(result, title: str = "Campbell diagram"):
-    fig, ax = plt.subplots(figsize=(7, 5))
+UNITS = {"rad/s": 1.0, "rpm": np.pi / 30}  # rad/s per unit of a speed axis
+
+
+def campbell_figure(result, title: str = "Campbell diagram", orders: tuple[int, ...] = (1, 2), unit: str = "rad/s"):
+    """Branches (line style by whirl) with their log decrement in colour, the order lines kX
+    (2X: the breathing crack's excitation) and the 1X critical speeds; axes in `unit`."""
+    f = UNITS[unit]
+    freq_unit = "cpm" if unit == "rpm" else unit
+    speeds, freqs = result.speeds / f, result.frequencies / f
+    fig, ax = plt.subplots(figsize=(7.5, 5))
     styles = {"forward": "-", "backward": "--", "torsional": ":", "mixed": "-."}
+    dec = np.asarray(result.log_dec, float)
+    span = max(float(np.nanmax(np.abs(dec))), 1e-6)
+    points = None
     for j in range(result.frequencies.shape[1]):
         w = result.whirl[len(result.whirl) // 2][j]
-        ax.plot(result.speeds, result.frequencies[:, j], styles.get(w, "-"), label=f"mode {j + 1} ({w})")
-    ax.plot(result.speeds, result.speeds, "k-", lw=0.8, label="1x")
+        ax.plot(speeds, freqs[:, j], styles.get(w, "-"), color="0.35", lw=1.0, label=f"mode {j + 1} ({w})")
+        points = ax.scatter(speeds, freqs[:, j], c=dec[:, j], cmap="RdYlGn", vmin=-span, vmax=span,
+                            s=12, zorder=3)  # fmt: skip
+    if points is not None:
+        fig.colorbar(points, ax=ax, label="log decrement [-] (< 0: unstable)")
+    for k in orders:
+        ax.plot(speeds, k * speeds, "k-" if k == 1 else "k-.", lw=0.8,
+                label=f"{k}X" + (" (breathing crack)" if k == 2 else ""))  # fmt: skip
     for c in result.critical:
-        ax.plot(c["speed"], c["speed"], "ro", ms=5)
-        ax.annotate(f"{c['speed']:.0f}", (c["speed"], c["speed"]), textcoords="offset points", xytext=(4, -10), fontsize=7)
-    ax.set_xlabel("spin speed [rad/s]")
-    ax.set_ylabel("damped natural frequency [rad/s]")
-    ax.set_ylim(0, max(result.frequencies.max(), result.speeds.max()) * 1.05)
+        s = c["speed"] / f
+        ax.plot(s, s, "ro", ms=5)
+        ax.annotate(f"{s:.0f}", (s, s), textcoords="offset points", xytext=(4, -10), fontsize=7)
+    ax.set_xlabel(f"spin speed [{unit}]")
+    ax.set_ylabel(f"damped natural frequency [{freq_unit}]")
+    ax.set_ylim(0, max(freqs.max(), speeds.max()) * 1.05)
     ax.set_title(title)
     ax.legend(fontsize=7, ncol=2)
     ax.grid(alpha=0.3)
@@ -128,23 +146,25 @@ def identification_figure(rotor, meas, res):
     return fig
 
 
-def bode_figure(result, title: str = "Unbalance response"):
-    """Amplitude (0-peak) and phase of v and w at each node against spin speed, with the peaks."""
+def bode_figure(result, title: str = "Unbalance response", unit: str = "rad/s"):
+    """Amplitude (0-peak) and phase of v and w at each node against spin speed [unit], with the peaks."""
+    f = UNITS[unit]
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     for n in result.nodes:
         for d, style in (("v", "-"), ("w", "--")):
-            ax1.semilogy(result.speeds, result.amplitude(n, d), style, label=f"node {n} {d}")
-            ax2.plot(result.speeds, result.phase_deg(n, d), style)
+            ax1.semilogy(result.speeds / f, result.amplitude(n, d), style, label=f"node {n} {d}")
+            ax2.plot(result.speeds / f, result.phase_deg(n, d), style)
     for p in result.peaks:
-        ax1.plot(p.speed, p.amplitude, "ro", ms=4)
+        ax1.plot(p.speed / f, p.amplitude, "ro", ms=4)
         af = "" if p.amplification_factor is None else f" AF {p.amplification_factor:.1f}"
-        ax1.annotate(f"{p.speed:.0f}{af}", (p.speed, p.amplitude), textcoords="offset points", xytext=(4, 4), fontsize=7)
+        ax1.annotate(f"{p.speed / f:.0f}{af}", (p.speed / f, p.amplitude), textcoords="offset points", xytext=(4, 4),
+                     fontsize=7)  # fmt: skip
     if result.operating_speed:
         for ax in (ax1, ax2):
-            ax.axvline(result.operating_speed, color="0.5", lw=0.8, ls=":")
+            ax.axvline(result.operating_speed / f, color="0.5", lw=0.8, ls=":")
     ax1.set_ylabel("amplitude, 0-peak [m]")
     ax2.set_ylabel("phase [deg]")
-    ax2.set_xlabel("spin speed [rad/s]")
+    ax2.set_xlabel(f"spin speed [{unit}]")
     ax1.set_title(title)
     ax1.legend(fontsize=7)
     for ax in (ax1, ax2):
@@ -168,15 +188,16 @@ def polar_figure(result, title: str = "Unbalance response (polar)"):
     return fig
 
 
-def frf_figure(result, title: str = "Frequency response"):
-    """Magnitude and phase of a receptance against frequency."""
+def frf_figure(result, title: str = "Frequency response", unit: str = "rad/s"):
+    """Magnitude and phase of a receptance against frequency [unit; rpm: cycles/min]."""
+    f = UNITS[unit]
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
-    ax1.semilogy(result.freqs, np.abs(result.H))
-    ax2.plot(result.freqs, np.rad2deg(np.angle(result.H)))
+    ax1.semilogy(result.freqs / f, np.abs(result.H))
+    ax2.plot(result.freqs / f, np.rad2deg(np.angle(result.H)))
     unit = f"{DOF_UNITS[result.output[1]]}/{'N' if result.input[1] in ('v', 'w') else 'N m'}"
     ax1.set_ylabel(f"|H| [{unit}]")
     ax2.set_ylabel("phase [deg]")
-    ax2.set_xlabel("frequency [rad/s]")
+    ax2.set_xlabel(f"frequency [{'cpm' if unit == 'rpm' else unit}]")
     ax1.set_title(title)
     for ax in (ax1, ax2):
         ax.grid(alpha=0.3)

@@ -22,7 +22,7 @@ class Check:
     tolerance: float
     passed: bool
 
-    def as_json(self) -> dict:
+    def as_dict(self) -> dict:
         return {"name": self.name, "value": self.value, "reference": self.reference,
                 "tolerance": self.tolerance, "pass": self.passed}  # fmt: skip
 

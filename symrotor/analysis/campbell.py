@@ -14,18 +14,19 @@ from symrotor.analysis.modal import eigen, modes_from_eigen, rigid_count
 from symrotor.analysis.ritz import RitzBasis
 from symrotor.assembly import assemble_system
 from symrotor.model import Rotor
+from symrotor.results import Plottable
 from symrotor.threads import limited_blas
 
 
-@dataclass(frozen=True)
-class CampbellResult:
+@dataclass(frozen=True, repr=False)
+class CampbellResult(Plottable):
     speeds: np.ndarray  # (n_speeds,) rad/s
     frequencies: np.ndarray  # (n_speeds, n_modes) rad/s, columns = tracked modes
     log_dec: np.ndarray
     whirl: list[list[str]]  # [speed][mode]
     critical: list[dict]  # {"mode", "speed", "whirl"} where frequency crosses 1x
 
-    def as_json(self) -> dict:
+    def as_dict(self) -> dict:
         return {
             "speeds": self.speeds.tolist(),
             "modes": [
@@ -35,6 +36,21 @@ class CampbellResult:
             ],
             "critical_speeds": self.critical,
         }  # fmt: skip
+
+    def rows(self) -> list[dict]:
+        return [{"speed": float(s), "mode": j + 1, "frequency": float(self.frequencies[i, j]),
+                 "log_dec": float(self.log_dec[i, j]), "whirl": self.whirl[i][j]}
+                for i, s in enumerate(self.speeds) for j in range(self.frequencies.shape[1])]  # fmt: skip
+
+    def _summary(self) -> str:
+        return (f"{len(self.speeds)} speeds {self.speeds[0]:g}..{self.speeds[-1]:g} rad/s, "
+                f"{self.frequencies.shape[1]} modes, {len(self.critical)} critical speeds")  # fmt: skip
+
+    def figure(self, title: str = "Campbell diagram", orders: tuple[int, ...] = (1, 2), unit: str = "rad/s"):
+        """Branches coloured by log dec, the order lines kX; axes in `unit` (rad/s or rpm)."""
+        from symrotor.plots import campbell_figure
+
+        return campbell_figure(self, title, orders, unit)
 
 
 def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -107,5 +123,6 @@ def campbell(rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool 
     for j in range(F.shape[1]):
         for s in crossings(speeds, F[:, j]):
             k = int(np.argmin(np.abs(speeds - s)))
-            critical.append({"mode": j + 1, "speed": s, "whirl": W[k][j]})
+            if W[k][j] != "torsional":  # torsional modes do not whirl: no unbalance critical speed
+                critical.append({"mode": j + 1, "speed": s, "whirl": W[k][j]})
     return CampbellResult(speeds, F, D, W, sorted(critical, key=lambda c: c["speed"]))

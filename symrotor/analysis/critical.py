@@ -16,11 +16,12 @@ from scipy.optimize import brentq
 from symrotor.analysis.campbell import campbell
 from symrotor.analysis.modal import modal
 from symrotor.model import InputError, Rotor
+from symrotor.results import Result
 from symrotor.threads import limited_blas
 
 
 @dataclass(frozen=True)
-class CriticalSpeed:
+class CriticalSpeed(Result):
     speed: float  # rad/s
     whirl: str
     mode: int  # Campbell branch, lowest first

@@ -22,6 +22,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from symrotor.model import InputError, Rotor
+from symrotor.results import Plottable
 from symrotor.threads import limited_blas
 from symrotor.transient.crack_models import TimeVarying, time_varying
 from symrotor.transient.integrate import GAUSS_C, stage_matrix
@@ -105,8 +106,8 @@ def floquet(rotor: Rotor, speed: float) -> FloquetResult:
     raise InputError("speeds", f"{speed:g}", f"the Floquet multipliers did not settle with {MAX_STEPS} steps per period")
 
 
-@dataclass(frozen=True)
-class StabilityChart:
+@dataclass(frozen=True, repr=False)
+class StabilityChart(Plottable):
     speeds: np.ndarray
     depths: np.ndarray | None  # crack depths a/D of the first crack (rows), or None
     max_multiplier: np.ndarray  # (n_speeds,) or (n_depths, n_speeds)
@@ -115,12 +116,27 @@ class StabilityChart:
     def stable(self) -> np.ndarray:
         return self.max_multiplier <= 1.0 + STABLE_MARGIN
 
-    def as_json(self) -> dict:
+    def as_dict(self) -> dict:
         out = {"speed": self.speeds.tolist(), "max_floquet_multiplier": self.max_multiplier.tolist(),
                "stable": self.stable.tolist()}  # fmt: skip
         if self.depths is not None:
             out["depth"] = self.depths.tolist()
         return out
+
+    def rows(self) -> list[dict]:
+        mu = np.atleast_2d(self.max_multiplier)
+        depths = [None] if self.depths is None else list(self.depths)
+        return [{"speed": float(s), "depth": None if d is None else float(d), "max_floquet_multiplier": float(mu[i, j]),
+                 "stable": bool(mu[i, j] <= 1.0 + STABLE_MARGIN)}
+                for i, d in enumerate(depths) for j, s in enumerate(self.speeds)]  # fmt: skip
+
+    def _summary(self) -> str:
+        return f"{len(self.speeds)} speeds, {int(np.sum(~self.stable))} unstable points"
+
+    def figure(self, title: str = "Stability (Floquet)"):
+        from symrotor.plots import stability_figure
+
+        return stability_figure(self, title)
 
 
 @limited_blas

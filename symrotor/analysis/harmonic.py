@@ -22,6 +22,7 @@ import scipy.sparse.linalg as spla
 
 from symrotor.assembly import System, assemble_system, dof_index
 from symrotor.model import InputError, Rotor
+from symrotor.results import Plottable, Result
 from symrotor.spec import DOF_NAMES, LATERAL
 from symrotor.threads import limited_blas
 
@@ -66,7 +67,7 @@ def orbit_axes(v: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @dataclass(frozen=True)
-class Peak:
+class Peak(Result):
     node: int
     dof: str
     speed: float  # rad/s
@@ -115,7 +116,7 @@ def find_peaks(speeds: np.ndarray, amp: np.ndarray, operating: float) -> list[tu
 
 
 @dataclass(frozen=True, repr=False)
-class UnbalanceResult:
+class UnbalanceResult(Plottable):
     """Steady unbalance response over speed: complex amplitudes X[speed, node, dof]."""
 
     speeds: np.ndarray  # (n,) rad/s
@@ -149,8 +150,21 @@ class UnbalanceResult:
         return {"speed": self.speeds.tolist(), "response": resp, "orbit": major,
                 "peaks": [p.as_dict() for p in self.peaks], "operating_speed": self.operating_speed}  # fmt: skip
 
-    def __repr__(self) -> str:
-        return f"UnbalanceResult({len(self.speeds)} speeds {self.speeds[0]:g}..{self.speeds[-1]:g} rad/s, nodes {self.nodes})"
+    def rows(self) -> list[dict]:
+        return [{"speed": float(s), "node": n, "dof": d, "amplitude": float(self.amplitude(n, d)[i]),
+                 "phase_deg": float(self.phase_deg(n, d)[i])}
+                for n in self.nodes for d in LATERAL for i, s in enumerate(self.speeds)]  # fmt: skip
+
+    def _summary(self) -> str:
+        return f"{len(self.speeds)} speeds {self.speeds[0]:g}..{self.speeds[-1]:g} rad/s, nodes {self.nodes}"
+
+    def figure(self, kind: str = "bode", title: str = "Unbalance response", unit: str = "rad/s"):
+        """kind "bode" (amplitude and phase over speed, in `unit`) or "polar"."""
+        from symrotor.plots import bode_figure, polar_figure
+
+        if kind not in ("bode", "polar"):
+            raise ValueError(f"kind must be 'bode' or 'polar', got {kind!r}")
+        return bode_figure(self, title, unit) if kind == "bode" else polar_figure(self, title)
 
 
 @limited_blas
@@ -178,7 +192,7 @@ def unbalance_response(rotor: Rotor, speeds: np.ndarray, nodes: list[int] | None
 
 
 @dataclass(frozen=True, repr=False)
-class FRFResult:
+class FRFResult(Plottable):
     """H(w) = X_out / F_in [m/N, rad/(N m), ...] at frequencies w [rad/s], spin `speed`."""
 
     freqs: np.ndarray
@@ -197,9 +211,18 @@ class FRFResult:
                 "phase_deg": np.rad2deg(np.angle(self.H)).tolist(), "modes_kept": self.modes_kept,
                 "error_estimate": self.error_estimate}  # fmt: skip
 
-    def __repr__(self) -> str:
-        return (f"FRFResult({self.method}, n{self.input[0]}_{self.input[1]} -> n{self.output[0]}_{self.output[1]}, "
-                f"{len(self.freqs)} frequencies at {self.speed:g} rad/s)")  # fmt: skip
+    def rows(self) -> list[dict]:
+        return [{"freq": float(w), "magnitude": float(abs(h)), "phase_deg": float(np.degrees(np.angle(h))),
+                 "real": float(h.real), "imag": float(h.imag)} for w, h in zip(self.freqs, self.H, strict=True)]  # fmt: skip
+
+    def _summary(self) -> str:
+        return (f"{self.method}, n{self.input[0]}_{self.input[1]} -> n{self.output[0]}_{self.output[1]}, "
+                f"{len(self.freqs)} frequencies at {self.speed:g} rad/s")  # fmt: skip
+
+    def figure(self, title: str = "Frequency response", unit: str = "rad/s"):
+        from symrotor.plots import frf_figure
+
+        return frf_figure(self, title, unit)
 
 
 def _frf_full(system: System, speed: float, freqs: np.ndarray, i_in: int, i_out: int) -> np.ndarray:

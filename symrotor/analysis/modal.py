@@ -16,6 +16,7 @@ from symrotor.analysis.eigensolve import nearest
 from symrotor.analysis.state import state_matrices
 from symrotor.assembly import NDN, System, assemble_system
 from symrotor.model import Rotor
+from symrotor.results import Plottable, Result
 from symrotor.spec import dof_position
 from symrotor.threads import limited_blas
 
@@ -33,23 +34,28 @@ class Eigen:
 
 
 @dataclass(frozen=True, repr=False)
-class Mode:
-    frequency: float  # damped natural frequency [rad/s]
+class Mode(Result):
+    frequency: float  # damped natural frequency [rad/s] (Im lambda)
     damping_ratio: float
     log_dec: float
     whirl: str
     shape: np.ndarray  # complex displacement shape on all DOFs (5 per node)
 
-    def as_json(self) -> dict:
-        return {"frequency": self.frequency, "damping_ratio": self.damping_ratio,
-                "log_dec": self.log_dec, "whirl": self.whirl}  # fmt: skip
+    @property
+    def natural_frequency(self) -> float:
+        """Undamped natural frequency [rad/s], |lambda| = frequency / sqrt(1 - zeta^2) (ROSS's wn)."""
+        return self.frequency / np.sqrt(max(1.0 - self.damping_ratio**2, 1e-300))
 
-    def __repr__(self) -> str:
-        return f"Mode({self.frequency:.6g} rad/s, zeta {self.damping_ratio:.3g}, {self.whirl})"
+    def as_dict(self) -> dict:
+        return {"frequency": self.frequency, "natural_frequency": self.natural_frequency,
+                "damping_ratio": self.damping_ratio, "log_dec": self.log_dec, "whirl": self.whirl}  # fmt: skip
+
+    def _summary(self) -> str:
+        return f"{self.frequency:.6g} rad/s, zeta {self.damping_ratio:.3g}, {self.whirl}"
 
 
 @dataclass(frozen=True, repr=False)
-class ModalResult:
+class ModalResult(Plottable):
     """Damped modes at one spin speed [rad/s]; `nodes` [m] are the node positions of the shapes."""
 
     speed: float
@@ -57,14 +63,22 @@ class ModalResult:
     rigid_body_modes: int
     nodes: np.ndarray
 
-    def __repr__(self) -> str:
+    def _summary(self) -> str:
         f = ", ".join(f"{m.frequency:.4g}" for m in self.modes[:6])
         more = ", ..." if len(self.modes) > 6 else ""
-        return f"ModalResult(speed={self.speed:g} rad/s, {len(self.modes)} modes: [{f}{more}] rad/s)"
+        return f"speed={self.speed:g} rad/s, {len(self.modes)} modes: [{f}{more}] rad/s"
 
-    def as_json(self) -> dict:
-        return {"speed": self.speed, "modes": [m.as_json() for m in self.modes],
+    def as_dict(self) -> dict:
+        return {"speed": self.speed, "modes": [m.as_dict() for m in self.modes],
                 "rigid_body_modes": self.rigid_body_modes}  # fmt: skip
+
+    def rows(self) -> list[dict]:
+        return [{"mode": i, **m.as_dict()} for i, m in enumerate(self.modes, 1)]
+
+    def figure(self, n: int = 6, title: str | None = None):
+        from symrotor.plots import mode_shapes_figure
+
+        return mode_shapes_figure(self.nodes, self.modes, n=min(n, 8), title=title or f"Mode shapes at {self.speed:g} rad/s")
 
     @property
     def frequencies(self) -> np.ndarray:

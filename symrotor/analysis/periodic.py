@@ -31,6 +31,7 @@ import numpy as np
 from symrotor.analysis.floquet import affine_step, stage_system
 from symrotor.assembly import assemble_system
 from symrotor.model import InputError, Rotor
+from symrotor.results import Plottable, Result
 from symrotor.spec import DOF_NAMES, NDN
 from symrotor.threads import limited_blas
 from symrotor.transient.crack_models import TimeVarying, time_varying
@@ -92,8 +93,8 @@ def _orbit(tv: TimeVarying, forcing: Forcing, x0: np.ndarray, steps: int, orbit:
     return out
 
 
-@dataclass(frozen=True)
-class PeriodicState:
+@dataclass(frozen=True, repr=False)
+class PeriodicState(Result):
     speed: float  # rad/s
     orbit: np.ndarray  # (steps, n_free) displacements at the step starts of one period
     free: np.ndarray
@@ -171,14 +172,14 @@ def _solve(tv: TimeVarying, forcing: Forcing, steps: int, n: int, n_nodes: int) 
                          converged, residual)  # fmt: skip
 
 
-@dataclass(frozen=True)
-class PeriodicSweep:
+@dataclass(frozen=True, repr=False)
+class PeriodicSweep(Plottable):
     speeds: np.ndarray
     states: list[PeriodicState]
     node: int
     n_orders: int
 
-    def as_json(self) -> dict:
+    def as_dict(self) -> dict:
         orders = []
         for k in range(1, self.n_orders + 1):
             for dof in ("v", "w"):
@@ -192,6 +193,19 @@ class PeriodicSweep:
 
     def amplitude(self, order: int, dof: str = "v") -> np.ndarray:
         return np.abs([s.harmonic(self.node, dof, order) for s in self.states])
+
+    def rows(self) -> list[dict]:
+        return [{"speed": float(s.speed), "order": k, "dof": d, "amplitude": float(abs(s.harmonic(self.node, d, k))),
+                 "phase_deg": float(np.degrees(np.angle(s.harmonic(self.node, d, k)))), "stable": bool(s.max_multiplier <= 1 + 1e-6)}
+                for s in self.states for k in range(1, self.n_orders + 1) for d in ("v", "w")]  # fmt: skip
+
+    def _summary(self) -> str:
+        return f"{len(self.speeds)} speeds {self.speeds[0]:g}..{self.speeds[-1]:g} rad/s, orders 1..{self.n_orders} at node {self.node}"
+
+    def figure(self, title: str = "Periodic steady state"):
+        from symrotor.plots import periodic_figure
+
+        return periodic_figure(self, title)
 
 
 @limited_blas

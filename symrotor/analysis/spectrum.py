@@ -14,10 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from symrotor.model import InputError
+from symrotor.results import Result
 
 
-@dataclass(frozen=True)
-class Orders:
+@dataclass(frozen=True, repr=False)
+class Orders(Result):
     speed: float  # rad/s
     orders: tuple[int, ...]
     amplitude: np.ndarray  # 0-peak, per order
@@ -26,10 +27,17 @@ class Orders:
     revolutions: int  # whole revolutions fitted
     residual: float  # rms of what the orders leave, relative to the rms of the signal about its mean
 
-    def as_json(self) -> dict:
+    def as_dict(self) -> dict:
         return {"speed": self.speed, "mean": self.mean, "revolutions": self.revolutions, "residual": self.residual,
                 "orders": [{"order": k, "amplitude": float(a), "phase_deg": float(p)}
                            for k, a, p in zip(self.orders, self.amplitude, self.phase_deg, strict=True)]}  # fmt: skip
+
+    def rows(self) -> list[dict]:
+        return self.as_dict()["orders"]
+
+    def _summary(self) -> str:
+        amps = ", ".join(f"{k}X {a:.3g}" for k, a in zip(self.orders, self.amplitude, strict=True))
+        return f"{amps} at {self.speed:g} rad/s over {self.revolutions} revolutions"
 
 
 def orders(t: np.ndarray, x: np.ndarray, speed: float, n_orders: int = 3, revolutions: int | None = None) -> Orders:

@@ -9,6 +9,7 @@ import scipy.sparse.linalg as spla
 
 from symrotor.assembly import NDN, System, assemble_system, dof_mask, gravity_load, loaded_index
 from symrotor.model import DOF_NAMES, Rotor
+from symrotor.results import Result
 from symrotor.spec import dof_position
 from symrotor.threads import limited_blas
 
@@ -66,14 +67,22 @@ def check_held(system: System) -> None:
         )  # fmt: skip
 
 
-@dataclass(frozen=True)
-class StaticResult:
+@dataclass(frozen=True, repr=False)
+class StaticResult(Result):
     displacement: np.ndarray  # (n_nodes, 5): [v, w, beta, gamma, phi] per node [m, rad]
 
-    def as_json(self) -> dict:
+    def as_dict(self) -> dict:
         rows = [[i + 1, DOF_NAMES[d], float(self.displacement[i, d])]
                 for i in range(self.displacement.shape[0]) for d in range(NDN)]  # fmt: skip
         return {"displacement": rows}
+
+    def rows(self) -> list[dict]:
+        return [{"node": i + 1, **{d: float(self.displacement[i, k]) for k, d in enumerate(DOF_NAMES)}}
+                for i in range(self.displacement.shape[0])]  # fmt: skip
+
+    def _summary(self) -> str:
+        k = int(np.argmax(np.abs(self.displacement[:, :2]).max(axis=1)))
+        return f"{self.displacement.shape[0]} nodes, largest lateral deflection {np.abs(self.displacement[k, :2]).max():.4g} m at node {k + 1}"
 
 
 TORSION = "torsion (phi)"

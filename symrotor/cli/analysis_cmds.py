@@ -5,14 +5,17 @@ from __future__ import annotations
 import numpy as np
 
 from symrotor.cli.common import (
+    add_units,
     emit,
+    in_units,
     load,
     outputs,
     parse_point_force,
-    parse_range,
     save_plot,
     speed_of,
+    speed_range,
     title_name,
+    unit_factor,
 )
 from symrotor.model.errors import InputError
 
@@ -25,18 +28,18 @@ def cmd_modal(args) -> int:
         speed = speed_of(args, rotor)
         res = modal(rotor, speed, args.modes)
         if args.plot:
-            from symrotor.plots import mode_shapes_figure
-
-            save_plot(out, "--plot", mode_shapes_figure(res.nodes, res.modes, n=min(args.modes or 6, 8),
-                                                        title=f"{title_name(args.rotor)} at {speed:g} rad/s"))  # fmt: skip
+            save_plot(out, "--plot", res.figure(n=args.modes or 6, title=f"{title_name(args.rotor)} at "
+                                                f"{speed / unit_factor(args):g} {args.units}"))  # fmt: skip
         out.commit()
     if args.json:
-        emit(res.as_json())
+        emit(in_units(res.as_dict(), args))
         return 0
-    print(f"speed {speed:g} rad/s; {res.rigid_body_modes} rigid-body eigenvalues left out")
-    print(f"{'mode':>4} {'freq [rad/s]':>14} {'freq [Hz]':>11} {'zeta':>10} {'log dec':>10}  whirl")
+    u, f = args.units, unit_factor(args)
+    print(f"speed {speed / f:g} {u}; {res.rigid_body_modes} rigid-body eigenvalues left out")
+    print(f"{'mode':>4} {f'freq [{u}]':>14} {'freq [Hz]':>11} {f'undamped [{u}]':>15} {'zeta':>10} {'log dec':>10}  whirl")
     for i, m in enumerate(res.modes, 1):
-        print(f"{i:4d} {m.frequency:14.4f} {m.frequency / 2 / np.pi:11.4f} {m.damping_ratio:10.5f} {m.log_dec:10.5f}  {m.whirl}")
+        print(f"{i:4d} {m.frequency / f:14.4f} {m.frequency / 2 / np.pi:11.4f} {m.natural_frequency / f:15.4f} "
+              f"{m.damping_ratio:10.5f} {m.log_dec:10.5f}  {m.whirl}")  # fmt: skip
     return 0
 
 
@@ -45,20 +48,19 @@ def cmd_campbell(args) -> int:
 
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot",)) as out:
-        speeds = parse_range(args.speeds, "--speeds", max_n=2000)
+        speeds = speed_range(args, "--speeds", max_n=2000)
         res = campbell(rotor, speeds, n_modes=args.modes, progress=not args.json)
         if args.plot:
-            from symrotor.plots import campbell_figure
-
-            save_plot(out, "--plot", campbell_figure(res, f"Campbell diagram: {title_name(args.rotor)}"))
+            save_plot(out, "--plot", res.figure(f"Campbell diagram: {title_name(args.rotor)}", unit=args.units))
         out.commit()
     if args.json:
-        emit(res.as_json())
+        emit(in_units(res.as_dict(), args))
         return 0
+    u, f = args.units, unit_factor(args)
     for j in range(res.frequencies.shape[1]):
-        print(f"mode {j + 1}: {res.frequencies[0, j]:.2f} -> {res.frequencies[-1, j]:.2f} rad/s")
+        print(f"mode {j + 1}: {res.frequencies[0, j] / f:.2f} -> {res.frequencies[-1, j] / f:.2f} {u}")
     for c in res.critical:
-        print(f"critical speed {c['speed']:.2f} rad/s (mode {c['mode']}, {c['whirl']})")
+        print(f"critical speed {c['speed'] / f:.2f} {u} (mode {c['mode']}, {c['whirl']})")
     return 0
 
 
@@ -71,7 +73,7 @@ def cmd_static(args) -> int:
         raise InputError("--force", "", "nothing to solve: give --force NODE:DOF:AMP, or gravity in the rotor file")
     res = static(rotor, forces)
     if args.json:
-        emit(res.as_json())
+        emit(res.as_dict())
         return 0
     print(f"{'node':>4} {'v [m]':>13} {'w [m]':>13} {'beta':>13} {'gamma':>13} {'phi':>13}")
     for i, row in enumerate(res.displacement, 1):
@@ -83,7 +85,8 @@ def register(sub) -> None:
     m = sub.add_parser("modal", help="damped modes at a speed",
                        epilog="example: symrotor modal examples/ex53_nelson_mcvaugh_cracked.toml --modes 6 --json")
     m.add_argument("rotor", help="rotor TOML file")
-    m.add_argument("--speed", help="spin speed [rad/s] (default: the file's speed)")
+    m.add_argument("--speed", help="spin speed [--units] (default: the file's speed)")
+    add_units(m)
     m.add_argument("--modes", type=int, default=None, help="number of modes (conjugate pairs) to report")
     m.add_argument("--plot", help="write mode shapes to this PNG")
     m.add_argument("--json", action="store_true", help="print one JSON document")
@@ -92,7 +95,8 @@ def register(sub) -> None:
     c = sub.add_parser("campbell", help="Campbell diagram over a speed range",
                        epilog="example: symrotor campbell ROTOR.toml --speeds 0:4000:41 --plot campbell.png")
     c.add_argument("rotor", help="rotor TOML file")
-    c.add_argument("--speeds", required=True, help="START:STOP:N [rad/s], at most 2000 speeds")
+    c.add_argument("--speeds", required=True, help="START:STOP:N [--units], at most 2000 speeds")
+    add_units(c)
     c.add_argument("--modes", type=int, default=6, help="modes (conjugate pairs) tracked")
     c.add_argument("--plot", help="write the diagram to this PNG")
     c.add_argument("--json", action="store_true", help="print one JSON document")

@@ -98,8 +98,53 @@ def load(path: str):
     return load_rotor(path)
 
 
+# ---- units of speed and frequency ---------------------------------------------------------------
+
+UNIT_FACTORS = {"rad/s": 1.0, "rpm": np.pi / 30}  # rad/s per unit (rpm: rev/min for speeds, cycles/min for frequencies)
+# keys of the JSON documents whose numbers are speeds or frequencies [rad/s]
+SPEED_KEYS = frozenset({"speed", "speeds", "frequency", "frequencies", "natural_frequency", "freq",
+                        "operating_speed", "whirl_frequency"})  # fmt: skip
+
+
+def add_units(parser) -> None:
+    parser.add_argument("--units", choices=tuple(UNIT_FACTORS), default="rad/s",
+                        help="unit of every speed and frequency in the options and the output (default rad/s; "
+                             "rpm: rev/min, and cycles/min for frequencies)")  # fmt: skip
+
+
+def unit_factor(args) -> float:
+    """rad/s per unit of the command's --units."""
+    return UNIT_FACTORS[getattr(args, "units", "rad/s")]
+
+
+def in_units(obj, args):
+    """A JSON document with every speed and frequency (`SPEED_KEYS`) in the command's --units,
+    and "units" added at the top."""
+    f = unit_factor(args)
+
+    def conv(x, scale: bool):
+        if isinstance(x, dict):
+            return {k: conv(v, scale or k in SPEED_KEYS) for k, v in x.items()}
+        if isinstance(x, list):
+            return [conv(v, scale) for v in x]
+        if scale and isinstance(x, int | float) and not isinstance(x, bool):
+            return x / f
+        return x
+
+    out = conv(obj, False) if f != 1.0 else obj
+    return {"units": args.units, **out} if hasattr(args, "units") and isinstance(out, dict) else out
+
+
+def speed_range(args, option: str, max_n: int = MAX_SPEEDS) -> np.ndarray:
+    """START:STOP:N of a speed or frequency option, in rad/s (given in --units)."""
+    return parse_range(getattr(args, option.lstrip("-").replace("-", "_")), option, max_n) * unit_factor(args)
+
+
 def speed_of(args, rotor) -> float:
-    return rotor.speed if getattr(args, "speed", None) is None else parse_float(args.speed, "--speed")
+    """--speed in rad/s (given in --units), or the rotor file's speed."""
+    if getattr(args, "speed", None) is None:
+        return rotor.speed
+    return parse_float(args.speed, "--speed") * unit_factor(args)
 
 
 def title_name(path: str) -> str:

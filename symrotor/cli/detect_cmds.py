@@ -23,13 +23,13 @@ def cmd_sensitivity(args) -> int:
 
         sh = shape_sensitivity(rotor, speed, args.modes)
         if args.json:
-            emit(sh.as_json())
+            emit(sh.as_dict())
             return 0
     from symrotor.detect.sensitivity import sensitivity
 
     res = sensitivity(rotor, speed, args.modes)
     if args.json:
-        emit(res.as_json())
+        emit(res.as_dict())
         return 0
     print(f"{'freq [rad/s]':>13} {'whirl':>9} {'d/dx [1/s/m]':>14} {'d/ddepth [1/s]':>15} {'d/dangle [1/s/deg]':>19}"
           + (f" {'|d shape/dx|':>13} {'|d shape/ddepth|':>17}" if args.shapes else ""))  # fmt: skip
@@ -98,7 +98,7 @@ def cmd_identify(args) -> int:
             save_plot(out, "--plot", identification_figure(rotor, meas, res))
         out.commit()
     if args.json:
-        emit(res.as_json())
+        emit(res.as_dict())
     elif res.crack is None:
         print(f"no significant crack: the uncracked model matches to {res.uncracked_residual:.2e} (rms, relative)")
     else:

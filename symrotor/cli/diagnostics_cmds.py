@@ -4,7 +4,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from symrotor.cli.common import emit, load, outputs, parse_float, parse_range, save_plot, title_name
+from symrotor.cli.common import (
+    add_units,
+    emit,
+    in_units,
+    load,
+    outputs,
+    parse_float,
+    save_plot,
+    speed_range,
+    title_name,
+    unit_factor,
+)
 from symrotor.model.errors import InputError
 
 MAX_FLOQUET = 400  # speeds x depths of one stability chart (each a monodromy matrix)
@@ -22,11 +33,11 @@ def _depths(text: str | None) -> np.ndarray | None:
     return d
 
 
-def positive_speeds(text: str, max_n: int) -> np.ndarray:
-    """--speeds START:STOP:N for a periodic analysis (period 2 pi / W): every speed > 0."""
-    speeds = parse_range(text, "--speeds", max_n=max_n)
+def positive_speeds(args, max_n: int) -> np.ndarray:
+    """--speeds START:STOP:N [--units] for a periodic analysis (period 2 pi / W): every speed > 0, in rad/s."""
+    speeds = speed_range(args, "--speeds", max_n=max_n)
     if np.any(speeds <= 0):
-        raise InputError("--speeds", text, "spin speeds must be > 0 (the period is 2 pi / W): the range may not reach "
+        raise InputError("--speeds", args.speeds, "spin speeds must be > 0 (the period is 2 pi / W): the range may not reach "
                          "or cross zero")  # fmt: skip
     return speeds
 
@@ -36,7 +47,7 @@ def cmd_stability(args) -> int:
 
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot",)) as out:
-        speeds = positive_speeds(args.speeds, MAX_FLOQUET)
+        speeds = positive_speeds(args, MAX_FLOQUET)
         depths = _depths(args.depths)
         if len(speeds) * (1 if depths is None else len(depths)) > MAX_FLOQUET:
             raise InputError("--depths", args.depths, f"at most {MAX_FLOQUET} speed-depth points in one chart")
@@ -47,11 +58,11 @@ def cmd_stability(args) -> int:
             save_plot(out, "--plot", stability_figure(chart, f"{title_name(args.rotor)}: stability (Floquet)"))
         out.commit()
     if args.json:
-        emit(chart.as_json())
+        emit(in_units(chart.as_dict(), args))
         return 0
     if depths is None:
         for w, mu in zip(chart.speeds, chart.max_multiplier, strict=True):
-            print(f"{w:10.2f} rad/s  max |mu| {mu:.8f}  {'stable' if mu <= 1 + 1e-6 else 'UNSTABLE'}")
+            print(f"{w / unit_factor(args):10.2f} {args.units}  max |mu| {mu:.8f}  {'stable' if mu <= 1 + 1e-6 else 'UNSTABLE'}")
     else:
         print(f"{int(np.sum(~chart.stable))} of {chart.stable.size} speed-depth points unstable")
     return 0
@@ -65,7 +76,7 @@ def cmd_periodic(args) -> int:
 
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot",)) as out:
-        speeds = positive_speeds(args.speeds, MAX_PERIODIC)
+        speeds = positive_speeds(args, MAX_PERIODIC)
         if not 1 <= args.harmonics <= 8:
             raise InputError("--harmonics", str(args.harmonics), "must be in 1..8")
         node = args.node if args.node is not None else rotor.n_nodes // 2 + 1
@@ -77,14 +88,14 @@ def cmd_periodic(args) -> int:
 
             save_plot(out, "--plot", periodic_figure(sweep, f"{title_name(args.rotor)}: periodic steady state"))
         out.commit()
-    doc = sweep.as_json()
+    doc = sweep.as_dict()
     if args.json:
-        emit(doc)
+        emit(in_units(doc, args))
         return 0
     for i, w in enumerate(sweep.speeds):
         amps = "  ".join(f"{k}X {sweep.amplitude(k)[i]:.4e}" for k in range(1, sweep.n_orders + 1))
         flag = "" if doc["converged"][i] else "  NOT CONVERGED"
-        print(f"{w:10.2f} rad/s  {amps}  max|mu| {doc['max_floquet_multiplier'][i]:.6f}{flag}")
+        print(f"{w / unit_factor(args):10.2f} {args.units}  {amps}  max|mu| {doc['max_floquet_multiplier'][i]:.6f}{flag}")
     return 0
 
 
@@ -119,7 +130,7 @@ def cmd_spectrum(args) -> int:
             save_plot(out, "--plot", spectrum_figure(f, a, speed, res, f"{title_name(args.response)}: n{args.node}_{args.dof}"))
         out.commit()
     if args.json:
-        emit({"node": args.node, "dof": args.dof, **res.as_json()})
+        emit({"node": args.node, "dof": args.dof, **res.as_dict()})
         return 0
     for k, a, p in zip(res.orders, res.amplitude, res.phase_deg, strict=True):
         print(f"{k}X  amplitude {a:.6e}  phase {p:8.2f} deg")
@@ -156,7 +167,8 @@ def register(sub) -> None:
     s = sub.add_parser("stability", help="Floquet stability of the periodic rotor (rotating crack, eccentricity)",
                        epilog="example: symrotor stability ROTOR.toml --speeds 100:2000:40 --plot chart.png")
     s.add_argument("rotor", help="rotor TOML file")
-    s.add_argument("--speeds", required=True, help="START:STOP:N [rad/s], > 0")
+    s.add_argument("--speeds", required=True, help="START:STOP:N [--units], > 0")
+    add_units(s)
     s.add_argument("--depths", help="crack depths a/D of the first crack, comma-separated: a stability chart")
     s.add_argument("--plot", help="PNG: largest multiplier over speed (a map over depth with --depths)")
     s.add_argument("--json", action="store_true", help="print one JSON document")
@@ -165,7 +177,8 @@ def register(sub) -> None:
     h = sub.add_parser("periodic", help="periodic steady states under weight and unbalance (1X, 2X, 3X), with stability",
                        epilog="example: symrotor periodic ROTOR.toml --speeds 200:400:41 --harmonics 3 --node 4 --plot p.png")
     h.add_argument("rotor", help="rotor TOML file (gravity, unbalance, breathing or turning cracks)")
-    h.add_argument("--speeds", required=True, help="START:STOP:N [rad/s], > 0")
+    h.add_argument("--speeds", required=True, help="START:STOP:N [--units], > 0")
+    add_units(h)
     h.add_argument("--harmonics", type=int, default=3, help="orders reported, 1..8 (default 3)")
     h.add_argument("--node", type=int, help="node reported (default: mid-span)")
     h.add_argument("--plot", help="PNG: order amplitudes over speed, unstable speeds shaded")

@@ -5,15 +5,19 @@ from __future__ import annotations
 import numpy as np
 
 from symrotor.cli.common import (
+    UNIT_FACTORS,
+    add_units,
     emit,
+    in_units,
     load,
     outputs,
     parse_dof_ref,
     parse_float,
-    parse_range,
     save_plot,
     speed_of,
+    speed_range,
     title_name,
+    unit_factor,
 )
 from symrotor.model.errors import InputError
 
@@ -36,25 +40,23 @@ def cmd_unbalance(args) -> int:
 
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot", "polar")) as out:
-        speeds = parse_range(args.speeds, "--speeds")
+        speeds = speed_range(args, "--speeds")
         res = unbalance_response(rotor, speeds, _nodes(args.nodes, rotor))
+        title = f"Unbalance response: {title_name(args.rotor)}"
         if args.plot:
-            from symrotor.plots import bode_figure
-
-            save_plot(out, "--plot", bode_figure(res, f"Unbalance response: {title_name(args.rotor)}"))
+            save_plot(out, "--plot", res.figure("bode", title, unit=args.units))
         if args.polar:
-            from symrotor.plots import polar_figure
-
-            save_plot(out, "--polar", polar_figure(res, f"Unbalance response: {title_name(args.rotor)}"))
+            save_plot(out, "--polar", res.figure("polar", title))
         out.commit()
     if args.json:
-        emit(res.as_dict())
+        emit(in_units(res.as_dict(), args))
         return 0
-    print(f"{'node':>4} {'dof':>3} {'peak speed [rad/s]':>19} {'amplitude [m]':>14} {'AF':>7} {'SM [%]':>8}")
+    f = unit_factor(args)
+    print(f"{'node':>4} {'dof':>3} {f'peak speed [{args.units}]':>19} {'amplitude [m]':>14} {'AF':>7} {'SM [%]':>8}")
     for p in res.peaks:
         af = "-" if p.amplification_factor is None else f"{p.amplification_factor:.2f}"
         sm = "-" if p.separation_margin is None else f"{p.separation_margin:.1f}"
-        print(f"{p.node:4d} {p.dof:>3} {p.speed:19.2f} {p.amplitude:14.4e} {af:>7} {sm:>8}")
+        print(f"{p.node:4d} {p.dof:>3} {p.speed / f:19.2f} {p.amplitude:14.4e} {af:>7} {sm:>8}")
     return 0
 
 
@@ -65,21 +67,20 @@ def cmd_frf(args) -> int:
     with outputs(args, [args.rotor], ("plot",)) as out:
         inp = parse_dof_ref(args.input, "--input", rotor)
         outp = parse_dof_ref(args.output, "--output", rotor)
-        freqs = parse_range(args.freqs, "--freqs")
+        freqs = speed_range(args, "--freqs")
         tol = parse_float(args.tol, "--tol", positive=True)
         res = frf(rotor, inp, outp, freqs, speed_of(args, rotor), args.method, tol)
         if args.plot:
-            from symrotor.plots import frf_figure
-
-            save_plot(out, "--plot", frf_figure(res, f"FRF {args.input} -> {args.output}: {title_name(args.rotor)}"))
+            save_plot(out, "--plot", res.figure(f"FRF {args.input} -> {args.output}: {title_name(args.rotor)}",
+                                                unit=args.units))  # fmt: skip
         out.commit()
     if args.json:
-        emit(res.as_dict())
+        emit(in_units(res.as_dict(), args))
         return 0
-    k = int(np.argmax(np.abs(res.H)))
+    k, u, f = int(np.argmax(np.abs(res.H))), args.units, unit_factor(args)
     extra = "" if res.modes_kept is None else f"; {res.modes_kept} modes, error estimate {res.error_estimate:.2e}"
-    print(f"{args.method} FRF {args.input} -> {args.output} at {res.speed:g} rad/s: largest |H| = {abs(res.H[k]):.4e} "
-          f"at {res.freqs[k]:.2f} rad/s{extra}")  # fmt: skip
+    print(f"{args.method} FRF {args.input} -> {args.output} at {res.speed / f:g} {u}: largest |H| = {abs(res.H[k]):.4e} "
+          f"at {res.freqs[k] / f:.2f} {u}{extra}")  # fmt: skip
     return 0
 
 
@@ -89,7 +90,7 @@ def cmd_critical(args) -> int:
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot",)) as out:
         slope = parse_float(args.slope, "--slope", positive=True)
-        top = None if args.max_speed is None else parse_float(args.max_speed, "--max-speed", positive=True)
+        top = None if args.max_speed is None else parse_float(args.max_speed, "--max-speed", positive=True) * unit_factor(args)
         cs = critical_speeds(rotor, slope, top, args.modes or 8)
         doc = {"slope": slope, "critical_speeds": [c.as_dict() for c in cs]}
         if args.map:
@@ -103,10 +104,15 @@ def cmd_critical(args) -> int:
             raise InputError("--plot", args.plot, "goes with --map (the critical speed map)")
         out.commit()
     if args.json:
+        doc = in_units(doc, args)
+        if "map" in doc:  # speeds of each stiffness
+            doc["map"]["critical_speeds"] = [[s / unit_factor(args) for s in row] for row in doc["map"]["critical_speeds"]]
         emit(doc)
         return 0
+    other = "rpm" if args.units == "rad/s" else "rad/s"
     for c in cs:
-        print(f"{c.speed:12.3f} rad/s ({c.speed * 30 / np.pi:10.1f} rpm)  mode {c.mode}  {c.whirl}")
+        print(f"{c.speed / unit_factor(args):12.3f} {args.units} ({c.speed / UNIT_FACTORS[other]:10.1f} {other})  "
+              f"mode {c.mode}  {c.whirl}")  # fmt: skip
     return 0
 
 
@@ -114,7 +120,8 @@ def register(sub) -> None:
     u = sub.add_parser("unbalance", help="steady unbalance response over speed (Bode, polar, peaks per API 684)",
                        epilog="example: symrotor unbalance ROTOR.toml --speeds 100:4000:200 --nodes 13 --plot bode.png")
     u.add_argument("rotor", help="rotor TOML file with disk unbalances")
-    u.add_argument("--speeds", required=True, help="START:STOP:N [rad/s], increasing")
+    u.add_argument("--speeds", required=True, help="START:STOP:N [--units], increasing")
+    add_units(u)
     u.add_argument("--nodes", help="nodes to report, comma-separated (default: the unbalanced disks' nodes)")
     u.add_argument("--plot", help="Bode PNG (amplitude and phase against speed)")
     u.add_argument("--polar", help="polar PNG")
@@ -126,8 +133,9 @@ def register(sub) -> None:
     f.add_argument("rotor", help="rotor TOML file")
     f.add_argument("--input", required=True, help="NODE:DOF of the force")
     f.add_argument("--output", required=True, help="NODE:DOF of the response")
-    f.add_argument("--freqs", required=True, help="START:STOP:N [rad/s], increasing")
-    f.add_argument("--speed", help="spin speed [rad/s] (default: the file's)")
+    f.add_argument("--freqs", required=True, help="START:STOP:N [--units], increasing")
+    f.add_argument("--speed", help="spin speed [--units] (default: the file's)")
+    add_units(f)
     f.add_argument("--method", choices=["full", "reduced"], default="full", help="full order or complex modes")
     f.add_argument("--tol", default="0.01", help="reduced: largest relative error at the check frequencies")
     f.add_argument("--plot", help="PNG of magnitude and phase")
@@ -138,7 +146,8 @@ def register(sub) -> None:
                        epilog="example: symrotor critical examples/ex53_nelson_mcvaugh_uncracked.toml --max-speed 8000")
     c.add_argument("rotor", help="rotor TOML file")
     c.add_argument("--slope", default="1", help="excitation order S (1: unbalance, 2: a cracked rotor's 2X)")
-    c.add_argument("--max-speed", help="highest spin speed [rad/s] (default: 2 x the file's speed)")
+    c.add_argument("--max-speed", help="highest spin speed [--units] (default: 2 x the file's speed)")
+    add_units(c)
     c.add_argument("--modes", type=int, default=None, help="Campbell branches searched (default 8)")
     c.add_argument("--map", action="store_true", help="also the undamped critical speed map over bearing stiffness")
     c.add_argument("--plot", help="PNG of the map (with --map)")

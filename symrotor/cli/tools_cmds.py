@@ -45,7 +45,7 @@ def cmd_verify(args) -> int:
     checks = run_checks(progress=not args.json)
     ok = all(c.passed for c in checks)
     if args.json:
-        emit({"checks": [c.as_json() for c in checks], "pass": ok})
+        emit({"checks": [c.as_dict() for c in checks], "pass": ok})
     else:
         for c in checks:
             flag = "PASS" if c.passed else "FAIL"

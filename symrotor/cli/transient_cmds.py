@@ -42,7 +42,7 @@ def cmd_response(args) -> int:
             save_plot(out, "--plot", response_figure(res.t, series, title, "displacement [m]"))
         out.commit()
     if args.json:
-        s = res.summary()
+        s = res.as_dict()
         s["loads"] = [x.label() for x in loads]
         emit(s)
     else:

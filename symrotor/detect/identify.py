@@ -31,6 +31,7 @@ from symrotor.detect.measured import Measurement, ResponseMeasurement
 from symrotor.detect.response_sensitivity import response_sensitivity
 from symrotor.detect.sensitivity import sensitivity
 from symrotor.model import DOF_NAMES, Crack, InputError, Rotor
+from symrotor.results import Result
 from symrotor.threads import limited_blas
 from symrotor.transient.crack_models import is_time_varying
 from symrotor.transient.solve import response
@@ -202,8 +203,8 @@ class LeastSquares:
         return self._evaluate(u)[1]
 
 
-@dataclass(frozen=True)
-class Identification:
+@dataclass(frozen=True, repr=False)
+class Identification(Result):
     crack: dict | None  # x [m], depth, angle [deg] (None where not estimated)
     uncertainty: dict | None  # one standard deviation of each estimated parameter
     residual: float  # rms of the relative residuals at the estimate
@@ -213,11 +214,15 @@ class Identification:
     uncracked_residual: float
     measurement: str
 
-    def as_json(self) -> dict:
+    def as_dict(self) -> dict:
         return {"crack": self.crack, "uncertainty": self.uncertainty, "residual": self.residual,
                 "identifiable": self.identifiable, "observable": self.observable,
                 "uncracked_residual": self.uncracked_residual, "measurement": self.measurement,
                 "starts": self.starts}  # fmt: skip
+
+    def _summary(self) -> str:
+        est = ", ".join(f"{k} {v:.4g}" for k, v in (self.crack or {}).items() if v is not None)
+        return f"{self.measurement}: {est or 'no crack'}; residual {self.residual:.3g}"
 
 
 def _angle_distance(a: float, b: float) -> float:

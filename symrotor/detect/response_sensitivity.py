@@ -26,14 +26,15 @@ from symrotor.analysis.state import state_matrices
 from symrotor.analysis.static import solve_static
 from symrotor.detect.sensitivity import PARAMS, global_derivatives, state_derivatives
 from symrotor.model import DOF_NAMES, Rotor
+from symrotor.results import Result
 from symrotor.threads import limited_blas
 from symrotor.transient.crack_models import is_time_varying
 from symrotor.transient.forcing import Load, build_forcing
 from symrotor.transient.lti import evaluate_particular, expm_balanced, initial_state, particular
 
 
-@dataclass(frozen=True)
-class ResponseSensitivity:
+@dataclass(frozen=True, repr=False)
+class ResponseSensitivity(Result):
     t: np.ndarray  # (nt,) s
     displacement: np.ndarray  # (nt, n_nodes, 5) [m, rad]
     derivative: np.ndarray  # (nt, n_nodes, 5, 3) d displacement / d (x [m], depth [-], angle [deg])
@@ -53,6 +54,18 @@ class ResponseSensitivity:
         """(nt, 3 x n_nodes x 5): the derivatives, parameter-major, in `columns()` order."""
         nt = len(self.t)
         return np.moveaxis(self.derivative, 3, 1).reshape(nt, -1)
+
+    def as_dict(self) -> dict:
+        peak = np.abs(self.derivative).max(axis=(0, 1, 2))
+        return {"n_samples": len(self.t), "t_end": float(self.t[-1]), "parameters": list(PARAMS),
+                "largest_derivative": dict(zip(PARAMS, map(float, peak), strict=True))}  # fmt: skip
+
+    def rows(self) -> list[dict]:
+        cols = self.columns()
+        return [{"t": float(t), **dict(zip(cols, map(float, row), strict=True))} for t, row in zip(self.t, self.table(), strict=True)]
+
+    def _summary(self) -> str:
+        return f"{len(self.t)} samples to {self.t[-1]:g} s, d/d(x, depth, angle)"
 
 
 @limited_blas

@@ -22,6 +22,7 @@ from symrotor.analysis.state import pencil
 from symrotor.assembly import assemble_system, element_free_positions
 from symrotor.compliance import dimensionless_compliance, dimensionless_compliance_derivative
 from symrotor.model import Rotor
+from symrotor.results import Result
 from symrotor.spec import ELEMENT
 from symrotor.threads import limited_blas
 
@@ -51,17 +52,24 @@ def element_derivatives(params: np.ndarray) -> dict[str, np.ndarray]:
     return {k: np.transpose(J[i], (2, 1, 0)) for i, k in enumerate(ELEMENT.output_names)}
 
 
-@dataclass(frozen=True)
-class Sensitivity:
+@dataclass(frozen=True, repr=False)
+class Sensitivity(Result):
     speed: float
     frequencies: np.ndarray  # (n,) rad/s
     whirl: list[str]
     derivative: np.ndarray  # (n, 3): d frequency / d (x [m], depth [-], angle [deg])
 
-    def as_json(self) -> dict:
+    def as_dict(self) -> dict:
         return {"speed": self.speed, "parameters": list(PARAMS), "units": ["rad/s per m", "rad/s", "rad/s per deg"],
                 "modes": [{"frequency": float(f), "whirl": w, "d_frequency": dict(zip(PARAMS, map(float, d), strict=True))}
                           for f, w, d in zip(self.frequencies, self.whirl, self.derivative, strict=True)]}  # fmt: skip
+
+    def rows(self) -> list[dict]:
+        return [{"mode": k + 1, "frequency": float(f), "whirl": w, "d_x": float(d[0]), "d_depth": float(d[1]),
+                 "d_angle": float(d[2])} for k, (f, w, d) in enumerate(zip(self.frequencies, self.whirl, self.derivative, strict=True))]  # fmt: skip
+
+    def _summary(self) -> str:
+        return f"{len(self.frequencies)} modes at {self.speed:g} rad/s, d/d(x, depth, angle)"
 
 
 def global_derivatives(rotor: Rotor, crack: int = 0) -> tuple[object, dict[str, list[np.ndarray]]]:

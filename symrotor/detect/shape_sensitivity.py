@@ -22,11 +22,12 @@ from symrotor.analysis.modal import oscillating
 from symrotor.analysis.state import state_matrices
 from symrotor.detect.sensitivity import PARAMS, at_crack, state_derivatives
 from symrotor.model import Rotor
+from symrotor.results import Result
 from symrotor.threads import limited_blas
 
 
-@dataclass(frozen=True)
-class ShapeSensitivity:
+@dataclass(frozen=True, repr=False)
+class ShapeSensitivity(Result):
     speed: float
     frequencies: np.ndarray  # (n,) damped natural frequencies [rad/s]
     shapes: np.ndarray  # (n, ndof) complex displacement shapes, largest entry = 1
@@ -34,7 +35,7 @@ class ShapeSensitivity:
     d_eigenvalue: np.ndarray  # (n, 3) complex d lambda / d (x, depth, angle)
     reference_dof: np.ndarray  # (n,) all-DOF index held at 1 by the normalization
 
-    def as_json(self) -> dict:
+    def as_dict(self) -> dict:
         def cplx(a: np.ndarray) -> list:
             return [[float(z.real), float(z.imag)] for z in a]
 
@@ -44,6 +45,13 @@ class ShapeSensitivity:
                            "d_shape": {p: cplx(d[:, j]) for j, p in enumerate(PARAMS)}}
                           for f, dl, k, s, d in zip(self.frequencies, self.d_eigenvalue, self.reference_dof,
                                                     self.shapes, self.derivative, strict=True)]}  # fmt: skip
+
+    def rows(self) -> list[dict]:
+        return [{"mode": k + 1, "frequency": float(f), **{f"d_frequency_{p}": float(dl[j].imag) for j, p in enumerate(PARAMS)}}
+                for k, (f, dl) in enumerate(zip(self.frequencies, self.d_eigenvalue, strict=True))]  # fmt: skip
+
+    def _summary(self) -> str:
+        return f"{len(self.frequencies)} mode shapes at {self.speed:g} rad/s, d/d(x, depth, angle)"
 
 
 @limited_blas

@@ -15,11 +15,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from symrotor.model import Crack, InputError, Rotor
+from symrotor.results import Result
 from symrotor.threads import limited_blas
 
 
-@dataclass(frozen=True)
-class SweepResult:
+@dataclass(frozen=True, repr=False)
+class SweepResult(Result):
     x: np.ndarray  # (n,) m
     depth: np.ndarray  # (n,)
     frequencies: np.ndarray  # (n, n_modes) rad/s
@@ -44,6 +45,17 @@ class SweepResult:
         if self.feature is not None:
             cols[self.feature_name] = self.feature
         return cols
+
+    def as_dict(self) -> dict:
+        return {"speed": self.speed, "workers": self.workers, "seconds": self.seconds, "baseline": self.baseline.tolist(),
+                "columns": {k: np.asarray(v).tolist() for k, v in self.table().items()}}  # fmt: skip
+
+    def rows(self) -> list[dict]:
+        cols = self.table()
+        return [{k: float(v[i]) for k, v in cols.items()} for i in range(len(self.x))]
+
+    def _summary(self) -> str:
+        return f"{len(self.x)} scenarios, {self.frequencies.shape[1]} modes, {self.workers} workers"
 
 
 def feature_name(load) -> str:

@@ -427,7 +427,7 @@ def _bearing(t: Any, w: str, source: str, n_nodes: int) -> Bearing:
         if not isinstance(raw, list) or len(raw) < 2:
             _fail(source, f"{w}.speeds", f"expected a list of at least 2 speeds [rad/s], got {_short(raw)}")
         speeds = tuple(_number(v, source, f"{w}.speeds[{j}]", bound="speed") for j, v in enumerate(raw))
-        if any(b <= a for a, b in zip(speeds, speeds[1:])):
+        if any(b <= a for a, b in zip(speeds, speeds[1:], strict=False)):
             _fail(source, f"{w}.speeds", "speeds must be strictly increasing")
     vals: dict[str, float | tuple[float, ...]] = {}
     for k in BEARING_COEFFICIENTS:

@@ -14,6 +14,7 @@ from symrotor.analysis.modal import rigid_count
 from symrotor.analysis.state import pencil, state_matrices
 from symrotor.assembly import NDN, System, assemble_system
 from symrotor.model import DOF_NAMES, InputError, Rotor
+from symrotor.results import Plottable
 from symrotor.threads import limited_blas
 from symrotor.transient import integrate
 from symrotor.transient.basis_control import (
@@ -32,8 +33,8 @@ from symrotor.transient.reduce import ModalBasis
 from symrotor.transient.speed import SpeedProfile
 
 
-@dataclass(frozen=True)
-class ResponseResult:
+@dataclass(frozen=True, repr=False)
+class ResponseResult(Plottable):
     t: np.ndarray  # (nt,) s
     displacement: np.ndarray  # (nt, n_nodes, 5) [m, rad]
     method: str
@@ -51,12 +52,26 @@ class ResponseResult:
 
         return channel_names(self.displacement.shape[1])
 
-    def summary(self) -> dict:
+    def as_dict(self) -> dict:
+        """The run's summary (the histories are `rows()`, the CSV, or `save`)."""
         flat = self.displacement.reshape(len(self.t), -1)
         peaks = {c: float(np.max(np.abs(flat[:, j]))) for j, c in enumerate(self.columns())}
         return {"method": self.method, "modes_kept": self.modes_kept, "cpu_time": self.cpu_time,
                 "time_varying": self.time_varying, "n_samples": len(self.t), "t_end": float(self.t[-1]),
                 "peak": peaks, **self.notes}  # fmt: skip
+
+    def rows(self) -> list[dict]:
+        flat = self.displacement.reshape(len(self.t), -1)
+        cols = self.columns()
+        return [{"t": float(t), **dict(zip(cols, map(float, row), strict=True))} for t, row in zip(self.t, flat, strict=True)]
+
+    def _summary(self) -> str:
+        return f"{self.method}, {len(self.t)} samples to {self.t[-1]:g} s, {self.displacement.shape[1]} nodes"
+
+    def figure(self, node: int = 1, dofs: tuple[str, ...] = ("v", "w"), title: str = "Time response"):
+        from symrotor.plots import response_figure
+
+        return response_figure(self.t, {f"n{node}_{d}": self.series(node, d) for d in dofs}, title)
 
 
 MAX_SAMPLES = 2_000_000
