@@ -46,11 +46,14 @@ class CacheError(OSError):
 
 
 def cache_dir(create: bool = False) -> Path:
-    """Per-user cache: SYMROTOR_CACHE, else $XDG_CACHE_HOME/symrotor, else ~/.cache/symrotor.
+    """Per-user cache: SYMROTOR_CACHE, else the platform's user cache folder (platformdirs:
+    $XDG_CACHE_HOME/symrotor or ~/.cache/symrotor on Linux, ~/Library/Caches/symrotor on macOS,
+    %LOCALAPPDATA%\\symrotor\\Cache on Windows).
 
     With `create`, the folder is made (mode 0700) and checked to be a folder we own."""
-    root = Path(os.environ.get("SYMROTOR_CACHE") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "symrotor"))  # fmt: skip
+    from platformdirs import user_cache_dir
+
+    root = Path(os.environ.get("SYMROTOR_CACHE") or user_cache_dir("symrotor", appauthor=False))
     if create:
         make_private_dir(root)
     return root

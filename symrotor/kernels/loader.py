@@ -18,6 +18,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -140,10 +141,9 @@ def build_library(source: Path, target: Path, cc: str) -> Path:
     os.close(fd)
     flags = compile_flags()
     try:
-        proc = subprocess.run([cc, *flags, str(source), "-o", tmp, "-lm"], capture_output=True, text=True, timeout=600)
+        proc = _compile([cc, *flags, str(source), "-o", tmp, "-lm"])
         if proc.returncode != 0 and flags != PORTABLE_FLAGS:  # a compiler without -march=native
-            proc = subprocess.run([cc, *PORTABLE_FLAGS, str(source), "-o", tmp, "-lm"], capture_output=True, text=True,
-                                  timeout=600)  # fmt: skip
+            proc = _compile([cc, *PORTABLE_FLAGS, str(source), "-o", tmp, "-lm"])
         if proc.returncode != 0:
             raise KernelError(f"compiling {source} failed:\n{proc.stderr.strip()[-2000:]}")
         digest = hashlib.sha256(Path(tmp).read_bytes()).hexdigest()
@@ -152,6 +152,25 @@ def build_library(source: Path, target: Path, cc: str) -> Path:
     finally:
         Path(tmp).unlink(missing_ok=True)
     return target
+
+
+def _compile(cmd: list[str], timeout: float = 600.0) -> subprocess.CompletedProcess:
+    """Run the compiler; on a terminal, an elapsed-time bar while it works (9-80 s, once)."""
+    if not sys.stderr.isatty():
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    from tqdm import tqdm
+
+    with subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as p, \
+            tqdm(desc="compiling kernel", bar_format="{desc}: {elapsed}", leave=False) as bar:  # fmt: skip
+        t0 = time.monotonic()
+        while p.poll() is None:
+            if time.monotonic() - t0 > timeout:
+                p.kill()
+                raise KernelError(f"compiling took more than {timeout:g} s")
+            time.sleep(0.25)
+            bar.refresh()
+        out, err = p.communicate()
+    return subprocess.CompletedProcess(cmd, p.returncode, out, err)
 
 
 def _digest_path(lib: Path) -> Path:
