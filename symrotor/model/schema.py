@@ -484,7 +484,7 @@ def unparse(rotor: Rotor) -> dict:
         d["gravity"] = list(rotor.gravity)
     d["materials"] = {k: {a: b for a, b in asdict(m).items() if b is not None} for k, m in rotor.materials.items()}
     for name in ("shaft", "crack", "disk", "mass", "bearing", "support"):
-        items = [{k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(x).items() if v != ()}
+        items = [{k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(x).items() if not (isinstance(v, tuple) and not v)}
                  for x in getattr(rotor, name)]
         if items:
             d[name] = items
