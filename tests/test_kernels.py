@@ -172,3 +172,41 @@ def test_spin_acceleration_stiffness_is_the_gyroscopic_energy_form():
     outside[:, np.ix_(rows, cols)[0], np.ix_(rows, cols)[1]] = 0.0
     assert np.abs(outside).max() <= 1e-14 * np.abs(g).max()
     assert np.abs(g[:, 2, 3]).min() > 0  # beta1 row, gamma1 column: the rotary inertia term
+
+
+C_DRIVER = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include "symrotor_element.h"
+int main(void) {
+  int np, nout, nnz;
+  symrotor_element_layout(&np, &nout, &nnz);
+  if (np != SYMROTOR_NP || nout != SYMROTOR_NOUT || nnz != SYMROTOR_NNZ) return 3;
+  double p[2 * SYMROTOR_NP];
+  for (int k = 0; k < 2 * SYMROTOR_NP; ++k) if (scanf("%lf", &p[k]) != 1) return 4;
+  double *out = calloc(2 * SYMROTOR_NOUT * SYMROTOR_NNZ, sizeof(double));  /* zero-filled, as the header asks */
+  int status = symrotor_element_batch(2, p, out);
+  for (int k = 0; k < 2 * SYMROTOR_NOUT * SYMROTOR_NNZ; ++k) printf("%.17g\n", out[k]);
+  free(out);
+  return status;
+}
+"""
+
+
+@needs_cc
+def test_a_c_program_written_from_the_header_alone(tmp_path):
+    """The header documents the layout: a driver using only it (zero-filled buffer, row-major
+    parameters, column-major outputs in the listed order) gets the Python kernel's matrices."""
+    from symrotor.paths import generated_dir
+
+    gen = generated_dir()
+    (tmp_path / "drv.c").write_text(C_DRIVER)
+    exe = tmp_path / "drv"
+    subprocess.run([compiler(), "-O1", "-std=c99", f"-I{gen}", str(tmp_path / "drv.c"), str(gen / "symrotor_element.c"),
+                    "-o", str(exe), "-lm"], check=True, capture_output=True, timeout=600)  # fmt: skip
+    p = _random_params(2, seed=11)
+    proc = subprocess.run([str(exe)], input=" ".join(repr(float(x)) for x in p.ravel()), capture_output=True,
+                          text=True, timeout=60, check=True)  # fmt: skip
+    got = np.array(proc.stdout.split(), float).reshape(2, len(OUTPUTS), 10, 10).transpose(0, 1, 3, 2)  # column-major
+    want = load_kernel(tier="casadi").evaluate(p)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max())

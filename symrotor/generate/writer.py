@@ -23,6 +23,7 @@ from symrotor.derive.source_hash import inputs_hash
 from symrotor.generate.element_function import FUNCTION_NAME, build, operation_count
 from symrotor.generate.lanes import LANES, lanes_body, work_size
 from symrotor.paths import templates_dir
+from symrotor.spec import ELEMENT
 
 C_FILE = f"{FUNCTION_NAME}.c"
 H_FILE = f"{FUNCTION_NAME}.h"
@@ -64,6 +65,8 @@ def render() -> dict[str, bytes]:
         "sz_iw": f.sz_iw(),
         "sz_w": f.sz_w(),
         "lanes": LANES,
+        "element_dofs": [f"{d}{k}" for k in (1, 2) for d in ELEMENT.node_dofs],
+        "groups": [f"{g} = {' + '.join(names)}" for g, names in ELEMENT.groups.items() if len(names) > 1],
         "lane_vars": [f"w{i}" for i in range(work_size(f))],
     }
     context["lane_body"], context["zero_outputs"] = lanes_body(f, f.n_in(), sum(f.nnz_out(i) for i in range(f.n_out())))
