@@ -77,3 +77,34 @@ def test_output_in_missing_folder_is_refused_before_work(tmp_path):
     p = run("response", EX51, "--force", "step:4:v:1", "--t-end", "0.01", "--dt", "1e-4", "--out", str(tmp_path / "no" / "r.csv"))
     assert p.returncode == 2 and "does not exist" in p.stderr
     assert not (tmp_path / "no").exists()
+
+
+def test_every_option_has_help_and_every_command_an_example():
+    """`--help` explains each argument (argparse adds its default) and shows an example."""
+    import argparse
+
+    from symrotor.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    for name, parser in sub.choices.items():
+        assert parser.epilog and parser.epilog.startswith("example: ") and "symrotor " + name in parser.epilog, name
+        for action in parser._actions:
+            if not isinstance(action, argparse._HelpAction):
+                assert action.help, (name, action.dest)
+        text = parser.format_help()
+        assert "(default:" in text or all(a.default in (None, False) for a in parser._actions if a.option_strings), name
+
+
+def test_every_json_command_is_documented():
+    import argparse
+    import re
+
+    from symrotor.cli import build_parser
+    from tests.conftest import ROOT
+
+    doc = (ROOT / "docs" / "usage.md").read_text()
+    table = doc[doc.index("## JSON documents"):]
+    documented = set(re.findall(r"^\| `(\w+)` \|", table, re.M))
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    with_json = {n for n, p in sub.choices.items() if any(a.dest == "json" for a in p._actions)}
+    assert with_json <= documented, with_json - documented
