@@ -226,13 +226,16 @@ def bench_detection(quick: bool) -> list[dict]:
     n = 8 if quick else 24
     L = nm.length
     xs, ds = np.linspace(0.05, 0.95, n) * L, np.linspace(0.1, 0.5, n // 2)
-    res = {w: sweep(nm, xs, ds, 2000.0, 6, workers=w, progress=False) for w in (1, 2)}
+    res = {w: sweep(nm, xs, ds, 2000.0, 6, workers=w, progress=False, in_process=False) for w in (1, 2)}  # Dask scaling
     out.append(result(f"Nelson-McVaugh sweep, {len(res[1].x)} scenarios/s, 1 warm local worker", res[1].throughput,
                       "1/s", None, None))  # fmt: skip
     out.append(result("sweep wall time incl. cluster start and warm-up, 2 workers", res[2].seconds, "s",
                       "compute only", res[2].compute_seconds))  # fmt: skip
     out.append(result("sweep scaling, 2 warm workers vs 1 (time ratio; 2 = ideal)", res[2].compute_seconds, "s",
                       "1 worker", res[1].compute_seconds))  # fmt: skip
+    small = {mode: sweep(nm, xs[:4], ds[:2], 2000.0, 6, workers=2, progress=False, in_process=mode) for mode in (None, False)}
+    out.append(result("small sweep (8 scenarios), wall time: sized to the job (in-process)", small[None].seconds, "s",
+                      "a 2-worker local Dask cluster", small[False].seconds))  # fmt: skip
     py = _ross_python()
     if py is None:
         out.append(result("ROSS sweep comparison skipped (set ROSS_PYTHON)", 0.0, "-", None, None))

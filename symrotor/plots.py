@@ -65,7 +65,7 @@ def mode_shapes_figure(nodes: np.ndarray, modes: list, n: int = 6, title: str = 
         else:
             ax.plot(nodes, s[:, 0].real, "b-o", ms=2, label="v")
             ax.plot(nodes, s[:, 1].real, "r-o", ms=2, label="w")
-        ax.set_ylabel(f"{m.frequency:.0f} rad/s\n{m.whirl}", fontsize=7)
+        ax.set_ylabel(f"{m.frequency:.0f} rad/s, {m.whirl}\nshape [-]", fontsize=7)
         ax.axhline(0, color="k", lw=0.5)
         ax.legend(fontsize=6, loc="upper right")
     axes[-1, 0].set_xlabel("x [m]")
@@ -73,7 +73,32 @@ def mode_shapes_figure(nodes: np.ndarray, modes: list, n: int = 6, title: str = 
     return fig
 
 
-def response_figure(t: np.ndarray, series: dict[str, np.ndarray], title: str, ylabel: str = "displacement",
+def mode_shapes_3d_figure(nodes: np.ndarray, modes: list, n: int = 4, title: str = "Mode shapes (3D)"):
+    """Each lateral mode as the orbits its nodes trace along the shaft over one period
+    (Re of shape e^{i t}, t in [0, 2 pi]; forward whirl anticlockwise seen from +x), the shaft
+    line at t = 0 and a dot where each orbit starts."""
+    lateral = [m for m in modes if m.whirl != "torsional"][:n]
+    fig = plt.figure(figsize=(4.2 * max(len(lateral), 1), 4.2))
+    t = np.linspace(0.0, 2 * np.pi, 61)
+    for k, m in enumerate(lateral):
+        ax = fig.add_subplot(1, max(len(lateral), 1), k + 1, projection="3d")
+        s = m.shape.reshape(-1, 5)[:, :2]
+        s = s / (np.abs(s).max() or 1.0)
+        path = s[:, None, :] * np.exp(1j * t)[None, :, None]  # (node, time, [v, w])
+        for i, x in enumerate(nodes):
+            ax.plot(np.full(len(t), x), path[i, :, 0].real, path[i, :, 1].real, color="tab:blue", lw=0.8)
+            ax.scatter([x], [path[i, 0, 0].real], [path[i, 0, 1].real], color="tab:red", s=6)
+        ax.plot(nodes, s[:, 0].real, s[:, 1].real, "k-", lw=1.2)
+        ax.plot(nodes, 0 * nodes, 0 * nodes, color="0.6", lw=0.8, ls="--")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("v [-]")
+        ax.set_zlabel("w [-]")
+        ax.set_title(f"{m.frequency:.0f} rad/s, {m.whirl}", fontsize=8)
+    fig.suptitle(title + " (normalized)")
+    return fig
+
+
+def response_figure(t: np.ndarray, series: dict[str, np.ndarray], title: str, ylabel: str = "displacement [m, rad]",
                     overlay: dict[str, np.ndarray] | None = None):  # fmt: skip
     """Time histories; `overlay` (e.g. the reduced model) drawn dotted over `series`."""
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -124,7 +149,7 @@ def identification_figure(rotor, meas, res):
         if fit is not None:
             ax.plot(k, 100 * (fit - v) / v, "o", label="identified model")
         ax.axhline(0, color="k", lw=0.8)
-        ax.set_xlabel("measured frequency (all speeds, lowest first)")
+        ax.set_xlabel("measured frequency number [-] (all speeds, lowest first)")
         ax.set_ylabel("model - measured [%]")
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
@@ -228,12 +253,12 @@ def stability_figure(chart, title: str = "Stability (Floquet)"):
     if chart.depths is None:
         ax.plot(chart.speeds, mu, "-o", ms=3)
         ax.axhline(1.0, color="k", lw=0.8, ls="--")
-        ax.set_ylabel("largest |Floquet multiplier|")
+        ax.set_ylabel("largest |Floquet multiplier| [-]")
     else:
         grid = ax.pcolormesh(chart.speeds, chart.depths, np.log10(np.maximum(mu, 1e-300)), shading="auto", cmap="magma")
         ax.contour(chart.speeds, chart.depths, mu, levels=[1.0 + 1e-6], colors="cyan", linewidths=1.0)
         fig.colorbar(grid, ax=ax, label="log10 largest |multiplier|")
-        ax.set_ylabel("crack depth a/D")
+        ax.set_ylabel("crack depth a/D [-]")
     ax.set_xlabel("spin speed [rad/s]")
     ax.set_title(title)
     ax.grid(alpha=0.3)
@@ -255,15 +280,15 @@ def orbit_figure(v: np.ndarray, w: np.ndarray, marks: np.ndarray, title: str = "
     return fig
 
 
-def spectrum_figure(freq: np.ndarray, amp: np.ndarray, speed: float, orders, title: str = "Spectrum"):
+def spectrum_figure(freq: np.ndarray, amp: np.ndarray, speed: float, orders, title: str = "Spectrum", unit: str = "m"):
     """Amplitude spectrum [m] against frequency / spin speed, the fitted orders marked."""
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.semilogy(freq / speed, np.maximum(amp, 1e-300), lw=0.8)
     for k, a in zip(orders.orders, orders.amplitude, strict=True):
         ax.plot([k], [max(a, 1e-300)], "o", color="firebrick")
         ax.annotate(f"{k}X", (k, max(a, 1e-300)), textcoords="offset points", xytext=(4, 4), fontsize=7)
-    ax.set_xlabel("frequency / spin speed (order)")
-    ax.set_ylabel("amplitude (0-peak)")
+    ax.set_xlabel("frequency / spin speed (order) [-]")
+    ax.set_ylabel(f"amplitude, 0-peak [{unit}]")
     ax.set_xlim(0, max(6, len(orders.orders) + 2))
     ax.set_title(title)
     ax.grid(alpha=0.3, which="both")

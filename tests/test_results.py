@@ -136,3 +136,17 @@ def test_units_rpm_in_and_out(capsys):
     assert cb["modes"][0]["frequency"] == pytest.approx(ref.frequencies[:, 0] / rpm, rel=1e-12)
     un = _json(["unbalance", str(UNB), "--speeds", "5000:30000:40", "--units", "rpm", "--json"], capsys)
     assert all(5000 <= p["speed"] <= 30000 for p in un["peaks"]) and un["operating_speed"] == pytest.approx(2000 / rpm)
+
+
+def test_every_plot_axis_names_its_unit(results, tmp_path):
+    """Each axis label carries a unit in brackets ([-] for ratios), 3D mode shapes included."""
+    import matplotlib.pyplot as plt
+
+    figs = [results[k].plot() for k in ("modal", "campbell", "unbalance", "frf", "response")]
+    figs += [results["modal"].figure(kind="3d"), results["unbalance"].figure("polar")]
+    for fig in figs:
+        for ax in fig.axes:
+            labels = [ax.get_xlabel(), ax.get_ylabel()] + ([ax.get_zlabel()] if hasattr(ax, "get_zlabel") else [])
+            for label in labels:
+                assert not label or ("[" in label and "]" in label), (fig.axes[0].get_title(), label)
+        plt.close(fig)

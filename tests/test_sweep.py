@@ -93,3 +93,16 @@ def test_sweep_cli_force_feature_and_bad_force(tmp_path):
         p = subprocess.run([*base, "--force", force], capture_output=True, text=True, timeout=600)
         assert p.returncode == 2 and needle in p.stderr, p.stderr
         assert not out.exists()
+
+
+def test_a_small_grid_runs_in_process():
+    """A grid that would be done before a local cluster starts is not sent to Dask (it was 20 s
+    of cluster start for 1 s of work): workers = 1 and its numbers are the direct modal ones."""
+    from symrotor.model import load_rotor
+
+    rotor = load_rotor(EXAMPLES / "ex52_cantilever_uncracked.toml")
+    res = sweep(rotor, np.array([0.2, 0.5]), np.array([0.3]), 3000.0, 3, workers=2, progress=False)
+    assert res.workers == 1
+    for x, f in zip(res.x, res.frequencies, strict=True):
+        ref = modal(rotor.with_cracks((Crack(float(x), 0.3),)), 3000.0, 3).frequencies[:3]
+        np.testing.assert_allclose(f, ref, rtol=1e-9)

@@ -75,10 +75,16 @@ class ModalResult(Plottable):
     def rows(self) -> list[dict]:
         return [{"mode": i, **m.as_dict()} for i, m in enumerate(self.modes, 1)]
 
-    def figure(self, n: int = 6, title: str | None = None):
-        from symrotor.plots import mode_shapes_figure
+    def figure(self, n: int = 6, title: str | None = None, kind: str = "lines"):
+        """kind "lines": v and w along the shaft per mode; "3d": the orbits along the shaft."""
+        from symrotor.plots import mode_shapes_3d_figure, mode_shapes_figure
 
-        return mode_shapes_figure(self.nodes, self.modes, n=min(n, 8), title=title or f"Mode shapes at {self.speed:g} rad/s")
+        title = title or f"Mode shapes at {self.speed:g} rad/s"
+        if kind == "3d":
+            return mode_shapes_3d_figure(self.nodes, self.modes, n=min(n, 4), title=title)
+        if kind != "lines":
+            raise ValueError(f"kind must be 'lines' or '3d', got {kind!r}")
+        return mode_shapes_figure(self.nodes, self.modes, n=min(n, 8), title=title)
 
     @property
     def frequencies(self) -> np.ndarray:

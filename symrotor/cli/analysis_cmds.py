@@ -24,12 +24,14 @@ def cmd_modal(args) -> int:
     from symrotor.analysis.modal import modal
 
     rotor = load(args.rotor)
-    with outputs(args, [args.rotor], ("plot",)) as out:
+    with outputs(args, [args.rotor], ("plot", "plot_3d")) as out:
         speed = speed_of(args, rotor)
         res = modal(rotor, speed, args.modes)
+        title = f"{title_name(args.rotor)} at {speed / unit_factor(args):g} {args.units}"
         if args.plot:
-            save_plot(out, "--plot", res.figure(n=args.modes or 6, title=f"{title_name(args.rotor)} at "
-                                                f"{speed / unit_factor(args):g} {args.units}"))  # fmt: skip
+            save_plot(out, "--plot", res.figure(n=args.modes or 6, title=title))
+        if args.plot_3d:
+            save_plot(out, "--plot-3d", res.figure(n=args.modes or 4, title=title, kind="3d"))
         out.commit()
     if args.json:
         emit(in_units(res.as_dict(), args))
@@ -89,6 +91,7 @@ def register(sub) -> None:
     add_units(m)
     m.add_argument("--modes", type=int, default=None, help="number of modes (conjugate pairs) to report")
     m.add_argument("--plot", help="write mode shapes to this PNG")
+    m.add_argument("--plot-3d", help="write the lateral modes as orbits along the shaft (3D) to this PNG")
     m.add_argument("--json", action="store_true", help="print one JSON document")
     m.set_defaults(func=cmd_modal)
 

@@ -161,7 +161,7 @@ def outputs(args, inputs: list[str], keys: tuple[str, ...] = ("out", "plot")):
 
     out = Outputs(inputs)
     for key in keys:
-        out.declare(f"--{key}", getattr(args, key, None))
+        out.declare("--" + key.replace("_", "-"), getattr(args, key, None))
     return out
 
 

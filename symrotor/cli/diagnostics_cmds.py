@@ -127,7 +127,10 @@ def cmd_spectrum(args) -> int:
             from symrotor.plots import spectrum_figure
 
             f, a = spectrum(t, x)
-            save_plot(out, "--plot", spectrum_figure(f, a, speed, res, f"{title_name(args.response)}: n{args.node}_{args.dof}"))
+            from symrotor.spec import DOF_UNITS
+
+            save_plot(out, "--plot", spectrum_figure(f, a, speed, res, f"{title_name(args.response)}: n{args.node}_{args.dof}",
+                                                     DOF_UNITS[args.dof]))  # fmt: skip
         out.commit()
     if args.json:
         emit({"node": args.node, "dof": args.dof, **res.as_dict()})

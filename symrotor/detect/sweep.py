@@ -140,23 +140,66 @@ def uncracked_feature(rotor_dict: dict, speed: float, load) -> float:
     return response_feature(load, base, *(base.reduced(k).toarray() for k in ("M", "G", "K", "C")), speed)
 
 
+LOCAL_SECONDS = 8.0  # measured: a 2-worker LocalCluster starts in 5-20 s on these machines
+
+
+def _in_process(base: Rotor, rd: dict, X: np.ndarray, D: np.ndarray, speed: float, n_modes: int, load, first,
+                t0: float, progress: bool) -> SweepResult:  # fmt: skip
+    """The sweep in this process, chunk by chunk (the first scenario already evaluated)."""
+    import time
+
+    from tqdm import tqdm
+
+    out = np.full((len(X), n_modes + (load is not None)), np.nan)
+    out[:1] = first
+    t1 = time.perf_counter()
+    with tqdm(total=len(X), initial=1, desc="sweep", unit="scenario", disable=not progress) as bar:
+        for s in chunks(len(X) - 1, 16):
+            s = slice(s.start + 1, s.stop + 1)
+            out[s] = evaluate_chunk(rd, X[s], D[s], speed, n_modes, None, load)
+            bar.update(s.stop - s.start)
+    t2 = time.perf_counter()
+    return _result(base, rd, X, D, speed, n_modes, load, out, t0, 1, t2 - t1)
+
+
+def _result(base: Rotor, rd: dict, X, D, speed: float, n_modes: int, load, out: np.ndarray, t0: float, workers: int,
+            compute: float) -> SweepResult:  # fmt: skip
+    import time
+
+    from symrotor.analysis.modal import modal
+
+    f0 = modal(base, speed, n_modes).frequencies[:n_modes]
+    feat: tuple = (None, None, None)
+    if load is not None:
+        feat = (out[:, n_modes], feature_name(load), float(uncracked_feature(rd, speed, load)))
+    return SweepResult(X, D, out[:, :n_modes], f0, float(speed), time.perf_counter() - t0, workers, compute, *feat)
+
+
 def sweep(rotor: Rotor, xs: np.ndarray, depths: np.ndarray, speed: float, n_modes: int = 6,
           scheduler: str | None = None, workers: int = 2, progress: bool = True,
-          fault_file: str | None = None, load=None) -> SweepResult:  # fmt: skip
+          fault_file: str | None = None, load=None, in_process: bool | None = None) -> SweepResult:  # fmt: skip
     """Frequencies over the grid xs x depths (every pair) on Dask; with a step or harmonic
-    `load`, also the response at its DOF (`evaluate_chunk`)."""
+    `load`, also the response at its DOF (`evaluate_chunk`). Without a scheduler, a grid that
+    would be done before a local cluster starts (or `workers` = 1) runs in this process
+    (`in_process`: True / False forces the choice)."""
     import time
 
     from distributed import Client, LocalCluster, as_completed
     from tqdm import tqdm
 
-    from symrotor.analysis.modal import modal
 
     X, D = np.meshgrid(np.asarray(xs, float), np.asarray(depths, float), indexing="ij")
     X, D = X.ravel(), D.ravel()
     base = rotor.with_cracks(())
     rd = base.to_dict()
     t0 = time.perf_counter()
+    if not scheduler and fault_file is None and in_process is not False:
+        # size the job first: one scenario here; a grid that would finish before a local cluster
+        # has started (LOCAL_SECONDS) runs in this process, without Dask
+        first = evaluate_chunk(rd, X[:1], D[:1], speed, n_modes, None, load)
+        per = time.perf_counter() - t0
+        if in_process or workers <= 1 or per * (len(X) - 1) < LOCAL_SECONDS:
+            return _in_process(base, rd, X, D, speed, n_modes, load, first, t0, progress)
     cluster = None
     if scheduler:
         try:
@@ -191,11 +234,7 @@ def sweep(rotor: Rotor, xs: np.ndarray, depths: np.ndarray, speed: float, n_mode
         client.close()
         if cluster is not None:
             cluster.close()
-    f0 = modal(base, speed, n_modes).frequencies[:n_modes]
-    feat: tuple = (None, None, None)
-    if load is not None:
-        feat = (out[:, n_modes], feature_name(load), float(uncracked_feature(rd, speed, load)))
-    return SweepResult(X, D, out[:, :n_modes], f0, float(speed), time.perf_counter() - t0, n_workers, t2 - t1, *feat)
+    return _result(base, rd, X, D, speed, n_modes, load, out, t0, n_workers, t2 - t1)
 
 
 def contour_figure(result: SweepResult, mode: int = 0):
