@@ -21,3 +21,22 @@ def test_usage_doctest():
     failed, attempted = doctest.testfile(str(ROOT / "docs" / "usage.md"), module_relative=False,
                                          optionflags=doctest.ELLIPSIS)  # fmt: skip
     assert attempted > 5 and failed == 0
+
+
+def test_documentation_site_builds_strictly(tmp_path):
+    """`mkdocs build --strict`: every page, link and API docstring resolves, and the gallery's
+    examples run (their figures land in the site)."""
+    import subprocess
+    import sys
+
+    import pytest
+
+    pytest.importorskip("mkdocstrings")
+    proc = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(tmp_path / "site")],
+                          cwd=ROOT, capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    site = tmp_path / "site"
+    for png in ("uniform_shaft", "cracked_cantilever", "nm_campbell", "nm_bode", "identify_crack"):
+        assert (site / "gallery" / f"{png}.png").stat().st_size > 5000, png
+    api = (site / "api" / "index.html").read_text()
+    assert "Parameters" in api and "unbalance_response" in api and not (site / "hooks.py").exists()

@@ -86,7 +86,25 @@ def crossings(speeds: np.ndarray, freq: np.ndarray) -> list[float]:
 
 @limited_blas
 def campbell(rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool = False) -> CampbellResult:
-    """Track the lowest `n_modes` modes over `speeds` [rad/s]."""
+    """Campbell diagram: the lowest modes tracked (by MAC) over a range of spin speeds.
+
+    Parameters
+    ----------
+    rotor : Rotor
+        The rotor-bearing system.
+    speeds : array of float
+        Spin speeds [rad/s].
+    n_modes : int
+        Modes (conjugate pairs) to track and report.
+    progress : bool
+        Show a progress bar on stderr.
+
+    Returns
+    -------
+    CampbellResult
+        Damped frequencies [rad/s], log decrements and whirl per speed and mode, and the 1X
+        critical speeds (torsional branches left out).
+    """
     system = assemble_system(rotor)
     speeds = np.asarray(speeds, dtype=float)
     extra = n_modes + 4  # track a few more than shown, so modes can swap order

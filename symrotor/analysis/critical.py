@@ -41,8 +41,28 @@ def _branch_frequency(rotor: Rotor, speed: float, near: float, whirl: str, n_mod
 @limited_blas
 def critical_speeds(rotor: Rotor, slope: float = 1.0, max_speed: float | None = None, n_modes: int = 8,
                     samples: int = 41) -> list[CriticalSpeed]:  # fmt: skip
-    """Forward and backward critical speeds [rad/s] up to `max_speed` (default 2 x the file's
-    speed) for the excitation line w = slope x Omega, sorted by speed."""
+    """Forward and backward critical speeds: spin speeds where a lateral whirl frequency
+    equals `slope` x the spin speed.
+
+    Parameters
+    ----------
+    rotor : Rotor
+        The rotor-bearing system.
+    slope : float
+        Excitation order S (1: unbalance; 2: a breathing crack's 2X), in (0, 100].
+    max_speed : float, optional
+        Highest spin speed searched [rad/s] (default: twice the rotor file's speed).
+    n_modes : int
+        Campbell branches searched.
+    samples : int
+        Speeds sampled before each crossing is refined by Brent's method.
+
+    Returns
+    -------
+    list of CriticalSpeed
+        Each with `speed` [rad/s], `whirl` ("forward" or "backward") and Campbell branch
+        `mode`, sorted by speed.
+    """
     if not 0 < slope <= 100:
         raise InputError("slope", f"{slope:g}", "must be in (0, 100]")
     top = 2 * abs(rotor.speed) if max_speed is None else float(max_speed)

@@ -169,8 +169,25 @@ class UnbalanceResult(Plottable):
 
 @limited_blas
 def unbalance_response(rotor: Rotor, speeds: np.ndarray, nodes: list[int] | None = None) -> UnbalanceResult:
-    """Steady response to the rotor file's disk unbalances at each spin speed [rad/s] (w = Omega),
-    at `nodes` (default: the unbalanced disks' nodes)."""
+    """Steady-state response to the rotor file's disk unbalances over spin speed (w = Omega).
+
+    Solves (K + i W (C + W G) - W^2 M) X = F at each speed, bearings evaluated at that speed.
+
+    Parameters
+    ----------
+    rotor : Rotor
+        The rotor; its disks' `unbalance` [kg m] and `phase` [deg] drive the response.
+    speeds : array of float
+        Increasing spin speeds [rad/s].
+    nodes : list of int, optional
+        Nodes to report (default: the unbalanced disks' nodes).
+
+    Returns
+    -------
+    UnbalanceResult
+        Complex amplitudes X (speed, node, dof) [m, rad] (0-peak), amplitude and phase per DOF,
+        orbit axes, and the peaks with amplification factor and separation margin (API 684).
+    """
     speeds = np.asarray(speeds, dtype=float)
     if not any(d.unbalance for d in rotor.disk):
         raise InputError(rotor.source, "disk.unbalance", "no disk has an unbalance: nothing drives the response")
@@ -251,11 +268,30 @@ def _frf_modal(eig, system: System, freqs: np.ndarray, i_in: int, i_out: int, ke
 @limited_blas
 def frf(rotor: Rotor, inp: tuple[int, str], out: tuple[int, str], freqs: np.ndarray, speed: float | None = None,
         method: str = "full", tol: float = 0.01) -> FRFResult:  # fmt: skip
-    """Receptance H(w) from a force at `inp` (node, dof) to the displacement at `out`.
+    """Receptance H(w) = X_out / F_in between two DOFs.
 
-    method "reduced": complex modes with |lambda| up to 1.5 x the highest frequency plus the
-    truncated modes' residual flexibility, widened until the difference to full order at three
-    check frequencies is below `tol` (reported as error_estimate)."""
+    Parameters
+    ----------
+    rotor : Rotor
+        The rotor-bearing system.
+    inp, out : (int, str)
+        (node, dof) of the force and of the response, e.g. (5, "v").
+    freqs : array of float
+        Increasing excitation frequencies [rad/s].
+    speed : float, optional
+        Spin speed [rad/s] (default: the rotor file's).
+    method : {"full", "reduced"}
+        "full": sparse complex solve per frequency. "reduced": complex modes with |lambda| up
+        to 1.5 x the highest frequency plus the truncated modes' residual flexibility, widened
+        until the difference to full order at three check frequencies is below `tol`.
+    tol : float
+        Relative error target of the reduced method.
+
+    Returns
+    -------
+    FRFResult
+        Complex H [m/N, rad/(N m), ...] at `freqs`, with magnitude and phase.
+    """
     from symrotor.analysis.modal import eigen
 
     freqs = np.asarray(freqs, dtype=float)

@@ -195,7 +195,25 @@ def modes_from_eigen(system: System, eig: Eigen, n_modes: int | None = None) -> 
 
 @limited_blas
 def modal(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) -> ModalResult:
-    """Damped modes of the rotor at `speed` [rad/s] (default: the rotor file's speed)."""
+    """Damped complex modes of the rotor at one spin speed.
+
+    Parameters
+    ----------
+    rotor : Rotor
+        The rotor-bearing system (`load_rotor`, `Rotor.from_dict`).
+    speed : float, optional
+        Spin speed [rad/s] (default: the rotor file's `speed`).
+    n_modes : int, optional
+        Number of lowest modes (conjugate pairs) to compute; default all (dense) or the
+        partial solver's band.
+
+    Returns
+    -------
+    ModalResult
+        Modes sorted by frequency: damped frequency [rad/s], undamped natural frequency
+        |lambda| [rad/s], damping ratio, log decrement, whirl and complex shape; rigid-body
+        eigenvalues counted apart.
+    """
     system = assemble_system(rotor)
     w = rotor.speed if speed is None else speed
     eig = eigen(system, w, n_modes, left=False)

@@ -118,8 +118,21 @@ def solve_static(system: System, force: np.ndarray) -> np.ndarray:
 
 @limited_blas
 def static(rotor: Rotor, forces: list[tuple[int, str, float]]) -> StaticResult:
-    """Static deflection under point loads [(node, dof, amplitude N or N m), ...] and the
-    rotor's weight when its file gives `gravity`."""
+    """Static deflection under point loads and the rotor's weight.
+
+    Parameters
+    ----------
+    rotor : Rotor
+        The rotor; with `gravity` [m/s^2] in its file, the weight of shaft, disks and point
+        masses is applied (consistent load).
+    forces : list of (int, str, float)
+        Point loads (node, dof, amplitude [N or N m]).
+
+    Returns
+    -------
+    StaticResult
+        Displacements (n_nodes, 5) [m, rad] in DOF order v, w, beta, gamma, phi.
+    """
     system = assemble_system(rotor).at_speed(rotor.speed)  # speed-dependent bearings: at the file's speed
     f = gravity_load(system, rotor.gravity) if any(rotor.gravity) else np.zeros(system.ndof)
     for node, dof, amp in forces:

@@ -240,8 +240,29 @@ def angle_observable(fit, rotor: Rotor) -> bool:
 @limited_blas
 def identify(rotor: Rotor, meas: Measurement | ResponseMeasurement, noise: float = 1e-4,
              n_starts: int = 4, progress: bool = False) -> Identification:  # fmt: skip
-    """Estimate one crack; `noise` is the relative measurement uncertainty (of a frequency, or
-    of a response sample against its channels' RMS); `progress` shows a bar over the starts."""
+    """Estimate one crack (position, depth and, where observable, angle) from measurements.
+
+    Parameters
+    ----------
+    rotor : Rotor
+        The uncracked model.
+    meas : Measurement or ResponseMeasurement
+        Measured frequencies at one or more speeds, or a measured time response
+        (`symrotor.detect.measured.load_measured`).
+    noise : float
+        Relative measurement uncertainty: of a frequency, or of a response sample against its
+        channel's RMS. Sets the uncertainty estimate and the "no significant crack" test.
+    n_starts : int
+        IPOPT starts spread over the shaft.
+    progress : bool
+        Show a progress bar over the starts.
+
+    Returns
+    -------
+    Identification
+        `crack` {"x" [m], "depth" [-], "angle" [deg]} or None, its one-sigma `uncertainty`,
+        the residual, and which parameters the data determine.
+    """
     from tqdm import tqdm
 
     L = rotor.length

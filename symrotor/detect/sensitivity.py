@@ -120,7 +120,23 @@ def at_crack(rotor: Rotor, speed: float | None, left: bool):
 
 @limited_blas
 def sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) -> Sensitivity:
-    """d(damped frequency)/d(crack x, depth, angle) of every mode at `speed`."""
+    """Exact derivatives of every damped frequency with respect to the first crack.
+
+    Parameters
+    ----------
+    rotor : Rotor
+        A rotor with at least one crack.
+    speed : float, optional
+        Spin speed [rad/s] (default: the rotor file's).
+    n_modes : int, optional
+        Modes to report.
+
+    Returns
+    -------
+    Sensitivity
+        Frequencies [rad/s] and d frequency / d (x [m], depth [-], angle [deg]) per mode, from
+        the left and right eigenvectors and CasADi's derivative of the element kernel.
+    """
     w, system, dmat, eig = at_crack(rotor, speed, left=True)
     nf = len(system.free)
     keep = oscillating(eig, n_modes)

@@ -90,7 +90,35 @@ def element(
     crack_x: float | None = None, crack_compliance: float = 0.0, crack_angle: float = 0.0,
     eccentricity: float = 0.0, kappa: float | None = None,
 ) -> ElementMatrices:  # fmt: skip
-    """One cracked Timoshenko element. SI units; crack_x from the left node, crack_angle in deg."""
+    """The matrices of one cracked Timoshenko element (the generated kernel, one call).
+
+    Parameters
+    ----------
+    E, G : float
+        Young's and shear modulus [Pa].
+    rho : float
+        Density [kg/m^3].
+    length : float
+        Element length [m].
+    outer_diameter, inner_diameter : (float, float)
+        Diameters at the left and right node [m] (linear taper).
+    crack_x : float, optional
+        Crack position from the left node [m] (None: uncracked).
+    crack_compliance : float
+        Crack flexibility c [1/(N m)] (`symrotor.compliance.crack_compliance`).
+    crack_angle : float
+        Crack orientation [deg]; 0 softens bending in the v plane.
+    eccentricity : float
+        Mass-centre eccentricity [m] (drives Me_cos, Me_sin).
+    kappa : float, optional
+        Shear coefficient (default: Cowper's for the hollow circle).
+
+    Returns
+    -------
+    ElementMatrices
+        10 x 10 matrices M, G, K and their constituents, DOF order v1 w1 beta1 gamma1 phi1
+        v2 w2 beta2 gamma2 phi2.
+    """
     p = element_params(E, G, rho, length, outer_diameter, inner_diameter, crack_x,
                        crack_compliance, crack_angle, eccentricity, kappa)  # fmt: skip
     m = element_batch(p)

@@ -219,7 +219,23 @@ def read_ross_file(path: str | Path) -> Rotor:
 
 
 def from_ross(rotor: Any) -> Rotor:
-    """The symrotor rotor of a live `ross.Rotor` (through its own saved form)."""
+    """The symrotor rotor of a live ROSS rotor.
+
+    Parameters
+    ----------
+    rotor : ross.Rotor
+        Converted through its own saved form (`rotor.save`), as `symrotor convert` does.
+
+    Returns
+    -------
+    Rotor
+        Axes x -> v, y -> w, kxy -> kyz, kyx -> kzy, node n -> n + 1.
+
+    Raises
+    ------
+    InputError
+        Naming the element and key symrotor cannot express (sleeves, axial load, ...).
+    """
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "rotor.toml"
         rotor.save(path)
@@ -295,7 +311,18 @@ def write_ross_text(rotor: Rotor) -> str:
 
 
 def to_ross(rotor: Rotor) -> Any:
-    """A live `ross.Rotor` of the symrotor rotor (needs ROSS)."""
+    """A live ROSS rotor of a symrotor rotor (needs ROSS installed).
+
+    Parameters
+    ----------
+    rotor : Rotor
+        Without cracks, rigid supports, gravity or eccentricity (ROSS has none in its rotor).
+
+    Returns
+    -------
+    ross.Rotor
+        Loaded by `ross.Rotor.load` from the file `symrotor convert` would write.
+    """
     import ross
 
     with tempfile.TemporaryDirectory() as tmp:

@@ -460,7 +460,23 @@ def node_dof(node_text: str, dof: str, rotor: Rotor, source: str, key: str) -> t
 
 
 def load_rotor(path: str | Path) -> Rotor:
-    """Read and validate a rotor TOML file; raises InputError naming the file and key."""
+    """Read and validate a rotor TOML file (keys in docs/usage.md).
+
+    Parameters
+    ----------
+    path : str or Path
+        The rotor file.
+
+    Returns
+    -------
+    Rotor
+        The validated rotor (SI units).
+
+    Raises
+    ------
+    InputError
+        One line naming the file, the key and the problem.
+    """
     from symrotor.io import read_text
 
     source = str(path)

@@ -102,16 +102,40 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
              modes: int | None = None, correction: bool = True, speed: float | None = None,
              tol: float = DEFAULT_TOL, watch: tuple[str, ...] | None = None, start: str = "rest",
              speed_profile: tuple[float, float] | None = None) -> ResponseResult:  # fmt: skip
-    """Time response to `loads` on [0, t_end] sampled every dt [s].
+    """Time response to loads, the rotor's unbalance and weight.
 
-    method: "full" (exact discretization of the state-space model; Gauss-Legendre steps when the
-    system is time-varying) or "reduced" (complex modal reduction on the fewest coordinates whose
-    a-posteriori error estimate is within `tol`, or exactly `modes` complex coordinates; with
-    `correction`, the truncated modes' static part is added). The estimate watches the response
-    groups `watch` ("lateral", "torsion"; default: the groups of the loaded DOFs). `start`:
-    "rest", or "static" (in the static deflection under the constant loads and the weight).
-    `speed_profile` (W0, W1) [rad/s]: run-up or coast-down, the spin speed linear over [0, t_end]
-    (symrotor.transient.speed), overriding `speed`.
+    Parameters
+    ----------
+    rotor : Rotor
+        The rotor-bearing system, cracks with their breathing laws included.
+    loads : list of Load
+        Step [N], impulse [N s] or harmonic loads (`symrotor.transient.parse_load`).
+    t_end, dt : float
+        Duration and sample interval [s].
+    method : {"full", "reduced"}
+        "full": exact discretization of the state-space model (Gauss-Legendre steps with step
+        doubling when the system is time-varying). "reduced": complex modal reduction on the
+        fewest coordinates whose a-posteriori error estimate is within `tol`.
+    modes : int, optional
+        Exactly this many complex coordinates instead of the error control.
+    correction : bool
+        Add the truncated modes' static part (reduced method).
+    speed : float, optional
+        Spin speed [rad/s] (default: the rotor file's).
+    tol : float
+        Relative error target of the reduced method, in (0, 0.5).
+    watch : tuple of str, optional
+        Response groups the estimate watches ("lateral", "torsion"; default: the loaded ones).
+    start : {"rest", "static"}
+        Initial state: at rest, or in the static deflection under the constant loads and weight.
+    speed_profile : (float, float), optional
+        (W0, W1) [rad/s]: run-up or coast-down, the spin speed linear over [0, t_end].
+
+    Returns
+    -------
+    ResponseResult
+        Displacements (n_t, n_nodes, 5) [m, rad] at the sample times, with the method's notes
+        (error estimate, integrator, CPU time).
     """
     if method not in ("full", "reduced"):
         raise InputError("method", method, "expected 'full' or 'reduced'")
