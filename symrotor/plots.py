@@ -310,3 +310,28 @@ def periodic_figure(sweep, title: str = "Periodic steady state"):
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)
     return fig
+
+
+def order_track_figure(track, title: str = "Order tracking"):
+    """Top: the tracked orders' amplitude against spin speed. Bottom: the waterfall, each
+    window's spectrum against frequency and speed (colour: log amplitude), with the kX lines."""
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.5, 7.5), sharex=True)
+    for j, k in enumerate(track.orders):
+        ax1.semilogy(track.speed, np.maximum(track.amplitude[:, j], 1e-300), "-o", ms=2, label=f"{k}X")
+    ax1.set_ylabel(f"amplitude, 0-peak [{track.unit}]")
+    ax1.legend(fontsize=7)
+    ax1.grid(alpha=0.3, which="both")
+    ax1.set_title(title)
+    top = min(track.freqs[-1], 1.3 * (max(track.orders) + 1) * track.speed.max())
+    keep = track.freqs <= top
+    amp = np.log10(np.maximum(track.spectra[:, keep], track.spectra.max() * 1e-8 + 1e-300))
+    mesh = ax2.pcolormesh(track.speed, track.freqs[keep], amp.T, shading="nearest", cmap="viridis")
+    fig.colorbar(mesh, ax=ax2, label=f"log10 amplitude [{track.unit}]")
+    for k in track.orders:
+        ax2.plot(track.speed, k * track.speed, "w--", lw=0.8)
+        ax2.annotate(f"{k}X", (track.speed[-1], k * track.speed[-1]), color="w", fontsize=7,
+                     textcoords="offset points", xytext=(-18, 2))  # fmt: skip
+    ax2.set_ylim(0, top)
+    ax2.set_xlabel("spin speed [rad/s]")
+    ax2.set_ylabel("frequency [rad/s]")
+    return fig

@@ -95,3 +95,44 @@ def test_bad_profile():
         SpeedProfile.parse("fast", 1.0)
     with pytest.raises(InputError, match="physical range"):
         SpeedProfile.parse("0:1e9", 1.0)
+
+
+def test_order_tracking_recovers_known_orders_through_a_run_up():
+    """A synthetic run-up x = A1(W) cos(phi) + A2 cos(2 phi + 0.3) + 1e-5 (W the speed profile,
+    phi its angle): each window gives A1 at its mean speed and the constant A2 and phase."""
+    from symrotor.analysis.spectrum import order_track
+
+    prof = SpeedProfile(50.0, 450.0, 2.0)
+    t = np.arange(0.0, 2.0, 2e-4)
+    W, phi = prof.speed(t), prof.angle(t)
+    x = 1e-3 * (W / 450.0) * np.cos(phi) + 2e-4 * np.cos(2 * phi + 0.3) + 1e-5
+    tr = order_track(t, x, prof, 3, revolutions=4)
+    assert tr.speed[0] < 100 and tr.speed[-1] > 420 and len(tr.speed) == 19  # 79.6 turns in 4-turn windows
+    # the first window sees the speed (and the 1X amplitude) double: curved in the angle, which
+    # the linear drift terms take up only to 2 %; after it, 0.5 %
+    np.testing.assert_allclose(tr.amplitude[0, 0], 1e-3 * tr.speed[0] / 450.0, rtol=2e-2)
+    np.testing.assert_allclose(tr.amplitude[1:, 0], 1e-3 * tr.speed[1:] / 450.0, rtol=5e-3)
+    np.testing.assert_allclose(tr.amplitude[:, 1], 2e-4, rtol=5e-3)
+    np.testing.assert_allclose(tr.phase_deg[:, 1], np.degrees(0.3), atol=0.3)
+    assert np.all(tr.amplitude[:, 2] < 2e-3 * 2e-4)  # no 3X in the signal: what leaks is < 0.2 % of 2X
+
+
+def test_cli_tracks_the_orders_of_a_run_up(tmp_path, capsys):
+    import json
+
+    from symrotor.cli import main
+    from symrotor.model import dumps
+
+    rotor = tmp_path / "r.toml"
+    rotor.write_text(dumps(jeffcott_like()))
+    csv, png = tmp_path / "r.csv", tmp_path / "w.png"
+    assert main(["response", str(rotor), "--t-end", "1.0", "--dt", "2e-4", "--speed-profile", "20:440",
+                 "--out", str(csv)]) == 0  # fmt: skip
+    capsys.readouterr()
+    assert main(["spectrum", str(csv), "--node", "4", "--speed-profile", "20:440", "--plot", str(png), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    one = np.array(doc["orders"][0]["amplitude"])
+    crit = next(c.speed for c in critical_speeds(jeffcott_like(), max_speed=400.0) if c.whirl == "forward")
+    peak = doc["speed"][int(np.argmax(one))]
+    assert crit < peak < 1.25 * crit  # the 1X peak of a run-up comes just after the critical speed (Lewis)
+    assert png.stat().st_size > 5000

@@ -118,6 +118,8 @@ def _read(args):
 def cmd_spectrum(args) -> int:
     from symrotor.analysis.spectrum import orders, spectrum
 
+    if args.speed_profile is not None:
+        return _tracked(args)
     with outputs(args, [args.response], ("plot",)) as out:
         t, channels, data = _read(args)
         x = _channel(args, t, channels, data, args.dof)
@@ -138,6 +140,32 @@ def cmd_spectrum(args) -> int:
     for k, a, p in zip(res.orders, res.amplitude, res.phase_deg, strict=True):
         print(f"{k}X  amplitude {a:.6e}  phase {p:8.2f} deg")
     print(f"over the last {res.revolutions} revolutions; residual {res.residual:.2g}")
+    return 0
+
+
+def _tracked(args) -> int:
+    """spectrum --speed-profile: order tracking through a run-up or coast-down."""
+    from symrotor.analysis.spectrum import order_track
+    from symrotor.spec import DOF_UNITS
+    from symrotor.transient.speed import SpeedProfile
+
+    if args.revolutions < 1:
+        raise InputError("--revolutions", str(args.revolutions), "must be >= 1")
+    with outputs(args, [args.response], ("plot",)) as out:
+        t, channels, data = _read(args)
+        x = _channel(args, t, channels, data, args.dof)
+        profile = SpeedProfile.parse(args.speed_profile, float(t[-1]))
+        res = order_track(t, x, profile, int(args.orders), args.revolutions, DOF_UNITS[args.dof])
+        if args.plot:
+            save_plot(out, "--plot", res.figure(f"{title_name(args.response)}: n{args.node}_{args.dof}"))
+        out.commit()
+    if args.json:
+        emit({"node": args.node, "dof": args.dof, **res.as_dict()})
+        return 0
+    for j, k in enumerate(res.orders):
+        i = int(np.argmax(res.amplitude[:, j]))
+        print(f"{k}X  largest {res.amplitude[i, j]:.6e} at {res.speed[i]:.2f} rad/s")
+    print(f"{len(res.speed)} windows of {res.revolutions} revolutions, {res.speed[0]:.2f} -> {res.speed[-1]:.2f} rad/s")
     return 0
 
 
@@ -193,9 +221,13 @@ def register(sub) -> None:
     p.add_argument("response", help="response CSV (symrotor response --out)")
     p.add_argument("--node", type=int, required=True, help="node")
     p.add_argument("--dof", default="v", choices=["v", "w", "beta", "gamma", "phi"], help="DOF (default v)")
-    p.add_argument("--speed", required=True, help="spin speed [rad/s] of the record")
+    speed = p.add_mutually_exclusive_group(required=True)
+    speed.add_argument("--speed", help="spin speed [rad/s] of the record")
+    speed.add_argument("--speed-profile", help="W0:W1 [rad/s]: a run-up or coast-down record (response "
+                       "--speed-profile): orders tracked window by window, and a waterfall plot")  # fmt: skip
+    p.add_argument("--revolutions", type=int, default=4, help="revolutions per tracking window (--speed-profile)")
     p.add_argument("--orders", default="3", choices=[str(k) for k in range(1, 9)], help="orders fitted (default 3)")
-    p.add_argument("--plot", help="PNG of the spectrum against order")
+    p.add_argument("--plot", help="PNG of the spectrum against order (--speed-profile: order tracking and waterfall)")
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.set_defaults(func=cmd_spectrum)
 
