@@ -285,7 +285,23 @@ def bench_fuzzer(quick: bool) -> list[dict]:
                    None, None)]  # fmt: skip
 
 
-SUITE = (bench_derivation, bench_kernels, bench_assembly, bench_ross, bench_detection, bench_fuzzer)
+def bench_mutations(quick: bool) -> list[dict]:
+    """The slow checks: mutations of the derivation must make `symrotor verify` fail
+    (tests/test_mutations.py), and the reproduce run of every figure. A failure fails the run."""
+    out = []
+    for path, label in (("tests/test_mutations.py", "mutation tests: verify fails for each mutated derivation"),
+                        ("tests/test_reproduce.py", "every figure of the paper reproduced (slow test)")):
+        if quick and "reproduce" in path:
+            continue
+        cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-m", "slow", str(ROOT / path)]
+        t, proc = _timed(lambda cmd=cmd: subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT))
+        if proc.returncode != 0:
+            raise RuntimeError(f"{label}: failed\n" + "\n".join(proc.stdout.splitlines()[-30:]))
+        out.append(result(label, t, "s", None, None))
+    return out
+
+
+SUITE = (bench_derivation, bench_kernels, bench_assembly, bench_ross, bench_detection, bench_fuzzer, bench_mutations)
 
 
 def run(quick: bool = False, progress: bool = True) -> dict:

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
+from symrotor.spec import ELEMENT
+
 
 @dataclass(frozen=True)
 class Check:
@@ -290,8 +292,26 @@ def _convergence() -> list[Check]:
     return out
 
 
+def quadrature_checks(n: int = 40, seed: int = 5) -> list[Check]:
+    """Every kernel output, both triangles, against the independent quadrature of the element's
+    energies (symrotor.quadrature), on random cracked, tapered, hollow, eccentric elements."""
+    from symrotor.kernels import element_batch
+    from symrotor.quadrature import element_matrices
+
+    p = _random_params(n, seed)
+    m = element_batch(p)
+    worst: dict[str, float] = {}
+    for i in range(n):
+        for k, v in element_matrices(p[i]).items():
+            ref = m[k][i]
+            worst[k] = max(worst.get(k, 0.0), float(np.abs(v - ref).max() / max(np.abs(ref).max(), 1e-300)))
+    return [check(f"{k} = Gauss quadrature of the element's energies, {n} random cracked elements (max rel diff)",
+                  worst[k], 0, 1e-11, False) for k in ELEMENT.output_names]  # fmt: skip
+
+
 CHECKS: tuple[Callable[[], list[Check]], ...] = (
-    _symbolic_uncracked, _matrix_properties, _cantilever, _frustum, _tiers, _compliance, _convergence,
+    _symbolic_uncracked, _matrix_properties, quadrature_checks, _cantilever, _frustum, _tiers, _compliance,
+    _convergence,
 )  # fmt: skip
 
 

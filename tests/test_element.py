@@ -32,3 +32,13 @@ def test_compliance_monotone_and_validated():
             dimensionless_compliance(bad)
     # scaling: c ~ (1 - nu^2) / (E R^3)
     assert crack_compliance(0.3, 0.1, 2e11, 0.3) == pytest.approx(8 * crack_compliance(0.3, 0.2, 2e11, 0.3))
+
+
+def test_every_output_equals_the_quadrature_of_the_energies():
+    """An independent numerical path (symrotor.quadrature: the fields at Gauss points, the
+    energies integrated directly, M_e from the offset mass centre's kinetic energy) gives every
+    kernel output, both triangles, on random cracked tapered hollow eccentric elements."""
+    from symrotor.verify import quadrature_checks
+
+    checks = quadrature_checks(n=24, seed=9)
+    assert len(checks) == 10 and all(c.passed for c in checks), [(c.name, c.value) for c in checks if not c.passed]

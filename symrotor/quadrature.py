@@ -1,0 +1,148 @@
+"""An independent numerical path to the element matrices, for verification.
+
+The kernel's matrices come from exact symbolic integrals of the plane blocks, composed into
+10x10 matrices by `derive.compose`. This module rebuilds them another way: it evaluates the
+physical fields of the element (v, w, beta, gamma, phi as functions of the element DOFs, in
+the crack frame) at Gauss points and integrates the energies directly,
+
+    T = 1/2 int rho A (v'^2 + w'^2) + rho I (beta'^2 + gamma'^2) + rho J phi'^2 dx
+        + W int rho J beta_dot gamma dx                        (gyroscopic, J = 2 I)
+        + int rho A eps phi_dot (-v_dot sin W t + w_dot cos W t) dx   (mass-centre offset eps)
+    U = 1/2 int E I (psi_n'^2 + psi_t'^2) + kappa G A ((u_n' - psi_n)^2 + (u_t' - psi_t)^2)
+        + G J phi'^2 dx  + 1/2 c (E I(xi) psi_n'(xi))^2          (the crack's rotational spring)
+
+with the section's A and I computed from its diameters. Only the shape functions are shared
+with the derivation (and they are checked on their own by the closed-form deflections). The
+eccentricity term is the linearized kinetic energy of the offset mass centre,
+(v + eps cos(W t + phi), w + eps sin(W t + phi)).
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+
+from symrotor.spec import ELEMENT
+
+GAUSS = np.polynomial.legendre.leggauss(8)  # exact to degree 15: the integrands reach 10
+
+
+@cache
+def _shape_maps():
+    """Numerical (xi, gam, Phi) -> coefficient maps of the cracked and uncracked planes."""
+    import sympy as sp
+
+    from symrotor.derive.shape import cracked_plane, uncracked_plane
+    from symrotor.derive.symbols import Phi, gam, xi
+
+    def maps(segs):
+        return [(sp.lambdify((xi, gam, Phi), g.u, "numpy"), sp.lambdify((xi, gam, Phi), g.lpsi, "numpy"),
+                 sp.lambdify((xi, gam, Phi), g.lo, "numpy"), sp.lambdify((xi, gam, Phi), g.hi, "numpy"))
+                for g in segs]  # fmt: skip
+
+    return maps(cracked_plane()), maps(uncracked_plane())
+
+
+def _powers(s: float, n: int) -> np.ndarray:
+    return s ** np.arange(n)
+
+
+def element_matrices(p: np.ndarray) -> dict[str, np.ndarray]:
+    """The 10x10 outputs of one element (parameter row `p` in the spec's order) by quadrature."""
+    q = {x.name: float(p[ELEMENT.index(x.name)]) for x in ELEMENT.inputs}
+    E, G, rho, kappa, l = q["E"], q["G_shear"], q["rho"], q["kappa"], q["l"]
+    xi, c, th, eps = q["xi"], q["c"], q["theta"], q["eps"]
+
+    def section(s: float) -> tuple[float, float]:
+        do = q["do1"] + (q["do2"] - q["do1"]) * s
+        di = q["di1"] + (q["di2"] - q["di1"]) * s
+        return np.pi / 4 * (do**2 - di**2), np.pi / 64 * (do**4 - di**4)
+
+    # mean section (as the element's Phi uses) and the crack group
+    xs, ws = GAUSS
+    sg, wg = 0.5 * (xs + 1), 0.5 * ws
+    a_mean = sum(w * section(s)[0] for s, w in zip(sg, wg, strict=True))
+    i_mean = sum(w * section(s)[1] for s, w in zip(sg, wg, strict=True))
+    phi_shear = 12 * E * i_mean / (kappa * G * a_mean * l**2)
+    gam = c * E * section(xi)[1] / l
+    cracked, uncracked = _shape_maps()
+
+    # element DOFs e = [v1 w1 b1 g1 f1 v2 w2 b2 g2 f2]; plane vectors in the crack frame
+    C, S = np.cos(th), np.sin(th)
+    Pn, Pt = np.zeros((4, 10)), np.zeros((4, 10))
+    for k, (v, w, b, g) in enumerate(((0, 1, 2, 3), (5, 6, 7, 8))):
+        # u_n = C v + S w, psi_n = C psi_Y + S psi_Z with psi_Y = gamma, psi_Z = -beta (scaled by l)
+        Pn[2 * k, [v, w]] = C, S
+        Pn[2 * k + 1, [g, b]] = C * l, -S * l
+        Pt[2 * k, [v, w]] = -S, C
+        Pt[2 * k + 1, [g, b]] = -S * l, -C * l
+
+    out = {k: np.zeros((10, 10)) for k in ("Mt", "Mr", "Mphi", "Ke", "Ks", "Kphi", "Gst", "Ecos", "Esin")}
+    spring = np.zeros(10)
+
+    def plane(maps, P, with_crack: bool):
+        nonlocal spring
+        fields = []
+        for cu_f, cl_f, lo_f, hi_f in maps:
+            cu, cl = np.asarray(cu_f(xi, gam, phi_shear), float), np.asarray(cl_f(xi, gam, phi_shear), float)
+            lo, hi = float(lo_f(xi, gam, phi_shear)), float(hi_f(xi, gam, phi_shear))
+            for s0, w0 in zip(sg, wg, strict=True):
+                s = lo + (hi - lo) * s0
+                wt = (hi - lo) * w0 * l  # dx
+                du = (np.arange(4) * np.r_[0, _powers(s, 3)]) @ cu @ P / l
+                psi = _powers(s, 3) @ cl @ P / l
+                dpsi = (np.arange(3) * np.r_[0, _powers(s, 2)]) @ cl @ P / l**2
+                fields.append((s, wt, du, psi, dpsi))
+            if with_crack and lo == 0.0:  # the crack spring, with psi' just left of the crack
+                spring = (np.arange(3) * np.r_[0, _powers(xi, 2)]) @ cl @ P / l**2
+        return fields
+
+    fn, ft = plane(cracked, Pn, True), plane(uncracked, Pt, False)
+    for fields in (fn, ft):
+        for s, wt, du, psi, dpsi in fields:
+            A, I = section(s)
+            out["Ke"] += wt * E * I * np.outer(dpsi, dpsi)
+            out["Ks"] += wt * kappa * G * A * np.outer(du - psi, du - psi)
+    out["Ke"] += c * (E * section(xi)[1]) ** 2 * np.outer(spring, spring)
+
+    # physical fields at the same abscissae (both planes are sampled at the same s on [0, 1])
+    def physical(s: float) -> tuple[np.ndarray, ...]:
+        def at(maps, P):
+            for cu_f, cl_f, lo_f, hi_f in maps:
+                lo, hi = float(lo_f(xi, gam, phi_shear)), float(hi_f(xi, gam, phi_shear))
+                if lo <= s <= hi:
+                    cu, cl = np.asarray(cu_f(xi, gam, phi_shear), float), np.asarray(cl_f(xi, gam, phi_shear), float)
+                    return _powers(s, 4) @ cu @ P, _powers(s, 3) @ cl @ P / l
+            raise ValueError(s)
+
+        un, psin = at(cracked, Pn)
+        ut, psit = at(uncracked, Pt)
+        v, w = C * un - S * ut, S * un + C * ut
+        gamma, beta = C * psin - S * psit, -(S * psin + C * psit)
+        phi = np.zeros(10)
+        phi[4], phi[9] = 1 - s, s
+        dphi = np.zeros(10)
+        dphi[4], dphi[9] = -1 / l, 1 / l
+        return v, w, beta, gamma, phi, dphi
+
+    cuts = sorted({0.0, xi, 1.0})
+    for a, b in zip(cuts, cuts[1:], strict=False):
+        for s0, w0 in zip(sg, wg, strict=True):
+            s = a + (b - a) * s0
+            wt = (b - a) * w0 * l
+            A, I = section(s)
+            v, w, beta, gamma, phi, dphi = physical(s)
+            out["Mt"] += wt * rho * A * (np.outer(v, v) + np.outer(w, w))
+            out["Mr"] += wt * rho * I * (np.outer(beta, beta) + np.outer(gamma, gamma))
+            out["Mphi"] += wt * rho * 2 * I * np.outer(phi, phi)
+            out["Kphi"] += wt * G * 2 * I * np.outer(dphi, dphi)
+            out["Gst"] += wt * rho * 2 * I * np.outer(beta, gamma)
+            out["Ecos"] += wt * rho * A * eps * np.outer(phi, w)
+            out["Esin"] += wt * rho * A * eps * np.outer(phi, v)
+    # T_e = cos(Wt) e_dot^T Ecos e_dot - sin(Wt) e_dot^T Esin e_dot = 1/2 e_dot^T 2 (Me_cos cos + Me_sin sin) e_dot
+    Ecos, Esin = out.pop("Ecos"), out.pop("Esin")
+    out["Me_cos"] = 0.5 * (Ecos + Ecos.T)
+    out["Me_sin"] = -0.5 * (Esin + Esin.T)
+    out["G"] = out["Gst"] - out["Gst"].T
+    return out
