@@ -42,9 +42,19 @@ def parts(path: str):
             s0, s1 = k / n, (k + 1) / n
             odl, odr = do[0] + s0 * (do[1] - do[0]), do[0] + s1 * (do[1] - do[0])
             idl, idr = di[0] + s0 * (di[1] - di[0]), di[0] + s1 * (di[1] - di[0])
-            shaft.append(rs.ShaftElement(L=seg["length"] / n, idl=idl, odl=odl, idr=idr, odr=odr,
-                                         material=mats[seg["material"]], shear_effects=True,
-                                         rotary_inertia=True, gyroscopic=True))  # fmt: skip
+            shaft.append(
+                rs.ShaftElement(
+                    L=seg["length"] / n,
+                    idl=idl,
+                    odl=odl,
+                    idr=idr,
+                    odr=odr,
+                    material=mats[seg["material"]],
+                    shear_effects=True,
+                    rotary_inertia=True,
+                    gyroscopic=True,
+                )
+            )
     disks = [rs.DiskElement(n=x["node"] - 1, m=x["mass"], Id=x["Id"], Ip=x["Ip"]) for x in d.get("disk", [])]
     bearings = [bearing(rs, b) for b in d.get("bearing", [])]
     return shaft, disks, bearings

@@ -32,8 +32,17 @@ def main() -> int:
         e = shaft[sc["element"]]
         m = e.material
         soft = rs.Material(name="cracked", rho=m.rho, E=m.E * sc["E_factor"], G_s=m.G_s)
-        el = rs.ShaftElement(L=e.L, idl=e.idl, odl=e.odl, idr=e.idr, odr=e.odr, material=soft, shear_effects=True,
-                             rotary_inertia=True, gyroscopic=True)  # fmt: skip
+        el = rs.ShaftElement(
+            L=e.L,
+            idl=e.idl,
+            odl=e.odl,
+            idr=e.idr,
+            odr=e.odr,
+            material=soft,
+            shear_effects=True,
+            rotary_inertia=True,
+            gyroscopic=True,
+        )
         elements = copy.copy(shaft)
         elements[sc["element"]] = el
         rotor = rs.Rotor(elements, disks, bearings)

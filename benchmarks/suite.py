@@ -24,13 +24,23 @@ from ross_timing import best  # noqa: E402  (the same timer for both sides)
 
 def result(name: str, value: float, unit: str, baseline: str | None, baseline_value: float | None) -> dict:
     ratio = (baseline_value / value) if (baseline_value is not None and value > 0) else None
-    return {"name": name, "value": value, "unit": unit, "baseline": baseline, "baseline_value": baseline_value,
-            "ratio": ratio}  # fmt: skip
+    return {
+        "name": name,
+        "value": value,
+        "unit": unit,
+        "baseline": baseline,
+        "baseline_value": baseline_value,
+        "ratio": ratio,
+    }
 
 
 def machine() -> dict:
-    return {"python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count(),
-            "processor": platform.processor() or platform.machine()}  # fmt: skip
+    return {
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "cpus": os.cpu_count(),
+        "processor": platform.processor() or platform.machine(),
+    }
 
 
 def bench_derivation(quick: bool) -> list[dict]:
@@ -39,8 +49,10 @@ def bench_derivation(quick: bool) -> list[dict]:
 
     t_derive = best(derive, 1)
     t_render = best(render, 1)
-    return [result("derivation (SymPy, no cache)", t_derive, "s", None, None),
-            result("generation (CSE, CasADi SX, C, templates)", t_render, "s", None, None)]  # fmt: skip
+    return [
+        result("derivation (SymPy, no cache)", t_derive, "s", None, None),
+        result("generation (CSE, CasADi SX, C, templates)", t_render, "s", None, None),
+    ]
 
 
 def bench_kernels(quick: bool) -> list[dict]:
@@ -69,11 +81,22 @@ def bench_kernels(quick: bool) -> list[dict]:
     return [
         result(f"element kernel, batched C, ns/element ({n} elements)", t_c, "ns", "numpy lambdify (cse=True)", t_lam),
         result("element kernel, batched C vs CasADi Function map", t_c, "ns", "casadi Function.map", t_cas),
-        result("element kernel compute only (output buffer reused) vs with a new output array", t_compute, "ns",
-               "new output array (7.2 kB per element)", t_c),  # fmt: skip
-        result(f"element kernel compute vs scalar operation-count bound ({ops} ops at {ghz:.2f} GHz, 1 op/cycle; "
-               f"> 1: SIMD across elements)", t_compute, "ns", "operation-count bound", bound),
-    ]  # fmt: skip
+        result(
+            "element kernel compute only (output buffer reused) vs with a new output array",
+            t_compute,
+            "ns",
+            "new output array (7.2 kB per element)",
+            t_c,
+        ),
+        result(
+            f"element kernel compute vs scalar operation-count bound ({ops} ops at {ghz:.2f} GHz, 1 op/cycle; "
+            f"> 1: SIMD across elements)",
+            t_compute,
+            "ns",
+            "operation-count bound",
+            bound,
+        ),
+    ]
 
 
 def _clock_ghz() -> float:
@@ -96,16 +119,25 @@ def bench_assembly(quick: bool) -> list[dict]:
     sizes = [10, 100, 1000, 10_000] + ([] if quick else [100_000])
     per = {}
     for n in sizes:
-        r = Rotor.from_dict({
-            "materials": {"s": {"E": 2e11, "rho": 7800.0, "nu": 0.3}},
-            "shaft": [{"length": 1.0, "outer_diameter": [0.1, 0.05], "material": "s", "n_elements": n}],
-            "support": [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": n + 1, "dofs": ["v", "w"]}],
-        })  # fmt: skip
+        r = Rotor.from_dict(
+            {
+                "materials": {"s": {"E": 2e11, "rho": 7800.0, "nu": 0.3}},
+                "shaft": [{"length": 1.0, "outer_diameter": [0.1, 0.05], "material": "s", "n_elements": n}],
+                "support": [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": n + 1, "dofs": ["v", "w"]}],
+            }
+        )
         t = best(lambda r=r: assemble_system(r), 3 if n < 10_000 else 1)
         per[n] = t / n * 1e6
         out.append(result(f"assembly, {n} elements", t, "s", None, None))
-    out.append(result(f"assembly per element at {sizes[-1]} vs at 1000 (linear growth: ratio ~1)", per[sizes[-1]], "us",
-                      "per element at 1000", per[1000]))  # fmt: skip
+    out.append(
+        result(
+            f"assembly per element at {sizes[-1]} vs at 1000 (linear growth: ratio ~1)",
+            per[sizes[-1]],
+            "us",
+            "per element at 1000",
+            per[1000],
+        )
+    )
     return out
 
 
@@ -115,8 +147,10 @@ def pinned_env() -> dict:
     from symrotor.threads import blas_threads
 
     n = str(blas_threads() or os.cpu_count() or 1)
-    return {**os.environ, **{k: n for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
-                                             "NUMBA_NUM_THREADS")}}  # fmt: skip
+    return {
+        **os.environ,
+        **{k: n for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")},
+    }
 
 
 def _ross_python() -> str | None:
@@ -148,36 +182,82 @@ def bench_ross(quick: bool) -> list[dict]:
     red = response(rotor, load, 0.05, 1e-5, "reduced", tol=0.01)
     l2 = float(np.linalg.norm(red.series(13, "v") - full.series(13, "v")) / np.linalg.norm(full.series(13, "v")))
     ours["time_stepping"] = best(lambda: stepped(rotor, load, full.t, 1), 1)
-    step_err = float(np.linalg.norm(stepped(rotor, load, full.t, 1)[0][:, 12, 0] - full.series(13, "v"))
-                     / np.linalg.norm(full.series(13, "v")))  # fmt: skip
-    out = [result("Nelson-McVaugh step response 0.05 s: reduced (tol 1 %) vs exact relative L2", l2, "-", None, None),
-           result("Nelson-McVaugh step response: reduced vs exact (expm) full order (time)", ours["time_reduced"], "s",
-                  "symrotor full order exact", ours["time_full"]),
-           result(f"Nelson-McVaugh step response: reduced vs full Gauss-Legendre stepping (error {step_err:.1e})",
-                  ours["time_reduced"], "s", "symrotor full-order stepping", ours["time_stepping"])]  # fmt: skip
+    step_err = float(
+        np.linalg.norm(stepped(rotor, load, full.t, 1)[0][:, 12, 0] - full.series(13, "v"))
+        / np.linalg.norm(full.series(13, "v"))
+    )
+    out = [
+        result("Nelson-McVaugh step response 0.05 s: reduced (tol 1 %) vs exact relative L2", l2, "-", None, None),
+        result(
+            "Nelson-McVaugh step response: reduced vs exact (expm) full order (time)",
+            ours["time_reduced"],
+            "s",
+            "symrotor full order exact",
+            ours["time_full"],
+        ),
+        result(
+            f"Nelson-McVaugh step response: reduced vs full Gauss-Legendre stepping (error {step_err:.1e})",
+            ours["time_reduced"],
+            "s",
+            "symrotor full-order stepping",
+            ours["time_stepping"],
+        ),
+    ]
     py = _ross_python()
     if py is None:
-        out.append(result("ROSS comparison skipped (set ROSS_PYTHON to an interpreter with ross)", 0.0, "-", None, None))
+        out.append(
+            result("ROSS comparison skipped (set ROSS_PYTHON to an interpreter with ross)", 0.0, "-", None, None)
+        )
         return out
-    proc = subprocess.run([py, str(ROOT / "benchmarks" / "ross_timing.py"), str(NM), "--repeat", "1" if quick else "3"], env=pinned_env(),
-                          capture_output=True, text=True, timeout=1800)  # fmt: skip
+    proc = subprocess.run(
+        [py, str(ROOT / "benchmarks" / "ross_timing.py"), str(NM), "--repeat", "1" if quick else "3"],
+        env=pinned_env(),
+        capture_output=True,
+        text=True,
+        timeout=1800,
+    )
     if proc.returncode != 0:
-        out.append(result("ROSS comparison failed: " + proc.stderr.strip().splitlines()[-1][:200], 0.0, "-", None, None))
+        out.append(
+            result("ROSS comparison failed: " + proc.stderr.strip().splitlines()[-1][:200], 0.0, "-", None, None)
+        )
         return out
     ross = json.loads(proc.stdout.strip().splitlines()[-1])
     v = ross["version"]
     out += [
         result("Nelson-McVaugh build + assembly", ours["build"], "s", f"ross {v} Rotor()", ross["build"]),
-        result("Nelson-McVaugh one modal analysis, lowest 6 pairs (warm)", ours["modal"], "s", f"ross {v} run_modal default",
-               ross["modal"]),
-        result("Nelson-McVaugh one modal analysis, 12 pairs vs ROSS dense", ours["modal12"], "s",
-               f"ross {v} run_modal(sparse=False)", ross["modal_dense"]),
+        result(
+            "Nelson-McVaugh one modal analysis, lowest 6 pairs (warm)",
+            ours["modal"],
+            "s",
+            f"ross {v} run_modal default",
+            ross["modal"],
+        ),
+        result(
+            "Nelson-McVaugh one modal analysis, 12 pairs vs ROSS dense",
+            ours["modal12"],
+            "s",
+            f"ross {v} run_modal(sparse=False)",
+            ross["modal_dense"],
+        ),
         result("ROSS JIT on the first run_modal (not in the ratios)", ross["jit_first_modal"], "s", None, None),
-        result("Nelson-McVaugh 40-speed Campbell", ours["campbell40"], "s", f"ross {v} run_campbell", ross["campbell40"]),
-        result("Nelson-McVaugh step 0.05 s, full order", ours["time_full"], "s", f"ross {v} run_time_response", ross["time_response"]),
-        result("Nelson-McVaugh step 0.05 s, complex reduced (tol 1 %)", ours["time_reduced"], "s",
-               f"ross {v} run_time_response", ross["time_response"]),
-    ]  # fmt: skip
+        result(
+            "Nelson-McVaugh 40-speed Campbell", ours["campbell40"], "s", f"ross {v} run_campbell", ross["campbell40"]
+        ),
+        result(
+            "Nelson-McVaugh step 0.05 s, full order",
+            ours["time_full"],
+            "s",
+            f"ross {v} run_time_response",
+            ross["time_response"],
+        ),
+        result(
+            "Nelson-McVaugh step 0.05 s, complex reduced (tol 1 %)",
+            ours["time_reduced"],
+            "s",
+            f"ross {v} run_time_response",
+            ross["time_response"],
+        ),
+    ]
     return out
 
 
@@ -227,15 +307,45 @@ def bench_detection(quick: bool) -> list[dict]:
     L = nm.length
     xs, ds = np.linspace(0.05, 0.95, n) * L, np.linspace(0.1, 0.5, n // 2)
     res = {w: sweep(nm, xs, ds, 2000.0, 6, workers=w, progress=False, in_process=False) for w in (1, 2)}  # Dask scaling
-    out.append(result(f"Nelson-McVaugh sweep, {len(res[1].x)} scenarios/s, 1 warm local worker", res[1].throughput,
-                      "1/s", None, None))  # fmt: skip
-    out.append(result("sweep wall time incl. cluster start and warm-up, 2 workers", res[2].seconds, "s",
-                      "compute only", res[2].compute_seconds))  # fmt: skip
-    out.append(result("sweep scaling, 2 warm workers vs 1 (time ratio; 2 = ideal)", res[2].compute_seconds, "s",
-                      "1 worker", res[1].compute_seconds))  # fmt: skip
-    small = {mode: sweep(nm, xs[:4], ds[:2], 2000.0, 6, workers=2, progress=False, in_process=mode) for mode in (None, False)}
-    out.append(result("small sweep (8 scenarios), wall time: sized to the job (in-process)", small[None].seconds, "s",
-                      "a 2-worker local Dask cluster", small[False].seconds))  # fmt: skip
+    out.append(
+        result(
+            f"Nelson-McVaugh sweep, {len(res[1].x)} scenarios/s, 1 warm local worker",
+            res[1].throughput,
+            "1/s",
+            None,
+            None,
+        )
+    )
+    out.append(
+        result(
+            "sweep wall time incl. cluster start and warm-up, 2 workers",
+            res[2].seconds,
+            "s",
+            "compute only",
+            res[2].compute_seconds,
+        )
+    )
+    out.append(
+        result(
+            "sweep scaling, 2 warm workers vs 1 (time ratio; 2 = ideal)",
+            res[2].compute_seconds,
+            "s",
+            "1 worker",
+            res[1].compute_seconds,
+        )
+    )
+    small = {
+        mode: sweep(nm, xs[:4], ds[:2], 2000.0, 6, workers=2, progress=False, in_process=mode) for mode in (None, False)
+    }
+    out.append(
+        result(
+            "small sweep (8 scenarios), wall time: sized to the job (in-process)",
+            small[None].seconds,
+            "s",
+            "a 2-worker local Dask cluster",
+            small[False].seconds,
+        )
+    )
     py = _ross_python()
     if py is None:
         out.append(result("ROSS sweep comparison skipped (set ROSS_PYTHON)", 0.0, "-", None, None))
@@ -244,29 +354,58 @@ def bench_detection(quick: bool) -> list[dict]:
         job = {"rotor": str(NM), "speed": 2000.0, "n_modes": 6, "scenarios": _ross_scenarios(nm, sub_x, sub_d)}
         with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
             json.dump(job, f)
-        proc = subprocess.run([py, str(ROOT / "benchmarks" / "ross_sweep.py"), f.name], env=pinned_env(), capture_output=True, text=True,
-                              timeout=1800)  # fmt: skip
+        proc = subprocess.run(
+            [py, str(ROOT / "benchmarks" / "ross_sweep.py"), f.name],
+            env=pinned_env(),
+            capture_output=True,
+            text=True,
+            timeout=1800,
+        )
         os.unlink(f.name)
         if proc.returncode != 0:
             out.append(result("ROSS sweep failed: " + proc.stderr.strip().splitlines()[-1][:200], 0.0, "-", None, None))
         else:
             ross = json.loads(proc.stdout.strip().splitlines()[-1])
             per = ross["seconds"] / len(job["scenarios"])
-            out.append(result("sweep per scenario, 2 warm workers", 1 / res[2].throughput, "s",
-                              f"ross {ross['version']} Rotor + run_modal one by one (equivalent element)", per))  # fmt: skip
+            out.append(
+                result(
+                    "sweep per scenario, 2 warm workers",
+                    1 / res[2].throughput,
+                    "s",
+                    f"ross {ross['version']} Rotor + run_modal one by one (equivalent element)",
+                    per,
+                )
+            )
     can = load_rotor(ROOT / "examples" / "ex52_cantilever_uncracked.toml")
     meas = synthetic(can, Crack(0.42, 0.35), [0.0, 3000.0], 6, 1e-4, 1)
     t, est = _timed(lambda: identify(can, meas).crack)
-    out.append(result(f"identification from 12 frequencies (4 starts): x err {abs(est['x'] - 0.42):.1e} m, "
-                      f"depth err {abs(est['depth'] - 0.35):.1e}", t, "s", None, None))  # fmt: skip
+    out.append(
+        result(
+            f"identification from 12 frequencies (4 starts): x err {abs(est['x'] - 0.42):.1e} m, "
+            f"depth err {abs(est['depth'] - 0.35):.1e}",
+            t,
+            "s",
+            None,
+            None,
+        )
+    )
     ss = load_rotor(ROOT / "examples" / "ex52_ss_uncracked.toml")
     loads = [parse_load("step:5:v:1000", ss)]
-    rm = synthetic_response(ss, Crack(0.3, 0.35, 30.0), loads, [(4, "v"), (4, "w"), (9, "v"), (9, "w")], 0.004, 2e-5,
-                            0.01, seed=2)  # fmt: skip
+    rm = synthetic_response(
+        ss, Crack(0.3, 0.35, 30.0), loads, [(4, "v"), (4, "w"), (9, "v"), (9, "w")], 0.004, 2e-5, 0.01, seed=2
+    )
     t, est = _timed(lambda: identify(ss, rm, noise=0.01).crack)
-    out.append(result(f"identification from a response, 4x201 samples, 1 % noise (4 starts): x err "
-                      f"{abs(est['x'] - 0.3):.1e} m, depth err {abs(est['depth'] - 0.35):.1e}, angle err "
-                      f"{abs(est['angle'] - 30.0):.1e} deg", t, "s", None, None))  # fmt: skip
+    out.append(
+        result(
+            f"identification from a response, 4x201 samples, 1 % noise (4 starts): x err "
+            f"{abs(est['x'] - 0.3):.1e} m, depth err {abs(est['depth'] - 0.35):.1e}, angle err "
+            f"{abs(est['angle'] - 30.0):.1e} deg",
+            t,
+            "s",
+            None,
+            None,
+        )
+    )
     return out
 
 
@@ -275,22 +414,36 @@ def bench_fuzzer(quick: bool) -> list[dict]:
     with one error line, and changes no file but its outputs. A failure fails the benchmark."""
     n = 150 if quick else 1500
     env = os.environ | {"SYMROTOR_FUZZ_EXAMPLES": str(n)}
-    cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(ROOT / "tests" / "test_reliability.py"),
-           "-k", "contract_fuzzer"]  # fmt: skip
+    cmd = [
+        sys.executable,
+        "-m",
+        "pytest",
+        "-q",
+        "-p",
+        "no:cacheprovider",
+        str(ROOT / "tests" / "test_reliability.py"),
+        "-k",
+        "contract_fuzzer",
+    ]
     t, proc = _timed(lambda: subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=ROOT))
     if proc.returncode != 0:
         tail = "\n".join(proc.stdout.splitlines()[-30:])
         raise RuntimeError(f"the contract fuzzer failed on its long profile ({n} cases):\n{tail}")
-    return [result(f"contract fuzzer, long profile: {n} cases over rotor files and commands, all passed", t, "s",
-                   None, None)]  # fmt: skip
+    return [
+        result(
+            f"contract fuzzer, long profile: {n} cases over rotor files and commands, all passed", t, "s", None, None
+        )
+    ]
 
 
 def bench_mutations(quick: bool) -> list[dict]:
     """The slow checks: mutations of the derivation must make `symrotor verify` fail
     (tests/test_mutations.py), and the reproduce run of every figure. A failure fails the run."""
     out = []
-    for path, label in (("tests/test_mutations.py", "mutation tests: verify fails for each mutated derivation"),
-                        ("tests/test_reproduce.py", "every figure of the paper reproduced (slow test)")):
+    for path, label in (
+        ("tests/test_mutations.py", "mutation tests: verify fails for each mutated derivation"),
+        ("tests/test_reproduce.py", "every figure of the paper reproduced (slow test)"),
+    ):
         if quick and "reproduce" in path:
             continue
         cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-m", "slow", str(ROOT / path)]

@@ -37,8 +37,13 @@ def _table(rows: list[dict]) -> str:
 
 def gallery_page(out: Path) -> str:
     """Markdown of the gallery: for each example its description, numbers, figures and code."""
-    parts = ["# Gallery", "", "Each example below ran while this site was built; its code is "
-             "`examples/gallery/NAME.py` (run it with `python examples/gallery/NAME.py OUT_FOLDER`).", ""]
+    parts = [
+        "# Gallery",
+        "",
+        "Each example below ran while this site was built; its code is "
+        "`examples/gallery/NAME.py` (run it with `python examples/gallery/NAME.py OUT_FOLDER`).",
+        "",
+    ]
     for name in ORDER:
         res = _run(name, out)
         doc = res["doc"].strip().split("\n\n")[0].replace("\n", " ")

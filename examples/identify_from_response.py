@@ -27,9 +27,11 @@ def main(out: str = "identify_response.png") -> int:
     meas = synthetic_response(rotor, Crack(0.3, 0.5, 0.0), loads, channels, 0.004, 2e-5, noise=0.01, seed=0)
     res = identify(rotor, meas, noise=0.01, n_starts=3)
     c, u = res.crack, res.uncertainty
-    print(f"x = {c['x']:.4f} +- {u['x']:.4f} m, a/D = {c['depth']:.4f} +- {u['depth']:.4f}, "
-          f"angle = {c['angle']:.2f} +- {u['angle']:.2f} deg (mod 180); residual {res.residual:.2e}, "
-          f"uncracked {res.uncracked_residual:.2e}; identifiable: {res.identifiable}")  # fmt: skip
+    print(
+        f"x = {c['x']:.4f} +- {u['x']:.4f} m, a/D = {c['depth']:.4f} +- {u['depth']:.4f}, "
+        f"angle = {c['angle']:.2f} +- {u['angle']:.2f} deg (mod 180); residual {res.residual:.2e}, "
+        f"uncracked {res.uncracked_residual:.2e}; identifiable: {res.identifiable}"
+    )
     save_figure(identification_figure(rotor, meas, res), out)
     return 0
 

@@ -4,7 +4,7 @@
  *
  * The cracked Timoshenko rotor-shaft element of Mohiuddin & Khulief (2002), derived with
  * sympy 1.14.0, generated with casadi 3.8.2.
- * Derivation hash: 1931c4bd3a1626934fffc778d646343398e4c272f1a668ed674c637660d84c3a
+ * Derivation hash: 7836c12333ce7789cf684e939f9ce195c7cc2658ecdb61699fb3a9d10ab6b682
  *
  * symrotor_element(arg, res, iw, w, mem): CasADi calling convention, one element.
  * Parameters (arg[k] points to one double), in this order:
@@ -8261,5 +8261,5 @@ CASADI_SYMBOL_EXPORT int symrotor_element_layout(int* np, int* nout, int* nnz) {
 
 /* The derivation hash these kernels were generated from. */
 CASADI_SYMBOL_EXPORT const char* symrotor_element_derivation_hash(void) {
-  return "1931c4bd3a1626934fffc778d646343398e4c272f1a668ed674c637660d84c3a";
+  return "7836c12333ce7789cf684e939f9ce195c7cc2658ecdb61699fb3a9d10ab6b682";
 }

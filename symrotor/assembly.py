@@ -184,19 +184,31 @@ def assemble_elements(mats: dict[str, np.ndarray], rotor: Rotor, disc: Discretiz
     K_base, C_base = (K + _point(ndof, kb)).tocsr(), _point(ndof, cb)
     Kb, Cb = bearing_matrices(tables, ndof, rotor.speed)  # each analysis warns at its own speed (at_speed)
     return System(
-        M=(M + _point(ndof, md)).tocsr(), G=(G + _point(ndof, gd)).tocsr(),
-        K=(K_base + Kb).tocsr(), C=(C_base + Cb).tocsr(), Gst=(Gst + _point(ndof, sd)).tocsr(),
-        Me_cos=Me_cos, Me_sin=Me_sin,
-        free=free, n_nodes=n_nodes, speed=rotor.speed, disc=disc,
-        bearings=tables, K_base=K_base, C_base=C_base, source=rotor.source,
-    )  # fmt: skip
+        M=(M + _point(ndof, md)).tocsr(),
+        G=(G + _point(ndof, gd)).tocsr(),
+        K=(K_base + Kb).tocsr(),
+        C=(C_base + Cb).tocsr(),
+        Gst=(Gst + _point(ndof, sd)).tocsr(),
+        Me_cos=Me_cos,
+        Me_sin=Me_sin,
+        free=free,
+        n_nodes=n_nodes,
+        speed=rotor.speed,
+        disc=disc,
+        bearings=tables,
+        K_base=K_base,
+        C_base=C_base,
+        source=rotor.source,
+    )
 
 
 def _bearing_entries(br: Bearing) -> tuple[list, list]:
     """(stiffness, damping) COO entries of one constant bearing."""
     v, w = dof_index(br.node, "v"), dof_index(br.node, "w")
-    return ([(v, v, br.kyy), (v, w, br.kyz), (w, v, br.kzy), (w, w, br.kzz)],
-            [(v, v, br.cyy), (v, w, br.cyz), (w, v, br.czy), (w, w, br.czz)])  # fmt: skip
+    return (
+        [(v, v, br.kyy), (v, w, br.kyz), (w, v, br.kzy), (w, w, br.kzz)],
+        [(v, v, br.cyy), (v, w, br.cyz), (w, v, br.czy), (w, w, br.czz)],
+    )
 
 
 def warn_outside_tables(bearings: tuple[Bearing, ...], speed: float, source: str) -> None:
@@ -205,8 +217,11 @@ def warn_outside_tables(bearings: tuple[Bearing, ...], speed: float, source: str
     if out:
         nodes = ", ".join(str(b.node) for b in out[:6]) + (", ..." if len(out) > 6 else "")
         span = f"[{out[0].speeds[0]:g}, {out[0].speeds[-1]:g}] rad/s" if len(out) == 1 else "their tables"
-        warnings.warn(f"{source}: bearing{'s' if len(out) > 1 else ''} at node{'s' if len(out) > 1 else ''} {nodes}: "
-                      f"speeds outside {span} use the end coefficients (no extrapolation)", stacklevel=3)  # fmt: skip
+        warnings.warn(
+            f"{source}: bearing{'s' if len(out) > 1 else ''} at node{'s' if len(out) > 1 else ''} {nodes}: "
+            f"speeds outside {span} use the end coefficients (no extrapolation)",
+            stacklevel=3,
+        )
 
 
 def bearing_matrices(bearings: tuple[Bearing, ...], ndof: int, speed: float) -> tuple:
@@ -239,8 +254,12 @@ def check_memory(rotor: Rotor, available: int | None = None) -> None:
     need = rotor.n_elements * ASSEMBLY_BYTES_PER_ELEMENT
     free = available_memory() if available is None else available
     if free is not None and need > 0.8 * free:
-        raise InputError(rotor.source, "shaft", f"{rotor.n_elements} elements need about {need / 1024**3:.1f} GiB to "
-                         f"assemble; {free / 1024**3:.1f} GiB are free: use fewer elements (n_elements)")  # fmt: skip
+        raise InputError(
+            rotor.source,
+            "shaft",
+            f"{rotor.n_elements} elements need about {need / 1024**3:.1f} GiB to "
+            f"assemble; {free / 1024**3:.1f} GiB are free: use fewer elements (n_elements)",
+        )
 
 
 def assemble_system(rotor: Rotor, crack_angle_offset: float = 0.0) -> System:

@@ -73,8 +73,12 @@ def _pd_compliance(depth: float) -> float:
 def _pd_derivative(depth: float) -> float:
     depth = _check(depth, PAPADOPOULOS_DIMAROGONAS)
     # d/d delta = 2 d/da; the edges (u = 0) contribute nothing; du/da = 1 / (2 r), Phi'(u) = u F(u)^2
-    return 2.0 * 32.0 / np.pi * _strip_integral(
-        depth, lambda r, u: 4.0 * r**4 * u * strip_factor_squared(u) / (2.0 * r) if u > 0 else 0.0)  # fmt: skip
+    return (
+        2.0
+        * 32.0
+        / np.pi
+        * _strip_integral(depth, lambda r, u: 4.0 * r**4 * u * strip_factor_squared(u) / (2.0 * r) if u > 0 else 0.0)
+    )
 
 
 @dataclass(frozen=True)
@@ -90,9 +94,12 @@ class CrackLaw:
 
 
 PAPADOPOULOS_DIMAROGONAS = CrackLaw(
-    "papadopoulos-dimarogonas", _pd_compliance, _pd_derivative, 0.5,
+    "papadopoulos-dimarogonas",
+    _pd_compliance,
+    _pd_derivative,
+    0.5,
     "Papadopoulos & Dimarogonas, J. Sound Vib. 117 (1987); paper App. A",
-)  # fmt: skip
+)
 
 LAWS: dict[str, CrackLaw] = {PAPADOPOULOS_DIMAROGONAS.name: PAPADOPOULOS_DIMAROGONAS}
 DEFAULT_LAW = PAPADOPOULOS_DIMAROGONAS.name

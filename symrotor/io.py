@@ -72,7 +72,9 @@ def parse_response_csv(path: str, text: str) -> tuple[np.ndarray, list[tuple[int
     for h in header[1:]:
         ch = parse_channel(h)
         if ch is None:
-            raise InputError(path, h, f"not a channel name: expected n{{node}}_{{dof}}, dof one of {', '.join(DOF_NAMES)}")
+            raise InputError(
+                path, h, f"not a channel name: expected n{{node}}_{{dof}}, dof one of {', '.join(DOF_NAMES)}"
+            )
         if ch in channels:
             raise InputError(path, h, "column appears twice")
         channels.append(ch)
@@ -207,7 +209,7 @@ def remove_stale_parts(target: Path) -> None:
         name = p.name
         if not (name.startswith(prefix) and name.endswith(_TMP)):
             continue
-        pid = name[len(prefix):].split(".", 1)[0]
+        pid = name[len(prefix) :].split(".", 1)[0]
         if pid.isdigit() and not _pid_alive(int(pid)):
             with contextlib.suppress(OSError):
                 p.unlink()

@@ -30,13 +30,17 @@ def campbell_figure(result, title: str = "Campbell diagram", orders: tuple[int, 
     for j in range(result.frequencies.shape[1]):
         w = result.whirl[len(result.whirl) // 2][j]
         ax.plot(speeds, freqs[:, j], styles.get(w, "-"), color="0.35", lw=1.0, label=f"mode {j + 1} ({w})")
-        points = ax.scatter(speeds, freqs[:, j], c=dec[:, j], cmap="RdYlGn", vmin=-span, vmax=span,
-                            s=12, zorder=3)  # fmt: skip
+        points = ax.scatter(speeds, freqs[:, j], c=dec[:, j], cmap="RdYlGn", vmin=-span, vmax=span, s=12, zorder=3)
     if points is not None:
         fig.colorbar(points, ax=ax, label="log decrement [-] (< 0: unstable)")
     for k in orders:
-        ax.plot(speeds, k * speeds, "k-" if k == 1 else "k-.", lw=0.8,
-                label=f"{k}X" + (" (breathing crack)" if k == 2 else ""))  # fmt: skip
+        ax.plot(
+            speeds,
+            k * speeds,
+            "k-" if k == 1 else "k-.",
+            lw=0.8,
+            label=f"{k}X" + (" (breathing crack)" if k == 2 else ""),
+        )
     for c in result.critical:
         s = c["speed"] / f
         ax.plot(s, s, "ro", ms=5)
@@ -98,8 +102,13 @@ def mode_shapes_3d_figure(nodes: np.ndarray, modes: list, n: int = 4, title: str
     return fig
 
 
-def response_figure(t: np.ndarray, series: dict[str, np.ndarray], title: str, ylabel: str = "displacement [m, rad]",
-                    overlay: dict[str, np.ndarray] | None = None):  # fmt: skip
+def response_figure(
+    t: np.ndarray,
+    series: dict[str, np.ndarray],
+    title: str,
+    ylabel: str = "displacement [m, rad]",
+    overlay: dict[str, np.ndarray] | None = None,
+):
     """Time histories; `overlay` (e.g. the reduced model) drawn dotted over `series`."""
     fig, ax = plt.subplots(figsize=(7, 4))
     for name, y in series.items():
@@ -139,8 +148,14 @@ def identification_figure(rotor, meas, res):
     fit = prediction(rotor, meas, res.crack) if res.crack else None
     unc = prediction(rotor, meas, None)
     c = res.crack
-    title = "no significant crack" if c is None else (
-        f"identified: x = {c['x']:.3f} m, a/D = {c['depth']:.3f}" + ("" if c["angle"] is None else f", {c['angle']:.1f} deg"))
+    title = (
+        "no significant crack"
+        if c is None
+        else (
+            f"identified: x = {c['x']:.3f} m, a/D = {c['depth']:.3f}"
+            + ("" if c["angle"] is None else f", {c['angle']:.1f} deg")
+        )
+    )
     if isinstance(meas, Measurement):
         fig, ax = plt.subplots(figsize=(7, 4))
         v = np.concatenate(meas.values)
@@ -182,8 +197,9 @@ def bode_figure(result, title: str = "Unbalance response", unit: str = "rad/s"):
     for p in result.peaks:
         ax1.plot(p.speed / f, p.amplitude, "ro", ms=4)
         af = "" if p.amplification_factor is None else f" AF {p.amplification_factor:.1f}"
-        ax1.annotate(f"{p.speed / f:.0f}{af}", (p.speed / f, p.amplitude), textcoords="offset points", xytext=(4, 4),
-                     fontsize=7)  # fmt: skip
+        ax1.annotate(
+            f"{p.speed / f:.0f}{af}", (p.speed / f, p.amplitude), textcoords="offset points", xytext=(4, 4), fontsize=7
+        )
     if result.operating_speed:
         for ax in (ax1, ax2):
             ax.axvline(result.operating_speed / f, color="0.5", lw=0.8, ls=":")
@@ -329,8 +345,14 @@ def order_track_figure(track, title: str = "Order tracking"):
     fig.colorbar(mesh, ax=ax2, label=f"log10 amplitude [{track.unit}]")
     for k in track.orders:
         ax2.plot(track.speed, k * track.speed, "w--", lw=0.8)
-        ax2.annotate(f"{k}X", (track.speed[-1], k * track.speed[-1]), color="w", fontsize=7,
-                     textcoords="offset points", xytext=(-18, 2))  # fmt: skip
+        ax2.annotate(
+            f"{k}X",
+            (track.speed[-1], k * track.speed[-1]),
+            color="w",
+            fontsize=7,
+            textcoords="offset points",
+            xytext=(-18, 2),
+        )
     ax2.set_ylim(0, top)
     ax2.set_xlabel("spin speed [rad/s]")
     ax2.set_ylabel("frequency [rad/s]")

@@ -37,9 +37,15 @@ def _shape_maps():
     from symrotor.derive.symbols import Phi, gam, xi
 
     def maps(segs):
-        return [(sp.lambdify((xi, gam, Phi), g.u, "numpy"), sp.lambdify((xi, gam, Phi), g.lpsi, "numpy"),
-                 sp.lambdify((xi, gam, Phi), g.lo, "numpy"), sp.lambdify((xi, gam, Phi), g.hi, "numpy"))
-                for g in segs]  # fmt: skip
+        return [
+            (
+                sp.lambdify((xi, gam, Phi), g.u, "numpy"),
+                sp.lambdify((xi, gam, Phi), g.lpsi, "numpy"),
+                sp.lambdify((xi, gam, Phi), g.lo, "numpy"),
+                sp.lambdify((xi, gam, Phi), g.hi, "numpy"),
+            )
+            for g in segs
+        ]
 
     return maps(cracked_plane()), maps(uncracked_plane())
 

@@ -42,27 +42,121 @@ class Case:
 def cases() -> list[Case]:
     step5 = Load("step", 5, "v", 1.0)
     return [
-        Case(1, "Uniform shaft (5.1), unit step in Y at mid-span: full vs 4x4 complex reduced", "ex51_uniform_ss.toml",
-             Load("step", 4, "v", 1.0), 4, 0.04, 2e-5, 4, "ex51_uniform_ss.toml"),
-        Case(2, "Tapered cracked cantilever, step at node 5", "ex52_cantilever_cracked.toml", step5, 5, 0.05, 2e-5,
-             None, "ex52_cantilever_uncracked.toml"),
-        Case(3, "Tapered uncracked cantilever, step at node 5 (two beat periods)", "ex52_cantilever_uncracked.toml",
-             step5, 5, 0.2, 2e-5, None, "ex52_cantilever_uncracked.toml", compare_reduced=False),
-        Case(4, "Tapered cracked cantilever, impulse at node 5", "ex52_cantilever_cracked.toml",
-             Load("impulse", 5, "v", 1.0), 5, 0.05, 2e-5, None, "ex52_cantilever_uncracked.toml"),
-        Case(5, "Tapered cracked simply supported shaft, step at node 5", "ex52_ss_cracked.toml", step5, 5, 0.03,
-             2e-5, None, "ex52_ss_uncracked.toml"),
-        Case(6, "Torsional response of the cracked simply supported shaft (inertial coupling)", "ex52_ss_cracked.toml",
-             step5, 5, 0.03, 2e-5, None, "ex52_ss_uncracked.toml", torsion=True, tol=0.2),
-        Case(7, "Tapered uncracked simply supported shaft, step at node 5 (two beat periods)", "ex52_ss_uncracked.toml",
-             step5, 5, 0.1, 2e-5, None, "ex52_ss_uncracked.toml", compare_reduced=False),
-        Case(8, "Tapered cracked cantilever, force sin(3000 t) at node 5", "ex52_cantilever_cracked.toml",
-             Load("harmonic", 5, "v", 1.0, 3000.0), 5, 0.05, 2e-5, None, "ex52_cantilever_uncracked.toml"),
-        Case(10, "Cracked Nelson-McVaugh rotor, step at node 13, response at node 13", "ex53_nelson_mcvaugh_cracked.toml",
-             Load("step", 13, "v", 1.0), 13, 0.02, 1e-5, None, "ex53_nelson_mcvaugh_uncracked.toml"),
-        Case(11, "Cracked Nelson-McVaugh rotor, step at node 13, response at node 1", "ex53_nelson_mcvaugh_cracked.toml",
-             Load("step", 13, "v", 1.0), 1, 0.02, 1e-5, None, "ex53_nelson_mcvaugh_uncracked.toml"),
-    ]  # fmt: skip
+        Case(
+            1,
+            "Uniform shaft (5.1), unit step in Y at mid-span: full vs 4x4 complex reduced",
+            "ex51_uniform_ss.toml",
+            Load("step", 4, "v", 1.0),
+            4,
+            0.04,
+            2e-5,
+            4,
+            "ex51_uniform_ss.toml",
+        ),
+        Case(
+            2,
+            "Tapered cracked cantilever, step at node 5",
+            "ex52_cantilever_cracked.toml",
+            step5,
+            5,
+            0.05,
+            2e-5,
+            None,
+            "ex52_cantilever_uncracked.toml",
+        ),
+        Case(
+            3,
+            "Tapered uncracked cantilever, step at node 5 (two beat periods)",
+            "ex52_cantilever_uncracked.toml",
+            step5,
+            5,
+            0.2,
+            2e-5,
+            None,
+            "ex52_cantilever_uncracked.toml",
+            compare_reduced=False,
+        ),
+        Case(
+            4,
+            "Tapered cracked cantilever, impulse at node 5",
+            "ex52_cantilever_cracked.toml",
+            Load("impulse", 5, "v", 1.0),
+            5,
+            0.05,
+            2e-5,
+            None,
+            "ex52_cantilever_uncracked.toml",
+        ),
+        Case(
+            5,
+            "Tapered cracked simply supported shaft, step at node 5",
+            "ex52_ss_cracked.toml",
+            step5,
+            5,
+            0.03,
+            2e-5,
+            None,
+            "ex52_ss_uncracked.toml",
+        ),
+        Case(
+            6,
+            "Torsional response of the cracked simply supported shaft (inertial coupling)",
+            "ex52_ss_cracked.toml",
+            step5,
+            5,
+            0.03,
+            2e-5,
+            None,
+            "ex52_ss_uncracked.toml",
+            torsion=True,
+            tol=0.2,
+        ),
+        Case(
+            7,
+            "Tapered uncracked simply supported shaft, step at node 5 (two beat periods)",
+            "ex52_ss_uncracked.toml",
+            step5,
+            5,
+            0.1,
+            2e-5,
+            None,
+            "ex52_ss_uncracked.toml",
+            compare_reduced=False,
+        ),
+        Case(
+            8,
+            "Tapered cracked cantilever, force sin(3000 t) at node 5",
+            "ex52_cantilever_cracked.toml",
+            Load("harmonic", 5, "v", 1.0, 3000.0),
+            5,
+            0.05,
+            2e-5,
+            None,
+            "ex52_cantilever_uncracked.toml",
+        ),
+        Case(
+            10,
+            "Cracked Nelson-McVaugh rotor, step at node 13, response at node 13",
+            "ex53_nelson_mcvaugh_cracked.toml",
+            Load("step", 13, "v", 1.0),
+            13,
+            0.02,
+            1e-5,
+            None,
+            "ex53_nelson_mcvaugh_uncracked.toml",
+        ),
+        Case(
+            11,
+            "Cracked Nelson-McVaugh rotor, step at node 13, response at node 1",
+            "ex53_nelson_mcvaugh_cracked.toml",
+            Load("step", 13, "v", 1.0),
+            1,
+            0.02,
+            1e-5,
+            None,
+            "ex53_nelson_mcvaugh_uncracked.toml",
+        ),
+    ]
 
 
 def normalizer(case: Case, uncracked: Rotor) -> float:
@@ -89,8 +183,11 @@ def run_case(case: Case, root: Path, out: Path) -> dict:
     lam = normalizer(case, load_rotor(root / case.uncracked))
     full = response(rotor, [case.load], case.t_end, case.dt, "full")
     watch = ("torsion",) if case.torsion else None
-    red = (response(rotor, [case.load], case.t_end, case.dt, "reduced", case.reduced_modes, tol=case.tol, watch=watch)
-           if case.compare_reduced else None)  # fmt: skip
+    red = (
+        response(rotor, [case.load], case.t_end, case.dt, "reduced", case.reduced_modes, tol=case.tol, watch=watch)
+        if case.compare_reduced
+        else None
+    )
     n = case.node
     keys = ["phi"] if case.torsion else ["v", "w"]
     if case.torsion:
@@ -105,8 +202,17 @@ def run_case(case: Case, root: Path, out: Path) -> dict:
     png = f"fig{case.fig:02d}.png"
     ylabel = "zeta_phi" if case.torsion else ("zeta (impulse-normalized)" if case.load.kind == "impulse" else "zeta")
     save_figure(response_figure(full.t, series, f"Fig. {case.fig}: {case.title}", ylabel, overlay), out / png)
-    row = {"fig": case.fig, "title": case.title, "png": png, "rotor": case.rotor, "load": case.load.label(),
-           "node": n, "normalizer": lam, "cpu_full": full.cpu_time, "time_varying": full.time_varying}  # fmt: skip
+    row = {
+        "fig": case.fig,
+        "title": case.title,
+        "png": png,
+        "rotor": case.rotor,
+        "load": case.load.label(),
+        "node": n,
+        "normalizer": lam,
+        "cpu_full": full.cpu_time,
+        "time_varying": full.time_varying,
+    }
     for k in keys:
         row[f"peak_{k}"] = float(np.abs(full.series(n, k)).max() / sc)
     if red is not None:
@@ -162,9 +268,21 @@ def rotor_drawing(root: Path, out: Path) -> dict:
     for e in range(disc.n_elements):
         do = disc.outer[e]
         di = disc.params[e, [ELEMENT.index("di1"), ELEMENT.index("di2")]]
-        ax.fill([x[e], x[e + 1], x[e + 1], x[e]], [-do[0] / 2, -do[1] / 2, do[1] / 2, do[0] / 2], color="0.75", ec="k", lw=0.5)
+        ax.fill(
+            [x[e], x[e + 1], x[e + 1], x[e]],
+            [-do[0] / 2, -do[1] / 2, do[1] / 2, do[0] / 2],
+            color="0.75",
+            ec="k",
+            lw=0.5,
+        )
         if di.max() > 0:
-            ax.fill([x[e], x[e + 1], x[e + 1], x[e]], [-di[0] / 2, -di[1] / 2, di[1] / 2, di[0] / 2], color="white", ec="k", lw=0.3)
+            ax.fill(
+                [x[e], x[e + 1], x[e + 1], x[e]],
+                [-di[0] / 2, -di[1] / 2, di[1] / 2, di[0] / 2],
+                color="white",
+                ec="k",
+                lw=0.3,
+            )
     for d in rotor.disk:
         ax.add_patch(plt.Rectangle((x[d.node - 1] - 0.004, -0.06), 0.008, 0.12, color="firebrick"))
     for b in rotor.bearing:
@@ -230,14 +348,24 @@ def write_report(rows: list[dict], out: Path) -> str:
         lines.append(f"### Fig. {r['fig']}: {r['title']}\n")
         lines.append(f"![Fig. {r['fig']}]({r['png']})\n")
         if "load" in r:
-            facts = [f"rotor `{r['rotor']}`", f"load `{r['load']}`", f"response at node {r['node']}",
-                     f"normalizer {r['normalizer']:.4e}"]  # fmt: skip
+            facts = [
+                f"rotor `{r['rotor']}`",
+                f"load `{r['load']}`",
+                f"response at node {r['node']}",
+                f"normalizer {r['normalizer']:.4e}",
+            ]
             facts += [f"peak |zeta_{k}| = {r[f'peak_{k}']:.4f}" for k in ("v", "w", "phi") if f"peak_{k}" in r]
             facts.append(f"CPU exact {r['cpu_full']:.3f} s" + (" (time-varying)" if r["time_varying"] else ""))
             if "modes_kept" in r:
-                facts.append(f"reduced: {r['modes_kept']} complex coordinates, CPU {r['cpu_reduced']:.3f} s, "
-                             f"estimated error {r['error_estimate']:.2g} (tol {r['tol']:g})")  # fmt: skip
-                facts += [f"reduced vs exact relative L2 ({k}) = {r[f'l2_{k}']:.3e}" for k in ("v", "w", "phi") if f"l2_{k}" in r]
+                facts.append(
+                    f"reduced: {r['modes_kept']} complex coordinates, CPU {r['cpu_reduced']:.3f} s, "
+                    f"estimated error {r['error_estimate']:.2g} (tol {r['tol']:g})"
+                )
+                facts += [
+                    f"reduced vs exact relative L2 ({k}) = {r[f'l2_{k}']:.3e}"
+                    for k in ("v", "w", "phi")
+                    if f"l2_{k}" in r
+                ]
             lines.append("- " + "\n- ".join(facts) + "\n")
     text = "\n".join(lines)
     write_text(out / "report.md", text)
@@ -245,16 +373,20 @@ def write_report(rows: list[dict], out: Path) -> str:
 
 
 def efficiency_table(rows: list[dict]) -> str:
-    head = ("| Fig. | exact CPU [s] | full stepping: substeps, CPU [s], error | reduced: coordinates, CPU [s], error "
-            "| stepping / reduced CPU |\n|---|---|---|---|---|")  # fmt: skip
+    head = (
+        "| Fig. | exact CPU [s] | full stepping: substeps, CPU [s], error | reduced: coordinates, CPU [s], error "
+        "| stepping / reduced CPU |\n|---|---|---|---|---|"
+    )
     body = []
     for r in sorted(rows, key=lambda r: r["fig"]):
         if "cpu_stepping" not in r:
             continue
         err = r["l2"]
-        body.append(f"| {r['fig']} | {r['cpu_full']:.3f} | {r['stepping_substeps']}, {r['cpu_stepping']:.3f}, "
-                    f"{r['l2_stepping']:.1e} | {r['modes_kept']}, {r['cpu_reduced']:.3f}, {err:.1e} | "
-                    f"{r['cpu_stepping'] / max(r['cpu_reduced'], 1e-9):.1f} |")  # fmt: skip
+        body.append(
+            f"| {r['fig']} | {r['cpu_full']:.3f} | {r['stepping_substeps']}, {r['cpu_stepping']:.3f}, "
+            f"{r['l2_stepping']:.1e} | {r['modes_kept']}, {r['cpu_reduced']:.3f}, {err:.1e} | "
+            f"{r['cpu_stepping'] / max(r['cpu_reduced'], 1e-9):.1f} |"
+        )
     return head + "\n" + "\n".join(body) + "\n"
 
 

@@ -102,10 +102,17 @@ def _encode(x: Any) -> Any:
         return {"__result__": name, **{f.name: _encode(getattr(x, f.name)) for f in fields(x) if f.init}}
     if isinstance(x, np.ndarray):
         if np.iscomplexobj(x):
-            return {"__array__": list(x.shape), "dtype": "complex", "re": x.real.ravel().tolist(),
-                    "im": x.imag.ravel().tolist()}  # fmt: skip
-        return {"__array__": list(x.shape), "dtype": x.dtype.str if x.dtype.kind in "biuf" else "float",
-                "data": x.ravel().tolist()}  # fmt: skip
+            return {
+                "__array__": list(x.shape),
+                "dtype": "complex",
+                "re": x.real.ravel().tolist(),
+                "im": x.imag.ravel().tolist(),
+            }
+        return {
+            "__array__": list(x.shape),
+            "dtype": x.dtype.str if x.dtype.kind in "biuf" else "float",
+            "data": x.ravel().tolist(),
+        }
     if isinstance(x, tuple):
         return {"__tuple__": [_encode(v) for v in x]}
     if isinstance(x, list):

@@ -25,8 +25,13 @@ class Check:
     passed: bool
 
     def as_dict(self) -> dict:
-        return {"name": self.name, "value": self.value, "reference": self.reference,
-                "tolerance": self.tolerance, "pass": self.passed}  # fmt: skip
+        return {
+            "name": self.name,
+            "value": self.value,
+            "reference": self.reference,
+            "tolerance": self.tolerance,
+            "pass": self.passed,
+        }
 
 
 def _rel(value: float, reference: float) -> float:
@@ -49,19 +54,32 @@ def nelson_plane(Phi, l, mu, rI, EI):
     m14 = -(R(13, 420) + 3 * Phi / 40 + Phi**2 / 24) * l
     m22 = (R(1, 105) + Phi / 60 + Phi**2 / 120) * l**2
     m24 = -(R(1, 140) + Phi / 60 + Phi**2 / 120) * l**2
-    Mt = mu * l / (1 + Phi) ** 2 * sp.Matrix(
-        [[m11, m12, m13, m14], [m12, m22, -m14, m24], [m13, -m14, m11, -m12], [m14, m24, -m12, m22]]
+    Mt = (
+        mu
+        * l
+        / (1 + Phi) ** 2
+        * sp.Matrix([[m11, m12, m13, m14], [m12, m22, -m14, m24], [m13, -m14, m11, -m12], [m14, m24, -m12, m22]])
     )
     a = (R(1, 10) - Phi / 2) * l
     r22 = (R(2, 15) + Phi / 6 + Phi**2 / 3) * l**2
     r24 = (-R(1, 30) - Phi / 6 + Phi**2 / 6) * l**2
-    Mr = rI / (l * (1 + Phi) ** 2) * sp.Matrix(
-        [[R(6, 5), a, -R(6, 5), a], [a, r22, -a, r24], [-R(6, 5), -a, R(6, 5), -a], [a, r24, -a, r22]]
+    Mr = (
+        rI
+        / (l * (1 + Phi) ** 2)
+        * sp.Matrix([[R(6, 5), a, -R(6, 5), a], [a, r22, -a, r24], [-R(6, 5), -a, R(6, 5), -a], [a, r24, -a, r22]])
     )
-    K = EI / (l**3 * (1 + Phi)) * sp.Matrix(
-        [[12, 6 * l, -12, 6 * l], [6 * l, (4 + Phi) * l**2, -6 * l, (2 - Phi) * l**2],
-         [-12, -6 * l, 12, -6 * l], [6 * l, (2 - Phi) * l**2, -6 * l, (4 + Phi) * l**2]]
-    )  # fmt: skip
+    K = (
+        EI
+        / (l**3 * (1 + Phi))
+        * sp.Matrix(
+            [
+                [12, 6 * l, -12, 6 * l],
+                [6 * l, (4 + Phi) * l**2, -6 * l, (2 - Phi) * l**2],
+                [-12, -6 * l, 12, -6 * l],
+                [6 * l, (2 - Phi) * l**2, -6 * l, (4 + Phi) * l**2],
+            ]
+        )
+    )
     return Mt, Mr, K
 
 
@@ -94,8 +112,9 @@ def timoshenko_ss_frequency(n: int, L: float, E: float, G: float, rho: float, d:
     return float(np.sqrt((-b - np.sqrt(b * b - 4 * a * c)) / (2 * a)))
 
 
-def timoshenko_ss_whirl(n: int, L: float, E: float, G: float, rho: float, d: float, kappa: float,
-                       speed: float) -> tuple[float, float]:
+def timoshenko_ss_whirl(
+    n: int, L: float, E: float, G: float, rho: float, d: float, kappa: float, speed: float
+) -> tuple[float, float]:
     """(backward, forward) whirl frequencies [rad/s] of mode n of a spinning simply supported
     uniform Timoshenko shaft: u = v + i w = U sin(kx) e^{i w t}, psi = P cos(kx) e^{i w t},
     (kGA k^2 - rho A w^2)(E I k^2 + kGA - rho I w^2 + rho Ip W w) = (kGA k)^2, Ip = 2 I."""
@@ -126,16 +145,27 @@ def _symbolic_uncracked() -> list[Check]:
     for label, (c, s) in {"theta=0": (1, 0), "theta=atan(4/3)": (sp.Rational(3, 5), sp.Rational(4, 5))}.items():
         mats = compose(blocks, c, s, 0, sympy_ops())
         pairs = {
-            "Mt": mats["Mt"], "Mr": mats["Mr"], "K": mats["Ke"] + mats["Ks"], "G": mats["G"],
-            "Mphi": mats["Mphi"], "Kphi": mats["Kphi"],
-        }  # fmt: skip
+            "Mt": mats["Mt"],
+            "Mr": mats["Mr"],
+            "K": mats["Ke"] + mats["Ks"],
+            "G": mats["G"],
+            "Mphi": mats["Mphi"],
+            "Kphi": mats["Kphi"],
+        }
         for key, m in pairs.items():
             m = m.applyfunc(sp.cancel)
             diff = (m - ref[key]).applyfunc(sp.cancel)
             nonzero = sum(1 for e in diff if e != 0)
             depends_xi = sum(1 for e in m if e.has(S.xi))
-            checks.append(check(f"c=0 equals Nelson (1980) {key} symbolically, {label} (nonzero differences)",
-                                nonzero + depends_xi, 0, 0, relative=False))  # fmt: skip
+            checks.append(
+                check(
+                    f"c=0 equals Nelson (1980) {key} symbolically, {label} (nonzero differences)",
+                    nonzero + depends_xi,
+                    0,
+                    0,
+                    relative=False,
+                )
+            )
     return checks
 
 
@@ -149,9 +179,18 @@ def _random_params(n: int, seed: int = 7) -> np.ndarray:
     E = rng.uniform(0.7e11, 2.2e11, n)
     nu = rng.uniform(0.25, 0.35, n)
     c = rng.uniform(0, 1, n) * 4.0 / (E * (do.mean(1) / 2) ** 3) * (rng.random(n) < 0.8)
-    return element_params(E, E / (2 * (1 + nu)), rng.uniform(2500, 8000, n), l, do, di,
-                          l * rng.uniform(0.02, 0.98, n), c, rng.uniform(0, 360, n),
-                          rng.uniform(0, 1e-3, n))  # fmt: skip
+    return element_params(
+        E,
+        E / (2 * (1 + nu)),
+        rng.uniform(2500, 8000, n),
+        l,
+        do,
+        di,
+        l * rng.uniform(0.02, 0.98, n),
+        c,
+        rng.uniform(0, 360, n),
+        rng.uniform(0, 1e-3, n),
+    )
 
 
 def _matrix_properties() -> list[Check]:
@@ -194,8 +233,14 @@ def _cantilever() -> list[Check]:
         I, A = np.pi * d**4 / 64, np.pi * d**2 / 4
         kappa = float(shear_coefficient(nu, d))
         ref = L**3 / (3 * E * I) + L / (kappa * G * A) + c * (L - lc) * (L - lc)
-        out.append(check(f"cracked cantilever tip deflection in {plane} (crack at {lc} m, a/D={depth}, angle {angle})",
-                         tip, ref, 1e-10))  # fmt: skip
+        out.append(
+            check(
+                f"cracked cantilever tip deflection in {plane} (crack at {lc} m, a/D={depth}, angle {angle})",
+                tip,
+                ref,
+                1e-10,
+            )
+        )
     return out
 
 
@@ -237,7 +282,15 @@ def _tiers() -> list[Check]:
         scale = np.abs(b).max(axis=(2, 3), keepdims=True) + 1e-300
         return float(np.max(np.abs(a - b) / scale))
 
-    out = [check("serialized CasADi = SymPy lambdify, 1000 random elements (max rel diff)", rel(ca_out, lam_out), 0, 1e-12, False)]
+    out = [
+        check(
+            "serialized CasADi = SymPy lambdify, 1000 random elements (max rel diff)",
+            rel(ca_out, lam_out),
+            0,
+            1e-12,
+            False,
+        )
+    ]
     if c_out is not None:
         out.append(check("compiled C = CasADi function (max rel diff)", rel(c_out, ca_out), 0, 1e-12, False))
         out.append(check("compiled C = SymPy lambdify (max rel diff)", rel(c_out, lam_out), 0, 1e-12, False))
@@ -254,20 +307,26 @@ def _compliance() -> list[Check]:
     from symrotor.compliance import dimensionless_compliance
 
     refs = {0.1: 0.14461, 0.25: 1.2215, 0.5: 7.7904}
-    return [check(f"crack compliance c*E*R^3/(1-nu^2) at a/D={k}", dimensionless_compliance(k), v, 5e-5)
-            for k, v in refs.items()]  # fmt: skip
+    return [
+        check(f"crack compliance c*E*R^3/(1-nu^2) at a/D={k}", dimensionless_compliance(k), v, 5e-5)
+        for k, v in refs.items()
+    ]
 
 
 def ss_shaft(n_elements: int, speed: float = 0.0):
     """Example 5.1's shaft, simply supported (v, w held at both ends; torsion held at one)."""
     from symrotor.model import Rotor
 
-    return Rotor.from_dict({
-        "speed": speed,
-        "materials": {"steel": {"E": 2.068e11, "rho": 7833.0, "nu": 0.3}},
-        "shaft": [{"length": 1.27, "outer_diameter": [0.1016, 0.1016], "material": "steel", "n_elements": n_elements}],
-        "support": [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": n_elements + 1, "dofs": ["v", "w"]}],
-    })  # fmt: skip
+    return Rotor.from_dict(
+        {
+            "speed": speed,
+            "materials": {"steel": {"E": 2.068e11, "rho": 7833.0, "nu": 0.3}},
+            "shaft": [
+                {"length": 1.27, "outer_diameter": [0.1016, 0.1016], "material": "steel", "n_elements": n_elements}
+            ],
+            "support": [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": n_elements + 1, "dofs": ["v", "w"]}],
+        }
+    )
 
 
 def _convergence() -> list[Check]:
@@ -283,8 +342,12 @@ def _convergence() -> list[Check]:
         bending = [m.frequency for m in modal(ss_shaft(ne)).modes if m.whirl != "torsional"]
         f = bending[0::2][:3]  # each bending frequency appears twice at rest
         errs[ne] = [_rel(a, b) for a, b in zip(f, ref, strict=True)]
-    out = [check(f"5.1 shaft, 24 elements, bending mode {k + 1} vs Timoshenko closed form (rel)", errs[24][k], 0, 1e-3, False)
-           for k in range(3)]  # fmt: skip
+    out = [
+        check(
+            f"5.1 shaft, 24 elements, bending mode {k + 1} vs Timoshenko closed form (rel)", errs[24][k], 0, 1e-3, False
+        )
+        for k in range(3)
+    ]
     # Frequencies of the interdependent-interpolation Timoshenko element converge as h^2: the
     # shear strain is constant in an element (energy-norm error O(h), eigenvalue error O(h^2)).
     rate = np.log2(errs[12][2] / errs[24][2])
@@ -305,14 +368,28 @@ def quadrature_checks(n: int = 40, seed: int = 5) -> list[Check]:
         for k, v in element_matrices(p[i]).items():
             ref = m[k][i]
             worst[k] = max(worst.get(k, 0.0), float(np.abs(v - ref).max() / max(np.abs(ref).max(), 1e-300)))
-    return [check(f"{k} = Gauss quadrature of the element's energies, {n} random cracked elements (max rel diff)",
-                  worst[k], 0, 1e-11, False) for k in ELEMENT.output_names]  # fmt: skip
+    return [
+        check(
+            f"{k} = Gauss quadrature of the element's energies, {n} random cracked elements (max rel diff)",
+            worst[k],
+            0,
+            1e-11,
+            False,
+        )
+        for k in ELEMENT.output_names
+    ]
 
 
 CHECKS: tuple[Callable[[], list[Check]], ...] = (
-    _symbolic_uncracked, _matrix_properties, quadrature_checks, _cantilever, _frustum, _tiers, _compliance,
+    _symbolic_uncracked,
+    _matrix_properties,
+    quadrature_checks,
+    _cantilever,
+    _frustum,
+    _tiers,
+    _compliance,
     _convergence,
-)  # fmt: skip
+)
 
 
 def run_checks(progress: bool = False) -> list[Check]:

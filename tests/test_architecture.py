@@ -41,6 +41,10 @@ def test_no_kernel_column_literals_outside_the_spec():
 
     root = Path(__file__).resolve().parent.parent / "symrotor"
     pattern = re.compile(r"params\[[^\]]*,\s*\d+\s*\]|params\[[^\]]*,\s*\d+:\d+\]|p\[:,\s*\d+\]")
-    hits = [f"{p.name}:{i}" for p in root.rglob("*.py") for i, line in enumerate(p.read_text().splitlines(), 1)
-            if pattern.search(line)]  # fmt: skip
+    hits = [
+        f"{p.name}:{i}"
+        for p in root.rglob("*.py")
+        for i, line in enumerate(p.read_text().splitlines(), 1)
+        if pattern.search(line)
+    ]
     assert not hits, hits

@@ -38,8 +38,13 @@ def by_hand(speed: float) -> Rotor:
     """The same rotor with constant bearings: each coefficient interpolated with np.interp."""
     d = tomllib.loads(UNB.read_text())
     for b in d["bearing"]:
-        b.update(kyy=np.interp(speed, SPEEDS, KYY), kzz=1.2 * np.interp(speed, SPEEDS, KYY),
-                 kyz=np.interp(speed, SPEEDS, KYZ), czz=np.interp(speed, SPEEDS, CZZ), cyy=700.0)  # fmt: skip
+        b.update(
+            kyy=np.interp(speed, SPEEDS, KYY),
+            kzz=1.2 * np.interp(speed, SPEEDS, KYY),
+            kyz=np.interp(speed, SPEEDS, KYZ),
+            czz=np.interp(speed, SPEEDS, CZZ),
+            cyy=700.0,
+        )
     return Rotor.from_dict(d, "hand")
 
 
@@ -83,8 +88,9 @@ def test_outside_the_table_the_end_values_are_held_with_a_warning():
         warnings.simplefilter("always")
         got = modal(table_rotor(), 5000.0, 4).modes
     messages = {str(w.message) for w in seen}
-    assert messages == {"table: bearings at nodes 11, 15: speeds outside their tables use the end coefficients "
-                        "(no extrapolation)"}, messages
+    assert messages == {
+        "table: bearings at nodes 11, 15: speeds outside their tables use the end coefficients (no extrapolation)"
+    }, messages
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always")
         modal(table_rotor(), 3000.0, 4)  # inside: no warning, though the file's speed is the same
@@ -102,14 +108,17 @@ def test_tables_round_trip_and_constant_bearings_keep_their_form():
     assert "speeds" not in dumps(by_hand(100.0))
 
 
-@pytest.mark.parametrize("change,key,problem", [
-    ({"speeds": [0.0, 10.0, 5.0], "kyy": [1.0, 2.0, 3.0]}, "bearing[0].speeds", "strictly increasing"),
-    ({"speeds": [0.0, 10.0], "kyy": [1.0, 2.0, 3.0]}, "bearing[0].kyy", "expected 2 values (one per speed), got 3"),
-    ({"kyy": [1.0, 2.0]}, "bearing[0].kyy", "needs the bearing's speeds"),
-    ({"speeds": [100.0]}, "bearing[0].speeds", "at least 2 speeds"),
-    ({"speeds": [0.0, 10.0], "czz": [1.0, -2.0]}, "bearing[0].czz", "direct coefficient must be >= 0"),
-    ({"speeds": [0.0, 10.0], "kyz": [1.0, "x"]}, "bearing[0].kyz[1]", "expected a number"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "change,key,problem",
+    [
+        ({"speeds": [0.0, 10.0, 5.0], "kyy": [1.0, 2.0, 3.0]}, "bearing[0].speeds", "strictly increasing"),
+        ({"speeds": [0.0, 10.0], "kyy": [1.0, 2.0, 3.0]}, "bearing[0].kyy", "expected 2 values (one per speed), got 3"),
+        ({"kyy": [1.0, 2.0]}, "bearing[0].kyy", "needs the bearing's speeds"),
+        ({"speeds": [100.0]}, "bearing[0].speeds", "at least 2 speeds"),
+        ({"speeds": [0.0, 10.0], "czz": [1.0, -2.0]}, "bearing[0].czz", "direct coefficient must be >= 0"),
+        ({"speeds": [0.0, 10.0], "kyz": [1.0, "x"]}, "bearing[0].kyz[1]", "expected a number"),
+    ],
+)
 def test_bad_tables_are_named(change, key, problem):
     d = tomllib.loads(UNB.read_text())
     d["bearing"][0].update(change)
@@ -136,12 +145,18 @@ def test_speed_tables_agree_with_ross_stored():
 ROSS_PY = os.environ.get("ROSS_PYTHON", "")
 
 
-@pytest.mark.skipif(not (ROSS_PY and os.path.exists(ROSS_PY)), reason="set ROSS_PYTHON to an interpreter with ross-rotordynamics 3.1.0")
+@pytest.mark.skipif(
+    not (ROSS_PY and os.path.exists(ROSS_PY)), reason="set ROSS_PYTHON to an interpreter with ross-rotordynamics 3.1.0"
+)
 def test_speed_tables_agree_with_ross_live(tmp_path):
     path, out = tmp_path / "table.toml", tmp_path / "ross.json"
     path.write_text(dumps(table_rotor()))
-    subprocess.run([ROSS_PY, str(ROOT / "benchmarks" / "ross_reference.py"), str(path), "--speeds", "700,3100",
-                    "--out", str(out)], check=True, capture_output=True, timeout=600)  # fmt: skip
+    subprocess.run(
+        [ROSS_PY, str(ROOT / "benchmarks" / "ross_reference.py"), str(path), "--speeds", "700,3100", "--out", str(out)],
+        check=True,
+        capture_output=True,
+        timeout=600,
+    )
     _compare_with_ross(json.loads(out.read_text()))
 
 

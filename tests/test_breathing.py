@@ -20,8 +20,10 @@ def rel(a, b):
 def two_cracks(law2: str, frame2: str = "inertial", gravity=(0.0, 0.0)) -> Rotor:
     d = ss_shaft(10, speed=300.0).to_dict()
     d["gravity"] = list(gravity)
-    d["crack"] = [{"x": 0.3, "depth": 0.4, "model": "open"},
-                  {"x": 0.8, "depth": 0.45, "angle": 30.0, "model": law2, "frame": frame2}]  # fmt: skip
+    d["crack"] = [
+        {"x": 0.3, "depth": 0.4, "model": "open"},
+        {"x": 0.8, "depth": 0.45, "angle": 30.0, "model": law2, "frame": frame2},
+    ]
     return Rotor.from_dict(d)
 
 
@@ -29,8 +31,10 @@ def test_each_crack_keeps_its_own_law():
     """The first review found (open, cosine) and (open, switch) bit-identical: only the first
     crack's law was used. Each law must now act on its own crack."""
     loads = [Load("step", 6, "v", 1.0)]
-    runs = {law: response(two_cracks(law, "rotating"), loads, 0.02, 5e-5, "full").series(6, "v")
-            for law in ("open", "cosine", "switch", "moment")}  # fmt: skip
+    runs = {
+        law: response(two_cracks(law, "rotating"), loads, 0.02, 5e-5, "full").series(6, "v")
+        for law in ("open", "cosine", "switch", "moment")
+    }
     laws = list(runs)
     for i in range(len(laws)):
         for j in range(i + 1, len(laws)):

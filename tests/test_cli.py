@@ -47,8 +47,27 @@ def test_static_json():
 
 def test_response_csv_json_plot(tmp_path):
     csv, png = tmp_path / "r.csv", tmp_path / "r.png"
-    p = run("response", EX51, "--force", "step:4:v:1", "--force", "harmonic:3:w:1:500", "--t-end", "0.01",
-            "--dt", "1e-4", "--method", "reduced", "--modes", "4", "--out", str(csv), "--plot", str(png), "--json")  # fmt: skip
+    p = run(
+        "response",
+        EX51,
+        "--force",
+        "step:4:v:1",
+        "--force",
+        "harmonic:3:w:1:500",
+        "--t-end",
+        "0.01",
+        "--dt",
+        "1e-4",
+        "--method",
+        "reduced",
+        "--modes",
+        "4",
+        "--out",
+        str(csv),
+        "--plot",
+        str(png),
+        "--json",
+    )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert d["method"] == "reduced" and d["modes_kept"] == 4 and "n4_v" in d["peak"]
@@ -58,14 +77,17 @@ def test_response_csv_json_plot(tmp_path):
     assert png.read_bytes()[:4] == b"\x89PNG"
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["modal", "missing.toml"], "missing.toml: no such file"),
-    (["static", EX51, "--force", "99:v:1"], "node 99 does not exist"),
-    (["response", EX51, "--force", "kick:4:v:1", "--t-end", "1", "--dt", "1e-3"], "expected step|impulse|harmonic"),
-    (["response", EX51, "--force", "step:4:v:1", "--t-end", "1", "--dt", "-1"], "--dt: -1: must be > 0"),
-    (["campbell", EX51, "--speeds", "0:x:3"], "START and STOP must be numbers"),
-    (["modal", EX51, "--speed", "fast"], "--speed: fast: expected a number"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["modal", "missing.toml"], "missing.toml: no such file"),
+        (["static", EX51, "--force", "99:v:1"], "node 99 does not exist"),
+        (["response", EX51, "--force", "kick:4:v:1", "--t-end", "1", "--dt", "1e-3"], "expected step|impulse|harmonic"),
+        (["response", EX51, "--force", "step:4:v:1", "--t-end", "1", "--dt", "-1"], "--dt: -1: must be > 0"),
+        (["campbell", EX51, "--speeds", "0:x:3"], "START and STOP must be numbers"),
+        (["modal", EX51, "--speed", "fast"], "--speed: fast: expected a number"),
+    ],
+)
 def test_bad_input_one_line_exit_2(args, needle):
     p = run(*args)
     assert p.returncode == 2
@@ -74,7 +96,18 @@ def test_bad_input_one_line_exit_2(args, needle):
 
 
 def test_output_in_missing_folder_is_refused_before_work(tmp_path):
-    p = run("response", EX51, "--force", "step:4:v:1", "--t-end", "0.01", "--dt", "1e-4", "--out", str(tmp_path / "no" / "r.csv"))
+    p = run(
+        "response",
+        EX51,
+        "--force",
+        "step:4:v:1",
+        "--t-end",
+        "0.01",
+        "--dt",
+        "1e-4",
+        "--out",
+        str(tmp_path / "no" / "r.csv"),
+    )
     assert p.returncode == 2 and "does not exist" in p.stderr
     assert not (tmp_path / "no").exists()
 
@@ -103,7 +136,7 @@ def test_every_json_command_is_documented():
     from tests.conftest import ROOT
 
     doc = (ROOT / "docs" / "usage.md").read_text()
-    table = doc[doc.index("## JSON documents"):]
+    table = doc[doc.index("## JSON documents") :]
     documented = set(re.findall(r"^\| `(\w+)` \|", table, re.M))
     sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
     with_json = {n for n, p in sub.choices.items() if any(a.dest == "json" for a in p._actions)}

@@ -25,8 +25,20 @@ def test_cracked_cantilever_tip_deflection_symbolic():
     exactly, as a rational function of the crack position xi and crack group gam."""
     el = symbolic_element()
     R = sp.Rational
-    vals = {S.A[0]: R(3, 7), S.A[1]: 0, S.A[2]: 0, S.I[0]: R(2, 9), S.I[1]: 0, S.I[2]: 0, S.I[3]: 0,
-            S.I[4]: 0, S.E: 5, S.G: 2, S.kappa: R(5, 6), S.l: R(3, 2)}  # fmt: skip
+    vals = {
+        S.A[0]: R(3, 7),
+        S.A[1]: 0,
+        S.A[2]: 0,
+        S.I[0]: R(2, 9),
+        S.I[1]: 0,
+        S.I[2]: 0,
+        S.I[3]: 0,
+        S.I[4]: 0,
+        S.E: 5,
+        S.G: 2,
+        S.kappa: R(5, 6),
+        S.l: R(3, 2),
+    }
     EI, kGA, l = 5 * R(2, 9), R(5, 6) * 2 * R(3, 7), R(3, 2)
     vals[S.Phi] = 12 * EI / (kGA * l**2)
     K = (el.blocks["Ke_c"] + el.blocks["Ks_c"]).xreplace(vals).applyfunc(sp.cancel)
@@ -41,10 +53,24 @@ def test_stiffness_symmetric_symbolically():
     el = symbolic_element()
     for key in ("Ke_c", "Ks_c", "Mt_c", "Mr_c"):
         m = el.blocks[key]
-        probe = {S.Phi: sp.Rational(3, 10), S.gam: sp.Rational(2, 7), S.xi: sp.Rational(1, 3), S.l: 2,
-                 S.A[0]: 3, S.A[1]: -1, S.A[2]: sp.Rational(1, 5), S.I[0]: 2, S.I[1]: -sp.Rational(1, 2),
-                 S.I[2]: sp.Rational(1, 9), S.I[3]: 0, S.I[4]: sp.Rational(1, 50), S.E: 5, S.G: 2,
-                 S.rho: 7, S.kappa: sp.Rational(5, 6)}  # fmt: skip
+        probe = {
+            S.Phi: sp.Rational(3, 10),
+            S.gam: sp.Rational(2, 7),
+            S.xi: sp.Rational(1, 3),
+            S.l: 2,
+            S.A[0]: 3,
+            S.A[1]: -1,
+            S.A[2]: sp.Rational(1, 5),
+            S.I[0]: 2,
+            S.I[1]: -sp.Rational(1, 2),
+            S.I[2]: sp.Rational(1, 9),
+            S.I[3]: 0,
+            S.I[4]: sp.Rational(1, 50),
+            S.E: 5,
+            S.G: 2,
+            S.rho: 7,
+            S.kappa: sp.Rational(5, 6),
+        }
         exact = m.xreplace(probe)
         assert exact - exact.T == sp.zeros(4, 4), key
 

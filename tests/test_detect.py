@@ -26,8 +26,10 @@ def test_compliance_derivative_vs_finite_difference():
         assert dcompliance_ddepth(d) == pytest.approx(fd, rel=1e-6)
 
 
-@pytest.mark.parametrize("name,speed,angle", [("ex52_cantilever_cracked.toml", 3000.0, 20.0),
-                                              ("ex53_nelson_mcvaugh_cracked.toml", 2000.0, 35.0)])  # fmt: skip
+@pytest.mark.parametrize(
+    "name,speed,angle",
+    [("ex52_cantilever_cracked.toml", 3000.0, 20.0), ("ex53_nelson_mcvaugh_cracked.toml", 2000.0, 35.0)],
+)
 def test_frequency_sensitivities_vs_finite_differences(example, name, speed, angle):
     r = example(name)
     r = r.with_cracks((replace(r.crack[0], depth=0.4, angle=angle),))
@@ -62,16 +64,42 @@ def test_no_crack_is_reported_as_none(example, tmp_path):
     vals = [modal(rotor, 3000.0, 6).frequencies[:6] * (1 + 2e-5 * np.random.default_rng(3).standard_normal(6))]
     f = tmp_path / "m.json"
     f.write_text(json.dumps({"frequencies": [{"speed": 3000.0, "values": sorted(vals[0].tolist())}]}))
-    p = subprocess.run([sys.executable, "-m", "symrotor.cli", "identify", str(EXAMPLES / "ex52_cantilever_uncracked.toml"),
-                        "--measured", str(f), "--json"], capture_output=True, text=True, timeout=600)  # fmt: skip
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "symrotor.cli",
+            "identify",
+            str(EXAMPLES / "ex52_cantilever_uncracked.toml"),
+            "--measured",
+            str(f),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert d["crack"] is None and d["identifiable"]
 
 
 def test_sensitivity_cli_json():
-    p = subprocess.run([sys.executable, "-m", "symrotor.cli", "sensitivity", str(EXAMPLES / "ex53_nelson_mcvaugh_cracked.toml"),
-                        "--modes", "3", "--json"], capture_output=True, text=True, timeout=600)  # fmt: skip
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "symrotor.cli",
+            "sensitivity",
+            str(EXAMPLES / "ex53_nelson_mcvaugh_cracked.toml"),
+            "--modes",
+            "3",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert len(d["modes"]) == 3 and set(d["modes"][0]["d_frequency"]) == {"x", "depth", "angle"}

@@ -33,8 +33,9 @@ def shifted(rotor, key: str, h: float):
     return rotor.with_cracks((replace(c, **{key: getattr(c, key) + h}),))
 
 
-@pytest.mark.parametrize("load,speed", [("step:5:v:1000", 3000.0), ("impulse:6:w:1", 0.0),
-                                        ("harmonic:6:v:1000:800", 3000.0)])  # fmt: skip
+@pytest.mark.parametrize(
+    "load,speed", [("step:5:v:1000", 3000.0), ("impulse:6:w:1", 0.0), ("harmonic:6:v:1000:800", 3000.0)]
+)
 def test_response_sensitivity_vs_finite_differences(example, load, speed):
     r = example("ex52_ss_uncracked.toml").with_cracks((Crack(0.3, 0.4, 30.0),))
     r = replace(r, speed=speed)
@@ -45,8 +46,10 @@ def test_response_sensitivity_vs_finite_differences(example, load, speed):
     base = response(r, loads, n * dt, dt).displacement
     assert np.abs(rs.displacement - base).max() <= 1e-9 * np.abs(base).max()
     for j, (key, h) in enumerate(STEPS):
-        fd = (response(shifted(r, key, h), loads, n * dt, dt).displacement
-              - response(shifted(r, key, -h), loads, n * dt, dt).displacement) / (2 * h)  # fmt: skip
+        fd = (
+            response(shifted(r, key, h), loads, n * dt, dt).displacement
+            - response(shifted(r, key, -h), loads, n * dt, dt).displacement
+        ) / (2 * h)
         err = np.abs(rs.derivative[..., j] - fd).max() / np.abs(fd).max()
         assert err < 1e-5, (key, err)
         assert np.abs(fd).max() > 0
@@ -102,8 +105,21 @@ def test_identify_cli_from_response_csv(tmp_path):
     sub = tmp_path / "measured.csv"
     sub.write_text("\n".join(",".join(row.split(",")[k] for k in keep) for row in lines) + "\n")
     png = tmp_path / "id.png"
-    p = run("identify", str(SS), "--measured", str(sub), "--force", "step:5:v:1000", "--noise", "1e-3",
-            "--starts", "2", "--plot", str(png), "--json")  # fmt: skip
+    p = run(
+        "identify",
+        str(SS),
+        "--measured",
+        str(sub),
+        "--force",
+        "step:5:v:1000",
+        "--noise",
+        "1e-3",
+        "--starts",
+        "2",
+        "--plot",
+        str(png),
+        "--json",
+    )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert d["measurement"] == "response" and d["identifiable"]
@@ -171,8 +187,21 @@ def test_sensitivity_cli_response_csv_and_shapes(tmp_path):
     cracked = tmp_path / "cracked.toml"
     cracked.write_text(SS.read_text() + "\n[[crack]]\nx = 0.3\ndepth = 0.4\nangle = 20.0\n")
     out, png = tmp_path / "ds.csv", tmp_path / "ds.png"
-    p = run("sensitivity", str(cracked), "--force", "step:5:v:1000", "--t-end", "0.002", "--dt", "2e-5",
-            "--out", str(out), "--plot", str(png), "--json")  # fmt: skip
+    p = run(
+        "sensitivity",
+        str(cracked),
+        "--force",
+        "step:5:v:1000",
+        "--t-end",
+        "0.002",
+        "--dt",
+        "2e-5",
+        "--out",
+        str(out),
+        "--plot",
+        str(png),
+        "--json",
+    )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert d["n_samples"] == 101 and set(d["peak_derivative"]) == {"x", "depth", "angle"}

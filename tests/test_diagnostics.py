@@ -111,8 +111,18 @@ def test_cli_stability_spectrum_orbit(tmp_path):
     doc = json.loads(p.stdout)
     assert len(doc["max_floquet_multiplier"]) == 3 and all(doc["stable"])
     csv = tmp_path / "r.csv"
-    p = run("response", str(rotor), "--t-end", f"{20 * 2 * np.pi / W}", "--dt", f"{2 * np.pi / W / 64}", "--out", str(csv),
-            "--start", "static")
+    p = run(
+        "response",
+        str(rotor),
+        "--t-end",
+        f"{20 * 2 * np.pi / W}",
+        "--dt",
+        f"{2 * np.pi / W / 64}",
+        "--out",
+        str(csv),
+        "--start",
+        "static",
+    )
     assert p.returncode == 0, p.stderr
     p = run("spectrum", str(csv), "--node", "4", "--speed", str(W), "--json", "--plot", str(tmp_path / "f.png"))
     assert p.returncode == 0, p.stderr

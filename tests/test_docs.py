@@ -18,8 +18,9 @@ def test_readme_example_runs(capsys):
 
 
 def test_usage_doctest():
-    failed, attempted = doctest.testfile(str(ROOT / "docs" / "usage.md"), module_relative=False,
-                                         optionflags=doctest.ELLIPSIS)  # fmt: skip
+    failed, attempted = doctest.testfile(
+        str(ROOT / "docs" / "usage.md"), module_relative=False, optionflags=doctest.ELLIPSIS
+    )
     assert attempted > 5 and failed == 0
 
 
@@ -32,8 +33,13 @@ def test_documentation_site_builds_strictly(tmp_path):
     import pytest
 
     pytest.importorskip("mkdocstrings")
-    proc = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(tmp_path / "site")],
-                          cwd=ROOT, capture_output=True, text=True, timeout=600)  # fmt: skip
+    proc = subprocess.run(
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(tmp_path / "site")],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     site = tmp_path / "site"
     for png in ("uniform_shaft", "cracked_cantilever", "nm_campbell", "nm_bode", "identify_crack"):

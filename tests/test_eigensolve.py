@@ -19,12 +19,15 @@ def bearing_shaft(n: int, cross: float = 0.0, speed: float = 3000.0) -> Rotor:
     """A 1.5 m shaft with one disk on damped bearings, torsion free (a rigid-body mode),
     optionally with cross-coupled bearing stiffness (non-symmetric K)."""
     brg = {"kyy": 2e7, "kzz": 3e7, "kyz": cross, "kzy": -cross, "cyy": 2e3, "czz": 1e3}
-    return Rotor.from_dict({
-        "speed": speed, "materials": {"steel": {"E": 2.068e11, "rho": 7833.0, "nu": 0.3}},
-        "shaft": [{"length": 1.5, "outer_diameter": [0.06, 0.06], "material": "steel", "n_elements": n}],
-        "disk": [{"node": n // 3 + 1, "mass": 12.0, "Ip": 0.12, "Id": 0.06}],
-        "bearing": [{"node": 1, **brg}, {"node": n + 1, **brg}],
-    })  # fmt: skip
+    return Rotor.from_dict(
+        {
+            "speed": speed,
+            "materials": {"steel": {"E": 2.068e11, "rho": 7833.0, "nu": 0.3}},
+            "shaft": [{"length": 1.5, "outer_diameter": [0.06, 0.06], "material": "steel", "n_elements": n}],
+            "disk": [{"node": n // 3 + 1, "mass": 12.0, "Ip": 0.12, "Id": 0.06}],
+            "bearing": [{"node": 1, **brg}, {"node": n + 1, **brg}],
+        }
+    )
 
 
 def lowest(lam: np.ndarray, k: int) -> np.ndarray:
@@ -59,11 +62,14 @@ def test_partial_solver_pairs_repeated_eigenvalues():
     """Isotropic, undamped, at rest: every bending eigenvalue is double, and the left and
     right Arnoldi runs each return some basis of each double eigenspace; the result must still
     be biorthonormal."""
-    rotor = Rotor.from_dict({
-        "speed": 0.0, "materials": {"steel": {"E": 2.068e11, "rho": 7833.0, "nu": 0.3}},
-        "shaft": [{"length": 1.27, "outer_diameter": [0.1016, 0.1016], "material": "steel", "n_elements": 40}],
-        "support": [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": 41, "dofs": ["v", "w"]}],
-    })  # fmt: skip
+    rotor = Rotor.from_dict(
+        {
+            "speed": 0.0,
+            "materials": {"steel": {"E": 2.068e11, "rho": 7833.0, "nu": 0.3}},
+            "shaft": [{"length": 1.27, "outer_diameter": [0.1016, 0.1016], "material": "steel", "n_elements": 40}],
+            "support": [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": 41, "dofs": ["v", "w"]}],
+        }
+    )
     A, B = state_matrices(assemble_system(rotor), 0.0)
     assert_biorthonormal(A, eigen_pencil(A, B, n_modes=8, n_rigid=0), 16)
 

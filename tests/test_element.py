@@ -8,8 +8,9 @@ import pytest
 from symrotor import verify
 
 
-@pytest.mark.parametrize("group", [verify._matrix_properties, verify._cantilever, verify._frustum,
-                                   verify._compliance, verify._tiers])  # fmt: skip
+@pytest.mark.parametrize(
+    "group", [verify._matrix_properties, verify._cantilever, verify._frustum, verify._compliance, verify._tiers]
+)
 def test_verify_group(group):
     for c in group():
         assert c.passed, f"{c.name}: {c.value} vs {c.reference}"

@@ -19,15 +19,20 @@ def test_ex51(example):
     assert (m[0].whirl, m[1].whirl) == ("backward", "forward")
 
 
-@pytest.mark.parametrize("name,f1", [("ex52_cantilever_uncracked.toml", 1406.9), ("ex52_cantilever_cracked.toml", 1037.2)])
+@pytest.mark.parametrize(
+    "name,f1", [("ex52_cantilever_uncracked.toml", 1406.9), ("ex52_cantilever_cracked.toml", 1037.2)]
+)
 def test_ex52_cantilever(example, name, f1):
     m = lateral(modal(example(name)))
     assert m[0].frequency == pytest.approx(f1, rel=1e-3)
 
 
 def test_crack_lowers_frequencies_and_raises_deflection(example):
-    for a, b in (("ex52_cantilever_cracked.toml", "ex52_cantilever_uncracked.toml"), ("ex52_ss_cracked.toml", "ex52_ss_uncracked.toml"),
-                 ("ex53_nelson_mcvaugh_cracked.toml", "ex53_nelson_mcvaugh_uncracked.toml")):  # fmt: skip
+    for a, b in (
+        ("ex52_cantilever_cracked.toml", "ex52_cantilever_uncracked.toml"),
+        ("ex52_ss_cracked.toml", "ex52_ss_uncracked.toml"),
+        ("ex53_nelson_mcvaugh_cracked.toml", "ex53_nelson_mcvaugh_uncracked.toml"),
+    ):
         fa = lateral(modal(example(a)))[0].frequency
         fb = lateral(modal(example(b)))[0].frequency
         assert fa < fb

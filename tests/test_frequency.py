@@ -77,8 +77,11 @@ def _timoshenko_critical(n: int, forward: bool, E=2.068e11, rho=7833.0, nu=0.3, 
     kap = 6 * (1 + nu) / (7 + 6 * nu)
     k = n * np.pi / L
     c = 1.0 if forward else -3.0
-    coeffs = [-rho * A * c * rho * I, kap * G * A * k**2 * c * rho * I - rho * A * (E * I * k**2 + kap * G * A),
-              kap * G * A * k**2 * (E * I * k**2 + kap * G * A) - (kap * G * A * k) ** 2]  # fmt: skip
+    coeffs = [
+        -rho * A * c * rho * I,
+        kap * G * A * k**2 * c * rho * I - rho * A * (E * I * k**2 + kap * G * A),
+        kap * G * A * k**2 * (E * I * k**2 + kap * G * A) - (kap * G * A * k) ** 2,
+    ]
     r = np.roots(coeffs)
     return float(np.sqrt(r[(np.abs(r.imag) < 1e-9) & (r.real > 0)].real.min()))
 
@@ -88,8 +91,12 @@ def test_critical_speeds_match_the_spinning_timoshenko_shaft():
     d["shaft"][0]["n_elements"] = 24
     d["support"][1]["node"] = 25
     rotor = Rotor.from_dict(d)
-    ref = {(1, True): _timoshenko_critical(1, True), (1, False): _timoshenko_critical(1, False),
-           (2, True): _timoshenko_critical(2, True), (2, False): _timoshenko_critical(2, False)}  # fmt: skip
+    ref = {
+        (1, True): _timoshenko_critical(1, True),
+        (1, False): _timoshenko_critical(1, False),
+        (2, True): _timoshenko_critical(2, True),
+        (2, False): _timoshenko_critical(2, False),
+    }
     cs = critical_speeds(rotor, 1.0, 1.2 * ref[(2, True)])
     got = {(c.whirl, round(c.speed)) for c in cs}
     assert len(cs) == 4, got
@@ -119,8 +126,24 @@ def test_frf_full_is_the_complex_solve_and_reduced_meets_its_tolerance():
 
 
 def test_cli_unbalance_frf_critical_json(tmp_path, capsys):
-    assert main(["unbalance", str(UNB), "--speeds", "500:3000:60", "--nodes", "5", "--json",
-                 "--plot", str(tmp_path / "b.png"), "--polar", str(tmp_path / "p.png")]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "unbalance",
+                str(UNB),
+                "--speeds",
+                "500:3000:60",
+                "--nodes",
+                "5",
+                "--json",
+                "--plot",
+                str(tmp_path / "b.png"),
+                "--polar",
+                str(tmp_path / "p.png"),
+            ]
+        )
+        == 0
+    )
     d = json.loads(capsys.readouterr().out)
     assert len(d["speed"]) == 60 and {r["dof"] for r in d["response"]} == {"v", "w"}
     assert set(d["peaks"][0]) == {"node", "dof", "speed", "amplitude", "amplification_factor", "separation_margin"}

@@ -31,8 +31,9 @@ def test_generate_check_fails_on_modified_tree(tmp_path):
     shutil.copytree(generated_dir(), out)
     p = out / "symrotor_element.c"
     p.write_text(p.read_text().replace("Operation count", "Operation  count"))
-    proc = subprocess.run([sys.executable, "-m", "symrotor.cli", "generate", "--check", "--out", str(out)],
-                          capture_output=True, text=True)  # fmt: skip
+    proc = subprocess.run(
+        [sys.executable, "-m", "symrotor.cli", "generate", "--check", "--out", str(out)], capture_output=True, text=True
+    )
     assert proc.returncode == 1 and "symrotor_element.c" in proc.stderr
 
 
@@ -71,11 +72,19 @@ def test_wheel_ships_generated_templates_and_examples(tmp_path):
 
     from tests.conftest import ROOT
 
-    p = subprocess.run([sys.executable, "-m", "pip", "wheel", str(ROOT), "--no-deps", "-q",
-                        "-w", str(tmp_path)], capture_output=True, text=True, timeout=600)  # fmt: skip
+    p = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", str(ROOT), "--no-deps", "-q", "-w", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert p.returncode == 0, p.stderr
     (whl,) = tmp_path.glob("symrotor-*.whl")
     names = set(zipfile.ZipFile(whl).namelist())
-    for need in ("symrotor/_generated/manifest.json", "symrotor/_generated/symrotor_element.c",
-                 "symrotor/_templates/element.c.jinja", "symrotor/_examples/ex51_uniform_ss.toml"):  # fmt: skip
+    for need in (
+        "symrotor/_generated/manifest.json",
+        "symrotor/_generated/symrotor_element.c",
+        "symrotor/_templates/element.c.jinja",
+        "symrotor/_examples/ex51_uniform_ss.toml",
+    ):
         assert need in names

@@ -18,10 +18,12 @@ KAPPA = float(shear_coefficient(NU, D))
 
 def ss(n: int, gravity, disk_mass: float = 0.0) -> Rotor:
     d = {
-        "speed": 0.0, "gravity": list(gravity), "materials": {"steel": {"E": E, "rho": RHO, "nu": NU}},
+        "speed": 0.0,
+        "gravity": list(gravity),
+        "materials": {"steel": {"E": E, "rho": RHO, "nu": NU}},
         "shaft": [{"length": L, "outer_diameter": [D, D], "material": "steel", "n_elements": n}],
         "support": [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": n + 1, "dofs": ["v", "w"]}],
-    }  # fmt: skip
+    }
     if disk_mass:
         d["disk"] = [{"node": n // 2 + 1, "mass": disk_mass, "Ip": 0.0, "Id": 0.0}]
     return Rotor.from_dict(d)
@@ -51,7 +53,9 @@ def test_gravity_in_w_and_the_step_response_oscillates_about_the_sag():
     assert w.mean() == pytest.approx(sag, rel=0.02) and w.min() == pytest.approx(2 * sag, rel=0.02)
 
 
-@pytest.mark.parametrize("value,problem", [([9.81], "2 numbers"), ("down", "2 numbers"), ([1e9, 0.0], "physical range")])
+@pytest.mark.parametrize(
+    "value,problem", [([9.81], "2 numbers"), ("down", "2 numbers"), ([1e9, 0.0], "physical range")]
+)
 def test_bad_gravity(value, problem):
     d = ss(4, (0.0, 0.0)).to_dict()
     d["gravity"] = value
@@ -90,6 +94,11 @@ def test_point_mass_is_a_disk_without_gyroscopics():
     d["disk"][0]["Ip"] = 0.0
     no_spin = [m for m in modal(Rotor.from_dict(d)).modes if m.whirl != "torsional"]
     assert not np.allclose(with_mass, with_disk, rtol=1e-6)  # the disk's Ip splits its whirl
-    mass_bending = [m.frequency for m in modal(Rotor.from_dict({**d, "disk": [], "mass": [
-        {"node": 4, "mass": 5.0, "Ip": 0.3, "Id": 0.2}]})).modes if m.whirl != "torsional"][:4]  # fmt: skip
+    mass_bending = [
+        m.frequency
+        for m in modal(
+            Rotor.from_dict({**d, "disk": [], "mass": [{"node": 4, "mass": 5.0, "Ip": 0.3, "Id": 0.2}]})
+        ).modes
+        if m.whirl != "torsional"
+    ][:4]
     np.testing.assert_allclose(mass_bending, [m.frequency for m in no_spin][:4], rtol=1e-9)

@@ -49,7 +49,9 @@ def test_element_api_shapes_and_limits():
 
 
 def test_crack_angle_rotates_the_soft_plane():
-    kw = dict(E=2.068e11, G=7.95e10, rho=7833.0, length=0.3, outer_diameter=(0.05, 0.05), crack_x=0.1, crack_compliance=2e-5)
+    kw = dict(
+        E=2.068e11, G=7.95e10, rho=7833.0, length=0.3, outer_diameter=(0.05, 0.05), crack_x=0.1, crack_compliance=2e-5
+    )
     a0 = element(crack_angle=0.0, **kw).K
     a90 = element(crack_angle=90.0, **kw).K
     # at 90 deg the w-plane (w, -beta) carries the cracked stiffness of the v-plane (v, gamma)
@@ -97,8 +99,12 @@ _LOAD = "from symrotor.kernels import active_tier, element; element(2e11, 8e10, 
 @needs_cc
 def test_two_processes_compiling_at_once_both_succeed(tmp_path):
     env = _subprocess_env(tmp_path / "cache")
-    procs = [subprocess.Popen([sys.executable, "-c", _LOAD], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-             for _ in range(2)]  # fmt: skip
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", _LOAD], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        )
+        for _ in range(2)
+    ]
     outs = [p.communicate(timeout=300) for p in procs]
     assert all(p.returncode == 0 for p in procs), outs
     assert [o[0].strip() for o in outs] == ["c", "c"]
@@ -119,8 +125,10 @@ def test_truncated_cached_library_is_rebuilt(tmp_path):
 
 def test_no_compiler_falls_back_with_one_warning(tmp_path):
     env = _subprocess_env(tmp_path / "cache", PATH=str(tmp_path / "empty"), CC="")
-    code = ("import warnings\nwith warnings.catch_warnings(record=True) as w:\n    warnings.simplefilter('always')\n"
-            "    " + _LOAD.replace("; ", "\n    ") + "\n    print(len(w), w[0].message)")  # fmt: skip
+    code = (
+        "import warnings\nwith warnings.catch_warnings(record=True) as w:\n    warnings.simplefilter('always')\n"
+        "    " + _LOAD.replace("; ", "\n    ") + "\n    print(len(w), w[0].message)"
+    )
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     lines = out.stdout.strip().splitlines()
@@ -138,9 +146,11 @@ def test_portable_and_native_builds_agree(tmp_path):
     """SSE2 lanes (SYMROTOR_PORTABLE_KERNEL=1) and -march=native lanes, for batch sizes that
     exercise the lane and the scalar paths. Not bit for bit: the compilers pick sin/cos or
     sincos differently, which moves entries that cancel to zero by ~1e-29 of the largest."""
-    code = ("import sys, numpy as np; from symrotor.kernels.loader import load_kernel; from symrotor.verify import "
-            "_random_params\nnp.save(sys.stdout.buffer, np.concatenate([load_kernel(tier='c').evaluate("
-            "_random_params(n, seed=n)) for n in (1, 3, 4, 9, 64)]))")  # fmt: skip
+    code = (
+        "import sys, numpy as np; from symrotor.kernels.loader import load_kernel; from symrotor.verify import "
+        "_random_params\nnp.save(sys.stdout.buffer, np.concatenate([load_kernel(tier='c').evaluate("
+        "_random_params(n, seed=n)) for n in (1, 3, 4, 9, 64)]))"
+    )
     outs = []
     for flag in ("1", "0"):
         env = _subprocess_env(tmp_path / f"cache{flag}", SYMROTOR_PORTABLE_KERNEL=flag)
@@ -202,11 +212,31 @@ def test_a_c_program_written_from_the_header_alone(tmp_path):
     gen = generated_dir()
     (tmp_path / "drv.c").write_text(C_DRIVER)
     exe = tmp_path / "drv"
-    subprocess.run([compiler(), "-O1", "-std=c99", f"-I{gen}", str(tmp_path / "drv.c"), str(gen / "symrotor_element.c"),
-                    "-o", str(exe), "-lm"], check=True, capture_output=True, timeout=600)  # fmt: skip
+    subprocess.run(
+        [
+            compiler(),
+            "-O1",
+            "-std=c99",
+            f"-I{gen}",
+            str(tmp_path / "drv.c"),
+            str(gen / "symrotor_element.c"),
+            "-o",
+            str(exe),
+            "-lm",
+        ],
+        check=True,
+        capture_output=True,
+        timeout=600,
+    )
     p = _random_params(2, seed=11)
-    proc = subprocess.run([str(exe)], input=" ".join(repr(float(x)) for x in p.ravel()), capture_output=True,
-                          text=True, timeout=60, check=True)  # fmt: skip
+    proc = subprocess.run(
+        [str(exe)],
+        input=" ".join(repr(float(x)) for x in p.ravel()),
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=True,
+    )
     got = np.array(proc.stdout.split(), float).reshape(2, len(OUTPUTS), 10, 10).transpose(0, 1, 3, 2)  # column-major
     want = load_kernel(tier="casadi").evaluate(p)
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max())

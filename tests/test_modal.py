@@ -102,13 +102,26 @@ def test_nelson_mcvaugh_against_stored_ross_numbers(example):
 ROSS_PY = shutil.os.environ.get("ROSS_PYTHON", "")
 
 
-@pytest.mark.skipif(not (ROSS_PY and shutil.os.path.exists(ROSS_PY)),
-                    reason="set ROSS_PYTHON to an interpreter with ross-rotordynamics 3.1.0")  # fmt: skip
+@pytest.mark.skipif(
+    not (ROSS_PY and shutil.os.path.exists(ROSS_PY)),
+    reason="set ROSS_PYTHON to an interpreter with ross-rotordynamics 3.1.0",
+)
 def test_recompute_with_ross(tmp_path):
     out = tmp_path / "ross.json"
-    subprocess.run([ROSS_PY, str(EXAMPLES.parent / "benchmarks" / "ross_reference.py"),
-                    str(EXAMPLES / "ex53_nelson_mcvaugh_uncracked.toml"), "--speeds", "2000", "--out", str(out)],
-                   check=True, capture_output=True, timeout=600)  # fmt: skip
+    subprocess.run(
+        [
+            ROSS_PY,
+            str(EXAMPLES.parent / "benchmarks" / "ross_reference.py"),
+            str(EXAMPLES / "ex53_nelson_mcvaugh_uncracked.toml"),
+            "--speeds",
+            "2000",
+            "--out",
+            str(out),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=600,
+    )
     stored = json.loads((DATA / "ross_nelson_mcvaugh.json").read_text())
     fresh = json.loads(out.read_text())["speeds"][0]["modes"]
     (old,) = [s["modes"] for s in stored["speeds"] if s["speed"] == 2000.0]

@@ -46,10 +46,15 @@ def test_crack_is_placed_in_its_element(example):
 
 
 BAD = {
-    "unknown key": ({"speed": 1, "materials": {"s": {"E": 1e11, "rho": 7800, "nu": 0.3}},
-                     "shaft": [{"length": 1, "outer_diameter": [0.1, 0.1], "material": "s", "n_element": 2}]},
-                    "shaft[0].n_element: unknown key (did you mean 'n_elements'?)"),
-}  # fmt: skip
+    "unknown key": (
+        {
+            "speed": 1,
+            "materials": {"s": {"E": 1e11, "rho": 7800, "nu": 0.3}},
+            "shaft": [{"length": 1, "outer_diameter": [0.1, 0.1], "material": "s", "n_element": 2}],
+        },
+        "shaft[0].n_element: unknown key (did you mean 'n_elements'?)",
+    ),
+}
 
 
 def test_unknown_key_suggests_closest():

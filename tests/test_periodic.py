@@ -37,7 +37,9 @@ def test_periodic_state_equals_long_time_integration(law, unbalance):
     r = rotor(law=law, W=W, unbalance=unbalance)
     st = periodic_state(r, W, tol=1e-6)
     assert st.converged and st.residual < 1e-6
-    res = response(r, [], 15 * 2 * np.pi / W, 2 * np.pi / W / 64, "full", start="static", tol=1e-6)  # zeta 0.13: settled
+    res = response(
+        r, [], 15 * 2 * np.pi / W, 2 * np.pi / W / 64, "full", start="static", tol=1e-6
+    )  # zeta 0.13: settled
     o = orders(res.t, res.series(4, "v"), W, 3, revolutions=5)
     ours = np.abs([st.harmonic(4, "v", k) for k in (1, 2, 3)])
     np.testing.assert_allclose(ours, o.amplitude, rtol=1e-4)
@@ -77,13 +79,27 @@ def test_cli_periodic(tmp_path):
     path = tmp_path / "r.toml"
     path.write_text(dumps(rotor()))
     run = lambda *a: subprocess.run([sys.executable, "-m", "symrotor.cli", *a], capture_output=True, text=True)  # noqa: E731
-    p = run("periodic", str(path), "--speeds", "200:300:3", "--harmonics", "3", "--node", "4", "--json",
-            "--plot", str(tmp_path / "p.png"))  # fmt: skip
+    p = run(
+        "periodic",
+        str(path),
+        "--speeds",
+        "200:300:3",
+        "--harmonics",
+        "3",
+        "--node",
+        "4",
+        "--json",
+        "--plot",
+        str(tmp_path / "p.png"),
+    )
     assert p.returncode == 0, p.stderr
     doc = json.loads(p.stdout)
     assert len(doc["speed"]) == 3 and {o["order"] for o in doc["orders"]} == {1, 2, 3} and all(doc["converged"])
     assert len(doc["stable"]) == len(doc["max_floquet_multiplier"]) == 3
-    for args, key in ((["--speeds", "-100:100:5"], "--speeds"), (["--speeds", "100:200:3", "--harmonics", "0"], "--harmonics"),
-                      (["--speeds", "100:200:3", "--node", "99"], "--node")):  # fmt: skip
+    for args, key in (
+        (["--speeds", "-100:100:5"], "--speeds"),
+        (["--speeds", "100:200:3", "--harmonics", "0"], "--harmonics"),
+        (["--speeds", "100:200:3", "--node", "99"], "--node"),
+    ):
         p = run("periodic", str(path), *args)
         assert p.returncode == 2 and key in p.stderr and len(p.stderr.strip().splitlines()) == 1

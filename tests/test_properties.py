@@ -14,13 +14,18 @@ from symrotor.model import Rotor
 E, NU, RHO = 2.068e11, 0.3, 7833.0
 G = E / (2 * (1 + NU))
 
-element_cases = st.fixed_dictionaries({
-    "length": st.floats(0.01, 0.5),
-    "d1": st.floats(0.02, 0.2), "taper": st.floats(0.4, 1.6),
-    "hollow": st.floats(0.0, 0.8),
-    "xi": st.floats(0.0, 1.0), "depth": st.floats(0.02, 0.5), "angle": st.floats(0.0, 360.0),
-    "eps": st.floats(0.0, 1e-3),
-})  # fmt: skip
+element_cases = st.fixed_dictionaries(
+    {
+        "length": st.floats(0.01, 0.5),
+        "d1": st.floats(0.02, 0.2),
+        "taper": st.floats(0.4, 1.6),
+        "hollow": st.floats(0.0, 0.8),
+        "xi": st.floats(0.0, 1.0),
+        "depth": st.floats(0.02, 0.5),
+        "angle": st.floats(0.0, 360.0),
+        "eps": st.floats(0.0, 1e-3),
+    }
+)
 
 
 def _params(c):
@@ -52,7 +57,9 @@ def test_random_elements_keep_symmetry_definiteness_rigid_modes(cases):
 def test_zero_compliance_is_continuous(c):
     do = (c["d1"], c["d1"] * c["taper"])
     base = element(E, G, RHO, c["length"], do)
-    tiny = element(E, G, RHO, c["length"], do, crack_x=c["xi"] * c["length"], crack_compliance=1e-18, crack_angle=c["angle"])
+    tiny = element(
+        E, G, RHO, c["length"], do, crack_x=c["xi"] * c["length"], crack_compliance=1e-18, crack_angle=c["angle"]
+    )
     assert np.abs(tiny.K - base.K).max() <= 1e-9 * np.abs(base.K).max()
     assert np.abs(tiny.M - base.M).max() <= 1e-9 * np.abs(base.M).max()
 

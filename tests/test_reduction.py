@@ -80,9 +80,29 @@ def test_cli_reports_the_estimate(tmp_path):
     import subprocess
     import sys
 
-    p = subprocess.run([sys.executable, "-m", "symrotor.cli", "response", str(NM), "--force", "step:13:v:1",
-                        "--t-end", "0.01", "--dt", "1e-5", "--method", "reduced", "--tol", "0.02", "--json"],
-                       capture_output=True, text=True, check=True)  # fmt: skip
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "symrotor.cli",
+            "response",
+            str(NM),
+            "--force",
+            "step:13:v:1",
+            "--t-end",
+            "0.01",
+            "--dt",
+            "1e-5",
+            "--method",
+            "reduced",
+            "--tol",
+            "0.02",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     doc = json.loads(p.stdout)
     assert doc["error_estimate"] <= 0.02 and doc["tol"] == 0.02 and doc["static_correction"] is True
     assert doc["watched"] == ["lateral"]

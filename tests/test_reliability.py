@@ -53,16 +53,39 @@ def test_an_output_that_is_the_input_is_refused(rotor, tmp_path, capsys, how):
         target = tmp_path / "hard.png"
         os.link(rotor, target)
     one_error(capsys, main(["modal", str(rotor), "--plot", str(target)]), "is the input file")
-    one_error(capsys, main(["response", str(rotor), "--force", "step:4:v:1", "--t-end", "0.01", "--dt", "1e-3",
-                            "--out", str(target)]), "is the input file")  # fmt: skip
+    one_error(
+        capsys,
+        main(
+            ["response", str(rotor), "--force", "step:4:v:1", "--t-end", "0.01", "--dt", "1e-3", "--out", str(target)]
+        ),
+        "is the input file",
+    )
     assert rotor.read_bytes() == before
 
 
 def test_devices_and_duplicate_outputs_are_refused(rotor, tmp_path, capsys):
     one_error(capsys, main(["modal", str(rotor), "--plot", "/dev/null"]), "not a regular file")
     same = str(tmp_path / "x.csv")
-    one_error(capsys, main(["response", str(rotor), "--force", "step:4:v:1", "--t-end", "0.01", "--dt", "1e-3",
-                            "--out", same, "--plot", same]), "is also the output of --out")  # fmt: skip
+    one_error(
+        capsys,
+        main(
+            [
+                "response",
+                str(rotor),
+                "--force",
+                "step:4:v:1",
+                "--t-end",
+                "0.01",
+                "--dt",
+                "1e-3",
+                "--out",
+                same,
+                "--plot",
+                same,
+            ]
+        ),
+        "is also the output of --out",
+    )
 
 
 def test_a_failed_command_replaces_no_earlier_output(rotor, tmp_path, capsys):
@@ -72,8 +95,13 @@ def test_a_failed_command_replaces_no_earlier_output(rotor, tmp_path, capsys):
     one_error(capsys, main(args + ["--plot", str(tmp_path / "missing" / "p.png")]), "does not exist")
     assert keep.read_text() == "earlier result\n"
     # a failure during the work (after the outputs were checked) leaves it too
-    one_error(capsys, main(args[:-6] + ["--t-end", "0.01", "--dt", "1e-3", "--method", "reduced", "--modes", "0",
-                                        "--out", str(keep)]), "--modes")  # fmt: skip
+    one_error(
+        capsys,
+        main(
+            args[:-6] + ["--t-end", "0.01", "--dt", "1e-3", "--method", "reduced", "--modes", "0", "--out", str(keep)]
+        ),
+        "--modes",
+    )
     assert keep.read_text() == "earlier result\n"
     assert main(args) == 0 and keep.read_text().startswith("t,n1_v")
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".keep.csv.")]
@@ -84,8 +112,23 @@ def test_temporary_files_of_a_killed_run_are_removed(rotor, tmp_path):
     stale.write_text("partial")
     live = tmp_path / f".f.csv.{os.getpid()}.abc.symrotor-part"
     live.write_text("being written")
-    assert main(["response", str(rotor), "--force", "step:4:v:1", "--t-end", "0.01", "--dt", "1e-3",
-                 "--out", str(tmp_path / "f.csv")]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "response",
+                str(rotor),
+                "--force",
+                "step:4:v:1",
+                "--t-end",
+                "0.01",
+                "--dt",
+                "1e-3",
+                "--out",
+                str(tmp_path / "f.csv"),
+            ]
+        )
+        == 0
+    )
     assert not stale.exists() and live.exists()
 
 
@@ -116,24 +159,34 @@ def test_unreadable_file(tmp_path, capsys):
     one_error(capsys, main(["modal", str(p)]), "cannot be read")
 
 
-@pytest.mark.parametrize("text,expected", [
-    ("x = " + "[" * 5000 + "]" * 5000, "nested too deeply"),
-    ("bad\nkey = 1", "TOML syntax error"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "text,expected",
+    [
+        ("x = " + "[" * 5000 + "]" * 5000, "nested too deeply"),
+        ("bad\nkey = 1", "TOML syntax error"),
+    ],
+)
 def test_malformed_toml(tmp_path, capsys, text, expected):
     p = tmp_path / "r.toml"
     p.write_text(text)
     one_error(capsys, main(["modal", str(p)]), expected)
 
 
-@pytest.mark.parametrize("old,new,expected", [
-    ("speed = 400.0", "speed = 1" + "0" * 400, "too large"),
-    ("E = 2.068e11", "E = 1e308", "physical range"),
-    ("rho = 7833.0", "rho = 1e-300", "physical range"),
-    ("length = 1.27", "length = 5e-324", "physical range"),
-    ("n_elements = 6", "n_elements = 100000000", "at most"),
-    ('dofs = ["v", "w"]', 'dofs = ["v", "w"]\n[[disk]]\nnode = 3\nmass = 1e308\nIp = 1.0\nId = 1.0', "physical range"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "old,new,expected",
+    [
+        ("speed = 400.0", "speed = 1" + "0" * 400, "too large"),
+        ("E = 2.068e11", "E = 1e308", "physical range"),
+        ("rho = 7833.0", "rho = 1e-300", "physical range"),
+        ("length = 1.27", "length = 5e-324", "physical range"),
+        ("n_elements = 6", "n_elements = 100000000", "at most"),
+        (
+            'dofs = ["v", "w"]',
+            'dofs = ["v", "w"]\n[[disk]]\nnode = 3\nmass = 1e308\nIp = 1.0\nId = 1.0',
+            "physical range",
+        ),
+    ],
+)
 def test_physically_impossible_numbers(tmp_path, capsys, old, new, expected):
     p = tmp_path / "r.toml"
     p.write_text(EX51.read_text().replace(old, new))
@@ -154,27 +207,51 @@ def test_impossible_models(tmp_path, capsys):
     held.write_text(text.replace('dofs = ["v", "w"]', 'dofs = ["v", "w", "beta", "gamma", "phi"]'))
     one_error(capsys, main(["modal", str(held)]), "every DOF is held")
     one_error(capsys, main(["static", str(EX51), "--force", "1:v:100"]), "held by a support")
-    one_error(capsys, main(["response", str(EX51), "--force", "step:7:v:1", "--t-end", "0.01", "--dt", "1e-3"]),
-              "held by a support")  # fmt: skip
+    one_error(
+        capsys,
+        main(["response", str(EX51), "--force", "step:7:v:1", "--t-end", "0.01", "--dt", "1e-3"]),
+        "held by a support",
+    )
 
 
 def test_resource_bounds(capsys):
     one_error(capsys, main(["campbell", str(EX51), "--speeds", "0:4000:100000000"]), "more than")
-    one_error(capsys, main(["response", str(EX53), "--force", "step:13:v:1", "--t-end", "20", "--dt", "1e-5"]),
-              "at most")  # fmt: skip
-    one_error(capsys, main(["sweep", str(EX51), "--crack-x", "0.1:0.5:2", "--depth", "0.1:0.3:2", "--workers", "0",
-                            "--out", "/tmp/never.parquet"]), "--workers")  # fmt: skip
+    one_error(
+        capsys, main(["response", str(EX53), "--force", "step:13:v:1", "--t-end", "20", "--dt", "1e-5"]), "at most"
+    )
+    one_error(
+        capsys,
+        main(
+            [
+                "sweep",
+                str(EX51),
+                "--crack-x",
+                "0.1:0.5:2",
+                "--depth",
+                "0.1:0.3:2",
+                "--workers",
+                "0",
+                "--out",
+                "/tmp/never.parquet",
+            ]
+        ),
+        "--workers",
+    )
 
 
 def test_command_line_errors_are_one_line(capsys):
     one_error(capsys, main(["modal"]), "the following arguments are required")
     one_error(capsys, main(["nosuchcommand"]), "invalid choice")
-    one_error(capsys, main(["response", str(EX51), "--force", "step:4:v:1", "--t-end", "0.1", "--dt", "-1e-5"]),
-              "--dt: -1e-5: must be > 0")  # fmt: skip
+    one_error(
+        capsys,
+        main(["response", str(EX51), "--force", "step:4:v:1", "--t-end", "0.1", "--dt", "-1e-5"]),
+        "--dt: -1e-5: must be > 0",
+    )
 
 
-@pytest.mark.parametrize("var,value", [("SYMROTOR_KERNEL", "fast"), ("SYMROTOR_BLAS_THREADS", "many"),
-                                       ("SYMROTOR_PORTABLE_KERNEL", "maybe")])  # fmt: skip
+@pytest.mark.parametrize(
+    "var,value", [("SYMROTOR_KERNEL", "fast"), ("SYMROTOR_BLAS_THREADS", "many"), ("SYMROTOR_PORTABLE_KERNEL", "maybe")]
+)
 def test_invalid_environment_values(monkeypatch, capsys, var, value):
     monkeypatch.setenv(var, value)
     one_error(capsys, main(["modal", str(EX51)]), var)
@@ -198,8 +275,12 @@ def test_unstable_rotor_warns_and_stops_before_overflow(tmp_path, capsys):
 
 
 def test_interrupt_exits_130_in_one_line():
-    proc = subprocess.Popen([sys.executable, "-m", "symrotor.cli", "campbell", str(EX53), "--speeds", "0:4000:2000"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "symrotor.cli", "campbell", str(EX53), "--speeds", "0:4000:2000"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     time.sleep(4.0)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
@@ -227,14 +308,25 @@ EDGE = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
     st.sampled_from([0.0, -0.0, 5e-324, 1e-300, 1e308, -1.0, 1e20]),
     st.integers(min_value=-(10**30), max_value=10**30),
-    st.text(max_size=5), st.booleans(), st.lists(st.floats(-10, 10), max_size=3),
-)  # fmt: skip
+    st.text(max_size=5),
+    st.booleans(),
+    st.lists(st.floats(-10, 10), max_size=3),
+)
 
 
 def _mutations():
-    keys = [("speed",), ("materials", "steel", "E"), ("materials", "steel", "rho"), ("materials", "steel", "nu"),
-            ("shaft", 0, "length"), ("shaft", 0, "n_elements"), ("shaft", 0, "outer_diameter"),
-            ("support", 0, "node"), ("support", 1, "dofs"), ("extra",)]  # fmt: skip
+    keys = [
+        ("speed",),
+        ("materials", "steel", "E"),
+        ("materials", "steel", "rho"),
+        ("materials", "steel", "nu"),
+        ("shaft", 0, "length"),
+        ("shaft", 0, "n_elements"),
+        ("shaft", 0, "outer_diameter"),
+        ("support", 0, "node"),
+        ("support", 1, "dofs"),
+        ("extra",),
+    ]
     return st.lists(st.tuples(st.sampled_from(keys), EDGE), min_size=1, max_size=3)
 
 
@@ -244,11 +336,14 @@ def _apply(d: dict, path: tuple, value) -> None:
     d[path[-1]] = value
 
 
-COMMANDS = st.sampled_from([
-    ["modal", "{R}", "--modes", "2", "--json"], ["static", "{R}", "--force", "4:v:1e3", "--json"],
-    ["campbell", "{R}", "--speeds", "0:100:2", "--modes", "2", "--json"],
-    ["response", "{R}", "--force", "step:4:v:1", "--t-end", "0.002", "--dt", "1e-3", "--out", "{D}/o.csv"],
-])  # fmt: skip
+COMMANDS = st.sampled_from(
+    [
+        ["modal", "{R}", "--modes", "2", "--json"],
+        ["static", "{R}", "--force", "4:v:1e3", "--json"],
+        ["campbell", "{R}", "--speeds", "0:100:2", "--modes", "2", "--json"],
+        ["response", "{R}", "--force", "step:4:v:1", "--t-end", "0.002", "--dt", "1e-3", "--out", "{D}/o.csv"],
+    ]
+)
 
 
 # CI runs 60 cases; the benchmark's long profile sets SYMROTOR_FUZZ_EXAMPLES (benchmarks/suite.py).

@@ -89,7 +89,9 @@ def test_rows_carry_the_numbers(results):
     m = results["modal"]
     assert [r["frequency"] for r in m.rows()] == [x.frequency for x in m.modes]
     cb = results["campbell"]
-    assert cb.to_frame().pivot(index="speed", columns="mode", values="frequency").to_numpy() == pytest.approx(cb.frequencies)
+    assert cb.to_frame().pivot(index="speed", columns="mode", values="frequency").to_numpy() == pytest.approx(
+        cb.frequencies
+    )
 
 
 def test_undamped_natural_frequency_is_the_eigenvalue_modulus():

@@ -48,8 +48,18 @@ def test_round_trip_through_the_ross_format():
 def test_cross_coupling_and_speed_tables_map_axes():
     data = tomllib.loads(SAVED.read_text())
     b = data["BearingElement_Bearing 0"]
-    b.update(kxy=[1e5, 2e5], kyx=[-3e5, -4e5], cxx=[10.0, 20.0], kxx=[1e6, 2e6], kyy=[8e5, 9e5], cyy=[1.0, 2.0],
-             cxy=[0.0, 0.0], cyx=[0.0, 0.0], speed=[0.0, 100.0], interpolation="linear")  # fmt: skip
+    b.update(
+        kxy=[1e5, 2e5],
+        kyx=[-3e5, -4e5],
+        cxx=[10.0, 20.0],
+        kxx=[1e6, 2e6],
+        kyy=[8e5, 9e5],
+        cyy=[1.0, 2.0],
+        cxy=[0.0, 0.0],
+        cyx=[0.0, 0.0],
+        speed=[0.0, 100.0],
+        interpolation="linear",
+    )
     for k in ("kzz", "czz", "mxx", "mxy", "myx", "myy", "mzz"):
         b[k] = [0.0, 0.0]
     br = from_ross_data(data, "t").bearing[0]
@@ -58,16 +68,22 @@ def test_cross_coupling_and_speed_tables_map_axes():
     assert again["kxy"] == [1e5, 2e5] and again["kyx"] == [-3e5, -4e5] and again["speed"] == [0.0, 100.0]
 
 
-@pytest.mark.parametrize("edit,key,problem", [
-    (lambda d: d["ShaftElement_Shaft Element 1"].update(n=0), "ShaftElement_Shaft Element 1", "a second layer"),
-    (lambda d: d["ShaftElement_Shaft Element 2"].update(axial_force=1e3), "axial_force", "geometric stiffness"),
-    (lambda d: d["ShaftElement_Shaft Element 2"].update(shear_effects=True, rotary_inertia=False), "Element 2",
-     "no symrotor beam theory"),
-    (lambda d: d["BearingElement_Bearing 0"].update(frequency=[1.0]), "frequency", "whirl frequency"),
-    (lambda d: d["BearingElement_Bearing 0"].update(mxx=[2.0]), "mxx", "mass coefficients"),
-    (lambda d: d.update({"MagneticBearingElement_0": {"n": 1}}), "MagneticBearingElement_0", "cannot be expressed"),
-    (lambda d: d["parameters"].update(alpha=0.1), "parameters.alpha", "proportional"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "edit,key,problem",
+    [
+        (lambda d: d["ShaftElement_Shaft Element 1"].update(n=0), "ShaftElement_Shaft Element 1", "a second layer"),
+        (lambda d: d["ShaftElement_Shaft Element 2"].update(axial_force=1e3), "axial_force", "geometric stiffness"),
+        (
+            lambda d: d["ShaftElement_Shaft Element 2"].update(shear_effects=True, rotary_inertia=False),
+            "Element 2",
+            "no symrotor beam theory",
+        ),
+        (lambda d: d["BearingElement_Bearing 0"].update(frequency=[1.0]), "frequency", "whirl frequency"),
+        (lambda d: d["BearingElement_Bearing 0"].update(mxx=[2.0]), "mxx", "mass coefficients"),
+        (lambda d: d.update({"MagneticBearingElement_0": {"n": 1}}), "MagneticBearingElement_0", "cannot be expressed"),
+        (lambda d: d["parameters"].update(alpha=0.1), "parameters.alpha", "proportional"),
+    ],
+)
 def test_what_symrotor_cannot_express_is_named(edit, key, problem):
     data = tomllib.loads(SAVED.read_text())
     edit(data)
@@ -109,11 +125,18 @@ print(json.dumps({"toml": dumps(from_ross(r)), "ross": lateral_modes(r, 500.0, 8
 """
 
 
-@pytest.mark.skipif(not (ROSS_PY and os.path.exists(ROSS_PY)), reason="set ROSS_PYTHON to an interpreter with ross-rotordynamics 3.1.0")
+@pytest.mark.skipif(
+    not (ROSS_PY and os.path.exists(ROSS_PY)), reason="set ROSS_PYTHON to an interpreter with ross-rotordynamics 3.1.0"
+)
 def test_live_objects_with_ross():
     """from_ross(rs.rotor_example()) and to_ross(N&M) in ROSS's own interpreter."""
-    proc = subprocess.run([ROSS_PY, "-c", LIVE, str(ROOT)], capture_output=True, text=True, timeout=600,
-                          env=os.environ | {"PYTHONPATH": str(ROOT)})  # fmt: skip
+    proc = subprocess.run(
+        [ROSS_PY, "-c", LIVE, str(ROOT)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=os.environ | {"PYTHONPATH": str(ROOT)},
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     got = json.loads(proc.stdout.strip().splitlines()[-1])
     rotor = Rotor.from_dict(tomllib.loads(got["toml"]))

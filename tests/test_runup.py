@@ -19,11 +19,14 @@ U = 1e-4
 
 
 def jeffcott_like(**extra) -> Rotor:
-    d = {"speed": 0.0, "materials": {"steel": {"E": 2.068e11, "rho": 7833.0, "nu": 0.3}},
-         "shaft": [{"length": 1.2, "outer_diameter": [0.04, 0.04], "material": "steel", "n_elements": 6}],
-         "disk": [{"node": 4, "mass": 20.0, "Ip": 0.2, "Id": 0.1, "unbalance": U}],
-         "bearing": [{"node": n, "kyy": 1e8, "kzz": 1e8, "cyy": 200.0, "czz": 200.0} for n in (1, 7)],
-         "support": [{"node": 1, "dofs": ["phi"]}]}  # fmt: skip
+    d = {
+        "speed": 0.0,
+        "materials": {"steel": {"E": 2.068e11, "rho": 7833.0, "nu": 0.3}},
+        "shaft": [{"length": 1.2, "outer_diameter": [0.04, 0.04], "material": "steel", "n_elements": 6}],
+        "disk": [{"node": 4, "mass": 20.0, "Ip": 0.2, "Id": 0.1, "unbalance": U}],
+        "bearing": [{"node": n, "kyy": 1e8, "kzz": 1e8, "cyy": 200.0, "czz": 200.0} for n in (1, 7)],
+        "support": [{"node": 1, "dofs": ["phi"]}],
+    }
     d.update(extra)
     return Rotor.from_dict(d)
 
@@ -126,8 +129,10 @@ def test_cli_tracks_the_orders_of_a_run_up(tmp_path, capsys):
     rotor = tmp_path / "r.toml"
     rotor.write_text(dumps(jeffcott_like()))
     csv, png = tmp_path / "r.csv", tmp_path / "w.png"
-    assert main(["response", str(rotor), "--t-end", "1.0", "--dt", "2e-4", "--speed-profile", "20:440",
-                 "--out", str(csv)]) == 0  # fmt: skip
+    assert (
+        main(["response", str(rotor), "--t-end", "1.0", "--dt", "2e-4", "--speed-profile", "20:440", "--out", str(csv)])
+        == 0
+    )
     capsys.readouterr()
     assert main(["spectrum", str(csv), "--node", "4", "--speed-profile", "20:440", "--plot", str(png), "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)

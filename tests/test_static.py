@@ -25,7 +25,9 @@ def cantilever(n_el: int, crack: dict | None, length=0.9, d=0.04):
     return Rotor.from_dict(d_)
 
 
-@pytest.mark.parametrize("n_el,xc,depth,angle", [(1, 0.35, 0.3, 0.0), (5, 0.35, 0.5, 0.0), (9, 0.2, 0.2, 90.0), (7, 0.61, 0.45, 0.0)])
+@pytest.mark.parametrize(
+    "n_el,xc,depth,angle", [(1, 0.35, 0.3, 0.0), (5, 0.35, 0.5, 0.0), (9, 0.2, 0.2, 90.0), (7, 0.61, 0.45, 0.0)]
+)
 def test_cracked_cantilever_closed_form(n_el, xc, depth, angle):
     L, d, P = 0.9, 0.04, 250.0
     r = cantilever(n_el, {"x": xc, "depth": depth, "angle": angle})
@@ -40,11 +42,13 @@ def test_cracked_cantilever_closed_form(n_el, xc, depth, angle):
 
 
 def test_simply_supported_midspan():
-    r = Rotor.from_dict({
-        "materials": {"steel": {"E": E, "rho": RHO, "nu": NU}},
-        "shaft": [{"length": 1.27, "outer_diameter": [0.1016, 0.1016], "material": "steel", "n_elements": 6}],
-        "support": [{"node": 1, "dofs": ["v", "w"]}, {"node": 7, "dofs": ["v", "w"]}],
-    })  # fmt: skip
+    r = Rotor.from_dict(
+        {
+            "materials": {"steel": {"E": E, "rho": RHO, "nu": NU}},
+            "shaft": [{"length": 1.27, "outer_diameter": [0.1016, 0.1016], "material": "steel", "n_elements": 6}],
+            "support": [{"node": 1, "dofs": ["v", "w"]}, {"node": 7, "dofs": ["v", "w"]}],
+        }
+    )
     u = static(r, [(4, "v", 1000.0)]).displacement
     d, L = 0.1016, 1.27
     I, A = np.pi * d**4 / 64, np.pi * d**2 / 4
@@ -53,29 +57,42 @@ def test_simply_supported_midspan():
 
 
 def test_unheld_rotor_names_the_free_motion():
-    r = Rotor.from_dict({
-        "materials": {"steel": {"E": E, "rho": RHO, "nu": NU}},
-        "shaft": [{"length": 1.0, "outer_diameter": [0.05, 0.05], "material": "steel", "n_elements": 4}],
-        "support": [{"node": 3, "dofs": ["v", "w"]}],
-    })  # fmt: skip
+    r = Rotor.from_dict(
+        {
+            "materials": {"steel": {"E": E, "rho": RHO, "nu": NU}},
+            "shaft": [{"length": 1.0, "outer_diameter": [0.05, 0.05], "material": "steel", "n_elements": 4}],
+            "support": [{"node": 3, "dofs": ["v", "w"]}],
+        }
+    )
     with pytest.raises(FreeMotionError, match="x-v \\(Y\\) plane.*x-w \\(Z\\) plane"):
         static(r, [(5, "v", 1.0)])
     with pytest.raises(FreeMotionError, match="torsion"):
-        static(cantilever(3, None).with_cracks(()).__class__.from_dict({
-            "materials": {"s": {"E": E, "rho": RHO, "nu": NU}},
-            "shaft": [{"length": 1.0, "outer_diameter": [0.05, 0.05], "material": "s", "n_elements": 2}],
-            "support": [{"node": 1, "dofs": ["v", "w", "beta", "gamma"]}],
-        }), [(3, "phi", 1.0)])  # fmt: skip
+        static(
+            cantilever(3, None)
+            .with_cracks(())
+            .__class__.from_dict(
+                {
+                    "materials": {"s": {"E": E, "rho": RHO, "nu": NU}},
+                    "shaft": [{"length": 1.0, "outer_diameter": [0.05, 0.05], "material": "s", "n_elements": 2}],
+                    "support": [{"node": 1, "dofs": ["v", "w", "beta", "gamma"]}],
+                }
+            ),
+            [(3, "phi", 1.0)],
+        )
 
 
 def stepped(crack_x: float, d1=0.05, d2=0.04, a=0.45, L=0.9, depth=0.4) -> Rotor:
-    return Rotor.from_dict({
-        "materials": {"steel": {"E": E, "rho": RHO, "nu": NU}},
-        "shaft": [{"length": a, "outer_diameter": [d1, d1], "material": "steel", "n_elements": 3},
-                  {"length": L - a, "outer_diameter": [d2, d2], "material": "steel", "n_elements": 3}],
-        "support": [{"node": 1, "dofs": ["v", "w", "beta", "gamma", "phi"]}],
-        "crack": [{"x": crack_x, "depth": depth}],
-    })  # fmt: skip
+    return Rotor.from_dict(
+        {
+            "materials": {"steel": {"E": E, "rho": RHO, "nu": NU}},
+            "shaft": [
+                {"length": a, "outer_diameter": [d1, d1], "material": "steel", "n_elements": 3},
+                {"length": L - a, "outer_diameter": [d2, d2], "material": "steel", "n_elements": 3},
+            ],
+            "support": [{"node": 1, "dofs": ["v", "w", "beta", "gamma", "phi"]}],
+            "crack": [{"x": crack_x, "depth": depth}],
+        }
+    )
 
 
 @pytest.mark.parametrize("d1,d2", [(0.05, 0.04), (0.04, 0.05)])
@@ -89,7 +106,9 @@ def test_crack_on_a_shoulder_is_in_the_smaller_section(d1, d2, offset):
     ref = 0.0
     for d, x0, x1 in ((d1, 0.0, a), (d2, a, L)):
         I, A = np.pi * d**4 / 64, np.pi * d**2 / 4
-        ref += P * ((L - x0) ** 3 - (L - x1) ** 3) / (3 * E * I) + P * (x1 - x0) / (float(shear_coefficient(NU, d)) * G * A)
+        ref += P * ((L - x0) ** 3 - (L - x1) ** 3) / (3 * E * I) + P * (x1 - x0) / (
+            float(shear_coefficient(NU, d)) * G * A
+        )
     ref += crack_compliance(depth, min(d1, d2), E, NU) * P * (L - a) ** 2
     assert u[-1, 0] == pytest.approx(ref, rel=1e-9)
 
@@ -98,13 +117,22 @@ def test_crack_through_the_wall_of_a_tube_warns():
     from symrotor.model import discretize
 
     def tube(depth):
-        return Rotor.from_dict({
-            "materials": {"steel": {"E": E, "rho": RHO, "nu": NU}},
-            "shaft": [{"length": 0.9, "outer_diameter": [0.04, 0.04], "inner_diameter": [0.03, 0.03],
-                       "material": "steel", "n_elements": 4}],
-            "support": [{"node": 1, "dofs": ["v", "w", "beta", "gamma", "phi"]}],
-            "crack": [{"x": 0.3, "depth": depth}],
-        })  # fmt: skip
+        return Rotor.from_dict(
+            {
+                "materials": {"steel": {"E": E, "rho": RHO, "nu": NU}},
+                "shaft": [
+                    {
+                        "length": 0.9,
+                        "outer_diameter": [0.04, 0.04],
+                        "inner_diameter": [0.03, 0.03],
+                        "material": "steel",
+                        "n_elements": 4,
+                    }
+                ],
+                "support": [{"node": 1, "dofs": ["v", "w", "beta", "gamma", "phi"]}],
+                "crack": [{"x": 0.3, "depth": depth}],
+            }
+        )
 
     with pytest.warns(UserWarning, match=r"crack\[0\]\.depth: a/D = 0.2 reaches the bore"):
         discretize(tube(0.2))  # a = 8 mm through a 5 mm wall

@@ -33,9 +33,29 @@ def test_sweep_matches_direct_modal_and_survives_a_lost_worker(example, tmp_path
 
 def test_sweep_cli_writes_parquet_and_plot(tmp_path):
     out, png = tmp_path / "s.parquet", tmp_path / "s.png"
-    p = subprocess.run([sys.executable, "-m", "symrotor.cli", "sweep", str(EXAMPLES / "ex52_ss_uncracked.toml"),
-                        "--crack-x", "0.2:0.8:3", "--depth", "0.2:0.4:2", "--modes", "3", "--out", str(out),
-                        "--plot", str(png), "--json"], capture_output=True, text=True, timeout=600)  # fmt: skip
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "symrotor.cli",
+            "sweep",
+            str(EXAMPLES / "ex52_ss_uncracked.toml"),
+            "--crack-x",
+            "0.2:0.8:3",
+            "--depth",
+            "0.2:0.4:2",
+            "--modes",
+            "3",
+            "--out",
+            str(out),
+            "--plot",
+            str(png),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert d["scenarios"] == 6
@@ -78,10 +98,26 @@ def test_sweep_response_features_match_independent_solutions(example):
 
 def test_sweep_cli_force_feature_and_bad_force(tmp_path):
     out, png = tmp_path / "s.parquet", tmp_path / "s.png"
-    base = [sys.executable, "-m", "symrotor.cli", "sweep", str(EXAMPLES / "ex52_ss_uncracked.toml"), "--crack-x",
-            "0.2:0.8:2", "--depth", "0.3:0.3:1", "--modes", "2", "--workers", "1", "--out", str(out)]  # fmt: skip
-    p = subprocess.run([*base, "--force", "step:6:v:1000", "--plot", str(png), "--json"], capture_output=True, text=True,
-                       timeout=600)  # fmt: skip
+    base = [
+        sys.executable,
+        "-m",
+        "symrotor.cli",
+        "sweep",
+        str(EXAMPLES / "ex52_ss_uncracked.toml"),
+        "--crack-x",
+        "0.2:0.8:2",
+        "--depth",
+        "0.3:0.3:1",
+        "--modes",
+        "2",
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+    ]
+    p = subprocess.run(
+        [*base, "--force", "step:6:v:1000", "--plot", str(png), "--json"], capture_output=True, text=True, timeout=600
+    )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert d["feature"]["column"] == "static_n6_v" and d["feature"]["uncracked"] > 0

@@ -53,10 +53,18 @@ def main(out: Path) -> dict:
     ax.grid(alpha=0.3)
     fig.savefig(out / "cracked_cantilever.png", dpi=110, bbox_inches="tight")
     plt.close(fig)
-    rows = [{"quantity": "tip deflection [m]", "symrotor": float(u1[-1]), "unit-load integral": float(closed),
-             "difference [%]": 100 * float(u1[-1] / closed - 1)}]
-    rows += [{"quantity": f"frequency {k + 1} [rad/s]", "uncracked": float(a), "cracked": float(b)}
-             for k, (a, b) in enumerate(zip(f0, f1, strict=True))]
+    rows = [
+        {
+            "quantity": "tip deflection [m]",
+            "symrotor": float(u1[-1]),
+            "unit-load integral": float(closed),
+            "difference [%]": 100 * float(u1[-1] / closed - 1),
+        }
+    ]
+    rows += [
+        {"quantity": f"frequency {k + 1} [rad/s]", "uncracked": float(a), "cracked": float(b)}
+        for k, (a, b) in enumerate(zip(f0, f1, strict=True))
+    ]
     return {"table": rows, "images": ["cracked_cantilever.png"]}
 
 

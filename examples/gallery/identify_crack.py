@@ -24,8 +24,10 @@ def main(out: Path) -> dict:
     res = symrotor.identify(rotor, meas, noise=1e-4, n_starts=2)
     save_figure(identification_figure(rotor, meas, res), out / "identify_crack.png")
     c, u = res.crack, res.uncertainty
-    rows = [{"parameter": "x [m]", "true": truth.x, "estimate": c["x"], "1 sigma": u["x"]},
-            {"parameter": "depth a/D [-]", "true": truth.depth, "estimate": c["depth"], "1 sigma": u["depth"]}]
+    rows = [
+        {"parameter": "x [m]", "true": truth.x, "estimate": c["x"], "1 sigma": u["x"]},
+        {"parameter": "depth a/D [-]", "true": truth.depth, "estimate": c["depth"], "1 sigma": u["depth"]},
+    ]
     return {"table": rows, "images": ["identify_crack.png"]}
 
 

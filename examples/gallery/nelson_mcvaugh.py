@@ -22,9 +22,18 @@ def main(out: Path) -> dict:
     cb.plot(out / "nm_campbell.png", title="Nelson-McVaugh rotor: Campbell diagram")
     ub = unbalance_response(rotor, np.linspace(200.0, 6000.0, 300), nodes=[5, 11])
     ub.plot(out / "nm_bode.png", title="Nelson-McVaugh rotor: unbalance response")
-    rows = [{"node": p.node, "dof": p.dof, "peak speed [rad/s]": p.speed, "amplitude [m]": p.amplitude,
-             "amplification factor": p.amplification_factor, "separation margin [%]": p.separation_margin}
-            for p in ub.peaks if p.node == 5]  # fmt: skip
+    rows = [
+        {
+            "node": p.node,
+            "dof": p.dof,
+            "peak speed [rad/s]": p.speed,
+            "amplitude [m]": p.amplitude,
+            "amplification factor": p.amplification_factor,
+            "separation margin [%]": p.separation_margin,
+        }
+        for p in ub.peaks
+        if p.node == 5
+    ]
     return {"table": rows, "images": ["nm_campbell.png", "nm_bode.png"]}
 
 

@@ -24,8 +24,10 @@ def main(out: Path) -> dict:
     d, L = rotor.shaft[0].outer_diameter[0], rotor.length
     ei, rho_a = mat.E * np.pi * d**4 / 64, mat.rho * np.pi * d**2 / 4
     bending = [m.frequency for m in res.modes if m.whirl != "torsional"][0::2][:3]
-    rows = [{"mode": n, "symrotor [rad/s]": f, "Euler-Bernoulli [rad/s]": (n * np.pi / L) ** 2 * np.sqrt(ei / rho_a)}
-            for n, f in enumerate(bending, 1)]
+    rows = [
+        {"mode": n, "symrotor [rad/s]": f, "Euler-Bernoulli [rad/s]": (n * np.pi / L) ** 2 * np.sqrt(ei / rho_a)}
+        for n, f in enumerate(bending, 1)
+    ]
     res.plot(out / "uniform_shaft.png", n=4, title="Uniform simply supported shaft: mode shapes")
     return {"table": rows, "images": ["uniform_shaft.png"]}
 

@@ -30,21 +30,34 @@ class CampbellResult(Plottable):
         return {
             "speeds": self.speeds.tolist(),
             "modes": [
-                {"frequency": self.frequencies[:, j].tolist(), "log_dec": self.log_dec[:, j].tolist(),
-                 "whirl": [w[j] for w in self.whirl]}
+                {
+                    "frequency": self.frequencies[:, j].tolist(),
+                    "log_dec": self.log_dec[:, j].tolist(),
+                    "whirl": [w[j] for w in self.whirl],
+                }
                 for j in range(self.frequencies.shape[1])
             ],
             "critical_speeds": self.critical,
-        }  # fmt: skip
+        }
 
     def rows(self) -> list[dict]:
-        return [{"speed": float(s), "mode": j + 1, "frequency": float(self.frequencies[i, j]),
-                 "log_dec": float(self.log_dec[i, j]), "whirl": self.whirl[i][j]}
-                for i, s in enumerate(self.speeds) for j in range(self.frequencies.shape[1])]  # fmt: skip
+        return [
+            {
+                "speed": float(s),
+                "mode": j + 1,
+                "frequency": float(self.frequencies[i, j]),
+                "log_dec": float(self.log_dec[i, j]),
+                "whirl": self.whirl[i][j],
+            }
+            for i, s in enumerate(self.speeds)
+            for j in range(self.frequencies.shape[1])
+        ]
 
     def _summary(self) -> str:
-        return (f"{len(self.speeds)} speeds {self.speeds[0]:g}..{self.speeds[-1]:g} rad/s, "
-                f"{self.frequencies.shape[1]} modes, {len(self.critical)} critical speeds")  # fmt: skip
+        return (
+            f"{len(self.speeds)} speeds {self.speeds[0]:g}..{self.speeds[-1]:g} rad/s, "
+            f"{self.frequencies.shape[1]} modes, {len(self.critical)} critical speeds"
+        )
 
     def figure(self, title: str = "Campbell diagram", orders: tuple[int, ...] = (1, 2), unit: str = "rad/s"):
         """Branches coloured by log dec, the order lines kX; axes in `unit` (rad/s or rpm)."""

@@ -39,8 +39,9 @@ def _branch_frequency(rotor: Rotor, speed: float, near: float, whirl: str, n_mod
 
 
 @limited_blas
-def critical_speeds(rotor: Rotor, slope: float = 1.0, max_speed: float | None = None, n_modes: int = 8,
-                    samples: int = 41) -> list[CriticalSpeed]:  # fmt: skip
+def critical_speeds(
+    rotor: Rotor, slope: float = 1.0, max_speed: float | None = None, n_modes: int = 8, samples: int = 41
+) -> list[CriticalSpeed]:
     """Forward and backward critical speeds: spin speeds where a lateral whirl frequency
     equals `slope` x the spin speed.
 
@@ -85,15 +86,20 @@ def critical_speeds(rotor: Rotor, slope: float = 1.0, max_speed: float | None = 
 
             a, b = speeds[k], speeds[k + 1]
             ha, hb = h(a), h(b)
-            s = brentq(h, a, b, xtol=1e-10 * max(top, 1.0), rtol=1e-12) if ha * hb < 0 else a - g[k] * (b - a) / (g[k + 1] - g[k])
+            s = (
+                brentq(h, a, b, xtol=1e-10 * max(top, 1.0), rtol=1e-12)
+                if ha * hb < 0
+                else a - g[k] * (b - a) / (g[k + 1] - g[k])
+            )
             out.append(CriticalSpeed(float(s), wk, j + 1, float(slope * s)))
     return sorted(out, key=lambda c: c.speed)
 
 
 def isotropic_bearings(rotor: Rotor, k: float) -> Rotor:
     """The rotor with every bearing replaced by an undamped isotropic spring k [N/m]."""
-    bearings = tuple(replace(b, kyy=k, kzz=k, kyz=0.0, kzy=0.0, cyy=0.0, czz=0.0, cyz=0.0, czy=0.0, speeds=())
-                     for b in rotor.bearing)  # fmt: skip
+    bearings = tuple(
+        replace(b, kyy=k, kzz=k, kyz=0.0, kzy=0.0, cyy=0.0, czz=0.0, cyz=0.0, czy=0.0, speeds=()) for b in rotor.bearing
+    )
     return replace(rotor, bearing=bearings)
 
 

@@ -32,8 +32,13 @@ STABLE_MARGIN = 1e-6  # |mu| <= 1 + this counts as stable (an undamped mode sits
 MAX_STEPS = 4096
 
 
-def stage_system(tv: TimeVarying, t0: float, h: float, e: np.ndarray | None = None,
-                 force: Callable[[float], np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+def stage_system(
+    tv: TimeVarying,
+    t0: float,
+    h: float,
+    e: np.ndarray | None = None,
+    force: Callable[[float], np.ndarray] | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One Gauss-Legendre step of P x' = Q x + r on [t0, t0 + h], x = [e; e'], P = diag(I, M),
     Q = [[0, I], [-K, -Cs]], r = [0; F]: (big, [Q1; Q2], [r1; r2]) with the stage slopes
     k = big^-1 ([Q1; Q2] x + [r1; r2]) and x+ = x + h/2 (k1 + k2). `e`: the displacements the
@@ -51,8 +56,13 @@ def stage_system(tv: TimeVarying, t0: float, h: float, e: np.ndarray | None = No
     return stage_matrix(P1, Q1, P2, Q2, h), np.vstack([Q1, Q2]), np.concatenate([r1, r2])
 
 
-def affine_step(tv: TimeVarying, t0: float, h: float, e: np.ndarray | None = None,
-                force: Callable[[float], np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+def affine_step(
+    tv: TimeVarying,
+    t0: float,
+    h: float,
+    e: np.ndarray | None = None,
+    force: Callable[[float], np.ndarray] | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """The step as an affine map x+ = S x + s."""
     big, Q, r = stage_system(tv, t0, h, e, force)
     m = len(r) // 2
@@ -94,8 +104,12 @@ def floquet(rotor: Rotor, speed: float) -> FloquetResult:
     tv = time_varying(rotor, speed)
     if tv.state_dependent:
         bad = next(c for c in rotor.crack if c.model in ("switch", "moment"))
-        raise InputError(rotor.source, "crack.model", f"{bad.model!r} breathes with the response: the system is "
-                         "nonlinear and has no Floquet multipliers; use 'cosine' or 'open', or symrotor periodic")  # fmt: skip
+        raise InputError(
+            rotor.source,
+            "crack.model",
+            f"{bad.model!r} breathes with the response: the system is "
+            "nonlinear and has no Floquet multipliers; use 'cosine' or 'open', or symrotor periodic",
+        )
     steps, prev, mu = 32, None, None
     while steps <= MAX_STEPS:
         mu = np.linalg.eigvals(monodromy(tv, steps))
@@ -103,7 +117,9 @@ def floquet(rotor: Rotor, speed: float) -> FloquetResult:
         if prev is not None and abs(top - prev) <= MULTIPLIER_TOL * max(top, 1.0):
             return FloquetResult(float(speed), mu, steps, abs(top - prev))
         prev, steps = top, 2 * steps
-    raise InputError("speeds", f"{speed:g}", f"the Floquet multipliers did not settle with {MAX_STEPS} steps per period")
+    raise InputError(
+        "speeds", f"{speed:g}", f"the Floquet multipliers did not settle with {MAX_STEPS} steps per period"
+    )
 
 
 @dataclass(frozen=True, repr=False)
@@ -117,8 +133,11 @@ class StabilityChart(Plottable):
         return self.max_multiplier <= 1.0 + STABLE_MARGIN
 
     def as_dict(self) -> dict:
-        out = {"speed": self.speeds.tolist(), "max_floquet_multiplier": self.max_multiplier.tolist(),
-               "stable": self.stable.tolist()}  # fmt: skip
+        out = {
+            "speed": self.speeds.tolist(),
+            "max_floquet_multiplier": self.max_multiplier.tolist(),
+            "stable": self.stable.tolist(),
+        }
         if self.depths is not None:
             out["depth"] = self.depths.tolist()
         return out
@@ -126,9 +145,16 @@ class StabilityChart(Plottable):
     def rows(self) -> list[dict]:
         mu = np.atleast_2d(self.max_multiplier)
         depths = [None] if self.depths is None else list(self.depths)
-        return [{"speed": float(s), "depth": None if d is None else float(d), "max_floquet_multiplier": float(mu[i, j]),
-                 "stable": bool(mu[i, j] <= 1.0 + STABLE_MARGIN)}
-                for i, d in enumerate(depths) for j, s in enumerate(self.speeds)]  # fmt: skip
+        return [
+            {
+                "speed": float(s),
+                "depth": None if d is None else float(d),
+                "max_floquet_multiplier": float(mu[i, j]),
+                "stable": bool(mu[i, j] <= 1.0 + STABLE_MARGIN),
+            }
+            for i, d in enumerate(depths)
+            for j, s in enumerate(self.speeds)
+        ]
 
     def _summary(self) -> str:
         return f"{len(self.speeds)} speeds, {int(np.sum(~self.stable))} unstable points"
@@ -140,15 +166,20 @@ class StabilityChart(Plottable):
 
 
 @limited_blas
-def stability(rotor: Rotor, speeds: np.ndarray, depths: np.ndarray | None = None, progress: bool = False) -> StabilityChart:
+def stability(
+    rotor: Rotor, speeds: np.ndarray, depths: np.ndarray | None = None, progress: bool = False
+) -> StabilityChart:
     """Largest Floquet multiplier over `speeds` [rad/s], and over the first crack's `depths`."""
     from tqdm import tqdm
 
     speeds = np.asarray(speeds, dtype=float)
     if depths is not None and not rotor.crack:
         raise InputError("depths", "", "the rotor has no crack to vary")
-    rotors = [rotor] if depths is None else [rotor.with_cracks((replace(rotor.crack[0], depth=float(d)),)
-                                                               + rotor.crack[1:]) for d in depths]  # fmt: skip
+    rotors = (
+        [rotor]
+        if depths is None
+        else [rotor.with_cracks((replace(rotor.crack[0], depth=float(d)),) + rotor.crack[1:]) for d in depths]
+    )
     bar = tqdm(total=len(rotors) * len(speeds), desc="floquet", unit="speed", disable=not progress, leave=False)
     rows = []
     for r in rotors:
@@ -159,4 +190,6 @@ def stability(rotor: Rotor, speeds: np.ndarray, depths: np.ndarray | None = None
         rows.append(row)
     bar.close()
     mm = np.array(rows)
-    return StabilityChart(speeds, None if depths is None else np.asarray(depths, float), mm[0] if depths is None else mm)
+    return StabilityChart(
+        speeds, None if depths is None else np.asarray(depths, float), mm[0] if depths is None else mm
+    )

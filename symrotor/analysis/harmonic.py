@@ -42,8 +42,11 @@ def solve_harmonic(system: System, speed: float, freq: float, force: np.ndarray)
     try:
         x = spla.splu(Z).solve(np.ascontiguousarray(force[system.free], dtype=complex))
     except RuntimeError:  # exactly singular: a resonance of an undamped model, or a free rigid motion
-        raise InputError("freqs", f"{freq:g}", f"the dynamic stiffness is singular at {freq:g} rad/s "
-                         "(an undamped resonance or a free rigid-body motion)") from None  # fmt: skip
+        raise InputError(
+            "freqs",
+            f"{freq:g}",
+            f"the dynamic stiffness is singular at {freq:g} rad/s (an undamped resonance or a free rigid-body motion)",
+        ) from None
     return system.expand(x)
 
 
@@ -76,11 +79,19 @@ class Peak(Result):
     separation_margin: float | None  # % of the operating speed; None at zero operating speed
 
     def as_dict(self) -> dict:
-        return {"node": self.node, "dof": self.dof, "speed": self.speed, "amplitude": self.amplitude,
-                "amplification_factor": self.amplification_factor, "separation_margin": self.separation_margin}  # fmt: skip
+        return {
+            "node": self.node,
+            "dof": self.dof,
+            "speed": self.speed,
+            "amplitude": self.amplitude,
+            "amplification_factor": self.amplification_factor,
+            "separation_margin": self.separation_margin,
+        }
 
 
-def find_peaks(speeds: np.ndarray, amp: np.ndarray, operating: float) -> list[tuple[float, float, float | None, float | None]]:
+def find_peaks(
+    speeds: np.ndarray, amp: np.ndarray, operating: float
+) -> list[tuple[float, float, float | None, float | None]]:
     """(speed, amplitude, amplification factor, separation margin %) of each interior maximum.
 
     The peak is refined by a parabola through the three samples around it; the half-power
@@ -144,16 +155,38 @@ class UnbalanceResult(Plottable):
         return out
 
     def as_dict(self) -> dict:
-        resp = [{"node": n, "dof": d, "amplitude": self.amplitude(n, d).tolist(),
-                 "phase_deg": self.phase_deg(n, d).tolist()} for n in self.nodes for d in LATERAL]  # fmt: skip
+        resp = [
+            {
+                "node": n,
+                "dof": d,
+                "amplitude": self.amplitude(n, d).tolist(),
+                "phase_deg": self.phase_deg(n, d).tolist(),
+            }
+            for n in self.nodes
+            for d in LATERAL
+        ]
         major = [{"node": n, "major_semi_axis": self.major_axis(n).tolist()} for n in self.nodes]
-        return {"speed": self.speeds.tolist(), "response": resp, "orbit": major,
-                "peaks": [p.as_dict() for p in self.peaks], "operating_speed": self.operating_speed}  # fmt: skip
+        return {
+            "speed": self.speeds.tolist(),
+            "response": resp,
+            "orbit": major,
+            "peaks": [p.as_dict() for p in self.peaks],
+            "operating_speed": self.operating_speed,
+        }
 
     def rows(self) -> list[dict]:
-        return [{"speed": float(s), "node": n, "dof": d, "amplitude": float(self.amplitude(n, d)[i]),
-                 "phase_deg": float(self.phase_deg(n, d)[i])}
-                for n in self.nodes for d in LATERAL for i, s in enumerate(self.speeds)]  # fmt: skip
+        return [
+            {
+                "speed": float(s),
+                "node": n,
+                "dof": d,
+                "amplitude": float(self.amplitude(n, d)[i]),
+                "phase_deg": float(self.phase_deg(n, d)[i]),
+            }
+            for n in self.nodes
+            for d in LATERAL
+            for i, s in enumerate(self.speeds)
+        ]
 
     def _summary(self) -> str:
         return f"{len(self.speeds)} speeds {self.speeds[0]:g}..{self.speeds[-1]:g} rad/s, nodes {self.nodes}"
@@ -222,19 +255,35 @@ class FRFResult(Plottable):
     error_estimate: float | None = None  # reduced: max relative difference to full order at check frequencies
 
     def as_dict(self) -> dict:
-        return {"speed": self.speed, "input": {"node": self.input[0], "dof": self.input[1]},
-                "output": {"node": self.output[0], "dof": self.output[1]}, "method": self.method,
-                "freq": self.freqs.tolist(), "magnitude": np.abs(self.H).tolist(),
-                "phase_deg": np.rad2deg(np.angle(self.H)).tolist(), "modes_kept": self.modes_kept,
-                "error_estimate": self.error_estimate}  # fmt: skip
+        return {
+            "speed": self.speed,
+            "input": {"node": self.input[0], "dof": self.input[1]},
+            "output": {"node": self.output[0], "dof": self.output[1]},
+            "method": self.method,
+            "freq": self.freqs.tolist(),
+            "magnitude": np.abs(self.H).tolist(),
+            "phase_deg": np.rad2deg(np.angle(self.H)).tolist(),
+            "modes_kept": self.modes_kept,
+            "error_estimate": self.error_estimate,
+        }
 
     def rows(self) -> list[dict]:
-        return [{"freq": float(w), "magnitude": float(abs(h)), "phase_deg": float(np.degrees(np.angle(h))),
-                 "real": float(h.real), "imag": float(h.imag)} for w, h in zip(self.freqs, self.H, strict=True)]  # fmt: skip
+        return [
+            {
+                "freq": float(w),
+                "magnitude": float(abs(h)),
+                "phase_deg": float(np.degrees(np.angle(h))),
+                "real": float(h.real),
+                "imag": float(h.imag),
+            }
+            for w, h in zip(self.freqs, self.H, strict=True)
+        ]
 
     def _summary(self) -> str:
-        return (f"{self.method}, n{self.input[0]}_{self.input[1]} -> n{self.output[0]}_{self.output[1]}, "
-                f"{len(self.freqs)} frequencies at {self.speed:g} rad/s")  # fmt: skip
+        return (
+            f"{self.method}, n{self.input[0]}_{self.input[1]} -> n{self.output[0]}_{self.output[1]}, "
+            f"{len(self.freqs)} frequencies at {self.speed:g} rad/s"
+        )
 
     def figure(self, title: str = "Frequency response", unit: str = "rad/s"):
         from symrotor.plots import frf_figure
@@ -256,8 +305,9 @@ def _modal_terms(eig, system: System, i_in: int, i_out: int, keep) -> tuple[np.n
     return ro * li, eig.lam[keep]
 
 
-def _frf_modal(eig, system: System, freqs: np.ndarray, i_in: int, i_out: int, keep: np.ndarray,
-               static_full: complex) -> np.ndarray:  # fmt: skip
+def _frf_modal(
+    eig, system: System, freqs: np.ndarray, i_in: int, i_out: int, keep: np.ndarray, static_full: complex
+) -> np.ndarray:
     """Sum over the kept modes of R_out L_in / (i w - lambda), plus the truncated modes' static part
     (residual flexibility: full static receptance minus the kept modes' static part)."""
     c, lam = _modal_terms(eig, system, i_in, i_out, keep)
@@ -266,8 +316,15 @@ def _frf_modal(eig, system: System, freqs: np.ndarray, i_in: int, i_out: int, ke
 
 
 @limited_blas
-def frf(rotor: Rotor, inp: tuple[int, str], out: tuple[int, str], freqs: np.ndarray, speed: float | None = None,
-        method: str = "full", tol: float = 0.01) -> FRFResult:  # fmt: skip
+def frf(
+    rotor: Rotor,
+    inp: tuple[int, str],
+    out: tuple[int, str],
+    freqs: np.ndarray,
+    speed: float | None = None,
+    method: str = "full",
+    tol: float = 0.01,
+) -> FRFResult:
     """Receptance H(w) = X_out / F_in between two DOFs.
 
     Parameters

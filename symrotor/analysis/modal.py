@@ -47,8 +47,13 @@ class Mode(Result):
         return self.frequency / np.sqrt(max(1.0 - self.damping_ratio**2, 1e-300))
 
     def as_dict(self) -> dict:
-        return {"frequency": self.frequency, "natural_frequency": self.natural_frequency,
-                "damping_ratio": self.damping_ratio, "log_dec": self.log_dec, "whirl": self.whirl}  # fmt: skip
+        return {
+            "frequency": self.frequency,
+            "natural_frequency": self.natural_frequency,
+            "damping_ratio": self.damping_ratio,
+            "log_dec": self.log_dec,
+            "whirl": self.whirl,
+        }
 
     def _summary(self) -> str:
         return f"{self.frequency:.6g} rad/s, zeta {self.damping_ratio:.3g}, {self.whirl}"
@@ -69,8 +74,11 @@ class ModalResult(Plottable):
         return f"speed={self.speed:g} rad/s, {len(self.modes)} modes: [{f}{more}] rad/s"
 
     def as_dict(self) -> dict:
-        return {"speed": self.speed, "modes": [m.as_dict() for m in self.modes],
-                "rigid_body_modes": self.rigid_body_modes}  # fmt: skip
+        return {
+            "speed": self.speed,
+            "modes": [m.as_dict() for m in self.modes],
+            "rigid_body_modes": self.rigid_body_modes,
+        }
 
     def rows(self) -> list[dict]:
         return [{"mode": i, **m.as_dict()} for i, m in enumerate(self.modes, 1)]
@@ -189,7 +197,9 @@ def modes_from_eigen(system: System, eig: Eigen, n_modes: int | None = None) -> 
         shape = system.expand(eig.R[nf:, i])
         wd = float(lam.imag)
         re = 0.0 if abs(lam.real) < 1e-11 * abs(lam) else float(lam.real)  # round-off of undamped modes
-        out.append(Mode(wd, -re / abs(lam) + 0.0, -2 * np.pi * re / wd + 0.0, whirl(shape, M_diag), shape))  # + 0.0: no -0
+        out.append(
+            Mode(wd, -re / abs(lam) + 0.0, -2 * np.pi * re / wd + 0.0, whirl(shape, M_diag), shape)
+        )  # + 0.0: no -0
     return out
 
 

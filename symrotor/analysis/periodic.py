@@ -168,8 +168,9 @@ def _solve(tv: TimeVarying, forcing: Forcing, steps: int, n: int, n_nodes: int) 
         states = _orbit(tv, forcing, x0, steps, None)
     residual = float(np.linalg.norm(states[-1] - states[0]) / max(np.linalg.norm(states[0]), 1e-300))
     converged = converged and residual <= 1e-6
-    return PeriodicState(float(tv.speed), states[:-1, :n], tv.system.free, n_nodes, np.linalg.eigvals(Phi), steps,
-                         converged, residual)  # fmt: skip
+    return PeriodicState(
+        float(tv.speed), states[:-1, :n], tv.system.free, n_nodes, np.linalg.eigvals(Phi), steps, converged, residual
+    )
 
 
 @dataclass(frozen=True, repr=False)
@@ -184,20 +185,41 @@ class PeriodicSweep(Plottable):
         for k in range(1, self.n_orders + 1):
             for dof in ("v", "w"):
                 z = np.array([s.harmonic(self.node, dof, k) for s in self.states])
-                orders.append({"order": k, "node": self.node, "dof": dof, "amplitude": np.abs(z).tolist(),
-                               "phase_deg": np.degrees(np.angle(z)).tolist()})  # fmt: skip
-        return {"speed": self.speeds.tolist(), "orders": orders,
-                "stable": [bool(s.max_multiplier <= 1 + 1e-6) for s in self.states],
-                "max_floquet_multiplier": [s.max_multiplier for s in self.states],
-                "converged": [s.converged for s in self.states], "residual": [s.residual for s in self.states]}  # fmt: skip
+                orders.append(
+                    {
+                        "order": k,
+                        "node": self.node,
+                        "dof": dof,
+                        "amplitude": np.abs(z).tolist(),
+                        "phase_deg": np.degrees(np.angle(z)).tolist(),
+                    }
+                )
+        return {
+            "speed": self.speeds.tolist(),
+            "orders": orders,
+            "stable": [bool(s.max_multiplier <= 1 + 1e-6) for s in self.states],
+            "max_floquet_multiplier": [s.max_multiplier for s in self.states],
+            "converged": [s.converged for s in self.states],
+            "residual": [s.residual for s in self.states],
+        }
 
     def amplitude(self, order: int, dof: str = "v") -> np.ndarray:
         return np.abs([s.harmonic(self.node, dof, order) for s in self.states])
 
     def rows(self) -> list[dict]:
-        return [{"speed": float(s.speed), "order": k, "dof": d, "amplitude": float(abs(s.harmonic(self.node, d, k))),
-                 "phase_deg": float(np.degrees(np.angle(s.harmonic(self.node, d, k)))), "stable": bool(s.max_multiplier <= 1 + 1e-6)}
-                for s in self.states for k in range(1, self.n_orders + 1) for d in ("v", "w")]  # fmt: skip
+        return [
+            {
+                "speed": float(s.speed),
+                "order": k,
+                "dof": d,
+                "amplitude": float(abs(s.harmonic(self.node, d, k))),
+                "phase_deg": float(np.degrees(np.angle(s.harmonic(self.node, d, k)))),
+                "stable": bool(s.max_multiplier <= 1 + 1e-6),
+            }
+            for s in self.states
+            for k in range(1, self.n_orders + 1)
+            for d in ("v", "w")
+        ]
 
     def _summary(self) -> str:
         return f"{len(self.speeds)} speeds {self.speeds[0]:g}..{self.speeds[-1]:g} rad/s, orders 1..{self.n_orders} at node {self.node}"
@@ -215,9 +237,13 @@ def periodic(rotor: Rotor, speeds: np.ndarray, node: int, n_orders: int = 3, pro
 
     speeds = np.asarray(speeds, dtype=float)
     if np.any(speeds <= 0):
-        raise InputError("speeds", f"{speeds.min():g}", "periodic steady states need spin speeds > 0 (no zero crossing)")
+        raise InputError(
+            "speeds", f"{speeds.min():g}", "periodic steady states need spin speeds > 0 (no zero crossing)"
+        )
     if n_orders < 1:
         raise InputError("harmonics", str(n_orders), "must be >= 1")
-    states = [periodic_state(rotor, float(w), steps=max(64, 8 * n_orders), n_orders=n_orders)
-              for w in tqdm(speeds, desc="periodic", unit="speed", disable=not progress, leave=False)]  # fmt: skip
+    states = [
+        periodic_state(rotor, float(w), steps=max(64, 8 * n_orders), n_orders=n_orders)
+        for w in tqdm(speeds, desc="periodic", unit="speed", disable=not progress, leave=False)
+    ]
     return PeriodicSweep(speeds, states, node, n_orders)

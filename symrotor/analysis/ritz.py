@@ -82,7 +82,9 @@ class RitzBasis:
         mats = tuple(system.reduced(k) for k in ("M", "C", "G", "K"))
         M, C, G, K = mats
         Ks = ((K + K.T) / 2).tocsc()
-        s = 1e-6 * abs(Ks.diagonal()).max() / max(abs(M.diagonal()).max(), 1e-300)  # tiny shift: K_s may be singular (free torsion)
+        s = (
+            1e-6 * abs(Ks.diagonal()).max() / max(abs(M.diagonal()).max(), 1e-300)
+        )  # tiny shift: K_s may be singular (free torsion)
         lu = spla.splu((Ks + s * M).tocsc())
         V0 = _symmetric_modes(Ks, M.tocsc(), n_modes + 6, s)
         Q = _orthonormal(np.hstack([V0, lu.solve(np.asarray(G @ V0)), lu.solve(np.asarray(C @ V0))]))

@@ -28,9 +28,16 @@ class Orders(Result):
     residual: float  # rms of what the orders leave, relative to the rms of the signal about its mean
 
     def as_dict(self) -> dict:
-        return {"speed": self.speed, "mean": self.mean, "revolutions": self.revolutions, "residual": self.residual,
-                "orders": [{"order": k, "amplitude": float(a), "phase_deg": float(p)}
-                           for k, a, p in zip(self.orders, self.amplitude, self.phase_deg, strict=True)]}  # fmt: skip
+        return {
+            "speed": self.speed,
+            "mean": self.mean,
+            "revolutions": self.revolutions,
+            "residual": self.residual,
+            "orders": [
+                {"order": k, "amplitude": float(a), "phase_deg": float(p)}
+                for k, a, p in zip(self.orders, self.amplitude, self.phase_deg, strict=True)
+            ],
+        }
 
     def rows(self) -> list[dict]:
         return self.as_dict()["orders"]
@@ -49,14 +56,17 @@ def orders(t: np.ndarray, x: np.ndarray, speed: float, n_orders: int = 3, revolu
     period = 2 * np.pi / speed
     whole = int(np.floor((t[-1] - t[0]) / period + 1e-9))
     if whole < 1:
-        raise InputError("speed", f"{speed:g}", f"the record ({t[-1] - t[0]:.3g} s) is shorter than one revolution "
-                         f"({period:.3g} s)")  # fmt: skip
+        raise InputError(
+            "speed", f"{speed:g}", f"the record ({t[-1] - t[0]:.3g} s) is shorter than one revolution ({period:.3g} s)"
+        )
     n_rev = min(whole, 50) if revolutions is None else min(int(revolutions), whole)
     dt = float(t[1] - t[0])
     keep = t > t[-1] - n_rev * period + 0.5 * dt  # one end only: both ends would count a sample twice
     tt, xx = t[keep], x[keep]
     if len(tt) < 4 * n_orders + 2:
-        raise InputError("speed", f"{speed:g}", f"{len(tt)} samples per {n_rev} revolutions cannot resolve order {n_orders}")
+        raise InputError(
+            "speed", f"{speed:g}", f"{len(tt)} samples per {n_rev} revolutions cannot resolve order {n_orders}"
+        )
     ks = np.arange(1, n_orders + 1)
     cols = [np.ones_like(tt)] + [f(k * speed * tt) for k in ks for f in (np.cos, np.sin)]
     A = np.column_stack(cols)
@@ -94,13 +104,25 @@ class OrderTrack(Plottable):
     unit: str = "m"
 
     def as_dict(self) -> dict:
-        return {"speed": self.speed.tolist(), "time": self.time.tolist(), "revolutions_per_window": self.revolutions,
-                "orders": [{"order": k, "amplitude": self.amplitude[:, j].tolist(),
-                            "phase_deg": self.phase_deg[:, j].tolist()} for j, k in enumerate(self.orders)]}  # fmt: skip
+        return {
+            "speed": self.speed.tolist(),
+            "time": self.time.tolist(),
+            "revolutions_per_window": self.revolutions,
+            "orders": [
+                {"order": k, "amplitude": self.amplitude[:, j].tolist(), "phase_deg": self.phase_deg[:, j].tolist()}
+                for j, k in enumerate(self.orders)
+            ],
+        }
 
     def rows(self) -> list[dict]:
-        return [{"speed": float(s), "time": float(t), **{f"{k}X": float(self.amplitude[i, j]) for j, k in enumerate(self.orders)}}
-                for i, (s, t) in enumerate(zip(self.speed, self.time, strict=True))]  # fmt: skip
+        return [
+            {
+                "speed": float(s),
+                "time": float(t),
+                **{f"{k}X": float(self.amplitude[i, j]) for j, k in enumerate(self.orders)},
+            }
+            for i, (s, t) in enumerate(zip(self.speed, self.time, strict=True))
+        ]
 
     def _summary(self) -> str:
         return f"{len(self.speed)} windows {self.speed[0]:.4g}..{self.speed[-1]:.4g} rad/s, orders {list(self.orders)}"
@@ -111,8 +133,9 @@ class OrderTrack(Plottable):
         return order_track_figure(self, title)
 
 
-def order_track(t: np.ndarray, x: np.ndarray, profile, n_orders: int = 3, revolutions: int = 4,
-                unit: str = "m") -> OrderTrack:  # fmt: skip
+def order_track(
+    t: np.ndarray, x: np.ndarray, profile, n_orders: int = 3, revolutions: int = 4, unit: str = "m"
+) -> OrderTrack:
     """Orders 1..n_orders of x(t) through a speed profile (`SpeedProfile`: run-up or
     coast-down), and each window's spectrum for the waterfall.
 
@@ -124,13 +147,20 @@ def order_track(t: np.ndarray, x: np.ndarray, profile, n_orders: int = 3, revolu
     t, x = np.asarray(t, float), np.asarray(x, float)
     phi = profile.angle(t)
     if np.any(profile.speed(t) <= 0):
-        raise InputError("speed_profile", f"{profile.w0:g}:{profile.w1:g}", "order tracking needs a spin speed > 0 "
-                         "throughout the record")  # fmt: skip
+        raise InputError(
+            "speed_profile",
+            f"{profile.w0:g}:{profile.w1:g}",
+            "order tracking needs a spin speed > 0 throughout the record",
+        )
     turns = phi / (2 * np.pi)
     n_win = int(np.floor((turns[-1] - turns[0]) / revolutions + 1e-9))
     if n_win < 1:
-        raise InputError("speed_profile", f"{profile.w0:g}:{profile.w1:g}", f"the record turns the shaft "
-                         f"{turns[-1] - turns[0]:.3g} times, fewer than one window of {revolutions} revolutions")  # fmt: skip
+        raise InputError(
+            "speed_profile",
+            f"{profile.w0:g}:{profile.w1:g}",
+            f"the record turns the shaft "
+            f"{turns[-1] - turns[0]:.3g} times, fewer than one window of {revolutions} revolutions",
+        )
     ks = np.arange(1, n_orders + 1)
     speeds, times, amps, phases, spectra = [], [], [], [], []
     length = None
@@ -138,8 +168,11 @@ def order_track(t: np.ndarray, x: np.ndarray, profile, n_orders: int = 3, revolu
         lo, hi = turns[0] + j * revolutions, turns[0] + (j + 1) * revolutions
         keep = (turns >= lo) & (turns < hi)
         if keep.sum() < 8 * n_orders + 4:
-            raise InputError("speed_profile", f"{profile.w0:g}:{profile.w1:g}", f"{int(keep.sum())} samples in a window "
-                             f"of {revolutions} revolutions cannot resolve order {n_orders}")  # fmt: skip
+            raise InputError(
+                "speed_profile",
+                f"{profile.w0:g}:{profile.w1:g}",
+                f"{int(keep.sum())} samples in a window of {revolutions} revolutions cannot resolve order {n_orders}",
+            )
         tt, pp, xx = t[keep], phi[keep], x[keep]
         c = 0.5 * (pp[0] + pp[-1])
         s = (pp - c) / max(pp[-1] - pp[0], 1e-300)
@@ -157,5 +190,14 @@ def order_track(t: np.ndarray, x: np.ndarray, profile, n_orders: int = 3, revolu
         spectra.append(xx)
     freqs, _ = spectrum(t[:length], spectra[0][:length])
     spec = np.array([spectrum(t[:length], s[:length])[1] for s in spectra])
-    return OrderTrack(np.array(speeds), np.array(times), tuple(int(k) for k in ks), np.array(amps), np.array(phases),
-                      int(revolutions), freqs, spec, unit)  # fmt: skip
+    return OrderTrack(
+        np.array(speeds),
+        np.array(times),
+        tuple(int(k) for k in ks),
+        np.array(amps),
+        np.array(phases),
+        int(revolutions),
+        freqs,
+        spec,
+        unit,
+    )

@@ -1,6 +1,6 @@
 """State-space form of the paper (Eqs 19-20): A q' + B q = f, q = [e'; e].
 
-    A = [[0, M], [M, Cs]],  B = [[-M, 0], [0, K]],  Cs = W G + C,  f = [0; Q].
+A = [[0, M], [M, Cs]],  B = [[-M, 0], [0, K]],  Cs = W G + C,  f = [0; Q].
 """
 
 from __future__ import annotations

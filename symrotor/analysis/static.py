@@ -62,9 +62,10 @@ def check_held(system: System) -> None:
     free = free_motions(system)
     if free:
         raise FreeMotionError(
-            "the rotor is not held against " + " and ".join(free)
-            + "; add [[support]] or [[bearing]] entries (e.g. dofs = [\"phi\"] for torsion)"
-        )  # fmt: skip
+            "the rotor is not held against "
+            + " and ".join(free)
+            + '; add [[support]] or [[bearing]] entries (e.g. dofs = ["phi"] for torsion)'
+        )
 
 
 @dataclass(frozen=True, repr=False)
@@ -72,13 +73,18 @@ class StaticResult(Result):
     displacement: np.ndarray  # (n_nodes, 5): [v, w, beta, gamma, phi] per node [m, rad]
 
     def as_dict(self) -> dict:
-        rows = [[i + 1, DOF_NAMES[d], float(self.displacement[i, d])]
-                for i in range(self.displacement.shape[0]) for d in range(NDN)]  # fmt: skip
+        rows = [
+            [i + 1, DOF_NAMES[d], float(self.displacement[i, d])]
+            for i in range(self.displacement.shape[0])
+            for d in range(NDN)
+        ]
         return {"displacement": rows}
 
     def rows(self) -> list[dict]:
-        return [{"node": i + 1, **{d: float(self.displacement[i, k]) for k, d in enumerate(DOF_NAMES)}}
-                for i in range(self.displacement.shape[0])]  # fmt: skip
+        return [
+            {"node": i + 1, **{d: float(self.displacement[i, k]) for k, d in enumerate(DOF_NAMES)}}
+            for i in range(self.displacement.shape[0])
+        ]
 
     def _summary(self) -> str:
         k = int(np.argmax(np.abs(self.displacement[:, :2]).max(axis=1)))
@@ -94,8 +100,8 @@ def static_dofs(system: System, force: np.ndarray) -> np.ndarray:
     the reference). Raises FreeMotionError for any other free rigid-body motion."""
     free = free_motions(system)
     mask = np.ones(len(system.free), bool)
-    if free == [TORSION] and abs(force[dof_position("phi")::NDN].sum()) <= 1e-12 * max(np.abs(force).max(), 1e-300):
-        mask[np.flatnonzero(dof_mask(system, 'phi'))[0]] = False
+    if free == [TORSION] and abs(force[dof_position("phi") :: NDN].sum()) <= 1e-12 * max(np.abs(force).max(), 1e-300):
+        mask[np.flatnonzero(dof_mask(system, "phi"))[0]] = False
         return mask
     check_held(system)
     return mask

@@ -13,8 +13,15 @@ import sys
 from symrotor.cli.common import Parser, UsageError, check_environment, option_name, printable
 from symrotor.model.errors import InputError
 
-GROUPS = ("analysis_cmds", "frequency_cmds", "transient_cmds", "diagnostics_cmds", "detect_cmds", "convert_cmds",
-          "tools_cmds")
+GROUPS = (
+    "analysis_cmds",
+    "frequency_cmds",
+    "transient_cmds",
+    "diagnostics_cmds",
+    "detect_cmds",
+    "convert_cmds",
+    "tools_cmds",
+)
 
 
 def build_parser() -> Parser:

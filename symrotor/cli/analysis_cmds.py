@@ -38,10 +38,14 @@ def cmd_modal(args) -> int:
         return 0
     u, f = args.units, unit_factor(args)
     print(f"speed {speed / f:g} {u}; {res.rigid_body_modes} rigid-body eigenvalues left out")
-    print(f"{'mode':>4} {f'freq [{u}]':>14} {'freq [Hz]':>11} {f'undamped [{u}]':>15} {'zeta':>10} {'log dec':>10}  whirl")
+    print(
+        f"{'mode':>4} {f'freq [{u}]':>14} {'freq [Hz]':>11} {f'undamped [{u}]':>15} {'zeta':>10} {'log dec':>10}  whirl"
+    )
     for i, m in enumerate(res.modes, 1):
-        print(f"{i:4d} {m.frequency / f:14.4f} {m.frequency / 2 / np.pi:11.4f} {m.natural_frequency / f:15.4f} "
-              f"{m.damping_ratio:10.5f} {m.log_dec:10.5f}  {m.whirl}")  # fmt: skip
+        print(
+            f"{i:4d} {m.frequency / f:14.4f} {m.frequency / 2 / np.pi:11.4f} {m.natural_frequency / f:15.4f} "
+            f"{m.damping_ratio:10.5f} {m.log_dec:10.5f}  {m.whirl}"
+        )
     return 0
 
 
@@ -84,8 +88,11 @@ def cmd_static(args) -> int:
 
 
 def register(sub) -> None:
-    m = sub.add_parser("modal", help="damped modes at a speed",
-                       epilog="example: symrotor modal examples/ex53_nelson_mcvaugh_cracked.toml --modes 6 --json")
+    m = sub.add_parser(
+        "modal",
+        help="damped modes at a speed",
+        epilog="example: symrotor modal examples/ex53_nelson_mcvaugh_cracked.toml --modes 6 --json",
+    )
     m.add_argument("rotor", help="rotor TOML file")
     m.add_argument("--speed", help="spin speed [--units] (default: the file's speed)")
     add_units(m)
@@ -95,8 +102,11 @@ def register(sub) -> None:
     m.add_argument("--json", action="store_true", help="print one JSON document")
     m.set_defaults(func=cmd_modal)
 
-    c = sub.add_parser("campbell", help="Campbell diagram over a speed range",
-                       epilog="example: symrotor campbell ROTOR.toml --speeds 0:4000:41 --plot campbell.png")
+    c = sub.add_parser(
+        "campbell",
+        help="Campbell diagram over a speed range",
+        epilog="example: symrotor campbell ROTOR.toml --speeds 0:4000:41 --plot campbell.png",
+    )
     c.add_argument("rotor", help="rotor TOML file")
     c.add_argument("--speeds", required=True, help="START:STOP:N [--units], at most 2000 speeds")
     add_units(c)
@@ -105,8 +115,11 @@ def register(sub) -> None:
     c.add_argument("--json", action="store_true", help="print one JSON document")
     c.set_defaults(func=cmd_campbell)
 
-    s = sub.add_parser("static", help="static deflection under point loads and the rotor's weight",
-                       epilog="example: symrotor static examples/ex51_uniform_ss.toml --force 4:v:1000")
+    s = sub.add_parser(
+        "static",
+        help="static deflection under point loads and the rotor's weight",
+        epilog="example: symrotor static examples/ex51_uniform_ss.toml --force 4:v:1000",
+    )
     s.add_argument("rotor", help="rotor TOML file")
     s.add_argument("--force", action="append", help="NODE:DOF:AMP [N or N m] (repeatable; optional with gravity)")
     s.add_argument("--json", action="store_true", help="print one JSON document")

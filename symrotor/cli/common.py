@@ -18,10 +18,25 @@ from symrotor.model.errors import InputError
 
 # library parameter -> command-line option, for error messages
 OPTION_OF = {
-    "t_end": "--t-end", "dt": "--dt", "method": "--method", "loads": "--force", "n_modes": "--modes",
-    "tol": "--tol", "watch": "--watch", "scheduler": "--scheduler", "speeds": "--speeds", "nodes": "--nodes", "slope": "--slope",
-    "max_speed": "--max-speed", "input": "--input", "output": "--output", "speed": "--speed", "freqs": "--freqs", "out": "--out", "plot": "--plot",
-}  # fmt: skip
+    "t_end": "--t-end",
+    "dt": "--dt",
+    "method": "--method",
+    "loads": "--force",
+    "n_modes": "--modes",
+    "tol": "--tol",
+    "watch": "--watch",
+    "scheduler": "--scheduler",
+    "speeds": "--speeds",
+    "nodes": "--nodes",
+    "slope": "--slope",
+    "max_speed": "--max-speed",
+    "input": "--input",
+    "output": "--output",
+    "speed": "--speed",
+    "freqs": "--freqs",
+    "out": "--out",
+    "plot": "--plot",
+}
 
 MAX_SPEEDS = 10_000  # speeds (or frequencies) in one range option
 
@@ -102,14 +117,19 @@ def load(path: str):
 
 UNIT_FACTORS = {"rad/s": 1.0, "rpm": np.pi / 30}  # rad/s per unit (rpm: rev/min for speeds, cycles/min for frequencies)
 # keys of the JSON documents whose numbers are speeds or frequencies [rad/s]
-SPEED_KEYS = frozenset({"speed", "speeds", "frequency", "frequencies", "natural_frequency", "freq",
-                        "operating_speed", "whirl_frequency"})  # fmt: skip
+SPEED_KEYS = frozenset(
+    {"speed", "speeds", "frequency", "frequencies", "natural_frequency", "freq", "operating_speed", "whirl_frequency"}
+)
 
 
 def add_units(parser) -> None:
-    parser.add_argument("--units", choices=tuple(UNIT_FACTORS), default="rad/s",
-                        help="unit of every speed and frequency in the options and the output (default rad/s; "
-                             "rpm: rev/min, and cycles/min for frequencies)")  # fmt: skip
+    parser.add_argument(
+        "--units",
+        choices=tuple(UNIT_FACTORS),
+        default="rad/s",
+        help="unit of every speed and frequency in the options and the output (default rad/s; "
+        "rpm: rev/min, and cycles/min for frequencies)",
+    )
 
 
 def unit_factor(args) -> float:

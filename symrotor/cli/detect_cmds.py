@@ -17,7 +17,9 @@ def cmd_sensitivity(args) -> int:
         return _response_sensitivity(args, rotor, speed)
     for opt in ("t_end", "dt", "out", "plot"):
         if getattr(args, opt):
-            raise InputError(f"--{opt.replace('_', '-')}", str(getattr(args, opt)), "goes with --force (time-response sensitivities)")
+            raise InputError(
+                f"--{opt.replace('_', '-')}", str(getattr(args, opt)), "goes with --force (time-response sensitivities)"
+            )
     if args.shapes:
         from symrotor.detect.shape_sensitivity import shape_sensitivity
 
@@ -31,8 +33,10 @@ def cmd_sensitivity(args) -> int:
     if args.json:
         emit(res.as_dict())
         return 0
-    print(f"{'freq [rad/s]':>13} {'whirl':>9} {'d/dx [1/s/m]':>14} {'d/ddepth [1/s]':>15} {'d/dangle [1/s/deg]':>19}"
-          + (f" {'|d shape/dx|':>13} {'|d shape/ddepth|':>17}" if args.shapes else ""))  # fmt: skip
+    print(
+        f"{'freq [rad/s]':>13} {'whirl':>9} {'d/dx [1/s/m]':>14} {'d/ddepth [1/s]':>15} {'d/dangle [1/s/deg]':>19}"
+        + (f" {'|d shape/dx|':>13} {'|d shape/ddepth|':>17}" if args.shapes else "")
+    )
     for k, (f, w, d) in enumerate(zip(res.frequencies, res.whirl, res.derivative, strict=True)):
         tail = ""
         if args.shapes:
@@ -55,8 +59,12 @@ def _response_sensitivity(args, rotor, speed: float) -> int:
             raise InputError("--t-end" if args.t_end is None else "--dt", "", "needed with --force")
         t = sample_times(parse_float(args.t_end, "--t-end", positive=True), parse_float(args.dt, "--dt", positive=True))
         if is_time_varying(rotor):
-            raise InputError(args.rotor, "crack", "time-response sensitivities need the time-invariant model "
-                             "(an open crack in the inertial frame, no eccentricity)")  # fmt: skip
+            raise InputError(
+                args.rotor,
+                "crack",
+                "time-response sensitivities need the time-invariant model "
+                "(an open crack in the inertial frame, no eccentricity)",
+            )
         res = response_sensitivity(rotor, loads, t, speed)
         if args.out:
             with open(out.path("--out"), "w") as f:
@@ -71,11 +79,23 @@ def _response_sensitivity(args, rotor, speed: float) -> int:
     peaks = {p: float(np.abs(dy[:, j]).max()) for j, p in enumerate(("x", "depth", "angle"))}
     channel = channel_name(ld.node, ld.dof)
     if args.json:
-        emit({"loads": [x.label() for x in loads], "speed": speed, "n_samples": len(t), "channel": channel,
-              "peak": float(np.abs(y).max()), "peak_derivative": peaks, "out": args.out})  # fmt: skip
+        emit(
+            {
+                "loads": [x.label() for x in loads],
+                "speed": speed,
+                "n_samples": len(t),
+                "channel": channel,
+                "peak": float(np.abs(y).max()),
+                "peak_derivative": peaks,
+                "out": args.out,
+            }
+        )
     else:
-        print(f"{channel}: peak {np.abs(y).max():.4g}; peak derivative per m {peaks['x']:.4g}, "
-              f"per unit a/D {peaks['depth']:.4g}, per deg {peaks['angle']:.4g}" + (f"; wrote {args.out}" if args.out else ""))  # fmt: skip
+        print(
+            f"{channel}: peak {np.abs(y).max():.4g}; peak derivative per m {peaks['x']:.4g}, "
+            f"per unit a/D {peaks['depth']:.4g}, per deg {peaks['angle']:.4g}"
+            + (f"; wrote {args.out}" if args.out else "")
+        )
     return 0
 
 
@@ -104,8 +124,10 @@ def cmd_identify(args) -> int:
     else:
         c, u = res.crack, res.uncertainty
         angle = "angle not observable" if c["angle"] is None else f"angle {c['angle']:.2f} +- {u['angle']:.2f} deg"
-        print(f"crack at x = {c['x']:.4f} +- {u['x']:.4f} m, depth a/D = {c['depth']:.4f} +- {u['depth']:.4f}, {angle}; "
-              f"residual {res.residual:.2e} (uncracked {res.uncracked_residual:.2e}); identifiable: {res.identifiable}")  # fmt: skip
+        print(
+            f"crack at x = {c['x']:.4f} +- {u['x']:.4f} m, depth a/D = {c['depth']:.4f} +- {u['depth']:.4f}, {angle}; "
+            f"residual {res.residual:.2e} (uncracked {res.uncracked_residual:.2e}); identifiable: {res.identifiable}"
+        )
     return 0
 
 
@@ -128,7 +150,9 @@ def cmd_sweep(args) -> int:
         if np.any(xs <= 0) or np.any(xs >= rotor.length):
             raise InputError("--crack-x", args.crack_x, f"positions must lie inside the shaft (0, {rotor.length:g}) m")
         if np.any(ds <= 0) or np.any(ds > MAX_DEPTH):
-            raise InputError("--depth", args.depth, f"depths a/D must lie in (0, {MAX_DEPTH}] (the compliance law's range)")
+            raise InputError(
+                "--depth", args.depth, f"depths a/D must lie in (0, {MAX_DEPTH}] (the compliance law's range)"
+            )
         if len(xs) * len(ds) > 100_000:
             raise InputError("--crack-x", args.crack_x, f"{len(xs) * len(ds)} scenarios; at most 100000 per sweep")
         if not 1 <= args.workers <= 64:
@@ -141,29 +165,45 @@ def cmd_sweep(args) -> int:
 
             load_ = parse_load(args.force, rotor)
             if load_.kind == "impulse":
-                raise InputError("--force", args.force, "a sweep's response feature needs a step (static) or harmonic load")
+                raise InputError(
+                    "--force", args.force, "a sweep's response feature needs a step (static) or harmonic load"
+                )
             if dof_index(load_.node, load_.dof) not in set(assemble_system(rotor.with_cracks(())).free.tolist()):
                 raise InputError("--force", args.force, f"node {load_.node} {load_.dof} is held by a support")
-        res = sweep(rotor, xs, ds, speed, args.modes or 6, args.scheduler, args.workers, progress=not args.json, load=load_)
+        res = sweep(
+            rotor, xs, ds, speed, args.modes or 6, args.scheduler, args.workers, progress=not args.json, load=load_
+        )
         parquet_to(out.path("--out"), res.table())
         if args.plot:
             save_plot(out, "--plot", contour_figure(res))
         out.commit()
-    summary = {"out": args.out, "scenarios": len(res.x), "seconds": res.seconds, "compute_seconds": res.compute_seconds,
-               "workers": res.workers, "scenarios_per_second": res.throughput, "baseline": res.baseline.tolist()}  # fmt: skip
+    summary = {
+        "out": args.out,
+        "scenarios": len(res.x),
+        "seconds": res.seconds,
+        "compute_seconds": res.compute_seconds,
+        "workers": res.workers,
+        "scenarios_per_second": res.throughput,
+        "baseline": res.baseline.tolist(),
+    }
     if res.feature is not None:
         summary["feature"] = {"column": res.feature_name, "uncracked": res.feature_baseline}
     if args.json:
         emit(summary)
     else:
-        print(f"{len(res.x)} scenarios on {res.workers} workers in {res.seconds:.1f} s ({res.throughput:.1f} per second "
-              f"once the workers were up); wrote {args.out}")  # fmt: skip
+        print(
+            f"{len(res.x)} scenarios on {res.workers} workers in {res.seconds:.1f} s ({res.throughput:.1f} per second "
+            f"once the workers were up); wrote {args.out}"
+        )
     return 0
 
 
 def register(sub) -> None:
-    se = sub.add_parser("sensitivity", help="d(frequency, mode shape or time response)/d(crack x, depth, angle), exact",
-                        epilog="example: symrotor sensitivity examples/ex53_nelson_mcvaugh_cracked.toml --modes 4")
+    se = sub.add_parser(
+        "sensitivity",
+        help="d(frequency, mode shape or time response)/d(crack x, depth, angle), exact",
+        epilog="example: symrotor sensitivity examples/ex53_nelson_mcvaugh_cracked.toml --modes 4",
+    )
     se.add_argument("rotor", help="rotor TOML file with a [[crack]]")
     se.add_argument("--speed", help="spin speed [rad/s] (default: the file's)")
     se.add_argument("--modes", type=int, default=None, help="modes (conjugate pairs)")
@@ -176,29 +216,44 @@ def register(sub) -> None:
     se.add_argument("--json", action="store_true", help="print one JSON document")
     se.set_defaults(func=cmd_sensitivity)
 
-    ide = sub.add_parser("identify", help="estimate a crack from measured frequencies or a measured response (IPOPT)",
-                         epilog="example: symrotor identify ROTOR.toml --measured freqs.json --json")
+    ide = sub.add_parser(
+        "identify",
+        help="estimate a crack from measured frequencies or a measured response (IPOPT)",
+        epilog="example: symrotor identify ROTOR.toml --measured freqs.json --json",
+    )
     ide.add_argument("rotor", help="the uncracked rotor")
-    ide.add_argument("--measured", required=True,
-                     help='frequencies: JSON/TOML {"frequencies": [{"speed": W, "values": [...]}]}; or a response CSV')
+    ide.add_argument(
+        "--measured",
+        required=True,
+        help='frequencies: JSON/TOML {"frequencies": [{"speed": W, "values": [...]}]}; or a response CSV',
+    )
     ide.add_argument("--force", action="append", help="the loads that produced a measured response (as for response)")
-    ide.add_argument("--noise", default="1e-4",
-                     help="relative uncertainty of a measured frequency, or of a response sample against its RMS")
+    ide.add_argument(
+        "--noise",
+        default="1e-4",
+        help="relative uncertainty of a measured frequency, or of a response sample against its RMS",
+    )
     ide.add_argument("--plot", help="PNG: measurement against the identified and the uncracked model")
     ide.add_argument("--starts", type=int, default=4, help="IPOPT starts spread along the shaft (1..64)")
     ide.add_argument("--json", action="store_true", help="print one JSON document")
     ide.set_defaults(func=cmd_identify)
 
-    sw = sub.add_parser("sweep", help="frequencies over a grid of crack positions and depths (Dask)",
-                        epilog="example: symrotor sweep ROTOR.toml --crack-x 0.1:0.9:9 --depth 0.1:0.5:5 --out s.parquet")
+    sw = sub.add_parser(
+        "sweep",
+        help="frequencies over a grid of crack positions and depths (Dask)",
+        epilog="example: symrotor sweep ROTOR.toml --crack-x 0.1:0.9:9 --depth 0.1:0.5:5 --out s.parquet",
+    )
     sw.add_argument("rotor", help="the uncracked rotor")
     sw.add_argument("--crack-x", required=True, help="START:STOP:N [m]")
     sw.add_argument("--depth", required=True, help="START:STOP:N (a/D, at most 0.5)")
     sw.add_argument("--speed", help="spin speed [rad/s] (default: the file's)")
     sw.add_argument("--modes", type=int, default=None, help="frequencies per scenario (default 6)")
     sw.add_argument("--scheduler", help="address of a running distributed scheduler (default: a local cluster)")
-    sw.add_argument("--force", help="step|harmonic:NODE:DOF:AMP[:FREQ]: also the static deflection or the "
-                    "steady-state amplitude at that DOF (column static_n{node}_{dof} or amp_n{node}_{dof})")
+    sw.add_argument(
+        "--force",
+        help="step|harmonic:NODE:DOF:AMP[:FREQ]: also the static deflection or the "
+        "steady-state amplitude at that DOF (column static_n{node}_{dof} or amp_n{node}_{dof})",
+    )
     sw.add_argument("--workers", type=int, default=2, help="local cluster size (1..64)")
     sw.add_argument("--out", required=True, help="FILE.parquet")
     sw.add_argument("--plot", help="contour PNG of the first frequency's change")

@@ -37,8 +37,11 @@ def positive_speeds(args, max_n: int) -> np.ndarray:
     """--speeds START:STOP:N [--units] for a periodic analysis (period 2 pi / W): every speed > 0, in rad/s."""
     speeds = speed_range(args, "--speeds", max_n=max_n)
     if np.any(speeds <= 0):
-        raise InputError("--speeds", args.speeds, "spin speeds must be > 0 (the period is 2 pi / W): the range may not reach "
-                         "or cross zero")  # fmt: skip
+        raise InputError(
+            "--speeds",
+            args.speeds,
+            "spin speeds must be > 0 (the period is 2 pi / W): the range may not reach or cross zero",
+        )
     return speeds
 
 
@@ -62,7 +65,9 @@ def cmd_stability(args) -> int:
         return 0
     if depths is None:
         for w, mu in zip(chart.speeds, chart.max_multiplier, strict=True):
-            print(f"{w / unit_factor(args):10.2f} {args.units}  max |mu| {mu:.8f}  {'stable' if mu <= 1 + 1e-6 else 'UNSTABLE'}")
+            print(
+                f"{w / unit_factor(args):10.2f} {args.units}  max |mu| {mu:.8f}  {'stable' if mu <= 1 + 1e-6 else 'UNSTABLE'}"
+            )
     else:
         print(f"{int(np.sum(~chart.stable))} of {chart.stable.size} speed-depth points unstable")
     return 0
@@ -95,7 +100,9 @@ def cmd_periodic(args) -> int:
     for i, w in enumerate(sweep.speeds):
         amps = "  ".join(f"{k}X {sweep.amplitude(k)[i]:.4e}" for k in range(1, sweep.n_orders + 1))
         flag = "" if doc["converged"][i] else "  NOT CONVERGED"
-        print(f"{w / unit_factor(args):10.2f} {args.units}  {amps}  max|mu| {doc['max_floquet_multiplier'][i]:.6f}{flag}")
+        print(
+            f"{w / unit_factor(args):10.2f} {args.units}  {amps}  max|mu| {doc['max_floquet_multiplier'][i]:.6f}{flag}"
+        )
     return 0
 
 
@@ -131,8 +138,13 @@ def cmd_spectrum(args) -> int:
             f, a = spectrum(t, x)
             from symrotor.spec import DOF_UNITS
 
-            save_plot(out, "--plot", spectrum_figure(f, a, speed, res, f"{title_name(args.response)}: n{args.node}_{args.dof}",
-                                                     DOF_UNITS[args.dof]))  # fmt: skip
+            save_plot(
+                out,
+                "--plot",
+                spectrum_figure(
+                    f, a, speed, res, f"{title_name(args.response)}: n{args.node}_{args.dof}", DOF_UNITS[args.dof]
+                ),
+            )
         out.commit()
     if args.json:
         emit({"node": args.node, "dof": args.dof, **res.as_dict()})
@@ -182,21 +194,32 @@ def cmd_orbit(args) -> int:
         if args.plot:
             from symrotor.plots import orbit_figure
 
-            save_plot(out, "--plot", orbit_figure(v, w, marks, f"{title_name(args.response)}: orbit at node {args.node}"))
+            save_plot(
+                out, "--plot", orbit_figure(v, w, marks, f"{title_name(args.response)}: orbit at node {args.node}")
+            )
         out.commit()
-    doc = {"node": args.node, "v_range": [float(v.min()), float(v.max())], "w_range": [float(w.min()), float(w.max())],
-           "marks": int(len(marks))}  # fmt: skip
+    doc = {
+        "node": args.node,
+        "v_range": [float(v.min()), float(v.max())],
+        "w_range": [float(w.min()), float(w.max())],
+        "marks": int(len(marks)),
+    }
     if args.json:
         emit(doc)
     else:
-        print(f"node {args.node}: v in [{doc['v_range'][0]:.4e}, {doc['v_range'][1]:.4e}] m, "
-              f"w in [{doc['w_range'][0]:.4e}, {doc['w_range'][1]:.4e}] m")  # fmt: skip
+        print(
+            f"node {args.node}: v in [{doc['v_range'][0]:.4e}, {doc['v_range'][1]:.4e}] m, "
+            f"w in [{doc['w_range'][0]:.4e}, {doc['w_range'][1]:.4e}] m"
+        )
     return 0
 
 
 def register(sub) -> None:
-    s = sub.add_parser("stability", help="Floquet stability of the periodic rotor (rotating crack, eccentricity)",
-                       epilog="example: symrotor stability ROTOR.toml --speeds 100:2000:40 --plot chart.png")
+    s = sub.add_parser(
+        "stability",
+        help="Floquet stability of the periodic rotor (rotating crack, eccentricity)",
+        epilog="example: symrotor stability ROTOR.toml --speeds 100:2000:40 --plot chart.png",
+    )
     s.add_argument("rotor", help="rotor TOML file")
     s.add_argument("--speeds", required=True, help="START:STOP:N [--units], > 0")
     add_units(s)
@@ -205,8 +228,11 @@ def register(sub) -> None:
     s.add_argument("--json", action="store_true", help="print one JSON document")
     s.set_defaults(func=cmd_stability)
 
-    h = sub.add_parser("periodic", help="periodic steady states under weight and unbalance (1X, 2X, 3X), with stability",
-                       epilog="example: symrotor periodic ROTOR.toml --speeds 200:400:41 --harmonics 3 --node 4 --plot p.png")
+    h = sub.add_parser(
+        "periodic",
+        help="periodic steady states under weight and unbalance (1X, 2X, 3X), with stability",
+        epilog="example: symrotor periodic ROTOR.toml --speeds 200:400:41 --harmonics 3 --node 4 --plot p.png",
+    )
     h.add_argument("rotor", help="rotor TOML file (gravity, unbalance, breathing or turning cracks)")
     h.add_argument("--speeds", required=True, help="START:STOP:N [--units], > 0")
     add_units(h)
@@ -216,23 +242,32 @@ def register(sub) -> None:
     h.add_argument("--json", action="store_true", help="print one JSON document")
     h.set_defaults(func=cmd_periodic)
 
-    p = sub.add_parser("spectrum", help="1X, 2X, 3X amplitude and phase of a response, and its spectrum",
-                       epilog="example: symrotor spectrum r.csv --node 13 --dof v --speed 1000 --plot s.png")
+    p = sub.add_parser(
+        "spectrum",
+        help="1X, 2X, 3X amplitude and phase of a response, and its spectrum",
+        epilog="example: symrotor spectrum r.csv --node 13 --dof v --speed 1000 --plot s.png",
+    )
     p.add_argument("response", help="response CSV (symrotor response --out)")
     p.add_argument("--node", type=int, required=True, help="node")
     p.add_argument("--dof", default="v", choices=["v", "w", "beta", "gamma", "phi"], help="DOF (default v)")
     speed = p.add_mutually_exclusive_group(required=True)
     speed.add_argument("--speed", help="spin speed [rad/s] of the record")
-    speed.add_argument("--speed-profile", help="W0:W1 [rad/s]: a run-up or coast-down record (response "
-                       "--speed-profile): orders tracked window by window, and a waterfall plot")  # fmt: skip
+    speed.add_argument(
+        "--speed-profile",
+        help="W0:W1 [rad/s]: a run-up or coast-down record (response "
+        "--speed-profile): orders tracked window by window, and a waterfall plot",
+    )
     p.add_argument("--revolutions", type=int, default=4, help="revolutions per tracking window (--speed-profile)")
     p.add_argument("--orders", default="3", choices=[str(k) for k in range(1, 9)], help="orders fitted (default 3)")
     p.add_argument("--plot", help="PNG of the spectrum against order (--speed-profile: order tracking and waterfall)")
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.set_defaults(func=cmd_spectrum)
 
-    o = sub.add_parser("orbit", help="the orbit (w against v) of a node, with once-per-revolution marks",
-                       epilog="example: symrotor orbit r.csv --node 13 --speed 1000 --plot orbit.png")
+    o = sub.add_parser(
+        "orbit",
+        help="the orbit (w against v) of a node, with once-per-revolution marks",
+        epilog="example: symrotor orbit r.csv --node 13 --speed 1000 --plot orbit.png",
+    )
     o.add_argument("response", help="response CSV (symrotor response --out)")
     o.add_argument("--node", type=int, required=True, help="node")
     o.add_argument("--speed", help="spin speed [rad/s]: marks once per revolution")

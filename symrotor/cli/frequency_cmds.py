@@ -71,16 +71,21 @@ def cmd_frf(args) -> int:
         tol = parse_float(args.tol, "--tol", positive=True)
         res = frf(rotor, inp, outp, freqs, speed_of(args, rotor), args.method, tol)
         if args.plot:
-            save_plot(out, "--plot", res.figure(f"FRF {args.input} -> {args.output}: {title_name(args.rotor)}",
-                                                unit=args.units))  # fmt: skip
+            save_plot(
+                out,
+                "--plot",
+                res.figure(f"FRF {args.input} -> {args.output}: {title_name(args.rotor)}", unit=args.units),
+            )
         out.commit()
     if args.json:
         emit(in_units(res.as_dict(), args))
         return 0
     k, u, f = int(np.argmax(np.abs(res.H))), args.units, unit_factor(args)
     extra = "" if res.modes_kept is None else f"; {res.modes_kept} modes, error estimate {res.error_estimate:.2e}"
-    print(f"{args.method} FRF {args.input} -> {args.output} at {res.speed / f:g} {u}: largest |H| = {abs(res.H[k]):.4e} "
-          f"at {res.freqs[k] / f:.2f} {u}{extra}")  # fmt: skip
+    print(
+        f"{args.method} FRF {args.input} -> {args.output} at {res.speed / f:g} {u}: largest |H| = {abs(res.H[k]):.4e} "
+        f"at {res.freqs[k] / f:.2f} {u}{extra}"
+    )
     return 0
 
 
@@ -90,7 +95,11 @@ def cmd_critical(args) -> int:
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot",)) as out:
         slope = parse_float(args.slope, "--slope", positive=True)
-        top = None if args.max_speed is None else parse_float(args.max_speed, "--max-speed", positive=True) * unit_factor(args)
+        top = (
+            None
+            if args.max_speed is None
+            else parse_float(args.max_speed, "--max-speed", positive=True) * unit_factor(args)
+        )
         cs = critical_speeds(rotor, slope, top, args.modes or 8)
         doc = {"slope": slope, "critical_speeds": [c.as_dict() for c in cs]}
         if args.map:
@@ -99,26 +108,35 @@ def cmd_critical(args) -> int:
             if args.plot:
                 from symrotor.plots import critical_map_figure
 
-                save_plot(out, "--plot", critical_map_figure(doc["map"], f"Critical speed map: {title_name(args.rotor)}"))
+                save_plot(
+                    out, "--plot", critical_map_figure(doc["map"], f"Critical speed map: {title_name(args.rotor)}")
+                )
         elif args.plot:
             raise InputError("--plot", args.plot, "goes with --map (the critical speed map)")
         out.commit()
     if args.json:
         doc = in_units(doc, args)
         if "map" in doc:  # speeds of each stiffness
-            doc["map"]["critical_speeds"] = [[s / unit_factor(args) for s in row] for row in doc["map"]["critical_speeds"]]
+            doc["map"]["critical_speeds"] = [
+                [s / unit_factor(args) for s in row] for row in doc["map"]["critical_speeds"]
+            ]
         emit(doc)
         return 0
     other = "rpm" if args.units == "rad/s" else "rad/s"
     for c in cs:
-        print(f"{c.speed / unit_factor(args):12.3f} {args.units} ({c.speed / UNIT_FACTORS[other]:10.1f} {other})  "
-              f"mode {c.mode}  {c.whirl}")  # fmt: skip
+        print(
+            f"{c.speed / unit_factor(args):12.3f} {args.units} ({c.speed / UNIT_FACTORS[other]:10.1f} {other})  "
+            f"mode {c.mode}  {c.whirl}"
+        )
     return 0
 
 
 def register(sub) -> None:
-    u = sub.add_parser("unbalance", help="steady unbalance response over speed (Bode, polar, peaks per API 684)",
-                       epilog="example: symrotor unbalance ROTOR.toml --speeds 100:4000:200 --nodes 13 --plot bode.png")
+    u = sub.add_parser(
+        "unbalance",
+        help="steady unbalance response over speed (Bode, polar, peaks per API 684)",
+        epilog="example: symrotor unbalance ROTOR.toml --speeds 100:4000:200 --nodes 13 --plot bode.png",
+    )
     u.add_argument("rotor", help="rotor TOML file with disk unbalances")
     u.add_argument("--speeds", required=True, help="START:STOP:N [--units], increasing")
     add_units(u)
@@ -128,8 +146,11 @@ def register(sub) -> None:
     u.add_argument("--json", action="store_true", help="print one JSON document")
     u.set_defaults(func=cmd_unbalance)
 
-    f = sub.add_parser("frf", help="frequency response function (receptance) between two DOFs",
-                       epilog="example: symrotor frf ROTOR.toml --input 13:v --output 1:v --freqs 10:5000:500")
+    f = sub.add_parser(
+        "frf",
+        help="frequency response function (receptance) between two DOFs",
+        epilog="example: symrotor frf ROTOR.toml --input 13:v --output 1:v --freqs 10:5000:500",
+    )
     f.add_argument("rotor", help="rotor TOML file")
     f.add_argument("--input", required=True, help="NODE:DOF of the force")
     f.add_argument("--output", required=True, help="NODE:DOF of the response")
@@ -142,8 +163,11 @@ def register(sub) -> None:
     f.add_argument("--json", action="store_true", help="print one JSON document")
     f.set_defaults(func=cmd_frf)
 
-    c = sub.add_parser("critical", help="critical speeds (whirl frequency = slope x spin), forward and backward",
-                       epilog="example: symrotor critical examples/ex53_nelson_mcvaugh_uncracked.toml --max-speed 8000")
+    c = sub.add_parser(
+        "critical",
+        help="critical speeds (whirl frequency = slope x spin), forward and backward",
+        epilog="example: symrotor critical examples/ex53_nelson_mcvaugh_uncracked.toml --max-speed 8000",
+    )
     c.add_argument("rotor", help="rotor TOML file")
     c.add_argument("--slope", default="1", help="excitation order S (1: unbalance, 2: a cracked rotor's 2X)")
     c.add_argument("--max-speed", help="highest spin speed [--units] (default: 2 x the file's speed)")

@@ -24,8 +24,10 @@ def cmd_generate(args) -> int:
         if args.json:
             emit({"directory": str(out), "stale": stale, "up_to_date": not stale})
         elif stale:
-            print(f"symrotor: {out} is stale: {', '.join(stale)} differ from a fresh generation; "
-                  "run `symrotor generate`", file=sys.stderr)  # fmt: skip
+            print(
+                f"symrotor: {out} is stale: {', '.join(stale)} differ from a fresh generation; run `symrotor generate`",
+                file=sys.stderr,
+            )
         else:
             print(f"{out}: up to date")
         return 1 if stale else 0
@@ -80,20 +82,27 @@ def cmd_bench(args) -> int:
 
 
 def register(sub) -> None:
-    g = sub.add_parser("generate", help="rederive the element and regenerate generated/",
-                       epilog="example: symrotor generate --check")
+    g = sub.add_parser(
+        "generate", help="rederive the element and regenerate generated/", epilog="example: symrotor generate --check"
+    )
     g.add_argument("--check", action="store_true", help="exit 1 when generated/ differs from a fresh generation")
     g.add_argument("--out", help="output folder (default: the package's generated/)")
     g.add_argument("--json", action="store_true", help="print one JSON document")
     g.set_defaults(func=cmd_generate)
 
-    v = sub.add_parser("verify", help="check the derivation against the paper and closed forms",
-                       epilog="example: symrotor verify --json")
+    v = sub.add_parser(
+        "verify",
+        help="check the derivation against the paper and closed forms",
+        epilog="example: symrotor verify --json",
+    )
     v.add_argument("--json", action="store_true", help="print one JSON document")
     v.set_defaults(func=cmd_verify)
 
-    b = sub.add_parser("bench", help="benchmarks (ratios against baselines measured in the same run)",
-                       epilog="example: ROSS_PYTHON=/path/to/python3.13 symrotor bench --quick")
+    b = sub.add_parser(
+        "bench",
+        help="benchmarks (ratios against baselines measured in the same run)",
+        epilog="example: ROSS_PYTHON=/path/to/python3.13 symrotor bench --quick",
+    )
     b.add_argument("--quick", action="store_true", help="smaller sizes, fewer repetitions")
     b.add_argument("--json", action="store_true", help="print one JSON document")
     b.set_defaults(func=cmd_bench)

@@ -16,8 +16,11 @@ def cmd_response(args) -> int:
     with outputs(args, [args.rotor]) as out:
         loads = [parse_load(f, rotor) for f in args.force or []]
         if not loads and not any(rotor.gravity) and not any(d.unbalance for d in rotor.disk):
-            raise InputError("--force", "", "nothing drives the response: give --force, or gravity or disk unbalance "
-                             "in the rotor file")  # fmt: skip
+            raise InputError(
+                "--force",
+                "",
+                "nothing drives the response: give --force, or gravity or disk unbalance in the rotor file",
+            )
         t_end = parse_float(args.t_end, "--t-end", positive=True)
         dt = parse_float(args.dt, "--dt", positive=True)
         tol = parse_float(args.tol, "--tol", positive=True)
@@ -28,8 +31,19 @@ def cmd_response(args) -> int:
 
             p = SpeedProfile.parse(args.speed_profile, t_end)
             profile = (p.w0, p.w1)
-        res = response(rotor, loads, t_end, dt, args.method, args.modes, correction=args.static_correction, tol=tol,
-                       watch=watch, start=args.start, speed_profile=profile)  # fmt: skip
+        res = response(
+            rotor,
+            loads,
+            t_end,
+            dt,
+            args.method,
+            args.modes,
+            correction=args.static_correction,
+            tol=tol,
+            watch=watch,
+            start=args.start,
+            speed_profile=profile,
+        )
         if args.out:
             with open(out.path("--out"), "w") as f:
                 csv_to(f, res.t, res.columns(), res.displacement.reshape(len(res.t), -1))
@@ -49,8 +63,10 @@ def cmd_response(args) -> int:
         kept = "" if res.modes_kept is None else f", {res.modes_kept} modal coordinates"
         if "error_estimate" in res.notes:
             kept += f" (estimated error {res.notes['error_estimate']:.2g}, tol {res.notes['tol']:g})"
-        print(f"{args.method} model{kept}; {len(res.t)} samples; CPU {res.cpu_time:.3f} s"
-              + (f"; wrote {args.out}" if args.out else ""))  # fmt: skip
+        print(
+            f"{args.method} model{kept}; {len(res.t)} samples; CPU {res.cpu_time:.3f} s"
+            + (f"; wrote {args.out}" if args.out else "")
+        )
     return 0
 
 
@@ -76,30 +92,48 @@ def cmd_reproduce(args) -> int:
 
 
 def register(sub) -> None:
-    r = sub.add_parser("response", help="time response to step, impulse and harmonic loads",
-                       epilog="example: symrotor response examples/ex53_nelson_mcvaugh_cracked.toml "
-                              "--force step:13:v:1 --t-end 0.05 --dt 1e-5 --method reduced --out r.csv")  # fmt: skip
+    r = sub.add_parser(
+        "response",
+        help="time response to step, impulse and harmonic loads",
+        epilog="example: symrotor response examples/ex53_nelson_mcvaugh_cracked.toml "
+        "--force step:13:v:1 --t-end 0.05 --dt 1e-5 --method reduced --out r.csv",
+    )
     r.add_argument("rotor", help="rotor TOML file")
-    r.add_argument("--force", action="append",
-                   help="step|impulse|harmonic:NODE:DOF:AMP[:FREQ] (repeatable; N, N s; FREQ in rad/s); the file's "
-                        "gravity and unbalance act as well")  # fmt: skip
+    r.add_argument(
+        "--force",
+        action="append",
+        help="step|impulse|harmonic:NODE:DOF:AMP[:FREQ] (repeatable; N, N s; FREQ in rad/s); the file's "
+        "gravity and unbalance act as well",
+    )
     r.add_argument("--t-end", required=True, help="end time [s]")
     r.add_argument("--dt", required=True, help="sampling step [s]")
-    r.add_argument("--method", choices=["full", "reduced"], default="full", help="full order or complex modal reduction")
+    r.add_argument(
+        "--method", choices=["full", "reduced"], default="full", help="full order or complex modal reduction"
+    )
     r.add_argument("--speed-profile", help="W0:W1 [rad/s]: run-up or coast-down, the spin speed linear over the run")
-    r.add_argument("--start", choices=["rest", "static"], default="rest",
-                   help="initial state: at rest, or in the static deflection under the constant loads and gravity")
+    r.add_argument(
+        "--start",
+        choices=["rest", "static"],
+        default="rest",
+        help="initial state: at rest, or in the static deflection under the constant loads and gravity",
+    )
     r.add_argument("--tol", default="0.01", help="reduced: error estimate to reach, in (0, 0.5) (default 0.01)")
     r.add_argument("--modes", type=int, default=None, help="reduced: exactly N complex coordinates (overrides --tol)")
     r.add_argument("--watch", help="reduced: groups the estimate watches, lateral,torsion (default: the loaded ones)")
-    r.add_argument("--static-correction", action=argparse.BooleanOptionalAction, default=True,
-                   help="reduced: add the truncated modes' static part (default on)")
+    r.add_argument(
+        "--static-correction",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="reduced: add the truncated modes' static part (default on)",
+    )
     r.add_argument("--out", help="CSV: t, then n{node}_{dof}")
     r.add_argument("--plot", help="PNG of the loaded node's v and w")
     r.add_argument("--json", action="store_true", help="print one JSON document")
     r.set_defaults(func=cmd_response)
 
-    rp = sub.add_parser("reproduce", help="the paper's Figs 1-11 and report.md", epilog="example: symrotor reproduce --out out")
+    rp = sub.add_parser(
+        "reproduce", help="the paper's Figs 1-11 and report.md", epilog="example: symrotor reproduce --out out"
+    )
     rp.add_argument("--out", default="out", help="output folder (created)")
     rp.add_argument("--json", action="store_true", help="print one JSON document")
     rp.set_defaults(func=cmd_reproduce)

@@ -33,9 +33,20 @@ from symrotor.derive.source_hash import derivation_hash
 from symrotor.paths import cache_dir, make_private_dir, trusted
 
 BLOCKS = (
-    "Mt_c", "Mt_u", "Mr_c", "Mr_u", "Mr_cu", "Ke_c", "Ke_u", "Ks_c", "Ks_u",
-    "Mphi", "Kphi", "E_c", "E_u",
-)  # fmt: skip
+    "Mt_c",
+    "Mt_u",
+    "Mr_c",
+    "Mr_u",
+    "Mr_cu",
+    "Ke_c",
+    "Ke_u",
+    "Ks_c",
+    "Ks_u",
+    "Mphi",
+    "Kphi",
+    "E_c",
+    "E_u",
+)
 
 # Torsion: linear shape functions, coefficient map (power x dof).
 _NPHI = sp.Matrix([[1, 0], [-1, 1]])
@@ -54,10 +65,7 @@ def _moments(weight: list[sp.Expr], lo: sp.Expr, hi: sp.Expr, n: int, m: int) ->
     """H[j, k] = int_lo^hi w(s) s^(j+k) ds for w = sum_p weight[p] s^p."""
 
     def entry(j: int, k: int) -> sp.Expr:
-        return sum(
-            w * (hi ** (j + k + p + 1) - lo ** (j + k + p + 1)) / (j + k + p + 1)
-            for p, w in enumerate(weight)
-        )
+        return sum(w * (hi ** (j + k + p + 1) - lo ** (j + k + p + 1)) / (j + k + p + 1) for p, w in enumerate(weight))
 
     return sp.Matrix(n, m, entry)
 

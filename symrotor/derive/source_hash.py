@@ -33,8 +33,11 @@ def inputs_hash() -> str:
 
     pkg = _DERIVE_DIR.parent
     files, names = [pkg / "spec.py"], ["symrotor/spec.py"]
-    for folder, label in ((pkg / "derive", "symrotor/derive"), (pkg / "generate", "symrotor/generate"),
-                          (templates_dir(), "templates")):  # fmt: skip
+    for folder, label in (
+        (pkg / "derive", "symrotor/derive"),
+        (pkg / "generate", "symrotor/generate"),
+        (templates_dir(), "templates"),
+    ):
         for f in sorted(folder.glob("*.jinja" if label == "templates" else "*.py")):
             files.append(f)
             names.append(f"{label}/{f.name}")

@@ -18,9 +18,7 @@ from symrotor.spec import ELEMENT
 # Element inputs (name, unit, meaning), in the order of the kernels' parameter rows (the spec's).
 INPUTS: tuple[tuple[str, str, str], ...] = tuple((p.name, p.unit, p.doc) for p in ELEMENT.inputs)
 
-E, G, rho, kappa, l, do1, do2, di1, di2, xi, c, theta, eps = sp.symbols(
-    [name for name, _, _ in INPUTS], positive=True
-)
+E, G, rho, kappa, l, do1, do2, di1, di2, xi, c, theta, eps = sp.symbols([name for name, _, _ in INPUTS], positive=True)
 s = sp.Symbol("s", nonnegative=True)
 A = sp.symbols("A0:3", real=True)
 I = sp.symbols("I0:5", real=True)

@@ -215,10 +215,16 @@ class Identification(Result):
     measurement: str
 
     def as_dict(self) -> dict:
-        return {"crack": self.crack, "uncertainty": self.uncertainty, "residual": self.residual,
-                "identifiable": self.identifiable, "observable": self.observable,
-                "uncracked_residual": self.uncracked_residual, "measurement": self.measurement,
-                "starts": self.starts}  # fmt: skip
+        return {
+            "crack": self.crack,
+            "uncertainty": self.uncertainty,
+            "residual": self.residual,
+            "identifiable": self.identifiable,
+            "observable": self.observable,
+            "uncracked_residual": self.uncracked_residual,
+            "measurement": self.measurement,
+            "starts": self.starts,
+        }
 
     def _summary(self) -> str:
         est = ", ".join(f"{k} {v:.4g}" for k, v in (self.crack or {}).items() if v is not None)
@@ -238,8 +244,13 @@ def angle_observable(fit, rotor: Rotor) -> bool:
 
 
 @limited_blas
-def identify(rotor: Rotor, meas: Measurement | ResponseMeasurement, noise: float = 1e-4,
-             n_starts: int = 4, progress: bool = False) -> Identification:  # fmt: skip
+def identify(
+    rotor: Rotor,
+    meas: Measurement | ResponseMeasurement,
+    noise: float = 1e-4,
+    n_starts: int = 4,
+    progress: bool = False,
+) -> Identification:
     """Estimate one crack (position, depth and, where observable, angle) from measurements.
 
     Parameters
@@ -268,8 +279,11 @@ def identify(rotor: Rotor, meas: Measurement | ResponseMeasurement, noise: float
     L = rotor.length
     fit = fit_for(rotor, meas)
     if isinstance(meas, ResponseMeasurement) and is_time_varying(fit.rotor):
-        raise InputError(rotor.source, "shaft.eccentricity", "identification from a response needs the time-invariant "
-                         "model: a mass eccentricity makes it time-varying")  # fmt: skip
+        raise InputError(
+            rotor.source,
+            "shaft.eccentricity",
+            "identification from a response needs the time-invariant model: a mass eccentricity makes it time-varying",
+        )
     r0 = fit.uncracked()
     rms0 = float(np.sqrt(np.mean(r0**2)))
     m = fit.m
@@ -280,8 +294,7 @@ def identify(rotor: Rotor, meas: Measurement | ResponseMeasurement, noise: float
     scale = np.array([L, 1.0, ANGLE_PERIOD])[active]
     cb = LeastSquares(fit, active, scale, np.zeros(3))
     u = ca.MX.sym("u", len(active))
-    opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-8,
-            "ipopt.max_iter": 30, "ipopt.sb": "yes"}  # fmt: skip
+    opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-8, "ipopt.max_iter": 30, "ipopt.sb": "yes"}
     solver = ca.nlpsol("identify", "ipopt", {"x": u, "f": cb.f(u)}, opts)
     margin = 1e-3 * L
     lb = np.array([margin, DEPTH_BOUNDS[0], ANGLE_BOUNDS[0]])[active] / scale
@@ -294,9 +307,17 @@ def identify(rotor: Rotor, meas: Measurement | ResponseMeasurement, noise: float
             a0 = (45.0, 135.0)[k % 2] if with_angle else 0.0
             sol = solver(x0=np.array([x0, 0.3, a0])[active] / scale, lbx=lb, ubx=ub)
             p = cb.params(np.asarray(sol["x"]).ravel())
-            starts.append({"x0": float(x0), "angle0": a0 if with_angle else None, "x": float(p[0]),
-                           "depth": float(p[1]), "angle": float(p[2] % ANGLE_PERIOD) if with_angle else None,
-                           "rms": float(np.sqrt(2 * float(sol["f"]) / m)), "iterations": solver.stats()["iter_count"]})  # fmt: skip
+            starts.append(
+                {
+                    "x0": float(x0),
+                    "angle0": a0 if with_angle else None,
+                    "x": float(p[0]),
+                    "depth": float(p[1]),
+                    "angle": float(p[2] % ANGLE_PERIOD) if with_angle else None,
+                    "rms": float(np.sqrt(2 * float(sol["f"]) / m)),
+                    "iterations": solver.stats()["iter_count"],
+                }
+            )
     starts.sort(key=lambda s: s["rms"])
     best = starts[0]
     p = np.array([best["x"], best["depth"], best["angle"] or 0.0])
@@ -306,9 +327,11 @@ def identify(rotor: Rotor, meas: Measurement | ResponseMeasurement, noise: float
     cond = np.linalg.cond(JtJ)
     sd = np.sqrt(np.abs(np.diag(s2 * np.linalg.pinv(JtJ))))
     rivals = [s for s in starts[1:] if s["rms"] <= 2 * max(best["rms"], noise)]
-    observable = {"x": not any(abs(s["x"] - best["x"]) > 0.05 * L for s in rivals),
-                  "depth": not any(abs(s["depth"] - best["depth"]) > 0.03 for s in rivals),
-                  "angle": with_angle and not any(_angle_distance(s["angle"], best["angle"]) > 10.0 for s in rivals)}  # fmt: skip
+    observable = {
+        "x": not any(abs(s["x"] - best["x"]) > 0.05 * L for s in rivals),
+        "depth": not any(abs(s["depth"] - best["depth"]) > 0.03 for s in rivals),
+        "angle": with_angle and not any(_angle_distance(s["angle"], best["angle"]) > 10.0 for s in rivals),
+    }
     identifiable = bool(m >= len(active) and cond < 1e12 and observable["x"] and observable["depth"])
     crack = {"x": best["x"], "depth": best["depth"], "angle": best["angle"]}
     unc = {"x": float(sd[0]), "depth": float(sd[1]), "angle": float(sd[2]) if with_angle else None}
@@ -337,8 +360,16 @@ def synthetic(rotor: Rotor, crack: Crack, speeds: list[float], n: int, noise: fl
     return Measurement(list(speeds), [np.sort(v) for v in vals])
 
 
-def synthetic_response(rotor: Rotor, crack: Crack, loads: list, channels: list[tuple[int, str]], t_end: float,
-                       dt: float, noise: float, seed: int = 0) -> ResponseMeasurement:  # fmt: skip
+def synthetic_response(
+    rotor: Rotor,
+    crack: Crack,
+    loads: list,
+    channels: list[tuple[int, str]],
+    t_end: float,
+    dt: float,
+    noise: float,
+    seed: int = 0,
+) -> ResponseMeasurement:
     """The response of `rotor` with `crack` at `channels`, with Gaussian noise of `noise` x the
     RMS of each channel kind (for tests and demos)."""
     res = response(rotor.with_cracks((crack,)), loads, t_end, dt)

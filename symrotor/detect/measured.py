@@ -42,8 +42,6 @@ class ResponseMeasurement:
     loads: list[Load]
 
 
-
-
 def load_frequencies(path: str, text: str) -> Measurement:
     try:
         d = tomllib.loads(text) if path.endswith(".toml") else json.loads(text)
@@ -61,10 +59,15 @@ def load_frequencies(path: str, text: str) -> Measurement:
         key = f"frequencies[{i}]"
         if not isinstance(item, dict) or "speed" not in item or "values" not in item:
             raise InputError(path, key, 'expected {"speed": W, "values": [rad/s, ...]}')
-        if isinstance(item["speed"], bool) or not isinstance(item["speed"], int | float) or not np.isfinite(item["speed"]):
+        if (
+            isinstance(item["speed"], bool)
+            or not isinstance(item["speed"], int | float)
+            or not np.isfinite(item["speed"])
+        ):
             raise InputError(path, f"{key}.speed", "expected a finite number [rad/s]")
-        ok = isinstance(item["values"], list) and all(isinstance(v, int | float) and not isinstance(v, bool)
-                                                      for v in item["values"])  # fmt: skip
+        ok = isinstance(item["values"], list) and all(
+            isinstance(v, int | float) and not isinstance(v, bool) for v in item["values"]
+        )
         v = np.asarray(item["values"], dtype=float) if ok else np.array([])
         if v.size == 0 or not np.all(np.isfinite(v)) or np.any(v <= 0):
             raise InputError(path, f"{key}.values", "expected a non-empty list of positive frequencies [rad/s]")
@@ -79,7 +82,9 @@ def load_response(path: str, text: str, rotor: Rotor, loads: list[Load]) -> Resp
     t, channels, data = parse_response_csv(path, text)
     for node, dof in channels:
         if not 1 <= node <= rotor.n_nodes:
-            raise InputError(path, channel_name(node, dof), f"node {node} does not exist in the rotor (nodes 1..{rotor.n_nodes})")
+            raise InputError(
+                path, channel_name(node, dof), f"node {node} does not exist in the rotor (nodes 1..{rotor.n_nodes})"
+            )
     return ResponseMeasurement(t, channels, data, loads)
 
 

@@ -57,20 +57,28 @@ class ResponseSensitivity(Result):
 
     def as_dict(self) -> dict:
         peak = np.abs(self.derivative).max(axis=(0, 1, 2))
-        return {"n_samples": len(self.t), "t_end": float(self.t[-1]), "parameters": list(PARAMS),
-                "largest_derivative": dict(zip(PARAMS, map(float, peak), strict=True))}  # fmt: skip
+        return {
+            "n_samples": len(self.t),
+            "t_end": float(self.t[-1]),
+            "parameters": list(PARAMS),
+            "largest_derivative": dict(zip(PARAMS, map(float, peak), strict=True)),
+        }
 
     def rows(self) -> list[dict]:
         cols = self.columns()
-        return [{"t": float(t), **dict(zip(cols, map(float, row), strict=True))} for t, row in zip(self.t, self.table(), strict=True)]
+        return [
+            {"t": float(t), **dict(zip(cols, map(float, row), strict=True))}
+            for t, row in zip(self.t, self.table(), strict=True)
+        ]
 
     def _summary(self) -> str:
         return f"{len(self.t)} samples to {self.t[-1]:g} s, d/d(x, depth, angle)"
 
 
 @limited_blas
-def response_sensitivity(rotor: Rotor, loads: list[Load], t: np.ndarray, speed: float | None = None,
-                         params: tuple[int, ...] = (0, 1, 2)) -> ResponseSensitivity:  # fmt: skip
+def response_sensitivity(
+    rotor: Rotor, loads: list[Load], t: np.ndarray, speed: float | None = None, params: tuple[int, ...] = (0, 1, 2)
+) -> ResponseSensitivity:
     """Response at the uniformly spaced times t (t[0] = 0) and its derivatives w.r.t. the crack
     parameters `params` (indices into x, depth, angle; the others are returned as 0)."""
     if not rotor.crack:

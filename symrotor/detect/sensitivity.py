@@ -60,13 +60,28 @@ class Sensitivity(Result):
     derivative: np.ndarray  # (n, 3): d frequency / d (x [m], depth [-], angle [deg])
 
     def as_dict(self) -> dict:
-        return {"speed": self.speed, "parameters": list(PARAMS), "units": ["rad/s per m", "rad/s", "rad/s per deg"],
-                "modes": [{"frequency": float(f), "whirl": w, "d_frequency": dict(zip(PARAMS, map(float, d), strict=True))}
-                          for f, w, d in zip(self.frequencies, self.whirl, self.derivative, strict=True)]}  # fmt: skip
+        return {
+            "speed": self.speed,
+            "parameters": list(PARAMS),
+            "units": ["rad/s per m", "rad/s", "rad/s per deg"],
+            "modes": [
+                {"frequency": float(f), "whirl": w, "d_frequency": dict(zip(PARAMS, map(float, d), strict=True))}
+                for f, w, d in zip(self.frequencies, self.whirl, self.derivative, strict=True)
+            ],
+        }
 
     def rows(self) -> list[dict]:
-        return [{"mode": k + 1, "frequency": float(f), "whirl": w, "d_x": float(d[0]), "d_depth": float(d[1]),
-                 "d_angle": float(d[2])} for k, (f, w, d) in enumerate(zip(self.frequencies, self.whirl, self.derivative, strict=True))]  # fmt: skip
+        return [
+            {
+                "mode": k + 1,
+                "frequency": float(f),
+                "whirl": w,
+                "d_x": float(d[0]),
+                "d_depth": float(d[1]),
+                "d_angle": float(d[2]),
+            }
+            for k, (f, w, d) in enumerate(zip(self.frequencies, self.whirl, self.derivative, strict=True))
+        ]
 
     def _summary(self) -> str:
         return f"{len(self.frequencies)} modes at {self.speed:g} rad/s, d/d(x, depth, angle)"
@@ -86,9 +101,13 @@ def global_derivatives(rotor: Rotor, crack: int = 0) -> tuple[object, dict[str, 
     R = disc.diameter_at(cr.x) / 2
     dR_dx = (p[ELEMENT.index("do2")] - p[ELEMENT.index("do1")]) / (2 * l)
     dc_ddepth = c / dimensionless_compliance(cr.depth) * dimensionless_compliance_derivative(cr.depth)
-    chain = np.array([[1 / l, -3 * c / R * dR_dx, 0.0],  # x
-                      [0.0, dc_ddepth, 0.0],  # depth
-                      [0.0, 0.0, np.pi / 180]])  # angle  # fmt: skip
+    chain = np.array(
+        [
+            [1 / l, -3 * c / R * dR_dx, 0.0],  # x
+            [0.0, dc_ddepth, 0.0],  # depth
+            [0.0, 0.0, np.pi / 180],
+        ]
+    )  # angle
     a_i, f_i = element_free_positions(system, e)
     nf = len(system.free)
     out: dict[str, list[np.ndarray]] = {}

@@ -39,16 +39,33 @@ class ShapeSensitivity(Result):
         def cplx(a: np.ndarray) -> list:
             return [[float(z.real), float(z.imag)] for z in a]
 
-        return {"speed": self.speed, "parameters": list(PARAMS), "normalization": "largest displacement entry = 1",
-                "modes": [{"frequency": float(f), "d_frequency": dict(zip(PARAMS, map(float, dl.imag), strict=True)),
-                           "reference_dof": int(k), "shape": cplx(s),
-                           "d_shape": {p: cplx(d[:, j]) for j, p in enumerate(PARAMS)}}
-                          for f, dl, k, s, d in zip(self.frequencies, self.d_eigenvalue, self.reference_dof,
-                                                    self.shapes, self.derivative, strict=True)]}  # fmt: skip
+        return {
+            "speed": self.speed,
+            "parameters": list(PARAMS),
+            "normalization": "largest displacement entry = 1",
+            "modes": [
+                {
+                    "frequency": float(f),
+                    "d_frequency": dict(zip(PARAMS, map(float, dl.imag), strict=True)),
+                    "reference_dof": int(k),
+                    "shape": cplx(s),
+                    "d_shape": {p: cplx(d[:, j]) for j, p in enumerate(PARAMS)},
+                }
+                for f, dl, k, s, d in zip(
+                    self.frequencies, self.d_eigenvalue, self.reference_dof, self.shapes, self.derivative, strict=True
+                )
+            ],
+        }
 
     def rows(self) -> list[dict]:
-        return [{"mode": k + 1, "frequency": float(f), **{f"d_frequency_{p}": float(dl[j].imag) for j, p in enumerate(PARAMS)}}
-                for k, (f, dl) in enumerate(zip(self.frequencies, self.d_eigenvalue, strict=True))]  # fmt: skip
+        return [
+            {
+                "mode": k + 1,
+                "frequency": float(f),
+                **{f"d_frequency_{p}": float(dl[j].imag) for j, p in enumerate(PARAMS)},
+            }
+            for k, (f, dl) in enumerate(zip(self.frequencies, self.d_eigenvalue, strict=True))
+        ]
 
     def _summary(self) -> str:
         return f"{len(self.frequencies)} mode shapes at {self.speed:g} rad/s, d/d(x, depth, angle)"

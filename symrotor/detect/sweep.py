@@ -47,8 +47,13 @@ class SweepResult(Result):
         return cols
 
     def as_dict(self) -> dict:
-        return {"speed": self.speed, "workers": self.workers, "seconds": self.seconds, "baseline": self.baseline.tolist(),
-                "columns": {k: np.asarray(v).tolist() for k, v in self.table().items()}}  # fmt: skip
+        return {
+            "speed": self.speed,
+            "workers": self.workers,
+            "seconds": self.seconds,
+            "baseline": self.baseline.tolist(),
+            "columns": {k: np.asarray(v).tolist() for k, v in self.table().items()},
+        }
 
     def rows(self) -> list[dict]:
         cols = self.table()
@@ -83,8 +88,15 @@ def response_feature(load, system, M: np.ndarray, G: np.ndarray, K: np.ndarray, 
 
 
 @limited_blas
-def evaluate_chunk(rotor_dict: dict, xs: np.ndarray, depths: np.ndarray, speed: float, n_modes: int,
-                   fault_file: str | None = None, load=None) -> np.ndarray:  # fmt: skip
+def evaluate_chunk(
+    rotor_dict: dict,
+    xs: np.ndarray,
+    depths: np.ndarray,
+    speed: float,
+    n_modes: int,
+    fault_file: str | None = None,
+    load=None,
+) -> np.ndarray:
     """Frequencies (len(xs), n_modes) of the rotor with one crack at each (x, depth); with a
     `load` (step or harmonic Load) one more column: the static deflection, or the steady-state
     amplitude |u| of (K - w^2 M + i w (W G + C)) u = F, at the loaded DOF.
@@ -143,8 +155,18 @@ def uncracked_feature(rotor_dict: dict, speed: float, load) -> float:
 LOCAL_SECONDS = 8.0  # measured: a 2-worker LocalCluster starts in 5-20 s on these machines
 
 
-def _in_process(base: Rotor, rd: dict, X: np.ndarray, D: np.ndarray, speed: float, n_modes: int, load, first,
-                t0: float, progress: bool) -> SweepResult:  # fmt: skip
+def _in_process(
+    base: Rotor,
+    rd: dict,
+    X: np.ndarray,
+    D: np.ndarray,
+    speed: float,
+    n_modes: int,
+    load,
+    first,
+    t0: float,
+    progress: bool,
+) -> SweepResult:
     """The sweep in this process, chunk by chunk (the first scenario already evaluated)."""
     import time
 
@@ -162,8 +184,19 @@ def _in_process(base: Rotor, rd: dict, X: np.ndarray, D: np.ndarray, speed: floa
     return _result(base, rd, X, D, speed, n_modes, load, out, t0, 1, t2 - t1)
 
 
-def _result(base: Rotor, rd: dict, X, D, speed: float, n_modes: int, load, out: np.ndarray, t0: float, workers: int,
-            compute: float) -> SweepResult:  # fmt: skip
+def _result(
+    base: Rotor,
+    rd: dict,
+    X,
+    D,
+    speed: float,
+    n_modes: int,
+    load,
+    out: np.ndarray,
+    t0: float,
+    workers: int,
+    compute: float,
+) -> SweepResult:
     import time
 
     from symrotor.analysis.modal import modal
@@ -175,9 +208,19 @@ def _result(base: Rotor, rd: dict, X, D, speed: float, n_modes: int, load, out: 
     return SweepResult(X, D, out[:, :n_modes], f0, float(speed), time.perf_counter() - t0, workers, compute, *feat)
 
 
-def sweep(rotor: Rotor, xs: np.ndarray, depths: np.ndarray, speed: float, n_modes: int = 6,
-          scheduler: str | None = None, workers: int = 2, progress: bool = True,
-          fault_file: str | None = None, load=None, in_process: bool | None = None) -> SweepResult:  # fmt: skip
+def sweep(
+    rotor: Rotor,
+    xs: np.ndarray,
+    depths: np.ndarray,
+    speed: float,
+    n_modes: int = 6,
+    scheduler: str | None = None,
+    workers: int = 2,
+    progress: bool = True,
+    fault_file: str | None = None,
+    load=None,
+    in_process: bool | None = None,
+) -> SweepResult:
     """Frequencies over the grid xs x depths (every pair) on Dask; with a step or harmonic
     `load`, also the response at its DOF (`evaluate_chunk`). Without a scheduler, a grid that
     would be done before a local cluster starts (or `workers` = 1) runs in this process
@@ -186,7 +229,6 @@ def sweep(rotor: Rotor, xs: np.ndarray, depths: np.ndarray, speed: float, n_mode
 
     from distributed import Client, LocalCluster, as_completed
     from tqdm import tqdm
-
 
     X, D = np.meshgrid(np.asarray(xs, float), np.asarray(depths, float), indexing="ij")
     X, D = X.ravel(), D.ravel()
@@ -208,8 +250,13 @@ def sweep(rotor: Rotor, xs: np.ndarray, depths: np.ndarray, speed: float, n_mode
             raise InputError("scheduler", scheduler, f"cannot be reached ({type(exc).__name__})") from None
     else:
         # no fixed ports (scheduler and dashboard on free ones), no more workers than scenarios
-        cluster = LocalCluster(n_workers=max(1, min(workers, len(X))), threads_per_worker=1, processes=True,
-                               scheduler_port=0, dashboard_address=":0")  # fmt: skip
+        cluster = LocalCluster(
+            n_workers=max(1, min(workers, len(X))),
+            threads_per_worker=1,
+            processes=True,
+            scheduler_port=0,
+            dashboard_address=":0",
+        )
         client = Client(cluster)
     try:
         n_workers = len(client.scheduler_info()["workers"]) or workers
@@ -219,8 +266,19 @@ def sweep(rotor: Rotor, xs: np.ndarray, depths: np.ndarray, speed: float, n_mode
         parts = chunks(len(X), n_workers)
         futures = {}
         for j, s in enumerate(parts):
-            fut = client.submit(evaluate_chunk, rd, X[s], D[s], speed, n_modes, fault_file if j == 0 else None, load,
-                                pure=False, retries=2, key=f"symrotor-sweep-{j}-{os.getpid()}-{time.time_ns()}")  # fmt: skip
+            fut = client.submit(
+                evaluate_chunk,
+                rd,
+                X[s],
+                D[s],
+                speed,
+                n_modes,
+                fault_file if j == 0 else None,
+                load,
+                pure=False,
+                retries=2,
+                key=f"symrotor-sweep-{j}-{os.getpid()}-{time.time_ns()}",
+            )
             futures[fut] = s
         out = np.full((len(X), n_modes + (load is not None)), np.nan)
         bar = tqdm(total=len(X), desc="sweep", unit="scenario", disable=not progress)
@@ -246,8 +304,9 @@ def contour_figure(result: SweepResult, mode: int = 0):
     import matplotlib.pyplot as plt
 
     xs, ds = np.unique(result.x), np.unique(result.depth)
-    panels = [((result.frequencies[:, mode] / result.baseline[mode] - 1) * 100,
-               f"change of mode {mode + 1} frequency [%]")]  # fmt: skip
+    panels = [
+        ((result.frequencies[:, mode] / result.baseline[mode] - 1) * 100, f"change of mode {mode + 1} frequency [%]")
+    ]
     if result.feature is not None:
         panels.append((100 * (result.feature / result.feature_baseline - 1), f"change of {result.feature_name} [%]"))
     fig, axes = plt.subplots(1, len(panels), figsize=(7 * len(panels), 4.5), squeeze=False)
@@ -261,8 +320,12 @@ def contour_figure(result: SweepResult, mode: int = 0):
         else:  # a one-dimensional grid: lines (one per depth, or one per position)
             by_x = len(xs) > 1 or len(ds) == 1
             for j in range(len(ds) if by_x else len(xs)):
-                ax.plot(xs if by_x else ds, Z[:, j] if by_x else Z[j, :], "o-",
-                        label=f"a/D = {ds[j]:g}" if by_x else f"x = {xs[j]:g} m")  # fmt: skip
+                ax.plot(
+                    xs if by_x else ds,
+                    Z[:, j] if by_x else Z[j, :],
+                    "o-",
+                    label=f"a/D = {ds[j]:g}" if by_x else f"x = {xs[j]:g} m",
+                )
             ax.set_xlabel("crack position x [m]" if by_x else "crack depth a/D")
             ax.set_ylabel(label)
             ax.legend(fontsize=8)

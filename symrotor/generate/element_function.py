@@ -92,8 +92,10 @@ def build(el: SymbolicElement) -> ElementFunction:
     blocks = unflatten([tr(e) for e in reduced], el, _sx_matrix)
     mats = compose(blocks, tr.env[S.cth], tr.env[S.sth], inputs[S.eps], casadi_ops())
     sign = {"symmetric": 1.0, "skew": -1.0}
-    outs = [mirror(ca.densify(mats[o.name]), sign[o.symmetry]) if o.symmetry in sign else ca.densify(mats[o.name])
-            for o in ELEMENT.outputs]  # fmt: skip
+    outs = [
+        mirror(ca.densify(mats[o.name]), sign[o.symmetry]) if o.symmetry in sign else ca.densify(mats[o.name])
+        for o in ELEMENT.outputs
+    ]
     f = ca.Function(
         FUNCTION_NAME,
         list(inputs.values()),
@@ -132,7 +134,11 @@ def lambdify_batch(el: SymbolicElement):
             args.append(np.broadcast_to(np.asarray(fd(*args), dtype=float), (n,)))
         vals = [np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in f_vals(*args)]
         blocks = unflatten(vals, el, lambda r, c, v: np.stack(v, axis=-1).reshape(n, r, c))
-        cth, sth, eps = args[len(S.INPUTS) + def_syms.index(S.cth)], args[len(S.INPUTS) + def_syms.index(S.sth)], p[:, ELEMENT.index("eps")]
+        cth, sth, eps = (
+            args[len(S.INPUTS) + def_syms.index(S.cth)],
+            args[len(S.INPUTS) + def_syms.index(S.sth)],
+            p[:, ELEMENT.index("eps")],
+        )
         return compose(blocks, cth, sth, eps, numpy_batch_ops())
 
     return evaluate

@@ -50,7 +50,9 @@ def lanes_body(f: ca.Function, n_params: int, n_out_values: int) -> tuple[list[s
         if op == ca.OP_INPUT:
             lines.append(f"for (l = 0; l < SYMROTOR_LANES; ++l) w{o[0]}[l] = p[l * {n_params} + {a[0]}];")
         elif op == ca.OP_OUTPUT:
-            lines.append(f"for (l = 0; l < SYMROTOR_LANES; ++l) o[l * {n_out_values} + {offset[o[0]] + o[1]}] = w{a[0]}[l];")
+            lines.append(
+                f"for (l = 0; l < SYMROTOR_LANES; ++l) o[l * {n_out_values} + {offset[o[0]] + o[1]}] = w{a[0]}[l];"
+            )
         elif op == ca.OP_CONST:
             lines.append(f"w{o[0]} = symrotor_zero + {_const(f.instruction_constant(k))};")
         elif op in _BINARY:

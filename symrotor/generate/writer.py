@@ -72,12 +72,12 @@ def render() -> dict[str, bytes]:
     context["lane_body"], context["zero_outputs"] = lanes_body(f, f.n_in(), sum(f.nnz_out(i) for i in range(f.n_out())))
     env = _environment()
     files = {
-        C_FILE: env.get_template("element.c.jinja").render(
-            context, file_name=C_FILE, template="element.c.jinja", casadi_code=cg.dump()
-        ).encode(),
-        H_FILE: env.get_template("element.h.jinja").render(
-            context, file_name=H_FILE, template="element.h.jinja"
-        ).encode(),
+        C_FILE: env.get_template("element.c.jinja")
+        .render(context, file_name=C_FILE, template="element.c.jinja", casadi_code=cg.dump())
+        .encode(),
+        H_FILE: env.get_template("element.h.jinja")
+        .render(context, file_name=H_FILE, template="element.h.jinja")
+        .encode(),
         SERIALIZED_FILE: f.serialize().encode(),
     }
     manifest = {

@@ -19,9 +19,18 @@ def shear_coefficient(nu: np.ndarray | float, d_out: np.ndarray | float, d_in: n
 
 
 def element_params(
-    E, G, rho, length, outer_diameter, inner_diameter=(0.0, 0.0), crack_x=None,
-    crack_compliance=0.0, crack_angle=0.0, eccentricity=0.0, kappa=None,
-) -> np.ndarray:  # fmt: skip
+    E,
+    G,
+    rho,
+    length,
+    outer_diameter,
+    inner_diameter=(0.0, 0.0),
+    crack_x=None,
+    crack_compliance=0.0,
+    crack_angle=0.0,
+    eccentricity=0.0,
+    kappa=None,
+) -> np.ndarray:
     """Kernel parameter rows (n, ELEMENT.n_params) from physical element data; arrays broadcast.
 
     crack_x [m] from the element's left node (None = no crack), crack_angle [deg],
@@ -40,8 +49,21 @@ def element_params(
         xi = np.asarray(crack_x, dtype=float) / length
         c = np.asarray(crack_compliance, dtype=float)
     theta = np.deg2rad(np.asarray(crack_angle, dtype=float))
-    named = {"E": E, "G_shear": G, "rho": rho, "kappa": kappa, "l": length, "do1": do1, "do2": do2,
-             "di1": di1, "di2": di2, "xi": xi, "c": c, "theta": theta, "eps": eccentricity}  # fmt: skip
+    named = {
+        "E": E,
+        "G_shear": G,
+        "rho": rho,
+        "kappa": kappa,
+        "l": length,
+        "do1": do1,
+        "do2": do2,
+        "di1": di1,
+        "di2": di2,
+        "xi": xi,
+        "c": c,
+        "theta": theta,
+        "eps": eccentricity,
+    }
     cols = np.broadcast_arrays(*[named[name] for name in ELEMENT.input_names])
     return np.stack([np.asarray(a, dtype=float) for a in cols], axis=-1).reshape(-1, ELEMENT.n_params)
 
@@ -86,10 +108,18 @@ class ElementMatrices:
 
 
 def element(
-    E: float, G: float, rho: float, length: float, outer_diameter=(0.1, 0.1), inner_diameter=(0.0, 0.0),
-    crack_x: float | None = None, crack_compliance: float = 0.0, crack_angle: float = 0.0,
-    eccentricity: float = 0.0, kappa: float | None = None,
-) -> ElementMatrices:  # fmt: skip
+    E: float,
+    G: float,
+    rho: float,
+    length: float,
+    outer_diameter=(0.1, 0.1),
+    inner_diameter=(0.0, 0.0),
+    crack_x: float | None = None,
+    crack_compliance: float = 0.0,
+    crack_angle: float = 0.0,
+    eccentricity: float = 0.0,
+    kappa: float | None = None,
+) -> ElementMatrices:
     """The matrices of one cracked Timoshenko element (the generated kernel, one call).
 
     Parameters
@@ -119,7 +149,8 @@ def element(
         10 x 10 matrices M, G, K and their constituents, DOF order v1 w1 beta1 gamma1 phi1
         v2 w2 beta2 gamma2 phi2.
     """
-    p = element_params(E, G, rho, length, outer_diameter, inner_diameter, crack_x,
-                       crack_compliance, crack_angle, eccentricity, kappa)  # fmt: skip
+    p = element_params(
+        E, G, rho, length, outer_diameter, inner_diameter, crack_x, crack_compliance, crack_angle, eccentricity, kappa
+    )
     m = element_batch(p)
     return ElementMatrices(**{k: v[0] for k, v in m.items()})

@@ -135,8 +135,10 @@ def build_library(source: Path, target: Path, cc: str) -> Path:
     """
     make_private_dir(target.parent)
     if os.environ.get("SYMROTOR_QUIET_BUILD", "") in ("", "0"):
-        print(f"symrotor: compiling the element kernel {source.name} into {target.parent} (once per cache)",
-              file=sys.stderr)  # fmt: skip
+        print(
+            f"symrotor: compiling the element kernel {source.name} into {target.parent} (once per cache)",
+            file=sys.stderr,
+        )
     fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     os.close(fd)
     flags = compile_flags()
@@ -160,8 +162,10 @@ def _compile(cmd: list[str], timeout: float = 600.0) -> subprocess.CompletedProc
         return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
     from tqdm import tqdm
 
-    with subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as p, \
-            tqdm(desc="compiling kernel", bar_format="{desc}: {elapsed}", leave=False) as bar:  # fmt: skip
+    with (
+        subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as p,
+        tqdm(desc="compiling kernel", bar_format="{desc}: {elapsed}", leave=False) as bar,
+    ):
         t0 = time.monotonic()
         while p.poll() is None:
             if time.monotonic() - t0 > timeout:

@@ -17,6 +17,18 @@ from symrotor.model.schema import (
 )
 
 __all__ = [
-    "DOF_NAMES", "Bearing", "Crack", "Discretization", "Disk", "InputError", "Material",
-    "PointMass", "Rotor", "Shaft", "Support", "discretize", "dumps", "load_rotor",
-]  # fmt: skip
+    "DOF_NAMES",
+    "Bearing",
+    "Crack",
+    "Discretization",
+    "Disk",
+    "InputError",
+    "Material",
+    "PointMass",
+    "Rotor",
+    "Shaft",
+    "Support",
+    "discretize",
+    "dumps",
+    "load_rotor",
+]

@@ -66,9 +66,12 @@ def crack_host(nodes: np.ndarray, outer: np.ndarray, x: float) -> tuple[int, flo
 def warn_through_wall(source: str, i: int, depth: float, d_out: float, d_in: float) -> None:
     """Warn that crack i reaches the bore: its compliance is the solid section's (Dimarogonas'
     strip integral), which underestimates a cut through the wall of a tube."""
-    warnings.warn(f"{source}: crack[{i}].depth: a/D = {depth:g} reaches the bore (wall {(d_out - d_in) / 2:.4g} m "
-                  f"of D = {d_out:.4g} m); the solid-section compliance is used and underestimates the "
-                  "crack's flexibility in a tube (docs/derivation.md)", stacklevel=3)  # fmt: skip
+    warnings.warn(
+        f"{source}: crack[{i}].depth: a/D = {depth:g} reaches the bore (wall {(d_out - d_in) / 2:.4g} m "
+        f"of D = {d_out:.4g} m); the solid-section compliance is used and underestimates the "
+        "crack's flexibility in a tube (docs/derivation.md)",
+        stacklevel=3,
+    )
 
 
 # Beam theories from the one Timoshenko derivation: "rayleigh" takes the shear coefficient
@@ -110,8 +113,9 @@ def discretize(rotor: Rotor) -> Discretization:
     for i, cr in enumerate(rotor.crack):
         e, local = crack_host(nodes_a, outer, cr.x)
         if e in crack_element:
-            raise InputError(rotor.source, f"crack[{i}].x",
-                             f"a second crack in element {e + 1}; refine that segment (n_elements)")  # fmt: skip
+            raise InputError(
+                rotor.source, f"crack[{i}].x", f"a second crack in element {e + 1}; refine that segment (n_elements)"
+            )
         s = local / rows["l"][e]
         d_out = outer[e, 0] + s * (outer[e, 1] - outer[e, 0])
         d_in = rows["di"][e][0] + s * (rows["di"][e][1] - rows["di"][e][0])
@@ -125,7 +129,8 @@ def discretize(rotor: Rotor) -> Discretization:
     E, G, di = np.array(rows["E"]), np.array(rows["G"]), np.array(rows["di"])
     kappa = shear_coefficient(E / (2 * G) - 1, outer.mean(axis=1), di.mean(axis=1))
     kappa = np.where(rows["shear"], kappa, kappa * NO_SHEAR)
-    params = element_params(E, G, np.array(rows["rho"]), np.array(rows["l"]), outer, di, crack_x, comp, angle,
-                            np.array(rows["eps"]), kappa)  # fmt: skip
+    params = element_params(
+        E, G, np.array(rows["rho"]), np.array(rows["l"]), outer, di, crack_x, comp, angle, np.array(rows["eps"]), kappa
+    )
     no_rotary = np.array([seg.beam == "euler-bernoulli" for seg in rotor.shaft for _ in range(seg.n_elements)])
     return Discretization(nodes_a, params, outer, tuple(crack_element), tuple(crack_c), no_rotary)

@@ -25,7 +25,16 @@ from symrotor.model.errors import InputError
 from symrotor.model.schema import Rotor, dumps
 
 # ROSS coefficient name -> symrotor's (x, y = v, w).
-COEFFICIENTS = {"kxx": "kyy", "kyy": "kzz", "kxy": "kyz", "kyx": "kzy", "cxx": "cyy", "cyy": "czz", "cxy": "cyz", "cyx": "czy"}
+COEFFICIENTS = {
+    "kxx": "kyy",
+    "kyy": "kzz",
+    "kxy": "kyz",
+    "kyx": "kzy",
+    "cxx": "cyy",
+    "cyy": "czz",
+    "cxy": "cyz",
+    "cyx": "czy",
+}
 BEARING_CLASSES = ("BearingElement", "SealElement", "BallBearingElement", "RollerBearingElement")
 _BEAMS = {(True, True): "timoshenko", (False, True): "rayleigh", (False, False): "euler-bernoulli"}
 
@@ -66,15 +75,22 @@ def from_ross_data(data: dict, source: str = "<ross>") -> Rotor:
         elif cls == "PointMass":
             masses.append(_point_mass(key, el, source))
         else:
-            _fail(source, key, f"a ROSS {cls} cannot be expressed in symrotor (shaft, disk, bearing, seal and "
-                  "point-mass elements can)")  # fmt: skip
+            _fail(
+                source,
+                key,
+                f"a ROSS {cls} cannot be expressed in symrotor (shaft, disk, bearing, seal and "
+                "point-mass elements can)",
+            )
     if not shafts:
         _fail(source, "", "the ROSS rotor has no shaft elements")
     materials, segments = _shaft(shafts, source)
     pchip = _pchip_tables(data)
     if pchip:
-        warnings.warn(f"{source}: {len(pchip)} bearing tables ({pchip[0]}, ...) are PCHIP-interpolated in ROSS; "
-                      "symrotor interpolates linearly between the same speeds", stacklevel=2)  # fmt: skip
+        warnings.warn(
+            f"{source}: {len(pchip)} bearing tables ({pchip[0]}, ...) are PCHIP-interpolated in ROSS; "
+            "symrotor interpolates linearly between the same speeds",
+            stacklevel=2,
+        )
     d = {"speed": 0.0, "materials": materials, "shaft": segments, "disk": disks, "bearing": bearings, "mass": masses}
     return Rotor.from_dict({k: v for k, v in d.items() if v != []}, source)
 
@@ -98,8 +114,12 @@ def _shaft(shafts: list[tuple[str, dict]], source: str) -> tuple[dict, list[dict
     for key, el in shafts:
         n = _node(el, source, key) - 1
         if n in by_n:
-            _fail(source, key, f"a second layer on shaft element {n} (a ROSS sleeve or parallel element, after "
-                  f"{by_n[n][0]!r}): symrotor has one section per element")  # fmt: skip
+            _fail(
+                source,
+                key,
+                f"a second layer on shaft element {n} (a ROSS sleeve or parallel element, after "
+                f"{by_n[n][0]!r}): symrotor has one section per element",
+            )
         by_n[n] = (key, el)
     if sorted(by_n) != list(range(len(by_n))):
         _fail(source, "ShaftElement", f"element numbers must run 0..{len(by_n) - 1} without gaps, got {sorted(by_n)}")
@@ -109,26 +129,42 @@ def _shaft(shafts: list[tuple[str, dict]], source: str) -> tuple[dict, list[dict
         key, el = by_n[n]
         for k in ("axial_force", "torque"):
             if _scalar(el.get(k, 0.0), source, f"{key}.{k}"):
-                _fail(source, f"{key}.{k}", "axial load and torque (geometric stiffness) cannot be expressed in symrotor")
+                _fail(
+                    source, f"{key}.{k}", "axial load and torque (geometric stiffness) cannot be expressed in symrotor"
+                )
         for k in ("alpha", "beta"):
             if _scalar(el.get(k, 0.0) or 0.0, source, f"{key}.{k}"):
                 _fail(source, f"{key}.{k}", "proportional element damping cannot be expressed in symrotor")
         flags = tuple(bool(el.get(k, True)) for k in ("shear_effects", "rotary_inertia", "gyroscopic"))
         beam = _BEAMS.get(flags[:2])
         if beam is None or flags[2] != flags[1]:
-            _fail(source, key, f"shear_effects={flags[0]}, rotary_inertia={flags[1]}, gyroscopic={flags[2]} has no "
-                  "symrotor beam theory (timoshenko: all on; rayleigh: no shear; euler-bernoulli: all off)")  # fmt: skip
+            _fail(
+                source,
+                key,
+                f"shear_effects={flags[0]}, rotary_inertia={flags[1]}, gyroscopic={flags[2]} has no "
+                "symrotor beam theory (timoshenko: all on; rayleigh: no shear; euler-bernoulli: all off)",
+            )
         if beam == "timoshenko" and el.get("shear_method_calc", "cowper") != "cowper":
             _fail(source, f"{key}.shear_method_calc", "symrotor uses Cowper's shear coefficient (ROSS's 'cowper')")
         name = _material(materials, el.get("material"), source, f"{key}.material")
         geo = {k: _scalar(el.get(k, 0.0), source, f"{key}.{k}") for k in ("L", "odl", "odr", "idl", "idr")}
-        seg = {"length": geo["L"], "outer_diameter": [geo["odl"], geo["odr"]],
-               "inner_diameter": [geo["idl"], geo["idr"]], "material": name, "n_elements": 1, "beam": beam}  # fmt: skip
+        seg = {
+            "length": geo["L"],
+            "outer_diameter": [geo["odl"], geo["odr"]],
+            "inner_diameter": [geo["idl"], geo["idr"]],
+            "material": name,
+            "n_elements": 1,
+            "beam": beam,
+        }
         last = segments[-1] if segments else None
         uniform = geo["odl"] == geo["odr"] and geo["idl"] == geo["idr"]
-        if last and uniform and last["length"] / last["n_elements"] == geo["L"] and \
-                {k: v for k, v in last.items() if k not in ("length", "n_elements")} == \
-                {k: v for k, v in seg.items() if k not in ("length", "n_elements")}:  # fmt: skip
+        if (
+            last
+            and uniform
+            and last["length"] / last["n_elements"] == geo["L"]
+            and {k: v for k, v in last.items() if k not in ("length", "n_elements")}
+            == {k: v for k, v in seg.items() if k not in ("length", "n_elements")}
+        ):
             last["length"] += geo["L"]
             last["n_elements"] += 1
         else:
@@ -140,8 +176,11 @@ def _material(materials: dict[str, dict], m: Any, source: str, key: str) -> str:
     """The key of ROSS material `m` in `materials` (added, renamed when a name is reused)."""
     if not isinstance(m, dict):
         _fail(source, key, "missing material table")
-    props = {"E": _scalar(m.get("E"), source, f"{key}.E"), "rho": _scalar(m.get("rho"), source, f"{key}.rho"),
-             "G": _scalar(m.get("G_s"), source, f"{key}.G_s")}  # fmt: skip
+    props = {
+        "E": _scalar(m.get("E"), source, f"{key}.E"),
+        "rho": _scalar(m.get("rho"), source, f"{key}.rho"),
+        "G": _scalar(m.get("G_s"), source, f"{key}.G_s"),
+    }
     base = str(m.get("name") or "material")
     name, k = base, 1
     while name in materials and materials[name] != props:
@@ -152,8 +191,12 @@ def _material(materials: dict[str, dict], m: Any, source: str, key: str) -> str:
 
 
 def _disk(key: str, el: dict, source: str) -> dict:
-    return {"node": _node(el, source, key), "mass": _scalar(el.get("m"), source, f"{key}.m"),
-            "Ip": _scalar(el.get("Ip"), source, f"{key}.Ip"), "Id": _scalar(el.get("Id"), source, f"{key}.Id")}  # fmt: skip
+    return {
+        "node": _node(el, source, key),
+        "mass": _scalar(el.get("m"), source, f"{key}.m"),
+        "Ip": _scalar(el.get("Ip"), source, f"{key}.Ip"),
+        "Id": _scalar(el.get("Id"), source, f"{key}.Id"),
+    }
 
 
 def _point_mass(key: str, el: dict, source: str) -> dict:
@@ -169,11 +212,18 @@ def _bearing(key: str, el: dict, source: str) -> dict:
     if el.get("n_link") is not None:
         _fail(source, f"{key}.n_link", "bearings linked to a support node cannot be expressed in symrotor")
     if el.get("frequency") is not None:
-        _fail(source, f"{key}.frequency", "coefficients that depend on the whirl frequency cannot be expressed in "
-              "symrotor (tables over the spin speed can)")  # fmt: skip
+        _fail(
+            source,
+            f"{key}.frequency",
+            "coefficients that depend on the whirl frequency cannot be expressed in "
+            "symrotor (tables over the spin speed can)",
+        )
     speeds = el.get("speed")
-    speeds = [_scalar(s, source, f"{key}.speed") for s in speeds] if isinstance(speeds, list) else \
-        ([] if speeds is None else [_scalar(speeds, source, f"{key}.speed")])  # fmt: skip
+    speeds = (
+        [_scalar(s, source, f"{key}.speed") for s in speeds]
+        if isinstance(speeds, list)
+        else ([] if speeds is None else [_scalar(speeds, source, f"{key}.speed")])
+    )
     n_rows = len(speeds) if len(speeds) > 1 else 1
     for k in ("mxx", "mxy", "myx", "myy"):
         if any(_values(el.get(k, 0.0), n_rows, source, f"{key}.{k}")):
@@ -192,9 +242,15 @@ def _bearing(key: str, el: dict, source: str) -> dict:
 
 def _pchip_tables(data: dict) -> list[str]:
     """Names of the bearing tables ROSS interpolates with PCHIP (more than two speeds)."""
-    return [k for k, el in data.items() if k.split("_")[0] in BEARING_CLASSES and isinstance(el, dict)
-            and isinstance(el.get("speed"), list) and len(el["speed"]) > 2
-            and el.get("interpolation", "pchip") != "linear"]  # fmt: skip
+    return [
+        k
+        for k, el in data.items()
+        if k.split("_")[0] in BEARING_CLASSES
+        and isinstance(el, dict)
+        and isinstance(el.get("speed"), list)
+        and len(el["speed"]) > 2
+        and el.get("interpolation", "pchip") != "linear"
+    ]
 
 
 def _values(v: Any, n: int, source: str, key: str) -> list[float]:
@@ -254,8 +310,10 @@ def to_ross_data(rotor: Rotor) -> dict:
         _fail(src, "support", "ROSS has no rigid supports: use stiff [[bearing]] entries")
     if any(rotor.gravity):
         _fail(src, "gravity", "ROSS applies gravity per analysis (run_static), not in the rotor")
-    data: dict[str, Any] = {"ross_version": _ross_version(),
-                            "parameters": {"default_damping_ratio": 0.0, "alpha": 0.0, "beta": 0.0}}  # fmt: skip
+    data: dict[str, Any] = {
+        "ross_version": _ross_version(),
+        "parameters": {"default_damping_ratio": 0.0, "alpha": 0.0, "beta": 0.0},
+    }
     n = 0
     for i, seg in enumerate(rotor.shaft):
         if seg.eccentricity:
@@ -266,17 +324,29 @@ def to_ross_data(rotor: Rotor) -> dict:
         for k in range(seg.n_elements):
             a, b = k / seg.n_elements, (k + 1) / seg.n_elements
             data[f"ShaftElement_{n}"] = {
-                "L": seg.length / seg.n_elements, "idl": i0 + a * (i1 - i0), "odl": o0 + a * (o1 - o0),
-                "idr": i0 + b * (i1 - i0), "odr": o0 + b * (o1 - o0), "n": n, "axial_force": 0, "torque": 0,
-                "shear_effects": shear, "rotary_inertia": rotary, "gyroscopic": rotary, "shear_method_calc": "cowper",
+                "L": seg.length / seg.n_elements,
+                "idl": i0 + a * (i1 - i0),
+                "odl": o0 + a * (o1 - o0),
+                "idr": i0 + b * (i1 - i0),
+                "odr": o0 + b * (o1 - o0),
+                "n": n,
+                "axial_force": 0,
+                "torque": 0,
+                "shear_effects": shear,
+                "rotary_inertia": rotary,
+                "gyroscopic": rotary,
+                "shear_method_calc": "cowper",
                 "tag": f"ShaftElement {n}",
                 "material": {"name": seg.material, "rho": mat.rho, "E": mat.E, "G_s": mat.shear_modulus},
-            }  # fmt: skip
+            }
             n += 1
     for i, d in enumerate(rotor.disk):
         if d.unbalance:
-            warnings.warn(f"{src}: disk[{i}].unbalance is a load in ROSS (run_unbalance_response(node={d.node - 1}, "
-                          f"unbalance_magnitude={d.unbalance:g}, unbalance_phase=...)); not written", stacklevel=2)  # fmt: skip
+            warnings.warn(
+                f"{src}: disk[{i}].unbalance is a load in ROSS (run_unbalance_response(node={d.node - 1}, "
+                f"unbalance_magnitude={d.unbalance:g}, unbalance_phase=...)); not written",
+                stacklevel=2,
+            )
         data[f"DiskElement_{i}"] = {"n": d.node - 1, "m": d.mass, "Id": d.Id, "Ip": d.Ip, "tag": f"Disk {i}"}
     for i, m in enumerate(rotor.mass):
         if m.Ip or m.Id:
@@ -347,5 +417,12 @@ def convert_text(path: str | Path) -> tuple[str, str]:
     return write_ross_text(load_rotor(path)), "ross"
 
 
-__all__ = ["convert_text", "from_ross", "from_ross_data", "read_ross_file", "to_ross",
-           "to_ross_data", "write_ross_text"]  # fmt: skip
+__all__ = [
+    "convert_text",
+    "from_ross",
+    "from_ross_data",
+    "read_ross_file",
+    "to_ross",
+    "to_ross_data",
+    "write_ross_text",
+]

@@ -201,10 +201,20 @@ def _fail(source: str, key: str, problem: str) -> None:
 # Physical bounds (SI): beyond them a model is a typo, or its matrices leave what double
 # precision and LAPACK handle (E = 1e308 overflows the stiffness, rho = 1e-300 underflows mass).
 BOUNDS: dict[str, tuple[float, float]] = {
-    "E": (1e3, 1e14), "G": (1e3, 1e14), "rho": (1e-3, 1e6), "length": (1e-6, 1e4), "diameter": (1e-6, 1e2),
-    "eccentricity": (0.0, 1.0), "speed": (-1e7, 1e7), "mass": (1e-9, 1e9), "inertia": (0.0, 1e9),
-    "unbalance": (0.0, 1e6), "stiffness": (-1e15, 1e15), "damping": (-1e12, 1e12), "gravity": (-1e4, 1e4),
-}  # fmt: skip
+    "E": (1e3, 1e14),
+    "G": (1e3, 1e14),
+    "rho": (1e-3, 1e6),
+    "length": (1e-6, 1e4),
+    "diameter": (1e-6, 1e2),
+    "eccentricity": (0.0, 1.0),
+    "speed": (-1e7, 1e7),
+    "mass": (1e-9, 1e9),
+    "inertia": (0.0, 1e9),
+    "unbalance": (0.0, 1e6),
+    "stiffness": (-1e15, 1e15),
+    "damping": (-1e12, 1e12),
+    "gravity": (-1e4, 1e4),
+}
 MAX_ELEMENTS = 2_000_000
 
 
@@ -335,9 +345,12 @@ def _node(v: Any, source: str, key: str, n_nodes: int) -> int:
 def _inertia(t: Any, w: str, cls: type, source: str, n_nodes: int) -> tuple[int, float, float, float]:
     """(node, mass [kg], Ip, Id [kg m^2]) of a disk or point mass table `w`."""
     _check_keys(t, _names(cls), _required(cls), source, w)
-    return (_node(t["node"], source, f"{w}.node", n_nodes), _number(t["mass"], source, f"{w}.mass", _POS, "mass"),
-            _number(t.get("Ip", 0.0), source, f"{w}.Ip", _NONNEG, "inertia"),
-            _number(t.get("Id", 0.0), source, f"{w}.Id", _NONNEG, "inertia"))  # fmt: skip
+    return (
+        _node(t["node"], source, f"{w}.node", n_nodes),
+        _number(t["mass"], source, f"{w}.mass", _POS, "mass"),
+        _number(t.get("Ip", 0.0), source, f"{w}.Ip", _NONNEG, "inertia"),
+        _number(t.get("Id", 0.0), source, f"{w}.Id", _NONNEG, "inertia"),
+    )
 
 
 def parse(d: dict, source: str = "<dict>") -> Rotor:
@@ -368,8 +381,12 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
         if not 0.0 < depth < 1.0:
             _fail(source, f"{w}.depth", f"crack depth a/D must be in (0, 1), got {depth}")
         if depth > MAX_DEPTH:
-            _fail(source, f"{w}.depth", f"a/D = {depth} is beyond {MAX_DEPTH}, where the Papadopoulos-Dimarogonas "
-                  "compliance integral diverges (the crack front passes the centre; docs/derivation.md)")  # fmt: skip
+            _fail(
+                source,
+                f"{w}.depth",
+                f"a/D = {depth} is beyond {MAX_DEPTH}, where the Papadopoulos-Dimarogonas "
+                "compliance integral diverges (the crack front passes the centre; docs/derivation.md)",
+            )
         angle = _number(t.get("angle", 0.0), source, f"{w}.angle")
         frame = t.get("frame", "inertial")
         if frame not in ("inertial", "rotating"):
@@ -378,14 +395,25 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
         if model not in BREATHING_LAWS:
             close = difflib.get_close_matches(str(model), BREATHING_LAWS, n=1)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
-            _fail(source, f"{w}.model", f"unknown breathing law {model!r}{hint}; expected one of {', '.join(BREATHING_LAWS)}")
+            _fail(
+                source,
+                f"{w}.model",
+                f"unknown breathing law {model!r}{hint}; expected one of {', '.join(BREATHING_LAWS)}",
+            )
         cracks.append(Crack(x, depth, angle, frame, model))
 
-    disks = [Disk(*_inertia(t, f"disk[{i}]", Disk, source, n_nodes),
-                  _number(t.get("unbalance", 0.0), source, f"disk[{i}].unbalance", _NONNEG, "unbalance"),
-                  _number(t.get("phase", 0.0), source, f"disk[{i}].phase"))
-             for i, t in enumerate(_array(d, "disk", source))]  # fmt: skip
-    masses = [PointMass(*_inertia(t, f"mass[{i}]", PointMass, source, n_nodes)) for i, t in enumerate(_array(d, "mass", source))]
+    disks = [
+        Disk(
+            *_inertia(t, f"disk[{i}]", Disk, source, n_nodes),
+            _number(t.get("unbalance", 0.0), source, f"disk[{i}].unbalance", _NONNEG, "unbalance"),
+            _number(t.get("phase", 0.0), source, f"disk[{i}].phase"),
+        )
+        for i, t in enumerate(_array(d, "disk", source))
+    ]
+    masses = [
+        PointMass(*_inertia(t, f"mass[{i}]", PointMass, source, n_nodes))
+        for i, t in enumerate(_array(d, "mass", source))
+    ]
 
     bearings = [_bearing(t, f"bearing[{i}]", source, n_nodes) for i, t in enumerate(_array(d, "bearing", source))]
 
@@ -407,12 +435,25 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
     gravity = d.get("gravity", [0.0, 0.0])
     if not isinstance(gravity, list) or len(gravity) != 2:
         _fail(source, "gravity", f"expected [g_v, g_w] (2 numbers, m/s^2), got {_short(gravity)}")
-    g = (_number(gravity[0], source, "gravity[0]", bound="gravity"), _number(gravity[1], source, "gravity[1]", bound="gravity"))
+    g = (
+        _number(gravity[0], source, "gravity[0]", bound="gravity"),
+        _number(gravity[1], source, "gravity[1]", bound="gravity"),
+    )
 
     token = _VALIDATED.set(True)
     try:
-        return Rotor(speed, materials, shaft, tuple(cracks), tuple(disks), tuple(bearings),
-                     tuple(supports), g, tuple(masses), source)  # fmt: skip
+        return Rotor(
+            speed,
+            materials,
+            shaft,
+            tuple(cracks),
+            tuple(disks),
+            tuple(bearings),
+            tuple(supports),
+            g,
+            tuple(masses),
+            source,
+        )
     finally:
         _VALIDATED.reset(token)
 
@@ -500,8 +541,14 @@ def unparse(rotor: Rotor) -> dict:
         d["gravity"] = list(rotor.gravity)
     d["materials"] = {k: {a: b for a, b in asdict(m).items() if b is not None} for k, m in rotor.materials.items()}
     for name in ("shaft", "crack", "disk", "mass", "bearing", "support"):
-        items = [{k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(x).items() if not (isinstance(v, tuple) and not v)}
-                 for x in getattr(rotor, name)]
+        items = [
+            {
+                k: (list(v) if isinstance(v, tuple) else v)
+                for k, v in asdict(x).items()
+                if not (isinstance(v, tuple) and not v)
+            }
+            for x in getattr(rotor, name)
+        ]
         if items:
             d[name] = items
     return d

@@ -102,7 +102,9 @@ def watched_groups(forcing: Forcing, system: System) -> tuple[str, ...]:
     return out or ("lateral",)
 
 
-def relative_change(a: np.ndarray, b: np.ndarray, free: np.ndarray, groups: tuple[str, ...] = ("lateral", "torsion")) -> float:
+def relative_change(
+    a: np.ndarray, b: np.ndarray, free: np.ndarray, groups: tuple[str, ...] = ("lateral", "torsion")
+) -> float:
     """Relative L2 change ||a - b|| / ||b|| of (nt, n_free) displacement histories, the largest
     over the `groups` watched (lateral: v and w together, as the orbit; torsion: phi); a group
     with no response is skipped. The section slopes (beta, gamma) are left out: they converge an
@@ -178,8 +180,12 @@ class Controlled:
 
     def notes(self, tol: float, correction: bool) -> dict:
         """The run's entries in a response's notes (and --json)."""
-        return {"error_estimate": self.error_estimate, "tol": tol, "static_correction": correction,
-                "watched": list(self.groups)}  # fmt: skip
+        return {
+            "error_estimate": self.error_estimate,
+            "tol": tol,
+            "static_correction": correction,
+            "watched": list(self.groups),
+        }
 
     @property
     def size(self) -> int:
@@ -209,11 +215,16 @@ class Reduction:
         """`watch`: the groups the estimate controls (default: those of the loaded DOFs)."""
         if watch is not None and not set(watch) <= set(GROUPS):
             raise InputError("watch", ",".join(watch), f"expected groups among {', '.join(GROUPS)}")
-        return Reduction(system, Spectrum(sps.csr_matrix(A), sps.csr_matrix(B), rigid_count(system)),
-                         A @ initial_state(system, forcing), state_force(system, forcing.constant),
-                         [(state_force(system, h), om) for h, om in forcing.harmonics if om != 0],
-                         BAND_FACTOR * forcing.max_frequency, tuple(watch or watched_groups(forcing, system)),
-                         coupling)  # fmt: skip
+        return Reduction(
+            system,
+            Spectrum(sps.csr_matrix(A), sps.csr_matrix(B), rigid_count(system)),
+            A @ initial_state(system, forcing),
+            state_force(system, forcing.constant),
+            [(state_force(system, h), om) for h, om in forcing.harmonics if om != 0],
+            BAND_FACTOR * forcing.max_frequency,
+            tuple(watch or watched_groups(forcing, system)),
+            coupling,
+        )
 
     def content(self, eig: Eigen) -> np.ndarray:
         """Modal content of the response per mode: its displacement norm times the amplitude of
@@ -241,8 +252,13 @@ class Reduction:
                 return max(n, inside)
             n = 2 * n
 
-    def run(self, solve: Callable[[ModalBasis], tuple[np.ndarray, np.ndarray | None]], tol: float,
-            modes: int | None = None, affordable: Callable[[ModalBasis], bool] | None = None) -> Controlled:  # fmt: skip
+    def run(
+        self,
+        solve: Callable[[ModalBasis], tuple[np.ndarray, np.ndarray | None]],
+        tol: float,
+        modes: int | None = None,
+        affordable: Callable[[ModalBasis], bool] | None = None,
+    ) -> Controlled:
         """Widen the basis until the estimate meets `tol` (or use exactly `modes` coordinates,
         reporting the estimate); `solve(basis) -> (e, v)` histories on the free DOFs. With
         `affordable`, a wider basis it rejects (one that would cost more than full order)
@@ -267,12 +283,24 @@ class Reduction:
                 return Controlled(e_wide, v_wide, wide, est, widenings, self.groups)
             basis, e, v = wide, e_wide, v_wide
         reached = f"reaches only {est:.2g}" if np.isfinite(est) else "is not checked"
-        raise InputError("tol", f"{tol:g}", f"the reduced basis {reached} with {basis.size} coordinates, and a wider one "
-                         "would cost more than full order; use --method full or a larger --tol")  # fmt: skip
+        raise InputError(
+            "tol",
+            f"{tol:g}",
+            f"the reduced basis {reached} with {basis.size} coordinates, and a wider one "
+            "would cost more than full order; use --method full or a larger --tol",
+        )
 
 
-def reduced_response(system: System, forcing: Forcing, t: np.ndarray, speed: float, tol: float = DEFAULT_TOL,
-                     modes: int | None = None, correction: bool = True, watch: tuple[str, ...] | None = None) -> Controlled:  # fmt: skip
+def reduced_response(
+    system: System,
+    forcing: Forcing,
+    t: np.ndarray,
+    speed: float,
+    tol: float = DEFAULT_TOL,
+    modes: int | None = None,
+    correction: bool = True,
+    watch: tuple[str, ...] | None = None,
+) -> Controlled:
     """Complex modal response of the time-invariant system on the fewest coordinates whose
     a-posteriori error estimate is at most `tol` (or exactly `modes` coordinates, with the
     estimate reported); InputError naming the tolerance reached when no basis meets it."""

@@ -57,7 +57,9 @@ def angle_basis(theta: float) -> np.ndarray:
 def angle_basis_derivative(theta: float) -> np.ndarray:
     """d/d theta of `angle_basis` (exact)."""
     th = np.asarray(theta, dtype=float)
-    return np.stack([np.zeros_like(th), -2 * np.sin(2 * th), 2 * np.cos(2 * th), -4 * np.sin(4 * th), 4 * np.cos(4 * th)])
+    return np.stack(
+        [np.zeros_like(th), -2 * np.sin(2 * th), 2 * np.cos(2 * th), -4 * np.sin(4 * th), 4 * np.cos(4 * th)]
+    )
 
 
 @dataclass(frozen=True)
@@ -167,8 +169,11 @@ class TimeVarying:
         """(T, n_cracks) crack angles [rad] at times t [s]."""
         t = np.asarray(t, dtype=float)
         turn = self.profile.angle(t)
-        return np.stack([c.theta0 + (turn if c.rotating else 0.0 * t) for c in self.cracks], axis=-1) \
-            if self.cracks else np.zeros((len(t), 0))
+        return (
+            np.stack([c.theta0 + (turn if c.rotating else 0.0 * t) for c in self.cracks], axis=-1)
+            if self.cracks
+            else np.zeros((len(t), 0))
+        )
 
     def open_fractions(self, t: float, e: np.ndarray | None) -> np.ndarray:
         """(n_cracks,) open fraction of each crack at time t with displacements e (free DOFs)."""
@@ -206,8 +211,17 @@ class TimeVarying:
             if self.state_dependent:
                 raise ValueError("a response-driven breathing law needs the open fractions")
             th = self.angles(t)
-            fractions = np.stack([0.5 * (1.0 + np.cos(th[:, i])) if k.law == "cosine" else np.ones_like(t)
-                                  for i, k in enumerate(self.cracks)], axis=-1) if self.cracks else None  # fmt: skip
+            fractions = (
+                np.stack(
+                    [
+                        0.5 * (1.0 + np.cos(th[:, i])) if k.law == "cosine" else np.ones_like(t)
+                        for i, k in enumerate(self.cracks)
+                    ],
+                    axis=-1,
+                )
+                if self.cracks
+                else None
+            )
         w = np.zeros((len(t), 3, self.n_parts))
         w[:, 0, _MU], w[:, 1, _GU], w[:, 2, _KU], w[:, 1, _C] = 1.0, W, 1.0, 1.0
         w[:, 0, _ME_COS], w[:, 0, _ME_SIN] = 2 * c, 2 * s
@@ -279,15 +293,19 @@ class TimeVarying:
         """(M(t), Cs(t), K(t)) dense on the free DOFs: the constant parts plus the varying ones."""
         w = self.weights(t, e)
         n = len(self.C)
-        return tuple(base + (w[r, idx] @ stack).reshape(n, n) if len(idx) else base
-                     for r, (base, (idx, stack)) in enumerate(zip(self.constant, self._stacks, strict=True)))  # fmt: skip
+        return tuple(
+            base + (w[r, idx] @ stack).reshape(n, n) if len(idx) else base
+            for r, (base, (idx, stack)) in enumerate(zip(self.constant, self._stacks, strict=True))
+        )
 
 
 def is_time_varying(rotor: Rotor, profile: SpeedProfile | None = None) -> bool:
     """True when M, C or K change with time: a varying speed, eccentricity, a turning or
     breathing crack (speed-dependent bearings at a constant speed are constant)."""
-    return (profile is not None and not profile.is_constant) or any(s.eccentricity for s in rotor.shaft) or any(
-        c.frame == "rotating" or c.model != "open" for c in rotor.crack
+    return (
+        (profile is not None and not profile.is_constant)
+        or any(s.eccentricity for s in rotor.shaft)
+        or any(c.frame == "rotating" or c.model != "open" for c in rotor.crack)
     )
 
 
@@ -301,20 +319,32 @@ def time_varying(rotor: Rotor, speed: float | SpeedProfile) -> TimeVarying:
     dense = lambda m: m[free][:, free].toarray()  # noqa: E731
     plain = assemble_system(rotor.with_cracks(()))
     K_u, C = (plain.K_base, base.C_base) if base.speed_dependent else (plain.K, base.C)
-    fixed = [dense(plain.M), dense(plain.G), dense(K_u), dense(C), dense(base.Me_cos), dense(base.Me_sin),
-             dense(base.Gst)]  # the cracked elements' Gst changes are small beside their G: kept at the open crack
+    fixed = [
+        dense(plain.M),
+        dense(plain.G),
+        dense(K_u),
+        dense(C),
+        dense(base.Me_cos),
+        dense(base.Me_sin),
+        dense(base.Gst),
+    ]  # the cracked elements' Gst changes are small beside their G: kept at the open crack
     terms, series = [], []
     g, b = dof_position("gamma"), dof_position("beta")
     for i, crack in enumerate(rotor.crack):
-        samples = [assemble_system(rotor.with_cracks((replace(crack, angle=float(np.rad2deg(k * np.pi / N_SAMPLES))),)))
-                   for k in range(N_SAMPLES)]  # fmt: skip
+        samples = [
+            assemble_system(rotor.with_cracks((replace(crack, angle=float(np.rad2deg(k * np.pi / N_SAMPLES))),)))
+            for k in range(N_SAMPLES)
+        ]
         for name, ref in (("M", plain.M), ("G", plain.G), ("K", plain.K)):
             series.append(AngleSeries.from_samples([dense(getattr(sm, name) - ref) for sm in samples]).coeffs)
         a_i, f_i = element_free_positions(base, base.disc.crack_element[i])
         where = dict(zip(a_i.tolist(), f_i.tolist(), strict=True))
         dofs = np.array([where.get(a, -1) for a in (g, g + NDN, b, b + NDN)])  # gamma1, gamma2, beta1, beta2
-        terms.append(CrackTerm(crack.model, crack.frame == "rotating", float(np.deg2rad(crack.angle)), dofs,
-                               N_FIXED + PER_CRACK * i))  # fmt: skip
+        terms.append(
+            CrackTerm(
+                crack.model, crack.frame == "rotating", float(np.deg2rad(crack.angle)), dofs, N_FIXED + PER_CRACK * i
+            )
+        )
     profile = speed if isinstance(speed, SpeedProfile) else SpeedProfile.constant(speed)
     bearings = None
     if base.speed_dependent:

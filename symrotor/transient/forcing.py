@@ -61,7 +61,9 @@ class Forcing:
     harmonics: list[tuple[np.ndarray, float]]
     impulse: np.ndarray
     initial_displacement: np.ndarray | None = None
-    unbalance: tuple[tuple[int, int, float, float], ...] = ()  # (v index, w index, U [kg m], phase [rad]) at varying speed
+    unbalance: tuple[
+        tuple[int, int, float, float], ...
+    ] = ()  # (v index, w index, U [kg m], phase [rad]) at varying speed
     profile: SpeedProfile | None = None
 
     def at(self, t: np.ndarray) -> np.ndarray:
@@ -89,8 +91,9 @@ class Forcing:
 STARTS = ("rest", "static")
 
 
-def build_forcing(system: System, loads: list[Load], rotor: Rotor, start: str = "rest",
-                  profile: SpeedProfile | None = None) -> Forcing:  # fmt: skip
+def build_forcing(
+    system: System, loads: list[Load], rotor: Rotor, start: str = "rest", profile: SpeedProfile | None = None
+) -> Forcing:
     """Loads of the command line plus the rotor's weight (`gravity`) and the disks' unbalance
     (a force rotating at the speed). `start`: "rest" (zero displacement and velocity at t = 0)
     or "static" (at rest in the static deflection under the constant loads and the weight, as a
@@ -128,5 +131,11 @@ def build_forcing(system: System, loads: list[Load], rotor: Rotor, start: str = 
         from symrotor.analysis.static import solve_static
 
         e0 = solve_static(system, q0)
-    return Forcing(q0, sorted(((v, w) for w, v in harm.items()), key=lambda x: x[1]), p, e0, tuple(turning),
-                   profile if varying else None)  # fmt: skip
+    return Forcing(
+        q0,
+        sorted(((v, w) for w, v in harm.items()), key=lambda x: x[1]),
+        p,
+        e0,
+        tuple(turning),
+        profile if varying else None,
+    )

@@ -56,8 +56,9 @@ def gauss_step(system: Callable[[float], tuple], t: float, x: np.ndarray, h: flo
     return x + 0.5 * h * (k[:n] + k[n:])
 
 
-def doubled(run: Callable[[int], np.ndarray], change: Callable[[np.ndarray, np.ndarray], float], tol: float,
-            m_max: int) -> tuple[np.ndarray, int, float]:  # fmt: skip
+def doubled(
+    run: Callable[[int], np.ndarray], change: Callable[[np.ndarray, np.ndarray], float], tol: float, m_max: int
+) -> tuple[np.ndarray, int, float]:
     """Step doubling: (histories, substeps m, estimate) with m = 1, 2, 4, ... until
     change(run(m/2), run(m)) <= tol or m >= m_max; the estimate is that change (it bounds the
     coarser run; the finer one returned is about 15x better for an order-4 method)."""
@@ -77,8 +78,15 @@ def full_time_varying(tv: TimeVarying, forcing: Forcing, t: np.ndarray, x0: np.n
     return gauss_legendre_full(tv.matrices, forcing, tv.system.free, t, x0, m, constant=not tv.varying.any())
 
 
-def gauss_legendre_full(matrices: Callable[[float, np.ndarray], tuple], forcing: Forcing, free: np.ndarray,
-                        t: np.ndarray, x0: np.ndarray, m: int, constant: bool = False) -> np.ndarray:  # fmt: skip
+def gauss_legendre_full(
+    matrices: Callable[[float, np.ndarray], tuple],
+    forcing: Forcing,
+    free: np.ndarray,
+    t: np.ndarray,
+    x0: np.ndarray,
+    m: int,
+    constant: bool = False,
+) -> np.ndarray:
     """Displacements (len(t), n_free) by m Gauss-Legendre steps per sample of M e'' + Cs e' + K e = F,
     `matrices(t, e) -> (M, Cs, K)` dense on the free DOFs (`constant`: factorized once).
 
@@ -165,8 +173,10 @@ class Projected:
 
 def _terms(dw: np.ndarray, Pa: np.ndarray, Pb: np.ndarray, Pc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     m, c, k = dw[..., 0, :], dw[..., 1, :], dw[..., 2, :]
-    return (np.tensordot(m, Pa, axes=1) + np.tensordot(c, Pb, axes=1),
-            np.tensordot(m, Pc, axes=1) - np.tensordot(k, Pb, axes=1))  # fmt: skip
+    return (
+        np.tensordot(m, Pa, axes=1) + np.tensordot(c, Pb, axes=1),
+        np.tensordot(m, Pc, axes=1) - np.tensordot(k, Pb, axes=1),
+    )
 
 
 def coupled_amplitudes(tv: TimeVarying, lam: np.ndarray, R: np.ndarray, L: np.ndarray, amp: np.ndarray) -> np.ndarray:
@@ -193,8 +203,9 @@ def coupled_amplitudes(tv: TimeVarying, lam: np.ndarray, R: np.ndarray, L: np.nd
     return (drive / np.maximum(gap, 1e-9 * np.abs(lam).max())).sum(axis=1)
 
 
-def reduced_time_varying(tv: TimeVarying, basis: ModalBasis, forcing: Forcing, t: np.ndarray,
-                         u0: np.ndarray, m: int) -> np.ndarray:  # fmt: skip
+def reduced_time_varying(
+    tv: TimeVarying, basis: ModalBasis, forcing: Forcing, t: np.ndarray, u0: np.ndarray, m: int
+) -> np.ndarray:
     """Real states (len(t), 2 n_free) of the kept modes with the time-varying parts projected
     (`Projected`), m Gauss-Legendre steps per sample: a substep costs N x N work, not n x n."""
     free = tv.system.free
@@ -231,8 +242,9 @@ BATCH_BELOW = 24  # modal coordinates below which batched step matrices are chea
 CHUNK_BYTES = 32 * 1024**2  # working memory of one batch of Gauss-Legendre step matrices
 
 
-def _batched_modal_steps(tv: TimeVarying, Le: np.ndarray, proj: Projected, forcing: Forcing, t: np.ndarray, m: int,
-                         h: float, u0: np.ndarray) -> np.ndarray:  # fmt: skip
+def _batched_modal_steps(
+    tv: TimeVarying, Le: np.ndarray, proj: Projected, forcing: Forcing, t: np.ndarray, m: int, h: float, u0: np.ndarray
+) -> np.ndarray:
     """Modal coordinates (len(t), N) when the system does not depend on the state: every step's
     matrices are formed and factorized in batches. A Gauss-Legendre step of E u' = J u + b is
     affine, u+ = Phi u + g, with [k1; k2] = big^-1 ([J1; J2] u + [b1; b2]); the m substeps of
@@ -254,8 +266,10 @@ def _batched_modal_steps(tv: TimeVarying, Le: np.ndarray, proj: Projected, forci
         J = (proj.J0 + dJ).reshape(-1, 2, N, N)
         b = (forcing.at(tau)[:, free] @ Le).reshape(-1, 2, N)
         big = stage_matrix(E[:, 0], J[:, 0], E[:, 1], J[:, 1], h)
-        rhs = np.concatenate([np.concatenate([J[:, 0], b[:, 0, :, None]], axis=2),
-                              np.concatenate([J[:, 1], b[:, 1, :, None]], axis=2)], axis=1)  # fmt: skip
+        rhs = np.concatenate(
+            [np.concatenate([J[:, 0], b[:, 0, :, None]], axis=2), np.concatenate([J[:, 1], b[:, 1, :, None]], axis=2)],
+            axis=1,
+        )
         X = np.linalg.solve(big, rhs)
         half = 0.5 * h * (X[:, :N] + X[:, N:])  # (S m, N, N + 1)
         Phi = (eye + half[:, :, :N]).reshape(len(ks), m, N, N)

@@ -40,8 +40,9 @@ class ModalBasis:
         return np.real(self.R @ u)
 
 
-def select(eig: Eigen, n_modes: int | None = None, cutoff: float | None = None,
-           indices: list[int] | None = None) -> ModalBasis:  # fmt: skip
+def select(
+    eig: Eigen, n_modes: int | None = None, cutoff: float | None = None, indices: list[int] | None = None
+) -> ModalBasis:
     """Keep `n_modes` complex coordinates of lowest |lambda|, or every mode with
     |lambda| <= cutoff [rad/s], or the given `indices`; conjugate pairs are completed."""
     lam = eig.lam
@@ -61,8 +62,9 @@ def select(eig: Eigen, n_modes: int | None = None, cutoff: float | None = None,
     return ModalBasis(lam[keep], eig.R[:, keep], eig.L[:, keep])
 
 
-def modal_response(basis: ModalBasis, f_const: np.ndarray, harmonics: list[tuple[np.ndarray, float]],
-                   q0: np.ndarray, t: np.ndarray) -> np.ndarray:  # fmt: skip
+def modal_response(
+    basis: ModalBasis, f_const: np.ndarray, harmonics: list[tuple[np.ndarray, float]], q0: np.ndarray, t: np.ndarray
+) -> np.ndarray:
     """Exact solution of u' = Lambda u + L^T f(t) for f = f_c + sum Re(fhat e^{i w t}),
     u(0) = L^T A q0 (given as `q0` already projected: pass basis.L.T @ (A @ q0)).
     Returns real states (len(t), 2 n_free)."""

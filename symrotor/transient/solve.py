@@ -56,14 +56,24 @@ class ResponseResult(Plottable):
         """The run's summary (the histories are `rows()`, the CSV, or `save`)."""
         flat = self.displacement.reshape(len(self.t), -1)
         peaks = {c: float(np.max(np.abs(flat[:, j]))) for j, c in enumerate(self.columns())}
-        return {"method": self.method, "modes_kept": self.modes_kept, "cpu_time": self.cpu_time,
-                "time_varying": self.time_varying, "n_samples": len(self.t), "t_end": float(self.t[-1]),
-                "peak": peaks, **self.notes}  # fmt: skip
+        return {
+            "method": self.method,
+            "modes_kept": self.modes_kept,
+            "cpu_time": self.cpu_time,
+            "time_varying": self.time_varying,
+            "n_samples": len(self.t),
+            "t_end": float(self.t[-1]),
+            "peak": peaks,
+            **self.notes,
+        }
 
     def rows(self) -> list[dict]:
         flat = self.displacement.reshape(len(self.t), -1)
         cols = self.columns()
-        return [{"t": float(t), **dict(zip(cols, map(float, row), strict=True))} for t, row in zip(self.t, flat, strict=True)]
+        return [
+            {"t": float(t), **dict(zip(cols, map(float, row), strict=True))}
+            for t, row in zip(self.t, flat, strict=True)
+        ]
 
     def _summary(self) -> str:
         return f"{self.method}, {len(self.t)} samples to {self.t[-1]:g} s, {self.displacement.shape[1]} nodes"
@@ -92,16 +102,30 @@ def sample_times(t_end: float, dt: float, ndof: int = 0) -> np.ndarray:
         raise InputError("dt", str(dt), f"gives {n_steps} samples; at most {MAX_SAMPLES:.0e}")
     need = (n_steps + 1) * ndof * 8 * 2
     if need > MAX_RESULT_BYTES:
-        raise InputError("dt", str(dt), f"{n_steps + 1} samples of {ndof} DOFs need {need / 1024**3:.1f} GiB; "
-                         f"at most {MAX_RESULT_BYTES / 1024**3:.0f} GiB: use a larger dt or a shorter t_end")  # fmt: skip
+        raise InputError(
+            "dt",
+            str(dt),
+            f"{n_steps + 1} samples of {ndof} DOFs need {need / 1024**3:.1f} GiB; "
+            f"at most {MAX_RESULT_BYTES / 1024**3:.0f} GiB: use a larger dt or a shorter t_end",
+        )
     return np.arange(n_steps + 1) * dt
 
 
 @limited_blas
-def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: str = "full",
-             modes: int | None = None, correction: bool = True, speed: float | None = None,
-             tol: float = DEFAULT_TOL, watch: tuple[str, ...] | None = None, start: str = "rest",
-             speed_profile: tuple[float, float] | None = None) -> ResponseResult:  # fmt: skip
+def response(
+    rotor: Rotor,
+    loads: list[Load],
+    t_end: float,
+    dt: float,
+    method: str = "full",
+    modes: int | None = None,
+    correction: bool = True,
+    speed: float | None = None,
+    tol: float = DEFAULT_TOL,
+    watch: tuple[str, ...] | None = None,
+    start: str = "rest",
+    speed_profile: tuple[float, float] | None = None,
+) -> ResponseResult:
     """Time response to loads, the rotor's unbalance and weight.
 
     Parameters
@@ -142,7 +166,9 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
     tol = check_tol(tol)
     t = sample_times(t_end, dt, 5 * rotor.n_nodes)
     w = rotor.speed if speed is None else speed
-    profile = SpeedProfile.constant(w) if speed_profile is None else SpeedProfile(*map(float, speed_profile), float(t[-1]))
+    profile = (
+        SpeedProfile.constant(w) if speed_profile is None else SpeedProfile(*map(float, speed_profile), float(t[-1]))
+    )
     w = profile.w0
     t0 = time.process_time()
     system = assemble_system(rotor).at_speed(w)  # speed-dependent bearings at the run's (starting) speed
@@ -160,20 +186,25 @@ def response(rotor: Rotor, loads: list[Load], t_end: float, dt: float, method: s
             if "eigenvalues" in notes:
                 unstable = warn_unstable(rotor, w, least_stable(notes.pop("eigenvalues")), notes)
         else:
-            e, vel, kept = _time_varying(rotor, system, forcing, t, profile, method, modes, correction, tol, watch, notes)
+            e, vel, kept = _time_varying(
+                rotor, system, forcing, t, profile, method, modes, correction, tol, watch, notes
+            )
     cpu = time.process_time() - t0
     if not np.all(np.isfinite(e)) or np.abs(e).max() > MAX_DISPLACEMENT:
         grow = "" if unstable is None else f" (unstable mode at {unstable[0]:.6g} rad/s, log dec {unstable[1]:.4g})"
-        raise InputError("t_end", f"{t_end:g}", f"the response grows beyond {MAX_DISPLACEMENT:g} m or rad{grow}: "
-                         "the model is unstable at this speed; stabilize it or shorten t_end")  # fmt: skip
+        raise InputError(
+            "t_end",
+            f"{t_end:g}",
+            f"the response grows beyond {MAX_DISPLACEMENT:g} m or rad{grow}: "
+            "the model is unstable at this speed; stabilize it or shorten t_end",
+        )
 
     def expand(x: np.ndarray) -> np.ndarray:
         out = np.zeros((len(t), system.ndof))
         out[:, system.free] = x
         return out.reshape(len(t), -1, NDN)
 
-    return ResponseResult(t, expand(e), method, kept, cpu, tv_flag, notes,
-                          None if vel is None else expand(vel))  # fmt: skip
+    return ResponseResult(t, expand(e), method, kept, cpu, tv_flag, notes, None if vel is None else expand(vel))
 
 
 MAX_DISPLACEMENT = 1e3  # [m or rad]: beyond it a linear rotor model has long stopped meaning anything
@@ -183,8 +214,11 @@ STABILITY_STATES = 4000  # largest full-order state space whose spectrum is chec
 def warn_unstable(rotor: Rotor, w: float, unstable: tuple[float, float] | None, notes: dict):
     """Warn (and note) about an unstable mode; returns it."""
     if unstable is not None:
-        warnings.warn(f"{rotor.source}: the rotor is unstable at {w:g} rad/s: the mode at {unstable[0]:.6g} rad/s "
-                      f"has log dec {unstable[1]:.4g}; its response grows without bound", stacklevel=3)  # fmt: skip
+        warnings.warn(
+            f"{rotor.source}: the rotor is unstable at {w:g} rad/s: the mode at {unstable[0]:.6g} rad/s "
+            f"has log dec {unstable[1]:.4g}; its response grows without bound",
+            stacklevel=3,
+        )
         notes["unstable_mode"] = {"frequency": unstable[0], "log_dec": unstable[1]}
     return unstable
 
@@ -201,8 +235,18 @@ def least_stable(eigenvalues: np.ndarray, n_rigid: int = 0) -> tuple[float, floa
     return float(wd), float(-2 * np.pi * lam.real / wd) if wd > 0 else float("-inf")
 
 
-def _time_invariant(system: System, forcing: Forcing, t: np.ndarray, w: float, method: str, modes: int | None,
-                    correction: bool, tol: float, watch, notes: dict) -> tuple[np.ndarray, np.ndarray, int | None]:  # fmt: skip
+def _time_invariant(
+    system: System,
+    forcing: Forcing,
+    t: np.ndarray,
+    w: float,
+    method: str,
+    modes: int | None,
+    correction: bool,
+    tol: float,
+    watch,
+    notes: dict,
+) -> tuple[np.ndarray, np.ndarray, int | None]:
     """Exact LTI solution, full order (expm) or on an error-controlled complex modal basis:
     (e, e', modes kept)."""
     nf = len(system.free)
@@ -215,8 +259,19 @@ def _time_invariant(system: System, forcing: Forcing, t: np.ndarray, w: float, m
     return red.e, red.v, red.size
 
 
-def _time_varying(rotor: Rotor, system: System, forcing: Forcing, t: np.ndarray, profile: SpeedProfile, method: str,
-                  modes: int | None, correction: bool, tol: float, watch, notes: dict) -> tuple[np.ndarray, None, int | None]:  # fmt: skip
+def _time_varying(
+    rotor: Rotor,
+    system: System,
+    forcing: Forcing,
+    t: np.ndarray,
+    profile: SpeedProfile,
+    method: str,
+    modes: int | None,
+    correction: bool,
+    tol: float,
+    watch,
+    notes: dict,
+) -> tuple[np.ndarray, None, int | None]:
     """Gauss-Legendre steps of the time-varying model, full order or projected on an
     error-controlled basis of the mean system's modes: (e, None, kept)."""
     nf = len(system.free)
