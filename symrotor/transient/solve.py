@@ -180,15 +180,14 @@ def response(
     if not tv_flag and small and method == "full":  # the reduced path checks the modes it computes
         lam = np.linalg.eigvals(state_operator(*state_matrices(system, w)))
         unstable = warn_unstable(rotor, w, least_stable(lam, rigid_count(system)), notes)
+    how = Method(method, modes, correction, tol, watch)
     with np.errstate(over="ignore", invalid="ignore"):
         if not tv_flag:
-            e, vel, kept = _time_invariant(system, forcing, t, w, method, modes, correction, tol, watch, notes)
+            e, vel, kept = _time_invariant(system, forcing, t, w, how, notes)
             if "eigenvalues" in notes:
                 unstable = warn_unstable(rotor, w, least_stable(notes.pop("eigenvalues")), notes)
         else:
-            e, vel, kept = _time_varying(
-                rotor, system, forcing, t, profile, method, modes, correction, tol, watch, notes
-            )
+            e, vel, kept = _time_varying(rotor, system, forcing, t, profile, how, notes)
     cpu = time.process_time() - t0
     if not np.all(np.isfinite(e)) or np.abs(e).max() > MAX_DISPLACEMENT:
         grow = "" if unstable is None else f" (unstable mode at {unstable[0]:.6g} rad/s, log dec {unstable[1]:.4g})"
@@ -235,42 +234,34 @@ def least_stable(eigenvalues: np.ndarray, n_rigid: int = 0) -> tuple[float, floa
     return float(wd), float(-2 * np.pi * lam.real / wd) if wd > 0 else float("-inf")
 
 
+@dataclass(frozen=True)
+class Method:
+    """How `response` solves: "full" or "reduced", and the reduced method's controls."""
+
+    name: str
+    modes: int | None  # exactly this many complex coordinates (else error-controlled)
+    correction: bool  # add the truncated modes' static part
+    tol: float  # relative error target
+    watch: tuple[str, ...] | None  # response groups the estimate watches
+
+
 def _time_invariant(
-    system: System,
-    forcing: Forcing,
-    t: np.ndarray,
-    w: float,
-    method: str,
-    modes: int | None,
-    correction: bool,
-    tol: float,
-    watch,
-    notes: dict,
+    system: System, forcing: Forcing, t: np.ndarray, w: float, how: Method, notes: dict
 ) -> tuple[np.ndarray, np.ndarray, int | None]:
     """Exact LTI solution, full order (expm) or on an error-controlled complex modal basis:
     (e, e', modes kept)."""
     nf = len(system.free)
-    if method == "full":
+    if how.name == "full":
         q = full_response(system, forcing, t, w)
         return q[:, nf:], q[:, :nf], None
-    red = reduced_response(system, forcing, t, w, tol, modes, correction, watch)
+    red = reduced_response(system, forcing, t, w, how.tol, how.modes, how.correction, how.watch)
     notes["eigenvalues"] = red.eigenvalues
-    notes.update(red.notes(tol, correction))
+    notes.update(red.notes(how.tol, how.correction))
     return red.e, red.v, red.size
 
 
 def _time_varying(
-    rotor: Rotor,
-    system: System,
-    forcing: Forcing,
-    t: np.ndarray,
-    profile: SpeedProfile,
-    method: str,
-    modes: int | None,
-    correction: bool,
-    tol: float,
-    watch,
-    notes: dict,
+    rotor: Rotor, system: System, forcing: Forcing, t: np.ndarray, profile: SpeedProfile, how: Method, notes: dict
 ) -> tuple[np.ndarray, None, int | None]:
     """Gauss-Legendre steps of the time-varying model, full order or projected on an
     error-controlled basis of the mean system's modes: (e, None, kept)."""
@@ -287,9 +278,10 @@ def _time_varying(
             memo[key] = integrate.coupled_amplitudes(tv, eig.lam, eig.R, eig.L, amp)
         return memo[key]
 
-    red = Reduction.of(system, forcing, A0, B0, coupling, watch)
+    red = Reduction.of(system, forcing, A0, B0, coupling, how.watch)
     resolved = lambda lam: integrate.substeps(dt, float(np.abs(lam).max()))  # noqa: E731
-    if method == "full":  # every group, error-controlled steps
+    tol = how.tol
+    if how.name == "full":  # every group, error-controlled steps
         q0 = initial_state(system, forcing)
         x0 = np.concatenate([q0[nf:], q0[:nf]])
         change = lambda a, b: relative_change(a, b, system.free)  # noqa: E731
@@ -298,7 +290,7 @@ def _time_varying(
         notes["integrator"] = integrator_note(m, est, "Gauss-Legendre 2-stage, order 4")
         return e, None, None
     parts = None
-    if correction:
+    if how.correction:
         K_mean = sla.lu_factor(tv.mean[2])
         parts = StaticParts.of(lambda q: sla.lu_solve(K_mean, q[system.free]), forcing)
     steps = {"m": 1, "est": 0.0}
@@ -315,9 +307,9 @@ def _time_varying(
     def affordable(basis: ModalBasis) -> bool:  # complex (2N)^3 against real (2n)^3 step work
         return 4 * (2 * basis.size) ** 3 < (2 * nf) ** 3
 
-    c = red.run(solve, tol, modes, affordable)
+    c = red.run(solve, tol, how.modes, affordable)
     notes["integrator"] = integrator_note(steps["m"], steps["est"], "Gauss-Legendre 2-stage, order 4 (modal)")
-    notes.update(c.notes(tol, correction))
+    notes.update(c.notes(tol, how.correction))
     return c.e, None, c.size
 
 
