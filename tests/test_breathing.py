@@ -66,3 +66,17 @@ def test_moment_law_is_the_mayes_cosine_of_the_weight_moment():
     d["crack"][0]["model"] = "switch"
     tv = time_varying(Rotor.from_dict(d), W)
     assert tv.open_fractions(0.0, sag)[0] == 1.0 and tv.open_fractions(np.pi / W, sag)[0] == 0.0
+
+
+def test_breathing_is_the_laws_name_in_files_and_python():
+    """`breathing = "cosine"` reads as `model = "cosine"`; both at once is a clear error."""
+    from symrotor.model import InputError, Rotor
+    from symrotor.verify import ss_shaft
+
+    d = ss_shaft(6).to_dict()
+    d["crack"] = [{"x": 0.3, "depth": 0.3, "breathing": "cosine"}]
+    r = Rotor.from_dict(d)
+    assert r.crack[0].model == r.crack[0].breathing == "cosine"
+    d["crack"][0]["model"] = "open"
+    with pytest.raises(InputError, match=r"crack\[0\]\.breathing: give the breathing law once"):
+        Rotor.from_dict(d)

@@ -62,7 +62,12 @@ class Crack:
     depth: float
     angle: float = 0.0
     frame: str = "inertial"
-    model: str = "open"
+    model: str = "open"  # the breathing law (BREATHING_LAWS); also readable as `breathing`
+
+    @property
+    def breathing(self) -> str:
+        """The crack's breathing law ("open", "cosine", "switch" or "moment")."""
+        return self.model
 
 
 @dataclass(frozen=True)
@@ -373,7 +378,11 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
     cracks = []
     for i, t in enumerate(_array(d, "crack", source)):
         w = f"crack[{i}]"
-        _check_keys(t, _names(Crack), _required(Crack), source, w)
+        _check_keys(t, _names(Crack) + ["breathing"], _required(Crack), source, w)
+        if "breathing" in t:  # the law's descriptive name; `model` is the file's key (SPEC)
+            if "model" in t:
+                _fail(source, f"{w}.breathing", "give the breathing law once: `breathing` or `model`, not both")
+            t = {**{k: v for k, v in t.items() if k != "breathing"}, "model": t["breathing"]}
         x = _number(t["x"], source, f"{w}.x")
         if not 0.0 < x < total:
             _fail(source, f"{w}.x", f"crack at {x} m is outside the shaft (0, {total:g}) m")
