@@ -112,6 +112,44 @@ def gravity_load(system: System, gravity: tuple[float, float]) -> np.ndarray:
     return system.M @ t
 
 
+def eccentricity_coupling(system: System) -> tuple[sps.csr_matrix, sps.csr_matrix]:
+    """(Xv, Xw) on all DOFs: int rho A eps N_v^T N_phi dx and the same for w, the blocks of the
+    eccentricity coupling (rows: bending DOFs, columns: phi). Recovered exactly from the
+    assembled M_e, Me_sin = -(Xv + Xv^T) / 2 and Me_cos = (Xw + Xw^T) / 2: no bending field
+    involves a phi DOF, so the (bending, phi) block of each is Xv or Xw alone."""
+    phi = np.arange(system.ndof) % NDN == dof_position("phi")
+
+    def block(m: sps.csr_matrix, factor: float) -> sps.csr_matrix:
+        c = m.tocoo()
+        keep = phi[c.col] & ~phi[c.row]
+        return sps.csr_matrix((factor * c.data[keep], (c.row[keep], c.col[keep])), shape=m.shape)
+
+    return block(system.Me_sin, -2.0), block(system.Me_cos, 2.0)
+
+
+def rotating_load(system: System, rotor: Rotor) -> tuple[np.ndarray, np.ndarray]:
+    """(f_c, f_s) [kg m per DOF]: the unbalance force of the disks, and with
+    `eccentricity_terms = "complete"` the shaft's distributed eccentricity, is
+        Q(t) = (W^2 cos th + a sin th) f_c + (W^2 sin th - a cos th) f_s
+    for the shaft angle th(t), W = th', a = th'' (at a constant speed W^2 Re((f_c - i f_s) e^{i W t})).
+    A disk's U at phase p gives U (cos p, sin p) in (v, w) to f_c and U (-sin p, cos p) to f_s;
+    the eccentric shaft gives Xv 1_phi to f_c and Xw 1_phi to f_s (the consistent load of rho A eps)."""
+    f_c, f_s = np.zeros(system.ndof), np.zeros(system.ndof)
+    for d in rotor.disk:
+        if d.unbalance:
+            iv, iw, p = dof_index(d.node, "v"), dof_index(d.node, "w"), np.deg2rad(d.phase)
+            f_c[iv] += d.unbalance * np.cos(p)
+            f_c[iw] += d.unbalance * np.sin(p)
+            f_s[iv] -= d.unbalance * np.sin(p)
+            f_s[iw] += d.unbalance * np.cos(p)
+    if rotor.eccentricity_terms == "complete" and any(s.eccentricity for s in rotor.shaft):
+        Xv, Xw = eccentricity_coupling(system)
+        ones = (np.arange(system.ndof) % NDN == dof_position("phi")).astype(float)
+        f_c += Xv @ ones
+        f_s += Xw @ ones
+    return f_c, f_s
+
+
 def dof_mask(system: System, name: str) -> np.ndarray:
     """Boolean mask over the free DOFs: those that are DOF `name` of some node."""
     return system.free % NDN == dof_position(name)

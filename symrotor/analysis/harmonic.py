@@ -20,7 +20,7 @@ import numpy as np
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
-from symrotor.assembly import System, assemble_system, dof_index
+from symrotor.assembly import System, assemble_system, dof_index, rotating_load
 from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable, Result
 from symrotor.spec import DOF_NAMES, LATERAL
@@ -51,14 +51,10 @@ def solve_harmonic(system: System, speed: float, freq: float, force: np.ndarray)
 
 
 def unbalance_force(system: System, rotor: Rotor, speed: float) -> np.ndarray:
-    """All-DOF complex force amplitudes of the disks' unbalance at spin `speed` [rad/s]."""
-    f = np.zeros(system.ndof, complex)
-    for d in rotor.disk:
-        if d.unbalance:
-            a = d.unbalance * speed * speed * np.exp(1j * np.deg2rad(d.phase))
-            f[dof_index(d.node, "v")] += a
-            f[dof_index(d.node, "w")] += -1j * a
-    return f
+    """All-DOF complex force amplitudes of the disks' unbalance (and, with eccentricity_terms =
+    "complete", the shaft's distributed eccentricity) at spin `speed` [rad/s]."""
+    f_c, f_s = rotating_load(system, rotor)
+    return speed * speed * (f_c - 1j * f_s)
 
 
 def orbit_axes(v: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -222,11 +218,14 @@ def unbalance_response(rotor: Rotor, speeds: np.ndarray, nodes: list[int] | None
         orbit axes, and the peaks with amplification factor and separation margin (API 684).
     """
     speeds = np.asarray(speeds, dtype=float)
-    if not any(d.unbalance for d in rotor.disk):
+    eccentric = rotor.eccentricity_terms == "complete" and any(s.eccentricity for s in rotor.shaft)
+    if not any(d.unbalance for d in rotor.disk) and not eccentric:
         raise InputError(rotor.source, "disk.unbalance", "no disk has an unbalance: nothing drives the response")
     if np.any(np.diff(speeds) <= 0):
         raise InputError("speeds", f"{speeds[0]:g}..{speeds[-1]:g}", "must be increasing")
-    nodes = sorted({d.node for d in rotor.disk if d.unbalance}) if nodes is None else list(nodes)
+    if nodes is None:
+        nodes = sorted({d.node for d in rotor.disk if d.unbalance}) or [(rotor.n_nodes + 1) // 2]  # else mid-span
+    nodes = list(nodes)
     for n in nodes:
         if not 1 <= n <= rotor.n_nodes:
             raise InputError("nodes", str(n), f"node {n} does not exist (nodes 1..{rotor.n_nodes})")

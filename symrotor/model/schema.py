@@ -159,6 +159,9 @@ class Rotor:
     support: tuple[Support, ...] = ()
     gravity: tuple[float, float] = (0.0, 0.0)  # [m/s^2] in (v, w); the weight of shaft and disks
     mass: tuple[PointMass, ...] = ()
+    # The shaft eccentricity's terms: "paper" (the inertia coupling M_e of Mohiuddin & Khulief),
+    # or "complete" (also the distributed unbalance rho A eps W^2 and the terms in W eps phi).
+    eccentricity_terms: str = "paper"
     source: str = field(default="<dict>", compare=False)
 
     def __post_init__(self) -> None:
@@ -196,6 +199,7 @@ class Rotor:
 
 _POS, _NONNEG, _ANY = "positive", "non-negative", "any"
 BEAMS = ("timoshenko", "rayleigh", "euler-bernoulli")  # symrotor.model.discretize: how each is obtained
+ECCENTRICITY_TERMS = ("paper", "complete")  # docs/derivation.md, "Mass eccentricity"
 BREATHING_LAWS = ("open", "cosine", "switch", "moment")  # symrotor.transient.crack_models documents each
 
 
@@ -360,7 +364,18 @@ def _inertia(t: Any, w: str, cls: type, source: str, n_nodes: int) -> tuple[int,
 
 def parse(d: dict, source: str = "<dict>") -> Rotor:
     """Validate a rotor dictionary (as read from TOML) into a Rotor; raises InputError."""
-    top = ["speed", "gravity", "materials", "shaft", "crack", "disk", "mass", "bearing", "support"]
+    top = [
+        "speed",
+        "gravity",
+        "eccentricity_terms",
+        "materials",
+        "shaft",
+        "crack",
+        "disk",
+        "mass",
+        "bearing",
+        "support",
+    ]
     _check_keys(d, top, ["materials", "shaft"], source, "")
     speed = _number(d.get("speed", 0.0), source, "speed", bound="speed")
     if not isinstance(d["materials"], dict) or not d["materials"]:
@@ -449,6 +464,10 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
         _number(gravity[1], source, "gravity[1]", bound="gravity"),
     )
 
+    terms = d.get("eccentricity_terms", "paper")
+    if terms not in ECCENTRICITY_TERMS:
+        _fail(source, "eccentricity_terms", f"expected one of {', '.join(ECCENTRICITY_TERMS)}, got {_short(terms)}")
+
     token = _VALIDATED.set(True)
     try:
         return Rotor(
@@ -461,6 +480,7 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
             tuple(supports),
             g,
             tuple(masses),
+            terms,
             source,
         )
     finally:
@@ -548,6 +568,8 @@ def unparse(rotor: Rotor) -> dict:
     d: dict[str, Any] = {"speed": rotor.speed}
     if any(rotor.gravity):
         d["gravity"] = list(rotor.gravity)
+    if rotor.eccentricity_terms != "paper":
+        d["eccentricity_terms"] = rotor.eccentricity_terms
     d["materials"] = {k: {a: b for a, b in asdict(m).items() if b is not None} for k, m in rotor.materials.items()}
     for name in ("shaft", "crack", "disk", "mass", "bearing", "support"):
         items = [

@@ -38,6 +38,7 @@ from symrotor.assembly import (
     System,
     assemble_system,
     bearing_matrices,
+    eccentricity_coupling,
     element_free_positions,
     warn_outside_tables,
 )
@@ -136,6 +137,26 @@ class BearingTerm:
 
 
 @dataclass(frozen=True)
+class EccentricityTerms:
+    """The terms in W eps phi of the eccentric shaft (eccentricity_terms = "complete"), from the
+    linearized kinetic energy rho A eps (W + phi')(-v' sin(th + phi) + w' cos(th + phi)):
+        C += W cos th (Xv^T - Xv) + W sin th (Xw^T - Xw)
+        K += (W^2 sin th - a cos th) Xv - (W^2 cos th + a sin th) Xw
+    (Xv = int rho A eps N_v^T N_phi dx, `assembly.eccentricity_coupling`). Parts: the two skew
+    C matrices, then Xv and Xw."""
+
+    first: int
+
+    @property
+    def C(self) -> slice:
+        return slice(self.first, self.first + 2)
+
+    @property
+    def K(self) -> slice:
+        return slice(self.first + 2, self.first + 4)
+
+
+@dataclass(frozen=True)
 class TimeVarying:
     """Everything needed to evaluate M(t), Cs(t), K(t) on the free DOFs, each as a weighted
     sum of fixed matrices (`parts`) with scalar weights of time (`weights`), so that a modal
@@ -146,6 +167,7 @@ class TimeVarying:
     parts: np.ndarray  # (N_PARTS, n, n)
     cracks: tuple[CrackTerm, ...]
     bearings: BearingTerm | None = None  # speed-dependent bearings (else in K_u and C)
+    eccentric: EccentricityTerms | None = None  # eccentricity_terms = "complete"
 
     @property
     def speed(self) -> float:
@@ -236,6 +258,10 @@ class TimeVarying:
         if self.bearings is not None:
             h = self.bearings.hats(W)
             w[:, 2, self.bearings.K], w[:, 1, self.bearings.C] = h, h
+        if self.eccentric is not None:
+            a = self.profile.alpha
+            w[:, 1, self.eccentric.C] = np.stack([W * c, W * s], axis=-1)
+            w[:, 2, self.eccentric.K] = np.stack([W * W * s - a * c, -(W * W * c + a * s)], axis=-1)
         return w
 
     @cached_property
@@ -258,6 +284,8 @@ class TimeVarying:
                 m[2, k.dK] = True
         if self.bearings is not None and not self.profile.is_constant:
             m[2, self.bearings.K] = m[1, self.bearings.C] = True
+        if self.eccentric is not None:
+            m[1, self.eccentric.C] = m[2, self.eccentric.K] = True
         return m
 
     @cached_property
@@ -354,5 +382,11 @@ def time_varying(rotor: Rotor, speed: float | SpeedProfile) -> TimeVarying:
         tables = [bearing_matrices(base.bearings, base.ndof, float(s)) for s in knots]
         series.append(np.stack([dense(k) for k, _ in tables] + [dense(c) for _, c in tables]))
         bearings = BearingTerm(knots, N_FIXED + PER_CRACK * len(terms))
+    eccentric = None
+    if rotor.eccentricity_terms == "complete" and any(s.eccentricity for s in rotor.shaft):
+        Xv, Xw = eccentricity_coupling(base)
+        first = N_FIXED + sum(len(s) for s in series)
+        series.append(np.stack([dense(Xv.T - Xv), dense(Xw.T - Xw), dense(Xv), dense(Xw)]))
+        eccentric = EccentricityTerms(first)
     parts = np.concatenate([np.stack(fixed)] + series) if series else np.stack(fixed)
-    return TimeVarying(base, profile, parts, tuple(terms), bearings)
+    return TimeVarying(base, profile, parts, tuple(terms), bearings, eccentric)

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from symrotor.assembly import System, dof_index, gravity_load, loaded_index
+from symrotor.assembly import System, gravity_load, loaded_index, rotating_load
 from symrotor.model import InputError, Rotor
 from symrotor.model.schema import node_dof
 from symrotor.transient.speed import SpeedProfile
@@ -61,9 +61,8 @@ class Forcing:
     harmonics: list[tuple[np.ndarray, float]]
     impulse: np.ndarray
     initial_displacement: np.ndarray | None = None
-    unbalance: tuple[
-        tuple[int, int, float, float], ...
-    ] = ()  # (v index, w index, U [kg m], phase [rad]) at varying speed
+    # at a varying speed: the rotating load (f_c, f_s) [kg m per DOF] of `assembly.rotating_load`
+    rotating: tuple[np.ndarray, np.ndarray] | None = None
     profile: SpeedProfile | None = None
 
     def at(self, t: np.ndarray) -> np.ndarray:
@@ -72,19 +71,17 @@ class Forcing:
         out = np.broadcast_to(self.constant, (len(t), len(self.constant))).copy()
         for qh, w in self.harmonics:
             out += np.real(np.exp(1j * w * t)[:, None] * qh[None, :])
-        if self.unbalance:
-            # an unbalance U at angle phi = theta(t) + phase: F = U (W^2 cos phi + a sin phi,
-            # W^2 sin phi - a cos phi), W = theta', a = theta'' (centrifugal and tangential)
+        if self.rotating is not None:
+            # the unbalance follows the shaft angle th(t): centrifugal W^2 and tangential a = W' parts
             W2, a, turn = self.profile.speed(t) ** 2, self.profile.alpha, self.profile.angle(t)
-            for iv, iw, U, ph in self.unbalance:
-                c, s = np.cos(turn + ph), np.sin(turn + ph)
-                out[:, iv] += U * (W2 * c + a * s)
-                out[:, iw] += U * (W2 * s - a * c)
+            c, s = np.cos(turn), np.sin(turn)
+            f_c, f_s = self.rotating
+            out += np.outer(W2 * c + a * s, f_c) + np.outer(W2 * s - a * c, f_s)
         return out
 
     @property
     def max_frequency(self) -> float:
-        top = self.profile.top if self.unbalance else 0.0
+        top = self.profile.top if self.rotating is not None else 0.0
         return max([w for _, w in self.harmonics] + [top], default=0.0)
 
 
@@ -116,16 +113,14 @@ def build_forcing(
             harm.setdefault(ld.frequency, np.zeros(n, complex))[i] += -1j * ld.amplitude
     W = rotor.speed if profile is None else profile.w0
     varying = profile is not None and not profile.is_constant
-    turning = []
-    for d in rotor.disk:
-        if d.unbalance and varying:
-            turning.append((dof_index(d.node, "v"), dof_index(d.node, "w"), d.unbalance, np.deg2rad(d.phase)))
-        elif d.unbalance:
-            # F_v = U W^2 cos(W t + ph), F_w = U W^2 sin(W t + ph)
-            f = d.unbalance * W * W * np.exp(1j * np.deg2rad(d.phase))
+    f_c, f_s = rotating_load(system, rotor)
+    rotating = None
+    if np.any(f_c) or np.any(f_s):
+        if varying:
+            rotating = (f_c, f_s)
+        else:  # W^2 (f_c cos W t + f_s sin W t)
             h = harm.setdefault(W, np.zeros(n, complex))
-            h[dof_index(d.node, "v")] += f
-            h[dof_index(d.node, "w")] += -1j * f
+            h += W * W * (f_c - 1j * f_s)
     e0 = None
     if start == "static" and np.any(q0):
         from symrotor.analysis.static import solve_static
@@ -136,6 +131,6 @@ def build_forcing(
         sorted(((v, w) for w, v in harm.items()), key=lambda x: x[1]),
         p,
         e0,
-        tuple(turning),
+        rotating,
         profile if varying else None,
     )
