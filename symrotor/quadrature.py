@@ -23,7 +23,7 @@ from functools import cache
 
 import numpy as np
 
-from symrotor.spec import ELEMENT
+from symrotor.spec import ELEMENT, NDN, dof_position
 
 GAUSS = np.polynomial.legendre.leggauss(8)  # exact to degree 15: the integrands reach 10
 
@@ -76,16 +76,19 @@ def element_matrices(p: np.ndarray) -> dict[str, np.ndarray]:
 
     # element DOFs e = [v1 w1 b1 g1 f1 v2 w2 b2 g2 f2]; plane vectors in the crack frame
     C, S = np.cos(th), np.sin(th)
-    Pn, Pt = np.zeros((4, 10)), np.zeros((4, 10))
-    for k, (v, w, b, g) in enumerate(((0, 1, 2, 3), (5, 6, 7, 8))):
+    nd = ELEMENT.ndof
+    Pn, Pt = np.zeros((4, nd)), np.zeros((4, nd))
+    node_dofs = [tuple(NDN * k + dof_position(d) for d in ("v", "w", "beta", "gamma")) for k in (0, 1)]
+    for k, (v, w, b, g) in enumerate(node_dofs):
         # u_n = C v + S w, psi_n = C psi_Y + S psi_Z with psi_Y = gamma, psi_Z = -beta (scaled by l)
         Pn[2 * k, [v, w]] = C, S
         Pn[2 * k + 1, [g, b]] = C * l, -S * l
         Pt[2 * k, [v, w]] = -S, C
         Pt[2 * k + 1, [g, b]] = -S * l, -C * l
 
-    out = {k: np.zeros((10, 10)) for k in ("Mt", "Mr", "Mphi", "Ke", "Ks", "Kphi", "Gst", "Ecos", "Esin")}
-    spring = np.zeros(10)
+    out = {k: np.zeros((nd, nd)) for k in ("Mt", "Mr", "Mphi", "Ke", "Ks", "Kphi", "Gst", "Ecos", "Esin")}
+    spring = np.zeros(nd)
+    phi1, phi2 = dof_position("phi"), NDN + dof_position("phi")
 
     def plane(maps, P, with_crack: bool):
         nonlocal spring
@@ -126,10 +129,9 @@ def element_matrices(p: np.ndarray) -> dict[str, np.ndarray]:
         ut, psit = at(uncracked, Pt)
         v, w = C * un - S * ut, S * un + C * ut
         gamma, beta = C * psin - S * psit, -(S * psin + C * psit)
-        phi = np.zeros(10)
-        phi[4], phi[9] = 1 - s, s
-        dphi = np.zeros(10)
-        dphi[4], dphi[9] = -1 / l, 1 / l
+        phi, dphi = np.zeros(nd), np.zeros(nd)
+        phi[phi1], phi[phi2] = 1 - s, s
+        dphi[phi1], dphi[phi2] = -1 / l, 1 / l
         return v, w, beta, gamma, phi, dphi
 
     cuts = sorted({0.0, xi, 1.0})

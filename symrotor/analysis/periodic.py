@@ -29,10 +29,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from symrotor.analysis.floquet import affine_step, stage_system
-from symrotor.assembly import assemble_system
+from symrotor.assembly import assemble_system, dof_index
 from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable, Result
-from symrotor.spec import DOF_NAMES, NDN
 from symrotor.threads import limited_blas
 from symrotor.transient.crack_models import TimeVarying, time_varying
 from symrotor.transient.forcing import Forcing, build_forcing
@@ -106,7 +105,7 @@ class PeriodicState(Result):
 
     def harmonic(self, node: int, dof: str, order: int) -> complex:
         """Complex amplitude A e^{i phase} of order k at (node, dof): x ~ A cos(k W t + phase)."""
-        i = NDN * (node - 1) + DOF_NAMES.index(dof)
+        i = dof_index(node, dof)
         k = int(np.searchsorted(self.free, i))
         if k >= len(self.free) or self.free[k] != i:
             return 0j
