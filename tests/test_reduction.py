@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from symrotor.model import InputError
+from symrotor.model import InputError, load_rotor
 from symrotor.transient import Load, response
 from tests.conftest import EXAMPLES
 
@@ -106,3 +106,39 @@ def test_cli_reports_the_estimate(tmp_path):
     doc = json.loads(p.stdout)
     assert doc["error_estimate"] <= 0.02 and doc["tol"] == 0.02 and doc["static_correction"] is True
     assert doc["watched"] == ["lateral"]
+
+
+def test_conjugate_pairs_are_evaluated_once_with_the_same_result():
+    """modal_response sums each conjugate pair as twice one member's real part: equal to the
+    plain sum over every kept mode (computed here directly), unpaired modes included."""
+    from symrotor.analysis.modal import eigen
+    from symrotor.assembly import assemble_system
+    from symrotor.transient.reduce import ModalBasis, conjugate_weights, modal_response, select
+
+    system = assemble_system(load_rotor(EXAMPLES / "ex53_nelson_mcvaugh_unbalance.toml"))
+    eig = eigen(system, 2000.0, 10)
+    n = 2 * len(system.free)
+    rng = np.random.default_rng(3)
+    fc, fh, q0 = (
+        rng.standard_normal(n),
+        [(rng.standard_normal(n) + 1j * rng.standard_normal(n), 900.0)],
+        rng.standard_normal(n),
+    )
+    t = np.linspace(0.0, 0.01, 101)
+    full = select(eig, indices=list(range(12)))
+    split = ModalBasis(full.lam[:-1], full.R[:, :-1], full.L[:, :-1])  # the last pair cut in half
+    for basis in (full, split):
+        w = conjugate_weights(basis.lam)
+        assert w.sum() == basis.size
+        lam, u0 = basis.lam, basis.reduce_vector(q0)
+        gc = basis.reduce_vector(fc)
+        g = [(basis.reduce_vector(f) / 2, basis.reduce_vector(np.conj(f)) / 2, om) for f, om in fh]
+        U = np.exp(np.outer(t, lam)) * (u0 + gc / lam) - gc / lam
+        for gp, gm, om in g:
+            cp, cm = gp / (1j * om - lam), gm / (-1j * om - lam)
+            U += (np.exp(1j * om * t)[:, None] - np.exp(np.outer(t, lam))) * cp + (
+                np.exp(-1j * om * t)[:, None] - np.exp(np.outer(t, lam))
+            ) * cm
+        want = np.real(U @ basis.R.T)
+        got = modal_response(basis, fc, fh, u0, t)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-10 * np.abs(want).max())

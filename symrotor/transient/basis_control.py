@@ -308,11 +308,14 @@ def reduced_response(
     red = Reduction.of(system, forcing, *state_matrices(system, speed), watch=watch)
     parts = StaticParts.of(lambda q: solve_static(system, q)[system.free], forcing) if correction else None
 
-    def solve(basis: ModalBasis) -> tuple[np.ndarray, np.ndarray]:
-        q = modal_response(basis, red.fc, red.fh, basis.reduce_vector(red.Aq0), t)
+    def history(basis: ModalBasis, rows: slice) -> np.ndarray:
+        return modal_response(basis, red.fc, red.fh, basis.reduce_vector(red.Aq0), t, rows)
+
+    def solve(basis: ModalBasis) -> tuple[np.ndarray, None]:  # displacements only while widening
+        e = history(basis, slice(nf, 2 * nf))
         if parts is not None:
-            q[:, nf:] += corrected(system, basis, parts, forcing, t)
-        return q[:, nf:], q[:, :nf]
+            e += corrected(system, basis, parts, forcing, t)
+        return e, None
 
     out = red.run(solve, tol, modes)
-    return replace(out, eigenvalues=red.spec.eig.lam)
+    return replace(out, v=history(out.basis, slice(0, nf)), eigenvalues=red.spec.eig.lam)

@@ -62,12 +62,39 @@ def select(
     return ModalBasis(lam[keep], eig.R[:, keep], eig.L[:, keep])
 
 
+def conjugate_weights(lam: np.ndarray) -> np.ndarray:
+    """Weights that sum the real parts of a real system's modal terms with one member of each
+    conjugate pair: 2 on the member with Im > 0 whose conjugate is also kept, 0 on that
+    conjugate, 1 on real or unpaired eigenvalues (Re(u r) + Re(conj u conj r) = 2 Re(u r))."""
+    w = np.ones(len(lam))
+    scale = max(float(np.abs(lam).max(initial=0.0)), 1e-300)
+    taken = np.zeros(len(lam), bool)
+    for i in np.flatnonzero(lam.imag > 1e-12 * scale):
+        d = np.abs(lam - np.conj(lam[i]))
+        d[taken | (np.arange(len(lam)) == i)] = np.inf
+        j = int(np.argmin(d))
+        if d[j] <= 1e-9 * max(abs(lam[i]), 1e-300):
+            w[i], w[j], taken[j] = 2.0, 0.0, True
+    return w
+
+
 def modal_response(
-    basis: ModalBasis, f_const: np.ndarray, harmonics: list[tuple[np.ndarray, float]], q0: np.ndarray, t: np.ndarray
+    basis: ModalBasis,
+    f_const: np.ndarray,
+    harmonics: list[tuple[np.ndarray, float]],
+    q0: np.ndarray,
+    t: np.ndarray,
+    rows: slice | None = None,
 ) -> np.ndarray:
     """Exact solution of u' = Lambda u + L^T f(t) for f = f_c + sum Re(fhat e^{i w t}),
     u(0) = L^T A q0 (given as `q0` already projected: pass basis.L.T @ (A @ q0)).
-    Returns real states (len(t), 2 n_free)."""
+    Returns real states (len(t), 2 n_free), or only the state `rows` (e.g. the displacements).
+    Each conjugate pair is evaluated once (`conjugate_weights`)."""
+    w = conjugate_weights(basis.lam)
+    keep = w > 0
+    R = basis.R if rows is None else basis.R[rows]
+    basis = ModalBasis(basis.lam[keep], R[:, keep] * w[keep], basis.L[:, keep])
+    q0 = q0[keep]
     lam = basis.lam
     gc = basis.reduce_vector(f_const)
     up0 = -gc / lam
