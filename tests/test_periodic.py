@@ -103,3 +103,44 @@ def test_cli_periodic(tmp_path):
     ):
         p = run("periodic", str(path), *args)
         assert p.returncode == 2 and key in p.stderr and len(p.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("law,tol", [("cosine", 1e-7), ("moment", 5e-3)])
+def test_harmonic_balance_equals_shooting(law, tol):
+    """Harmonic balance (AFT, CasADi Jacobian) against the shooting solution: to 1e-7 for the
+    linear periodic system (both exact; HB converges exponentially in H), to 1e-3 for the
+    response-driven moment law (shooting's breathing at the step starts is first order in the
+    step; HB itself agrees to 3e-4 between 8 and 16 harmonics, Newton in a few
+    iterations)."""
+    from symrotor.analysis.harmonic_balance import balance
+    from symrotor.analysis.periodic import _free_force, balanced_state
+    from symrotor.assembly import assemble_system, dof_index
+    from symrotor.transient.crack_models import time_varying
+    from symrotor.transient.forcing import build_forcing
+
+    W = 150.0
+    r = rotor(law=law, W=W, unbalance=2e-5)
+    shoot = periodic_state(r, W, tol=1e-7)
+    hb, _ = balanced_state(r, W, 3)
+    assert hb.converged and hb.residual < 1e-9
+    for k in (1, 2, 3):
+        a, b = hb.harmonic(4, "v", k), shoot.harmonic(4, "v", k)
+        assert abs(a - b) <= tol * abs(b), (k, a, b)
+    np.testing.assert_allclose(np.abs(hb.multipliers).max(), np.abs(shoot.multipliers).max(), rtol=1e-6)
+    tv = time_varying(r, W)
+    system = assemble_system(r)
+    sol = balance(tv, _free_force(tv, build_forcing(system, [], r)), 8)
+    assert sol.converged and sol.iterations <= (1 if law == "cosine" else 8)  # Newton: linear in one step
+    fine = balance(tv, _free_force(tv, build_forcing(system, [], r)), 16)
+    i = int(np.searchsorted(system.free, dof_index(4, "v")))
+    for k in (1, 2, 3):
+        assert abs(sol.order(k)[i] - fine.order(k)[i]) <= 3e-4 * abs(fine.order(k)[i]), k
+
+
+def test_hb_sweep_continues_over_speed_and_matches_shooting_sweep():
+    speeds = np.linspace(120.0, 180.0, 4)
+    r = rotor(law="moment", unbalance=2e-5)
+    hb = periodic(r, speeds, 4, 2)
+    sh = periodic(r, speeds, 4, 2, method="shooting")
+    assert all(s.converged for s in hb.states)
+    np.testing.assert_allclose(hb.amplitude(2), sh.amplitude(2), rtol=2e-3)

@@ -229,9 +229,62 @@ class PeriodicSweep(Plottable):
         return periodic_figure(self, title)
 
 
+MAX_HARMONICS = 16  # beyond, the dense Jacobian (n (2H + 1))^2 costs more than shooting
+
+
+def balanced_state(
+    rotor: Rotor, speed: float, n_orders: int = 3, tol: float = 1e-6, X0: np.ndarray | None = None
+) -> tuple[PeriodicState, np.ndarray]:
+    """The periodic steady state at `speed` [rad/s] by harmonic balance (`harmonic_balance`):
+    the harmonics double from max(2 n_orders, 6) until the orders 1..n_orders (every DOF)
+    change by at most `tol` relative to the largest; the Floquet multipliers of the system
+    with the orbit's breathing pattern frozen. Returns the state and the coefficients (for
+    continuation: pass them as X0 at the next speed)."""
+    from symrotor.analysis.harmonic_balance import balance
+
+    if not (np.isfinite(speed) and speed > 0):
+        raise InputError("speeds", f"{speed:g}", "periodic steady states need spin speeds > 0")
+    r = _at_speed(rotor, speed)
+    tv = time_varying(r, speed)
+    system = assemble_system(r)
+    forcing = build_forcing(system, [], r)
+    force = _free_force(tv, forcing)
+    H, prev, sol = max(2 * n_orders, 6), None, None
+    while True:
+        start = None if X0 is None else _resized(X0, H)
+        sol = balance(tv, force, H, start)
+        if not sol.converged and start is not None:  # the previous speed's orbit led astray: from rest
+            sol = balance(tv, force, H)
+        z = np.stack([sol.order(k) for k in range(1, n_orders + 1)])
+        scale = max(np.abs(z).max(), 1e-300)
+        if (prev is not None and np.abs(z - prev).max() <= tol * scale) or 2 * H > MAX_HARMONICS:
+            break
+        prev, H, X0 = z, 2 * H, sol.X
+    steps = max(64, 8 * n_orders)
+    orbit_e = sol.orbit(steps) if tv.state_dependent else None
+    Phi, _, _ = affine_period(tv, forcing, steps, orbit_e)
+    samples = sol.orbit(4 * (2 * sol.harmonics + 1))
+    state = PeriodicState(
+        float(speed), samples, system.free, system.n_nodes, np.linalg.eigvals(Phi), len(samples), sol.converged,
+        sol.residual,
+    )  # fmt: skip
+    return state, sol.X
+
+
+def _resized(X: np.ndarray, H: int) -> np.ndarray:
+    """Coefficients X with H harmonics (truncated, or padded with zeros)."""
+    out = np.zeros((X.shape[0], 2 * H + 1))
+    k = min(X.shape[1], 2 * H + 1)
+    out[:, :k] = X[:, :k]
+    return out
+
+
 @limited_blas
-def periodic(rotor: Rotor, speeds: np.ndarray, node: int, n_orders: int = 3, progress: bool = False) -> PeriodicSweep:
-    """Periodic steady states over `speeds` [rad/s], orders 1..n_orders at `node`."""
+def periodic(
+    rotor: Rotor, speeds: np.ndarray, node: int, n_orders: int = 3, progress: bool = False, method: str = "hb"
+) -> PeriodicSweep:
+    """Periodic steady states over `speeds` [rad/s], orders 1..n_orders at `node`; `method`
+    "hb" (harmonic balance with continuation over the speeds) or "shooting"."""
     from tqdm import tqdm
 
     speeds = np.asarray(speeds, dtype=float)
@@ -241,8 +294,13 @@ def periodic(rotor: Rotor, speeds: np.ndarray, node: int, n_orders: int = 3, pro
         )
     if n_orders < 1:
         raise InputError("harmonics", str(n_orders), "must be >= 1")
-    states = [
-        periodic_state(rotor, float(w), steps=max(64, 8 * n_orders), n_orders=n_orders)
-        for w in tqdm(speeds, desc="periodic", unit="speed", disable=not progress, leave=False)
-    ]
+    if method not in ("hb", "shooting"):
+        raise InputError("method", method, "expected 'hb' or 'shooting'")
+    states, X = [], None
+    for w in tqdm(speeds, desc="periodic", unit="speed", disable=not progress, leave=False):
+        if method == "hb":
+            st, X = balanced_state(rotor, float(w), n_orders, X0=X)
+        else:
+            st = periodic_state(rotor, float(w), steps=max(64, 8 * n_orders), n_orders=n_orders)
+        states.append(st)
     return PeriodicSweep(speeds, states, node, n_orders)

@@ -87,7 +87,7 @@ def cmd_periodic(args) -> int:
         node = args.node if args.node is not None else rotor.n_nodes // 2 + 1
         if not 1 <= node <= rotor.n_nodes:
             raise InputError("--node", str(node), f"node {node} does not exist (nodes 1..{rotor.n_nodes})")
-        sweep = periodic(rotor, speeds, node, args.harmonics, progress=not args.json)
+        sweep = periodic(rotor, speeds, node, args.harmonics, progress=not args.json, method=args.method)
         if args.plot:
             from symrotor.plots import periodic_figure
 
@@ -238,6 +238,12 @@ def register(sub) -> None:
     add_units(h)
     h.add_argument("--harmonics", type=int, default=3, help="orders reported, 1..8 (default 3)")
     h.add_argument("--node", type=int, help="node reported (default: mid-span)")
+    h.add_argument(
+        "--method",
+        choices=["hb", "shooting"],
+        default="hb",
+        help="harmonic balance (AFT, CasADi Jacobian, continuation over speed) or shooting over one period",
+    )
     h.add_argument("--plot", help="PNG: order amplitudes over speed, unstable speeds shaded")
     h.add_argument("--json", action="store_true", help="print one JSON document")
     h.set_defaults(func=cmd_periodic)
