@@ -409,6 +409,38 @@ def bench_detection(quick: bool) -> list[dict]:
     return out
 
 
+def bench_diagnostics(quick: bool) -> list[dict]:
+    """Periodic steady states of the weight-loaded breathing crack (moment law, unbalance): harmonic
+    balance against shooting over the same speeds, and a run-up through the critical speed."""
+    from symrotor.analysis.periodic import periodic
+    from symrotor.model import Rotor
+    from symrotor.transient import response
+    from symrotor.verify import ss_shaft
+
+    d = ss_shaft(6).to_dict()
+    d["crack"] = [{"x": 0.635, "depth": 0.4, "model": "moment"}]
+    d["speed"], d["gravity"] = 150.0, [-9.81, 0.0]
+    d["support"] = [{"node": 1, "dofs": ["phi"]}]
+    d["bearing"] = [{"node": n, "kyy": 2e7, "kzz": 2e7, "cyy": 2e4, "czz": 2e4} for n in (1, 7)]
+    d["disk"] = [{"node": 4, "mass": 1.0, "Ip": 0.0, "Id": 0.0, "unbalance": 2e-5}]
+    rotor = Rotor.from_dict(d)
+    speeds = np.linspace(120.0, 180.0, 4 if quick else 10)
+    t_hb, hb = _timed(lambda: periodic(rotor, speeds, 4, 3))
+    t_sh, sh = _timed(lambda: periodic(rotor, speeds, 4, 3, method="shooting"))
+    diff = float(np.max(np.abs(hb.amplitude(2) - sh.amplitude(2)) / sh.amplitude(2)))
+    t_run, _ = _timed(lambda: response(rotor, [], 1.0, 2e-4, "full", speed_profile=(20.0, 400.0)))
+    return [
+        result(
+            f"periodic sweep, {len(speeds)} speeds, moment law: harmonic balance vs shooting (2X diff {diff:.1e})",
+            t_hb,
+            "s",
+            "shooting + Picard",
+            t_sh,
+        ),  # fmt: skip
+        result("run-up 20 -> 400 rad/s over 1 s (5000 samples), breathing crack, full order", t_run, "s", None, None),
+    ]
+
+
 def bench_fuzzer(quick: bool) -> list[dict]:
     """The contract fuzzer's long profile (CI runs 60 cases): every case exits 0 with output or 2
     with one error line, and changes no file but its outputs. A failure fails the benchmark."""
@@ -454,7 +486,16 @@ def bench_mutations(quick: bool) -> list[dict]:
     return out
 
 
-SUITE = (bench_derivation, bench_kernels, bench_assembly, bench_ross, bench_detection, bench_fuzzer, bench_mutations)
+SUITE = (
+    bench_derivation,
+    bench_kernels,
+    bench_assembly,
+    bench_ross,
+    bench_detection,
+    bench_diagnostics,
+    bench_fuzzer,
+    bench_mutations,
+)
 
 
 def run(quick: bool = False, progress: bool = True) -> dict:
