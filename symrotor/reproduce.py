@@ -315,12 +315,11 @@ impulse response. CPU times are process times of this run.
   all five DOFs of node 1 clamped. Simply supported: v, w held at both ends, torsion at node 1.
   Mass eccentricity epsilon = 1 mm on the simply supported cracked shaft (Figs 5, 6): with
   epsilon = 0 torsion is uncoupled and Fig. 6 would be zero. Other 5.2 shafts: epsilon = 0.
-  The eccentricity terms are the paper's: the flexural-torsional inertia coupling
-  rho A eps phi_dot (-v_dot sin Wt + w_dot cos Wt) only. The terms of the same order that it
-  drops, rho A eps W phi (-v_dot cos Wt - w_dot sin Wt), and the distributed unbalance
-  rho A eps W^2 (about 2e6 N here, against the 1 N step) are left out, as the figures do.
-- 5.3: the paper gives no crack; here a/D = 0.4 in the middle of element 12 (x = 0.20955 m).
-- No structural damping; bearings of 5.3 damped as given.
+  The eccentricity terms are the paper's (`eccentricity_terms = "paper"`, the default): the
+  flexural-torsional inertia coupling rho A eps phi_dot (-v_dot sin Wt + w_dot cos Wt) only.
+  The terms of the same order that it drops, rho A eps W phi (-v_dot cos Wt - w_dot sin Wt),
+  and the distributed unbalance rho A eps W^2 (about 2e6 N here, against the 1 N step) are
+  left out, as the figures do; `eccentricity_terms = "complete"` adds them (docs/derivation.md).
 - Reduced models: Fig. 1 keeps 4 complex coordinates (the paper's 4x4); the others are
   error-controlled: every mode inside 3x the forcing frequency, then the modes of largest
   response content, widened until the a-posteriori estimate (the change of the displacement
