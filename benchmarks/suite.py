@@ -436,7 +436,7 @@ def bench_diagnostics(quick: bool) -> list[dict]:
             "s",
             "shooting + Picard",
             t_sh,
-        ),  # fmt: skip
+        ),
         result("run-up 20 -> 400 rad/s over 1 s (5000 samples), breathing crack, full order", t_run, "s", None, None),
     ]
 

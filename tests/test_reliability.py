@@ -63,27 +63,17 @@ def test_an_output_that_is_the_input_is_refused(rotor, tmp_path, capsys, how):
     assert rotor.read_bytes() == before
 
 
+def short_response(rotor, *extra: str) -> list[str]:
+    """The arguments of a 10 ms response of `rotor` (a step at node 4), then `extra`."""
+    return ["response", str(rotor), "--force", "step:4:v:1", "--t-end", "0.01", "--dt", "1e-3", *extra]
+
+
 def test_devices_and_duplicate_outputs_are_refused(rotor, tmp_path, capsys):
     one_error(capsys, main(["modal", str(rotor), "--plot", "/dev/null"]), "not a regular file")
     same = str(tmp_path / "x.csv")
     one_error(
         capsys,
-        main(
-            [
-                "response",
-                str(rotor),
-                "--force",
-                "step:4:v:1",
-                "--t-end",
-                "0.01",
-                "--dt",
-                "1e-3",
-                "--out",
-                same,
-                "--plot",
-                same,
-            ]
-        ),
+        main(short_response(rotor, "--out", same, "--plot", same)),
         "is also the output of --out",
     )
 
@@ -112,23 +102,7 @@ def test_temporary_files_of_a_killed_run_are_removed(rotor, tmp_path):
     stale.write_text("partial")
     live = tmp_path / f".f.csv.{os.getpid()}.abc.symrotor-part"
     live.write_text("being written")
-    assert (
-        main(
-            [
-                "response",
-                str(rotor),
-                "--force",
-                "step:4:v:1",
-                "--t-end",
-                "0.01",
-                "--dt",
-                "1e-3",
-                "--out",
-                str(tmp_path / "f.csv"),
-            ]
-        )
-        == 0
-    )
+    assert main(short_response(rotor, "--out", str(tmp_path / "f.csv"))) == 0
     assert not stale.exists() and live.exists()
 
 

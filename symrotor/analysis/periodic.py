@@ -121,12 +121,7 @@ def periodic_state(rotor: Rotor, speed: float, tol: float = 1e-5, steps: int = 6
     """The periodic steady state at `speed` [rad/s] (> 0) under the rotor's weight and unbalance;
     the steps per period double until the orders 1..n_orders (every DOF) change by at most
     `tol` relative to the largest."""
-    if not (np.isfinite(speed) and speed > 0):
-        raise InputError("speeds", f"{speed:g}", "periodic steady states need spin speeds > 0")
-    r = _at_speed(rotor, speed)
-    tv = time_varying(r, speed)
-    system = assemble_system(r)
-    forcing = build_forcing(system, [], r)
+    tv, system, forcing = _periodic_system(rotor, speed)
     n = len(system.free)
     prev = None
     while True:
@@ -138,6 +133,15 @@ def periodic_state(rotor: Rotor, speed: float, tol: float = 1e-5, steps: int = 6
         if prev is not None and np.abs(z - prev).max() <= tol * scale or steps >= cap:
             return state
         prev, steps = z, 2 * steps
+
+
+def _periodic_system(rotor: Rotor, speed: float) -> tuple[TimeVarying, object, Forcing]:
+    """(time-varying system, assembled system, weight and unbalance) at `speed` [rad/s] > 0."""
+    if not (np.isfinite(speed) and speed > 0):
+        raise InputError("speeds", f"{speed:g}", "periodic steady states need spin speeds > 0")
+    r = _at_speed(rotor, speed)
+    system = assemble_system(r)
+    return time_varying(r, speed), system, build_forcing(system, [], r)
 
 
 def _at_speed(rotor: Rotor, speed: float) -> Rotor:
@@ -242,12 +246,7 @@ def balanced_state(
     continuation: pass them as X0 at the next speed)."""
     from symrotor.analysis.harmonic_balance import balance
 
-    if not (np.isfinite(speed) and speed > 0):
-        raise InputError("speeds", f"{speed:g}", "periodic steady states need spin speeds > 0")
-    r = _at_speed(rotor, speed)
-    tv = time_varying(r, speed)
-    system = assemble_system(r)
-    forcing = build_forcing(system, [], r)
+    tv, system, forcing = _periodic_system(rotor, speed)
     force = _free_force(tv, forcing)
     H, prev, sol = max(2 * n_orders, 6), None, None
     while True:
@@ -265,9 +264,15 @@ def balanced_state(
     Phi, _, _ = affine_period(tv, forcing, steps, orbit_e)
     samples = sol.orbit(4 * (2 * sol.harmonics + 1))
     state = PeriodicState(
-        float(speed), samples, system.free, system.n_nodes, np.linalg.eigvals(Phi), len(samples), sol.converged,
+        float(speed),
+        samples,
+        system.free,
+        system.n_nodes,
+        np.linalg.eigvals(Phi),
+        len(samples),
+        sol.converged,
         sol.residual,
-    )  # fmt: skip
+    )
     return state, sol.X
 
 
