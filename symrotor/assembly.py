@@ -167,17 +167,20 @@ def element_free_positions(system: System, e: int) -> tuple[np.ndarray, np.ndarr
     return np.array([a for a, _ in pairs], dtype=int), np.array([i for _, i in pairs], dtype=int)
 
 
-def scatter(blocks: np.ndarray, ndof: int) -> sps.csr_matrix:
-    """Sum (n_el, 10, 10) element blocks into an ndof x ndof CSR matrix (vectorized COO).
+def scatter(blocks: np.ndarray, ndof: int, transposed: bool = False) -> sps.csr_matrix:
+    """Sum (n_el, 10, 10) element blocks into an ndof x ndof CSR matrix (vectorized COO);
+    `transposed`: the blocks are [col, row] (the kernel's layout), so the indices swap.
 
     Only the block positions that are nonzero in some element are scattered (torsion blocks
     have 4 of 100, the eccentricity coupling none when eps = 0)."""
     idx = element_dofs(blocks.shape[0])
-    a, b = np.nonzero(np.abs(blocks).max(axis=0))
+    a, b = np.nonzero(blocks.any(axis=0))
     if len(a) == 0:
         return sps.csr_matrix((ndof, ndof))
     rows = idx[:, a].ravel()
     cols = idx[:, b].ravel()
+    if transposed:
+        rows, cols = cols, rows
     return sps.csr_matrix((blocks[:, a, b].ravel(), (rows, cols)), shape=(ndof, ndof))
 
 
@@ -191,13 +194,16 @@ def _point(ndof: int, entries: list[tuple[int, int, float]]) -> sps.csr_matrix:
 ROTARY = ("Mr", "G", "Gst")  # the element outputs of the sections' rotary inertia
 
 
-def assemble_elements(mats: dict[str, np.ndarray], rotor: Rotor, disc: Discretization) -> System:
-    """Global system from evaluated element matrices plus disks, bearings and supports."""
+def assemble_elements(
+    mats: dict[str, np.ndarray], rotor: Rotor, disc: Discretization, transposed: bool = False
+) -> System:
+    """Global system from evaluated element matrices plus disks, bearings and supports
+    (`transposed`: blocks in the kernel's [col, row] layout, see `element_batch`)."""
     n_nodes = disc.n_elements + 1
     ndof = NDN * n_nodes
     if disc.no_rotary is not None and disc.no_rotary.any():  # Euler-Bernoulli elements: no rotary inertia
         mats = {k: (np.where(disc.no_rotary[:, None, None], 0.0, v) if k in ROTARY else v) for k, v in mats.items()}
-    g = {k: scatter(v, ndof) for k, v in group_sums(mats).items()}
+    g = {k: scatter(v, ndof, transposed) for k, v in group_sums(mats).items()}
     M, K, G, Gst, Me_cos, Me_sin = g["M"], g["K"], g["G"], g["Gst"], g["Me_cos"], g["Me_sin"]
     md, gd, sd, kb, cb = [], [], [], [], []
     for d in rotor.disk:
@@ -310,7 +316,7 @@ def assemble_system(rotor: Rotor, crack_angle_offset: float = 0.0) -> System:
         params = params.copy()
         params[list(disc.crack_element), ELEMENT.index("theta")] += np.deg2rad(crack_angle_offset)
         disc = replace(disc, params=params)
-    return assemble_elements(element_batch(params), rotor, disc)
+    return assemble_elements(element_batch(params, transposed=True), rotor, disc, transposed=True)
 
 
 def assemble(rotor: Rotor) -> tuple[sps.csr_matrix, sps.csr_matrix, sps.csr_matrix, sps.csr_matrix]:

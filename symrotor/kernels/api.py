@@ -68,15 +68,22 @@ def element_params(
     return np.stack([np.asarray(a, dtype=float) for a in cols], axis=-1).reshape(-1, ELEMENT.n_params)
 
 
-def element_batch(params: np.ndarray) -> dict[str, np.ndarray]:
-    """Evaluate many elements in one kernel call: {output name: (n, 10, 10)}."""
-    out = loader.evaluate(params)
+def element_batch(params: np.ndarray, transposed: bool = False) -> dict[str, np.ndarray]:
+    """Evaluate many elements in one kernel call: {output name: (n, 10, 10)}; `transposed`:
+    each block as the kernel stores it, [col, row] (contiguous rows: faster to sum and scatter)."""
+    out = loader.evaluate(params, transposed=transposed)
     return {k: out[:, i] for i, k in enumerate(ELEMENT.output_names)}
 
 
 def group_sums(mats: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """Element outputs summed by the global matrix they belong to (spec groups M, G, K, ...)."""
-    return {g: sum(mats[k] for k in names) for g, names in ELEMENT.groups.items()}
+    out = {}
+    for g, names in ELEMENT.groups.items():
+        acc = np.array(mats[names[0]], order="C")  # a contiguous copy, then summed in place
+        for k in names[1:]:
+            acc += mats[k]
+        out[g] = acc
+    return out
 
 
 @dataclass(frozen=True)

@@ -215,8 +215,9 @@ def _load_c(lib_path: Path, manifest: dict) -> Callable[[np.ndarray], np.ndarray
     batch.restype = ctypes.c_int
     batch.argtypes = [ctypes.c_longlong, ctypes.c_void_p, ctypes.c_void_p]
 
-    def evaluate(params: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-        """`out`: a zero-filled (n, NOUT, 10, 10) buffer to reuse (its structural zeros stay)."""
+    def evaluate(params: np.ndarray, out: np.ndarray | None = None, transposed: bool = False) -> np.ndarray:
+        """`out`: a zero-filled (n, NOUT, 10, 10) buffer to reuse (its structural zeros stay).
+        `transposed`: the kernel's own column-major blocks, [..., col, row], contiguous (no view)."""
         p = np.ascontiguousarray(params, dtype=np.float64).reshape(-1, NP)
         if out is None:
             out = np.zeros((p.shape[0], NOUT, NDOF, NDOF))  # the kernel leaves structural zeros unwritten
@@ -225,7 +226,7 @@ def _load_c(lib_path: Path, manifest: dict) -> Callable[[np.ndarray], np.ndarray
         status = batch(p.shape[0], p.ctypes.data, out.ctypes.data)
         if status:
             raise KernelError(f"element kernel returned status {status}")
-        return out.swapaxes(-1, -2)  # column-major -> (row, col)
+        return out if transposed else out.swapaxes(-1, -2)  # column-major -> (row, col)
 
     evaluate.library = lib  # keep the library alive with the closure
     return evaluate
@@ -244,14 +245,14 @@ def casadi_function(directory: Path | None = None):
 def _load_casadi(directory: Path) -> Callable[[np.ndarray], np.ndarray]:
     f = casadi_function(directory)
 
-    def evaluate(params: np.ndarray) -> np.ndarray:
+    def evaluate(params: np.ndarray, transposed: bool = False) -> np.ndarray:
         p = np.asarray(params, dtype=np.float64).reshape(-1, NP)
         n = p.shape[0]
         fm = f.map(n)
         res = fm(*[p[:, k].reshape(1, n) for k in range(NP)])
         # each result is 10 x (10 n): block j is element j, (row, col)
         stacked = np.stack([np.asarray(r).reshape(NDOF, n, NDOF).transpose(1, 0, 2) for r in res], axis=1)
-        return stacked
+        return stacked.swapaxes(-1, -2) if transposed else stacked
 
     return evaluate
 
@@ -311,6 +312,7 @@ def active_tier() -> str:
     return _default_kernel().tier
 
 
-def evaluate(params: np.ndarray) -> np.ndarray:
-    """(n, NP) parameters -> (n, NOUT, 10, 10) matrices, through the default kernel."""
-    return _default_kernel().evaluate(params)
+def evaluate(params: np.ndarray, transposed: bool = False) -> np.ndarray:
+    """(n, NP) parameters -> (n, NOUT, 10, 10) matrices, through the default kernel
+    (`transposed`: [..., col, row], the compiled kernel's own contiguous layout)."""
+    return _default_kernel().evaluate(params, transposed=transposed)
