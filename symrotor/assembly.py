@@ -177,6 +177,7 @@ def scatter(blocks: np.ndarray, ndof: int, transposed: bool = False) -> sps.csr_
     a, b = np.nonzero(blocks.any(axis=0))
     if len(a) == 0:
         return sps.csr_matrix((ndof, ndof))
+    idx = idx.astype(np.int32) if ndof < 2**31 else idx  # half the index memory of a large model
     rows = idx[:, a].ravel()
     cols = idx[:, b].ravel()
     if transposed:

@@ -79,8 +79,11 @@ def group_sums(mats: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """Element outputs summed by the global matrix they belong to (spec groups M, G, K, ...)."""
     out = {}
     for g, names in ELEMENT.groups.items():
-        acc = np.array(mats[names[0]], order="C")  # a contiguous copy, then summed in place
-        for k in names[1:]:
+        if len(names) == 1:  # the output itself (a view: callers read it)
+            out[g] = mats[names[0]]
+            continue
+        acc = mats[names[0]] + mats[names[1]]
+        for k in names[2:]:
             acc += mats[k]
         out[g] = acc
     return out
