@@ -9,7 +9,7 @@ the peak of the uncracked impulse response.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +41,17 @@ class Case:
 
 def cases() -> list[Case]:
     step5 = Load("step", 5, "v", 1.0)
+    fig5 = Case(
+        5,
+        "Tapered cracked simply supported shaft, step at node 5",
+        "ex52_ss_cracked.toml",
+        step5,
+        5,
+        0.03,
+        2e-5,
+        None,
+        "ex52_ss_uncracked.toml",
+    )
     return [
         Case(
             1,
@@ -87,27 +98,11 @@ def cases() -> list[Case]:
             None,
             "ex52_cantilever_uncracked.toml",
         ),
-        Case(
-            5,
-            "Tapered cracked simply supported shaft, step at node 5",
-            "ex52_ss_cracked.toml",
-            step5,
-            5,
-            0.03,
-            2e-5,
-            None,
-            "ex52_ss_uncracked.toml",
-        ),
-        Case(
-            6,
-            "Torsional response of the cracked simply supported shaft (inertial coupling)",
-            "ex52_ss_cracked.toml",
-            step5,
-            5,
-            0.03,
-            2e-5,
-            None,
-            "ex52_ss_uncracked.toml",
+        fig5,
+        replace(
+            fig5,
+            fig=6,
+            title="Torsional response of the cracked simply supported shaft (inertial coupling)",
             torsion=True,
             tol=0.2,
         ),
