@@ -240,3 +240,26 @@ def test_a_c_program_written_from_the_header_alone(tmp_path):
     got = np.array(proc.stdout.split(), float).reshape(2, len(OUTPUTS), 10, 10).transpose(0, 1, 3, 2)  # column-major
     want = load_kernel(tier="casadi").evaluate(p)
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max())
+
+
+def test_a_registered_kernel_loads_with_its_spec():
+    from symrotor.kernels import KernelError, load
+    from symrotor.spec import ELEMENT
+
+    k = load("symrotor_element")
+    p = k.params(
+        E=2.068e11,
+        G=7.95e10,
+        rho=7833.0,
+        length=0.2,
+        outer_diameter=(0.1, 0.1),
+        crack_x=0.05,
+        crack_compliance=1e-6,
+        crack_angle=30.0,
+    )
+    assert p[..., k.index("theta")] == pytest.approx(np.deg2rad(30.0)) and p[..., k.index("xi")] == pytest.approx(0.25)
+    assert k.groups == ELEMENT.groups and k.groups["M"] == ("Mt", "Mr", "Mphi")
+    out = k(p)
+    np.testing.assert_array_equal(out["Ke"], element_batch(p)["Ke"])
+    with pytest.raises(KernelError, match="no kernel named 'beam3'"):
+        load("beam3")

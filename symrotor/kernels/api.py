@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from symrotor.kernels import loader
-from symrotor.spec import ELEMENT
+from symrotor.spec import ELEMENT, ElementSpec
 
 
 def shear_coefficient(nu: np.ndarray | float, d_out: np.ndarray | float, d_in: np.ndarray | float = 0.0):
@@ -164,3 +164,38 @@ def element(
     )
     m = element_batch(p)
     return ElementMatrices(**{k: v[0] for k, v in m.items()})
+
+
+@dataclass(frozen=True)
+class CompiledElement:
+    """A registered kernel, loaded: its spec (`index`, `groups`, outputs) and its evaluation."""
+
+    spec: ElementSpec
+
+    def params(self, **physical) -> np.ndarray:
+        """Parameter row(s) in the kernel's order from physical quantities (`element_params`)."""
+        return element_params(**physical)
+
+    def index(self, name: str) -> int:
+        """Column of parameter `name` in a parameter row."""
+        return self.spec.index(name)
+
+    @property
+    def groups(self) -> dict[str, tuple[str, ...]]:
+        """Global matrix -> the outputs summed into it."""
+        return self.spec.groups
+
+    def __call__(self, params: np.ndarray) -> dict[str, np.ndarray]:
+        """{output name: (n, ndof, ndof)} for parameter rows `params` (one kernel call)."""
+        return element_batch(params)
+
+
+def load(name: str = ELEMENT.name) -> CompiledElement:
+    """The registered kernel `name` (symrotor.spec.KERNELS), compiled or serialized."""
+    from symrotor.kernels.loader import KernelError
+    from symrotor.spec import KERNELS
+
+    if name not in KERNELS:
+        raise KernelError(f"no kernel named {name!r} (registered: {', '.join(KERNELS)})")
+    loader.evaluate(np.zeros((0, len(KERNELS[name].inputs))))  # load (and build) it now
+    return CompiledElement(KERNELS[name])
