@@ -390,41 +390,7 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
         _fail(source, "shaft", f"{n_nodes - 1} elements in all; at most {MAX_ELEMENTS} in a rotor")
     total = sum(s.length for s in shaft)
 
-    cracks = []
-    for i, t in enumerate(_array(d, "crack", source)):
-        w = f"crack[{i}]"
-        _check_keys(t, _names(Crack) + ["breathing"], _required(Crack), source, w)
-        if "breathing" in t:  # the law's descriptive name; `model` is the file's key (SPEC)
-            if "model" in t:
-                _fail(source, f"{w}.breathing", "give the breathing law once: `breathing` or `model`, not both")
-            t = {**{k: v for k, v in t.items() if k != "breathing"}, "model": t["breathing"]}
-        x = _number(t["x"], source, f"{w}.x")
-        if not 0.0 < x < total:
-            _fail(source, f"{w}.x", f"crack at {x} m is outside the shaft (0, {total:g}) m")
-        depth = _number(t["depth"], source, f"{w}.depth")
-        if not 0.0 < depth < 1.0:
-            _fail(source, f"{w}.depth", f"crack depth a/D must be in (0, 1), got {depth}")
-        if depth > MAX_DEPTH:
-            _fail(
-                source,
-                f"{w}.depth",
-                f"a/D = {depth} is beyond {MAX_DEPTH}, where the Papadopoulos-Dimarogonas "
-                "compliance integral diverges (the crack front passes the centre; docs/derivation.md)",
-            )
-        angle = _number(t.get("angle", 0.0), source, f"{w}.angle")
-        frame = t.get("frame", "inertial")
-        if frame not in ("inertial", "rotating"):
-            _fail(source, f"{w}.frame", f"expected 'inertial' or 'rotating', got {frame!r}")
-        model = t.get("model", "open")
-        if model not in BREATHING_LAWS:
-            close = difflib.get_close_matches(str(model), BREATHING_LAWS, n=1)
-            hint = f" (did you mean '{close[0]}'?)" if close else ""
-            _fail(
-                source,
-                f"{w}.model",
-                f"unknown breathing law {model!r}{hint}; expected one of {', '.join(BREATHING_LAWS)}",
-            )
-        cracks.append(Crack(x, depth, angle, frame, model))
+    cracks = [_crack(c, f"crack[{i}]", source, total) for i, c in enumerate(_array(d, "crack", source))]
 
     disks = [
         Disk(
@@ -441,20 +407,7 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
 
     bearings = [_bearing(t, f"bearing[{i}]", source, n_nodes) for i, t in enumerate(_array(d, "bearing", source))]
 
-    supports = []
-    for i, t in enumerate(_array(d, "support", source)):
-        w = f"support[{i}]"
-        _check_keys(t, _names(Support), ["node"], source, w)
-        node = _node(t["node"], source, f"{w}.node", n_nodes)
-        dofs = t.get("dofs", ["v", "w"])
-        if isinstance(dofs, str):
-            dofs = [dofs]
-        if not isinstance(dofs, list) or not dofs:
-            _fail(source, f"{w}.dofs", "expected a list of DOF names")
-        for name in dofs:
-            if name not in DOF_NAMES:
-                _fail(source, f"{w}.dofs", f"unknown DOF {name!r} (valid: {', '.join(DOF_NAMES)})")
-        supports.append(Support(node, tuple(dofs)))
+    supports = [_support(s, f"support[{i}]", source, n_nodes) for i, s in enumerate(_array(d, "support", source))]
 
     gravity = d.get("gravity", [0.0, 0.0])
     if not isinstance(gravity, list) or len(gravity) != 2:
@@ -485,6 +438,57 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
         )
     finally:
         _VALIDATED.reset(token)
+
+
+def _crack(t: Any, w: str, source: str, total: float) -> Crack:
+    """One [[crack]] table, on a shaft of length `total` [m]."""
+    _check_keys(t, _names(Crack) + ["breathing"], _required(Crack), source, w)
+    if "breathing" in t:  # the law's descriptive name; `model` is the file's key (SPEC)
+        if "model" in t:
+            _fail(source, f"{w}.breathing", "give the breathing law once: `breathing` or `model`, not both")
+        t = {**{k: v for k, v in t.items() if k != "breathing"}, "model": t["breathing"]}
+    x = _number(t["x"], source, f"{w}.x")
+    if not 0.0 < x < total:
+        _fail(source, f"{w}.x", f"crack at {x} m is outside the shaft (0, {total:g}) m")
+    depth = _number(t["depth"], source, f"{w}.depth")
+    if not 0.0 < depth < 1.0:
+        _fail(source, f"{w}.depth", f"crack depth a/D must be in (0, 1), got {depth}")
+    if depth > MAX_DEPTH:
+        _fail(
+            source,
+            f"{w}.depth",
+            f"a/D = {depth} is beyond {MAX_DEPTH}, where the Papadopoulos-Dimarogonas "
+            "compliance integral diverges (the crack front passes the centre; docs/derivation.md)",
+        )
+    angle = _number(t.get("angle", 0.0), source, f"{w}.angle")
+    frame = t.get("frame", "inertial")
+    if frame not in ("inertial", "rotating"):
+        _fail(source, f"{w}.frame", f"expected 'inertial' or 'rotating', got {frame!r}")
+    model = t.get("model", "open")
+    if model not in BREATHING_LAWS:
+        close = difflib.get_close_matches(str(model), BREATHING_LAWS, n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        _fail(
+            source,
+            f"{w}.model",
+            f"unknown breathing law {model!r}{hint}; expected one of {', '.join(BREATHING_LAWS)}",
+        )
+    return Crack(x, depth, angle, frame, model)
+
+
+def _support(t: Any, w: str, source: str, n_nodes: int) -> Support:
+    """One [[support]] table: a node and the DOFs it holds."""
+    _check_keys(t, _names(Support), ["node"], source, w)
+    node = _node(t["node"], source, f"{w}.node", n_nodes)
+    dofs = t.get("dofs", ["v", "w"])
+    if isinstance(dofs, str):
+        dofs = [dofs]
+    if not isinstance(dofs, list) or not dofs:
+        _fail(source, f"{w}.dofs", "expected a list of DOF names")
+    for name in dofs:
+        if name not in DOF_NAMES:
+            _fail(source, f"{w}.dofs", f"unknown DOF {name!r} (valid: {', '.join(DOF_NAMES)})")
+    return Support(node, tuple(dofs))
 
 
 def _bearing(t: Any, w: str, source: str, n_nodes: int) -> Bearing:
