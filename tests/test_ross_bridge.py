@@ -145,3 +145,13 @@ def test_live_objects_with_ross():
     nm = load_rotor(EXAMPLES / "ex53_nelson_mcvaugh_uncracked.toml")
     for a, b in zip(lateral(nm, 1500.0, 6), got["nm"], strict=True):
         assert a.frequency == pytest.approx(b["frequency"], rel=1e-10)
+
+
+def test_convert_of_a_file_nested_too_deeply_is_one_line(tmp_path, capsys):
+    """The converter reads TOML as the rotor loader does (one helper): nesting beyond the
+    decoder's recursion is a one-line error, not a traceback."""
+    deep = tmp_path / "deep.toml"
+    deep.write_text("a = " + "[" * 5000 + "]" * 5000 + "\n")
+    assert main(["convert", str(deep)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "nested too deeply" in err[0]

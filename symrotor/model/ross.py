@@ -16,13 +16,12 @@ from __future__ import annotations
 
 import math
 import tempfile
-import tomllib
 import warnings
 from pathlib import Path
 from typing import Any
 
 from symrotor.model.errors import InputError
-from symrotor.model.schema import Rotor, dumps
+from symrotor.model.schema import Rotor, dumps, read_toml
 
 # ROSS coefficient name -> symrotor's (x, y = v, w).
 COEFFICIENTS = {
@@ -35,6 +34,7 @@ COEFFICIENTS = {
     "cxy": "cyz",
     "cyx": "czy",
 }
+ROSS_FILE_BYTES = 64 * 1024 * 1024  # ROSS files carry every element's coefficient tables
 BEARING_CLASSES = ("BearingElement", "SealElement", "BallBearingElement", "RollerBearingElement")
 _BEAMS = {(True, True): "timoshenko", (False, True): "rayleigh", (False, False): "euler-bernoulli"}
 
@@ -264,14 +264,7 @@ def _values(v: Any, n: int, source: str, key: str) -> list[float]:
 
 def read_ross_file(path: str | Path) -> Rotor:
     """The symrotor rotor of a file saved by ROSS's `Rotor.save` (.toml)."""
-    from symrotor.io import read_text
-
-    text = read_text(path, "ROSS rotor file", limit=64 * 1024 * 1024)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(str(path), "", f"TOML syntax error: {exc}") from None
-    return from_ross_data(data, str(path))
+    return from_ross_data(read_toml(path, "ROSS rotor file", ROSS_FILE_BYTES), str(path))
 
 
 def from_ross(rotor: Any) -> Rotor:
@@ -404,14 +397,9 @@ def to_ross(rotor: Rotor) -> Any:
 def convert_text(path: str | Path) -> tuple[str, str]:
     """(output TOML text, "ross" | "symrotor": the format written) for the file at `path`: a
     ROSS saved rotor becomes a symrotor rotor file, a symrotor rotor file a ROSS one."""
-    from symrotor.io import read_text
     from symrotor.model.schema import load_rotor
 
-    text = read_text(path, "rotor file", limit=64 * 1024 * 1024)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(str(path), "", f"TOML syntax error: {exc}") from None
+    data = read_toml(path, "rotor file", ROSS_FILE_BYTES)
     if is_ross_data(data):
         return dumps(from_ross_data(data, str(path))), "symrotor"
     return write_ross_text(load_rotor(path)), "ross"

@@ -551,17 +551,22 @@ def load_rotor(path: str | Path) -> Rotor:
     InputError
         One line naming the file, the key and the problem.
     """
+    return parse(read_toml(path, "rotor TOML file"), str(path))
+
+
+def read_toml(path: str | Path, what: str, limit: int = 16 * 1024 * 1024) -> dict:
+    """The decoded TOML of a regular file of at most `limit` bytes; InputError on a read
+    failure, a syntax error or nesting too deep for the decoder."""
     from symrotor.io import read_text
 
     source = str(path)
-    text = read_text(path, "rotor TOML file", limit=16 * 1024 * 1024)
+    text = read_text(path, what, limit=limit)
     try:
-        d = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(source, "", f"TOML syntax error: {exc}") from None
     except RecursionError:
         raise InputError(source, "", "TOML nested too deeply") from None
-    return parse(d, source)
 
 
 # ---- saving -----------------------------------------------------------------------------
