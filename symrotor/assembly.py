@@ -142,7 +142,7 @@ def rotating_load(system: System, rotor: Rotor) -> tuple[np.ndarray, np.ndarray]
             f_c[iw] += d.unbalance * np.sin(p)
             f_s[iv] -= d.unbalance * np.sin(p)
             f_s[iw] += d.unbalance * np.cos(p)
-    if rotor.eccentricity_terms == "complete" and any(s.eccentricity for s in rotor.shaft):
+    if rotor.complete_eccentricity:
         Xv, Xw = eccentricity_coupling(system)
         ones = (np.arange(system.ndof) % NDN == dof_position("phi")).astype(float)
         f_c += Xv @ ones

@@ -218,8 +218,7 @@ def unbalance_response(rotor: Rotor, speeds: np.ndarray, nodes: list[int] | None
         orbit axes, and the peaks with amplification factor and separation margin (API 684).
     """
     speeds = np.asarray(speeds, dtype=float)
-    eccentric = rotor.eccentricity_terms == "complete" and any(s.eccentricity for s in rotor.shaft)
-    if not any(d.unbalance for d in rotor.disk) and not eccentric:
+    if not any(d.unbalance for d in rotor.disk) and not rotor.complete_eccentricity:
         raise InputError(rotor.source, "disk.unbalance", "no disk has an unbalance: nothing drives the response")
     if np.any(np.diff(speeds) <= 0):
         raise InputError("speeds", f"{speeds[0]:g}..{speeds[-1]:g}", "must be increasing")

@@ -171,6 +171,12 @@ class Rotor:
             parse(unparse(self), self.source if self.source != "<dict>" else "<python>")
 
     @property
+    def complete_eccentricity(self) -> bool:
+        """True when the shaft's eccentricity has its complete terms (distributed unbalance and the
+        terms in W eps phi): `eccentricity_terms = "complete"` and some segment eccentric."""
+        return self.eccentricity_terms == "complete" and any(s.eccentricity for s in self.shaft)
+
+    @property
     def n_elements(self) -> int:
         return sum(s.n_elements for s in self.shaft)
 

@@ -383,7 +383,7 @@ def time_varying(rotor: Rotor, speed: float | SpeedProfile) -> TimeVarying:
         series.append(np.stack([dense(k) for k, _ in tables] + [dense(c) for _, c in tables]))
         bearings = BearingTerm(knots, N_FIXED + PER_CRACK * len(terms))
     eccentric = None
-    if rotor.eccentricity_terms == "complete" and any(s.eccentricity for s in rotor.shaft):
+    if rotor.complete_eccentricity:
         Xv, Xw = eccentricity_coupling(base)
         first = N_FIXED + sum(len(s) for s in series)
         series.append(np.stack([dense(Xv.T - Xv), dense(Xw.T - Xw), dense(Xv), dense(Xw)]))
