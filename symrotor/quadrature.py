@@ -90,12 +90,20 @@ def element_matrices(p: np.ndarray) -> dict[str, np.ndarray]:
     spring = np.zeros(nd)
     phi1, phi2 = dof_position("phi"), NDN + dof_position("phi")
 
-    def plane(maps, P, with_crack: bool):
+    def numeric(maps) -> list[tuple[float, float, np.ndarray, np.ndarray]]:
+        """Each segment's (lo, hi, deflection map, l psi map) at this element's xi, gam, Phi."""
+        args = (xi, gam, phi_shear)
+        return [
+            (float(lo_f(*args)), float(hi_f(*args)), np.asarray(cu_f(*args), float), np.asarray(cl_f(*args), float))
+            for cu_f, cl_f, lo_f, hi_f in maps
+        ]
+
+    cracked, uncracked = numeric(cracked), numeric(uncracked)
+
+    def plane(segments, P, with_crack: bool):
         nonlocal spring
         fields = []
-        for cu_f, cl_f, lo_f, hi_f in maps:
-            cu, cl = np.asarray(cu_f(xi, gam, phi_shear), float), np.asarray(cl_f(xi, gam, phi_shear), float)
-            lo, hi = float(lo_f(xi, gam, phi_shear)), float(hi_f(xi, gam, phi_shear))
+        for lo, hi, cu, cl in segments:
             for s0, w0 in zip(sg, wg, strict=True):
                 s = lo + (hi - lo) * s0
                 wt = (hi - lo) * w0 * l  # dx
@@ -117,11 +125,9 @@ def element_matrices(p: np.ndarray) -> dict[str, np.ndarray]:
 
     # physical fields at the same abscissae (both planes are sampled at the same s on [0, 1])
     def physical(s: float) -> tuple[np.ndarray, ...]:
-        def at(maps, P):
-            for cu_f, cl_f, lo_f, hi_f in maps:
-                lo, hi = float(lo_f(xi, gam, phi_shear)), float(hi_f(xi, gam, phi_shear))
+        def at(segments, P):
+            for lo, hi, cu, cl in segments:
                 if lo <= s <= hi:
-                    cu, cl = np.asarray(cu_f(xi, gam, phi_shear), float), np.asarray(cl_f(xi, gam, phi_shear), float)
                     return _powers(s, 4) @ cu @ P, _powers(s, 3) @ cl @ P / l
             raise ValueError(s)
 
