@@ -8,7 +8,7 @@ import pytest
 
 from symrotor.analysis import eigensolve as es
 from symrotor.analysis.campbell import campbell
-from symrotor.analysis.modal import eigen_pencil, modal
+from symrotor.analysis.modal import SHIFT, eigen_pencil, modal
 from symrotor.analysis.ritz import RitzBasis, backward_error
 from symrotor.analysis.state import state_matrices
 from symrotor.assembly import assemble_system
@@ -50,12 +50,28 @@ def assert_biorthonormal(A, eig, k: int) -> None:
 def test_partial_solver_matches_dense_with_left_vectors(cross):
     A, B = state_matrices(assemble_system(bearing_shaft(60, cross)), 3000.0)
     assert A.shape[0] > es.DENSE_STATES  # the partial path is the one taken
-    lam, R, L = es.nearest(A, B, 24, left=True, sigma=1e-3)
+    lam, R, L = es.nearest(A, B, 24, left=True, sigma=SHIFT)
     ref = es.dense(A, B, left=False)[0]
     for x in lowest(lam, 20):
         assert np.min(np.abs(ref - x)) / abs(x) < 1e-10
     assert es.checked(A, B, lam, R, L, left=True).all()
     assert_biorthonormal(A, eigen_pencil(A, B, n_modes=10, n_rigid=2), 20)
+
+
+@pytest.mark.parametrize("k", [24, 26, 30])
+def test_partial_solver_returns_only_true_eigenvalues_with_free_torsion(k, example):
+    """Nelson-McVaugh (torsion free: a rigid-body double zero). Every eigenvalue the partial
+    solver returns is one of the dense spectrum's; a shift too near the double zero made the
+    shifted pencil singular to rounding and Arnoldi return a spurious unstable quartet that passed
+    the normwise residual check (and a false instability warning in reduced responses)."""
+    A, B = state_matrices(assemble_system(example("ex53_nelson_mcvaugh_uncracked.toml")), 2000.0)
+    assert A.shape[0] > es.DENSE_STATES
+    lam = es.ShiftInvert(A, B, SHIFT).eigs(k, left=True)[0]
+    ref = es.dense(A, B, left=False)[0]
+    flex = np.abs(lam) > 1.0
+    dist = np.min(np.abs(ref[None, :] - lam[flex, None]), axis=1) / np.abs(lam[flex])
+    assert dist.max() < 1e-7  # dense LAPACK itself is accurate to ~2e-9 here
+    assert lam[flex].real.max() < 1e-6 * np.abs(lam[flex]).max()  # the rotor is stable at 2000 rad/s
 
 
 def test_partial_solver_pairs_repeated_eigenvalues():

@@ -20,7 +20,13 @@ from symrotor.results import Plottable, Result
 from symrotor.spec import dof_position
 from symrotor.threads import limited_blas
 
-SHIFT = 1e-3  # [rad/s] shift for the lowest modes: near zero, but not at a rigid-body eigenvalue
+# [rad/s] shift for the lowest modes: on the negative real axis, a distance from the rigid-body
+# double zeros. At +1e-3 the shifted pencil K + sigma C + sigma^2 M was singular to rounding in a
+# free motion (free torsion): Arnoldi returned a spurious unstable quartet (+-1.09e4 +- 1.99e4j on
+# the Nelson-McVaugh rotor, normwise residual 4e-11, passing the check) in place of real modes,
+# and converged 3-7x slower (18.2 s against 2.2 s for 30 pairs of a 10 000-element shaft). At
+# -1 the residuals are ~1e-14 and the k nearest eigenvalues are the k lowest to within 1 rad/s.
+SHIFT = -1.0
 
 
 @dataclass(frozen=True)
