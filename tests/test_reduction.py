@@ -69,6 +69,34 @@ def test_impulse_widens_to_what_it_needs(example):
     assert lateral_error(red, full) <= 0.01
 
 
+def test_estimate_times_are_stratified():
+    from symrotor.transient.basis_control import estimate_times
+
+    idx = estimate_times(100_000, 500)
+    assert len(idx) == 500 and np.all(np.diff(idx) > 0) and idx[-1] < 100_000
+    assert np.all(idx // 200 == np.arange(500))  # one sample in each stratum
+    assert np.array_equal(estimate_times(800, 500), np.arange(800))  # short runs: every sample
+
+
+def test_a_sample_that_misses_the_transient_is_caught(example, monkeypatch):
+    """The widening compares bases on a sample of the times; when the full-length estimate of
+    the basis chosen exceeds the tolerance (here: a sample of the first time only, where
+    the rotor is still at rest, so that without the static correction every basis looks
+    converged) the widening goes on with every sample."""
+    import symrotor.transient.basis_control as bc
+
+    rotor = example(CANTILEVER.name)
+    loads = [Load("step", 5, "v", 1.0)]
+    full = response(rotor, loads, 0.05, 2e-5, "full")
+    monkeypatch.setattr(bc, "estimate_times", lambda n: np.arange(1))
+    starts = []
+    run = bc.Reduction.run
+    monkeypatch.setattr(bc.Reduction, "run", lambda self, *a, **k: starts.append(k.get("start")) or run(self, *a, **k))
+    red = response(rotor, loads, 0.05, 2e-5, "reduced", correction=False)
+    assert len(starts) == 2 and starts[1] is not None  # the second run, on every sample
+    assert red.notes["error_estimate"] <= 0.01 and lateral_error(red, full) <= 0.01
+
+
 @pytest.mark.parametrize("tol", [0.0, 0.5, -1.0, float("nan")])
 def test_bad_tolerance(example, tol):
     with pytest.raises(InputError, match="tol"):

@@ -177,6 +177,7 @@ class Controlled:
     widenings: int
     groups: tuple[str, ...]  # what the estimate watched
     eigenvalues: np.ndarray | None = None  # every eigenvalue computed (rigid-body ones removed)
+    compared: ModalBasis | None = None  # the basis whose change to `basis` is the estimate
 
     def notes(self, tol: float, correction: bool) -> dict:
         """The run's entries in a response's notes (and --json)."""
@@ -258,19 +259,23 @@ class Reduction:
         tol: float,
         modes: int | None = None,
         affordable: Callable[[ModalBasis], bool] | None = None,
+        start: int | None = None,
     ) -> Controlled:
         """Widen the basis until the estimate meets `tol` (or use exactly `modes` coordinates,
         reporting the estimate); `solve(basis) -> (e, v)` histories on the free DOFs. With
         `affordable`, a wider basis it rejects (one that would cost more than full order)
-        ends the search with the tolerance error."""
+        ends the search with the tolerance error. `start`: the first basis size (default:
+        every mode inside the band)."""
         tol = check_tol(tol)
         free = self.system.free
         if modes is not None:
             basis = self.basis(modes)
             e, v = solve(basis)
-            e_wide, _ = solve(self.basis(wider(basis.size)))
-            return Controlled(e, v, basis, relative_change(e, e_wide, free, self.groups), 0, self.groups)
-        basis = self.basis(self.first_size())
+            wide = self.basis(wider(basis.size))
+            e_wide, _ = solve(wide)
+            est = relative_change(e, e_wide, free, self.groups)
+            return Controlled(e, v, basis, est, 0, self.groups, compared=wide)
+        basis = self.basis(start or self.first_size())
         e, v = solve(basis)
         est = float("nan")
         for widenings in range(64):
@@ -280,7 +285,7 @@ class Reduction:
             e_wide, v_wide = solve(wide)
             est = relative_change(e, e_wide, free, self.groups)
             if est <= tol or wide.size == basis.size:
-                return Controlled(e_wide, v_wide, wide, est, widenings, self.groups)
+                return Controlled(e_wide, v_wide, wide, est, widenings, self.groups, compared=basis)
             basis, e, v = wide, e_wide, v_wide
         reached = f"reaches only {est:.2g}" if np.isfinite(est) else "is not checked"
         raise InputError(
@@ -289,6 +294,20 @@ class Reduction:
             f"the reduced basis {reached} with {basis.size} coordinates, and a wider one "
             "would cost more than full order; use --method full or a larger --tol",
         )
+
+
+ESTIMATE_SAMPLES = 512  # sample times the widening compares on (the returned run uses all)
+
+
+def estimate_times(n: int, count: int = ESTIMATE_SAMPLES) -> np.ndarray:
+    """Indices of `count` of n samples, one drawn at random (fixed seed) in each of `count` equal
+    strata: the stratified sample's mean square is an unbiased estimate of the whole history's,
+    and unlike every k-th sample it cannot alias onto one frequency."""
+    if n <= 2 * count:
+        return np.arange(n)
+    edges = np.linspace(0, n, count + 1)
+    u = np.random.default_rng(0).random(count)
+    return np.unique(np.minimum((edges[:-1] + u * np.diff(edges)).astype(int), n - 1))
 
 
 def reduced_response(
@@ -303,19 +322,29 @@ def reduced_response(
 ) -> Controlled:
     """Complex modal response of the time-invariant system on the fewest coordinates whose
     a-posteriori error estimate is at most `tol` (or exactly `modes` coordinates, with the
-    estimate reported); InputError naming the tolerance reached when no basis meets it."""
+    estimate reported); InputError naming the tolerance reached when no basis meets it.
+    The bases are compared on a stratified sample of the times (`estimate_times`); the
+    returned run and its estimate are evaluated at every sample time."""
     nf = len(system.free)
     red = Reduction.of(system, forcing, *state_matrices(system, speed), watch=watch)
     parts = StaticParts.of(lambda q: solve_static(system, q)[system.free], forcing) if correction else None
 
-    def history(basis: ModalBasis, rows: slice) -> np.ndarray:
-        return modal_response(basis, red.fc, red.fh, basis.reduce_vector(red.Aq0), t, rows)
-
-    def solve(basis: ModalBasis) -> tuple[np.ndarray, None]:  # displacements only while widening
-        e = history(basis, slice(nf, 2 * nf))
+    def displacements(basis: ModalBasis, ts: np.ndarray) -> np.ndarray:
+        e = modal_response(basis, red.fc, red.fh, basis.reduce_vector(red.Aq0), ts, slice(nf, 2 * nf))
         if parts is not None:
-            e += corrected(system, basis, parts, forcing, t)
-        return e, None
+            e += corrected(system, basis, parts, forcing, ts)
+        return e
 
-    out = red.run(solve, tol, modes)
-    return replace(out, v=history(out.basis, slice(0, nf)), eigenvalues=red.spec.eig.lam)
+    def on(ts: np.ndarray) -> Callable[[ModalBasis], tuple[np.ndarray, None]]:
+        return lambda basis: (displacements(basis, ts), None)
+
+    ts = t[estimate_times(len(t))]
+    out = red.run(on(ts), tol, modes)
+    if len(ts) < len(t):  # the returned run and its estimate at every sample time
+        e, other = displacements(out.basis, t), displacements(out.compared, t)
+        narrow, wide = (other, e) if out.compared.size < out.basis.size else (e, other)
+        out = replace(out, e=e, error_estimate=relative_change(narrow, wide, system.free, red.groups))
+        if modes is None and out.error_estimate > tol:  # a transient the sample missed: widen on every time
+            out = red.run(on(t), tol, None, start=out.compared.size)
+    v = modal_response(out.basis, red.fc, red.fh, out.basis.reduce_vector(red.Aq0), t, slice(0, nf))
+    return replace(out, v=v, eigenvalues=red.spec.eig.lam)

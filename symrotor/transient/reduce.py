@@ -107,5 +107,6 @@ def modal_response(
     c0 = q0 - up_at0
     U = np.exp(np.outer(t, lam)) * c0[None, :] + up0[None, :]
     for c, w in parts:
-        U = U + np.exp(1j * w * t)[:, None] * c[None, :]
-    return np.real(U @ basis.R.T)
+        U += np.exp(1j * w * t)[:, None] * c[None, :]
+    # Re(U R^T) = Re U Re R^T - Im U Im R^T, as one real product
+    return np.hstack([U.real, U.imag]) @ np.vstack([basis.R.real.T, -basis.R.imag.T])
