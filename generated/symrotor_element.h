@@ -34,6 +34,7 @@ extern "C" {
 #define SYMROTOR_NP 13      /* parameters per element */
 #define SYMROTOR_NOUT 10    /* output matrices per element */
 #define SYMROTOR_NNZ 100   /* doubles per output matrix (10 x 10) */
+#define SYMROTOR_NSP 448  /* structurally nonzero doubles per element (sparse layout) */
 
 /*
  * Evaluate n elements in one call.
@@ -46,6 +47,17 @@ extern "C" {
  * Returns 0 on success, else the nonzero CasADi status of the first failing element.
  */
 int symrotor_element_batch(long long n, const double* params, double* out);
+/*
+ * The same, sparse layout: only the SYMROTOR_NSP structurally nonzero entries of an element
+ * (the derivation's own zeros left out; 552 of the dense entries are zero for every input).
+ *   out:    n x SYMROTOR_NSP doubles: entry s of element i is out[i * SYMROTOR_NSP + s], the
+ *           value of output `output[s]` at column-major position `index[s]` (= 10 col + row)
+ *           as `_sparsity` lists them (by output, then position). No zero-filling needed.
+ * Returns 0 on success.
+ */
+int symrotor_element_batch_sparse(long long n, const double* params, double* out);
+/* Writes output[s] and index[s] of the sparse layout (pointers may be NULL); returns SYMROTOR_NSP. */
+int symrotor_element_sparsity(int* output, int* index);
 /* Writes SYMROTOR_NP, SYMROTOR_NOUT and SYMROTOR_NNZ of the compiled library (check them
  * against the header before calling _batch); returns 0. */
 int symrotor_element_layout(int* np, int* nout, int* nnz);

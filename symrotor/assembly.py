@@ -1,4 +1,5 @@
-"""Stage 5 — assembly: all shaft elements in one kernel call, then sparse global matrices.
+"""Stage 5 — assembly: the shaft elements through the kernel's sparse layout, chunk by chunk, straight
+into CSR (`symrotor.chain`), plus disks, bearings and supports.
 
 Global DOF index of (node n, dof d) is 5 (n - 1) + d with d in [v, w, beta, gamma, phi].
 Rigid supports are eliminated: `free` lists the retained DOFs; `expand` puts results back.
@@ -12,7 +13,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import scipy.sparse as sps
 
-from symrotor.kernels import element_batch, group_sums
+from symrotor.chain import CHUNK, ElementSource, chain_matrices
+from symrotor.kernels.loader import evaluate_sparse, sparsity
 from symrotor.model import Bearing, Discretization, InputError, Rotor, discretize
 from symrotor.spec import DOF_NAMES, ELEMENT, NDN, dof_position
 
@@ -167,22 +169,23 @@ def element_free_positions(system: System, e: int) -> tuple[np.ndarray, np.ndarr
     return np.array([a for a, _ in pairs], dtype=int), np.array([i for _, i in pairs], dtype=int)
 
 
-def scatter(blocks: np.ndarray, ndof: int, transposed: bool = False) -> sps.csr_matrix:
-    """Sum (n_el, 10, 10) element blocks into an ndof x ndof CSR matrix (vectorized COO);
-    `transposed`: the blocks are [col, row] (the kernel's layout), so the indices swap.
-
-    Only the block positions that are nonzero in some element are scattered (torsion blocks
-    have 4 of 100, the eccentricity coupling none when eps = 0)."""
-    idx = element_dofs(blocks.shape[0])
-    a, b = np.nonzero(blocks.any(axis=0))
-    if len(a) == 0:
-        return sps.csr_matrix((ndof, ndof))
-    idx = idx.astype(np.int32) if ndof < 2**31 else idx  # half the index memory of a large model
-    rows = idx[:, a].ravel()
-    cols = idx[:, b].ravel()
-    if transposed:
-        rows, cols = cols, rows
-    return sps.csr_matrix((blocks[:, a, b].ravel(), (rows, cols)), shape=(ndof, ndof))
+def plus_points(X: sps.csr_matrix, entries: list[tuple[int, int, float]]) -> sps.csr_matrix:
+    """X plus point entries (row, col, value): added in place when X's pattern holds them all
+    (X must be this caller's own, canonical CSR: the shaft's chain matrices are), else a new
+    matrix. A disk or bearing at a shaft node finds its entries in the pattern, and a copy of a
+    10^6-element matrix per disk costs a second of page faults."""
+    entries = [e for e in entries if e[2] != 0]
+    if not entries:
+        return X
+    pos = []
+    for r, c, _ in entries:
+        lo, hi = X.indptr[r], X.indptr[r + 1]
+        k = lo + int(np.searchsorted(X.indices[lo:hi], c))
+        if k >= hi or X.indices[k] != c:
+            return (X + _point(X.shape[0], entries)).tocsr()
+        pos.append(k)
+    np.add.at(X.data, pos, [v for _, _, v in entries])
+    return X
 
 
 def _point(ndof: int, entries: list[tuple[int, int, float]]) -> sps.csr_matrix:
@@ -195,16 +198,33 @@ def _point(ndof: int, entries: list[tuple[int, int, float]]) -> sps.csr_matrix:
 ROTARY = ("Mr", "G", "Gst")  # the element outputs of the sections' rotary inertia
 
 
-def assemble_elements(
-    mats: dict[str, np.ndarray], rotor: Rotor, disc: Discretization, transposed: bool = False
-) -> System:
-    """Global system from evaluated element matrices plus disks, bearings and supports
-    (`transposed`: blocks in the kernel's [col, row] layout, see `element_batch`)."""
+def shaft_matrices(disc: Discretization, chunk: int = CHUNK) -> dict[str, sps.csr_matrix]:
+    """The shaft's global matrices by spec group (M, G, K, Gst, Me_cos, Me_sin), all DOFs,
+    from the kernel's sparse output evaluated `chunk` elements at a time (`symrotor.chain`).
+    Euler-Bernoulli elements (`disc.no_rotary`) have their rotary-inertia outputs zeroed."""
+    k_out, row, col = sparsity()
+    names = ELEMENT.output_names
+    rotary = np.isin(k_out, [names.index(k) for k in ROTARY])
+    no_rotary = disc.no_rotary if disc.no_rotary is not None and disc.no_rotary.any() else None
+
+    def fill(e0: int, e1: int, out: np.ndarray) -> None:
+        evaluate_sparse(disc.params[e0:e1], out)
+        if no_rotary is not None:
+            out[np.ix_(no_rotary[e0:e1], rotary)] = 0.0
+
+    source = ElementSource(fill, len(k_out), disc.n_elements, chunk)
+    used = source.nonzero_slots()
+    groups = {
+        g: np.flatnonzero(np.isin(k_out, [names.index(m) for m in ms]) & used) for g, ms in ELEMENT.groups.items()
+    }
+    return chain_matrices(source, groups, row, col)
+
+
+def assemble_elements(rotor: Rotor, disc: Discretization) -> System:
+    """Global system of the shaft elements plus disks, bearings and supports."""
     n_nodes = disc.n_elements + 1
     ndof = NDN * n_nodes
-    if disc.no_rotary is not None and disc.no_rotary.any():  # Euler-Bernoulli elements: no rotary inertia
-        mats = {k: (np.where(disc.no_rotary[:, None, None], 0.0, v) if k in ROTARY else v) for k, v in mats.items()}
-    g = {k: scatter(v, ndof, transposed) for k, v in group_sums(mats).items()}
+    g = shaft_matrices(disc)
     M, K, G, Gst, Me_cos, Me_sin = g["M"], g["K"], g["G"], g["Gst"], g["Me_cos"], g["Me_sin"]
     md, gd, sd, kb, cb = [], [], [], [], []
     for d in rotor.disk:
@@ -226,14 +246,14 @@ def assemble_elements(
     free = np.flatnonzero(is_free)
     if len(free) == 0:
         raise InputError(rotor.source, "support", "every DOF is held by a support: nothing can move")
-    K_base, C_base = (K + _point(ndof, kb)).tocsr(), _point(ndof, cb)
+    K_base, C_base = plus_points(K, kb), _point(ndof, cb)
     Kb, Cb = bearing_matrices(tables, ndof, rotor.speed)  # each analysis warns at its own speed (at_speed)
     return System(
-        M=(M + _point(ndof, md)).tocsr(),
-        G=(G + _point(ndof, gd)).tocsr(),
-        K=(K_base + Kb).tocsr(),
-        C=(C_base + Cb).tocsr(),
-        Gst=(Gst + _point(ndof, sd)).tocsr(),
+        M=plus_points(M, md),
+        G=plus_points(G, gd),
+        K=(K_base + Kb).tocsr() if tables else K_base,
+        C=(C_base + Cb).tocsr() if tables else C_base,
+        Gst=plus_points(Gst, sd),
         Me_cos=Me_cos,
         Me_sin=Me_sin,
         free=free,
@@ -317,7 +337,7 @@ def assemble_system(rotor: Rotor, crack_angle_offset: float = 0.0) -> System:
         params = params.copy()
         params[list(disc.crack_element), ELEMENT.index("theta")] += np.deg2rad(crack_angle_offset)
         disc = replace(disc, params=params)
-    return assemble_elements(element_batch(params, transposed=True), rotor, disc, transposed=True)
+    return assemble_elements(rotor, disc)
 
 
 def assemble(rotor: Rotor) -> tuple[sps.csr_matrix, sps.csr_matrix, sps.csr_matrix, sps.csr_matrix]:

@@ -188,16 +188,24 @@ C_DRIVER = r"""
 #include <stdio.h>
 #include <stdlib.h>
 #include "symrotor_element.h"
+#define N 5  /* one lane group and a short one */
 int main(void) {
   int np, nout, nnz;
   symrotor_element_layout(&np, &nout, &nnz);
   if (np != SYMROTOR_NP || nout != SYMROTOR_NOUT || nnz != SYMROTOR_NNZ) return 3;
-  double p[2 * SYMROTOR_NP];
-  for (int k = 0; k < 2 * SYMROTOR_NP; ++k) if (scanf("%lf", &p[k]) != 1) return 4;
-  double *out = calloc(2 * SYMROTOR_NOUT * SYMROTOR_NNZ, sizeof(double));  /* zero-filled, as the header asks */
-  int status = symrotor_element_batch(2, p, out);
-  for (int k = 0; k < 2 * SYMROTOR_NOUT * SYMROTOR_NNZ; ++k) printf("%.17g\n", out[k]);
+  if (symrotor_element_sparsity(NULL, NULL) != SYMROTOR_NSP) return 5;
+  double p[N * SYMROTOR_NP];
+  for (int k = 0; k < N * SYMROTOR_NP; ++k) if (scanf("%lf", &p[k]) != 1) return 4;
+  double *out = calloc(N * SYMROTOR_NOUT * SYMROTOR_NNZ, sizeof(double));  /* zero-filled, as the header asks */
+  double *sp = malloc(N * SYMROTOR_NSP * sizeof(double));
+  int output[SYMROTOR_NSP], index[SYMROTOR_NSP];
+  int status = symrotor_element_batch(N, p, out) | symrotor_element_batch_sparse(N, p, sp);
+  symrotor_element_sparsity(output, index);
+  for (int k = 0; k < N * SYMROTOR_NOUT * SYMROTOR_NNZ; ++k) printf("%.17g\n", out[k]);
+  for (int k = 0; k < N * SYMROTOR_NSP; ++k) printf("%.17g\n", sp[k]);
+  for (int s = 0; s < SYMROTOR_NSP; ++s) printf("%d %d\n", output[s], index[s]);
   free(out);
+  free(sp);
   return status;
 }
 """
@@ -206,7 +214,8 @@ int main(void) {
 @needs_cc
 def test_a_c_program_written_from_the_header_alone(tmp_path):
     """The header documents the layout: a driver using only it (zero-filled buffer, row-major
-    parameters, column-major outputs in the listed order) gets the Python kernel's matrices."""
+    parameters, column-major outputs in the listed order; the sparse layout and its table) gets
+    the Python kernel's matrices, and the sparse entries are exactly the dense ones listed."""
     from symrotor.paths import generated_dir
 
     gen = generated_dir()
@@ -228,7 +237,8 @@ def test_a_c_program_written_from_the_header_alone(tmp_path):
         capture_output=True,
         timeout=600,
     )
-    p = _random_params(2, seed=11)
+    n = 5
+    p = _random_params(n, seed=11)
     proc = subprocess.run(
         [str(exe)],
         input=" ".join(repr(float(x)) for x in p.ravel()),
@@ -237,9 +247,41 @@ def test_a_c_program_written_from_the_header_alone(tmp_path):
         timeout=60,
         check=True,
     )
-    got = np.array(proc.stdout.split(), float).reshape(2, len(OUTPUTS), 10, 10).transpose(0, 1, 3, 2)  # column-major
-    want = load_kernel(tier="casadi").evaluate(p)
+    vals = np.array(proc.stdout.split(), float)
+    n_dense = n * len(OUTPUTS) * 100
+    kernel = load_kernel(tier="casadi")
+    nsp = len(kernel.sparsity[0])
+    got = vals[:n_dense].reshape(n, len(OUTPUTS), 10, 10).transpose(0, 1, 3, 2)  # column-major
+    want = kernel.evaluate(p)
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max())
+    sparse = vals[n_dense : n_dense + n * nsp].reshape(n, nsp)
+    table = vals[n_dense + n * nsp :].astype(int).reshape(nsp, 2)
+    out, index = table[:, 0], table[:, 1]
+    np.testing.assert_array_equal(sparse, got[:, out, index % 10, index // 10])
+    dense_rest = got.copy()
+    dense_rest[:, out, index % 10, index // 10] = 0.0
+    assert not dense_rest.any()  # every other entry is a structural zero
+
+
+def test_sparse_layout_holds_every_nonzero_and_only_those():
+    """On random elements (cracked, tapered, eccentric) the dense outputs vanish outside the
+    sparse layout, and each listed entry is nonzero in some element, but for four of G's
+    translational entries, where G = Gst - Gst^T cancels numerically and not symbolically."""
+    from symrotor.spec import ELEMENT, dof_position
+
+    for tier in ("casadi",) + (("c",) if compiler() else ()):
+        k = load_kernel(tier=tier)
+        out, row, col = k.sparsity
+        p = _random_params(64, seed=5)
+        dense = k.evaluate(p)
+        np.testing.assert_array_equal(k.evaluate_sparse(p), dense[:, out, row, col])
+        rest = dense.copy()
+        rest[:, out, row, col] = 0.0
+        assert not rest.any()
+        always_zero = ~(dense[:, out, row, col] != 0).any(axis=0)
+        translational = [dof_position(d) + 5 * n for d in ("v", "w") for n in (0, 1)]
+        assert np.all(out[always_zero] == ELEMENT.output_names.index("G")) and always_zero.sum() == 4
+        assert np.isin(row[always_zero], translational).all() and np.isin(col[always_zero], translational).all()
 
 
 def test_a_registered_kernel_loads_with_its_spec():

@@ -5,9 +5,9 @@ arithmetic operation per cycle. Here the same algorithm (the Function's instruct
 after CasADi's CSE and work-variable allocation) is printed with every work variable a GCC
 vector of `LANES` doubles, so that each instruction evaluates `LANES` elements (SIMD across
 elements: SSE2 pairs on any x86-64, wider where the compiler targets it). Inputs are
-gathered from `LANES` parameter rows and outputs scattered back, so the batched entry point
-keeps its row-major layout; structurally zero outputs (more than half of the dense 10x10
-entries) are not stored, so the caller zero-fills the output buffer. Only the operations that occur in the element are supported;
+gathered from `LANES` parameter rows. Only the structurally nonzero outputs (fewer than half
+of the dense 10x10 entries) are computed and stored, in the sparse layout of
+`structural_nonzeros`; the dense entry point scatters them into a zero-filled buffer. Only the operations that occur in the element are supported;
 any other makes generation fail loudly.
 """
 
@@ -26,16 +26,33 @@ def _const(value: float) -> str:
     return repr(float(value))
 
 
-def lanes_body(f: ca.Function, n_params: int, n_out_values: int) -> tuple[list[str], int]:
-    """(C statements of f over vectors `w0..` of type symrotor_v, number of zero outputs not
-    stored): inputs from `p[l * n_params + k]`, outputs to `o[l * n_out_values + i * nnz + nz]`
-    for lane l."""
+def structural_nonzeros(f: ca.Function) -> list[tuple[int, int]]:
+    """(output, nonzero index) of every output entry that is not the constant 0 in f's
+    instruction list, sorted: the sparse output layout (the derivation's own zeros)."""
+    zero: set[int] = set()  # work variables that hold the constant 0
+    out = []
+    for k in range(f.n_instructions()):
+        op, a, o = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
+        if op == ca.OP_OUTPUT:
+            if a[0] not in zero:
+                out.append((o[0], o[1]))
+            continue
+        zero.discard(o[0])
+        if op == ca.OP_CONST and f.instruction_constant(k) == 0.0:
+            zero.add(o[0])
+    return sorted(out)
+
+
+def lanes_body(f: ca.Function, n_params: int) -> list[str]:
+    """C statements of f over vectors `w0..` of type symrotor_v: inputs from
+    `p[l * n_params + k]`, the structurally nonzero outputs (`structural_nonzeros`, in its order)
+    to `o[s * ld + l]` for lane l (slot-major, leading dimension ld); structural zeros are not
+    written."""
     if any(f.nnz_in(i) != 1 for i in range(f.n_in())):
         raise NotImplementedError("lane code needs scalar inputs")
-    nnz = [f.nnz_out(i) for i in range(f.n_out())]
-    offset = [sum(nnz[:i]) for i in range(len(nnz))]
-    lines, skipped = [], 0
-    zero: set[int] = set()  # work variables that hold the constant 0
+    slot = {entry: s for s, entry in enumerate(structural_nonzeros(f))}
+    lines = []
+    zero: set[int] = set()
     for k in range(f.n_instructions()):
         op = f.instruction_id(k)
         a = f.instruction_input(k)
@@ -43,16 +60,14 @@ def lanes_body(f: ca.Function, n_params: int, n_out_values: int) -> tuple[list[s
         if op != ca.OP_OUTPUT:
             zero.discard(o[0])
         if op == ca.OP_OUTPUT and a[0] in zero:
-            skipped += 1
-            continue  # structurally zero entry: the caller's buffer is zero-filled
+            continue  # structurally zero entry: not in the sparse layout
         if op == ca.OP_CONST and f.instruction_constant(k) == 0.0:
             zero.add(o[0])
         if op == ca.OP_INPUT:
             lines.append(f"for (l = 0; l < SYMROTOR_LANES; ++l) w{o[0]}[l] = p[l * {n_params} + {a[0]}];")
         elif op == ca.OP_OUTPUT:
-            lines.append(
-                f"for (l = 0; l < SYMROTOR_LANES; ++l) o[l * {n_out_values} + {offset[o[0]] + o[1]}] = w{a[0]}[l];"
-            )
+            s = slot[(o[0], o[1])]
+            lines.append(f"for (l = 0; l < SYMROTOR_LANES; ++l) o[{s} * ld + l] = w{a[0]}[l];")
         elif op == ca.OP_CONST:
             lines.append(f"w{o[0]} = symrotor_zero + {_const(f.instruction_constant(k))};")
         elif op in _BINARY:
@@ -64,7 +79,7 @@ def lanes_body(f: ca.Function, n_params: int, n_out_values: int) -> tuple[list[s
         else:
             names = {getattr(ca, n): n for n in dir(ca) if n.startswith("OP_")}
             raise NotImplementedError(f"lane code for CasADi operation {names.get(op, op)}")
-    return lines, skipped
+    return lines
 
 
 def work_size(f: ca.Function) -> int:
@@ -72,4 +87,4 @@ def work_size(f: ca.Function) -> int:
     return 1 + max(f.instruction_output(k)[0] for k in range(f.n_instructions()) if f.instruction_id(k) != ca.OP_OUTPUT)
 
 
-__all__ = ["LANES", "lanes_body", "work_size"]
+__all__ = ["LANES", "lanes_body", "structural_nonzeros", "work_size"]

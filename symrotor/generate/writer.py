@@ -21,7 +21,7 @@ from symrotor.derive import symbols as S
 from symrotor.derive.compose import OUTPUTS
 from symrotor.derive.source_hash import inputs_hash
 from symrotor.generate.element_function import FUNCTION_NAME, build, operation_count
-from symrotor.generate.lanes import LANES, lanes_body, work_size
+from symrotor.generate.lanes import LANES, lanes_body, structural_nonzeros, work_size
 from symrotor.paths import templates_dir
 from symrotor.spec import ELEMENT
 
@@ -69,7 +69,9 @@ def render() -> dict[str, bytes]:
         "groups": [f"{g} = {' + '.join(names)}" for g, names in ELEMENT.groups.items() if len(names) > 1],
         "lane_vars": [f"w{i}" for i in range(work_size(f))],
     }
-    context["lane_body"], context["zero_outputs"] = lanes_body(f, f.n_in(), sum(f.nnz_out(i) for i in range(f.n_out())))
+    context["sparse"] = structural_nonzeros(f)
+    context["zero_outputs"] = sum(f.nnz_out(i) for i in range(f.n_out())) - len(context["sparse"])
+    context["lane_body"] = lanes_body(f, f.n_in())
     env = _environment()
     files = {
         C_FILE: env.get_template("element.c.jinja")
@@ -92,6 +94,13 @@ def render() -> dict[str, bytes]:
             "operations": ops,
             "cse_temporaries": ef.n_cse,
             "batch_entry": f"{FUNCTION_NAME}_batch(long long n, const double* params, double* out)",
+            "sparse_entry": f"{FUNCTION_NAME}_batch_sparse(long long n, const double* params, double* out)",
+            "sparse_layout": {
+                "count": len(context["sparse"]),
+                "order": "by output, then column-major position (index = 10 col + row)",
+                "output": [k for k, _ in context["sparse"]],
+                "index": [i for _, i in context["sparse"]],
+            },
         },
         "files": {name: hashlib.sha256(data).hexdigest() for name, data in sorted(files.items())},
     }

@@ -68,10 +68,10 @@ def element_params(
     return np.stack([np.asarray(a, dtype=float) for a in cols], axis=-1).reshape(-1, ELEMENT.n_params)
 
 
-def element_batch(params: np.ndarray, transposed: bool = False) -> dict[str, np.ndarray]:
-    """Evaluate many elements in one kernel call: {output name: (n, 10, 10)}; `transposed`:
-    each block as the kernel stores it, [col, row] (contiguous rows: faster to sum and scatter)."""
-    out = loader.evaluate(params, transposed=transposed)
+def element_batch(params: np.ndarray) -> dict[str, np.ndarray]:
+    """Evaluate many elements in one kernel call: {output name: (n, 10, 10)} (the global
+    assembly reads the kernel's sparse layout instead: `symrotor.chain`)."""
+    out = loader.evaluate(params)
     return {k: out[:, i] for i, k in enumerate(ELEMENT.output_names)}
 
 

@@ -50,7 +50,30 @@ class KernelStaleError(KernelError):
 class Kernel:
     tier: str  # "c" or "casadi"
     evaluate: Callable[[np.ndarray], np.ndarray]
+    evaluate_sparse: Callable[[np.ndarray], np.ndarray]  # (n, NP) -> (n, NSP), the sparse layout
     manifest: dict
+
+    @property
+    def sparsity(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(output, row, col) of each entry of the sparse layout (NSP,)."""
+        return sparse_layout(self.manifest)
+
+
+def checked_out(out: np.ndarray, n: int, nsp: int) -> np.ndarray:
+    """`out` when it is a C-contiguous (n, nsp) float64 array, else ValueError."""
+    if out.shape != (n, nsp) or out.dtype != np.float64 or not out.flags.c_contiguous:
+        raise ValueError(f"out must be a C-contiguous float64 array of shape {(n, nsp)}")
+    return out
+
+
+def sparse_layout(manifest: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(output, row, col) of the structurally nonzero entries, from the manifest."""
+    try:
+        lay = manifest["function"]["sparse_layout"]
+        out, index = np.array(lay["output"], dtype=np.intp), np.array(lay["index"], dtype=np.intp)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise KernelError(f"manifest without a sparse layout ({exc}); run `symrotor generate`") from exc
+    return out, index % NDOF, index // NDOF
 
 
 def read_manifest(directory: Path) -> dict:
@@ -211,13 +234,25 @@ def _load_c(lib_path: Path, manifest: dict) -> Callable[[np.ndarray], np.ndarray
     fhash.restype = ctypes.c_char_p
     if fhash().decode() != manifest["derivation_hash"]:
         raise KernelError(f"{lib_path}: built from another derivation")
-    batch = getattr(lib, f"{FUNCTION_NAME}_batch")
-    batch.restype = ctypes.c_int
-    batch.argtypes = [ctypes.c_longlong, ctypes.c_void_p, ctypes.c_void_p]
+    batch, batch_sparse = (getattr(lib, f"{FUNCTION_NAME}_{k}") for k in ("batch", "batch_sparse"))
+    for fn in (batch, batch_sparse):
+        fn.restype = ctypes.c_int
+        fn.argtypes = [ctypes.c_longlong, ctypes.c_void_p, ctypes.c_void_p]
+    k_out, row, col = sparse_layout(manifest)
+    nsp = len(k_out)
+    lib_out, lib_index = np.zeros(nsp, np.intc), np.zeros(nsp, np.intc)
+    sparsity = getattr(lib, f"{FUNCTION_NAME}_sparsity")
+    sparsity.restype = ctypes.c_int
+    sparsity.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+    if sparsity(None, None) != nsp:
+        raise KernelError(f"{lib_path}: sparse layout of {sparsity(None, None)} entries != {nsp} in the manifest")
+    sparsity(lib_out.ctypes.data, lib_index.ctypes.data)
+    if not (np.array_equal(lib_out, k_out) and np.array_equal(lib_index, col * NDOF + row)):
+        raise KernelError(f"{lib_path}: sparse layout differs from the manifest's")
 
-    def evaluate(params: np.ndarray, out: np.ndarray | None = None, transposed: bool = False) -> np.ndarray:
-        """`out`: a zero-filled (n, NOUT, 10, 10) buffer to reuse (its structural zeros stay).
-        `transposed`: the kernel's own column-major blocks, [..., col, row], contiguous (no view)."""
+    def evaluate(params: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """`out`: a zero-filled (n, NOUT, 10, 10) buffer to reuse (its structural zeros stay);
+        returns its (row, col) view."""
         p = np.ascontiguousarray(params, dtype=np.float64).reshape(-1, NP)
         if out is None:
             out = np.zeros((p.shape[0], NOUT, NDOF, NDOF))  # the kernel leaves structural zeros unwritten
@@ -226,10 +261,18 @@ def _load_c(lib_path: Path, manifest: dict) -> Callable[[np.ndarray], np.ndarray
         status = batch(p.shape[0], p.ctypes.data, out.ctypes.data)
         if status:
             raise KernelError(f"element kernel returned status {status}")
-        return out if transposed else out.swapaxes(-1, -2)  # column-major -> (row, col)
+        return out.swapaxes(-1, -2)  # column-major -> (row, col)
 
-    evaluate.library = lib  # keep the library alive with the closure
-    return evaluate
+    def evaluate_sparse(params: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """(n, NSP); `out`: a C-contiguous (n, NSP) float64 buffer to write (reused)."""
+        p = np.ascontiguousarray(params, dtype=np.float64).reshape(-1, NP)
+        res = np.empty((p.shape[0], nsp)) if out is None else checked_out(out, p.shape[0], nsp)
+        if batch_sparse(p.shape[0], p.ctypes.data, res.ctypes.data):
+            raise KernelError("element kernel (sparse) returned an error status")
+        return res
+
+    evaluate.library = evaluate_sparse.library = lib  # keep the library alive with the closures
+    return evaluate, evaluate_sparse
 
 
 def casadi_function(directory: Path | None = None):
@@ -245,16 +288,24 @@ def casadi_function(directory: Path | None = None):
 def _load_casadi(directory: Path) -> Callable[[np.ndarray], np.ndarray]:
     f = casadi_function(directory)
 
-    def evaluate(params: np.ndarray, transposed: bool = False) -> np.ndarray:
+    def evaluate(params: np.ndarray) -> np.ndarray:
         p = np.asarray(params, dtype=np.float64).reshape(-1, NP)
         n = p.shape[0]
         fm = f.map(n)
         res = fm(*[p[:, k].reshape(1, n) for k in range(NP)])
         # each result is 10 x (10 n): block j is element j, (row, col)
-        stacked = np.stack([np.asarray(r).reshape(NDOF, n, NDOF).transpose(1, 0, 2) for r in res], axis=1)
-        return stacked.swapaxes(-1, -2) if transposed else stacked
+        return np.stack([np.asarray(r).reshape(NDOF, n, NDOF).transpose(1, 0, 2) for r in res], axis=1)
 
-    return evaluate
+    k_out, row, col = sparse_layout(read_manifest(directory))
+
+    def evaluate_sparse(params: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        vals = evaluate(params)[:, k_out, row, col]
+        if out is None:
+            return vals
+        checked_out(out, vals.shape[0], len(k_out))[...] = vals
+        return out
+
+    return evaluate, evaluate_sparse
 
 
 def load_kernel(directory: Path | None = None, tier: str | None = None) -> Kernel:
@@ -270,13 +321,13 @@ def load_kernel(directory: Path | None = None, tier: str | None = None) -> Kerne
                 if not library_intact(lib):
                     _clear(lib)
                     build_library(directory / f"{FUNCTION_NAME}.c", lib, cc)
-                return Kernel("c", _load_c(lib, manifest), manifest)
+                return Kernel("c", *_load_c(lib, manifest), manifest)
             except (OSError, KernelError) as exc:
                 # A truncated or foreign cached library: rebuild once, never use it.
                 try:
                     _clear(lib)
                     build_library(directory / f"{FUNCTION_NAME}.c", lib, cc)
-                    return Kernel("c", _load_c(lib, manifest), manifest)
+                    return Kernel("c", *_load_c(lib, manifest), manifest)
                 except (OSError, KernelError) as exc2:
                     if tier == "c":
                         raise KernelError(f"compiled kernel unusable: {exc2}") from exc
@@ -290,7 +341,7 @@ def load_kernel(directory: Path | None = None, tier: str | None = None) -> Kerne
             )
     elif tier != "casadi":
         raise KernelError(f"SYMROTOR_KERNEL={tier!r}: expected 'c', 'casadi' or 'auto'")
-    return Kernel("casadi", _load_casadi(directory), manifest)
+    return Kernel("casadi", *_load_casadi(directory), manifest)
 
 
 def _clear(lib: Path) -> None:
@@ -312,7 +363,17 @@ def active_tier() -> str:
     return _default_kernel().tier
 
 
-def evaluate(params: np.ndarray, transposed: bool = False) -> np.ndarray:
-    """(n, NP) parameters -> (n, NOUT, 10, 10) matrices, through the default kernel
-    (`transposed`: [..., col, row], the compiled kernel's own contiguous layout)."""
-    return _default_kernel().evaluate(params, transposed=transposed)
+def evaluate(params: np.ndarray) -> np.ndarray:
+    """(n, NP) parameters -> (n, NOUT, 10, 10) matrices, through the default kernel."""
+    return _default_kernel().evaluate(params)
+
+
+def evaluate_sparse(params: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """(n, NP) parameters -> (n, NSP) structurally nonzero entries (`sparsity()` names them),
+    into `out` when given (C-contiguous (n, NSP))."""
+    return _default_kernel().evaluate_sparse(params, out)
+
+
+def sparsity() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(output, row, col) of each entry of the default kernel's sparse layout."""
+    return _default_kernel().sparsity

@@ -85,52 +85,53 @@ def discretize(rotor: Rotor) -> Discretization:
     """Element parameter rows for the kernel, with each crack in its element."""
     rows: dict[str, list] = {k: [] for k in ("E", "G", "rho", "l", "do", "di", "eps", "shear")}
     x0 = 0.0
-    nodes = [0.0]
-    for seg in rotor.shaft:
+    nodes = [np.zeros(1)]
+    for seg in rotor.shaft:  # one array per segment and quantity (vectorized over its elements)
         mat = rotor.materials[seg.material]
         n = seg.n_elements
         s = np.linspace(0.0, 1.0, n + 1)
         do = seg.outer_diameter[0] + s * (seg.outer_diameter[1] - seg.outer_diameter[0])
         di = seg.inner_diameter[0] + s * (seg.inner_diameter[1] - seg.inner_diameter[0])
-        for k in range(n):
-            rows["E"].append(mat.E)
-            rows["G"].append(mat.shear_modulus)
-            rows["rho"].append(mat.rho)
-            rows["l"].append(seg.length / n)
-            rows["do"].append((do[k], do[k + 1]))
-            rows["di"].append((di[k], di[k + 1]))
-            rows["eps"].append(seg.eccentricity)
-            rows["shear"].append(seg.beam == "timoshenko")
-        nodes += list(x0 + seg.length * s[1:])
+        for key, value in (
+            ("E", mat.E),
+            ("G", mat.shear_modulus),
+            ("rho", mat.rho),
+            ("l", seg.length / n),
+            ("eps", seg.eccentricity),
+            ("shear", seg.beam == "timoshenko"),
+        ):
+            rows[key].append(np.full(n, value))
+        rows["do"].append(np.stack([do[:-1], do[1:]], axis=1))
+        rows["di"].append(np.stack([di[:-1], di[1:]], axis=1))
+        nodes.append(x0 + seg.length * s[1:])
         x0 += seg.length
-    nodes_a = np.array(nodes)
-    n_el = len(rows["l"])
-    crack_x = np.full(n_el, 0.5) * np.array(rows["l"])
+    el = {k: np.concatenate(v) for k, v in rows.items()}  # per element
+    nodes_a = np.concatenate(nodes)
+    n_el = len(el["l"])
+    crack_x = 0.5 * el["l"]
     comp = np.zeros(n_el)
     angle = np.zeros(n_el)
     crack_element, crack_c = [], []
-    outer = np.array(rows["do"])
+    outer = el["do"]
     for i, cr in enumerate(rotor.crack):
         e, local = crack_host(nodes_a, outer, cr.x)
         if e in crack_element:
             raise InputError(
                 rotor.source, f"crack[{i}].x", f"a second crack in element {e + 1}; refine that segment (n_elements)"
             )
-        s = local / rows["l"][e]
+        s = local / el["l"][e]
         d_out = outer[e, 0] + s * (outer[e, 1] - outer[e, 0])
-        d_in = rows["di"][e][0] + s * (rows["di"][e][1] - rows["di"][e][0])
+        d_in = el["di"][e][0] + s * (el["di"][e][1] - el["di"][e][0])
         if d_in > 0 and cr.depth * d_out >= (d_out - d_in) / 2:
             warn_through_wall(rotor.source, i, cr.depth, d_out, d_in)
-        mat_E, mat_G = rows["E"][e], rows["G"][e]
+        mat_E, mat_G = float(el["E"][e]), float(el["G"][e])
         c = crack_compliance(cr.depth, d_out, mat_E, mat_E / (2 * mat_G) - 1)
         crack_x[e], comp[e], angle[e] = local, c, cr.angle
         crack_element.append(e)
         crack_c.append(c)
-    E, G, di = np.array(rows["E"]), np.array(rows["G"]), np.array(rows["di"])
+    E, G, di = el["E"], el["G"], el["di"]
     kappa = shear_coefficient(E / (2 * G) - 1, outer.mean(axis=1), di.mean(axis=1))
-    kappa = np.where(rows["shear"], kappa, kappa * NO_SHEAR)
-    params = element_params(
-        E, G, np.array(rows["rho"]), np.array(rows["l"]), outer, di, crack_x, comp, angle, np.array(rows["eps"]), kappa
-    )
+    kappa = np.where(el["shear"], kappa, kappa * NO_SHEAR)
+    params = element_params(E, G, el["rho"], el["l"], outer, di, crack_x, comp, angle, el["eps"], kappa)
     no_rotary = np.array([seg.beam == "euler-bernoulli" for seg in rotor.shaft for _ in range(seg.n_elements)])
     return Discretization(nodes_a, params, outer, tuple(crack_element), tuple(crack_c), no_rotary)
