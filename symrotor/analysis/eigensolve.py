@@ -23,6 +23,10 @@ import scipy.sparse.linalg as spla
 from scipy.optimize import linear_sum_assignment
 
 RESIDUAL_TOL = 1e-8
+# ARPACK's relative accuracy of the Ritz values: 1e-13 restarted for 26 s (46 pairs of a
+# 1000-element shaft at rest, every eigenvalue double) where 1e-10 takes 3 s; every pair still
+# faces the residual check
+ARNOLDI_TOL = 1e-10
 DENSE_STATES = 160  # measured crossover: dense LAPACK is cheaper below this many states
 DENSE_FRACTION = 0.25  # ... and whenever more than this fraction of the spectrum is wanted
 DENSE_MAX = 6000  # largest state space the dense fallback may take (memory ~ 16 n^2 bytes x 4)
@@ -126,7 +130,7 @@ class ShiftInvert:
         op = self._op(adjoint)
         ncv = min(self.n - 1, max(2 * k + 1, k + 20))
         try:
-            mu, V = spla.eigs(op, k=k, which="LM", tol=1e-13, v0=v0, ncv=ncv, maxiter=max(60, 3 * k))
+            mu, V = spla.eigs(op, k=k, which="LM", tol=ARNOLDI_TOL, v0=v0, ncv=ncv, maxiter=max(60, 3 * k))
         except spla.ArpackNoConvergence:
             mu, V = self._arnoldi_wide(op, k, v0)
         return self.sigma + 1.0 / mu, V
@@ -134,7 +138,7 @@ class ShiftInvert:
     def _arnoldi_wide(self, op, k: int, v0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         ncv = min(self.n - 1, max(3 * k + 1, k + 20))
         try:
-            return spla.eigs(op, k=k, which="LM", tol=1e-13, v0=v0, ncv=ncv, maxiter=max(300, 10 * k))
+            return spla.eigs(op, k=k, which="LM", tol=ARNOLDI_TOL, v0=v0, ncv=ncv, maxiter=max(300, 10 * k))
         except spla.ArpackNoConvergence as exc:
             # With exactly repeated, purely imaginary eigenvalues (an undamped isotropic rotor at
             # rest) ARPACK can report every wanted pair converged and still end without success;
