@@ -138,6 +138,32 @@ def bench_assembly(quick: bool) -> list[dict]:
             per[1000],
         )
     )
+    if quick:
+        return out
+    big = 1_000_000  # a fresh process: its peak memory is the run's own
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "scale_run.py"), str(big), "static"],
+        env=pinned_env(),
+        capture_output=True,
+        text=True,
+        timeout=1800,
+    )
+    if proc.returncode != 0:
+        return out + [result("10^6-element static run failed: " + proc.stderr.strip()[-200:], 0.0, "-", None, None)]
+    run = json.loads(proc.stdout.strip().splitlines()[-1])
+    out += [
+        result(
+            "assembly per element at 10^6 (fresh process) vs at 1000 (target ratio <= 1.3)",
+            run["assembly_s"] / big * 1e6,
+            "us",
+            "per element at 1000",
+            per[1000],
+        ),
+        result(
+            "10^6-element static run (assembly + solve): peak memory (target <= 8)", run["peak_GB"], "GB", None, None
+        ),
+        result("10^6-element static run: solve", run["static_s"], "s", None, None),
+    ]
     return out
 
 

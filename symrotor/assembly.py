@@ -300,7 +300,7 @@ def bearing_matrices(bearings: tuple[Bearing, ...], ndof: int, speed: float) -> 
     return _point(ndof, kb), _point(ndof, cb)
 
 
-ASSEMBLY_BYTES_PER_ELEMENT = 16_000  # measured peak: 3.2 GB for 200 000 elements (dense kernel output, COO, CSR)
+ASSEMBLY_BYTES_PER_ELEMENT = 2_000  # measured peak: 1.39 GB for 10^6 elements (chain CSR, one kernel chunk)
 
 
 def available_memory() -> int | None:

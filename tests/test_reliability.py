@@ -359,13 +359,14 @@ def test_contract_fuzzer(tmp_path_factory, capsys, mutations, command):
 
 
 def test_assembly_refuses_what_does_not_fit_in_memory():
-    """Estimated before the work (16 kB per element, measured), named by the key to change."""
+    """Estimated before the work (2 kB per element, measured), named by the key to change;
+    10^6 elements fit in 8 GiB, 2 * 10^6 (the schema's limit) not in 2 GiB."""
     from symrotor.assembly import check_memory
     from symrotor.model import InputError
     from symrotor.verify import ss_shaft
 
-    rotor = ss_shaft(1_000_000)
     with pytest.raises(InputError, match="n_elements") as err:
-        check_memory(rotor, available=8 * 1024**3)
+        check_memory(ss_shaft(2_000_000), available=2 * 1024**3)
     assert "GiB" in str(err.value) and err.value.key == "shaft"
-    check_memory(ss_shaft(1000), available=8 * 1024**3)  # small models pass
+    check_memory(ss_shaft(1_000_000), available=8 * 1024**3)
+    check_memory(ss_shaft(1000), available=8 * 1024**3)
