@@ -163,6 +163,13 @@ def bench_assembly(quick: bool) -> list[dict]:
             "10^6-element static run (assembly + solve): peak memory (target <= 8)", run["peak_GB"], "GB", None, None
         ),
         result("10^6-element static run: solve", run["static_s"], "s", None, None),
+        result(
+            "10^6-element mid-span deflection vs Timoshenko closed form (relative error)",
+            run["relative_error"],
+            "-",
+            None,
+            None,
+        ),
     ]
     return out
 
