@@ -8290,6 +8290,25 @@ static void symrotor_element_group(long long m, const double* p, double* oo) {
   symrotor_element_lanes(pp, oo, SYMROTOR_LANES);
 }
 
+/* n elements, SYMROTOR_LANES at a time: the sparse layout (out[i * SYMROTOR_NSP + s]) or,
+ * with `dense`, the dense one into a zero-filled buffer. */
+static void symrotor_element_store(long long n, const double* params, double* out, int dense) {
+  double oo[SYMROTOR_LANES * SYMROTOR_NSP];
+  long long i, l, m, at;
+  int s;
+  for (i = 0; i < n; i += SYMROTOR_LANES) {
+    m = n - i < SYMROTOR_LANES ? n - i : SYMROTOR_LANES;
+    symrotor_element_group(m, params + i * SYMROTOR_NP, oo);
+    for (l = 0; l < m; ++l)
+      for (s = 0; s < SYMROTOR_NSP; ++s) {
+        at = dense ? (i + l) * (SYMROTOR_NOUT * SYMROTOR_NNZ) + symrotor_sparse_output[s] * SYMROTOR_NNZ +
+                         symrotor_sparse_index[s]
+                   : (i + l) * SYMROTOR_NSP + s;
+        out[at] = oo[s * SYMROTOR_LANES + l];
+      }
+  }
+}
+
 /*
  * Evaluate n elements, sparse layout, element-major.
  *   params: n x SYMROTOR_NP doubles, row-major (element i's parameters are contiguous)
@@ -8298,15 +8317,7 @@ static void symrotor_element_group(long long m, const double* p, double* oo) {
  * Returns 0.
  */
 CASADI_SYMBOL_EXPORT int symrotor_element_batch_sparse(long long n, const double* params, double* out) {
-  double oo[SYMROTOR_LANES * SYMROTOR_NSP];
-  long long i, l, m;
-  int s;
-  for (i = 0; i < n; i += SYMROTOR_LANES) {
-    m = n - i < SYMROTOR_LANES ? n - i : SYMROTOR_LANES;
-    symrotor_element_group(m, params + i * SYMROTOR_NP, oo);
-    for (l = 0; l < m; ++l)
-      for (s = 0; s < SYMROTOR_NSP; ++s) out[(i + l) * SYMROTOR_NSP + s] = oo[s * SYMROTOR_LANES + l];
-  }
+  symrotor_element_store(n, params, out, 0);
   return 0;
 }
 
@@ -8318,17 +8329,7 @@ CASADI_SYMBOL_EXPORT int symrotor_element_batch_sparse(long long n, const double
  * Returns 0.
  */
 CASADI_SYMBOL_EXPORT int symrotor_element_batch(long long n, const double* params, double* out) {
-  double oo[SYMROTOR_LANES * SYMROTOR_NSP];
-  long long i, l, m;
-  int s;
-  for (i = 0; i < n; i += SYMROTOR_LANES) {
-    m = n - i < SYMROTOR_LANES ? n - i : SYMROTOR_LANES;
-    symrotor_element_group(m, params + i * SYMROTOR_NP, oo);
-    for (l = 0; l < m; ++l)
-      for (s = 0; s < SYMROTOR_NSP; ++s)
-        out[(i + l) * (SYMROTOR_NOUT * SYMROTOR_NNZ) + symrotor_sparse_output[s] * SYMROTOR_NNZ +
-            symrotor_sparse_index[s]] = oo[s * SYMROTOR_LANES + l];
-  }
+  symrotor_element_store(n, params, out, 1);
   return 0;
 }
 
