@@ -83,7 +83,7 @@ class _Csr:
     """The CSR arrays of one matrix over the chain, filled chunk by chunk."""
 
     def __init__(self, tpl: RowTemplate, nsp: int, n_el: int, ndof: int):
-        self.tpl, self.nsp, self.n_nodes = tpl, nsp, n_el + 1
+        self.tpl, self.n_nodes = tpl, n_el + 1
         T = len(tpl.offset)
         self.head = tpl.present(nsp, first=True, last=False)
         self.tail = tpl.present(nsp, first=False, last=True)
@@ -132,7 +132,7 @@ class ElementSource:
     def __init__(self, fill: Callable[[int, int, np.ndarray], None], nsp: int, n_el: int, chunk: int = CHUNK):
         self.fill, self.nsp, self.n_el, self.chunk = fill, nsp, n_el, max(1, chunk)
         self._buffer = np.empty((min(self.chunk, max(n_el, 1)), nsp))  # element-major, reused
-        self._single: np.ndarray | None = None  # the one chunk of a small model, kept
+        self._held: tuple[int, int] | None = None  # the elements the buffer holds
 
     def ranges(self) -> Iterator[tuple[int, int]]:
         for e0 in range(0, self.n_el, self.chunk):
@@ -141,21 +141,21 @@ class ElementSource:
     def nonzero_slots(self) -> np.ndarray:
         """(NSP,) True where some element's entry is nonzero (one pass over the chunks)."""
         out = np.zeros(self.nsp, bool)
-        buf = self._buffer
         for e0, e1 in self.ranges():
-            self.fill(e0, e1, buf[: e1 - e0])
-            out |= (buf[: e1 - e0] != 0).any(axis=0)
-        if self.n_el <= self.chunk:
-            self._single = buf
+            out |= (self._chunk(e0, e1) != 0).any(axis=0)
         return out
 
     def into(self, Wx: np.ndarray, e0: int, e1: int) -> None:
         """Elements e0..e1 - 1 into Wx[:NSP, 1 : 1 + e1 - e0]."""
-        if self._single is not None and (e0, e1) == (0, self.n_el):
-            Wx[: self.nsp, 1 : 1 + e1] = self._single.T
-        else:
+        Wx[: self.nsp, 1 : 1 + e1 - e0] = self._chunk(e0, e1).T
+
+    def _chunk(self, e0: int, e1: int) -> np.ndarray:
+        """The buffer holding elements e0..e1 - 1 (evaluated unless it holds them already: the
+        one chunk of a small model is evaluated once for both passes)."""
+        if self._held != (e0, e1):
             self.fill(e0, e1, self._buffer[: e1 - e0])
-            Wx[: self.nsp, 1 : 1 + e1 - e0] = self._buffer[: e1 - e0].T
+            self._held = (e0, e1)
+        return self._buffer[: e1 - e0]
 
 
 def chain_matrices(

@@ -16,7 +16,7 @@ import numpy as np
 
 from symrotor.analysis.static import static
 from symrotor.io import save_figure, write_text
-from symrotor.model import Rotor, load_rotor
+from symrotor.model import Rotor, discretize, load_rotor
 from symrotor.paths import examples_dir
 from symrotor.spec import ELEMENT, dof_position
 from symrotor.threads import limited_blas
@@ -171,7 +171,6 @@ def rel_l2(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def run_case(case: Case, root: Path, out: Path) -> dict:
-    from symrotor.assembly import assemble_system
     from symrotor.plots import response_figure
 
     rotor = load_rotor(root / case.rotor)
@@ -186,7 +185,7 @@ def run_case(case: Case, root: Path, out: Path) -> dict:
     n = case.node
     keys = ["phi"] if case.torsion else ["v", "w"]
     if case.torsion:
-        disc = assemble_system(rotor).disc
+        disc = discretize(rotor)
         sc = 2 * lam / disc.diameter_at(disc.nodes[n - 1])
         names = {"phi": "zeta_phi"}
     else:
@@ -254,30 +253,21 @@ def rotor_drawing(root: Path, out: Path) -> dict:
     """Fig. 9: the multi-stepped rotor (profile, disk, bearings)."""
     import matplotlib.pyplot as plt
 
-    from symrotor.assembly import assemble_system
-
     rotor = load_rotor(root / "ex53_nelson_mcvaugh_cracked.toml")
-    disc = assemble_system(rotor).disc
+    disc = discretize(rotor)
     fig, ax = plt.subplots(figsize=(8, 3))
     x = disc.nodes
     for e in range(disc.n_elements):
-        do = disc.outer[e]
         di = disc.params[e, [ELEMENT.index("di1"), ELEMENT.index("di2")]]
-        ax.fill(
-            [x[e], x[e + 1], x[e + 1], x[e]],
-            [-do[0] / 2, -do[1] / 2, do[1] / 2, do[0] / 2],
-            color="0.75",
-            ec="k",
-            lw=0.5,
-        )
-        if di.max() > 0:
-            ax.fill(
-                [x[e], x[e + 1], x[e + 1], x[e]],
-                [-di[0] / 2, -di[1] / 2, di[1] / 2, di[0] / 2],
-                color="white",
-                ec="k",
-                lw=0.3,
-            )
+        for d, color, lw in ((disc.outer[e], "0.75", 0.5), (di, "white", 0.3)):  # the section, then its bore
+            if d.max() > 0:
+                ax.fill(
+                    [x[e], x[e + 1], x[e + 1], x[e]],
+                    [-d[0] / 2, -d[1] / 2, d[1] / 2, d[0] / 2],
+                    color=color,
+                    ec="k",
+                    lw=lw,
+                )
     for d in rotor.disk:
         ax.add_patch(plt.Rectangle((x[d.node - 1] - 0.004, -0.06), 0.008, 0.12, color="firebrick"))
     for b in rotor.bearing:

@@ -52,17 +52,12 @@ def lanes_body(f: ca.Function, n_params: int) -> list[str]:
         raise NotImplementedError("lane code needs scalar inputs")
     slot = {entry: s for s, entry in enumerate(structural_nonzeros(f))}
     lines = []
-    zero: set[int] = set()
     for k in range(f.n_instructions()):
         op = f.instruction_id(k)
         a = f.instruction_input(k)
         o = f.instruction_output(k)
-        if op != ca.OP_OUTPUT:
-            zero.discard(o[0])
-        if op == ca.OP_OUTPUT and a[0] in zero:
+        if op == ca.OP_OUTPUT and (o[0], o[1]) not in slot:
             continue  # structurally zero entry: not in the sparse layout
-        if op == ca.OP_CONST and f.instruction_constant(k) == 0.0:
-            zero.add(o[0])
         if op == ca.OP_INPUT:
             lines.append(f"for (l = 0; l < SYMROTOR_LANES; ++l) w{o[0]}[l] = p[l * {n_params} + {a[0]}];")
         elif op == ca.OP_OUTPUT:

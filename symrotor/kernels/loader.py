@@ -224,7 +224,7 @@ def library_intact(lib: Path) -> bool:
         return False
 
 
-def _load_c(lib_path: Path, manifest: dict) -> Callable[[np.ndarray], np.ndarray]:
+def _load_c(lib_path: Path, manifest: dict) -> tuple[Callable, Callable]:
     lib = ctypes.CDLL(str(lib_path))
     layout = (ctypes.c_int(), ctypes.c_int(), ctypes.c_int())
     getattr(lib, f"{FUNCTION_NAME}_layout")(*[ctypes.byref(v) for v in layout])
@@ -285,7 +285,7 @@ def casadi_function(directory: Path | None = None):
     return ca.Function.deserialize((directory / f"{FUNCTION_NAME}.casadi").read_text())
 
 
-def _load_casadi(directory: Path) -> Callable[[np.ndarray], np.ndarray]:
+def _load_casadi(directory: Path, manifest: dict) -> tuple[Callable, Callable]:
     f = casadi_function(directory)
 
     def evaluate(params: np.ndarray) -> np.ndarray:
@@ -296,7 +296,7 @@ def _load_casadi(directory: Path) -> Callable[[np.ndarray], np.ndarray]:
         # each result is 10 x (10 n): block j is element j, (row, col)
         return np.stack([np.asarray(r).reshape(NDOF, n, NDOF).transpose(1, 0, 2) for r in res], axis=1)
 
-    k_out, row, col = sparse_layout(read_manifest(directory))
+    k_out, row, col = sparse_layout(manifest)
 
     def evaluate_sparse(params: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         vals = evaluate(params)[:, k_out, row, col]
@@ -341,7 +341,7 @@ def load_kernel(directory: Path | None = None, tier: str | None = None) -> Kerne
             )
     elif tier != "casadi":
         raise KernelError(f"SYMROTOR_KERNEL={tier!r}: expected 'c', 'casadi' or 'auto'")
-    return Kernel("casadi", *_load_casadi(directory), manifest)
+    return Kernel("casadi", *_load_casadi(directory, manifest), manifest)
 
 
 def _clear(lib: Path) -> None:
