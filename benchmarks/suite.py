@@ -74,7 +74,7 @@ def bench_kernels(quick: bool) -> list[dict]:
     t_compute = best(lambda: c(p, buf), 5) / n * 1e9
     t_cas = best(lambda: cas(p), 2) / n * 1e9
     t_lam = best(lambda: lam(p), 2) / n * 1e9
-    ops = read_manifest(generated_dir())["function"]["operations"]["arithmetic"]
+    ops = read_manifest(generated_dir())["kernels"][ELEMENT.name]["operations"]["arithmetic"]
     # the bound set by the operation count: one arithmetic operation per cycle, measured clock
     ghz = _clock_ghz()
     bound = ops / ghz
@@ -96,7 +96,32 @@ def bench_kernels(quick: bool) -> list[dict]:
             "operation-count bound",
             bound,
         ),
+        _bench_crack_derivatives(p[: n // 10]),
     ]
+
+
+def _bench_crack_derivatives(p: np.ndarray) -> dict:
+    """The generated derivative kernel against CasADi's differentiation of the element at run time."""
+    import casadi as ca
+
+    from symrotor.kernels.loader import casadi_function, load_kernel
+    from symrotor.spec import CRACK_DERIVATIVES, CRACK_INPUTS, ELEMENT
+
+    f = casadi_function()
+    sym = ca.SX.sym("p", f.n_in())
+    flat = ca.vertcat(*[ca.vec(o) for o in f(*[sym[i] for i in range(f.n_in())])])
+    jac = ca.Function("j", [sym], [ca.jacobian(flat, ca.vertcat(*[sym[ELEMENT.index(q)] for q in CRACK_INPUTS]))])
+    jmap = jac.map(len(p))
+    d = load_kernel(tier="c", name=CRACK_DERIVATIVES.name).evaluate_sparse
+    t_c = best(lambda: d(p), 5) / len(p) * 1e9
+    t_ad = best(lambda: jmap(p.T), 2) / len(p) * 1e9
+    return result(
+        f"crack derivative kernel (generated C, sparse) vs run-time CasADi jacobian, ns/element ({len(p)})",
+        t_c,
+        "ns",
+        "casadi jacobian Function.map",
+        t_ad,
+    )
 
 
 def _clock_ghz() -> float:

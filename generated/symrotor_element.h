@@ -26,39 +26,41 @@ extern "C" {
  *   12  eps      [m]  mass-centre eccentricity of the section (drives M_e)
  * Outputs, each a dense 10x10 matrix stored column-major, in this order:
  *   Mt, Mr, Mphi, G, Gst, Ke, Ks, Kphi, Me_cos, Me_sin
- * summed into the global matrices as M = Mt + Mr + Mphi; K = Ke + Ks + Kphi
- * (G per unit spin speed, G = Gst - Gst^T; M(t) = M + 2 (Me_cos cos W t + Me_sin sin W t)).
+ * summed into the global matrices as
+ *   M = Mt + Mr + Mphi; K = Ke + Ks + Kphi
+ * The cracked Timoshenko element's constituent matrices (G per unit spin speed, G = Gst -
+ * Gst^T; M(t) = M + 2 (Me_cos cos W t + Me_sin sin W t)).
  * Element DOF order (rows and columns): v1, w1, beta1, gamma1, phi1, v2, w2, beta2, gamma2, phi2
  * (translations v, w [m]; rotations beta, gamma, phi [rad]; 1 = left node, 2 = right node).
  */
-#define SYMROTOR_NP 13      /* parameters per element */
-#define SYMROTOR_NOUT 10    /* output matrices per element */
-#define SYMROTOR_NNZ 100   /* doubles per output matrix (10 x 10) */
-#define SYMROTOR_NSP 448  /* structurally nonzero doubles per element (sparse layout) */
+#define SYMROTOR_ELEMENT_NP 13      /* parameters per element */
+#define SYMROTOR_ELEMENT_NOUT 10    /* output matrices per element */
+#define SYMROTOR_ELEMENT_NNZ 100   /* doubles per output matrix (10 x 10) */
+#define SYMROTOR_ELEMENT_NSP 448  /* structurally nonzero doubles per element (sparse layout) */
 
 /*
  * Evaluate n elements in one call.
- *   params: n x SYMROTOR_NP doubles, row-major: element i's parameters are
- *           params[i * SYMROTOR_NP + k], k in the order above.
- *   out:    n x SYMROTOR_NOUT x SYMROTOR_NNZ doubles: output j of element i starts at
- *           out[(i * SYMROTOR_NOUT + j) * SYMROTOR_NNZ], column-major.
+ *   params: n x SYMROTOR_ELEMENT_NP doubles, row-major: element i's parameters are
+ *           params[i * SYMROTOR_ELEMENT_NP + k], k in the order above.
+ *   out:    n x SYMROTOR_ELEMENT_NOUT x SYMROTOR_ELEMENT_NNZ doubles: output j of element i starts at
+ *           out[(i * SYMROTOR_ELEMENT_NOUT + j) * SYMROTOR_ELEMENT_NNZ], column-major.
  *           The caller must ZERO-FILL out: the 552 structurally zero entries of each
  *           element are never written (a NaN-filled buffer keeps its NaNs there).
  * Returns 0 on success, else the nonzero CasADi status of the first failing element.
  */
 int symrotor_element_batch(long long n, const double* params, double* out);
 /*
- * The same, sparse layout: only the SYMROTOR_NSP structurally nonzero entries of an element
+ * The same, sparse layout: only the SYMROTOR_ELEMENT_NSP structurally nonzero entries of an element
  * (the derivation's own zeros left out; 552 of the dense entries are zero for every input).
- *   out:    n x SYMROTOR_NSP doubles: entry s of element i is out[i * SYMROTOR_NSP + s], the
+ *   out:    n x SYMROTOR_ELEMENT_NSP doubles: entry s of element i is out[i * SYMROTOR_ELEMENT_NSP + s], the
  *           value of output `output[s]` at column-major position `index[s]` (= 10 col + row)
  *           as `_sparsity` lists them (by output, then position). No zero-filling needed.
  * Returns 0 on success.
  */
 int symrotor_element_batch_sparse(long long n, const double* params, double* out);
-/* Writes output[s] and index[s] of the sparse layout (pointers may be NULL); returns SYMROTOR_NSP. */
+/* Writes output[s] and index[s] of the sparse layout (pointers may be NULL); returns SYMROTOR_ELEMENT_NSP. */
 int symrotor_element_sparsity(int* output, int* index);
-/* Writes SYMROTOR_NP, SYMROTOR_NOUT and SYMROTOR_NNZ of the compiled library (check them
+/* Writes SYMROTOR_ELEMENT_NP, SYMROTOR_ELEMENT_NOUT and SYMROTOR_ELEMENT_NNZ of the compiled library (check them
  * against the header before calling _batch); returns 0. */
 int symrotor_element_layout(int* np, int* nout, int* nnz);
 /* The derivation hash the kernels were generated from (also in manifest.json). */

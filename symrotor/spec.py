@@ -58,6 +58,8 @@ class ElementSpec:
     nodes: int
     inputs: tuple[Param, ...]
     outputs: tuple[Output, ...]
+    doc: str = ""  # what the kernel computes, for the generated header
+    derivative: tuple[str, tuple[str, ...]] | None = None  # (kernel, inputs): d(outputs)/d(inputs) of a kernel
 
     @property
     def n_params(self) -> int:
@@ -131,9 +133,40 @@ ELEMENT = ElementSpec(
         Output("Me_cos", "symmetric", "Me_cos", "eccentricity coupling, cos(W t) part [kg m]"),
         Output("Me_sin", "symmetric", "Me_sin", "eccentricity coupling, sin(W t) part [kg m]"),
     ),
+    doc="The cracked Timoshenko element's constituent matrices (G per unit spin speed, G = Gst - Gst^T; "
+    "M(t) = M + 2 (Me_cos cos W t + Me_sin sin W t)).",
 )
 
-KERNELS: dict[str, ElementSpec] = {ELEMENT.name: ELEMENT}
+
+def derivative_name(name: str, wrt: str) -> str:
+    """The name of d(output or group `name`)/d(input `wrt`) in a derivative kernel."""
+    return f"d{name}_d{wrt}"
+
+
+def derivative_spec(base: ElementSpec, wrt: tuple[str, ...], name: str, doc: str) -> ElementSpec:
+    """The kernel of d(every output of `base`)/d(each input in `wrt`): same inputs; outputs
+    d<output>_d<input>, input by input, each in group d<group>_d<input> with the output's symmetry."""
+    for q in wrt:
+        base.index(q)  # KeyError for an unknown input
+    outputs = tuple(
+        Output(derivative_name(o.name, q), o.symmetry, derivative_name(o.group, q), f"d {o.name} / d {q}")
+        for q in wrt
+        for o in base.outputs
+    )
+    return ElementSpec(name, base.node_dofs, base.nodes, base.inputs, outputs, doc, (base.name, wrt))
+
+
+CRACK_INPUTS = ("xi", "c", "theta")
+CRACK_DERIVATIVES = derivative_spec(
+    ELEMENT,
+    CRACK_INPUTS,
+    "symrotor_element_crack_derivatives",
+    "Exact derivatives of the element's matrices with respect to the crack's position xi, "
+    "flexibility c and angle theta (forward differentiation of the element's expression graph), "
+    "for the crack sensitivities and the identification.",
+)
+
+KERNELS: dict[str, ElementSpec] = {k.name: k for k in (ELEMENT, CRACK_DERIVATIVES)}
 
 
 def kernel_spec(name: str) -> ElementSpec:

@@ -37,15 +37,30 @@ def test_generate_check_fails_on_modified_tree(tmp_path):
     assert proc.returncode == 1 and "symrotor_element.c" in proc.stderr
 
 
-def test_manifest_describes_the_kernel():
+def test_manifest_describes_every_registered_kernel():
+    from symrotor.spec import KERNELS
+
     m = read_manifest(generated_dir())
-    f = m["function"]
+    assert list(m["kernels"]) == sorted(KERNELS)
+    f = m["kernels"]["symrotor_element"]
     assert [i["name"] for i in f["inputs"]][:5] == ["E", "G_shear", "rho", "kappa", "l"]
     assert [o["name"] for o in f["outputs"]] == ["Mt", "Mr", "Mphi", "G", "Gst", "Ke", "Ks", "Kphi", "Me_cos", "Me_sin"]
-    assert f["operations"]["arithmetic"] > 100
+    assert f["operations"]["arithmetic"] > 100 and f["derivative"] is None
+    d = m["kernels"]["symrotor_element_crack_derivatives"]
+    assert d["derivative"] == {"of": "symrotor_element", "wrt": ["xi", "c", "theta"]}
+    assert len(d["outputs"]) == 30 and d["outputs"][0] == {
+        "name": "dMt_dxi",
+        "group": "dM_dxi",
+        "symmetry": "symmetric",
+        "order": "column-major",
+        "shape": [10, 10],
+    }
     assert set(m["versions"]) == {"sympy", "casadi"}
-    header = (generated_dir() / "symrotor_element.c").read_text()[:3000]
-    assert "DO NOT EDIT" in header and m["derivation_hash"] in header
+    for spec in KERNELS.values():
+        files = m["kernels"][spec.name]["files"]
+        assert set(files.values()) <= set(m["files"])
+        header = (generated_dir() / files["c"]).read_text()[:3000]
+        assert "DO NOT EDIT" in header and m["derivation_hash"] in header
 
 
 def test_stale_manifest_is_refused(tmp_path):

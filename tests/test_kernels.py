@@ -192,18 +192,18 @@ C_DRIVER = r"""
 int main(void) {
   int np, nout, nnz;
   symrotor_element_layout(&np, &nout, &nnz);
-  if (np != SYMROTOR_NP || nout != SYMROTOR_NOUT || nnz != SYMROTOR_NNZ) return 3;
-  if (symrotor_element_sparsity(NULL, NULL) != SYMROTOR_NSP) return 5;
-  double p[N * SYMROTOR_NP];
-  for (int k = 0; k < N * SYMROTOR_NP; ++k) if (scanf("%lf", &p[k]) != 1) return 4;
-  double *out = calloc(N * SYMROTOR_NOUT * SYMROTOR_NNZ, sizeof(double));  /* zero-filled, as the header asks */
-  double *sp = malloc(N * SYMROTOR_NSP * sizeof(double));
-  int output[SYMROTOR_NSP], index[SYMROTOR_NSP];
+  if (np != SYMROTOR_ELEMENT_NP || nout != SYMROTOR_ELEMENT_NOUT || nnz != SYMROTOR_ELEMENT_NNZ) return 3;
+  if (symrotor_element_sparsity(NULL, NULL) != SYMROTOR_ELEMENT_NSP) return 5;
+  double p[N * SYMROTOR_ELEMENT_NP];
+  for (int k = 0; k < N * SYMROTOR_ELEMENT_NP; ++k) if (scanf("%lf", &p[k]) != 1) return 4;
+  double *out = calloc(N * SYMROTOR_ELEMENT_NOUT * SYMROTOR_ELEMENT_NNZ, sizeof(double));  /* zero-filled, as the header asks */
+  double *sp = malloc(N * SYMROTOR_ELEMENT_NSP * sizeof(double));
+  int output[SYMROTOR_ELEMENT_NSP], index[SYMROTOR_ELEMENT_NSP];
   int status = symrotor_element_batch(N, p, out) | symrotor_element_batch_sparse(N, p, sp);
   symrotor_element_sparsity(output, index);
-  for (int k = 0; k < N * SYMROTOR_NOUT * SYMROTOR_NNZ; ++k) printf("%.17g\n", out[k]);
-  for (int k = 0; k < N * SYMROTOR_NSP; ++k) printf("%.17g\n", sp[k]);
-  for (int s = 0; s < SYMROTOR_NSP; ++s) printf("%d %d\n", output[s], index[s]);
+  for (int k = 0; k < N * SYMROTOR_ELEMENT_NOUT * SYMROTOR_ELEMENT_NNZ; ++k) printf("%.17g\n", out[k]);
+  for (int k = 0; k < N * SYMROTOR_ELEMENT_NSP; ++k) printf("%.17g\n", sp[k]);
+  for (int s = 0; s < SYMROTOR_ELEMENT_NSP; ++s) printf("%d %d\n", output[s], index[s]);
   free(out);
   free(sp);
   return status;
@@ -305,3 +305,42 @@ def test_a_registered_kernel_loads_with_its_spec():
     np.testing.assert_array_equal(out["Ke"], element_batch(p)["Ke"])
     with pytest.raises(KernelError, match="no kernel named 'beam3'"):
         load("beam3")
+
+
+def test_crack_derivative_kernel_matches_differences_and_run_time_differentiation():
+    """The generated derivative kernel d(outputs)/d(xi, c, theta) against (a) central differences
+    of the element kernel and (b) CasADi's differentiation of the serialized element Function at
+    run time (the path it replaced), in every available tier."""
+    import casadi as ca
+
+    from symrotor.kernels import load
+    from symrotor.kernels.loader import casadi_function
+    from symrotor.spec import CRACK_DERIVATIVES, CRACK_INPUTS, ELEMENT, derivative_name
+
+    p = _random_params(6, seed=21)
+    f = casadi_function()
+    sym = ca.SX.sym("p", f.n_in())
+    flat = ca.vertcat(*[ca.vec(o) for o in f(*[sym[i] for i in range(f.n_in())])])
+    jac = ca.Function("j", [sym], [ca.jacobian(flat, ca.vertcat(*[sym[ELEMENT.index(q)] for q in CRACK_INPUTS]))])
+    base = load(ELEMENT.name)
+    for tier in ("casadi",) + (("c",) if compiler() else ()):
+        k = load_kernel(tier=tier, name=CRACK_DERIVATIVES.name)
+        got = k.evaluate(p)  # (n, 30, 10, 10)
+        assert got.shape == (6, 30, 10, 10)
+        for i in range(len(p)):
+            ad = np.asarray(jac(p[i])).reshape(ELEMENT.n_outputs, 10, 10, 3)  # [output][col][row][input]
+            for j, q in enumerate(CRACK_INPUTS):
+                h = 1e-6 * max(1.0, abs(p[i, ELEMENT.index(q)]))
+                if q == "c":
+                    h = 1e-3 * max(p[i, ELEMENT.index("c")], 1e-9)
+                up, down = p[i : i + 1].copy(), p[i : i + 1].copy()
+                up[0, ELEMENT.index(q)] += h
+                down[0, ELEMENT.index(q)] -= h
+                fu, fd = base(up), base(down)
+                for m, o in enumerate(ELEMENT.output_names):
+                    d = got[i, CRACK_DERIVATIVES.output_names.index(derivative_name(o, q))]
+                    scale = np.abs(d).max() + 1e-300
+                    np.testing.assert_allclose(d, ad[m, :, :, j].T, rtol=0, atol=1e-12 * scale + 1e-300)
+                    fdiff = (fu[o][0] - fd[o][0]) / (2 * h)
+                    rounding = 1e3 * np.finfo(float).eps * np.abs(fu[o][0]).max() / h  # of the differences
+                    np.testing.assert_allclose(d, fdiff, rtol=0, atol=1e-5 * max(scale, np.abs(fdiff).max()) + rounding)

@@ -1,5 +1,5 @@
 """Beyond the paper: exact crack sensitivities of frequencies, mode shapes and time responses
-(through the CasADi kernels), crack identification from measured frequencies or a measured
+(through the generated derivative kernel), crack identification from measured frequencies or a measured
 response (IPOPT), and crack sweeps on Dask.
 
     sensitivity.sensitivity, shape_sensitivity.shape_sensitivity,

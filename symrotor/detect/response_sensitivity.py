@@ -12,7 +12,7 @@ direction dS dt, dS = -A^-1 (dB + dA S): the lower left block of expm([[S, 0], [
 (Van Loan), computed balanced like Phi. The particular parts follow
 from differentiating their own equations: B s_c = -dB q_c for the constant part,
 (i w A + B) s_h = -(i w dA + dB) q_h for each harmonic, and an impulse's initial velocity
-M^-1 P gives s_0 = -M^-1 dM M^-1 P. (dA, dB) are the CasADi derivatives of the element.
+M^-1 P gives s_0 = -M^-1 dM M^-1 P. (dA, dB) come from the generated derivative kernel.
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """Derivatives of the damped natural frequencies with respect to a crack's position x [m],
 depth a/D and angle [deg].
 
-Element level: CasADi algorithmic differentiation of the generated element function with
-respect to its inputs xi, c and theta (exact). Chain rule to the crack parameters:
+Element level: the generated derivative kernel (`spec.CRACK_DERIVATIVES`: the element's
+expression graph differentiated forward with respect to its inputs xi, c and theta, exact, in C). Chain rule to the crack parameters:
     d xi/dx = 1/l,   d c/dx = -3 c R'(x)/R(x)  (taper),   d c/d depth = (1-nu^2)/(E R^3) d c_bar/d depth,
     d theta/d angle = pi/180,
 with d c_bar/d depth from the compliance integral's Leibniz rule. Global: eigenvalue
@@ -13,7 +13,6 @@ perturbation with the bi-orthonormal left and right eigenvectors,
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
@@ -21,35 +20,20 @@ from symrotor.analysis.modal import eigen, oscillating, whirl
 from symrotor.analysis.state import pencil
 from symrotor.assembly import assemble_system, element_free_positions
 from symrotor.compliance import dimensionless_compliance, dimensionless_compliance_derivative
+from symrotor.kernels import element_batch, group_sums
 from symrotor.model import Rotor
 from symrotor.results import Result
-from symrotor.spec import ELEMENT
+from symrotor.spec import CRACK_DERIVATIVES, CRACK_INPUTS, ELEMENT, derivative_name
 from symrotor.threads import limited_blas
 
 PARAMS = ("x", "depth", "angle")
-_KERNEL_INPUTS = tuple(ELEMENT.index(n) for n in ("xi", "c", "theta"))
-
-
-@lru_cache(maxsize=1)
-def _element_jacobian():
-    """CasADi Function p (13) -> d(all outputs, column-major)/d(xi, c, theta): (900, 3)."""
-    import casadi as ca
-
-    from symrotor.kernels.loader import casadi_function
-
-    f = casadi_function()  # refuses stale kernels
-    p = ca.SX.sym("p", f.n_in())
-    outs = f(*[p[i] for i in range(f.n_in())])
-    flat = ca.vertcat(*[ca.vec(o) for o in outs])
-    jac = ca.jacobian(flat, ca.vertcat(*[p[i] for i in _KERNEL_INPUTS]))
-    return ca.Function(f"{ELEMENT.name}_crack_jacobian", [p], [jac], ["p"], ["d_outputs_d_xi_c_theta"])
 
 
 def element_derivatives(params: np.ndarray) -> dict[str, np.ndarray]:
-    """{output: (3, 10, 10)} derivatives of one element's matrices w.r.t. (xi, c, theta)."""
-    J = np.asarray(_element_jacobian()(params)).reshape(ELEMENT.n_outputs, ELEMENT.ndof, ELEMENT.ndof, 3)
-    # rows of output i: index col * 10 + row (column-major) -> [out][col][row][param]
-    return {k: np.transpose(J[i], (2, 1, 0)) for i, k in enumerate(ELEMENT.output_names)}
+    """{global matrix M, G, K: (3, 10, 10)} derivatives of one element's matrices w.r.t. the
+    kernel inputs (xi, c, theta): the generated derivative kernel, its outputs summed by group."""
+    d = group_sums(element_batch(np.atleast_2d(params), CRACK_DERIVATIVES.name), CRACK_DERIVATIVES)
+    return {g: np.stack([d[derivative_name(g, q)][0] for q in CRACK_INPUTS]) for g in ("M", "G", "K")}
 
 
 @dataclass(frozen=True, repr=False)
@@ -111,8 +95,7 @@ def global_derivatives(rotor: Rotor, crack: int = 0) -> tuple[object, dict[str, 
     a_i, f_i = element_free_positions(system, e)
     nf = len(system.free)
     out: dict[str, list[np.ndarray]] = {}
-    for key, parts in (("M", ("Mt", "Mr", "Mphi")), ("G", ("G",)), ("K", ("Ke", "Ks", "Kphi"))):
-        dk = sum(d[q] for q in parts)  # (3, 10, 10) w.r.t. (xi, c, theta)
+    for key, dk in d.items():  # (3, 10, 10) w.r.t. (xi, c, theta)
         mats = []
         for row in chain:
             de = np.tensordot(row, dk, axes=1)
@@ -154,7 +137,7 @@ def sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = 
     -------
     Sensitivity
         Frequencies [rad/s] and d frequency / d (x [m], depth [-], angle [deg]) per mode, from
-        the left and right eigenvectors and CasADi's derivative of the element kernel.
+        the left and right eigenvectors and the generated derivative kernel.
     """
     w, system, dmat, eig = at_crack(rotor, speed, left=True)
     nf = len(system.free)

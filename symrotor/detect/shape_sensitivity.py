@@ -7,8 +7,8 @@ bordered linear system per mode and parameter (Nelson's method, in state space):
 
     [[lambda A + B, A r], [e_k^T, 0]] [dr; d lambda] = [-(lambda dA + dB) r; 0],
 
-exact for a simple eigenvalue and needing no other modes. (dA, dB) come from the CasADi
-derivatives of the element (`sensitivity.global_derivatives`). The d lambda found here equals
+exact for a simple eigenvalue and needing no other modes. (dA, dB) come from the generated
+derivative kernel (`sensitivity.global_derivatives`). The d lambda found here equals
 the eigenvalue perturbation of `sensitivity`, which the tests check.
 """
 

@@ -1,4 +1,6 @@
-"""Build the element's CasADi Function from the symbolic element (one CSE over all outputs)."""
+"""Build the registered kernels' CasADi Functions from the symbolic element: the element itself
+(one SymPy CSE over all outputs), and each derivative kernel by forward differentiation of its
+base's expression graph (exact; CasADi's CSE over the result)."""
 
 from __future__ import annotations
 
@@ -13,9 +15,7 @@ from symrotor.derive import symbols as S
 from symrotor.derive.compose import OUTPUTS, Ops, compose
 from symrotor.derive.element import BLOCKS
 from symrotor.generate.translate import Translator
-from symrotor.spec import ELEMENT
-
-FUNCTION_NAME = ELEMENT.name
+from symrotor.spec import ELEMENT, KERNELS, ElementSpec
 
 
 @dataclass(frozen=True)
@@ -97,7 +97,7 @@ def build(el: SymbolicElement) -> ElementFunction:
         for o in ELEMENT.outputs
     ]
     f = ca.Function(
-        FUNCTION_NAME,
+        ELEMENT.name,
         list(inputs.values()),
         outs,
         [name for name, _, _ in S.INPUTS],
@@ -105,6 +105,42 @@ def build(el: SymbolicElement) -> ElementFunction:
         {"cse": True},
     )
     return ElementFunction(f, len(replacements))
+
+
+def derivative_function(base: ca.Function, spec: ElementSpec) -> ca.Function:
+    """The Function of `spec` (a derivative kernel of `base`): the same scalar inputs -> dense
+    d(output)/d(input) matrices, input by input (spec output order). One Jacobian of all outputs
+    together, so the forward sweeps share their common subexpressions."""
+    _, wrt = spec.derivative
+    ins = base.sx_in()
+    outs = base.call(ins)
+    flat = ca.vertcat(*[ca.vec(o) for o in outs])
+    jac = ca.jacobian(flat, ca.vertcat(*[ins[base.index_in(q)] for q in wrt]))
+    results = []
+    for j in range(len(wrt)):
+        col = ca.densify(jac[:, j])
+        at = 0
+        for o in outs:
+            r, c = o.shape
+            results.append(ca.reshape(col[at : at + r * c], r, c))  # vec is column-major, as reshape
+            at += r * c
+    names = list(spec.output_names)
+    return ca.Function(spec.name, ins, results, base.name_in(), names, {"cse": True})
+
+
+def kernel_functions(el: SymbolicElement) -> dict[str, ElementFunction]:
+    """Every registered kernel's Function (spec.KERNELS order); derivative kernels reuse the
+    CSE count of their base."""
+    out: dict[str, ElementFunction] = {}
+    for name, spec in KERNELS.items():
+        if spec.derivative is None:
+            if name != ELEMENT.name:
+                raise NotImplementedError(f"no derivation registered for kernel {name!r}")
+            out[name] = build(el)
+        else:
+            base = out[spec.derivative[0]]
+            out[name] = ElementFunction(derivative_function(base.function, spec), base.n_cse)
+    return out
 
 
 def operation_count(f: ca.Function) -> dict[str, int]:

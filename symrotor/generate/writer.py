@@ -17,36 +17,37 @@ import sympy as sp
 
 import symrotor
 from symrotor.derive import derivation_hash, symbolic_element
-from symrotor.derive import symbols as S
-from symrotor.derive.compose import OUTPUTS
 from symrotor.derive.source_hash import inputs_hash
-from symrotor.generate.element_function import FUNCTION_NAME, build, operation_count
+from symrotor.generate.element_function import ElementFunction, kernel_functions, operation_count
 from symrotor.generate.lanes import LANES, lanes_body, structural_nonzeros, work_size
 from symrotor.paths import templates_dir
-from symrotor.spec import ELEMENT
+from symrotor.spec import KERNELS, ElementSpec
 
-C_FILE = f"{FUNCTION_NAME}.c"
-H_FILE = f"{FUNCTION_NAME}.h"
-SERIALIZED_FILE = f"{FUNCTION_NAME}.casadi"
 MANIFEST_FILE = "manifest.json"
 
 
+def kernel_files(name: str) -> dict[str, str]:
+    """The generated files of kernel `name`: C source, header, serialized CasADi Function."""
+    return {"c": f"{name}.c", "h": f"{name}.h", "casadi": f"{name}.casadi"}
+
+
 def _environment() -> jinja2.Environment:
-    return jinja2.Environment(
+    env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(templates_dir())),
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
         lstrip_blocks=True,
         keep_trailing_newline=True,
     )
+    env.filters["split_lines"] = str.splitlines
+    return env
 
 
-def render() -> dict[str, bytes]:
-    """All generated files by name, as bytes."""
-    el = symbolic_element()
-    ef = build(el)
+def _render_kernel(spec: ElementSpec, ef: ElementFunction, env: jinja2.Environment) -> tuple[dict, dict[str, bytes]]:
+    """(manifest entry, files) of one kernel."""
     f = ef.function
-    cg = ca.CodeGenerator(C_FILE, {"casadi_int": "long long int", "verbose": False})
+    names = kernel_files(spec.name)
+    cg = ca.CodeGenerator(names["c"], {"casadi_int": "long long int", "verbose": False})
     cg.add(f)
     ops = operation_count(f)
     context = {
@@ -54,54 +55,71 @@ def render() -> dict[str, bytes]:
         "sympy_version": sp.__version__,
         "casadi_version": ca.__version__,
         "derivation_hash": derivation_hash(),
-        "function_name": FUNCTION_NAME,
-        "params": [{"name": n, "unit": u, "doc": d} for n, u, d in S.INPUTS],
-        "outputs": list(OUTPUTS),
+        "function_name": spec.name,
+        "macro": spec.name.upper(),
+        "kernel_doc": spec.doc,
+        "params": [{"name": p.name, "unit": p.unit, "doc": p.doc} for p in spec.inputs],
+        "outputs": list(spec.output_names),
+        "ndof": spec.ndof,
         "nnz_out": f.nnz_out(0),
         "ops": ops,
         "n_cse": ef.n_cse,
-        "sz_arg": f.sz_arg(),
-        "sz_res": f.sz_res(),
-        "sz_iw": f.sz_iw(),
-        "sz_w": f.sz_w(),
         "lanes": LANES,
-        "element_dofs": [f"{d}{k}" for k in (1, 2) for d in ELEMENT.node_dofs],
-        "groups": [f"{g} = {' + '.join(names)}" for g, names in ELEMENT.groups.items() if len(names) > 1],
+        "element_dofs": [f"{d}{k}" for k in range(1, spec.nodes + 1) for d in spec.node_dofs],
+        "groups": [f"{g} = {' + '.join(members)}" for g, members in spec.groups.items() if len(members) > 1],
         "lane_vars": [f"w{i}" for i in range(work_size(f))],
     }
     context["sparse"] = structural_nonzeros(f)
     context["zero_outputs"] = sum(f.nnz_out(i) for i in range(f.n_out())) - len(context["sparse"])
     context["lane_body"] = lanes_body(f, f.n_in())
-    env = _environment()
     files = {
-        C_FILE: env.get_template("element.c.jinja")
-        .render(context, file_name=C_FILE, template="element.c.jinja", casadi_code=cg.dump())
+        names["c"]: env.get_template("element.c.jinja")
+        .render(context, file_name=names["c"], template="element.c.jinja", casadi_code=cg.dump())
         .encode(),
-        H_FILE: env.get_template("element.h.jinja")
-        .render(context, file_name=H_FILE, template="element.h.jinja")
+        names["h"]: env.get_template("element.h.jinja")
+        .render(context, file_name=names["h"], template="element.h.jinja")
         .encode(),
-        SERIALIZED_FILE: f.serialize().encode(),
+        names["casadi"]: f.serialize().encode(),
     }
+    n = spec.ndof
+    entry = {
+        "name": spec.name,
+        "doc": spec.doc,
+        "derivative": None if spec.derivative is None else {"of": spec.derivative[0], "wrt": list(spec.derivative[1])},
+        "files": names,
+        "inputs": context["params"],
+        "outputs": [
+            {"name": o.name, "shape": [n, n], "order": "column-major", "group": o.group, "symmetry": o.symmetry}
+            for o in spec.outputs
+        ],
+        "operations": ops,
+        "cse_temporaries": ef.n_cse,
+        "batch_entry": f"{spec.name}_batch(long long n, const double* params, double* out)",
+        "sparse_entry": f"{spec.name}_batch_sparse(long long n, const double* params, double* out)",
+        "sparse_layout": {
+            "count": len(context["sparse"]),
+            "order": f"by output, then column-major position (index = {n} col + row)",
+            "output": [k for k, _ in context["sparse"]],
+            "index": [i for _, i in context["sparse"]],
+        },
+    }
+    return entry, files
+
+
+def render() -> dict[str, bytes]:
+    """All generated files by name, as bytes: every registered kernel (spec.KERNELS) and the manifest."""
+    env = _environment()
+    files: dict[str, bytes] = {}
+    kernels = {}
+    for name, ef in kernel_functions(symbolic_element()).items():
+        kernels[name], kernel_data = _render_kernel(KERNELS[name], ef, env)
+        files.update(kernel_data)
     manifest = {
         "generator": f"symrotor {symrotor.__version__}",
         "derivation_hash": derivation_hash(),
         "inputs_hash": inputs_hash(),
         "versions": {"sympy": sp.__version__, "casadi": ca.__version__},
-        "function": {
-            "name": FUNCTION_NAME,
-            "inputs": context["params"],
-            "outputs": [{"name": o, "shape": [10, 10], "order": "column-major"} for o in OUTPUTS],
-            "operations": ops,
-            "cse_temporaries": ef.n_cse,
-            "batch_entry": f"{FUNCTION_NAME}_batch(long long n, const double* params, double* out)",
-            "sparse_entry": f"{FUNCTION_NAME}_batch_sparse(long long n, const double* params, double* out)",
-            "sparse_layout": {
-                "count": len(context["sparse"]),
-                "order": "by output, then column-major position (index = 10 col + row)",
-                "output": [k for k, _ in context["sparse"]],
-                "index": [i for _, i in context["sparse"]],
-            },
-        },
+        "kernels": kernels,
         "files": {name: hashlib.sha256(data).hexdigest() for name, data in sorted(files.items())},
     }
     files[MANIFEST_FILE] = (json.dumps(manifest, indent=2, sort_keys=True) + "\n").encode()

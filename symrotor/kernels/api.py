@@ -30,8 +30,10 @@ def element_params(
     crack_angle=0.0,
     eccentricity=0.0,
     kappa=None,
+    spec: ElementSpec = ELEMENT,
 ) -> np.ndarray:
-    """Kernel parameter rows (n, ELEMENT.n_params) from physical element data; arrays broadcast.
+    """Kernel parameter rows (n, spec.n_params) from physical element data; arrays broadcast
+    (`spec`: any kernel whose inputs are the element's, in its own order).
 
     crack_x [m] from the element's left node (None = no crack), crack_angle [deg],
     kappa defaults to Cowper's value at the mean section with nu = E/(2G) - 1.
@@ -64,21 +66,22 @@ def element_params(
         "theta": theta,
         "eps": eccentricity,
     }
-    cols = np.broadcast_arrays(*[named[name] for name in ELEMENT.input_names])
-    return np.stack([np.asarray(a, dtype=float) for a in cols], axis=-1).reshape(-1, ELEMENT.n_params)
+    cols = np.broadcast_arrays(*[named[name] for name in spec.input_names])
+    return np.stack([np.asarray(a, dtype=float) for a in cols], axis=-1).reshape(-1, spec.n_params)
 
 
-def element_batch(params: np.ndarray) -> dict[str, np.ndarray]:
-    """Evaluate many elements in one kernel call: {output name: (n, 10, 10)} (the global
-    assembly reads the kernel's sparse layout instead: `symrotor.chain`)."""
-    out = loader.evaluate(params)
-    return {k: out[:, i] for i, k in enumerate(ELEMENT.output_names)}
+def element_batch(params: np.ndarray, name: str = ELEMENT.name) -> dict[str, np.ndarray]:
+    """Evaluate many elements in one call of kernel `name`: {output name: (n, 10, 10)} (the
+    global assembly reads the kernel's sparse layout instead: `symrotor.chain`)."""
+    k = loader.kernel(name)
+    out = k.evaluate(params)
+    return {o: out[:, i] for i, o in enumerate(k.spec.output_names)}
 
 
-def group_sums(mats: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """Element outputs summed by the global matrix they belong to (spec groups M, G, K, ...)."""
+def group_sums(mats: dict[str, np.ndarray], spec: ElementSpec = ELEMENT) -> dict[str, np.ndarray]:
+    """Kernel outputs summed by the global matrix they belong to (spec groups M, G, K, ...)."""
     out = {}
-    for g, names in ELEMENT.groups.items():
+    for g, names in spec.groups.items():
         if len(names) == 1:  # the output itself (a view: callers read it)
             out[g] = mats[names[0]]
             continue
@@ -174,7 +177,7 @@ class CompiledElement:
 
     def params(self, **physical) -> np.ndarray:
         """Parameter row(s) in the kernel's order from physical quantities (`element_params`)."""
-        return element_params(**physical)
+        return element_params(**physical, spec=self.spec)
 
     def index(self, name: str) -> int:
         """Column of parameter `name` in a parameter row."""
@@ -187,15 +190,17 @@ class CompiledElement:
 
     def __call__(self, params: np.ndarray) -> dict[str, np.ndarray]:
         """{output name: (n, ndof, ndof)} for parameter rows `params` (one kernel call)."""
-        return element_batch(params)
+        return element_batch(params, self.spec.name)
+
+    def group_sums(self, mats: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """Outputs summed by group (`groups`)."""
+        return group_sums(mats, self.spec)
 
 
 def load(name: str = ELEMENT.name) -> CompiledElement:
     """The registered kernel `name` (symrotor.spec.KERNELS), compiled or serialized."""
-    from symrotor.kernels.loader import KernelError
     from symrotor.spec import KERNELS
 
     if name not in KERNELS:
-        raise KernelError(f"no kernel named {name!r} (registered: {', '.join(KERNELS)})")
-    loader.evaluate(np.zeros((0, len(KERNELS[name].inputs))))  # load (and build) it now
-    return CompiledElement(KERNELS[name])
+        raise loader.KernelError(f"no kernel named {name!r} (registered: {', '.join(KERNELS)})")
+    return CompiledElement(loader.kernel(name).spec)  # loads (and builds) it now

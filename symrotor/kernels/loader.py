@@ -1,4 +1,5 @@
-"""Find, verify, compile and load the generated element kernel.
+"""Find, verify, compile and load a generated kernel (any registered in `symrotor.spec.KERNELS`;
+the element by default).
 
 Tiers behind one signature `evaluate(params (n, NP)) -> (n, NOUT, 10, 10)`:
   1. "c"      — generated C compiled by the system compiler into the per-user cache
@@ -29,13 +30,7 @@ import numpy as np
 
 from symrotor.derive.source_hash import derivation_hash, inputs_hash
 from symrotor.paths import cache_dir, generated_dir, make_private_dir, trusted
-from symrotor.spec import ELEMENT
-
-NP = ELEMENT.n_params
-NOUT = ELEMENT.n_outputs
-NDOF = ELEMENT.ndof
-NNZ = NDOF * NDOF
-FUNCTION_NAME = ELEMENT.name
+from symrotor.spec import ELEMENT, ElementSpec, kernel_spec
 
 
 class KernelError(RuntimeError):
@@ -52,11 +47,12 @@ class Kernel:
     evaluate: Callable[[np.ndarray], np.ndarray]
     evaluate_sparse: Callable[[np.ndarray], np.ndarray]  # (n, NP) -> (n, NSP), the sparse layout
     manifest: dict
+    spec: ElementSpec = ELEMENT
 
     @property
     def sparsity(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(output, row, col) of each entry of the sparse layout (NSP,)."""
-        return sparse_layout(self.manifest)
+        return sparse_layout(self.manifest, self.spec)
 
 
 def checked_out(out: np.ndarray, n: int, nsp: int) -> np.ndarray:
@@ -66,14 +62,27 @@ def checked_out(out: np.ndarray, n: int, nsp: int) -> np.ndarray:
     return out
 
 
-def sparse_layout(manifest: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(output, row, col) of the structurally nonzero entries, from the manifest."""
+def kernel_entry(manifest: dict, spec: ElementSpec) -> dict:
+    """The manifest's entry of kernel `spec`, checked against the spec (inputs, outputs)."""
     try:
-        lay = manifest["function"]["sparse_layout"]
+        entry = manifest["kernels"][spec.name]
+        inputs = tuple(i["name"] for i in entry["inputs"])
+        outputs = tuple(o["name"] for o in entry["outputs"])
+    except (KeyError, TypeError) as exc:
+        raise KernelError(f"manifest without kernel {spec.name!r} ({exc}); run `symrotor generate`") from exc
+    if inputs != spec.input_names or outputs != spec.output_names:
+        raise KernelStaleError(f"manifest's {spec.name} differs from its spec; run `symrotor generate`")
+    return entry
+
+
+def sparse_layout(manifest: dict, spec: ElementSpec = ELEMENT) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(output, row, col) of the structurally nonzero entries of kernel `spec`, from the manifest."""
+    try:
+        lay = kernel_entry(manifest, spec)["sparse_layout"]
         out, index = np.array(lay["output"], dtype=np.intp), np.array(lay["index"], dtype=np.intp)
     except (KeyError, TypeError, ValueError) as exc:
         raise KernelError(f"manifest without a sparse layout ({exc}); run `symrotor generate`") from exc
-    return out, index % NDOF, index // NDOF
+    return out, index % spec.ndof, index // spec.ndof
 
 
 def read_manifest(directory: Path) -> dict:
@@ -141,12 +150,17 @@ def cpu_fingerprint() -> str:
     return f"{platform.machine()}:{platform.processor()}"
 
 
-def _library_path(manifest: dict) -> Path:
+def _library_path(manifest: dict, spec: ElementSpec) -> Path:
     flags = compile_flags()
-    ident = {"files": manifest["files"], "flags": flags, "cpu": cpu_fingerprint() if "-march=native" in flags else ""}
+    c_file = kernel_entry(manifest, spec)["files"]["c"]
+    ident = {
+        "source": manifest["files"][c_file],
+        "flags": flags,
+        "cpu": cpu_fingerprint() if "-march=native" in flags else "",
+    }
     key = hashlib.sha256(json.dumps(ident, sort_keys=True).encode()).hexdigest()[:20]
     suffix = ".dll" if sys.platform == "win32" else ".so"
-    return cache_dir() / "kernels" / key / f"{FUNCTION_NAME}{suffix}"
+    return cache_dir() / "kernels" / key / f"{spec.name}{suffix}"
 
 
 def build_library(source: Path, target: Path, cc: str) -> Path:
@@ -224,24 +238,25 @@ def library_intact(lib: Path) -> bool:
         return False
 
 
-def _load_c(lib_path: Path, manifest: dict) -> tuple[Callable, Callable]:
+def _load_c(lib_path: Path, manifest: dict, spec: ElementSpec) -> tuple[Callable, Callable]:
+    name, NP, NOUT, NDOF = spec.name, spec.n_params, spec.n_outputs, spec.ndof
     lib = ctypes.CDLL(str(lib_path))
     layout = (ctypes.c_int(), ctypes.c_int(), ctypes.c_int())
-    getattr(lib, f"{FUNCTION_NAME}_layout")(*[ctypes.byref(v) for v in layout])
-    if tuple(v.value for v in layout) != (NP, NOUT, NNZ):
-        raise KernelError(f"{lib_path}: layout {[v.value for v in layout]} != {[NP, NOUT, NNZ]}")
-    fhash = getattr(lib, f"{FUNCTION_NAME}_derivation_hash")
+    getattr(lib, f"{name}_layout")(*[ctypes.byref(v) for v in layout])
+    if tuple(v.value for v in layout) != (NP, NOUT, NDOF * NDOF):
+        raise KernelError(f"{lib_path}: layout {[v.value for v in layout]} != {[NP, NOUT, NDOF * NDOF]}")
+    fhash = getattr(lib, f"{name}_derivation_hash")
     fhash.restype = ctypes.c_char_p
     if fhash().decode() != manifest["derivation_hash"]:
         raise KernelError(f"{lib_path}: built from another derivation")
-    batch, batch_sparse = (getattr(lib, f"{FUNCTION_NAME}_{k}") for k in ("batch", "batch_sparse"))
+    batch, batch_sparse = (getattr(lib, f"{name}_{k}") for k in ("batch", "batch_sparse"))
     for fn in (batch, batch_sparse):
         fn.restype = ctypes.c_int
         fn.argtypes = [ctypes.c_longlong, ctypes.c_void_p, ctypes.c_void_p]
-    k_out, row, col = sparse_layout(manifest)
+    k_out, row, col = sparse_layout(manifest, spec)
     nsp = len(k_out)
     lib_out, lib_index = np.zeros(nsp, np.intc), np.zeros(nsp, np.intc)
-    sparsity = getattr(lib, f"{FUNCTION_NAME}_sparsity")
+    sparsity = getattr(lib, f"{name}_sparsity")
     sparsity.restype = ctypes.c_int
     sparsity.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
     if sparsity(None, None) != nsp:
@@ -260,7 +275,7 @@ def _load_c(lib_path: Path, manifest: dict) -> tuple[Callable, Callable]:
             raise ValueError(f"out must be a C-contiguous float64 array of shape {(p.shape[0], NOUT, NDOF, NDOF)}")
         status = batch(p.shape[0], p.ctypes.data, out.ctypes.data)
         if status:
-            raise KernelError(f"element kernel returned status {status}")
+            raise KernelError(f"{name} returned status {status}")
         return out.swapaxes(-1, -2)  # column-major -> (row, col)
 
     def evaluate_sparse(params: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
@@ -268,25 +283,26 @@ def _load_c(lib_path: Path, manifest: dict) -> tuple[Callable, Callable]:
         p = np.ascontiguousarray(params, dtype=np.float64).reshape(-1, NP)
         res = np.empty((p.shape[0], nsp)) if out is None else checked_out(out, p.shape[0], nsp)
         if batch_sparse(p.shape[0], p.ctypes.data, res.ctypes.data):
-            raise KernelError("element kernel (sparse) returned an error status")
+            raise KernelError(f"{name} (sparse) returned an error status")
         return res
 
     evaluate.library = evaluate_sparse.library = lib  # keep the library alive with the closures
     return evaluate, evaluate_sparse
 
 
-def casadi_function(directory: Path | None = None):
-    """The kernel as a CasADi Function (scalar inputs in spec order -> dense outputs), after
+def casadi_function(directory: Path | None = None, name: str = ELEMENT.name):
+    """Kernel `name` as a CasADi Function (scalar inputs in spec order -> dense outputs), after
     the manifest check: for algorithmic differentiation and the no-compiler tier."""
     import casadi as ca
 
     directory = directory or generated_dir()
-    read_manifest(directory)
-    return ca.Function.deserialize((directory / f"{FUNCTION_NAME}.casadi").read_text())
+    entry = kernel_entry(read_manifest(directory), kernel_spec(name))
+    return ca.Function.deserialize((directory / entry["files"]["casadi"]).read_text())
 
 
-def _load_casadi(directory: Path, manifest: dict) -> tuple[Callable, Callable]:
-    f = casadi_function(directory)
+def _load_casadi(directory: Path, manifest: dict, spec: ElementSpec) -> tuple[Callable, Callable]:
+    f = casadi_function(directory, spec.name)
+    NP, NDOF = spec.n_params, spec.ndof
 
     def evaluate(params: np.ndarray) -> np.ndarray:
         p = np.asarray(params, dtype=np.float64).reshape(-1, NP)
@@ -296,7 +312,7 @@ def _load_casadi(directory: Path, manifest: dict) -> tuple[Callable, Callable]:
         # each result is 10 x (10 n): block j is element j, (row, col)
         return np.stack([np.asarray(r).reshape(NDOF, n, NDOF).transpose(1, 0, 2) for r in res], axis=1)
 
-    k_out, row, col = sparse_layout(manifest)
+    k_out, row, col = sparse_layout(manifest, spec)
 
     def evaluate_sparse(params: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         vals = evaluate(params)[:, k_out, row, col]
@@ -308,26 +324,28 @@ def _load_casadi(directory: Path, manifest: dict) -> tuple[Callable, Callable]:
     return evaluate, evaluate_sparse
 
 
-def load_kernel(directory: Path | None = None, tier: str | None = None) -> Kernel:
-    """Verify `generated/` and load the fastest available tier."""
+def load_kernel(directory: Path | None = None, tier: str | None = None, name: str = ELEMENT.name) -> Kernel:
+    """Verify `generated/` and load kernel `name` in the fastest available tier."""
     directory = directory or generated_dir()
     manifest = read_manifest(directory)
+    spec = kernel_spec(name)
+    source = directory / kernel_entry(manifest, spec)["files"]["c"]
     tier = tier or os.environ.get("SYMROTOR_KERNEL") or "auto"
     if tier in ("auto", "c"):
         cc = compiler()
         if cc is not None:
-            lib = _library_path(manifest)
+            lib = _library_path(manifest, spec)
             try:
                 if not library_intact(lib):
                     _clear(lib)
-                    build_library(directory / f"{FUNCTION_NAME}.c", lib, cc)
-                return Kernel("c", *_load_c(lib, manifest), manifest)
+                    build_library(source, lib, cc)
+                return Kernel("c", *_load_c(lib, manifest, spec), manifest, spec)
             except (OSError, KernelError) as exc:
                 # A truncated or foreign cached library: rebuild once, never use it.
                 try:
                     _clear(lib)
-                    build_library(directory / f"{FUNCTION_NAME}.c", lib, cc)
-                    return Kernel("c", *_load_c(lib, manifest), manifest)
+                    build_library(source, lib, cc)
+                    return Kernel("c", *_load_c(lib, manifest, spec), manifest, spec)
                 except (OSError, KernelError) as exc2:
                     if tier == "c":
                         raise KernelError(f"compiled kernel unusable: {exc2}") from exc
@@ -341,7 +359,7 @@ def load_kernel(directory: Path | None = None, tier: str | None = None) -> Kerne
             )
     elif tier != "casadi":
         raise KernelError(f"SYMROTOR_KERNEL={tier!r}: expected 'c', 'casadi' or 'auto'")
-    return Kernel("casadi", *_load_casadi(directory, manifest), manifest)
+    return Kernel("casadi", *_load_casadi(directory, manifest, spec), manifest, spec)
 
 
 def _clear(lib: Path) -> None:
@@ -354,26 +372,31 @@ def _clear(lib: Path) -> None:
 
 
 @cache
-def _default_kernel() -> Kernel:
-    return load_kernel()
+def _installed(name: str) -> Kernel:
+    return load_kernel(name=name)
+
+
+def kernel(name: str = ELEMENT.name) -> Kernel:
+    """Kernel `name` from the installed `generated/`, loaded once per process."""
+    return _installed(name)
 
 
 def active_tier() -> str:
     """Name of the tier the package uses ("c" or "casadi")."""
-    return _default_kernel().tier
+    return kernel().tier
 
 
 def evaluate(params: np.ndarray) -> np.ndarray:
-    """(n, NP) parameters -> (n, NOUT, 10, 10) matrices, through the default kernel."""
-    return _default_kernel().evaluate(params)
+    """(n, NP) parameters -> (n, NOUT, 10, 10) matrices, through the element kernel."""
+    return kernel().evaluate(params)
 
 
 def evaluate_sparse(params: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """(n, NP) parameters -> (n, NSP) structurally nonzero entries (`sparsity()` names them),
     into `out` when given (C-contiguous (n, NSP))."""
-    return _default_kernel().evaluate_sparse(params, out)
+    return kernel().evaluate_sparse(params, out)
 
 
 def sparsity() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(output, row, col) of each entry of the default kernel's sparse layout."""
-    return _default_kernel().sparsity
+    """(output, row, col) of each entry of the element kernel's sparse layout."""
+    return kernel().sparsity
