@@ -70,13 +70,51 @@ def test_moment_law_is_the_mayes_cosine_of_the_weight_moment():
 
 def test_breathing_is_the_laws_name_in_files_and_python():
     """`breathing = "cosine"` reads as `model = "cosine"`; both at once is a clear error."""
-    from symrotor.model import InputError, Rotor
+    import tomllib
+
+    from symrotor.model import InputError, Rotor, dumps
     from symrotor.verify import ss_shaft
 
     d = ss_shaft(6).to_dict()
     d["crack"] = [{"x": 0.3, "depth": 0.3, "breathing": "cosine"}]
     r = Rotor.from_dict(d)
-    assert r.crack[0].model == r.crack[0].breathing == "cosine"
+    assert r.crack[0].breathing == "cosine"
+    with pytest.warns(DeprecationWarning, match="Crack.breathing"):
+        assert r.crack[0].model == "cosine"
+    assert 'model = "cosine"' in dumps(r) and Rotor.from_dict(tomllib.loads(dumps(r))).crack == r.crack
     d["crack"][0]["model"] = "open"
     with pytest.raises(InputError, match=r"crack\[0\]\.breathing: give the breathing law once"):
         Rotor.from_dict(d)
+
+
+def test_breathing_registry_laws_and_the_moment_law_gradient():
+    """The registry is what the schema accepts; each law's fraction at known states; the moment
+    law's closed-form gradient in the four rotations equals CasADi's differentiation of
+    f = (1 + kn / |k|) / 2 written from the rotations directly."""
+    import casadi as ca
+
+    from symrotor import breathing
+    from symrotor.model.schema import BREATHING_LAWS
+
+    assert BREATHING_LAWS == tuple(breathing.LAWS) == ("open", "cosine", "switch", "moment")
+    th = np.array([0.0, np.pi, 0.3])
+    kn, kt = np.array([1.0, -1.0, 0.0]), np.array([0.0, 0.0, 2.0])
+    np.testing.assert_allclose(breathing.LAWS["cosine"].fraction(th, kn, kt), [1.0, 0.0, 0.5 * (1 + np.cos(0.3))])
+    np.testing.assert_array_equal(breathing.LAWS["switch"].fraction(th, kn, kt), [1.0, 0.0, 0.0])
+    np.testing.assert_allclose(breathing.LAWS["moment"].fraction(th, kn, kt), [1.0, 0.0, 0.5])
+    assert breathing.LAWS["moment"].fraction(np.zeros(1), np.zeros(1), np.zeros(1))[0] == 1.0  # unbent: open
+    assert [law.response_driven for law in breathing.LAWS.values()] == [False, False, True, True]
+
+    t, q = ca.SX.sym("t"), ca.SX.sym("q", 4)
+    dy, dz = q[1] - q[0], q[3] - q[2]
+    f = 0.5 * (1 + (ca.cos(t) * dy - ca.sin(t) * dz) / ca.sqrt(dy * dy + dz * dz))
+    ad = ca.Function("g", [t, q], [ca.gradient(f, q)])
+    rng = np.random.default_rng(3)
+    moment = breathing.LAWS["moment"]
+    for _ in range(20):
+        theta, rot = rng.uniform(-np.pi, np.pi), rng.normal(size=4)
+        a, b = breathing.curvatures(np.array(theta), rot)
+        assert a * a + b * b == pytest.approx((rot[1] - rot[0]) ** 2 + (rot[3] - rot[2]) ** 2)
+        gn, gt = moment.gradient(theta, a, b)
+        dkn, dkt = breathing.curvature_jacobians(np.array(theta))
+        np.testing.assert_allclose(gn * dkn + gt * dkt, np.asarray(ad(theta, rot)).ravel(), rtol=1e-12, atol=1e-14)

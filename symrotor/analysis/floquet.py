@@ -103,11 +103,11 @@ def floquet(rotor: Rotor, speed: float) -> FloquetResult:
         raise InputError("speeds", f"{speed:g}", "a periodic system needs a nonzero spin speed")
     tv = time_varying(rotor, speed)
     if tv.state_dependent:
-        bad = next(c for c in rotor.crack if c.model in ("switch", "moment"))
+        bad = next(c for c in tv.cracks if c.law.response_driven)
         raise InputError(
             rotor.source,
             "crack.model",
-            f"{bad.model!r} breathes with the response: the system is "
+            f"{bad.law.name!r} breathes with the response: the system is "
             "nonlinear and has no Floquet multipliers; use 'cosine' or 'open', or symrotor periodic",
         )
     steps, prev, mu = 32, None, None

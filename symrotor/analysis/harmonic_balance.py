@@ -1,5 +1,5 @@
 """Periodic steady states by harmonic balance, with alternating frequency/time evaluation of the
-breathing crack, an exact Jacobian through CasADi and continuation over speed.
+breathing crack, an exact Jacobian and continuation over speed.
 
 At a spin speed W the steady state is e(t) = X g(t) with the real Fourier basis
 g = [1, cos W t, sin W t, ..., cos H W t, sin H W t] (X: n_free x (2H + 1)). The residual of
@@ -8,8 +8,9 @@ M(t) e'' + Cs(t) e' + K(t, e) e = F(t) is sampled at N = OVERSAMPLE (2H + 1) poi
 time) and projected on g:  R(X) = sum_j r_j g_j^T / N = 0.
 
 K(t, e) = K_fixed(t) + sum_i f_i(theta_i(t), e) dK_i(theta_i(t)) (crack_models). The open
-fraction f_i of a response-driven law depends on the four bending DOFs of its element; CasADi
-differentiates it exactly, so dR/dX = sum_j [(K_j + sum_i (dK_i e_j) grad f_i^T) (x) g_j
+fraction f_i of a response-driven law depends on the four bending DOFs of its element through the
+curvatures (kn, kt); the law's closed-form gradient (`symrotor.breathing`, checked against
+CasADi's differentiation in the tests) makes the Jacobian exact: dR/dX = sum_j [(K_j + sum_i (dK_i e_j) grad f_i^T) (x) g_j
 + Cs_j (x) g_j' + M_j (x) g_j''] g_j^T / N. Newton's method from the previous speed's solution
 (natural continuation) converges quadratically for the smooth laws (`moment`, `cosine`, `open`);
 the `switch` law's fraction is a step (its derivative zero almost everywhere), for which Newton
@@ -22,8 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from symrotor.breathing import curvature_jacobians, curvatures
 from symrotor.model import InputError
-from symrotor.transient.crack_models import RESPONSE_DRIVEN, TimeVarying, angle_basis
+from symrotor.transient.crack_models import TimeVarying, angle_basis
 
 OVERSAMPLE = 4  # time samples per harmonic unknown (AFT): aliasing of the breathing law below round-off
 NEWTON_TOL = 1e-10  # |R| relative to |F| (or to the largest residual term)
@@ -65,17 +67,6 @@ def basis(H: int, N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return g, d1, d2
 
 
-def _fraction_function():
-    """CasADi: (theta, [g1, g2, b1, b2]) -> (moment-law fraction, its gradient in the 4 DOFs)."""
-    import casadi as ca
-
-    th, q = ca.SX.sym("theta"), ca.SX.sym("q", 4)
-    kn = ca.cos(th) * (q[1] - q[0]) - ca.sin(th) * (q[3] - q[2])
-    size = ca.sqrt((q[1] - q[0]) ** 2 + (q[3] - q[2]) ** 2 + 1e-300)
-    f = 0.5 * (1 + kn / size)
-    return ca.Function("moment_fraction", [th, q], [f, ca.gradient(f, q)])
-
-
 class Balance:
     """The harmonic-balance residual and its Jacobian for one time-varying system and load."""
 
@@ -96,7 +87,6 @@ class Balance:
         self.dK = [np.einsum("jm,mab->jab", angle_basis(th[:, i]).T, tv.parts[c.dK]) for i, c in enumerate(tv.cracks)]
         self.theta = th
         self.F = np.stack([force(float(tj)) for tj in self.t])  # (N, n)
-        self.fraction = _fraction_function() if any(c.law == "moment" for c in tv.cracks) else None
         self.scale = max(float(np.abs(self.F).max()), 1e-300)
 
     def fractions(self, E: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -105,21 +95,17 @@ class Balance:
         f, grad = np.ones((N, nc)), np.zeros((N, nc, self.n))
         for i, c in enumerate(self.tv.cracks):
             th = self.theta[:, i]
-            if c.law == "cosine":
-                f[:, i] = 0.5 * (1 + np.cos(th))
-            elif c.law in RESPONSE_DRIVEN:
-                idx = np.asarray(c.dofs)
-                q = np.stack([E[:, k] if k >= 0 else np.zeros(N) for k in idx], axis=1)  # (N, 4)
-                if c.law == "switch":
-                    kn = np.cos(th) * (q[:, 1] - q[:, 0]) - np.sin(th) * (q[:, 3] - q[:, 2])
-                    f[:, i] = (kn > 0).astype(float)
-                else:
-                    fv, gv = self.fraction.map(N)(th[None, :], q.T)
-                    f[:, i] = np.asarray(fv).ravel()
-                    gv = np.asarray(gv)  # (4, N)
-                    for m, k in enumerate(idx):
-                        if k >= 0:
-                            grad[:, i, k] = gv[m]
+            idx = np.asarray(c.dofs)
+            q = np.stack([E[:, k] if k >= 0 else np.zeros(N) for k in idx], axis=1)  # (N, 4)
+            kn, kt = curvatures(th, q)
+            f[:, i] = c.law.fraction(th, kn, kt)
+            if c.law.gradient is not None:
+                df_dkn, df_dkt = c.law.gradient(th, kn, kt)
+                dkn, dkt = curvature_jacobians(th)  # (N, 4)
+                gq = df_dkn[:, None] * dkn + df_dkt[:, None] * dkt
+                for m, k in enumerate(idx):
+                    if k >= 0:
+                        grad[:, i, k] = gq[:, m]
         return f, grad
 
     def residual(self, X: np.ndarray, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:

@@ -11,11 +11,13 @@ import bisect
 import difflib
 import math
 import tomllib
+import warnings
 from contextvars import ContextVar
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+from symrotor import breathing
 from symrotor.compliance import MAX_DEPTH
 from symrotor.model.errors import InputError
 from symrotor.spec import DOF_NAMES  # re-exported: the rotor file names DOFs
@@ -62,12 +64,13 @@ class Crack:
     depth: float
     angle: float = 0.0
     frame: str = "inertial"
-    model: str = "open"  # the breathing law (BREATHING_LAWS); also readable as `breathing`
+    breathing: str = "open"  # the breathing law, a key of symrotor.breathing.LAWS (file key `model`)
 
     @property
-    def breathing(self) -> str:
-        """The crack's breathing law ("open", "cosine", "switch" or "moment")."""
-        return self.model
+    def model(self) -> str:
+        """Deprecated name of `breathing`."""
+        warnings.warn("Crack.model is deprecated: use Crack.breathing", DeprecationWarning, stacklevel=2)
+        return self.breathing
 
 
 @dataclass(frozen=True)
@@ -206,7 +209,7 @@ class Rotor:
 _POS, _NONNEG, _ANY = "positive", "non-negative", "any"
 BEAMS = ("timoshenko", "rayleigh", "euler-bernoulli")  # symrotor.model.discretize: how each is obtained
 ECCENTRICITY_TERMS = ("paper", "complete")  # docs/derivation.md, "Mass eccentricity"
-BREATHING_LAWS = ("open", "cosine", "switch", "moment")  # symrotor.transient.crack_models documents each
+BREATHING_LAWS = tuple(breathing.LAWS)  # symrotor.breathing documents each
 
 
 def _fail(source: str, key: str, problem: str) -> None:
@@ -448,7 +451,7 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
 
 def _crack(t: Any, w: str, source: str, total: float) -> Crack:
     """One [[crack]] table, on a shaft of length `total` [m]."""
-    _check_keys(t, _names(Crack) + ["breathing"], _required(Crack), source, w)
+    _check_keys(t, _names(Crack) + ["model"], _required(Crack), source, w)
     if "breathing" in t:  # the law's descriptive name; `model` is the file's key (SPEC)
         if "model" in t:
             _fail(source, f"{w}.breathing", "give the breathing law once: `breathing` or `model`, not both")
@@ -595,6 +598,8 @@ def unparse(rotor: Rotor) -> dict:
             }
             for x in getattr(rotor, name)
         ]
+        if name == "crack":  # the file's key for the law is `model` (SPEC)
+            items = [{("model" if k == "breathing" else k): v for k, v in c.items()} for c in items]
         if items:
             d[name] = items
     return d

@@ -10,19 +10,8 @@ exactly at any angle. Cracks sit in distinct elements, so their changes add:
     K(t) = K_u + sum_i f_i(t) dK_i(theta_i),
 with theta_i = theta_i0 (+ W t in the rotating frame) and f_i the open fraction of crack i.
 
-Breathing laws (stiffness only; mass and gyroscopic keep the open-crack values):
-  open   — f = 1, always open (the paper's model).
-  cosine — f = (1 + cos theta_i(t)) / 2, driven by the angle: fully open when the crack faces
-           +Y (theta = 0), closed at 180 deg; the weight-dominated breathing of Mayes & Davies
-           (1984) for a load along -Y.
-  switch — f = 1 while the curvature of the crack element along the crack direction n puts
-           the crack (on the -n surface) in tension, else 0: the hinge model of Gasch (1976,
-           1993), driven by the response.
-  moment — f = (1 + kappa_n / |kappa|) / 2, with kappa the element's mean bending curvature
-           (the bending moment over EI) and kappa_n its component along n: Mayes' cosine law
-           with the angle between the crack and the bending moment taken from the response,
-           so it follows whatever bends the shaft (weight, unbalance, transients). Smooth
-           (Penny & Friswell 2002 compare it with the switch).
+Breathing laws (stiffness only; mass and gyroscopic keep the open-crack values) are the
+registry `symrotor.breathing.LAWS` (open, cosine, switch, moment, with their sources).
 The response-driven laws use the displacements at the start of each step.
 """
 
@@ -33,6 +22,7 @@ from functools import cached_property
 
 import numpy as np
 
+from symrotor import breathing
 from symrotor.assembly import (
     NDN,
     System,
@@ -87,14 +77,13 @@ class AngleSeries:
 _MU, _GU, _KU, _C, _ME_COS, _ME_SIN, _GST = range(7)
 N_FIXED = 7
 PER_CRACK = 3 * N_SAMPLES
-RESPONSE_DRIVEN = ("switch", "moment")
 
 
 @dataclass(frozen=True)
 class CrackTerm:
     """One crack's place in the parts and what drives its breathing."""
 
-    law: str
+    law: breathing.BreathingLaw
     rotating: bool
     theta0: float  # rad, the crack's angle at t = 0
     dofs: np.ndarray  # free-DOF positions of gamma1, gamma2, beta1, beta2 of its element (-1: held)
@@ -185,7 +174,7 @@ class TimeVarying:
     @property
     def state_dependent(self) -> bool:
         """True when some crack breathes with the response, so weights need the state."""
-        return any(c.law in RESPONSE_DRIVEN for c in self.cracks)
+        return any(c.law.response_driven for c in self.cracks)
 
     def angles(self, t: np.ndarray) -> np.ndarray:
         """(T, n_cracks) crack angles [rad] at times t [s]."""
@@ -202,17 +191,8 @@ class TimeVarying:
         th = self.angles(np.array([t]))[0]
         out = np.ones(len(self.cracks))
         for i, c in enumerate(self.cracks):
-            if c.law == "cosine":
-                out[i] = 0.5 * (1.0 + np.cos(th[i]))
-            elif c.law in RESPONSE_DRIVEN:
-                g1, g2, b1, b2 = (e[k] if (e is not None and k >= 0) else 0.0 for k in c.dofs)
-                # psi_n = cos(th) psi_Y + sin(th) psi_Z with psi_Y = gamma, psi_Z = -beta
-                kn = np.cos(th[i]) * (g2 - g1) - np.sin(th[i]) * (b2 - b1)
-                if c.law == "switch":
-                    out[i] = 1.0 if kn > 0 else 0.0
-                else:
-                    size = np.hypot(g2 - g1, b2 - b1)
-                    out[i] = 0.5 * (1.0 + kn / size) if size > 0 else 1.0
+            q = np.array([e[k] if (e is not None and k >= 0) else 0.0 for k in c.dofs])
+            out[i] = c.law.fraction(th[i], *breathing.curvatures(th[i], q))
         return out
 
     def weights(self, t: float, e: np.ndarray | None = None) -> np.ndarray:
@@ -233,17 +213,8 @@ class TimeVarying:
             if self.state_dependent:
                 raise ValueError("a response-driven breathing law needs the open fractions")
             th = self.angles(t)
-            fractions = (
-                np.stack(
-                    [
-                        0.5 * (1.0 + np.cos(th[:, i])) if k.law == "cosine" else np.ones_like(t)
-                        for i, k in enumerate(self.cracks)
-                    ],
-                    axis=-1,
-                )
-                if self.cracks
-                else None
-            )
+            zero = np.zeros_like(t)
+            fractions = np.stack([k.law.fraction(th[:, i], zero, zero) for i, k in enumerate(self.cracks)], axis=-1)
         w = np.zeros((len(t), 3, self.n_parts))
         w[:, 0, _MU], w[:, 1, _GU], w[:, 2, _KU], w[:, 1, _C] = 1.0, W, 1.0, 1.0
         w[:, 0, _ME_COS], w[:, 0, _ME_SIN] = 2 * c, 2 * s
@@ -280,7 +251,7 @@ class TimeVarying:
         for k in self.cracks:
             if k.rotating:
                 m[0, k.dM] = m[1, k.dG] = m[1, k.dM] = m[2, k.dK] = True
-            if k.law in RESPONSE_DRIVEN or (k.law == "cosine" and k.rotating):
+            if k.law.response_driven or (k.law.time_varying and k.rotating):
                 m[2, k.dK] = True
         if self.bearings is not None and not self.profile.is_constant:
             m[2, self.bearings.K] = m[1, self.bearings.C] = True
@@ -333,7 +304,7 @@ def is_time_varying(rotor: Rotor, profile: SpeedProfile | None = None) -> bool:
     return (
         (profile is not None and not profile.is_constant)
         or any(s.eccentricity for s in rotor.shaft)
-        or any(c.frame == "rotating" or c.model != "open" for c in rotor.crack)
+        or any(c.frame == "rotating" or breathing.law(c.breathing).time_varying for c in rotor.crack)
     )
 
 
@@ -370,7 +341,11 @@ def time_varying(rotor: Rotor, speed: float | SpeedProfile) -> TimeVarying:
         dofs = np.array([where.get(a, -1) for a in (g, g + NDN, b, b + NDN)])  # gamma1, gamma2, beta1, beta2
         terms.append(
             CrackTerm(
-                crack.model, crack.frame == "rotating", float(np.deg2rad(crack.angle)), dofs, N_FIXED + PER_CRACK * i
+                breathing.law(crack.breathing),
+                crack.frame == "rotating",
+                float(np.deg2rad(crack.angle)),
+                dofs,
+                N_FIXED + PER_CRACK * i,
             )
         )
     profile = speed if isinstance(speed, SpeedProfile) else SpeedProfile.constant(speed)
