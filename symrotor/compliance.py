@@ -91,6 +91,7 @@ class CrackLaw:
     derivative: object
     max_depth: float
     source: str
+    limit: str = ""  # why the law stops at max_depth (for the error message)
 
 
 PAPADOPOULOS_DIMAROGONAS = CrackLaw(
@@ -99,6 +100,7 @@ PAPADOPOULOS_DIMAROGONAS = CrackLaw(
     _pd_derivative,
     0.5,
     "Papadopoulos & Dimarogonas, J. Sound Vib. 117 (1987); paper App. A",
+    "the compliance integral diverges there (the crack front passes the centre; docs/derivation.md)",
 )
 
 LAWS: dict[str, CrackLaw] = {PAPADOPOULOS_DIMAROGONAS.name: PAPADOPOULOS_DIMAROGONAS}

@@ -84,7 +84,11 @@ def global_derivatives(rotor: Rotor, crack: int = 0) -> tuple[object, dict[str, 
     c = disc.crack_c[crack]
     R = disc.diameter_at(cr.x) / 2
     dR_dx = (p[ELEMENT.index("do2")] - p[ELEMENT.index("do1")]) / (2 * l)
-    dc_ddepth = c / dimensionless_compliance(cr.depth) * dimensionless_compliance_derivative(cr.depth)
+    dc_ddepth = (
+        c
+        / dimensionless_compliance(cr.depth, cr.compliance)
+        * dimensionless_compliance_derivative(cr.depth, cr.compliance)
+    )
     chain = np.array(
         [
             [1 / l, -3 * c / R * dR_dx, 0.0],  # x

@@ -125,7 +125,7 @@ def discretize(rotor: Rotor) -> Discretization:
         if d_in > 0 and cr.depth * d_out >= (d_out - d_in) / 2:
             warn_through_wall(rotor.source, i, cr.depth, d_out, d_in)
         mat_E, mat_G = float(el["E"][e]), float(el["G"][e])
-        c = crack_compliance(cr.depth, d_out, mat_E, mat_E / (2 * mat_G) - 1)
+        c = crack_compliance(cr.depth, d_out, mat_E, mat_E / (2 * mat_G) - 1, cr.compliance)
         crack_x[e], comp[e], angle[e] = local, c, cr.angle
         crack_element.append(e)
         crack_c.append(c)

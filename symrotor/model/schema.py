@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from symrotor import breathing
-from symrotor.compliance import MAX_DEPTH
+from symrotor import compliance as compliance_laws
 from symrotor.model.errors import InputError
 from symrotor.spec import DOF_NAMES  # re-exported: the rotor file names DOFs
 
@@ -65,6 +65,7 @@ class Crack:
     angle: float = 0.0
     frame: str = "inertial"
     breathing: str = "open"  # the breathing law, a key of symrotor.breathing.LAWS (file key `model`)
+    compliance: str = compliance_laws.DEFAULT_LAW  # the compliance law, a key of symrotor.compliance.LAWS
 
     @property
     def model(self) -> str:
@@ -462,13 +463,16 @@ def _crack(t: Any, w: str, source: str, total: float) -> Crack:
     depth = _number(t["depth"], source, f"{w}.depth")
     if not 0.0 < depth < 1.0:
         _fail(source, f"{w}.depth", f"crack depth a/D must be in (0, 1), got {depth}")
-    if depth > MAX_DEPTH:
+    law_name = t.get("compliance", compliance_laws.DEFAULT_LAW)
+    law = compliance_laws.LAWS.get(law_name) if isinstance(law_name, str) else None
+    if law is None:
         _fail(
             source,
-            f"{w}.depth",
-            f"a/D = {depth} is beyond {MAX_DEPTH}, where the Papadopoulos-Dimarogonas "
-            "compliance integral diverges (the crack front passes the centre; docs/derivation.md)",
+            f"{w}.compliance",
+            f"unknown compliance law {law_name!r}; expected one of {', '.join(compliance_laws.LAWS)}",
         )
+    if depth > law.max_depth:
+        _fail(source, f"{w}.depth", f"a/D = {depth} is beyond {law.max_depth}, the {law.name} law's range: {law.limit}")
     angle = _number(t.get("angle", 0.0), source, f"{w}.angle")
     frame = t.get("frame", "inertial")
     if frame not in ("inertial", "rotating"):
@@ -482,7 +486,7 @@ def _crack(t: Any, w: str, source: str, total: float) -> Crack:
             f"{w}.model",
             f"unknown breathing law {model!r}{hint}; expected one of {', '.join(BREATHING_LAWS)}",
         )
-    return Crack(x, depth, angle, frame, model)
+    return Crack(x, depth, angle, frame, model, law_name)
 
 
 def _support(t: Any, w: str, source: str, n_nodes: int) -> Support:
@@ -599,7 +603,12 @@ def unparse(rotor: Rotor) -> dict:
             for x in getattr(rotor, name)
         ]
         if name == "crack":  # the file's key for the law is `model` (SPEC)
-            items = [{("model" if k == "breathing" else k): v for k, v in c.items()} for c in items]
+            items = [
+                {("model" if k == "breathing" else k): v for k, v in c.items()}
+                | ({} if c["compliance"] != compliance_laws.DEFAULT_LAW else {"compliance": None})
+                for c in items
+            ]
+            items = [{k: v for k, v in c.items() if v is not None} for c in items]
         if items:
             d[name] = items
     return d
