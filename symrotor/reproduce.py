@@ -32,7 +32,7 @@ class Case:
     node: int  # response node
     t_end: float
     dt: float
-    reduced_modes: int | None  # None: the modes spanning the forcing spectrum
+    reduced_coordinates: int | None  # None: the modes spanning the forcing spectrum
     uncracked: str  # rotor file for Lambda / impulse normalization
     torsion: bool = False
     compare_reduced: bool = True
@@ -178,7 +178,9 @@ def run_case(case: Case, root: Path, out: Path) -> dict:
     full = response(rotor, [case.load], case.t_end, case.dt, "full")
     watch = ("torsion",) if case.torsion else None
     red = (
-        response(rotor, [case.load], case.t_end, case.dt, "reduced", case.reduced_modes, tol=case.tol, watch=watch)
+        response(
+            rotor, [case.load], case.t_end, case.dt, "reduced", case.reduced_coordinates, tol=case.tol, watch=watch
+        )
         if case.compare_reduced
         else None
     )
@@ -210,7 +212,7 @@ def run_case(case: Case, root: Path, out: Path) -> dict:
     for k in keys:
         row[f"peak_{k}"] = float(np.abs(full.series(n, k)).max() / sc)
     if red is not None:
-        row["modes_kept"] = red.modes_kept
+        row["coordinates_kept"] = red.coordinates_kept
         row["cpu_reduced"] = red.cpu_time
         row["error_estimate"] = red.notes.get("error_estimate")
         row["tol"] = case.tol
@@ -340,9 +342,9 @@ def write_report(rows: list[dict], out: Path) -> str:
             ]
             facts += [f"peak |zeta_{k}| = {r[f'peak_{k}']:.4f}" for k in ("v", "w", "phi") if f"peak_{k}" in r]
             facts.append(f"CPU exact {r['cpu_full']:.3f} s" + (" (time-varying)" if r["time_varying"] else ""))
-            if "modes_kept" in r:
+            if "coordinates_kept" in r:
                 facts.append(
-                    f"reduced: {r['modes_kept']} complex coordinates, CPU {r['cpu_reduced']:.3f} s, "
+                    f"reduced: {r['coordinates_kept']} complex coordinates, CPU {r['cpu_reduced']:.3f} s, "
                     f"estimated error {r['error_estimate']:.2g} (tol {r['tol']:g})"
                 )
                 facts += [
@@ -368,7 +370,7 @@ def efficiency_table(rows: list[dict]) -> str:
         err = r["l2"]
         body.append(
             f"| {r['fig']} | {r['cpu_full']:.3f} | {r['stepping_substeps']}, {r['cpu_stepping']:.3f}, "
-            f"{r['l2_stepping']:.1e} | {r['modes_kept']}, {r['cpu_reduced']:.3f}, {err:.1e} | "
+            f"{r['l2_stepping']:.1e} | {r['coordinates_kept']}, {r['cpu_reduced']:.3f}, {err:.1e} | "
             f"{r['cpu_stepping'] / max(r['cpu_reduced'], 1e-9):.1f} |"
         )
     return head + "\n" + "\n".join(body) + "\n"

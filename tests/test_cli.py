@@ -70,7 +70,7 @@ def test_response_csv_json_plot(tmp_path):
     )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
-    assert d["method"] == "reduced" and d["modes_kept"] == 4 and "n4_v" in d["peak"]
+    assert d["method"] == "reduced" and d["coordinates_kept"] == 4 and "n4_v" in d["peak"]
     header = csv.read_text().splitlines()[0].split(",")
     assert header[:3] == ["t", "n1_v", "n1_w"] and len(header) == 1 + 35
     assert len(csv.read_text().splitlines()) == 1 + 101

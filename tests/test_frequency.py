@@ -120,7 +120,7 @@ def test_frf_full_is_the_complex_solve_and_reduced_meets_its_tolerance():
         x = np.linalg.solve(Z, F)[np.searchsorted(f, dof_index(1, "w"))]
         assert full.H[j] == pytest.approx(x, rel=1e-9)
     red = frf(rotor, (5, "v"), (1, "w"), freqs, 2000.0, "reduced", tol=0.01)
-    assert red.error_estimate <= 0.01 and red.modes_kept < 2 * len(f)
+    assert red.error_estimate <= 0.01 and red.coordinates_kept < 2 * len(f)
     err = np.abs(red.H - full.H) / np.abs(full.H).max()
     assert err.max() < 0.01
 

@@ -31,7 +31,7 @@ def test_reduced_meets_its_tolerance_with_fewer_coordinates(example, tol):
     full = response(rotor, loads, 0.02, 1e-5, "full")
     red = response(rotor, loads, 0.02, 1e-5, "reduced", tol=tol)
     n_states = 2 * int(np.count_nonzero(np.abs(full.displacement).max(axis=0)))
-    assert red.modes_kept < 0.5 * n_states  # a reduction, not the full basis
+    assert red.coordinates_kept < 0.5 * n_states  # a reduction, not the full basis
     assert red.notes["error_estimate"] <= tol
     assert lateral_error(red, full) <= tol
     assert rel(red.series(13, "v"), full.series(13, "v")) <= tol
@@ -44,7 +44,7 @@ def test_estimate_tracks_the_true_error_of_a_fixed_basis(example):
     loads = [Load("step", 5, "v", 1.0)]
     full = response(rotor, loads, 0.05, 2e-5, "full")
     for n in (8, 12):
-        red = response(rotor, loads, 0.05, 2e-5, "reduced", modes=n)
+        red = response(rotor, loads, 0.05, 2e-5, "reduced", n_coordinates=n)
         true, est = lateral_error(red, full), red.notes["error_estimate"]
         assert true / 10 <= est <= 10 * true, (n, true, est)
 
@@ -54,7 +54,7 @@ def test_harmonic_band_is_kept_and_static_correction_helps(example):
     loads = [Load("harmonic", 5, "v", 1.0, 3000.0)]
     full = response(rotor, loads, 0.05, 2e-5, "full")
     red = response(rotor, loads, 0.05, 2e-5, "reduced")
-    plain = response(rotor, loads, 0.05, 2e-5, "reduced", modes=red.modes_kept, correction=False)
+    plain = response(rotor, loads, 0.05, 2e-5, "reduced", n_coordinates=red.coordinates_kept, correction=False)
     assert lateral_error(red, full) <= 0.01
     assert lateral_error(red, full) < lateral_error(plain, full)
 

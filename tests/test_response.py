@@ -20,7 +20,7 @@ def test_reduced_with_all_modes_equals_full():
     r = ss_shaft(6, speed=400.0)
     loads = [Load("step", 4, "v", 1.0), Load("harmonic", 3, "w", 0.5, 900.0), Load("impulse", 2, "v", 1e-3)]
     full = response(r, loads, 0.02, 1e-5, "full")
-    red = response(r, loads, 0.02, 1e-5, "reduced", modes=10_000)
+    red = response(r, loads, 0.02, 1e-5, "reduced", n_coordinates=10_000)
     for node, dof in ((4, "v"), (4, "w"), (3, "w"), (2, "gamma")):
         assert rel(red.series(node, dof), full.series(node, dof)) < 1e-8
 
@@ -76,8 +76,8 @@ def test_harmonic_steady_state_equals_frequency_domain():
 def test_paper_4x4_reduced_model_of_example_51():
     r = ss_shaft(6, speed=400.0)
     full = response(r, [Load("step", 4, "v", 1.0)], 0.04, 2e-5, "full")
-    red = response(r, [Load("step", 4, "v", 1.0)], 0.04, 2e-5, "reduced", modes=4)
-    assert red.modes_kept == 4
+    red = response(r, [Load("step", 4, "v", 1.0)], 0.04, 2e-5, "reduced", n_coordinates=4)
+    assert red.coordinates_kept == 4
     assert rel(red.series(4, "v"), full.series(4, "v")) < 0.03
 
 
@@ -93,9 +93,9 @@ def test_time_varying_path_agrees_with_time_invariant_when_eps_zero():
     assert rel(tv.series(4, "v"), lti.series(4, "v")) < 2e-4  # Gauss-Legendre: 5e-5 (Newmark had 9e-4)
     # reduced: the basis is the turn-averaged system, the rest is projected; with every mode
     # the projection is exact, with 8 coordinates it is close
-    tv_all = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.006, 2e-5, "reduced", modes=10_000)
+    tv_all = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.006, 2e-5, "reduced", n_coordinates=10_000)
     assert rel(tv_all.series(4, "v"), lti.series(4, "v")) < 2e-3
-    tv8 = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.006, 2e-5, "reduced", modes=8)
+    tv8 = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.006, 2e-5, "reduced", n_coordinates=8)
     assert rel(tv8.series(4, "v"), lti.series(4, "v")) < 3e-2
 
 
@@ -179,12 +179,12 @@ def test_static_correction_recovers_truncated_static_part():
     r = ss_shaft(6, speed=400.0)
     loads = [Load("step", 3, "v", 1.0), Load("harmonic", 3, "w", 0.5, 900.0)]
     full = response(r, loads, 0.02, 1e-5, "full")
-    plain = response(r, loads, 0.02, 1e-5, "reduced", modes=4, correction=False)
-    corr = response(r, loads, 0.02, 1e-5, "reduced", modes=4)  # the correction is on by default
+    plain = response(r, loads, 0.02, 1e-5, "reduced", n_coordinates=4, correction=False)
+    corr = response(r, loads, 0.02, 1e-5, "reduced", n_coordinates=4)  # the correction is on by default
     for dof in ("v", "w"):
         e_plain = rel(plain.series(3, dof), full.series(3, dof))
         e_corr = rel(corr.series(3, dof), full.series(3, dof))
         assert e_corr < 0.6 * e_plain  # measured: 0.53 (v), 0.28 (w)
     # with every mode kept there is nothing left to correct
-    every = response(r, loads, 0.02, 1e-5, "reduced", modes=10_000, correction=True)
+    every = response(r, loads, 0.02, 1e-5, "reduced", n_coordinates=10_000, correction=True)
     assert rel(every.series(3, "v"), full.series(3, "v")) < 1e-8

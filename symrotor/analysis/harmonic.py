@@ -249,7 +249,7 @@ class FRFResult(Plottable):
     input: tuple[int, str]
     output: tuple[int, str]
     method: str
-    modes_kept: int | None = None
+    coordinates_kept: int | None = None
     error_estimate: float | None = None  # reduced: max relative difference to full order at check frequencies
 
     def as_dict(self) -> dict:
@@ -261,7 +261,7 @@ class FRFResult(Plottable):
             "freq": self.freqs.tolist(),
             "magnitude": np.abs(self.H).tolist(),
             "phase_deg": np.rad2deg(np.angle(self.H)).tolist(),
-            "modes_kept": self.modes_kept,
+            "coordinates_kept": self.coordinates_kept,
             "error_estimate": self.error_estimate,
         }
 

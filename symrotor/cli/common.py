@@ -23,6 +23,7 @@ OPTION_OF = {
     "method": "--method",
     "loads": "--force",
     "n_modes": "--modes",
+    "n_coordinates": "--modes",
     "tol": "--tol",
     "watch": "--watch",
     "scheduler": "--scheduler",

@@ -81,7 +81,11 @@ def cmd_frf(args) -> int:
         emit(in_units(res.as_dict(), args))
         return 0
     k, u, f = int(np.argmax(np.abs(res.H))), args.units, unit_factor(args)
-    extra = "" if res.modes_kept is None else f"; {res.modes_kept} modes, error estimate {res.error_estimate:.2e}"
+    extra = (
+        ""
+        if res.coordinates_kept is None
+        else f"; {res.coordinates_kept} modes, error estimate {res.error_estimate:.2e}"
+    )
     print(
         f"{args.method} FRF {args.input} -> {args.output} at {res.speed / f:g} {u}: largest |H| = {abs(res.H[k]):.4e} "
         f"at {res.freqs[k] / f:.2f} {u}{extra}"

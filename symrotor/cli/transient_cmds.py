@@ -37,7 +37,7 @@ def cmd_response(args) -> int:
             t_end,
             dt,
             args.method,
-            args.modes,
+            n_coordinates=args.modes,
             correction=args.static_correction,
             tol=tol,
             watch=watch,
@@ -60,7 +60,7 @@ def cmd_response(args) -> int:
         s["loads"] = [x.label() for x in loads]
         emit(s)
     else:
-        kept = "" if res.modes_kept is None else f", {res.modes_kept} modal coordinates"
+        kept = "" if res.coordinates_kept is None else f", {res.coordinates_kept} modal coordinates"
         if "error_estimate" in res.notes:
             kept += f" (estimated error {res.notes['error_estimate']:.2g}, tol {res.notes['tol']:g})"
         print(

@@ -257,19 +257,19 @@ class Reduction:
         self,
         solve: Callable[[ModalBasis], tuple[np.ndarray, np.ndarray | None]],
         tol: float,
-        modes: int | None = None,
+        n_coordinates: int | None = None,
         affordable: Callable[[ModalBasis], bool] | None = None,
         start: int | None = None,
     ) -> Controlled:
-        """Widen the basis until the estimate meets `tol` (or use exactly `modes` coordinates,
+        """Widen the basis until the estimate meets `tol` (or use exactly `n_coordinates` coordinates,
         reporting the estimate); `solve(basis) -> (e, v)` histories on the free DOFs. With
         `affordable`, a wider basis it rejects (one that would cost more than full order)
         ends the search with the tolerance error. `start`: the first basis size (default:
         every mode inside the band)."""
         tol = check_tol(tol)
         free = self.system.free
-        if modes is not None:
-            basis = self.basis(modes)
+        if n_coordinates is not None:
+            basis = self.basis(n_coordinates)
             e, v = solve(basis)
             wide = self.basis(wider(basis.size))
             e_wide, _ = solve(wide)
@@ -316,12 +316,12 @@ def reduced_response(
     t: np.ndarray,
     speed: float,
     tol: float = DEFAULT_TOL,
-    modes: int | None = None,
+    n_coordinates: int | None = None,
     correction: bool = True,
     watch: tuple[str, ...] | None = None,
 ) -> Controlled:
     """Complex modal response of the time-invariant system on the fewest coordinates whose
-    a-posteriori error estimate is at most `tol` (or exactly `modes` coordinates, with the
+    a-posteriori error estimate is at most `tol` (or exactly `n_coordinates` coordinates, with the
     estimate reported); InputError naming the tolerance reached when no basis meets it.
     The bases are compared on a stratified sample of the times (`estimate_times`); the
     returned run and its estimate are evaluated at every sample time."""
@@ -339,12 +339,12 @@ def reduced_response(
         return lambda basis: (displacements(basis, ts), None)
 
     ts = t[estimate_times(len(t))]
-    out = red.run(on(ts), tol, modes)
+    out = red.run(on(ts), tol, n_coordinates)
     if len(ts) < len(t):  # the returned run and its estimate at every sample time
         e, other = displacements(out.basis, t), displacements(out.compared, t)
         narrow, wide = (other, e) if out.compared.size < out.basis.size else (e, other)
         out = replace(out, e=e, error_estimate=relative_change(narrow, wide, system.free, red.groups))
-        if modes is None and out.error_estimate > tol:  # a transient the sample missed: widen on every time
+        if n_coordinates is None and out.error_estimate > tol:  # a transient the sample missed: widen on every time
             out = red.run(on(t), tol, None, start=out.compared.size)
     v = modal_response(out.basis, red.fc, red.fh, out.basis.reduce_vector(red.Aq0), t, slice(0, nf))
     return replace(out, v=v, eigenvalues=red.spec.eig.lam)

@@ -41,16 +41,16 @@ class ModalBasis:
 
 
 def select(
-    eig: Eigen, n_modes: int | None = None, cutoff: float | None = None, indices: list[int] | None = None
+    eig: Eigen, n_coordinates: int | None = None, cutoff: float | None = None, indices: list[int] | None = None
 ) -> ModalBasis:
-    """Keep `n_modes` complex coordinates of lowest |lambda|, or every mode with
+    """Keep `n_coordinates` complex coordinates of lowest |lambda|, or every mode with
     |lambda| <= cutoff [rad/s], or the given `indices`; conjugate pairs are completed."""
     lam = eig.lam
     order = np.argsort(np.abs(lam), kind="stable")
     if indices is not None:
         keep = [int(i) for i in indices]
-    elif n_modes is not None:
-        keep = [int(i) for i in order[:n_modes]]
+    elif n_coordinates is not None:
+        keep = [int(i) for i in order[:n_coordinates]]
     else:
         keep = [int(i) for i in order if abs(lam[i]) <= cutoff]
     for i in list(keep):

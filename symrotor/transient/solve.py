@@ -38,7 +38,7 @@ class ResponseResult(Plottable):
     t: np.ndarray  # (nt,) s
     displacement: np.ndarray  # (nt, n_nodes, 5) [m, rad]
     method: str
-    modes_kept: int | None
+    coordinates_kept: int | None
     cpu_time: float
     time_varying: bool
     notes: dict = field(default_factory=dict)
@@ -58,7 +58,7 @@ class ResponseResult(Plottable):
         peaks = {c: float(np.max(np.abs(flat[:, j]))) for j, c in enumerate(self.columns())}
         return {
             "method": self.method,
-            "modes_kept": self.modes_kept,
+            "coordinates_kept": self.coordinates_kept,
             "cpu_time": self.cpu_time,
             "time_varying": self.time_varying,
             "n_samples": len(self.t),
@@ -118,7 +118,7 @@ def response(
     t_end: float,
     dt: float,
     method: str = "full",
-    modes: int | None = None,
+    n_coordinates: int | None = None,
     correction: bool = True,
     speed: float | None = None,
     tol: float = DEFAULT_TOL,
@@ -140,8 +140,9 @@ def response(
         "full": exact discretization of the state-space model (Gauss-Legendre steps with step
         doubling when the system is time-varying). "reduced": complex modal reduction on the
         fewest coordinates whose a-posteriori error estimate is within `tol`.
-    modes : int, optional
-        Exactly this many complex coordinates instead of the error control.
+    n_coordinates : int, optional
+        Reduced method: exactly this many complex coordinates instead of the error control
+        (conjugate pairs completed; the CLI's --modes).
     correction : bool
         Add the truncated modes' static part (reduced method).
     speed : float, optional
@@ -180,7 +181,7 @@ def response(
     if not tv_flag and small and method == "full":  # the reduced path checks the modes it computes
         lam = np.linalg.eigvals(state_operator(*state_matrices(system, w)))
         unstable = warn_unstable(rotor, w, least_stable(lam, rigid_count(system)), notes)
-    how = Method(method, modes, correction, tol, watch)
+    how = Method(method, n_coordinates, correction, tol, watch)
     with np.errstate(over="ignore", invalid="ignore"):
         if not tv_flag:
             e, vel, kept = _time_invariant(system, forcing, t, w, how, notes)
@@ -239,7 +240,7 @@ class Method:
     """How `response` solves: "full" or "reduced", and the reduced method's controls."""
 
     name: str
-    modes: int | None  # exactly this many complex coordinates (else error-controlled)
+    n_coordinates: int | None  # exactly this many complex coordinates (else error-controlled)
     correction: bool  # add the truncated modes' static part
     tol: float  # relative error target
     watch: tuple[str, ...] | None  # response groups the estimate watches
@@ -254,7 +255,7 @@ def _time_invariant(
     if how.name == "full":
         q = full_response(system, forcing, t, w)
         return q[:, nf:], q[:, :nf], None
-    red = reduced_response(system, forcing, t, w, how.tol, how.modes, how.correction, how.watch)
+    red = reduced_response(system, forcing, t, w, how.tol, how.n_coordinates, how.correction, how.watch)
     notes["eigenvalues"] = red.eigenvalues
     notes.update(red.notes(how.tol, how.correction))
     return red.e, red.v, red.size
@@ -307,7 +308,7 @@ def _time_varying(
     def affordable(basis: ModalBasis) -> bool:  # complex (2N)^3 against real (2n)^3 step work
         return 4 * (2 * basis.size) ** 3 < (2 * nf) ** 3
 
-    c = red.run(solve, tol, how.modes, affordable)
+    c = red.run(solve, tol, how.n_coordinates, affordable)
     notes["integrator"] = integrator_note(steps["m"], steps["est"], "Gauss-Legendre 2-stage, order 4 (modal)")
     notes.update(c.notes(tol, how.correction))
     return c.e, None, c.size
