@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -162,8 +163,8 @@ def response(
         Displacements (n_t, n_nodes, 5) [m, rad] at the sample times, with the method's notes
         (error estimate, integrator, CPU time).
     """
-    if method not in ("full", "reduced"):
-        raise InputError("method", method, "expected 'full' or 'reduced'")
+    if method not in SOLVERS:
+        raise InputError("method", method, f"expected one of {', '.join(map(repr, SOLVERS))}")
     tol = check_tol(tol)
     t = sample_times(t_end, dt, 5 * rotor.n_nodes)
     w = rotor.speed if speed is None else speed
@@ -184,11 +185,11 @@ def response(
     how = Method(method, n_coordinates, correction, tol, watch)
     with np.errstate(over="ignore", invalid="ignore"):
         if not tv_flag:
-            e, vel, kept = _time_invariant(system, forcing, t, w, how, notes)
+            e, vel, kept = SOLVERS[method].time_invariant(system, forcing, t, w, how, notes)
             if "eigenvalues" in notes:
                 unstable = warn_unstable(rotor, w, least_stable(notes.pop("eigenvalues")), notes)
         else:
-            e, vel, kept = _time_varying(rotor, system, forcing, t, profile, how, notes)
+            e, vel, kept = SOLVERS[method].time_varying(rotor, system, forcing, t, profile, how, notes)
     cpu = time.process_time() - t0
     if not np.all(np.isfinite(e)) or np.abs(e).max() > MAX_DISPLACEMENT:
         grow = "" if unstable is None else f" (unstable mode at {unstable[0]:.6g} rad/s, log dec {unstable[1]:.4g})"
@@ -246,61 +247,84 @@ class Method:
     watch: tuple[str, ...] | None  # response groups the estimate watches
 
 
-def _time_invariant(
-    system: System, forcing: Forcing, t: np.ndarray, w: float, how: Method, notes: dict
-) -> tuple[np.ndarray, np.ndarray, int | None]:
-    """Exact LTI solution, full order (expm) or on an error-controlled complex modal basis:
-    (e, e', modes kept)."""
+def _lti_full(system: System, forcing: Forcing, t: np.ndarray, w: float, how: Method, notes: dict):
+    """Exact LTI solution at full order (matrix exponential): (e, e', None)."""
     nf = len(system.free)
-    if how.name == "full":
-        q = full_response(system, forcing, t, w)
-        return q[:, nf:], q[:, :nf], None
+    q = full_response(system, forcing, t, w)
+    return q[:, nf:], q[:, :nf], None
+
+
+def _lti_reduced(system: System, forcing: Forcing, t: np.ndarray, w: float, how: Method, notes: dict):
+    """Exact LTI solution on an error-controlled complex modal basis: (e, e', coordinates kept)."""
     red = reduced_response(system, forcing, t, w, how.tol, how.n_coordinates, how.correction, how.watch)
     notes["eigenvalues"] = red.eigenvalues
     notes.update(red.notes(how.tol, how.correction))
     return red.e, red.v, red.size
 
 
-def _time_varying(
-    rotor: Rotor, system: System, forcing: Forcing, t: np.ndarray, profile: SpeedProfile, how: Method, notes: dict
-) -> tuple[np.ndarray, None, int | None]:
-    """Gauss-Legendre steps of the time-varying model, full order or projected on an
-    error-controlled basis of the mean system's modes: (e, None, kept)."""
+@dataclass(frozen=True)
+class _Varying:
+    """What both time-varying solvers share: the system's parts, the mean system's modal
+    control (its spectrum resolves the steps) and the sample interval."""
+
+    tv: object  # crack_models.TimeVarying
+    red: Reduction
+    dt: float
+
+    @staticmethod
+    def of(rotor: Rotor, system: System, forcing: Forcing, t: np.ndarray, profile: SpeedProfile, how: Method):
+        tv = time_varying(rotor, profile)
+        A0, B0 = pencil(*tv.mean)
+        memo: dict = {}
+
+        def coupling(eig, amp: np.ndarray) -> np.ndarray:  # once per spectrum (the basis widens on the same one)
+            key = (id(eig), amp.tobytes())
+            if key not in memo:
+                memo.clear()
+                memo[key] = integrate.coupled_amplitudes(tv, eig.lam, eig.R, eig.L, amp)
+            return memo[key]
+
+        dt = float(t[1] - t[0]) if len(t) > 1 else float(t[0])
+        return _Varying(tv, Reduction.of(system, forcing, A0, B0, coupling, how.watch), dt)
+
+    def substeps(self, lam: np.ndarray) -> int:
+        """Substeps per sample that resolve the eigenvalues `lam` [rad/s]."""
+        return integrate.substeps(self.dt, float(np.abs(lam).max()))
+
+
+def _tv_full(rotor, system, forcing, t, profile, how: Method, notes: dict):
+    """Gauss-Legendre steps of the full time-varying model, the substeps doubled until the
+    change is within tol, starting from those that resolve the whole spectrum: (e, None, None)."""
+    v = _Varying.of(rotor, system, forcing, t, profile, how)
     nf = len(system.free)
-    dt = float(t[1] - t[0]) if len(t) > 1 else float(t[0])
-    tv = time_varying(rotor, profile)
-    A0, B0 = pencil(*tv.mean)
-    memo: dict = {}
+    q0 = initial_state(system, forcing)
+    x0 = np.concatenate([q0[nf:], q0[:nf]])
+    change = lambda a, b: relative_change(a, b, system.free)  # noqa: E731
+    m_max = v.substeps(v.red.spec.lowest(v.red.spec.n_states).lam)
+    e, m, est = integrate.doubled(
+        lambda m: integrate.full_time_varying(v.tv, forcing, t, x0, m), change, how.tol, m_max
+    )
+    notes["integrator"] = integrator_note(m, est, "Gauss-Legendre 2-stage, order 4")
+    return e, None, None
 
-    def coupling(eig, amp: np.ndarray) -> np.ndarray:  # once per spectrum (the basis widens on the same one)
-        key = (id(eig), amp.tobytes())
-        if key not in memo:
-            memo.clear()
-            memo[key] = integrate.coupled_amplitudes(tv, eig.lam, eig.R, eig.L, amp)
-        return memo[key]
 
-    red = Reduction.of(system, forcing, A0, B0, coupling, how.watch)
-    resolved = lambda lam: integrate.substeps(dt, float(np.abs(lam).max()))  # noqa: E731
+def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
+    """Gauss-Legendre steps of the time-varying model projected on an error-controlled basis of
+    the mean system's modes: (e, None, coordinates kept)."""
+    v = _Varying.of(rotor, system, forcing, t, profile, how)
+    nf = len(system.free)
     tol = how.tol
-    if how.name == "full":  # every group, error-controlled steps
-        q0 = initial_state(system, forcing)
-        x0 = np.concatenate([q0[nf:], q0[:nf]])
-        change = lambda a, b: relative_change(a, b, system.free)  # noqa: E731
-        m_max = resolved(red.spec.lowest(red.spec.n_states).lam)
-        e, m, est = integrate.doubled(lambda m: integrate.full_time_varying(tv, forcing, t, x0, m), change, tol, m_max)
-        notes["integrator"] = integrator_note(m, est, "Gauss-Legendre 2-stage, order 4")
-        return e, None, None
     parts = None
     if how.correction:
-        K_mean = sla.lu_factor(tv.mean[2])
+        K_mean = sla.lu_factor(v.tv.mean[2])
         parts = StaticParts.of(lambda q: sla.lu_solve(K_mean, q[system.free]), forcing)
     steps = {"m": 1, "est": 0.0}
 
     def solve(basis: ModalBasis) -> tuple[np.ndarray, None]:
-        u0 = basis.reduce_vector(red.Aq0)
-        change = lambda a, b: relative_change(a[:, nf:], b[:, nf:], system.free, red.groups)  # noqa: E731
-        run = lambda m: integrate.reduced_time_varying(tv, basis, forcing, t, u0, m * steps["m"])  # noqa: E731
-        q, m, est = integrate.doubled(run, change, tol / 2, max(1, resolved(basis.lam) // steps["m"]))
+        u0 = basis.reduce_vector(v.red.Aq0)
+        change = lambda a, b: relative_change(a[:, nf:], b[:, nf:], system.free, v.red.groups)  # noqa: E731
+        run = lambda m: integrate.reduced_time_varying(v.tv, basis, forcing, t, u0, m * steps["m"])  # noqa: E731
+        q, m, est = integrate.doubled(run, change, tol / 2, max(1, v.substeps(basis.lam) // steps["m"]))
         steps["m"], steps["est"] = m * steps["m"], est  # a wider basis starts from the steps found
         e = q[:, nf:]
         return (e + corrected(system, basis, parts, forcing, t) if parts is not None else e), None
@@ -308,10 +332,26 @@ def _time_varying(
     def affordable(basis: ModalBasis) -> bool:  # complex (2N)^3 against real (2n)^3 step work
         return 4 * (2 * basis.size) ** 3 < (2 * nf) ** 3
 
-    c = red.run(solve, tol, how.n_coordinates, affordable)
+    c = v.red.run(solve, tol, how.n_coordinates, affordable)
     notes["integrator"] = integrator_note(steps["m"], steps["est"], "Gauss-Legendre 2-stage, order 4 (modal)")
     notes.update(c.notes(tol, how.correction))
     return c.e, None, c.size
+
+
+@dataclass(frozen=True)
+class Solver:
+    """A response method: its solver of time-invariant and of time-varying systems, each
+    returning (displacements, velocities or None, coordinates kept or None) on the free DOFs."""
+
+    time_invariant: Callable
+    time_varying: Callable
+    doc: str
+
+
+SOLVERS: dict[str, Solver] = {
+    "full": Solver(_lti_full, _tv_full, "full order: exact LTI samples, or error-controlled Gauss-Legendre steps"),
+    "reduced": Solver(_lti_reduced, _tv_reduced, "complex modal reduction, error-controlled basis"),
+}
 
 
 def integrator_note(m: int, estimate: float, method: str) -> dict:
