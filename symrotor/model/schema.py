@@ -372,82 +372,100 @@ def _inertia(t: Any, w: str, cls: type, source: str, n_nodes: int) -> tuple[int,
     )
 
 
+TOP_KEYS = (
+    "speed",
+    "gravity",
+    "eccentricity_terms",
+    "materials",
+    "shaft",
+    "crack",
+    "disk",
+    "mass",
+    "bearing",
+    "support",
+)
+
+
 def parse(d: dict, source: str = "<dict>") -> Rotor:
     """Validate a rotor dictionary (as read from TOML) into a Rotor; raises InputError."""
-    top = [
-        "speed",
-        "gravity",
-        "eccentricity_terms",
-        "materials",
-        "shaft",
-        "crack",
-        "disk",
-        "mass",
-        "bearing",
-        "support",
-    ]
-    _check_keys(d, top, ["materials", "shaft"], source, "")
+    _check_keys(d, list(TOP_KEYS), ["materials", "shaft"], source, "")
     speed = _number(d.get("speed", 0.0), source, "speed", bound="speed")
-    if not isinstance(d["materials"], dict) or not d["materials"]:
-        _fail(source, "materials", "expected at least one [materials.NAME] table")
-    materials = {k: _material(k, v, source) for k, v in d["materials"].items()}
-    shafts = _array(d, "shaft", source)
-    if not shafts:
-        _fail(source, "shaft", "the rotor needs at least one [[shaft]] segment")
-    shaft = tuple(_shaft(i, t, source, materials) for i, t in enumerate(shafts))
+    materials = _materials(d, source)
+    shaft = _shafts(d, source, materials)
     n_nodes = sum(s.n_elements for s in shaft) + 1
-    if n_nodes - 1 > MAX_ELEMENTS:
-        _fail(source, "shaft", f"{n_nodes - 1} elements in all; at most {MAX_ELEMENTS} in a rotor")
     total = sum(s.length for s in shaft)
 
-    cracks = [_crack(c, f"crack[{i}]", source, total) for i, c in enumerate(_array(d, "crack", source))]
+    def each(key: str, table) -> tuple:
+        return tuple(table(t, f"{key}[{i}]") for i, t in enumerate(_array(d, key, source)))
 
-    disks = [
-        Disk(
-            *_inertia(t, f"disk[{i}]", Disk, source, n_nodes),
-            _number(t.get("unbalance", 0.0), source, f"disk[{i}].unbalance", _NONNEG, "unbalance"),
-            _number(t.get("phase", 0.0), source, f"disk[{i}].phase"),
-        )
-        for i, t in enumerate(_array(d, "disk", source))
-    ]
-    masses = [
-        PointMass(*_inertia(t, f"mass[{i}]", PointMass, source, n_nodes))
-        for i, t in enumerate(_array(d, "mass", source))
-    ]
-
-    bearings = [_bearing(t, f"bearing[{i}]", source, n_nodes) for i, t in enumerate(_array(d, "bearing", source))]
-
-    supports = [_support(s, f"support[{i}]", source, n_nodes) for i, s in enumerate(_array(d, "support", source))]
-
-    gravity = d.get("gravity", [0.0, 0.0])
-    if not isinstance(gravity, list) or len(gravity) != 2:
-        _fail(source, "gravity", f"expected [g_v, g_w] (2 numbers, m/s^2), got {_short(gravity)}")
-    g = (
-        _number(gravity[0], source, "gravity[0]", bound="gravity"),
-        _number(gravity[1], source, "gravity[1]", bound="gravity"),
-    )
-
-    terms = d.get("eccentricity_terms", "paper")
-    if terms not in ECCENTRICITY_TERMS:
-        _fail(source, "eccentricity_terms", f"expected one of {', '.join(ECCENTRICITY_TERMS)}, got {_short(terms)}")
-
+    cracks = each("crack", lambda t, w: _crack(t, w, source, total))
+    disks = each("disk", lambda t, w: _disk(t, w, source, n_nodes))
+    masses = each("mass", lambda t, w: PointMass(*_inertia(t, w, PointMass, source, n_nodes)))
+    bearings = each("bearing", lambda t, w: _bearing(t, w, source, n_nodes))
+    supports = each("support", lambda t, w: _support(t, w, source, n_nodes))
     token = _VALIDATED.set(True)
     try:
         return Rotor(
             speed,
             materials,
             shaft,
-            tuple(cracks),
-            tuple(disks),
-            tuple(bearings),
-            tuple(supports),
-            g,
-            tuple(masses),
-            terms,
+            cracks,
+            disks,
+            bearings,
+            supports,
+            _gravity(d, source),
+            masses,
+            _eccentricity_terms(d, source),
             source,
         )
     finally:
         _VALIDATED.reset(token)
+
+
+def _materials(d: dict, source: str) -> dict[str, Material]:
+    """The [materials.NAME] tables."""
+    if not isinstance(d["materials"], dict) or not d["materials"]:
+        _fail(source, "materials", "expected at least one [materials.NAME] table")
+    return {k: _material(k, v, source) for k, v in d["materials"].items()}
+
+
+def _shafts(d: dict, source: str, materials: dict[str, Material]) -> tuple[Shaft, ...]:
+    """The [[shaft]] segments, at least one, at most MAX_ELEMENTS elements in all."""
+    shafts = _array(d, "shaft", source)
+    if not shafts:
+        _fail(source, "shaft", "the rotor needs at least one [[shaft]] segment")
+    shaft = tuple(_shaft(i, t, source, materials) for i, t in enumerate(shafts))
+    n_elements = sum(s.n_elements for s in shaft)
+    if n_elements > MAX_ELEMENTS:
+        _fail(source, "shaft", f"{n_elements} elements in all; at most {MAX_ELEMENTS} in a rotor")
+    return shaft
+
+
+def _disk(t: Any, w: str, source: str, n_nodes: int) -> Disk:
+    """One [[disk]] table: a node, its inertia and unbalance."""
+    return Disk(
+        *_inertia(t, w, Disk, source, n_nodes),
+        _number(t.get("unbalance", 0.0), source, f"{w}.unbalance", _NONNEG, "unbalance"),
+        _number(t.get("phase", 0.0), source, f"{w}.phase"),
+    )
+
+
+def _gravity(d: dict, source: str) -> tuple[float, float]:
+    """gravity = [g_v, g_w] [m/s^2] (default none)."""
+    gravity = d.get("gravity", [0.0, 0.0])
+    if not isinstance(gravity, list) or len(gravity) != 2:
+        _fail(source, "gravity", f"expected [g_v, g_w] (2 numbers, m/s^2), got {_short(gravity)}")
+    return (
+        _number(gravity[0], source, "gravity[0]", bound="gravity"),
+        _number(gravity[1], source, "gravity[1]", bound="gravity"),
+    )
+
+
+def _eccentricity_terms(d: dict, source: str) -> str:
+    terms = d.get("eccentricity_terms", "paper")
+    if terms not in ECCENTRICITY_TERMS:
+        _fail(source, "eccentricity_terms", f"expected one of {', '.join(ECCENTRICITY_TERMS)}, got {_short(terms)}")
+    return terms
 
 
 def _crack(t: Any, w: str, source: str, total: float) -> Crack:

@@ -191,6 +191,13 @@ def response(
         else:
             e, vel, kept = SOLVERS[method].time_varying(rotor, system, forcing, t, profile, how, notes)
     cpu = time.process_time() - t0
+    check_bounded(e, t_end, unstable)
+    expand = lambda x: None if x is None else system.expand(x.T).T.reshape(len(t), -1, NDN)  # noqa: E731
+    return ResponseResult(t, expand(e), method, kept, cpu, tv_flag, notes, expand(vel))
+
+
+def check_bounded(e: np.ndarray, t_end: float, unstable: tuple[float, float] | None) -> None:
+    """InputError (naming t_end) when the response is not finite or grows past MAX_DISPLACEMENT."""
     if not np.all(np.isfinite(e)) or np.abs(e).max() > MAX_DISPLACEMENT:
         grow = "" if unstable is None else f" (unstable mode at {unstable[0]:.6g} rad/s, log dec {unstable[1]:.4g})"
         raise InputError(
@@ -199,13 +206,6 @@ def response(
             f"the response grows beyond {MAX_DISPLACEMENT:g} m or rad{grow}: "
             "the model is unstable at this speed; stabilize it or shorten t_end",
         )
-
-    def expand(x: np.ndarray) -> np.ndarray:
-        out = np.zeros((len(t), system.ndof))
-        out[:, system.free] = x
-        return out.reshape(len(t), -1, NDN)
-
-    return ResponseResult(t, expand(e), method, kept, cpu, tv_flag, notes, None if vel is None else expand(vel))
 
 
 MAX_DISPLACEMENT = 1e3  # [m or rad]: beyond it a linear rotor model has long stopped meaning anything
