@@ -380,10 +380,43 @@ def quadrature_checks(n: int = 40, seed: int = 5) -> list[Check]:
     ]
 
 
+def derivative_checks(n: int = 8, seed: int = 9) -> list[Check]:
+    """Each registered derivative kernel against central differences of its base kernel, on
+    random cracked elements (max difference relative to each output's largest derivative, or
+    to the differences' rounding where the derivative vanishes)."""
+    from symrotor.kernels import element_batch
+    from symrotor.spec import KERNELS, derivative_name
+
+    p = _random_params(n, seed)
+    out = []
+    for spec in KERNELS.values():
+        if spec.derivative is None:
+            continue
+        base, wrt = spec.derivative
+        d = element_batch(p, spec.name)
+        worst = 0.0
+        for q in wrt:
+            col = spec.index(q)
+            h = 1e-6 * np.maximum(np.abs(p[:, col]), 1.0) if q != "c" else 1e-4 * np.maximum(p[:, col], 1e-9)
+            up, down = p.copy(), p.copy()
+            up[:, col] += h
+            down[:, col] -= h
+            fu, fd = element_batch(up, base), element_batch(down, base)
+            for o in fu:
+                fdiff = (fu[o] - fd[o]) / (2 * h[:, None, None])
+                got = d[derivative_name(o, q)]
+                rounding = 1e3 * np.finfo(float).eps * np.abs(fu[o]).max(axis=(1, 2)) / h  # of the differences
+                scale = np.maximum(np.abs(got).max(axis=(1, 2)), rounding) + 1e-300
+                worst = max(worst, float((np.abs(fdiff - got).max(axis=(1, 2)) / scale).max()))
+        out.append(check(f"{spec.name} = central differences of {base} (max rel diff)", worst, 0, 1e-5, False))
+    return out
+
+
 CHECKS: tuple[Callable[[], list[Check]], ...] = (
     _symbolic_uncracked,
     _matrix_properties,
     quadrature_checks,
+    derivative_checks,
     _cantilever,
     _frustum,
     _tiers,
