@@ -144,3 +144,29 @@ def test_hb_sweep_continues_over_speed_and_matches_shooting_sweep():
     sh = periodic(r, speeds, 4, 2, method="shooting")
     assert all(s.converged for s in hb.states)
     np.testing.assert_allclose(hb.amplitude(2), sh.amplitude(2), rtol=2e-3)
+
+
+@pytest.mark.parametrize("law", ["cosine", "moment"])
+def test_condensed_newton_step_equals_the_dense_one(law):
+    """Harmonic balance condenses each Newton step onto the crack element's DOFs; on a small
+    rotor it equals the step with the whole Jacobian formed column by column from the residual
+    (central differences: exact for the linear law, to 1e-6 for the moment law)."""
+    from symrotor.analysis.harmonic_balance import Balance
+    from symrotor.analysis.periodic import _free_force, _periodic_system
+
+    tv, _, forcing = _periodic_system(rotor(law=law, unbalance=2e-5), 150.0)
+    b = Balance(tv, _free_force(tv, forcing), 2)
+    assert 0 < len(b.V) < b.n  # the varying parts touch the crack's element only
+    X = np.random.default_rng(1).normal(scale=1e-5, size=(b.n, 5))
+    R, J = b.residual(X)
+    step = b.newton_step(R, J)
+    dense = np.empty((R.size, X.size))
+    h = 1e-9
+    for i in range(X.size):
+        dX = np.zeros(X.size)
+        dX[i] = h
+        dense[:, i] = (
+            b.residual(X + dX.reshape(X.shape), False)[0] - b.residual(X - dX.reshape(X.shape), False)[0]
+        ).ravel() / (2 * h)
+    ref = np.linalg.solve(dense, -R.ravel()).reshape(X.shape)
+    np.testing.assert_allclose(step, ref, rtol=0, atol=1e-6 * np.abs(ref).max())

@@ -6,8 +6,9 @@ Phi(T) maps the state x = [e; e'] at t over one period; the system is asymptotic
 when every Floquet multiplier mu (eigenvalue of Phi(T)) lies inside the unit circle, and an
 undamped stable system has |mu| = 1.
 
-Phi(T) is the product of 2-stage Gauss-Legendre steps, each affine in x: for P x' = Q x with
-P = diag(I, M), Q = [[0, I], [-K, -Cs]], the step is x+ = (I + h/2 [I I] big^-1 [Q1; Q2]) x.
+Phi(T) is the product of 2-stage Gauss-Legendre steps, each affine in x = [e; e'] (the stage
+slopes of e eliminated, so each step solves a system of 2n for the stage accelerations:
+`acceleration_system`).
 The method is A-stable and its amplification has modulus 1 on the imaginary axis, so an
 undamped stable mode keeps |mu| = 1 to round-off, and the steps per period double until the
 largest |mu| changes by less than MULTIPLIER_TOL. Response-driven breathing makes the system
@@ -25,35 +26,47 @@ from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable
 from symrotor.threads import limited_blas
 from symrotor.transient.crack_models import TimeVarying, time_varying
-from symrotor.transient.integrate import GAUSS_C, stage_matrix
+from symrotor.transient.integrate import GAUSS_A, GAUSS_C
 
 MULTIPLIER_TOL = 1e-7
 STABLE_MARGIN = 1e-6  # |mu| <= 1 + this counts as stable (an undamped mode sits on the circle)
 MAX_STEPS = 4096
 
 
-def stage_system(
+_A = np.array(GAUSS_A)
+_A2 = _A @ _A
+_COLSUM = _A.sum(axis=0)  # e+ = e + h v + h^2 / 2 sum_j (sum_i a_ij) kv_j
+
+
+def acceleration_system(
     tv: TimeVarying,
     t0: float,
     h: float,
     e: np.ndarray | None = None,
     force: Callable[[float], np.ndarray] | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One Gauss-Legendre step of P x' = Q x + r on [t0, t0 + h], x = [e; e'], P = diag(I, M),
-    Q = [[0, I], [-K, -Cs]], r = [0; F]: (big, [Q1; Q2], [r1; r2]) with the stage slopes
-    k = big^-1 ([Q1; Q2] x + [r1; r2]) and x+ = x + h/2 (k1 + k2). `e`: the displacements the
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """One 2-stage Gauss-Legendre step of M e'' + Cs e' + K e = F on [t0, t0 + h] with the stage
+    slopes of e eliminated (as in `integrate.gauss_legendre_full`): the stage accelerations are
+    kv = B^-1 (Ke e + Kv v + f) with B_ij = delta_ij M_i + h a_ij Cs_i + h^2 (a^2)_ij K_i,
+    Ke = -[K1; K2], Kv = -[Cs1 + c1 h K1; Cs2 + c2 h K2], f = [F1; F2] (M, Cs, K, F at the stage
+    times). A system of 2n, not the 4n of the first-order stages. `e`: the displacements the
     response-driven breathing sees; `force(t)`: the free-DOF load (None: free motion)."""
     n = len(tv.C)
-    Z, I = np.zeros((n, n)), np.eye(n)
-    stages = []
-    for c in GAUSS_C:
-        M, Cs, K = tv.matrices(t0 + c * h, e)
-        r = np.zeros(2 * n)
-        if force is not None:
-            r[n:] = force(t0 + c * h)
-        stages.append((np.block([[I, Z], [Z, M]]), np.block([[Z, I], [-K, -Cs]]), r))
-    (P1, Q1, r1), (P2, Q2, r2) = stages
-    return stage_matrix(P1, Q1, P2, Q2, h), np.vstack([Q1, Q2]), np.concatenate([r1, r2])
+    stages = [tv.matrices(t0 + c * h, e) for c in GAUSS_C]
+    B = np.empty((2 * n, 2 * n))
+    for i, (M, Cs, K) in enumerate(stages):
+        for j in range(2):
+            blk = (h * _A[i, j]) * Cs + (h * h * _A2[i, j]) * K
+            B[i * n : (i + 1) * n, j * n : (j + 1) * n] = blk + M if i == j else blk
+    Ke = -np.vstack([K for _, _, K in stages])
+    Kv = -np.vstack([Cs + (c * h) * K for c, (_, Cs, K) in zip(GAUSS_C, stages, strict=True)])
+    f = np.concatenate([force(t0 + c * h) for c in GAUSS_C]) if force is not None else np.zeros(2 * n)
+    return B, Ke, Kv, f
+
+
+def _advance(h: float, n: int, kv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(e+ - e - h v, v+ - v) from the stage accelerations kv (2n, ...)."""
+    return 0.5 * h * h * (_COLSUM[0] * kv[:n] + _COLSUM[1] * kv[n:]), 0.5 * h * (kv[:n] + kv[n:])
 
 
 def affine_step(
@@ -63,12 +76,28 @@ def affine_step(
     e: np.ndarray | None = None,
     force: Callable[[float], np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The step as an affine map x+ = S x + s."""
-    big, Q, r = stage_system(tv, t0, h, e, force)
-    m = len(r) // 2
-    X = np.linalg.solve(big, np.column_stack([Q, r]))
-    half = 0.5 * h * (X[:m] + X[m:])
-    return np.eye(m) + half[:, :m], half[:, m]
+    """The step as an affine map x+ = S x + s of x = [e; e']."""
+    B, Ke, Kv, f = acceleration_system(tv, t0, h, e, force)
+    n = len(tv.C)
+    de, dv = _advance(h, n, np.linalg.solve(B, np.column_stack([Ke, Kv, f])))
+    eye = np.eye(n)
+    S = np.block([[eye + de[:, :n], h * eye + de[:, n : 2 * n]], [dv[:, :n], eye + dv[:, n : 2 * n]]])
+    return S, np.concatenate([de[:, 2 * n], dv[:, 2 * n]])
+
+
+def state_step(
+    tv: TimeVarying,
+    t0: float,
+    h: float,
+    x: np.ndarray,
+    e: np.ndarray | None = None,
+    force: Callable[[float], np.ndarray] | None = None,
+) -> np.ndarray:
+    """The state x = [e; e'] one step on (the same step as `affine_step`, one right-hand side)."""
+    B, Ke, Kv, f = acceleration_system(tv, t0, h, e, force)
+    n = len(tv.C)
+    de, dv = _advance(h, n, np.linalg.solve(B, Ke @ x[:n] + Kv @ x[n:] + f))
+    return np.concatenate([x[:n] + h * x[n:] + de, x[n:] + dv])
 
 
 def monodromy(tv: TimeVarying, steps: int) -> np.ndarray:

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from symrotor.analysis.floquet import affine_step, stage_system
+from symrotor.analysis.floquet import STABLE_MARGIN, affine_step, state_step
 from symrotor.assembly import assemble_system, dof_index
 from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable, Result
@@ -85,9 +85,7 @@ def _orbit(tv: TimeVarying, forcing: Forcing, x0: np.ndarray, steps: int, orbit:
     out = np.empty((steps + 1, 2 * n))
     out[0] = x = x0
     for j in range(steps):
-        big, Q, r = stage_system(tv, j * h, h, x[:n] if orbit is None else orbit[j], force)
-        k = np.linalg.solve(big, Q @ x + r)
-        x = x + 0.5 * h * (k[: 2 * n] + k[2 * n :])
+        x = state_step(tv, j * h, h, x, x[:n] if orbit is None else orbit[j], force)
         out[j + 1] = x
     return out
 
@@ -98,7 +96,7 @@ class PeriodicState(Result):
     orbit: np.ndarray  # (steps, n_free) displacements at the step starts of one period
     free: np.ndarray
     n_nodes: int
-    multipliers: np.ndarray
+    multipliers: np.ndarray | None  # None: not computed (stability=False)
     steps: int
     converged: bool
     residual: float  # |x(T) - x(0)| / |x(0)| of the returned orbit
@@ -113,8 +111,12 @@ class PeriodicState(Result):
         return 2 * c[order] if order > 0 else c[0]
 
     @property
-    def max_multiplier(self) -> float:
-        return float(np.abs(self.multipliers).max())
+    def max_multiplier(self) -> float | None:
+        return None if self.multipliers is None else float(np.abs(self.multipliers).max())
+
+    @property
+    def stable(self) -> bool | None:
+        return None if self.multipliers is None else bool(self.max_multiplier <= 1 + STABLE_MARGIN)
 
 
 def periodic_state(rotor: Rotor, speed: float, tol: float = 1e-5, steps: int = 64, n_orders: int = 3) -> PeriodicState:
@@ -200,7 +202,7 @@ class PeriodicSweep(Plottable):
         return {
             "speed": self.speeds.tolist(),
             "orders": orders,
-            "stable": [bool(s.max_multiplier <= 1 + 1e-6) for s in self.states],
+            "stable": [s.stable for s in self.states],
             "max_floquet_multiplier": [s.max_multiplier for s in self.states],
             "converged": [s.converged for s in self.states],
             "residual": [s.residual for s in self.states],
@@ -217,7 +219,7 @@ class PeriodicSweep(Plottable):
                 "dof": d,
                 "amplitude": float(abs(s.harmonic(self.node, d, k))),
                 "phase_deg": float(np.degrees(np.angle(s.harmonic(self.node, d, k)))),
-                "stable": bool(s.max_multiplier <= 1 + 1e-6),
+                "stable": s.stable,
             }
             for s in self.states
             for k in range(1, self.n_orders + 1)
@@ -237,13 +239,19 @@ MAX_HARMONICS = 16  # beyond, the dense Jacobian (n (2H + 1))^2 costs more than 
 
 
 def balanced_state(
-    rotor: Rotor, speed: float, n_orders: int = 3, tol: float = 1e-6, X0: np.ndarray | None = None
+    rotor: Rotor,
+    speed: float,
+    n_orders: int = 3,
+    tol: float = 1e-6,
+    X0: np.ndarray | None = None,
+    stability: bool = True,
 ) -> tuple[PeriodicState, np.ndarray]:
     """The periodic steady state at `speed` [rad/s] by harmonic balance (`harmonic_balance`):
     the harmonics double from max(2 n_orders, 6) until the orders 1..n_orders (every DOF)
     change by at most `tol` relative to the largest; the Floquet multipliers of the system
-    with the orbit's breathing pattern frozen. Returns the state and the coefficients (for
-    continuation: pass them as X0 at the next speed)."""
+    with the orbit's breathing pattern frozen (`stability`; skipped when False, the larger part
+    of the work). Returns the state and the coefficients (for continuation: pass them as X0 at
+    the next speed)."""
     from symrotor.analysis.harmonic_balance import balance
 
     tv, system, forcing = _periodic_system(rotor, speed)
@@ -259,16 +267,18 @@ def balanced_state(
         if (prev is not None and np.abs(z - prev).max() <= tol * scale) or 2 * H > MAX_HARMONICS:
             break
         prev, H, X0 = z, 2 * H, sol.X
-    steps = max(64, 8 * n_orders)
-    orbit_e = sol.orbit(steps) if tv.state_dependent else None
-    Phi, _, _ = affine_period(tv, forcing, steps, orbit_e)
+    multipliers = None
+    if stability:
+        steps = max(64, 8 * n_orders)
+        orbit_e = sol.orbit(steps) if tv.state_dependent else None
+        multipliers = np.linalg.eigvals(affine_period(tv, forcing, steps, orbit_e)[0])
     samples = sol.orbit(4 * (2 * sol.harmonics + 1))
     state = PeriodicState(
         float(speed),
         samples,
         system.free,
         system.n_nodes,
-        np.linalg.eigvals(Phi),
+        multipliers,
         len(samples),
         sol.converged,
         sol.residual,
@@ -286,10 +296,17 @@ def _resized(X: np.ndarray, H: int) -> np.ndarray:
 
 @limited_blas
 def periodic(
-    rotor: Rotor, speeds: np.ndarray, node: int, n_orders: int = 3, progress: bool = False, method: str = "hb"
+    rotor: Rotor,
+    speeds: np.ndarray,
+    node: int,
+    n_orders: int = 3,
+    progress: bool = False,
+    method: str = "hb",
+    stability: bool = True,
 ) -> PeriodicSweep:
     """Periodic steady states over `speeds` [rad/s], orders 1..n_orders at `node`; `method`
-    "hb" (harmonic balance with continuation over the speeds) or "shooting"."""
+    "hb" (harmonic balance with continuation over the speeds) or "shooting"; `stability`:
+    the Floquet multipliers of each state (hb only: shooting has them for free)."""
     from tqdm import tqdm
 
     speeds = np.asarray(speeds, dtype=float)
@@ -304,7 +321,7 @@ def periodic(
     states, X = [], None
     for w in tqdm(speeds, desc="periodic", unit="speed", disable=not progress, leave=False):
         if method == "hb":
-            st, X = balanced_state(rotor, float(w), n_orders, X0=X)
+            st, X = balanced_state(rotor, float(w), n_orders, X0=X, stability=stability)
         else:
             st = periodic_state(rotor, float(w), steps=max(64, 8 * n_orders), n_orders=n_orders)
         states.append(st)
