@@ -62,7 +62,7 @@ def main() -> int:
     a.add_argument("--element", type=int, required=True, help="ROSS shaft element (0-based) holding the crack")
     a.add_argument("--depth", type=float, required=True, help="a/D")
     a.add_argument("--node", type=int, required=True, help="probe node, symrotor numbering (1-based)")
-    a.add_argument("--speeds", required=True, help="A:B:N and/or single values, comma separated [rad/s]")
+    a.add_argument("--speeds", default="", help="A:B:N and/or single values, comma separated [rad/s]")
     a.add_argument("--t-end", type=float, default=1.5)
     a.add_argument("--dt", type=float, default=1e-4)
     a.add_argument("--periods", type=int, default=8, help="revolutions analysed at the end of each run")
@@ -76,7 +76,7 @@ def main() -> int:
     d = tomllib.loads(Path(args.rotor).read_text())
     rotor = rs.Rotor(*parts(args.rotor))
     speeds = []
-    for part in args.speeds.split(","):
+    for part in filter(None, args.speeds.split(",")):
         if ":" in part:
             lo, hi, n = part.split(":")
             speeds += list(np.linspace(float(lo), float(hi), int(n)))
@@ -106,8 +106,14 @@ def main() -> int:
     ramp = w0 + (w1 - w0) * t / T
     rotor.run_crack(args.element, args.depth, nodes, mags, phases, ramp[:200], t[:200], crack_model="Mayes")  # warm
     t0 = time.perf_counter()
-    rotor.run_crack(args.element, args.depth, nodes, mags, phases, ramp, t, crack_model="Mayes")
+    coarse = rotor.run_crack(args.element, args.depth, nodes, mags, phases, ramp, t, crack_model="Mayes")
     runup = time.perf_counter() - t0
+    t2 = np.arange(0.0, T + args.dt / 4, args.dt / 2)  # the same run at half the step: its own change
+    fine = rotor.run_crack(
+        args.element, args.depth, nodes, mags, phases, w0 + (w1 - w0) * t2 / T, t2, crack_model="Mayes"
+    )
+    yc, yf = np.asarray(coarse.yout)[:, probe + 1], np.asarray(fine.yout)[::2, probe + 1]
+    change = float(np.linalg.norm(yc - yf) / np.linalg.norm(yf))
     probe_node = args.node - 1
     static = {"uncracked": static_sag(rotor, probe_node)}
     static["open_crack"] = {
@@ -124,7 +130,7 @@ def main() -> int:
         "dt": args.dt,
         "periods": args.periods,
         "rows": rows,
-        "runup": {"w0": w0, "w1": w1, "t_end": T, "dt": args.dt, "cpu": runup},
+        "runup": {"w0": w0, "w1": w1, "t_end": T, "dt": args.dt, "cpu": runup, "change_at_half_step": change},
     }
     Path(args.out).write_text(json.dumps(doc, indent=1) + "\n")
     return 0

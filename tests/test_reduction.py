@@ -170,3 +170,36 @@ def test_conjugate_pairs_are_evaluated_once_with_the_same_result():
         want = np.real(U @ basis.R.T)
         got = modal_response(basis, fc, fh, u0, t)
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-10 * np.abs(want).max())
+
+
+def test_real_modal_coordinates_give_the_complex_run():
+    """The batched time-varying modal steps in real coordinates (each conjugate pair as its real
+    and imaginary part) reproduce the complex coordinates' run to round-off."""
+    from symrotor.analysis.modal import eigen
+    from symrotor.analysis.state import pencil
+    from symrotor.model import Rotor
+    from symrotor.transient import integrate
+    from symrotor.transient.crack_models import time_varying
+    from symrotor.transient.forcing import build_forcing
+    from symrotor.transient.reduce import real_coordinates, select
+    from symrotor.verify import ss_shaft
+
+    d = ss_shaft(8).to_dict()
+    d["crack"] = [{"x": 0.5, "depth": 0.3, "frame": "rotating", "model": "cosine"}]
+    d["speed"], d["gravity"] = 300.0, [-9.81, 0.0]
+    rotor = Rotor.from_dict(d)
+    tv = time_varying(rotor, 300.0)
+    forcing = build_forcing(tv.system, [], rotor)
+    eig = eigen(tv.system, 300.0, left=True)
+    basis = select(eig, 12)
+    n = len(tv.system.free)
+    Q, Qi = real_coordinates(basis.lam)
+    assert np.allclose(Q @ Qi, np.eye(len(Q))) and np.allclose(np.imag(basis.R @ Q), 0)
+    t = np.linspace(0.0, 0.02, 201)
+    u0 = basis.L.T @ (pencil(*tv.mean)[0] @ np.zeros(2 * n))
+    proj = integrate.Projected.of(tv, basis.lam, basis.R, basis.L)
+    h = float(t[1] - t[0])
+    Le = basis.L[n:]
+    complex_run = np.real(integrate._batched_modal_steps(tv, Le, proj, forcing, t, 1, h, u0) @ basis.R.T)
+    real_run = integrate.reduced_time_varying(tv, basis, forcing, t, u0, 1)
+    np.testing.assert_allclose(real_run, complex_run, rtol=0, atol=1e-10 * np.abs(complex_run).max())

@@ -26,7 +26,7 @@ import scipy.linalg as sla
 
 from symrotor.transient.crack_models import TimeVarying
 from symrotor.transient.forcing import Forcing
-from symrotor.transient.reduce import ModalBasis
+from symrotor.transient.reduce import ModalBasis, real_coordinates
 
 H_OMEGA = 0.1  # max (step x reference frequency): Gauss-Legendre phase error 2e-8 per radian there
 
@@ -162,6 +162,16 @@ class Projected:
         dE, dJ = _terms(dw_fixed[:, used], Pa, Pb, Pc)
         return Projected(used, var[:, used], w0[:, used], Pa, Pb, Pc, np.eye(len(lam)) + dE, np.diag(lam) + dJ)
 
+    def transformed(self, Q: np.ndarray, Qi: np.ndarray) -> Projected:
+        """The same in coordinates w with u = Q w (`reduce.real_coordinates`: real matrices)."""
+
+        def sim(X: np.ndarray) -> np.ndarray:
+            return np.real(Qi @ X @ Q)
+
+        return Projected(
+            self.used, self.var, self.w0, sim(self.Pa), sim(self.Pb), sim(self.Pc), sim(self.E0), sim(self.J0)
+        )
+
     def terms(self, dw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(dE, dJ) for weight differences dw (..., 3, len(used)) at the varying entries."""
         return _terms(dw, self.Pa, self.Pb, self.Pc)
@@ -172,11 +182,12 @@ class Projected:
 
 
 def _terms(dw: np.ndarray, Pa: np.ndarray, Pb: np.ndarray, Pc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """dE = m Pa + c Pb and dJ = m Pc - k Pb for weights dw (..., 3, P) = (m, c, k): one matrix
+    product each."""
     m, c, k = dw[..., 0, :], dw[..., 1, :], dw[..., 2, :]
-    return (
-        np.tensordot(m, Pa, axes=1) + np.tensordot(c, Pb, axes=1),
-        np.tensordot(m, Pc, axes=1) - np.tensordot(k, Pb, axes=1),
-    )
+    dE = np.tensordot(np.concatenate([m, c], axis=-1), np.concatenate([Pa, Pb]), axes=1)
+    dJ = np.tensordot(np.concatenate([m, -k], axis=-1), np.concatenate([Pc, Pb]), axes=1)
+    return dE, dJ
 
 
 def coupled_amplitudes(tv: TimeVarying, lam: np.ndarray, R: np.ndarray, L: np.ndarray, amp: np.ndarray) -> np.ndarray:
@@ -225,8 +236,13 @@ def reduced_time_varying(
 
     h = float(t[1] - t[0]) / m
     if not tv.state_dependent and basis.size < BATCH_BELOW:
-        U = _batched_modal_steps(tv, Le, proj, forcing, t, m, h, u0)
-        return np.real(U @ R.T)
+        real = real_coordinates(lam)
+        if real is None:
+            return np.real(_batched_modal_steps(tv, Le, proj, forcing, t, m, h, u0) @ R.T)
+        Q, Qi = real
+        Le_w, u0_w, R_w = np.real(Le @ Qi.T), np.real(Qi @ u0), np.real(R @ Q)  # b = Q^-1 L^T f: real
+        W = _batched_modal_steps(tv, Le_w, proj.transformed(Q, Qi), forcing, t, m, h, u0_w)
+        return W @ R_w.T
     u = u0.astype(complex).copy()
     out = np.empty((len(t), 2 * n))
     out[0] = np.real(R @ u)
@@ -256,8 +272,9 @@ def _batched_modal_steps(
     per_sample = m * 2 * (2 * N) * (2 * N + N + 1) * 16
     S = max(1, min(len(t) - 1, CHUNK_BYTES // max(per_sample, 1)))
     eye = np.eye(N)
-    U = np.empty((len(t), N), dtype=complex)
-    U[0] = u = u0.astype(complex)
+    dtype = np.result_type(u0, Le, proj.E0)
+    U = np.empty((len(t), N), dtype=dtype)
+    U[0] = u = u0.astype(dtype)
     for k0 in range(1, len(t), S):
         ks = np.arange(k0, min(k0 + S, len(t)))
         tau = (t[ks - 1][:, None, None] + (np.arange(m)[None, :, None] + c[None, None, :]) * h).ravel()  # (S m 2,)
@@ -265,11 +282,14 @@ def _batched_modal_steps(
         E = (proj.E0 + dE).reshape(-1, 2, N, N)
         J = (proj.J0 + dJ).reshape(-1, 2, N, N)
         b = (forcing.at(tau)[:, free] @ Le).reshape(-1, 2, N)
-        big = stage_matrix(E[:, 0], J[:, 0], E[:, 1], J[:, 1], h)
-        rhs = np.concatenate(
-            [np.concatenate([J[:, 0], b[:, 0, :, None]], axis=2), np.concatenate([J[:, 1], b[:, 1, :, None]], axis=2)],
-            axis=1,
-        )
+        big = np.empty((len(E), 2 * N, 2 * N), dtype=np.result_type(E, J))
+        rhs = np.empty((len(E), 2 * N, N + 1), dtype=np.result_type(J, b))
+        for i in range(2):  # the stage system (`stage_matrix`), filled in place
+            rows = slice(i * N, (i + 1) * N)
+            for j in range(2):
+                big[:, rows, j * N : (j + 1) * N] = (-h * GAUSS_A[i][j]) * J[:, i]
+            big[:, rows, i * N : (i + 1) * N] += E[:, i]
+            rhs[:, rows, :N], rhs[:, rows, N] = J[:, i], b[:, i]
         X = np.linalg.solve(big, rhs)
         half = 0.5 * h * (X[:, :N] + X[:, N:])  # (S m, N, N + 1)
         Phi = (eye + half[:, :, :N]).reshape(len(ks), m, N, N)
