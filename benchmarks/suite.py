@@ -12,6 +12,7 @@ import platform
 import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -496,7 +497,101 @@ def bench_diagnostics(quick: bool) -> list[dict]:
             t_sh,
         ),
         result("run-up 20 -> 400 rad/s over 1 s (5000 samples), breathing crack, full order", t_run, "s", None, None),
+        *_bench_hb_against_time_integration(quick),
+        *_bench_runup_against_ross(quick),
     ]
+
+
+def _bench_hb_against_time_integration(quick: bool) -> list[dict]:
+    """Nelson-McVaugh, a turning breathing crack (cosine law) under its weight: harmonic balance
+    at 50 speeds against time integration to the steady state (full order from the static
+    state, 30 revolutions at 32 samples each, the 2X of the last 8), timed at 3 speeds and
+    scaled to 50; the accuracy is the 2X difference between the two."""
+    from dataclasses import replace
+
+    from symrotor.analysis.periodic import periodic
+    from symrotor.model import Rotor, load_rotor
+    from symrotor.transient import response
+
+    d = load_rotor(ROOT / "examples" / "ex53_nelson_mcvaugh_cracked.toml").to_dict()
+    d["gravity"] = [-9.81, 0.0]
+    d["crack"][0].update({"frame": "rotating", "model": "cosine"})
+    rotor = Rotor.from_dict(d)
+    speeds = np.linspace(600.0, 1000.0, 50)
+    t_hb, sweep = _timed(lambda: periodic(rotor, speeds, 12, 3, stability=False))
+    t_floquet, _ = _timed(lambda: periodic(rotor, speeds[:: 5 if quick else 1], 12, 3))
+    t_floquet *= 5 if quick else 1
+    timed = [0, 24, 49][: 1 if quick else 3]
+    t_ti, diff = 0.0, 0.0
+    for i in timed:
+        w = float(speeds[i])
+        T = 2 * np.pi / w
+        dt, res = _timed(lambda w=w, T=T: response(replace(rotor, speed=w), [], 30 * T, T / 32, "full", start="static"))
+        t_ti += dt
+        keep = res.t > res.t[-1] - 8 * T + 1e-12
+        z = 2 * np.mean(res.displacement[keep, 11, 0] * np.exp(-2j * w * res.t[keep]))
+        ref = abs(sweep.states[i].harmonic(12, "v", 2))
+        diff = max(diff, abs(abs(z) - ref) / ref)
+    t_ti *= len(speeds) / len(timed)
+    name = (
+        f"Nelson-McVaugh turning breathing crack, 50 speeds: harmonic balance vs time integration (2X diff {diff:.1e})"
+    )
+    return [
+        result(name, t_hb, "s", f"time integration to steady state ({len(timed)} speeds timed, scaled to 50)", t_ti),
+        result(name + ", with Floquet multipliers", t_floquet, "s", "time integration (no stability)", t_ti),
+    ]
+
+
+def _bench_runup_against_ross(quick: bool) -> list[dict]:
+    """A run-up through the 2X resonance, 50 -> 250 rad/s in 1 s at 1e-4 s samples, the
+    Jeffcott rotor of tests/data with a turning breathing crack, unbalance and weight: symrotor
+    (reduced, 1 % tolerance; full order) against ROSS run_crack (Mayes, Newmark, the same
+    samples), each with its accuracy (symrotor's estimate; ROSS's change at half the step)."""
+    import tomllib
+
+    from symrotor.model import Rotor
+    from symrotor.transient import response
+
+    data = ROOT / "tests" / "data"
+    d = tomllib.loads((data / "crack_jeffcott.toml").read_text())
+    d["gravity"] = [-9.8065, 0.0]
+    d["disk"][0]["phase"] = -90.0
+    d["crack"] = [{"x": 0.4 - 1e-9, "depth": 0.3, "angle": 180.0, "frame": "rotating", "model": "cosine"}]
+    rotor = Rotor.from_dict(d)
+    run = lambda method: response(rotor, [], 1.0, 1e-4, method, speed_profile=(50.0, 250.0), start="static")  # noqa: E731
+    run("reduced")  # warm
+    t_red, red = _timed(lambda: run("reduced"))
+    est = red.notes["error_estimate"]
+    out = [
+        result(
+            f"run-up 1 s (10^4 samples), turning breathing crack: reduced (estimate {est:.1e})", t_red, "s", None, None
+        )
+    ]
+    if not quick:
+        t_full, full = _timed(lambda: run("full"))
+        out.append(result("run-up: reduced vs full order", t_red, "s", "symrotor full order", t_full))
+    py = _ross_python()
+    if py is None:
+        return out + [result("run-up vs ROSS skipped (set ROSS_PYTHON)", 0.0, "-", None, None)]
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [py, str(ROOT / "benchmarks" / "ross_crack.py"), str(data / "crack_jeffcott.toml"), "--element", "7"]
+        cmd += ["--depth", "0.166", "--node", "9", "--runup", "50:250:1.0", "--out", f"{tmp}/r.json"]
+        proc = subprocess.run(cmd, env=pinned_env(), capture_output=True, text=True, timeout=1800)
+        if proc.returncode != 0:
+            return out + [result("run-up vs ROSS failed: " + proc.stderr.strip()[-200:], 0.0, "-", None, None)]
+        ross = json.loads(Path(f"{tmp}/r.json").read_text())
+    ru = ross["runup"]
+    out.append(
+        result(
+            f"run-up: symrotor reduced (estimate {est:.1e}) vs ROSS run_crack (change at half step "
+            f"{ru['change_at_half_step']:.1e})",
+            t_red,
+            "s",
+            f"ross {ross['ross_version']} run_crack, warm",
+            ru["cpu"],
+        )
+    )
+    return out
 
 
 def bench_fuzzer(quick: bool) -> list[dict]:
