@@ -235,10 +235,10 @@ def reduced_time_varying(
         return proj.E0 + dE, proj.J0 + dJ, b
 
     h = float(t[1] - t[0]) / m
-    if not tv.state_dependent and basis.size < BATCH_BELOW:
-        real = real_coordinates(lam)
-        if real is None:
-            return np.real(_batched_modal_steps(tv, Le, proj, forcing, t, m, h, u0) @ R.T)
+    real = None if tv.state_dependent else real_coordinates(lam)
+    if not tv.state_dependent and real is None and basis.size < BATCH_BELOW:
+        return np.real(_batched_modal_steps(tv, Le, proj, forcing, t, m, h, u0) @ R.T)
+    if real is not None:  # batched in real coordinates at any size (the chunks bound the memory)
         Q, Qi = real
         Le_w, u0_w, R_w = np.real(Le @ Qi.T), np.real(Qi @ u0), np.real(R @ Q)  # b = Q^-1 L^T f: real
         W = _batched_modal_steps(tv, Le_w, proj.transformed(Q, Qi), forcing, t, m, h, u0_w)
@@ -254,7 +254,7 @@ def reduced_time_varying(
     return out
 
 
-BATCH_BELOW = 24  # modal coordinates below which batched step matrices are cheaper (measured, Fig. 5 rotor)
+BATCH_BELOW = 24  # complex coordinates below which batched step matrices are cheaper (measured, Fig. 5 rotor)
 CHUNK_BYTES = 32 * 1024**2  # working memory of one batch of Gauss-Legendre step matrices
 
 

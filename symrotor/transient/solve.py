@@ -30,7 +30,7 @@ from symrotor.transient.basis_control import (
 from symrotor.transient.crack_models import is_time_varying, time_varying
 from symrotor.transient.forcing import Forcing, Load, build_forcing
 from symrotor.transient.lti import full_response, initial_state
-from symrotor.transient.reduce import ModalBasis
+from symrotor.transient.reduce import ModalBasis, real_coordinates
 from symrotor.transient.speed import SpeedProfile
 
 
@@ -329,8 +329,9 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
         e = q[:, nf:]
         return (e + corrected(system, basis, parts, forcing, t) if parts is not None else e), None
 
-    def affordable(basis: ModalBasis) -> bool:  # complex (2N)^3 against real (2n)^3 step work
-        return 4 * (2 * basis.size) ** 3 < (2 * nf) ** 3
+    def affordable(basis: ModalBasis) -> bool:  # (2N)^3 against (2n)^3 step work, 4x for complex coordinates
+        factor = 1 if real_coordinates(basis.lam) is not None and not v.tv.state_dependent else 4
+        return factor * (2 * basis.size) ** 3 < (2 * nf) ** 3
 
     c = v.red.run(solve, tol, how.n_coordinates, affordable)
     notes["integrator"] = integrator_note(steps["m"], steps["est"], "Gauss-Legendre 2-stage, order 4 (modal)")
