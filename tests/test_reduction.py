@@ -203,3 +203,34 @@ def test_real_modal_coordinates_give_the_complex_run():
     complex_run = np.real(integrate._batched_modal_steps(tv, Le, proj, forcing, t, 1, h, u0) @ basis.R.T)
     real_run = integrate.reduced_time_varying(tv, basis, forcing, t, u0, 1)
     np.testing.assert_allclose(real_run, complex_run, rtol=0, atol=1e-10 * np.abs(complex_run).max())
+
+
+def test_step_doubling_checks_against_twice_the_step_first():
+    """Gauss-Legendre steps of u' = i w u (exact u = e^{i w t}): the run at twice the step on
+    every other sample bounds the error of the run returned; run(2) is made only when that check
+    fails, and then the doubling goes on as before."""
+    from symrotor.transient import integrate
+
+    w, t = 2000.0, np.linspace(0.0, 0.01, 101)
+    exact = np.exp(1j * w * t)[:, None]
+
+    def gl(ts, m):  # 2-stage Gauss-Legendre: amplification (2,2) Pade of e^{i w h}
+        h = (ts[1] - ts[0]) / m
+        z = 1j * w * h
+        amp = ((1 + z / 2 + z * z / 12) / (1 - z / 2 + z * z / 12)) ** m
+        return (amp ** np.arange(len(ts)))[:, None]
+
+    calls = []
+
+    def run(m):
+        calls.append(m)
+        return gl(t, m)
+
+    change = lambda a, b: float(np.linalg.norm(a - b) / np.linalg.norm(b))  # noqa: E731
+    coarse = lambda: (gl(t[::2], 1), slice(None, None, 2))  # noqa: E731
+    e, m, est = integrate.doubled(run, change, 1e-2, 8, coarse)
+    assert (m, calls) == (1, [1]) and est <= 1e-2
+    assert change(e, exact) < est  # the estimate bounds the returned run
+    calls.clear()
+    e, m, est = integrate.doubled(run, change, 1e-6, 8, coarse)
+    assert calls == [1, 2, 4, 8] and m == 8 and change(e, exact) < est <= 1e-6

@@ -57,13 +57,26 @@ def gauss_step(system: Callable[[float], tuple], t: float, x: np.ndarray, h: flo
 
 
 def doubled(
-    run: Callable[[int], np.ndarray], change: Callable[[np.ndarray, np.ndarray], float], tol: float, m_max: int
+    run: Callable[[int], np.ndarray],
+    change: Callable[[np.ndarray, np.ndarray], float],
+    tol: float,
+    m_max: int,
+    coarse: Callable[[], tuple[np.ndarray, slice]] | None = None,
 ) -> tuple[np.ndarray, int, float]:
     """Step doubling: (histories, substeps m, estimate) with m = 1, 2, 4, ... until
     change(run(m/2), run(m)) <= tol or m >= m_max; the estimate is that change (it bounds the
-    coarser run; the finer one returned is about 15x better for an order-4 method)."""
+    coarser run; the finer one returned is about 15x better for an order-4 method).
+
+    `coarse() -> (histories, rows)`: the same run at twice the step (on every other sample,
+    half the work), compared first with run(1)'s `rows`; when that is within tol, run(1) is
+    returned without a run(2), which would cost twice as much."""
     m, e = 1, run(1)
     est = float("inf")
+    if coarse is not None and m < m_max and len(e) > 2:
+        ec, rows = coarse()
+        est = change(ec, e[rows])
+        if est <= tol:
+            return e, 1, est
     while m < m_max:
         e2 = run(2 * m)
         est = change(e, e2)

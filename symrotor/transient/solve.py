@@ -301,8 +301,13 @@ def _tv_full(rotor, system, forcing, t, profile, how: Method, notes: dict):
     x0 = np.concatenate([q0[nf:], q0[:nf]])
     change = lambda a, b: relative_change(a, b, system.free)  # noqa: E731
     m_max = v.substeps(v.red.spec.lowest(v.red.spec.n_states).lam)
+    every_other = slice(None, None, 2)
     e, m, est = integrate.doubled(
-        lambda m: integrate.full_time_varying(v.tv, forcing, t, x0, m), change, how.tol, m_max
+        lambda m: integrate.full_time_varying(v.tv, forcing, t, x0, m),
+        change,
+        how.tol,
+        m_max,
+        lambda: (integrate.full_time_varying(v.tv, forcing, t[every_other], x0, 1), every_other),
     )
     notes["integrator"] = integrator_note(m, est, "Gauss-Legendre 2-stage, order 4")
     return e, None, None
@@ -323,8 +328,10 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
     def solve(basis: ModalBasis) -> tuple[np.ndarray, None]:
         u0 = basis.reduce_vector(v.red.Aq0)
         change = lambda a, b: relative_change(a[:, nf:], b[:, nf:], system.free, v.red.groups)  # noqa: E731
-        run = lambda m: integrate.reduced_time_varying(v.tv, basis, forcing, t, u0, m * steps["m"])  # noqa: E731
-        q, m, est = integrate.doubled(run, change, tol / 2, max(1, v.substeps(basis.lam) // steps["m"]))
+        run = lambda m, ts=t: integrate.reduced_time_varying(v.tv, basis, forcing, ts, u0, m * steps["m"])  # noqa: E731
+        every_other = slice(None, None, 2)
+        coarse = lambda: (run(1, t[every_other]), every_other)  # noqa: E731  (twice the step)
+        q, m, est = integrate.doubled(run, change, tol / 2, max(1, v.substeps(basis.lam) // steps["m"]), coarse)
         steps["m"], steps["est"] = m * steps["m"], est  # a wider basis starts from the steps found
         e = q[:, nf:]
         return (e + corrected(system, basis, parts, forcing, t) if parts is not None else e), None
