@@ -100,7 +100,8 @@ class ShiftInvert:
         if self.blocks is not None:
             M, Cs, K = self.blocks
             self.lu = spla.splu((sigma * sigma * M + sigma * Cs + K).tocsc())
-            self.CsT = Cs.T.tocsc()
+            # the right-hand side M v1 + (Cs + sigma M) v2 as one product (Cs^T for the adjoint; M = M^T)
+            self.rhs = {adj: sps.hstack([M, (C + sigma * M)]).tocsr() for adj, C in ((False, Cs), (True, Cs.T.tocsc()))}
         else:
             self.lu = spla.splu((self.B + sigma * self.A).tocsc())
             self.AT = self.A.T.tocsc()
@@ -108,14 +109,12 @@ class ShiftInvert:
     def _op(self, adjoint: bool) -> spla.LinearOperator:
         # (lambda A + B) r = 0  <=>  -(B + sigma A)^-1 A r = r / (lambda - sigma)
         if self.blocks is not None:
-            M, Cs, _ = self.blocks
-            C = self.CsT if adjoint else Cs
+            W = self.rhs[adjoint]
             h, sg, trans = self.n // 2, self.sigma, "T" if adjoint else "N"
 
             def mv(v):
-                v1, v2 = v[:h], v[h:]
-                x2 = self.lu.solve(M @ v1 + C @ v2 + sg * (M @ v2), trans=trans)
-                return np.concatenate([v2 - sg * x2, -x2])
+                x2 = self.lu.solve(W @ v, trans=trans)
+                return np.concatenate([v[h:] - sg * x2, -x2])
         elif adjoint:
             mv = lambda x: -self.lu.solve(self.AT @ x, trans="T")  # noqa: E731
         else:
