@@ -141,3 +141,20 @@ def test_cli_tracks_the_orders_of_a_run_up(tmp_path, capsys):
     peak = doc["speed"][int(np.argmax(one))]
     assert crit < peak < 1.25 * crit  # the 1X peak of a run-up comes just after the critical speed (Lewis)
     assert png.stat().st_size > 5000
+
+
+def test_uncracked_run_up_reduced_matches_full():
+    """A run-up of a rotor without a crack (unbalance and weight only) in reduced order: the
+    time-varying system then has no crack terms at all (a registry change once broke this)."""
+    from symrotor.verify import ss_shaft
+
+    d = ss_shaft(8).to_dict()
+    d["gravity"] = [-9.81, 0.0]
+    d["disk"] = [{"node": 5, "mass": 2.0, "Ip": 0.01, "Id": 0.005, "unbalance": 1e-4}]
+    d["support"] = [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": 9, "dofs": ["v", "w"]}]
+    rotor = Rotor.from_dict(d)
+    kw = dict(speed_profile=(100.0, 600.0))
+    full = response(rotor, [], 0.05, 1e-4, "full", tol=1e-6, **kw)
+    red = response(rotor, [], 0.05, 1e-4, "reduced", **kw)
+    a, b = red.series(5, "w"), full.series(5, "w")
+    assert red.time_varying and np.linalg.norm(a - b) / np.linalg.norm(b) < 0.02

@@ -214,7 +214,9 @@ class TimeVarying:
                 raise ValueError("a response-driven breathing law needs the open fractions")
             th = self.angles(t)
             zero = np.zeros_like(t)
-            fractions = np.stack([k.law.fraction(th[:, i], zero, zero) for i, k in enumerate(self.cracks)], axis=-1)
+            fractions = np.zeros((len(t), len(self.cracks)))
+            for i, k in enumerate(self.cracks):
+                fractions[:, i] = k.law.fraction(th[:, i], zero, zero)
         w = np.zeros((len(t), 3, self.n_parts))
         w[:, 0, _MU], w[:, 1, _GU], w[:, 2, _KU], w[:, 1, _C] = 1.0, W, 1.0, 1.0
         w[:, 0, _ME_COS], w[:, 0, _ME_SIN] = 2 * c, 2 * s
