@@ -564,7 +564,12 @@ def _bench_runup_against_ross(quick: bool) -> list[dict]:
     est = red.notes["error_estimate"]
     out = [
         result(
-            f"run-up 1 s (10^4 samples), turning breathing crack: reduced (estimate {est:.1e})", t_red, "s", None, None
+            f"run-up 1 s (10^4 samples), turning breathing crack: reduced (estimate {est:.1e} of the whole signal; "
+            "the motion about the sag is ~10x less accurate, docs/reduction.md)",
+            t_red,
+            "s",
+            None,
+            None,
         )
     ]
     if not quick:
