@@ -170,3 +170,15 @@ def test_condensed_newton_step_equals_the_dense_one(law):
         ).ravel() / (2 * h)
     ref = np.linalg.solve(dense, -R.ravel()).reshape(X.shape)
     np.testing.assert_allclose(step, ref, rtol=0, atol=1e-6 * np.abs(ref).max())
+
+
+def test_periodic_without_stability_gives_the_same_orders_and_no_multipliers():
+    r = rotor(unbalance=2e-5)
+    speeds = np.array([140.0, 150.0])
+    with_mu = periodic(r, speeds, 4, 2)
+    without = periodic(r, speeds, 4, 2, stability=False)
+    np.testing.assert_allclose(without.amplitude(2), with_mu.amplitude(2), rtol=1e-12)
+    assert all(s.multipliers is None and s.stable is None for s in without.states)
+    doc = without.as_dict()
+    assert doc["stable"] == [None, None] and doc["max_floquet_multiplier"] == [None, None]
+    assert all(isinstance(s, bool) for s in with_mu.as_dict()["stable"])
