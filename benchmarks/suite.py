@@ -74,6 +74,9 @@ def bench_kernels(quick: bool) -> list[dict]:
     buf = np.zeros((n, ELEMENT.n_outputs, ELEMENT.ndof, ELEMENT.ndof))
     t_compute = best(lambda: c(p, buf), 5) / n * 1e9
     t_cas = best(lambda: cas(p), 2) / n * 1e9
+    sparse = load_kernel(tier="c").evaluate_sparse
+    buf_sp = np.empty((n, len(load_kernel(tier="c").sparsity[0])))
+    t_sparse = best(lambda: sparse(p, buf_sp), 5) / n * 1e9
     t_lam = best(lambda: lam(p), 2) / n * 1e9
     ops = read_manifest(generated_dir())["kernels"][ELEMENT.name]["operations"]["arithmetic"]
     # the bound set by the operation count: one arithmetic operation per cycle, measured clock
@@ -82,6 +85,13 @@ def bench_kernels(quick: bool) -> list[dict]:
     return [
         result(f"element kernel, batched C, ns/element ({n} elements)", t_c, "ns", "numpy lambdify (cse=True)", t_lam),
         result("element kernel, batched C vs CasADi Function map", t_c, "ns", "casadi Function.map", t_cas),
+        result(
+            "element kernel, sparse entry into a reused buffer (what assembly uses) vs numpy lambdify",
+            t_sparse,
+            "ns",
+            "numpy lambdify (cse=True)",
+            t_lam,
+        ),
         result(
             "element kernel compute only (output buffer reused) vs with a new output array",
             t_compute,
