@@ -26,16 +26,14 @@ from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable
 from symrotor.threads import limited_blas
 from symrotor.transient.crack_models import TimeVarying, time_varying
-from symrotor.transient.integrate import GAUSS_A, GAUSS_C
+from symrotor.transient.integrate import GAUSS_A, GAUSS_C, acceleration_matrix
 
 MULTIPLIER_TOL = 1e-7
 STABLE_MARGIN = 1e-6  # |mu| <= 1 + this counts as stable (an undamped mode sits on the circle)
 MAX_STEPS = 4096
 
 
-_A = np.array(GAUSS_A)
-_A2 = _A @ _A
-_COLSUM = _A.sum(axis=0)  # e+ = e + h v + h^2 / 2 sum_j (sum_i a_ij) kv_j
+_COLSUM = np.array(GAUSS_A).sum(axis=0)  # e+ = e + h v + h^2 / 2 sum_j (sum_i a_ij) kv_j
 
 
 def acceleration_system(
@@ -49,18 +47,13 @@ def acceleration_system(
     slopes of e eliminated (as in `integrate.gauss_legendre_full`): the stage accelerations are
     kv = B^-1 (Ke e + Kv v + f) with B_ij = delta_ij M_i + h a_ij Cs_i + h^2 (a^2)_ij K_i,
     Ke = -[K1; K2], Kv = -[Cs1 + c1 h K1; Cs2 + c2 h K2], f = [F1; F2] (M, Cs, K, F at the stage
-    times). A system of 2n, not the 4n of the first-order stages. `e`: the displacements the
+    times; B: `integrate.acceleration_matrix`). A system of 2n, not the 4n of the first-order stages. `e`: the displacements the
     response-driven breathing sees; `force(t)`: the free-DOF load (None: free motion)."""
-    n = len(tv.C)
     stages = [tv.matrices(t0 + c * h, e) for c in GAUSS_C]
-    B = np.empty((2 * n, 2 * n))
-    for i, (M, Cs, K) in enumerate(stages):
-        for j in range(2):
-            blk = (h * _A[i, j]) * Cs + (h * h * _A2[i, j]) * K
-            B[i * n : (i + 1) * n, j * n : (j + 1) * n] = blk + M if i == j else blk
+    B = acceleration_matrix(stages, h)
     Ke = -np.vstack([K for _, _, K in stages])
     Kv = -np.vstack([Cs + (c * h) * K for c, (_, Cs, K) in zip(GAUSS_C, stages, strict=True)])
-    f = np.concatenate([force(t0 + c * h) for c in GAUSS_C]) if force is not None else np.zeros(2 * n)
+    f = np.concatenate([force(t0 + c * h) for c in GAUSS_C]) if force is not None else np.zeros(len(B))
     return B, Ke, Kv, f
 
 

@@ -43,8 +43,29 @@ def stage_matrix(P1: np.ndarray, Q1: np.ndarray, P2: np.ndarray, Q2: np.ndarray,
     """The matrix of the stage slopes of a 2-stage Gauss-Legendre step of P x' = Q x + r:
     [[P1 - h a11 Q1, -h a12 Q1], [-h a21 Q2, P2 - h a22 Q2]] (P, Q at the two stage times;
     stacks of matrices give a stack)."""
-    (a11, a12), (a21, a22) = GAUSS_A
-    return np.block([[P1 - h * a11 * Q1, -h * a12 * Q1], [-h * a21 * Q2, P2 - h * a22 * Q2]])
+    N = P1.shape[-1]
+    big = np.empty(P1.shape[:-2] + (2 * N, 2 * N), dtype=np.result_type(P1, Q1, P2, Q2))
+    for i, (P, Q) in enumerate(((P1, Q1), (P2, Q2))):  # filled in place (np.block copies twice)
+        rows = slice(i * N, (i + 1) * N)
+        for j in range(2):
+            big[..., rows, j * N : (j + 1) * N] = (-h * GAUSS_A[i][j]) * Q
+        big[..., rows, i * N : (i + 1) * N] += P
+    return big
+
+
+def acceleration_matrix(stages: list[tuple[np.ndarray, np.ndarray, np.ndarray]], h: float) -> np.ndarray:
+    """The 2n x 2n matrix of the stage accelerations of a 2-stage Gauss-Legendre step of
+    M e'' + Cs e' + K e = F with the stage slopes of e eliminated:
+    B_ij = delta_ij M_i + h a_ij Cs_i + h^2 (a^2)_ij K_i, `stages` = [(M, Cs, K) at t + c_i h]."""
+    n = stages[0][0].shape[0]
+    A = np.array(GAUSS_A)
+    A2 = A @ A
+    B = np.empty((2 * n, 2 * n), dtype=np.result_type(*stages[0]))
+    for i, (M, Cs, K) in enumerate(stages):
+        for j in range(2):
+            blk = (h * A[i, j]) * Cs + (h * h * A2[i, j]) * K
+            B[i * n : (i + 1) * n, j * n : (j + 1) * n] = blk + M if i == j else blk
+    return B
 
 
 def gauss_step(system: Callable[[float], tuple], t: float, x: np.ndarray, h: float) -> np.ndarray:
@@ -110,11 +131,9 @@ def gauss_legendre_full(
     n = len(free)
     h = float(t[1] - t[0]) / m
     A = np.array(GAUSS_A)
-    A2 = A @ A
     e, v = x0[:n].astype(float).copy(), x0[n:].astype(float).copy()
     out = np.empty((len(t), n))
     out[0] = e
-    big = np.empty((2 * n, 2 * n))
     rhs = np.empty(2 * n)
     c = np.array(GAUSS_C)
     factors = None
@@ -122,15 +141,11 @@ def gauss_legendre_full(
         forces = forcing.at(t[k - 1] + (np.arange(m)[:, None] + c[None, :]).ravel() * h)[:, free].reshape(m, 2, n)
         for j in range(m):
             t0 = t[k - 1] + j * h
-            for i, ci in enumerate(GAUSS_C):
-                M, Cs, K = matrices(t0 + ci * h, e)  # breathing by switching: e at the step's start
-                rows = slice(i * n, (i + 1) * n)
-                if factors is None:
-                    hCs, h2K = h * Cs, (h * h) * K
-                    for jj in range(2):
-                        blk = A[i, jj] * hCs + A2[i, jj] * h2K
-                        big[rows, jj * n : (jj + 1) * n] = blk + M if i == jj else blk
-                rhs[rows] = forces[j, i] - Cs @ v - K @ (e + ci * h * v)
+            stages = [matrices(t0 + ci * h, e) for ci in GAUSS_C]  # breathing by switching: e at the step's start
+            if factors is None:
+                big = acceleration_matrix(stages, h)
+            for i, (ci, (_, Cs, K)) in enumerate(zip(GAUSS_C, stages, strict=True)):
+                rhs[i * n : (i + 1) * n] = forces[j, i] - Cs @ v - K @ (e + ci * h * v)
             if constant:
                 factors = factors or sla.lu_factor(big)
                 kv = sla.lu_solve(factors, rhs).reshape(2, n)
@@ -295,14 +310,10 @@ def _batched_modal_steps(
         E = (proj.E0 + dE).reshape(-1, 2, N, N)
         J = (proj.J0 + dJ).reshape(-1, 2, N, N)
         b = (forcing.at(tau)[:, free] @ Le).reshape(-1, 2, N)
-        big = np.empty((len(E), 2 * N, 2 * N), dtype=np.result_type(E, J))
+        big = stage_matrix(E[:, 0], J[:, 0], E[:, 1], J[:, 1], h)
         rhs = np.empty((len(E), 2 * N, N + 1), dtype=np.result_type(J, b))
-        for i in range(2):  # the stage system (`stage_matrix`), filled in place
-            rows = slice(i * N, (i + 1) * N)
-            for j in range(2):
-                big[:, rows, j * N : (j + 1) * N] = (-h * GAUSS_A[i][j]) * J[:, i]
-            big[:, rows, i * N : (i + 1) * N] += E[:, i]
-            rhs[:, rows, :N], rhs[:, rows, N] = J[:, i], b[:, i]
+        for i in range(2):
+            rhs[:, i * N : (i + 1) * N, :N], rhs[:, i * N : (i + 1) * N, N] = J[:, i], b[:, i]
         X = np.linalg.solve(big, rhs)
         half = 0.5 * h * (X[:, :N] + X[:, N:])  # (S m, N, N + 1)
         Phi = (eye + half[:, :, :N]).reshape(len(ks), m, N, N)
