@@ -108,20 +108,18 @@ class Balance:
         self.F = np.stack([force(float(tj)) for tj in self.t])  # (N, n)
         self.Fh = self.F.T @ g / self.N
         self.scale = max(float(np.abs(self.F).max()), 1e-300)
-        self.factors = [sla.lu_factor(self.Kc)] + [
-            sla.lu_factor(self.Kc - (k * W) ** 2 * self.Mc + 1j * k * W * self.Cc) for k in range(1, H + 1)
-        ]
+        self.Z = [self.Kc] + [self.Kc - (k * W) ** 2 * self.Mc + 1j * k * W * self.Cc for k in range(1, H + 1)]
+        self.factors = [sla.lu_factor(Z) for Z in self.Z]
         self.receptance = self._receptance()
 
     # ---- the time-invariant part, harmonic by harmonic ------------------------------------------
 
     def _invariant(self, X: np.ndarray) -> np.ndarray:
         """L(X): the residual of the time-invariant part (n, 2H + 1)."""
-        W, out = self.W, np.empty_like(X)
+        out = np.empty_like(X)
         out[:, 0] = self.Kc @ X[:, 0]
         for k in range(1, self.H + 1):
-            z = X[:, 2 * k - 1] - 1j * X[:, 2 * k]
-            r = 0.5 * ((self.Kc - (k * W) ** 2 * self.Mc) @ z + 1j * k * W * (self.Cc @ z))
+            r = 0.5 * (self.Z[k] @ (X[:, 2 * k - 1] - 1j * X[:, 2 * k]))
             out[:, 2 * k - 1], out[:, 2 * k] = r.real, -r.imag
         return out
 
