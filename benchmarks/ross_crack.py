@@ -114,6 +114,7 @@ def main() -> int:
     )
     yc, yf = np.asarray(coarse.yout)[:, probe + 1], np.asarray(fine.yout)[::2, probe + 1]
     change = float(np.linalg.norm(yc - yf) / np.linalg.norm(yf))
+    motion = float(np.linalg.norm(yc - yf) / np.linalg.norm(yf - yf[0]))  # the motion about the sag
     probe_node = args.node - 1
     static = {"uncracked": static_sag(rotor, probe_node)}
     static["open_crack"] = {
@@ -130,7 +131,15 @@ def main() -> int:
         "dt": args.dt,
         "periods": args.periods,
         "rows": rows,
-        "runup": {"w0": w0, "w1": w1, "t_end": T, "dt": args.dt, "cpu": runup, "change_at_half_step": change},
+        "runup": {
+            "w0": w0,
+            "w1": w1,
+            "t_end": T,
+            "dt": args.dt,
+            "cpu": runup,
+            "change_at_half_step": change,
+            "motion_change_at_half_step": motion,
+        },
     }
     Path(args.out).write_text(json.dumps(doc, indent=1) + "\n")
     return 0

@@ -574,8 +574,8 @@ def _bench_runup_against_ross(quick: bool) -> list[dict]:
     est = red.notes["error_estimate"]
     out = [
         result(
-            f"run-up 1 s (10^4 samples), turning breathing crack: reduced (estimate {est:.1e} of the whole signal; "
-            "the motion about the sag is ~10x less accurate, docs/reduction.md)",
+            f"run-up 1 s (10^4 samples), turning breathing crack: reduced (estimate {est:.1e} of the motion "
+            "about the sag)",
             t_red,
             "s",
             None,
@@ -599,7 +599,7 @@ def _bench_runup_against_ross(quick: bool) -> list[dict]:
     out.append(
         result(
             f"run-up: symrotor reduced (estimate {est:.1e}) vs ROSS run_crack (change at half step "
-            f"{ru['change_at_half_step']:.1e})",
+            f"{ru.get('motion_change_at_half_step', ru['change_at_half_step']):.1e})",
             t_red,
             "s",
             f"ross {ross['ross_version']} run_crack, warm",

@@ -172,65 +172,135 @@ def test_conjugate_pairs_are_evaluated_once_with_the_same_result():
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-10 * np.abs(want).max())
 
 
-def test_real_modal_coordinates_give_the_complex_run():
-    """The batched time-varying modal steps in real coordinates (each conjugate pair as its real
-    and imaginary part) reproduce the complex coordinates' run to round-off."""
-    from symrotor.analysis.modal import eigen
-    from symrotor.analysis.state import pencil
+def _turning_crack_rotor(speed: float = 300.0):
     from symrotor.model import Rotor
-    from symrotor.transient import integrate
-    from symrotor.transient.crack_models import time_varying
-    from symrotor.transient.forcing import build_forcing
-    from symrotor.transient.reduce import real_coordinates, select
     from symrotor.verify import ss_shaft
 
     d = ss_shaft(8).to_dict()
     d["crack"] = [{"x": 0.5, "depth": 0.3, "frame": "rotating", "model": "cosine"}]
-    d["speed"], d["gravity"] = 300.0, [-9.81, 0.0]
-    rotor = Rotor.from_dict(d)
+    d["speed"], d["gravity"] = speed, [-9.81, 0.0]
+    return Rotor.from_dict(d)
+
+
+def test_batched_steps_equal_steps_one_at_a_time():
+    """The batched affine Gauss-Legendre maps of a time-varying system (a turning breathing
+    crack under its weight) give the same run as solving each step's stage system in turn."""
+    from symrotor.transient import integrate
+    from symrotor.transient.crack_models import time_varying
+    from symrotor.transient.forcing import build_forcing
+
+    rotor = _turning_crack_rotor()
     tv = time_varying(rotor, 300.0)
     forcing = build_forcing(tv.system, [], rotor)
-    eig = eigen(tv.system, 300.0, left=True)
-    basis = select(eig, 12)
-    n = len(tv.system.free)
-    Q, Qi = real_coordinates(basis.lam)
-    assert np.allclose(Q @ Qi, np.eye(len(Q))) and np.allclose(np.imag(basis.R @ Q), 0)
+    free = tv.system.free
+    force = lambda times: forcing.at(times)[:, free]  # noqa: E731
     t = np.linspace(0.0, 0.02, 201)
-    u0 = basis.L.T @ (pencil(*tv.mean)[0] @ np.zeros(2 * n))
-    proj = integrate.Projected.of(tv, basis.lam, basis.R, basis.L)
-    h = float(t[1] - t[0])
-    Le = basis.L[n:]
-    complex_run = np.real(integrate._batched_modal_steps(tv, Le, proj, forcing, t, 1, h, u0) @ basis.R.T)
-    real_run = integrate.reduced_time_varying(tv, basis, forcing, t, u0, 1)
-    np.testing.assert_allclose(real_run, complex_run, rtol=0, atol=1e-10 * np.abs(complex_run).max())
+    x0 = np.zeros(2 * len(free))
+    for m in (1, 3):
+        batched = integrate.batched_steps(tv, force, t, x0, m)[:, : len(free)]
+        one = integrate.gauss_legendre_full(tv.matrices, force, t, x0, m)
+        np.testing.assert_allclose(batched, one, rtol=0, atol=1e-10 * np.abs(one).max())
 
 
-def test_step_doubling_checks_against_twice_the_step_first():
-    """Gauss-Legendre steps of u' = i w u (exact u = e^{i w t}): the run at twice the step on
-    every other sample bounds the error of the run returned; run(2) is made only when that check
-    fails, and then the doubling goes on as before."""
+def test_compiled_steps_equal_the_numpy_steps():
+    """The C stepper (symrotor/_native/gl_steps.c) takes the same Gauss-Legendre steps as the
+    numpy maps, with substeps, on the full model and on a projected one."""
+    from symrotor.transient import integrate, native_steps
+    from symrotor.transient.crack_models import time_varying
+    from symrotor.transient.forcing import build_forcing
+    from symrotor.transient.varying_basis import Ladder
+
+    if not native_steps.available():
+        pytest.skip("no C compiler")
+    rotor = _turning_crack_rotor()
+    tv = time_varying(rotor, 300.0)
+    forcing = build_forcing(tv.system, [], rotor)
+    free = tv.system.free
+    t = np.linspace(0.0, 0.01, 101)
+    T = Ladder.of(tv, forcing, np.zeros(2 * len(free))).basis(6).T
+    for sys_, B in ((tv, np.eye(len(free))), (tv.projected(T), T)):
+        force = lambda times, B=B: forcing.at(times)[:, free] @ B  # noqa: E731
+        x0 = np.zeros(2 * B.shape[1])
+        for m in (1, 2):
+            c = integrate._native(sys_, force, t, x0, m)
+            numpy = integrate.batched_steps(sys_, force, t, x0, m)
+            np.testing.assert_allclose(c, numpy, rtol=0, atol=1e-10 * np.abs(numpy).max())
+
+
+def test_ritz_basis_holds_the_static_deflection_at_every_crack_angle():
+    """K(theta) e = F has e = K_mean^-1 F - K_mean^-1 dK(theta) e, and dK acts on the cracked
+    element's DOFs only: the load's static shape and the attachment shapes span the sag of the
+    rotor at every crack angle exactly, with no modes at all."""
+    from symrotor.transient.crack_models import angle_basis, time_varying
+    from symrotor.transient.forcing import build_forcing
+    from symrotor.transient.varying_basis import Ladder
+
+    rotor = _turning_crack_rotor()
+    tv = time_varying(rotor, 300.0)
+    forcing = build_forcing(tv.system, [], rotor)
+    n = len(tv.system.free)
+    ladder = Ladder.of(tv, forcing, np.zeros(2 * n))
+    basis = ladder.basis(1)
+    T, M = basis.T, ladder.M
+    assert basis.n_shapes <= 1 + 10  # the weight's shape and the cracked element's DOFs
+    crack = tv.cracks[0]
+    F = forcing.constant[tv.system.free]
+    for theta in np.linspace(0.0, np.pi, 7):
+        K = tv.parts[2] + np.tensordot(angle_basis(theta), tv.parts[crack.dK], axes=1)
+        e = np.linalg.solve(K, F)
+        assert np.linalg.norm(e - T @ (T.T @ (M @ e))) < 1e-9 * np.linalg.norm(e)
+    # the modes alone leave most of the crack's local flexibility out
+    modes = Ladder.of(tv, forcing, np.zeros(2 * n), static_shapes=False).basis(4).T
+    assert np.linalg.norm(e - modes @ (modes.T @ (M @ e))) > 1e-4 * np.linalg.norm(e)
+
+
+def test_step_halving_compares_with_twice_the_step():
+    """Gauss-Legendre steps of u' = i w u (exact u = e^{i w t}): the run at twice the step is the
+    first comparison; the step is halved only while the change exceeds tol, and the estimate
+    (the change) bounds the error of the run returned."""
     from symrotor.transient import integrate
 
     w, t = 2000.0, np.linspace(0.0, 0.01, 101)
+    dt = t[1] - t[0]
     exact = np.exp(1j * w * t)[:, None]
 
-    def gl(ts, m):  # 2-stage Gauss-Legendre: amplification (2,2) Pade of e^{i w h}
-        h = (ts[1] - ts[0]) / m
+    def gl(h):  # 2-stage Gauss-Legendre: amplification (2,2) Pade of e^{i w h}, sampled at t
         z = 1j * w * h
-        amp = ((1 + z / 2 + z * z / 12) / (1 - z / 2 + z * z / 12)) ** m
-        return (amp ** np.arange(len(ts)))[:, None]
+        amp = (1 + z / 2 + z * z / 12) / (1 - z / 2 + z * z / 12)
+        return (amp ** np.round(t / h))[:, None]
 
     calls = []
 
-    def run(m):
-        calls.append(m)
-        return gl(t, m)
+    def run(h):
+        calls.append(round(dt / h, 6))
+        return gl(h)
 
     change = lambda a, b: float(np.linalg.norm(a - b) / np.linalg.norm(b))  # noqa: E731
-    coarse = lambda: (gl(t[::2], 1), slice(None, None, 2))  # noqa: E731
-    e, m, est = integrate.doubled(run, change, 1e-2, 8, coarse)
-    assert (m, calls) == (1, [1]) and est <= 1e-2
-    assert change(e, exact) < est  # the estimate bounds the returned run
+    out = integrate.halved(run, change, 1e-2, dt / 2, dt / 16)
+    assert calls == [2, 1] and out.h == dt / 2
+    assert change(out.fine, exact) < out.estimate <= 1e-2
     calls.clear()
-    e, m, est = integrate.doubled(run, change, 1e-6, 8, coarse)
-    assert calls == [1, 2, 4, 8] and m == 8 and change(e, exact) < est <= 1e-6
+    out = integrate.halved(run, change, 1e-9, dt / 2, dt / 16)
+    assert calls == [2, 1, 4, 8, 16] and out.h == dt / 16 and change(out.fine, exact) < out.estimate
+
+
+def test_steps_spanning_several_samples_are_interpolated():
+    """A step of 4 sample intervals, the samples between by cubic Hermite interpolation: close
+    to the run with 4 steps per sample (the turning crack rotor under its weight, whose lowest
+    mode is sampled ~ 40 times per period)."""
+    from symrotor.transient import integrate
+    from symrotor.transient.crack_models import time_varying
+    from symrotor.transient.forcing import build_forcing
+
+    rotor = _turning_crack_rotor()
+    tv = time_varying(rotor, 300.0)
+    forcing = build_forcing(tv.system, [], rotor)
+    free = tv.system.free
+    force = lambda times: forcing.at(times)[:, free]  # noqa: E731
+    t = np.linspace(0.0, 0.02, 401)
+    dt = t[1] - t[0]
+    x0 = np.zeros(2 * len(free))
+    fine = integrate.run_steps(tv, force, t, x0, dt / 4)
+    long = integrate.run_steps(tv, force, t, x0, 4 * dt)
+    err = np.linalg.norm(long - fine) / np.linalg.norm(fine)
+    assert 1e-9 < err < 1e-2, err

@@ -88,9 +88,9 @@ def test_time_varying_path_agrees_with_time_invariant_when_eps_zero():
     d["crack"][0]["model"] = "cosine"
     d["crack"][0]["frame"] = "rotating"
     d["speed"] = 0.0  # a 'rotating' crack at rest with cos(0) = fully open: the same system
-    tv = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.006, 2e-5, "full")
+    tv = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.006, 2e-5, "full", tol=1e-4)
     assert tv.time_varying and not lti.time_varying
-    assert rel(tv.series(4, "v"), lti.series(4, "v")) < 2e-4  # Gauss-Legendre: 5e-5 (Newmark had 9e-4)
+    assert rel(tv.series(4, "v"), lti.series(4, "v")) < 2e-4  # Gauss-Legendre: 1.3e-5 (Newmark had 9e-4)
     # reduced: the basis is the turn-averaged system, the rest is projected; with every mode
     # the projection is exact, with 8 coordinates it is close
     tv_all = response(Rotor.from_dict(d), [Load("step", 4, "v", 1.0)], 0.006, 2e-5, "reduced", n_coordinates=10_000)

@@ -145,7 +145,8 @@ def test_cli_tracks_the_orders_of_a_run_up(tmp_path, capsys):
 
 def test_uncracked_run_up_reduced_matches_full():
     """A run-up of a rotor without a crack (unbalance and weight only) in reduced order: the
-    time-varying system then has no crack terms at all (a registry change once broke this)."""
+    time-varying system then has no crack terms at all (a registry change once broke this).
+    The orbit at the disk is within the run's own estimate of the full-order one."""
     from symrotor.verify import ss_shaft
 
     d = ss_shaft(8).to_dict()
@@ -156,5 +157,6 @@ def test_uncracked_run_up_reduced_matches_full():
     kw = dict(speed_profile=(100.0, 600.0))
     full = response(rotor, [], 0.05, 1e-4, "full", tol=1e-6, **kw)
     red = response(rotor, [], 0.05, 1e-4, "reduced", **kw)
-    a, b = red.series(5, "w"), full.series(5, "w")
-    assert red.time_varying and np.linalg.norm(a - b) / np.linalg.norm(b) < 0.02
+    orbit = lambda r: np.stack([r.series(5, "v"), r.series(5, "w")])  # noqa: E731  (what the estimate watches)
+    a, b = orbit(red), orbit(full)
+    assert red.time_varying and np.linalg.norm(a - b) / np.linalg.norm(b) < red.notes["error_estimate"] <= 0.01

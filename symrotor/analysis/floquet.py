@@ -8,7 +8,7 @@ undamped stable system has |mu| = 1.
 
 Phi(T) is the product of 2-stage Gauss-Legendre steps, each affine in x = [e; e'] (the stage
 slopes of e eliminated, so each step solves a system of 2n for the stage accelerations:
-`acceleration_system`).
+`integrate.affine_steps`).
 The method is A-stable and its amplification has modulus 1 on the imaginary axis, so an
 undamped stable mode keeps |mu| = 1 to round-off, and the steps per period double until the
 largest |mu| changes by less than MULTIPLIER_TOL. Response-driven breathing makes the system
@@ -26,40 +26,21 @@ from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable
 from symrotor.threads import limited_blas
 from symrotor.transient.crack_models import TimeVarying, time_varying
-from symrotor.transient.integrate import GAUSS_A, GAUSS_C, acceleration_matrix
+from symrotor.transient.integrate import GAUSS_C, acceleration_matrix, advance, affine_steps, stage_rhs
 
 MULTIPLIER_TOL = 1e-7
 STABLE_MARGIN = 1e-6  # |mu| <= 1 + this counts as stable (an undamped mode sits on the circle)
 MAX_STEPS = 4096
 
 
-_COLSUM = np.array(GAUSS_A).sum(axis=0)  # e+ = e + h v + h^2 / 2 sum_j (sum_i a_ij) kv_j
-
-
-def acceleration_system(
-    tv: TimeVarying,
-    t0: float,
-    h: float,
-    e: np.ndarray | None = None,
-    force: Callable[[float], np.ndarray] | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """One 2-stage Gauss-Legendre step of M e'' + Cs e' + K e = F on [t0, t0 + h] with the stage
-    slopes of e eliminated (as in `integrate.gauss_legendre_full`): the stage accelerations are
-    kv = B^-1 (Ke e + Kv v + f) with B_ij = delta_ij M_i + h a_ij Cs_i + h^2 (a^2)_ij K_i,
-    Ke = -[K1; K2], Kv = -[Cs1 + c1 h K1; Cs2 + c2 h K2], f = [F1; F2] (M, Cs, K, F at the stage
-    times; B: `integrate.acceleration_matrix`). A system of 2n, not the 4n of the first-order stages. `e`: the displacements the
-    response-driven breathing sees; `force(t)`: the free-DOF load (None: free motion)."""
-    stages = [tv.matrices(t0 + c * h, e) for c in GAUSS_C]
-    B = acceleration_matrix(stages, h)
-    Ke = -np.vstack([K for _, _, K in stages])
-    Kv = -np.vstack([Cs + (c * h) * K for c, (_, Cs, K) in zip(GAUSS_C, stages, strict=True)])
-    f = np.concatenate([force(t0 + c * h) for c in GAUSS_C]) if force is not None else np.zeros(len(B))
-    return B, Ke, Kv, f
-
-
-def _advance(h: float, n: int, kv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(e+ - e - h v, v+ - v) from the stage accelerations kv (2n, ...)."""
-    return 0.5 * h * h * (_COLSUM[0] * kv[:n] + _COLSUM[1] * kv[n:]), 0.5 * h * (kv[:n] + kv[n:])
+def _stages(
+    tv: TimeVarying, t0: float, h: float, e: np.ndarray | None, force: Callable[[float], np.ndarray] | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """(M, Cs, K) (1, 2, n, n) and the loads (1, 2, n) at the two stage times of [t0, t0 + h]."""
+    times = [t0 + c * h for c in GAUSS_C]
+    M, Cs, K = (np.stack(x)[None] for x in zip(*(tv.matrices(x, e) for x in times), strict=True))
+    F = None if force is None else np.stack([force(x) for x in times])[None]
+    return M, Cs, K, F
 
 
 def affine_step(
@@ -69,13 +50,12 @@ def affine_step(
     e: np.ndarray | None = None,
     force: Callable[[float], np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The step as an affine map x+ = S x + s of x = [e; e']."""
-    B, Ke, Kv, f = acceleration_system(tv, t0, h, e, force)
-    n = len(tv.C)
-    de, dv = _advance(h, n, np.linalg.solve(B, np.column_stack([Ke, Kv, f])))
-    eye = np.eye(n)
-    S = np.block([[eye + de[:, :n], h * eye + de[:, n : 2 * n]], [dv[:, :n], eye + dv[:, n : 2 * n]]])
-    return S, np.concatenate([de[:, 2 * n], dv[:, 2 * n]])
+    """One 2-stage Gauss-Legendre step of M e'' + Cs e' + K e = F on [t0, t0 + h] as an affine
+    map x+ = S x + s of x = [e; e'] (`integrate.affine_steps`: one system of 2n for the stage
+    accelerations). `e`: the displacements the response-driven breathing sees; `force(t)`: the
+    free-DOF load (None: free motion)."""
+    S, s = affine_steps(*_stages(tv, t0, h, e, force), h)
+    return S[0], s[0]
 
 
 def state_step(
@@ -87,20 +67,31 @@ def state_step(
     force: Callable[[float], np.ndarray] | None = None,
 ) -> np.ndarray:
     """The state x = [e; e'] one step on (the same step as `affine_step`, one right-hand side)."""
-    B, Ke, Kv, f = acceleration_system(tv, t0, h, e, force)
+    M, Cs, K, F = _stages(tv, t0, h, e, force)
     n = len(tv.C)
-    de, dv = _advance(h, n, np.linalg.solve(B, Ke @ x[:n] + Kv @ x[n:] + f))
-    return np.concatenate([x[:n] + h * x[n:] + de, x[n:] + dv])
+    Ke, Kv = stage_rhs(Cs[0], K[0], h)
+    rhs = Ke @ x[:n] + Kv @ x[n:] + (0.0 if F is None else F[0].ravel())
+    de, dv = advance(h, n, np.linalg.solve(acceleration_matrix(M, Cs, K, h)[0], rhs)[:, None])
+    return np.concatenate([x[:n] + h * x[n:] + de[:, 0], x[n:] + dv[:, 0]])
 
 
 def monodromy(tv: TimeVarying, steps: int) -> np.ndarray:
-    """Phi(T), T = 2 pi / W, from `steps` Gauss-Legendre steps over the period."""
+    """Phi(T), T = 2 pi / W, from `steps` Gauss-Legendre steps over the period (their maps
+    formed in batches of MONODROMY_BATCH)."""
     T = 2 * np.pi / abs(tv.speed)
     h = T / steps
-    Phi = np.eye(2 * len(tv.C))
-    for j in range(steps):
-        Phi = affine_step(tv, j * h, h)[0] @ Phi
+    n = len(tv.C)
+    Phi = np.eye(2 * n)
+    for j0 in range(0, steps, MONODROMY_BATCH):
+        j = np.arange(j0, min(j0 + MONODROMY_BATCH, steps))
+        times = ((j[:, None] + np.array(GAUSS_C)[None, :]) * h).ravel()
+        M, Cs, K = (Y.reshape(len(j), 2, n, n) for Y in tv.matrices_many(times))
+        for S in affine_steps(M, Cs, K, None, h)[0]:
+            Phi = S @ Phi
     return Phi
+
+
+MONODROMY_BATCH = 64
 
 
 @dataclass(frozen=True)

@@ -173,7 +173,7 @@ def build_library(source: Path, target: Path, cc: str) -> Path:
     make_private_dir(target.parent)
     if os.environ.get("SYMROTOR_QUIET_BUILD", "") in ("", "0"):
         print(
-            f"symrotor: compiling the element kernel {source.name} into {target.parent} (once per cache)",
+            f"symrotor: compiling {source.name} into {target.parent} (once per cache)",
             file=sys.stderr,
         )
     fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")

@@ -103,17 +103,25 @@ def watched_groups(forcing: Forcing, system: System) -> tuple[str, ...]:
 
 
 def relative_change(
-    a: np.ndarray, b: np.ndarray, free: np.ndarray, groups: tuple[str, ...] = ("lateral", "torsion")
+    a: np.ndarray,
+    b: np.ndarray,
+    free: np.ndarray,
+    groups: tuple[str, ...] = ("lateral", "torsion"),
+    about: np.ndarray | None = None,
 ) -> float:
-    """Relative L2 change ||a - b|| / ||b|| of (nt, n_free) displacement histories, the largest
-    over the `groups` watched (lateral: v and w together, as the orbit; torsion: phi); a group
-    with no response is skipped. The section slopes (beta, gamma) are left out: they converge an
-    order slower under truncation and are not what a response is read for."""
+    """Relative L2 change ||a - b|| / ||b - about|| of (nt, n_free) displacement histories, the
+    largest over the `groups` watched (lateral: v and w together, as the orbit; torsion: phi); a
+    group with no response is skipped. `about` (n_free,): measure the motion about this state
+    (the initial sag of a run from the static state, which would otherwise hide the motion's
+    error; floored at 1e-8 of the whole signal). The section slopes (beta, gamma) are left out:
+    they converge an order slower under truncation and are not what a response is read for."""
     kinds = free % NDN
     errs = []
     for g in groups:
         cols = np.isin(kinds, [dof_position(d) for d in GROUPS[g]])
         nb = float(np.linalg.norm(b[:, cols])) if cols.any() else 0.0
+        if about is not None and nb > 0:
+            nb = max(float(np.linalg.norm(b[:, cols] - about[cols])), 1e-8 * nb)
         if nb > 0:
             errs.append(float(np.linalg.norm(a[:, cols] - b[:, cols])) / nb)
     return max(errs, default=0.0)
@@ -209,10 +217,9 @@ class Reduction:
     fh: list[tuple[np.ndarray, float]]  # harmonic loads, state form
     band: float
     groups: tuple[str, ...]  # what the error estimate watches
-    coupling: Callable[[Eigen, np.ndarray], np.ndarray] | None = None  # amplitudes passed on by time-varying parts
 
     @staticmethod
-    def of(system: System, forcing: Forcing, A, B, coupling=None, watch: tuple[str, ...] | None = None) -> Reduction:
+    def of(system: System, forcing: Forcing, A, B, watch: tuple[str, ...] | None = None) -> Reduction:
         """`watch`: the groups the estimate controls (default: those of the loaded DOFs)."""
         if watch is not None and not set(watch) <= set(GROUPS):
             raise InputError("watch", ",".join(watch), f"expected groups among {', '.join(GROUPS)}")
@@ -224,15 +231,12 @@ class Reduction:
             [(state_force(system, h), om) for h, om in forcing.harmonics if om != 0],
             BAND_FACTOR * forcing.max_frequency,
             tuple(watch or watched_groups(forcing, system)),
-            coupling,
         )
 
     def content(self, eig: Eigen) -> np.ndarray:
         """Modal content of the response per mode: its displacement norm times the amplitude of
-        its coordinate (from the loads, plus what the coupling passes on)."""
+        its coordinate from the loads."""
         amp = amplitudes(eig, eig.L.T @ self.Aq0, eig.L.T @ self.fc, [(eig.L.T @ f, w) for f, w in self.fh])
-        if self.coupling is not None:
-            amp = amp + self.coupling(eig, amp)
         return np.linalg.norm(eig.R[len(self.system.free) :], axis=0) * amp
 
     def basis(self, n: int) -> ModalBasis:
@@ -258,14 +262,11 @@ class Reduction:
         solve: Callable[[ModalBasis], tuple[np.ndarray, np.ndarray | None]],
         tol: float,
         n_coordinates: int | None = None,
-        affordable: Callable[[ModalBasis], bool] | None = None,
         start: int | None = None,
     ) -> Controlled:
         """Widen the basis until the estimate meets `tol` (or use exactly `n_coordinates` coordinates,
-        reporting the estimate); `solve(basis) -> (e, v)` histories on the free DOFs. With
-        `affordable`, a wider basis it rejects (one that would cost more than full order)
-        ends the search with the tolerance error. `start`: the first basis size (default:
-        every mode inside the band)."""
+        reporting the estimate); `solve(basis) -> (e, v)` histories on the free DOFs. `start`:
+        the first basis size (default: every mode inside the band)."""
         tol = check_tol(tol)
         free = self.system.free
         if n_coordinates is not None:
@@ -280,8 +281,6 @@ class Reduction:
         est = float("nan")
         for widenings in range(64):
             wide = self.basis(wider(basis.size))
-            if affordable is not None and not affordable(wide):
-                break
             e_wide, v_wide = solve(wide)
             est = relative_change(e, e_wide, free, self.groups)
             if est <= tol or wide.size == basis.size:

@@ -17,7 +17,7 @@ The response-driven laws use the displacements at the start of each step.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
@@ -76,6 +76,7 @@ class AngleSeries:
 # dM (5), dG (5), dK (5).
 _MU, _GU, _KU, _C, _ME_COS, _ME_SIN, _GST = range(7)
 N_FIXED = 7
+GYROSCOPIC_PART = _GU  # W(t) G_u: at a varying speed it changes the modes only at first order
 PER_CRACK = 3 * N_SAMPLES
 
 
@@ -264,7 +265,7 @@ class TimeVarying:
     @cached_property
     def constant(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The time-invariant parts of (M, Cs, K): the weights outside `varying`, at t = 0."""
-        w = np.where(self.varying, 0.0, self.weights(0.0, np.zeros(len(self.C))))
+        w = np.where(self.varying, 0.0, self.weights(0.0, None))
         return tuple(np.tensordot(wr, self.parts, axes=1) for wr in w)
 
     def mean_weights(self) -> np.ndarray:
@@ -299,6 +300,22 @@ class TimeVarying:
             for r, (base, (idx, stack)) in enumerate(zip(self.constant, self._stacks, strict=True))
         )
 
+    def matrices_many(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(M, Cs, K) at many times [s], each (T, n, n), for a system that does not depend on its
+        state: one matrix product per row of the weights."""
+        w = self.weights_many(np.asarray(times, dtype=float))
+        n = len(self.C)
+        return tuple(
+            base + (w[:, r, idx] @ stack).reshape(len(w), n, n) if len(idx) else np.broadcast_to(base, (len(w), n, n))
+            for r, (base, (idx, stack)) in enumerate(zip(self.constant, self._stacks, strict=True))
+        )
+
+    def projected(self, T: np.ndarray) -> TimeVarying:
+        """The same system on coordinates y with e = T y (T (n_free, N)): every part T^T X T.
+        A response-driven law still reads the free-DOF displacements (pass T y)."""
+        XT = self.parts @ T  # (parts, n, N): matrix products
+        return replace(self, parts=np.einsum("ji,pjk->pik", T, XT, optimize=True))
+
 
 def is_time_varying(rotor: Rotor, profile: SpeedProfile | None = None) -> bool:
     """True when M, C or K change with time: a varying speed, eccentricity, a turning or
@@ -313,8 +330,6 @@ def is_time_varying(rotor: Rotor, profile: SpeedProfile | None = None) -> bool:
 def time_varying(rotor: Rotor, speed: float | SpeedProfile) -> TimeVarying:
     """The uncracked system, and for each crack its change sampled at five angles; `speed`
     [rad/s] or a speed profile."""
-    from dataclasses import replace
-
     base = assemble_system(rotor)  # every crack open at its angle: M_e, C and the free DOFs
     free = base.free
     dense = lambda m: m[free][:, free].toarray()  # noqa: E731

@@ -78,36 +78,6 @@ def conjugate_weights(lam: np.ndarray) -> np.ndarray:
     return w
 
 
-def real_coordinates(lam: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """(Q, Q^-1) with u = Q w for real coordinates w of a real system's modal coordinates u: a
-    conjugate pair (u_i, u_j = conj u_i) becomes (Re u_i, Im u_i), a real mode stays. The modal
-    equations then have real coefficients (Q^-1 X Q for any X = L^T (real) R) and cost a quarter
-    of the complex arithmetic. None when some complex eigenvalue has no kept conjugate."""
-    w = conjugate_weights(lam)
-    N = len(lam)
-    Q = np.zeros((N, N), dtype=complex)
-    col = 0
-    scale = max(float(np.abs(lam).max(initial=0.0)), 1e-300)
-    for i in range(N):
-        if w[i] == 0.0:
-            continue
-        if w[i] == 1.0:
-            if abs(lam[i].imag) > 1e-12 * scale:
-                return None
-            Q[i, col] = 1.0
-            col += 1
-            continue
-        d = np.abs(lam - np.conj(lam[i]))
-        d[w != 0.0] = np.inf
-        j = int(np.argmin(d))
-        Q[i, col], Q[j, col] = 1.0, 1.0
-        Q[i, col + 1], Q[j, col + 1] = 1j, -1j
-        col += 2
-    if col != N:
-        return None
-    return Q, np.linalg.inv(Q)
-
-
 def modal_response(
     basis: ModalBasis,
     f_const: np.ndarray,

@@ -6,32 +6,32 @@ import time
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
-import scipy.linalg as sla
 
 from symrotor.analysis.eigensolve import state_operator
 from symrotor.analysis.modal import rigid_count
-from symrotor.analysis.state import pencil, state_matrices
+from symrotor.analysis.state import state_matrices
 from symrotor.assembly import NDN, System, assemble_system
 from symrotor.model import DOF_NAMES, InputError, Rotor
 from symrotor.results import Plottable
 from symrotor.threads import limited_blas
 from symrotor.transient import integrate
 from symrotor.transient.basis_control import (
+    BAND_FACTOR,
     DEFAULT_TOL,
-    Reduction,
-    StaticParts,
+    GROUPS,
     check_tol,
-    corrected,
     reduced_response,
     relative_change,
+    watched_groups,
 )
 from symrotor.transient.crack_models import is_time_varying, time_varying
 from symrotor.transient.forcing import Forcing, Load, build_forcing
 from symrotor.transient.lti import full_response, initial_state
-from symrotor.transient.reduce import ModalBasis, real_coordinates
 from symrotor.transient.speed import SpeedProfile
+from symrotor.transient.varying_basis import Ladder, VaryingBasis, lowest_frequency, top_frequency
 
 
 @dataclass(frozen=True, repr=False)
@@ -262,88 +262,108 @@ def _lti_reduced(system: System, forcing: Forcing, t: np.ndarray, w: float, how:
     return red.e, red.v, red.size
 
 
-@dataclass(frozen=True)
-class _Varying:
-    """What both time-varying solvers share: the system's parts, the mean system's modal
-    control (its spectrum resolves the steps) and the sample interval."""
-
-    tv: object  # crack_models.TimeVarying
-    red: Reduction
-    dt: float
-
-    @staticmethod
-    def of(rotor: Rotor, system: System, forcing: Forcing, t: np.ndarray, profile: SpeedProfile, how: Method):
-        tv = time_varying(rotor, profile)
-        A0, B0 = pencil(*tv.mean)
-        memo: dict = {}
-
-        def coupling(eig, amp: np.ndarray) -> np.ndarray:  # once per spectrum (the basis widens on the same one)
-            key = (id(eig), amp.tobytes())
-            if key not in memo:
-                memo.clear()
-                memo[key] = integrate.coupled_amplitudes(tv, eig.lam, eig.R, eig.L, amp)
-            return memo[key]
-
-        dt = float(t[1] - t[0]) if len(t) > 1 else float(t[0])
-        return _Varying(tv, Reduction.of(system, forcing, A0, B0, coupling, how.watch), dt)
-
-    def substeps(self, lam: np.ndarray) -> int:
-        """Substeps per sample that resolve the eigenvalues `lam` [rad/s]."""
-        return integrate.substeps(self.dt, float(np.abs(lam).max()))
+def _varying_start(system: System, forcing: Forcing) -> np.ndarray:
+    """The free-DOF initial state [e0; e0'] of a time-varying run."""
+    nf = len(system.free)
+    q0 = initial_state(system, forcing)
+    return np.concatenate([q0[nf:], q0[:nf]])
 
 
 def _tv_full(rotor, system, forcing, t, profile, how: Method, notes: dict):
-    """Gauss-Legendre steps of the full time-varying model, the substeps doubled until the
-    change is within tol, starting from those that resolve the whole spectrum: (e, None, None)."""
-    v = _Varying.of(rotor, system, forcing, t, profile, how)
-    nf = len(system.free)
-    q0 = initial_state(system, forcing)
-    x0 = np.concatenate([q0[nf:], q0[:nf]])
-    change = lambda a, b: relative_change(a, b, system.free)  # noqa: E731
-    m_max = v.substeps(v.red.spec.lowest(v.red.spec.n_states).lam)
-    every_other = slice(None, None, 2)
-    e, m, est = integrate.doubled(
-        lambda m: integrate.full_time_varying(v.tv, forcing, t, x0, m),
-        change,
-        how.tol,
-        m_max,
-        lambda: (integrate.full_time_varying(v.tv, forcing, t[every_other], x0, 1), every_other),
-    )
-    notes["integrator"] = integrator_note(m, est, "Gauss-Legendre 2-stage, order 4")
-    return e, None, None
+    """Gauss-Legendre steps of the full time-varying model, the step halved until the change of
+    the motion is within tol, at the smallest the step that resolves the highest frequency:
+    (e, None, None)."""
+    tv = time_varying(rotor, profile)
+    x0 = _varying_start(system, forcing)
+    free = system.free
+    groups = how.watch or tuple(GROUPS)  # every group: the full model has no basis to choose
+    change = lambda a, b: relative_change(a, b, free, groups, about=x0[: len(free)])  # noqa: E731
+    force = lambda times: forcing.at(times)[:, free]  # noqa: E731
+    run = lambda h: integrate.run_steps(tv, force, t, x0, h)  # noqa: E731
+    out = integrate.halved(run, change, how.tol, *_steps(tv, t, _band(forcing, profile, tv)))
+    notes["integrator"] = integrator_note(out.h, _interval(t), out.estimate, "Gauss-Legendre 2-stage, order 4")
+    return out.fine, None, None
+
+
+def _interval(t: np.ndarray) -> float:
+    return float(t[1] - t[0]) if len(t) > 1 else float(t[0])
+
+
+def _band(forcing: Forcing, profile: SpeedProfile, tv) -> float:
+    """The highest frequency [rad/s] a time-varying response carries: BAND_FACTOR x the highest
+    of the loads' frequencies, the spin speed and the mean system's lowest frequency."""
+    M, _, K = tv.mean
+    return BAND_FACTOR * max(forcing.max_frequency, profile.top, lowest_frequency(M, K))
+
+
+def _steps(tv, t: np.ndarray, band: float) -> tuple[float, float]:
+    """(first step, smallest step) [s]: the first resolves `band`, the smallest the highest
+    frequency of `tv`."""
+    dt = _interval(t)
+    M, _, K = tv.mean
+    return integrate.start_step(dt, band, float(t[-1])), dt / integrate.substeps(dt, top_frequency(M, K))
 
 
 def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
-    """Gauss-Legendre steps of the time-varying model projected on an error-controlled basis of
-    the mean system's modes: (e, None, coordinates kept)."""
-    v = _Varying.of(rotor, system, forcing, t, profile, how)
-    nf = len(system.free)
-    tol = how.tol
-    parts = None
-    if how.correction:
-        K_mean = sla.lu_factor(v.tv.mean[2])
-        parts = StaticParts.of(lambda q: sla.lu_solve(K_mean, q[system.free]), forcing)
-    steps = {"m": 1, "est": 0.0}
+    """Gauss-Legendre steps of the time-varying model projected on a Ritz basis of the mean
+    system's modes and the static shapes of its loads and time-varying parts
+    (`varying_basis`), widened until the change of the motion is within tol: (e, None,
+    first-order coordinates kept).
 
-    def solve(basis: ModalBasis) -> tuple[np.ndarray, None]:
-        u0 = basis.reduce_vector(v.red.Aq0)
-        change = lambda a, b: relative_change(a[:, nf:], b[:, nf:], system.free, v.red.groups)  # noqa: E731
-        run = lambda m, ts=t: integrate.reduced_time_varying(v.tv, basis, forcing, ts, u0, m * steps["m"])  # noqa: E731
-        every_other = slice(None, None, 2)
-        coarse = lambda: (run(1, t[every_other]), every_other)  # noqa: E731  (twice the step)
-        q, m, est = integrate.doubled(run, change, tol / 2, max(1, v.substeps(basis.lam) // steps["m"]), coarse)
-        steps["m"], steps["est"] = m * steps["m"], est  # a wider basis starts from the steps found
-        e = q[:, nf:]
-        return (e + corrected(system, basis, parts, forcing, t) if parts is not None else e), None
+    The step is halved on the basis until its change is within tol / 2 (`integrate.halved`);
+    the basis's error is its change to a wider one, both at twice the step (the basis's run
+    there is the step check's coarse run); the estimate is the sum of both, and the basis
+    widens until it is within tol."""
+    tv = time_varying(rotor, profile)
+    free = system.free
+    nf = len(free)
+    x0 = _varying_start(system, forcing)
+    groups = how.watch or watched_groups(forcing, system)
+    change = lambda a, b: relative_change(a, b, free, groups, about=x0[:nf])  # noqa: E731
+    ladder = Ladder.of(tv, forcing, x0, how.correction)
+    band = _band(forcing, profile, tv)
 
-    def affordable(basis: ModalBasis) -> bool:  # (2N)^3 against (2n)^3 step work, 4x for complex coordinates
-        factor = 1 if real_coordinates(basis.lam) is not None and not v.tv.state_dependent else 4
-        return factor * (2 * basis.size) ** 3 < (2 * nf) ** 3
+    def run(basis: VaryingBasis, h: float) -> np.ndarray:
+        T = basis.T
+        force = lambda times: forcing.at(times)[:, free] @ T  # noqa: E731
+        y0 = basis.coordinates(x0, ladder.M)
+        return integrate.run_steps(tv.projected(T), force, t, y0, h, displacements=lambda y: T @ y) @ T.T
 
-    c = v.red.run(solve, tol, how.n_coordinates, affordable)
-    notes["integrator"] = integrator_note(steps["m"], steps["est"], "Gauss-Legendre 2-stage, order 4 (modal)")
-    notes.update(c.notes(tol, how.correction))
-    return c.e, None, c.size
+    p = ladder.count(max(1, how.n_coordinates // 2)) if how.n_coordinates else ladder.first(band)
+    basis = ladder.basis(p)
+    steps = integrate.halved(partial(run, basis), change, how.tol / 2, *_steps(tv.projected(basis.T), t, band))
+    est = float("nan")
+    for _ in range(64):
+        wide = ladder.basis(ladder.wider(basis.n_modes))
+        if how.n_coordinates is None and wide.T.shape[1] >= nf:  # spanning the whole model is no reduction
+            break
+        wide_coarse = run(wide, 2 * steps.h)  # the basis's change, at the coarser step (half the work)
+        est = change(steps.coarse, wide_coarse) + steps.estimate
+        if est <= how.tol or how.n_coordinates is not None or wide.T.shape[1] == basis.T.shape[1]:
+            notes["integrator"] = integrator_note(
+                steps.h, _interval(t), steps.estimate, "Gauss-Legendre 2-stage, order 4 (Ritz basis)"
+            )
+            notes.update(
+                {
+                    "error_estimate": est,
+                    "tol": how.tol,
+                    "static_correction": how.correction,
+                    "watched": list(groups),
+                    "basis": {"modes": basis.n_modes, "static_shapes": basis.n_shapes},
+                }
+            )
+            return steps.fine, None, basis.size
+        basis = wide
+        steps = integrate.halved(
+            partial(run, wide), change, how.tol / 2, steps.h, _steps(tv.projected(wide.T), t, band)[1], wide_coarse
+        )
+    reached = f"reaches only {est:.2g}" if np.isfinite(est) else "is not checked"
+    raise InputError(
+        "tol",
+        f"{how.tol:g}",
+        f"the reduced basis {reached} with {basis.size} coordinates, and a wider one "
+        "would span the whole model; use --method full or a larger --tol",
+    )
 
 
 @dataclass(frozen=True)
@@ -358,9 +378,15 @@ class Solver:
 
 SOLVERS: dict[str, Solver] = {
     "full": Solver(_lti_full, _tv_full, "full order: exact LTI samples, or error-controlled Gauss-Legendre steps"),
-    "reduced": Solver(_lti_reduced, _tv_reduced, "complex modal reduction, error-controlled basis"),
+    "reduced": Solver(
+        _lti_reduced,
+        _tv_reduced,
+        "complex modal reduction (time-varying: modes and static shapes), error-controlled basis",
+    ),
 }
 
 
-def integrator_note(m: int, estimate: float, method: str) -> dict:
-    return {"method": method, "substeps_per_sample": m, "step_error_estimate": estimate}
+def integrator_note(h: float, dt: float, estimate: float, method: str) -> dict:
+    """The integrator's entry in a response's notes: its step [s], steps per sample interval
+    (below 1 when a step spans several samples, interpolated between) and its estimate."""
+    return {"method": method, "step": h, "substeps_per_sample": dt / h, "step_error_estimate": estimate}

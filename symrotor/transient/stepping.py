@@ -30,15 +30,12 @@ def stepped(rotor: Rotor, loads: list[Load], t: np.ndarray, substeps: int) -> tu
     x0 = np.concatenate([q0[nf:], q0[:nf]])
     if is_time_varying(rotor):
         tv = time_varying(rotor, rotor.speed)
-        e = integrate.gauss_legendre_full(
-            tv.matrices, forcing, system.free, t, x0, substeps, constant=not tv.varying.any()
-        )
+        e = integrate.full_time_varying(tv, forcing, t, x0, substeps)
     else:
         M, K = system.reduced("M").toarray(), system.reduced("K").toarray()
         Cs = (rotor.speed * system.reduced("G") + system.reduced("C")).toarray()
-        e = integrate.gauss_legendre_full(
-            lambda _t, _e: (M, Cs, K), forcing, system.free, t, x0, substeps, constant=True
-        )
+        force = lambda times: forcing.at(times)[:, system.free]  # noqa: E731
+        e = integrate.gauss_legendre_full(lambda _t, _e: (M, Cs, K), force, t, x0, substeps, constant=True)
     out = np.zeros((len(t), system.ndof))
     out[:, system.free] = e
     return out.reshape(len(t), -1, NDN), time.process_time() - t0
