@@ -36,6 +36,8 @@ class System:
     Gst: sps.csr_matrix  # spin-acceleration stiffness per unit dW/dt (G = Gst - Gst^T)
     Me_cos: sps.csr_matrix
     Me_sin: sps.csr_matrix
+    Wv: sps.csr_matrix  # a turning crack's moving interpolation: T += W e'^T Wv e + (W^2/2) e^T Wq e
+    Wq: sps.csr_matrix
     free: np.ndarray
     n_nodes: int
     speed: float
@@ -195,11 +197,11 @@ def _point(ndof: int, entries: list[tuple[int, int, float]]) -> sps.csr_matrix:
     return sps.csr_matrix((v, (r, c)), shape=(ndof, ndof))
 
 
-ROTARY = ("Mr", "G", "Gst")  # the element outputs of the sections' rotary inertia
+ROTARY = ("Mr", "G", "Gst", "Wvr", "Wqr")  # the element outputs of the sections' rotary inertia
 
 
 def shaft_matrices(disc: Discretization, chunk: int = CHUNK) -> dict[str, sps.csr_matrix]:
-    """The shaft's global matrices by spec group (M, G, K, Gst, Me_cos, Me_sin), all DOFs,
+    """The shaft's global matrices by spec group (M, G, K, Gst, Me_cos, Me_sin, Wv, Wq), all DOFs,
     from the kernel's sparse output evaluated `chunk` elements at a time (`symrotor.chain`).
     Euler-Bernoulli elements (`disc.no_rotary`) have their rotary-inertia outputs zeroed."""
     k_out, row, col = sparsity()
@@ -256,6 +258,8 @@ def assemble_elements(rotor: Rotor, disc: Discretization) -> System:
         Gst=plus_points(Gst, sd),
         Me_cos=Me_cos,
         Me_sin=Me_sin,
+        Wv=g["Wv"],
+        Wq=g["Wq"],
         free=free,
         n_nodes=n_nodes,
         speed=rotor.speed,

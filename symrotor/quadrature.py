@@ -7,6 +7,7 @@ the crack frame) at Gauss points and integrates the energies directly,
 
     T = 1/2 int rho A (v'^2 + w'^2) + rho I (beta'^2 + gamma'^2) + rho J phi'^2 dx
         + W int rho J beta_dot gamma dx                        (gyroscopic, J = 2 I)
+        (a crack turning with the shaft: every field velocity gains W d(field)/d theta e)
         + int rho A eps phi_dot (-v_dot sin W t + w_dot cos W t) dx   (mass-centre offset eps)
     U = 1/2 int E I (psi_n'^2 + psi_t'^2) + kappa G A ((u_n' - psi_n)^2 + (u_t' - psi_t)^2)
         + G J phi'^2 dx  + 1/2 c (E I(xi) psi_n'(xi))^2          (the crack's rotational spring)
@@ -77,16 +78,26 @@ def element_matrices(p: np.ndarray) -> dict[str, np.ndarray]:
     # element DOFs e = [v1 w1 b1 g1 f1 v2 w2 b2 g2 f2]; plane vectors in the crack frame
     C, S = np.cos(th), np.sin(th)
     nd = ELEMENT.ndof
-    Pn, Pt = np.zeros((4, nd)), np.zeros((4, nd))
     node_dofs = [tuple(NDN * k + dof_position(d) for d in ("v", "w", "beta", "gamma")) for k in (0, 1)]
-    for k, (v, w, b, g) in enumerate(node_dofs):
-        # u_n = C v + S w, psi_n = C psi_Y + S psi_Z with psi_Y = gamma, psi_Z = -beta (scaled by l)
-        Pn[2 * k, [v, w]] = C, S
-        Pn[2 * k + 1, [g, b]] = C * l, -S * l
-        Pt[2 * k, [v, w]] = -S, C
-        Pt[2 * k + 1, [g, b]] = -S * l, -C * l
 
-    out = {k: np.zeros((nd, nd)) for k in ("Mt", "Mr", "Mphi", "Ke", "Ks", "Kphi", "Gst", "Ecos", "Esin")}
+    def selectors(C: float, S: float) -> tuple[np.ndarray, np.ndarray]:
+        """(Pn, Pt): the plane vectors of the crack's normal and tangent planes, linear in C, S."""
+        Pn, Pt = np.zeros((4, nd)), np.zeros((4, nd))
+        for k, (v, w, b, g) in enumerate(node_dofs):
+            # u_n = C v + S w, psi_n = C psi_Y + S psi_Z with psi_Y = gamma, psi_Z = -beta (scaled by l)
+            Pn[2 * k, [v, w]] = C, S
+            Pn[2 * k + 1, [g, b]] = C * l, -S * l
+            Pt[2 * k, [v, w]] = -S, C
+            Pt[2 * k + 1, [g, b]] = -S * l, -C * l
+        return Pn, Pt
+
+    Pn, Pt = selectors(C, S)
+    Pn_th, Pt_th = selectors(-S, C)  # d/dtheta: the selectors are linear in (cos, sin)
+
+    out = {
+        k: np.zeros((nd, nd))
+        for k in ("Mt", "Mr", "Mphi", "Ke", "Ks", "Kphi", "Gst", "Ecos", "Esin", "Wvt", "Wvr", "Wqt", "Wqr")
+    }
     spring = np.zeros(nd)
     phi1, phi2 = dof_position("phi"), NDN + dof_position("phi")
 
@@ -138,7 +149,15 @@ def element_matrices(p: np.ndarray) -> dict[str, np.ndarray]:
         phi, dphi = np.zeros(nd), np.zeros(nd)
         phi[phi1], phi[phi2] = 1 - s, s
         dphi[phi1], dphi[phi2] = -1 / l, 1 / l
-        return v, w, beta, gamma, phi, dphi
+        # d/dtheta of the fields (product rule on the rotation and the selectors): what a
+        # crack turning with the shaft adds to the velocity, W (v_th, w_th, beta_th, gamma_th) e
+        un_th, psin_th = at(cracked, Pn_th)
+        ut_th, psit_th = at(uncracked, Pt_th)
+        v_th = -S * un - C * ut + C * un_th - S * ut_th
+        w_th = C * un - S * ut + S * un_th + C * ut_th
+        gamma_th = -S * psin - C * psit + C * psin_th - S * psit_th
+        beta_th = -(C * psin - S * psit + S * psin_th + C * psit_th)
+        return v, w, beta, gamma, phi, dphi, (v_th, w_th, beta_th, gamma_th)
 
     cuts = sorted({0.0, xi, 1.0})
     for a, b in zip(cuts, cuts[1:], strict=False):
@@ -146,7 +165,7 @@ def element_matrices(p: np.ndarray) -> dict[str, np.ndarray]:
             s = a + (b - a) * s0
             wt = (b - a) * w0 * l
             A, I = section(s)
-            v, w, beta, gamma, phi, dphi = physical(s)
+            v, w, beta, gamma, phi, dphi, (v_th, w_th, beta_th, gamma_th) = physical(s)
             out["Mt"] += wt * rho * A * (np.outer(v, v) + np.outer(w, w))
             out["Mr"] += wt * rho * I * (np.outer(beta, beta) + np.outer(gamma, gamma))
             out["Mphi"] += wt * rho * 2 * I * np.outer(phi, phi)
@@ -154,6 +173,15 @@ def element_matrices(p: np.ndarray) -> dict[str, np.ndarray]:
             out["Gst"] += wt * rho * 2 * I * np.outer(beta, gamma)
             out["Ecos"] += wt * rho * A * eps * np.outer(phi, w)
             out["Esin"] += wt * rho * A * eps * np.outer(phi, v)
+            # T of the moving interpolation: 1/2 int rho A |F e' + W F_th e|^2 + rho I (same for
+            # the slopes) + W int rho J (beta' + W beta_th e) gamma: cross terms W e'^T Wv e,
+            # squares (W^2 / 2) e^T Wq e
+            out["Wvt"] += wt * (rho * A * (np.outer(v, v_th) + np.outer(w, w_th)))
+            out["Wvr"] += wt * (rho * I * (np.outer(beta, beta_th) + np.outer(gamma, gamma_th)))
+            out["Wqt"] += wt * (rho * A * (np.outer(v_th, v_th) + np.outer(w_th, w_th)))
+            out["Wqr"] += wt * (rho * I * (np.outer(beta_th, beta_th) + np.outer(gamma_th, gamma_th)))
+            polar = wt * rho * 2 * I * np.outer(beta_th, gamma)
+            out["Wqr"] += polar + polar.T
     # T_e = cos(Wt) e_dot^T Ecos e_dot - sin(Wt) e_dot^T Esin e_dot = 1/2 e_dot^T 2 (Me_cos cos + Me_sin sin) e_dot
     Ecos, Esin = out.pop("Ecos"), out.pop("Esin")
     out["Me_cos"] = 0.5 * (Ecos + Ecos.T)

@@ -132,6 +132,12 @@ ELEMENT = ElementSpec(
         Output("Kphi", "symmetric", "K", "torsional stiffness [N m/rad]"),
         Output("Me_cos", "symmetric", "Me_cos", "eccentricity coupling, cos(W t) part [kg m]"),
         Output("Me_sin", "symmetric", "Me_sin", "eccentricity coupling, sin(W t) part [kg m]"),
+        Output(
+            "Wvt", "general", "Wv", "turning crack: kinetic energy W e'^T Wv e of the moving field, translation [kg]"
+        ),
+        Output("Wvr", "general", "Wv", "the same, rotary inertia [kg m^2]"),
+        Output("Wqt", "symmetric", "Wq", "turning crack: kinetic energy (W^2 / 2) e^T Wq e of the moving field [kg]"),
+        Output("Wqr", "symmetric", "Wq", "the same, rotary and polar inertia [kg m^2]"),
     ),
     doc="The cracked Timoshenko element's constituent matrices (G per unit spin speed, G = Gst - Gst^T; "
     "M(t) = M + 2 (Me_cos cos W t + Me_sin sin W t)).",

@@ -279,8 +279,7 @@ def _tiers() -> list[Check]:
     lam_out = np.stack([lam[k] for k in OUTPUTS], axis=1)
 
     def rel(a: np.ndarray, b: np.ndarray) -> float:
-        scale = np.abs(b).max(axis=(2, 3), keepdims=True) + 1e-300
-        return float(np.max(np.abs(a - b) / scale))
+        return float(np.max(np.abs(a - b) / output_scale(b)))
 
     out = [
         check(
@@ -295,6 +294,20 @@ def _tiers() -> list[Check]:
         out.append(check("compiled C = CasADi function (max rel diff)", rel(c_out, ca_out), 0, 1e-12, False))
         out.append(check("compiled C = SymPy lambdify (max rel diff)", rel(c_out, lam_out), 0, 1e-12, False))
     return out
+
+
+# A turning crack's Wv and Wq are differences of the cracked and uncracked planes' inertia
+# (near zero for a shallow crack), so their round-off is measured against that inertia.
+SCALE_OF = {"Wvt": "Mt", "Wqt": "Mt", "Wvr": "Mr", "Wqr": "Mr"}
+
+
+def output_scale(out: np.ndarray) -> np.ndarray:
+    """(n, NOUT, 1, 1) the magnitude each element's output is compared at: its largest entry,
+    or for Wv and Wq the larger of theirs and their inertia's (`SCALE_OF`)."""
+    names = ELEMENT.output_names
+    mag = np.abs(out).max(axis=(2, 3), keepdims=True)
+    ref = mag[:, [names.index(SCALE_OF.get(k, k)) for k in names]]
+    return np.maximum(mag, ref) + 1e-300
 
 
 def _has_cc() -> bool:
@@ -363,11 +376,12 @@ def quadrature_checks(n: int = 40, seed: int = 5) -> list[Check]:
 
     p = _random_params(n, seed)
     m = element_batch(p)
+    names = ELEMENT.output_names
+    scale = output_scale(np.stack([m[k] for k in names], axis=1))[:, :, 0, 0]
     worst: dict[str, float] = {}
     for i in range(n):
         for k, v in element_matrices(p[i]).items():
-            ref = m[k][i]
-            worst[k] = max(worst.get(k, 0.0), float(np.abs(v - ref).max() / max(np.abs(ref).max(), 1e-300)))
+            worst[k] = max(worst.get(k, 0.0), float(np.abs(v - m[k][i]).max() / scale[i, names.index(k)]))
     return [
         check(
             f"{k} = Gauss quadrature of the element's energies, {n} random cracked elements (max rel diff)",

@@ -52,8 +52,8 @@ def test_partial_solver_matches_dense_with_left_vectors(cross):
     assert A.shape[0] > es.DENSE_STATES  # the partial path is the one taken
     lam, R, L = es.nearest(A, B, 24, left=True, sigma=SHIFT)
     ref = es.dense(A, B, left=False)[0]
-    for x in lowest(lam, 20):
-        assert np.min(np.abs(ref - x)) / abs(x) < 1e-10
+    for x in lowest(lam, 20):  # ARPACK's tolerance is 1e-10; cross-coupling makes the pencil non-normal
+        assert np.min(np.abs(ref - x)) / abs(x) < 1e-9
     assert es.checked(A, B, lam, R, L, left=True).all()
     assert_biorthonormal(A, eigen_pencil(A, B, n_modes=10, n_rigid=2), 20)
 

@@ -12,6 +12,7 @@ import pytest
 from symrotor.generate.writer import render
 from symrotor.kernels.loader import KernelStaleError, load_kernel, read_manifest
 from symrotor.paths import generated_dir
+from symrotor.spec import ELEMENT
 
 
 def test_generate_check_passes_on_checked_in_tree():
@@ -44,11 +45,14 @@ def test_manifest_describes_every_registered_kernel():
     assert list(m["kernels"]) == sorted(KERNELS)
     f = m["kernels"]["symrotor_element"]
     assert [i["name"] for i in f["inputs"]][:5] == ["E", "G_shear", "rho", "kappa", "l"]
-    assert [o["name"] for o in f["outputs"]] == ["Mt", "Mr", "Mphi", "G", "Gst", "Ke", "Ks", "Kphi", "Me_cos", "Me_sin"]
+    assert [o["name"] for o in f["outputs"]] == [
+        *("Mt", "Mr", "Mphi", "G", "Gst", "Ke", "Ks", "Kphi", "Me_cos", "Me_sin"),
+        *("Wvt", "Wvr", "Wqt", "Wqr"),
+    ]
     assert f["operations"]["arithmetic"] > 100 and f["derivative"] is None
     d = m["kernels"]["symrotor_element_crack_derivatives"]
     assert d["derivative"] == {"of": "symrotor_element", "wrt": ["xi", "c", "theta"]}
-    assert len(d["outputs"]) == 30 and d["outputs"][0] == {
+    assert len(d["outputs"]) == 3 * len(ELEMENT.outputs) and d["outputs"][0] == {
         "name": "dMt_dxi",
         "group": "dM_dxi",
         "symmetry": "symmetric",

@@ -22,7 +22,11 @@ needs_cc = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 
 
 def _rel(a, b):
-    return np.max(np.abs(a - b) / (np.abs(b).max(axis=(-1, -2), keepdims=True) + 1e-300))
+    """Per element and output, relative to the output's magnitude (for Wv and Wq, differences of
+    the two planes' inertia, that inertia's: `verify.output_scale`)."""
+    from symrotor.verify import output_scale
+
+    return np.max(np.abs(a - b) / output_scale(b))
 
 
 @needs_cc
@@ -316,6 +320,7 @@ def test_crack_derivative_kernel_matches_differences_and_run_time_differentiatio
     from symrotor.kernels import load
     from symrotor.kernels.loader import casadi_function
     from symrotor.spec import CRACK_DERIVATIVES, CRACK_INPUTS, ELEMENT, derivative_name
+    from symrotor.verify import SCALE_OF
 
     p = _random_params(6, seed=21)
     f = casadi_function()
@@ -325,8 +330,8 @@ def test_crack_derivative_kernel_matches_differences_and_run_time_differentiatio
     base = load(ELEMENT.name)
     for tier in ("casadi",) + (("c",) if compiler() else ()):
         k = load_kernel(tier=tier, name=CRACK_DERIVATIVES.name)
-        got = k.evaluate(p)  # (n, 30, 10, 10)
-        assert got.shape == (6, 30, 10, 10)
+        got = k.evaluate(p)  # (n, 3 outputs per base output, 10, 10)
+        assert got.shape == (6, 3 * len(ELEMENT.outputs), 10, 10)
         for i in range(len(p)):
             ad = np.asarray(jac(p[i])).reshape(ELEMENT.n_outputs, 10, 10, 3)  # [output][col][row][input]
             for j, q in enumerate(CRACK_INPUTS):
@@ -342,5 +347,6 @@ def test_crack_derivative_kernel_matches_differences_and_run_time_differentiatio
                     scale = np.abs(d).max() + 1e-300
                     np.testing.assert_allclose(d, ad[m, :, :, j].T, rtol=0, atol=1e-12 * scale + 1e-300)
                     fdiff = (fu[o][0] - fd[o][0]) / (2 * h)
-                    rounding = 1e3 * np.finfo(float).eps * np.abs(fu[o][0]).max() / h  # of the differences
+                    mag = max(np.abs(fu[o][0]).max(), np.abs(fu[SCALE_OF.get(o, o)][0]).max())  # Wv: of its inertia
+                    rounding = 1e3 * np.finfo(float).eps * mag / h  # of the differences
                     np.testing.assert_allclose(d, fdiff, rtol=0, atol=1e-5 * max(scale, np.abs(fdiff).max()) + rounding)

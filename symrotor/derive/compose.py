@@ -79,6 +79,36 @@ def compose(b: Mapping[str, Any], cth: Any, sth: Any, eps: Any, ops: Ops) -> dic
     xw = ops.scale(eps, (ops.scale(sth, tr(tn)) @ b["E_c"] + ops.scale(cth, tr(tt)) @ b["E_u"]) @ tphi)
     out["Me_sin"] = ops.scale(-0.5, xv + tr(xv))
     out["Me_cos"] = ops.scale(0.5, xw + tr(xw))
+    out.update(_turning(b, cth, sth, tn, tt, ops))
+    return out
+
+
+def _turning(b: Mapping[str, Any], cth: Any, sth: Any, tn: Any, tt: Any, ops: Ops) -> dict[str, Any]:
+    """A crack that turns with the shaft (theta' = W) moves the interpolation: the field
+    R(theta) [N_c tn e; N_u tt e] has the velocity R [N_c tn e' + W dN tt e; N_u tt e' + W dN tn e]
+    (dN = N_c - N_u, since tn' = tt and tt' = -tn), so the kinetic energy gains
+    W e'^T Wv e + (W^2 / 2) e^T Wq e (docs/derivation.md), each the sum of a translational (t,
+    X = Mt) and a rotary (r, X = Mr) part:
+        Wv = tn^T (X_c - X_cu) tt + tt^T (X_cu^T - X_u) tn
+        Wq = tn^T D tn + tt^T D tt, D = X_c - X_cu - X_cu^T + X_u, and in Wqr also H + H^T,
+    H = int Ip beta_theta^T gamma from the polar term W int Ip beta' gamma."""
+    tr = ops.tr
+    out = {}
+    for key, tag in (("Mt", "t"), ("Mr", "r")):
+        c, u, cu = b[key + "_c"], b[key + "_u"], b[key + "_cu"]
+        d = c - cu - tr(cu) + u
+        out["Wv" + tag] = tr(tn) @ (c - cu) @ tt + tr(tt) @ (tr(cu) - u) @ tn
+        out["Wq" + tag] = tr(tn) @ d @ tn + tr(tt) @ d @ tt
+    # beta = -(sin psi_n + cos psi_t), gamma = cos psi_n - sin psi_t; beta_theta = -(sin dpsi tt + cos dpsi tn)
+    rc, ru, rcu = b["Mr_c"], b["Mr_u"], b["Mr_cu"]
+    h = ops.scale(
+        -2,
+        ops.scale(sth * cth, tr(tt) @ (rc - tr(rcu)) @ tn)
+        - ops.scale(sth * sth, tr(tt) @ (rcu - ru) @ tt)
+        + ops.scale(cth * cth, tr(tn) @ (rc - tr(rcu)) @ tn)
+        - ops.scale(cth * sth, tr(tn) @ (rcu - ru) @ tt),
+    )
+    out["Wqr"] = out["Wqr"] + h + tr(h)
     return out
 
 

@@ -4,6 +4,7 @@ Blocks (SI units, plane DOFs [u1, psi1, u2, psi2], torsion [phi1, phi2]):
   Mt_c, Mt_u    translational mass   rho int A Nu^T Nu dx                     (Eq. 8)
   Mr_c, Mr_u    rotary inertia       rho int I Npsi^T Npsi dx                 (Eq. 9)
   Mr_cu         rho int I Npsi_c^T Npsi_u dx (gyroscopic coupling of the two planes, Eq. 12)
+  Mt_cu         rho int A Nu_c^T Nu_u dx (a turning crack's interpolation velocity, compose.py)
   Ke_c, Ke_u    bending              E int I Npsi'^T Npsi' dx  (+ crack spring, below)   (Eq. 13)
   Ks_c, Ks_u    shear                kappa G int A (Nu' - Npsi)^T (Nu' - Npsi) dx      (Eq. 14)
   Mphi, Kphi    torsion, J = 2 I     (Eqs 10, 15)
@@ -38,6 +39,7 @@ BLOCKS = (
     "Mr_c",
     "Mr_u",
     "Mr_cu",
+    "Mt_cu",
     "Ke_c",
     "Ke_u",
     "Ks_c",
@@ -114,18 +116,23 @@ def _plane_blocks(segs: list[Segment], tag: str) -> dict[str, sp.Matrix]:
     return {f"{k}_{tag}": v for k, v in out.items()}
 
 
-def _mixed_rotary(cr: list[Segment], un: Segment) -> sp.Matrix:
-    """rho int I Npsi_c^T Npsi_u dx, split at the crack."""
+def _mixed(cr: list[Segment], un: Segment, field: str) -> sp.Matrix:
+    """The cross block of the two planes, split at the crack: rho int I Npsi_c^T Npsi_u dx
+    (field "lpsi") or rho int A Nu_c^T Nu_u dx (field "u")."""
     scale = sp.diag(1, S.l, 1, S.l)
-    m = sum((_integral(list(S.I), g.lo, g.hi, g.lpsi, un.lpsi) for g in cr), sp.zeros(4, 4))
-    return S.rho / S.l * scale * m * scale
+    if field == "lpsi":
+        m = sum((_integral(list(S.I), g.lo, g.hi, g.lpsi, un.lpsi) for g in cr), sp.zeros(4, 4))
+        return S.rho / S.l * scale * m * scale
+    m = sum((_integral(list(S.A), g.lo, g.hi, g.u, un.u) for g in cr), sp.zeros(4, 4))
+    return S.rho * S.l * scale * m * scale
 
 
 def derive() -> SymbolicElement:
     """Run the derivation (a few seconds); prefer the cached `symbolic_element()`."""
     cr, (un,) = cracked_plane(), uncracked_plane()
     blocks = _plane_blocks(cr, "c") | _plane_blocks([un], "u")
-    blocks["Mr_cu"] = _mixed_rotary(cr, un)
+    blocks["Mr_cu"] = _mixed(cr, un, "lpsi")
+    blocks["Mt_cu"] = _mixed(cr, un, "u")
     i_w = list(S.I)
     blocks["Mphi"] = 2 * S.rho * S.l * _integral(i_w, 0, 1, _NPHI, _NPHI)
     blocks["Kphi"] = 2 * S.G / S.l * _integral(i_w, 0, 1, _DNPHI, _DNPHI)

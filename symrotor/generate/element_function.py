@@ -24,7 +24,7 @@ class ElementFunction:
     n_cse: int  # number of SymPy CSE temporaries
 
 
-UNSYMMETRIC = {"Mr_cu", "E_c", "E_u"}  # every other block is symmetric
+UNSYMMETRIC = {"Mr_cu", "Mt_cu", "E_c", "E_u"}  # every other block is symmetric
 
 
 def _entries(k: str, r: int, c: int) -> list[tuple[int, int]]:

@@ -97,7 +97,9 @@ class ElementMatrices:
     """Constituent matrices of one element, DOF order [v1 w1 b1 g1 f1 v2 w2 b2 g2 f2].
 
     M(t) = M + 2 (Me_cos cos(W t) + Me_sin sin(W t)); G is per unit spin speed [kg m^2];
-    Gst per unit spin acceleration (a stiffness dW/dt Gst; G = Gst - Gst^T).
+    Gst per unit spin acceleration (a stiffness dW/dt Gst; G = Gst - Gst^T). A crack that turns
+    with the shaft adds the kinetic energy W e'^T Wv e + (W^2 / 2) e^T Wq e of its moving
+    interpolation (both zero without a crack).
     """
 
     Mt: np.ndarray
@@ -110,6 +112,10 @@ class ElementMatrices:
     Kphi: np.ndarray
     Me_cos: np.ndarray
     Me_sin: np.ndarray
+    Wvt: np.ndarray
+    Wvr: np.ndarray
+    Wqt: np.ndarray
+    Wqr: np.ndarray
 
     @property
     def M(self) -> np.ndarray:

@@ -9,6 +9,11 @@ exactly at any angle. Cracks sit in distinct elements, so their changes add:
     M(t) = M_u + sum_i dM_i(theta_i) + 2 (Me_cos cos W t + Me_sin sin W t),
     K(t) = K_u + sum_i f_i(t) dK_i(theta_i),
 with theta_i = theta_i0 (+ W t in the rotating frame) and f_i the open fraction of crack i.
+A crack that turns also moves its element's interpolation, adding the kinetic energy
+W e'^T Wv e + (W^2 / 2) e^T Wq e (`derive.compose._turning`); by Lagrange's equations
+    C += W (Wv - Wv^T),   K += W' Wv + W^2 dWv/dtheta - W^2 Wq,
+each an angle series of the same kind; the spin-acceleration term W e'^T Gst(theta) e adds
+K += W' Gst + W^2 dGst/dtheta in the same way.
 
 Breathing laws (stiffness only; mass and gyroscopic keep the open-crack values) are the
 registry `symrotor.breathing.LAWS` (open, cosine, switch, moment, with their sources).
@@ -73,11 +78,10 @@ class AngleSeries:
 
 # The fixed matrices every time-varying matrix is a weighted sum of (`TimeVarying.parts`):
 # M_u, G_u, K_u (all cracks closed up), C, Me_cos, Me_sin, Gst, then for each crack its angle series
-# dM (5), dG (5), dK (5).
+# dM (5), dG (5), dK (5), dGst (5), and for a crack that turns also Wv (5), Wv - Wv^T (5), Wq (5).
 _MU, _GU, _KU, _C, _ME_COS, _ME_SIN, _GST = range(7)
 N_FIXED = 7
 GYROSCOPIC_PART = _GU  # W(t) G_u: at a varying speed it changes the modes only at first order
-PER_CRACK = 3 * N_SAMPLES
 
 
 @dataclass(frozen=True)
@@ -90,17 +94,44 @@ class CrackTerm:
     dofs: np.ndarray  # free-DOF positions of gamma1, gamma2, beta1, beta2 of its element (-1: held)
     first: int  # index of its dM series in `parts`
 
+    def _series(self, k: int) -> slice:
+        return slice(self.first + k * N_SAMPLES, self.first + (k + 1) * N_SAMPLES)
+
+    @property
+    def n_parts(self) -> int:
+        return (7 if self.rotating else 4) * N_SAMPLES
+
     @property
     def dM(self) -> slice:
-        return slice(self.first, self.first + N_SAMPLES)
+        return self._series(0)
 
     @property
     def dG(self) -> slice:
-        return slice(self.first + N_SAMPLES, self.first + 2 * N_SAMPLES)
+        return self._series(1)
 
     @property
     def dK(self) -> slice:
-        return slice(self.first + 2 * N_SAMPLES, self.first + 3 * N_SAMPLES)
+        return self._series(2)
+
+    @property
+    def dGst(self) -> slice:
+        """The change of Gst: K += W' dGst (+ W^2 d dGst/dtheta when the crack turns)."""
+        return self._series(3)
+
+    @property
+    def Wv(self) -> slice:
+        """A turning crack's moving interpolation: K += W' Wv + W^2 dWv/dtheta (Lagrange)."""
+        return self._series(4)
+
+    @property
+    def Wskew(self) -> slice:
+        """... C += W (Wv - Wv^T)."""
+        return self._series(5)
+
+    @property
+    def Wq(self) -> slice:
+        """... K -= W^2 Wq."""
+        return self._series(6)
 
 
 @dataclass(frozen=True)
@@ -227,8 +258,14 @@ class TimeVarying:
         for i, k in enumerate(self.cracks):
             b = angle_basis(th[:, i]).T  # (T, 5)
             w[:, 0, k.dM], w[:, 1, k.dG], w[:, 2, k.dK] = b, W[:, None] * b, fractions[:, i, None] * b
+            w[:, 2, k.dGst] = self.profile.alpha * b
             if k.rotating:
-                w[:, 1, k.dM] = W[:, None] * angle_basis_derivative(th[:, i]).T
+                db = angle_basis_derivative(th[:, i]).T
+                w[:, 1, k.dM] = W[:, None] * db
+                w[:, 2, k.dGst] += (W * W)[:, None] * db
+                w[:, 1, k.Wskew] = W[:, None] * b
+                w[:, 2, k.Wv] = self.profile.alpha * b + (W * W)[:, None] * db
+                w[:, 2, k.Wq] = -(W * W)[:, None] * b
         if self.bearings is not None:
             h = self.bearings.hats(W)
             w[:, 2, self.bearings.K], w[:, 1, self.bearings.C] = h, h
@@ -254,6 +291,7 @@ class TimeVarying:
         for k in self.cracks:
             if k.rotating:
                 m[0, k.dM] = m[1, k.dG] = m[1, k.dM] = m[2, k.dK] = True
+                m[1, k.Wskew] = m[2, k.Wv] = m[2, k.Wq] = m[2, k.dGst] = True
             if k.law.response_driven or (k.law.time_varying and k.rotating):
                 m[2, k.dK] = True
         if self.bearings is not None and not self.profile.is_constant:
@@ -276,7 +314,9 @@ class TimeVarying:
         w[0, _MU], w[1, _GU], w[2, _KU], w[1, _C], w[2, _GST] = 1.0, self.speed, 1.0, 1.0, self.profile.alpha
         for k in self.cracks:
             b = np.eye(N_SAMPLES)[0] if k.rotating else angle_basis(k.theta0)
-            w[0, k.dM], w[1, k.dG], w[2, k.dK] = b, self.speed * b, b
+            w[0, k.dM], w[1, k.dG], w[2, k.dK], w[2, k.dGst] = b, self.speed * b, b, self.profile.alpha * b
+            if k.rotating:  # the turn-averaged moving interpolation (dWv/dtheta averages out)
+                w[1, k.Wskew], w[2, k.Wv], w[2, k.Wq] = self.speed * b, self.profile.alpha * b, -(self.speed**2) * b
         if self.bearings is not None:
             h = self.bearings.hats(np.array([self.speed]))[0]
             w[2, self.bearings.K], w[1, self.bearings.C] = h, h
@@ -342,8 +382,8 @@ def time_varying(rotor: Rotor, speed: float | SpeedProfile) -> TimeVarying:
         dense(C),
         dense(base.Me_cos),
         dense(base.Me_sin),
-        dense(base.Gst),
-    ]  # the cracked elements' Gst changes are small beside their G: kept at the open crack
+        dense(plain.Gst),
+    ]
     terms, series = [], []
     g, b = dof_position("gamma"), dof_position("beta")
     for i, crack in enumerate(rotor.crack):
@@ -351,18 +391,19 @@ def time_varying(rotor: Rotor, speed: float | SpeedProfile) -> TimeVarying:
             assemble_system(rotor.with_cracks((replace(crack, angle=float(np.rad2deg(k * np.pi / N_SAMPLES))),)))
             for k in range(N_SAMPLES)
         ]
-        for name, ref in (("M", plain.M), ("G", plain.G), ("K", plain.K)):
+        first = N_FIXED + sum(len(x) for x in series)
+        for name, ref in (("M", plain.M), ("G", plain.G), ("K", plain.K), ("Gst", plain.Gst)):
             series.append(AngleSeries.from_samples([dense(getattr(sm, name) - ref) for sm in samples]).coeffs)
+        if crack.frame == "rotating":
+            wv = AngleSeries.from_samples([dense(sm.Wv) for sm in samples]).coeffs
+            wq = AngleSeries.from_samples([dense(sm.Wq) for sm in samples]).coeffs
+            series += [wv, wv - np.swapaxes(wv, 1, 2), wq]
         a_i, f_i = element_free_positions(base, base.disc.crack_element[i])
         where = dict(zip(a_i.tolist(), f_i.tolist(), strict=True))
         dofs = np.array([where.get(a, -1) for a in (g, g + NDN, b, b + NDN)])  # gamma1, gamma2, beta1, beta2
         terms.append(
             CrackTerm(
-                breathing.law(crack.breathing),
-                crack.frame == "rotating",
-                float(np.deg2rad(crack.angle)),
-                dofs,
-                N_FIXED + PER_CRACK * i,
+                breathing.law(crack.breathing), crack.frame == "rotating", float(np.deg2rad(crack.angle)), dofs, first
             )
         )
     profile = speed if isinstance(speed, SpeedProfile) else SpeedProfile.constant(speed)
@@ -373,7 +414,7 @@ def time_varying(rotor: Rotor, speed: float | SpeedProfile) -> TimeVarying:
             warn_outside_tables(base.bearings, w, base.source)
         tables = [bearing_matrices(base.bearings, base.ndof, float(s)) for s in knots]
         series.append(np.stack([dense(k) for k, _ in tables] + [dense(c) for _, c in tables]))
-        bearings = BearingTerm(knots, N_FIXED + PER_CRACK * len(terms))
+        bearings = BearingTerm(knots, N_FIXED + sum(len(x) for x in series[:-1]))
     eccentric = None
     if rotor.complete_eccentricity:
         Xv, Xw = eccentricity_coupling(base)
