@@ -198,6 +198,7 @@ def _point(ndof: int, entries: list[tuple[int, int, float]]) -> sps.csr_matrix:
 
 
 ROTARY = ("Mr", "G", "Gst", "Wvr", "Wqr")  # the element outputs of the sections' rotary inertia
+TURNING = ("Wvt", "Wvr", "Wqt", "Wqr")  # a turning crack's moving interpolation (zero without a crack)
 
 
 def shaft_matrices(disc: Discretization, chunk: int = CHUNK) -> dict[str, sps.csr_matrix]:
@@ -208,11 +209,15 @@ def shaft_matrices(disc: Discretization, chunk: int = CHUNK) -> dict[str, sps.cs
     names = ELEMENT.output_names
     rotary = np.isin(k_out, [names.index(k) for k in ROTARY])
     no_rotary = disc.no_rotary if disc.no_rotary is not None and disc.no_rotary.any() else None
+    turning = np.isin(k_out, [names.index(k) for k in TURNING])
+    uncracked = disc.params[:, ELEMENT.index("c")] == 0.0
 
     def fill(e0: int, e1: int, out: np.ndarray) -> None:
         evaluate_sparse(disc.params[e0:e1], out)
         if no_rotary is not None:
             out[np.ix_(no_rotary[e0:e1], rotary)] = 0.0
+        # Wv, Wq vanish without a crack; their round-off would fill two global matrices
+        out[np.ix_(uncracked[e0:e1], turning)] = 0.0
 
     source = ElementSource(fill, len(k_out), disc.n_elements, chunk)
     used = source.nonzero_slots()

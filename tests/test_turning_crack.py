@@ -71,7 +71,7 @@ def test_moving_interpolation_vanishes_without_a_crack_or_a_turn():
     """Wv and Wq are the cracked and uncracked planes' inertia differences: zero for an
     uncracked rotor, and a crack fixed in space gets no such terms in its equations."""
     un = assemble_system(Rotor.from_dict(ss_shaft(6).to_dict()))
-    assert abs(un.Wv).max() < 1e-13 * abs(un.M).max() and abs(un.Wq).max() < 1e-13 * abs(un.M).max()
+    assert un.Wv.nnz == 0 and un.Wq.nnz == 0
     cracked = assemble_system(_rotor("rotating"))
     assert abs(cracked.Wv).max() > 1e-6 * abs(cracked.M).max()
     fixed = time_varying(_rotor("inertial"), SpeedProfile(200.0, 900.0, 0.05))
