@@ -210,6 +210,64 @@ def bench_assembly(quick: bool) -> list[dict]:
     return out
 
 
+def _scale_rotor(n: int):
+    """A 2 m, 100 mm steel shaft in n elements with two disks and two damped bearings."""
+    from symrotor.model import Rotor
+
+    bearing = {"kyy": 1e8, "kzz": 1e8, "cyy": 1e3, "czz": 1e3}
+    return Rotor.from_dict(
+        {
+            "materials": {"s": {"E": 2e11, "rho": 7800.0, "nu": 0.3}},
+            "shaft": [{"length": 2.0, "outer_diameter": [0.1, 0.1], "material": "s", "n_elements": n}],
+            "disk": [{"node": k, "mass": 20.0, "Ip": 0.2, "Id": 0.1} for k in (n // 3 + 1, 2 * n // 3 + 1)],
+            "bearing": [{"node": 1, **bearing}, {"node": n + 1, **bearing}],
+            "support": [{"node": 1, "dofs": ["phi"]}],
+            "speed": 1000.0,
+        }
+    )
+
+
+def bench_scale(quick: bool) -> list[dict]:
+    """A shaft with disks and bearings at 10^3 and 10^4 elements: the lowest 20 modes with left
+    vectors, and a step response reduced (tol 1 %) against the full model stepped the paper's
+    way (Gauss-Legendre at the samples, the step matrix factorized once, sparse)."""
+    from symrotor.analysis.modal import eigen
+    from symrotor.assembly import assemble_system
+    from symrotor.transient import Load, response
+    from symrotor.transient.stepping import stepped
+
+    big = 2_000 if quick else 10_000
+    systems = {n: assemble_system(_scale_rotor(n)) for n in (1_000, big)}
+    modal = {n: best(lambda s=s: eigen(s, 1000.0, 20, left=True), 2) for n, s in systems.items()}
+    out = [
+        result(
+            f"lowest 20 modes with left vectors, {big} vs 1000 elements (target ratio < {8 if big == 10_000 else 1.6:g})",
+            modal[big],
+            "s",
+            "1000 elements",
+            modal[1_000],
+        )
+    ]
+    rotor = _scale_rotor(big)
+    node = big // 3 + 1
+    load = [Load("step", node, "v", 1000.0)]
+    t_red, red = _timed(lambda: response(rotor, load, 0.05, 2e-5, "reduced", tol=0.01))
+    t_step, (D, _) = _timed(lambda: stepped(rotor, load, red.t, 1))
+    a, b = red.series(node, "v"), D[:, node - 1, 0]
+    err = float(np.linalg.norm(a - b) / np.linalg.norm(b))
+    out.append(
+        result(
+            f"{big}-element step response 0.05 s (2500 samples): reduced ({red.coordinates_kept} coordinates, "
+            f"{err:.1e} from the stepping, estimate {red.notes['error_estimate']:.1e}) vs full-order sparse stepping",
+            t_red,
+            "s",
+            "full order, Gauss-Legendre at the samples",
+            t_step,
+        )
+    )
+    return out
+
+
 def pinned_env() -> dict:
     """The environment for a baseline subprocess: its BLAS pinned to the threads symrotor uses
     (SYMROTOR_BLAS_THREADS, default 1), so the ratio compares like with like."""
@@ -658,6 +716,7 @@ SUITE = (
     bench_derivation,
     bench_kernels,
     bench_assembly,
+    bench_scale,
     bench_ross,
     bench_detection,
     bench_diagnostics,

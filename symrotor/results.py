@@ -125,6 +125,8 @@ def _encode(x: Any) -> Any:
         return {"__complex__": [x.real, x.imag]}
     if x is None or isinstance(x, bool | int | float | str):
         return x
+    if callable(x):  # a lazily computed field (a response's velocities) is stored evaluated
+        return _encode(x())
     raise TypeError(f"cannot store a {type(x).__name__}")
 
 

@@ -188,3 +188,24 @@ def test_static_correction_recovers_truncated_static_part():
     # with every mode kept there is nothing left to correct
     every = response(r, loads, 0.02, 1e-5, "reduced", n_coordinates=10_000, correction=True)
     assert rel(every.series(3, "v"), full.series(3, "v")) < 1e-8
+
+
+def test_sparse_full_order_stepping_equals_the_dense_steps():
+    """The sparse factorized Gauss-Legendre steps (models above DENSE_STEPPING free DOFs) take the
+    same steps as the dense ones."""
+    from symrotor.transient import integrate
+    from symrotor.transient.forcing import build_forcing
+    from symrotor.transient.stepping import sparse_steps
+
+    system = assemble_system(ss_shaft(12, speed=500.0))
+    forcing = build_forcing(system, [Load("step", 7, "v", 1.0)], ss_shaft(12, speed=500.0))
+    free = system.free
+    M, K = system.reduced("M"), system.reduced("K")
+    Cs = (500.0 * system.reduced("G") + system.reduced("C")).tocsr()
+    force = lambda times: forcing.at(times)[:, free]  # noqa: E731
+    t = np.linspace(0.0, 0.004, 201)
+    x0 = np.zeros(2 * len(free))
+    dense = (M.toarray(), Cs.toarray(), K.toarray())
+    for m in (1, 3):
+        ref = integrate.gauss_legendre_full(lambda _t, _e: dense, force, t, x0, m, constant=True)
+        np.testing.assert_allclose(sparse_steps(M, Cs, K, force, t, x0, m), ref, rtol=0, atol=1e-10 * np.abs(ref).max())

@@ -39,6 +39,7 @@ def _same(a, b) -> None:
     assert type(a) is type(b)
     for name in a.__dataclass_fields__:
         x, y = getattr(a, name), getattr(b, name)
+        x, y = (v() if callable(v) else v for v in (x, y))  # a lazy field (velocities) by its value
         if isinstance(x, np.ndarray):
             assert x.dtype == y.dtype and x.shape == y.shape and np.array_equal(x, y), name
         elif isinstance(x, list) and x and hasattr(x[0], "__dataclass_fields__"):

@@ -132,7 +132,7 @@ class ShiftInvert:
             mu, V = spla.eigs(op, k=k, which="LM", tol=ARNOLDI_TOL, v0=v0, ncv=ncv, maxiter=max(60, 3 * k))
         except spla.ArpackNoConvergence:
             mu, V = self._arnoldi_wide(op, k, v0)
-        return self.sigma + 1.0 / mu, V
+        return self.sigma + 1.0 / mu, np.ascontiguousarray(V)  # ARPACK's are Fortran-ordered: 2x slower products
 
     def _arnoldi_wide(self, op, k: int, v0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         ncv = min(self.n - 1, max(3 * k + 1, k + 20))
@@ -164,8 +164,8 @@ def residuals(A, B, lam: np.ndarray, X: np.ndarray, adjoint: bool = False) -> np
     """Relative residuals ||(lam A + B) x|| / ((|lam| ||A|| + ||B||) ||x||) per column
     (transposed pencil with `adjoint`)."""
     A, B = sps.csr_matrix(A), sps.csr_matrix(B)
-    if adjoint:
-        A, B = A.T, B.T
+    if adjoint:  # row-major again: a CSC product with C-ordered vectors is 2-3x slower
+        A, B = A.T.tocsr(), B.T.tocsr()
     nA, nB = spla.norm(A, 1), spla.norm(B, 1)
     res = A @ X * lam[None, :] + B @ X
     scale = (np.abs(lam) * nA + nB) * np.maximum(np.linalg.norm(X, axis=0), 1e-300)

@@ -106,9 +106,11 @@ class ModalResult(Plottable):
 
 
 def biorthonormalize(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A) -> np.ndarray:
-    """Rescale L so that L^T A R = I, treating clusters of (nearly) equal eigenvalues together."""
-    L = L.copy()
-    AR = A @ R
+    """Rescale L so that L^T A R = I, treating clusters of (nearly) equal eigenvalues together:
+    D = L^T A R once (k x k), each cluster's block inverted, then L T^T with the block-diagonal
+    T (two products with the n x k arrays, not a gather per cluster)."""
+    D = L.T @ (A @ R)
+    T = np.zeros_like(D)
     scale = max(np.abs(lam).max(), 1.0)
     order = np.argsort(lam.imag + 1e-3 * lam.real)
     i = 0
@@ -117,10 +119,9 @@ def biorthonormalize(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A) -> np.nda
         while j < len(order) and abs(lam[order[j]] - lam[order[i]]) < 1e-7 * scale:
             j += 1
         idx = order[i:j]
-        D = L[:, idx].T @ AR[:, idx]
-        L[:, idx] = L[:, idx] @ np.linalg.inv(D).T
+        T[np.ix_(idx, idx)] = np.linalg.inv(D[np.ix_(idx, idx)])  # L_idx <- L_idx inv(D_idx)^T
         i = j
-    return L
+    return L @ T.T
 
 
 def eigen(system: System, speed: float | None = None, n_modes: int | None = None, left: bool = True) -> Eigen:
@@ -155,10 +156,10 @@ def finish(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A, B, n_rigid: int | N
     else:
         rigid = np.zeros(len(lam), bool)
         rigid[np.argsort(np.abs(lam))[:n_rigid]] = True
-    lam, R, L = lam[~rigid], R[:, ~rigid], L[:, ~rigid]
-    order = np.lexsort((-lam.imag, np.abs(lam.imag)))
-    lam, R, L = lam[order], R[:, order], L[:, order]
-    R = R / np.linalg.norm(R, axis=0)
+    keep = np.flatnonzero(~rigid)
+    keep = keep[np.lexsort((-lam[keep].imag, np.abs(lam[keep].imag)))]  # one gather of the n x k arrays
+    lam, R, L = lam[keep], R[:, keep], L[:, keep]
+    R /= np.linalg.norm(R, axis=0)
     if left:
         L = biorthonormalize(lam, R, L, A)
     return Eigen(lam, R, L, int(rigid.sum()))

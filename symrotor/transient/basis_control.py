@@ -102,6 +102,11 @@ def watched_groups(forcing: Forcing, system: System) -> tuple[str, ...]:
     return out or ("lateral",)
 
 
+def watched_columns(free: np.ndarray, groups: tuple[str, ...]) -> np.ndarray:
+    """(n_free,) mask of the free DOFs the `groups` watch (the slopes never)."""
+    return np.isin(free % NDN, [dof_position(d) for g in groups for d in GROUPS[g]])
+
+
 def relative_change(
     a: np.ndarray,
     b: np.ndarray,
@@ -115,16 +120,28 @@ def relative_change(
     (the initial sag of a run from the static state, which would otherwise hide the motion's
     error; floored at 1e-8 of the whole signal). The section slopes (beta, gamma) are left out:
     they converge an order slower under truncation and are not what a response is read for."""
-    kinds = free % NDN
     errs = []
     for g in groups:
-        cols = np.isin(kinds, [dof_position(d) for d in GROUPS[g]])
-        nb = float(np.linalg.norm(b[:, cols])) if cols.any() else 0.0
+        cols = np.flatnonzero(watched_columns(free, (g,)))
+        nb = _norm(b, cols) if len(cols) else 0.0
         if about is not None and nb > 0:
-            nb = max(float(np.linalg.norm(b[:, cols] - about[cols])), 1e-8 * nb)
+            nb = max(_norm(b, cols, about), 1e-8 * nb)
         if nb > 0:
-            errs.append(float(np.linalg.norm(a[:, cols] - b[:, cols])) / nb)
+            errs.append(_norm(a, cols, b) / nb)
     return max(errs, default=0.0)
+
+
+def _norm(x: np.ndarray, cols: np.ndarray, minus: np.ndarray | None = None, rows: int = 256) -> float:
+    """||x[:, cols] - minus[..., cols]|| a block of rows at a time (no copy of the whole history)."""
+    every = len(cols) == x.shape[1]
+    total = 0.0
+    for r in range(0, len(x), rows):
+        blk = x[r : r + rows] if every else x[r : r + rows, cols]
+        if minus is not None:
+            m = minus if minus.ndim == 1 else minus[r : r + rows]
+            blk = blk - (m if every else m[..., cols])
+        total += float(np.einsum("ij,ij->", blk, blk))
+    return float(np.sqrt(total))
 
 
 def amplitudes(eig: Eigen, u0: np.ndarray, g: np.ndarray, harmonics: list) -> np.ndarray:
@@ -158,28 +175,41 @@ class StaticParts:
         return StaticParts(c, h)
 
 
-def corrected(system: System, basis: ModalBasis, parts: StaticParts, forcing: Forcing, t: np.ndarray) -> np.ndarray:
+def corrected(
+    system: System,
+    basis: ModalBasis,
+    parts: StaticParts,
+    forcing: Forcing,
+    t: np.ndarray,
+    out: np.ndarray | None = None,
+    rows: np.ndarray | None = None,
+) -> np.ndarray:
     """Quasi-static contribution of the truncated modes, (len(t), n_free): D f(t) with
-    D = K^-1 - R diag(-1/lam) L^T, applied once per load part (D is linear), not per sample."""
+    D = K^-1 - R diag(-1/lam) L^T, applied once per load part (D is linear), not per sample.
+    Added into `out` when given (no second history of the model's size); `rows`: only those
+    free DOFs."""
     nf = len(system.free)
+    take = slice(None) if rows is None else rows
 
     def modal_static(q: np.ndarray) -> np.ndarray:
-        return basis.expand(-basis.reduce_vector(state_force(system, q)) / basis.lam)[nf:]
+        return basis.expand(-basis.reduce_vector(state_force(system, q)) / basis.lam)[nf:][take]
 
-    out = np.zeros((len(t), nf))
+    if out is None:
+        out = np.zeros((len(t), nf if rows is None else len(rows)))
     if parts.constant is not None:
-        out += (parts.constant - modal_static(forcing.constant))[None, :]
+        out += (parts.constant[take] - modal_static(forcing.constant))[None, :]
     harm = [(q, w) for q, w in forcing.harmonics if np.any(q)]
     for (q, w), (xs, _) in zip(harm, parts.harmonics, strict=True):
-        rh = xs - (modal_static(q.real) + 1j * modal_static(q.imag))
-        out += np.real(np.exp(1j * w * t)[:, None] * rh[None, :])
+        rh = xs[take] - (modal_static(q.real) + 1j * modal_static(q.imag))
+        c, s = np.cos(w * t)[:, None], np.sin(w * t)[:, None]
+        out += c * rh.real[None, :] - s * rh.imag[None, :]  # Re(e^{i w t} rh)
     return out
 
 
 @dataclass(frozen=True)
 class Controlled:
     e: np.ndarray  # (nt, n_free) displacements
-    v: np.ndarray | None  # (nt, n_free) velocities, where the solver has them
+    v: np.ndarray | Callable[[], np.ndarray] | None  # (nt, n_free) velocities (or how to compute them)
     basis: ModalBasis
     error_estimate: float
     widenings: int
@@ -328,10 +358,13 @@ def reduced_response(
     red = Reduction.of(system, forcing, *state_matrices(system, speed), watch=watch)
     parts = StaticParts.of(lambda q: solve_static(system, q)[system.free], forcing) if correction else None
 
-    def displacements(basis: ModalBasis, ts: np.ndarray) -> np.ndarray:
-        e = modal_response(basis, red.fc, red.fh, basis.reduce_vector(red.Aq0), ts, slice(nf, 2 * nf))
+    def displacements(basis: ModalBasis, ts: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """(len(ts), n_free) displacements, or only the free DOFs `rows`."""
+        e = modal_response(
+            basis, red.fc, red.fh, basis.reduce_vector(red.Aq0), ts, nf + (rows if rows is not None else np.arange(nf))
+        )
         if parts is not None:
-            e += corrected(system, basis, parts, forcing, ts)
+            corrected(system, basis, parts, forcing, ts, out=e, rows=rows)
         return e
 
     def on(ts: np.ndarray) -> Callable[[ModalBasis], tuple[np.ndarray, None]]:
@@ -339,11 +372,15 @@ def reduced_response(
 
     ts = t[estimate_times(len(t))]
     out = red.run(on(ts), tol, n_coordinates)
-    if len(ts) < len(t):  # the returned run and its estimate at every sample time
-        e, other = displacements(out.basis, t), displacements(out.compared, t)
-        narrow, wide = (other, e) if out.compared.size < out.basis.size else (e, other)
-        out = replace(out, e=e, error_estimate=relative_change(narrow, wide, system.free, red.groups))
+    if len(ts) < len(t):  # the returned run and its estimate at every sample time (on the watched DOFs)
+        e = displacements(out.basis, t)
+        watched = np.flatnonzero(watched_columns(system.free, red.groups))
+        other = displacements(out.compared, t, watched)
+        mine = e[:, watched]
+        narrow, wide = (other, mine) if out.compared.size < out.basis.size else (mine, other)
+        out = replace(out, e=e, error_estimate=relative_change(narrow, wide, system.free[watched], red.groups))
         if n_coordinates is None and out.error_estimate > tol:  # a transient the sample missed: widen on every time
             out = red.run(on(t), tol, None, start=out.compared.size)
-    v = modal_response(out.basis, red.fc, red.fh, out.basis.reduce_vector(red.Aq0), t, slice(0, nf))
+    basis = out.basis
+    v = lambda: modal_response(basis, red.fc, red.fh, basis.reduce_vector(red.Aq0), t, slice(0, nf))  # noqa: E731
     return replace(out, v=v, eigenvalues=red.spec.eig.lam)

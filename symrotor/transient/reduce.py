@@ -84,7 +84,7 @@ def modal_response(
     harmonics: list[tuple[np.ndarray, float]],
     q0: np.ndarray,
     t: np.ndarray,
-    rows: slice | None = None,
+    rows: slice | np.ndarray | None = None,
 ) -> np.ndarray:
     """Exact solution of u' = Lambda u + L^T f(t) for f = f_c + sum Re(fhat e^{i w t}),
     u(0) = L^T A q0 (given as `q0` already projected: pass basis.L.T @ (A @ q0)).

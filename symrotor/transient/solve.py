@@ -6,7 +6,7 @@ import time
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import partial
+from functools import cached_property, partial
 
 import numpy as np
 
@@ -43,7 +43,14 @@ class ResponseResult(Plottable):
     cpu_time: float
     time_varying: bool
     notes: dict = field(default_factory=dict)
-    velocity: np.ndarray | None = None  # (nt, n_nodes, 5) [m/s, rad/s] where the solver has it
+    velocity_of: Callable[[], np.ndarray | None] | np.ndarray | None = field(default=None, compare=False)
+
+    @cached_property
+    def velocity(self) -> np.ndarray | None:
+        """(nt, n_nodes, 5) [m/s, rad/s] where the solver has it, computed on first use (a history
+        the size of the displacements, which most uses never read)."""
+        v = self.velocity_of
+        return v() if callable(v) else v
 
     def series(self, node: int, dof: str) -> np.ndarray:
         return self.displacement[:, node - 1, DOF_NAMES.index(dof)]
@@ -193,7 +200,9 @@ def response(
     cpu = time.process_time() - t0
     check_bounded(e, t_end, unstable)
     expand = lambda x: None if x is None else system.expand(x.T).T.reshape(len(t), -1, NDN)  # noqa: E731
-    return ResponseResult(t, expand(e), method, kept, cpu, tv_flag, notes, expand(vel))
+    return ResponseResult(
+        t, expand(e), method, kept, cpu, tv_flag, notes, lambda: expand(vel() if callable(vel) else vel)
+    )
 
 
 def check_bounded(e: np.ndarray, t_end: float, unstable: tuple[float, float] | None) -> None:
