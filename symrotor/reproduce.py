@@ -311,10 +311,12 @@ impulse response. CPU times are process times of this run.
   error-controlled: every mode inside 3x the forcing frequency, then the modes of largest
   response content, widened until the a-posteriori estimate (the change of the displacement
   histories when the basis widens) is within 1 %, with the static correction of the truncated
-  modes. Fig. 6 watches the torsion and allows 20 %: the torsion comes through the first-order
-  eccentricity coupling from the lateral accelerations, and a step's initial acceleration
-  M^-1 F is local to one node, so every lateral mode carries it; no basis cheaper than full
-  order reaches a few per cent there (docs/reduction.md).
+  modes. The time-varying Figs 5-6 are projected on a Ritz basis of the mean system's modes
+  and the static shapes of the load and the time-varying parts. Fig. 6 watches the torsion
+  and allows 20 %: the torsion comes through the first-order eccentricity coupling from the
+  lateral accelerations, and a step's initial acceleration M^-1 F is local to one node, so
+  every lateral mode carries it; no basis cheaper than full order reaches a few per cent
+  there (docs/reduction.md).
 
 ## Efficiency (the paper's claim)
 
