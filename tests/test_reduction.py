@@ -182,10 +182,8 @@ def _turning_crack_rotor(speed: float = 300.0):
     return Rotor.from_dict(d)
 
 
-def test_batched_steps_equal_steps_one_at_a_time():
-    """The batched affine Gauss-Legendre maps of a time-varying system (a turning breathing
-    crack under its weight) give the same run as solving each step's stage system in turn."""
-    from symrotor.transient import integrate
+def _turning_crack_steps():
+    """(time-varying system, free-DOF load of time, free DOFs) of `_turning_crack_rotor`."""
     from symrotor.transient.crack_models import time_varying
     from symrotor.transient.forcing import build_forcing
 
@@ -193,7 +191,15 @@ def test_batched_steps_equal_steps_one_at_a_time():
     tv = time_varying(rotor, 300.0)
     forcing = build_forcing(tv.system, [], rotor)
     free = tv.system.free
-    force = lambda times: forcing.at(times)[:, free]  # noqa: E731
+    return tv, (lambda times: forcing.at(times)[:, free]), free
+
+
+def test_batched_steps_equal_steps_one_at_a_time():
+    """The batched affine Gauss-Legendre maps of a time-varying system (a turning breathing
+    crack under its weight) give the same run as solving each step's stage system in turn."""
+    from symrotor.transient import integrate
+
+    tv, force, free = _turning_crack_steps()
     t = np.linspace(0.0, 0.02, 201)
     x0 = np.zeros(2 * len(free))
     for m in (1, 3):
@@ -289,14 +295,8 @@ def test_steps_spanning_several_samples_are_interpolated():
     to the run with 4 steps per sample (the turning crack rotor under its weight, whose lowest
     mode is sampled ~ 40 times per period)."""
     from symrotor.transient import integrate
-    from symrotor.transient.crack_models import time_varying
-    from symrotor.transient.forcing import build_forcing
 
-    rotor = _turning_crack_rotor()
-    tv = time_varying(rotor, 300.0)
-    forcing = build_forcing(tv.system, [], rotor)
-    free = tv.system.free
-    force = lambda times: forcing.at(times)[:, free]  # noqa: E731
+    tv, force, free = _turning_crack_steps()
     t = np.linspace(0.0, 0.02, 401)
     dt = t[1] - t[0]
     x0 = np.zeros(2 * len(free))

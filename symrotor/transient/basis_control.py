@@ -316,13 +316,17 @@ class Reduction:
             if est <= tol or wide.size == basis.size:
                 return Controlled(e_wide, v_wide, wide, est, widenings, self.groups, compared=basis)
             basis, e, v = wide, e_wide, v_wide
-        reached = f"reaches only {est:.2g}" if np.isfinite(est) else "is not checked"
-        raise InputError(
-            "tol",
-            f"{tol:g}",
-            f"the reduced basis {reached} with {basis.size} coordinates, and a wider one "
-            "would cost more than full order; use --method full or a larger --tol",
-        )
+        raise unmet(tol, est, basis.size, "widening it further does not meet it")
+
+
+def unmet(tol: float, est: float, size: int, why: str) -> InputError:
+    """The one-line error of a reduction that cannot reach `tol`: what it reached and why not."""
+    reached = f"reaches only {est:.2g}" if np.isfinite(est) else "is not checked"
+    return InputError(
+        "tol",
+        f"{tol:g}",
+        f"the reduced basis {reached} with {size} coordinates, and {why}; use --method full or a larger --tol",
+    )
 
 
 ESTIMATE_SAMPLES = 512  # sample times the widening compares on (the returned run uses all)

@@ -25,6 +25,7 @@ from symrotor.transient.basis_control import (
     check_tol,
     reduced_response,
     relative_change,
+    unmet,
     watched_groups,
 )
 from symrotor.transient.crack_models import is_time_varying, time_varying
@@ -366,13 +367,7 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
         steps = integrate.halved(
             partial(run, wide), change, how.tol / 2, steps.h, _steps(tv.projected(wide.T), t, band)[1], wide_coarse
         )
-    reached = f"reaches only {est:.2g}" if np.isfinite(est) else "is not checked"
-    raise InputError(
-        "tol",
-        f"{how.tol:g}",
-        f"the reduced basis {reached} with {basis.size} coordinates, and a wider one "
-        "would span the whole model; use --method full or a larger --tol",
-    )
+    raise unmet(how.tol, est, basis.size, "a wider one would span the whole model")
 
 
 @dataclass(frozen=True)
