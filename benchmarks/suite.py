@@ -67,7 +67,7 @@ def bench_kernels(quick: bool) -> list[dict]:
     p = _random_params(n, seed=1)
     c = load_kernel(tier="c").evaluate
     cas = load_kernel(tier="casadi").evaluate
-    lam = lambdify_batch(symbolic_element())
+    lam = lambdify_batch(symbolic_element(), turning=False)
     t_c = best(lambda: c(p), 5) / n * 1e9
     from symrotor.spec import ELEMENT
 

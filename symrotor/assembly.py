@@ -14,9 +14,10 @@ import numpy as np
 import scipy.sparse as sps
 
 from symrotor.chain import CHUNK, ElementSource, chain_matrices
+from symrotor.kernels.api import element_batch
 from symrotor.kernels.loader import evaluate_sparse, sparsity
 from symrotor.model import Bearing, Discretization, InputError, Rotor, discretize
-from symrotor.spec import DOF_NAMES, ELEMENT, NDN, dof_position
+from symrotor.spec import DOF_NAMES, ELEMENT, NDN, TURNING, dof_position
 
 
 @dataclass(frozen=True)
@@ -198,26 +199,21 @@ def _point(ndof: int, entries: list[tuple[int, int, float]]) -> sps.csr_matrix:
 
 
 ROTARY = ("Mr", "G", "Gst", "Wvr", "Wqr")  # the element outputs of the sections' rotary inertia
-TURNING = ("Wvt", "Wvr", "Wqt", "Wqr")  # a turning crack's moving interpolation (zero without a crack)
 
 
 def shaft_matrices(disc: Discretization, chunk: int = CHUNK) -> dict[str, sps.csr_matrix]:
-    """The shaft's global matrices by spec group (M, G, K, Gst, Me_cos, Me_sin, Wv, Wq), all DOFs,
+    """The shaft's global matrices by spec group (M, G, K, Gst, Me_cos, Me_sin), all DOFs,
     from the kernel's sparse output evaluated `chunk` elements at a time (`symrotor.chain`).
     Euler-Bernoulli elements (`disc.no_rotary`) have their rotary-inertia outputs zeroed."""
     k_out, row, col = sparsity()
     names = ELEMENT.output_names
-    rotary = np.isin(k_out, [names.index(k) for k in ROTARY])
+    rotary = np.isin(k_out, [names.index(k) for k in ROTARY if k in names])
     no_rotary = disc.no_rotary if disc.no_rotary is not None and disc.no_rotary.any() else None
-    turning = np.isin(k_out, [names.index(k) for k in TURNING])
-    uncracked = disc.params[:, ELEMENT.index("c")] == 0.0
 
     def fill(e0: int, e1: int, out: np.ndarray) -> None:
         evaluate_sparse(disc.params[e0:e1], out)
         if no_rotary is not None:
             out[np.ix_(no_rotary[e0:e1], rotary)] = 0.0
-        # Wv, Wq vanish without a crack; their round-off would fill two global matrices
-        out[np.ix_(uncracked[e0:e1], turning)] = 0.0
 
     source = ElementSource(fill, len(k_out), disc.n_elements, chunk)
     used = source.nonzero_slots()
@@ -227,11 +223,34 @@ def shaft_matrices(disc: Discretization, chunk: int = CHUNK) -> dict[str, sps.cs
     return chain_matrices(source, groups, row, col)
 
 
+def turning_matrices(disc: Discretization) -> dict[str, sps.csr_matrix]:
+    """Wv and Wq (all DOFs) of a crack turning with the shaft: the kernel `spec.TURNING` on the
+    cracked elements only (zero elsewhere), element e at DOFs 5e .. 5e + 9."""
+    ndof = NDN * (disc.n_elements + 1)
+    cracked = np.flatnonzero(disc.params[:, ELEMENT.index("c")] != 0.0)
+    out = {g: sps.csr_matrix((ndof, ndof)) for g in TURNING.groups}
+    if not len(cracked):
+        return out
+    mats = element_batch(disc.params[cracked], TURNING.name)
+    if disc.no_rotary is not None:
+        for k in ROTARY:
+            if k in mats:
+                mats[k][disc.no_rotary[cracked]] = 0.0
+    local = np.arange(2 * NDN)
+    rows = (NDN * cracked[:, None, None] + local[None, :, None]) * np.ones((1, 1, 2 * NDN), int)
+    cols = np.swapaxes(rows, 1, 2)
+    for g, names in TURNING.groups.items():
+        vals = sum(mats[k] for k in names)
+        out[g] = sps.csr_matrix((vals.ravel(), (rows.ravel(), cols.ravel())), shape=(ndof, ndof))
+    return out
+
+
 def assemble_elements(rotor: Rotor, disc: Discretization) -> System:
     """Global system of the shaft elements plus disks, bearings and supports."""
     n_nodes = disc.n_elements + 1
     ndof = NDN * n_nodes
     g = shaft_matrices(disc)
+    moving = turning_matrices(disc)
     M, K, G, Gst, Me_cos, Me_sin = g["M"], g["K"], g["G"], g["Gst"], g["Me_cos"], g["Me_sin"]
     md, gd, sd, kb, cb = [], [], [], [], []
     for d in rotor.disk:
@@ -263,8 +282,8 @@ def assemble_elements(rotor: Rotor, disc: Discretization) -> System:
         Gst=plus_points(Gst, sd),
         Me_cos=Me_cos,
         Me_sin=Me_sin,
-        Wv=g["Wv"],
-        Wq=g["Wq"],
+        Wv=moving["Wv"],
+        Wq=moving["Wq"],
         free=free,
         n_nodes=n_nodes,
         speed=rotor.speed,

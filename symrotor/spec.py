@@ -132,6 +132,18 @@ ELEMENT = ElementSpec(
         Output("Kphi", "symmetric", "K", "torsional stiffness [N m/rad]"),
         Output("Me_cos", "symmetric", "Me_cos", "eccentricity coupling, cos(W t) part [kg m]"),
         Output("Me_sin", "symmetric", "Me_sin", "eccentricity coupling, sin(W t) part [kg m]"),
+    ),
+    doc="The cracked Timoshenko element's constituent matrices (G per unit spin speed, G = Gst - Gst^T; "
+    "M(t) = M + 2 (Me_cos cos W t + Me_sin sin W t)).",
+)
+
+
+TURNING = ElementSpec(
+    name="symrotor_element_turning",
+    node_dofs=DOF_NAMES,
+    nodes=2,
+    inputs=ELEMENT.inputs,
+    outputs=(
         Output(
             "Wvt", "general", "Wv", "turning crack: kinetic energy W e'^T Wv e of the moving field, translation [kg]"
         ),
@@ -139,8 +151,8 @@ ELEMENT = ElementSpec(
         Output("Wqt", "symmetric", "Wq", "turning crack: kinetic energy (W^2 / 2) e^T Wq e of the moving field [kg]"),
         Output("Wqr", "symmetric", "Wq", "the same, rotary and polar inertia [kg m^2]"),
     ),
-    doc="The cracked Timoshenko element's constituent matrices (G per unit spin speed, G = Gst - Gst^T; "
-    "M(t) = M + 2 (Me_cos cos W t + Me_sin sin W t)).",
+    doc="A crack that turns with the shaft moves its element's interpolation: the kinetic energy "
+    "W e'^T Wv e + (W^2 / 2) e^T Wq e (zero without a crack; evaluated for the cracked elements only).",
 )
 
 
@@ -172,7 +184,7 @@ CRACK_DERIVATIVES = derivative_spec(
     "for the crack sensitivities and the identification.",
 )
 
-KERNELS: dict[str, ElementSpec] = {k.name: k for k in (ELEMENT, CRACK_DERIVATIVES)}
+KERNELS: dict[str, ElementSpec] = {k.name: k for k in (ELEMENT, CRACK_DERIVATIVES, TURNING)}
 
 
 def kernel_spec(name: str) -> ElementSpec:

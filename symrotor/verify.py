@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
-from symrotor.spec import ELEMENT
+from symrotor.spec import ELEMENT, TURNING
 
 
 @dataclass(frozen=True)
@@ -268,31 +268,32 @@ def _frustum() -> list[Check]:
 
 def _tiers() -> list[Check]:
     from symrotor.derive import symbolic_element
-    from symrotor.derive.compose import OUTPUTS
     from symrotor.generate.element_function import lambdify_batch
     from symrotor.kernels.loader import load_kernel
 
     p = _random_params(1000, seed=11)
-    c_out = load_kernel(tier="c").evaluate(p) if _has_cc() else None
-    ca_out = load_kernel(tier="casadi").evaluate(p)
     lam = lambdify_batch(symbolic_element())(p)
-    lam_out = np.stack([lam[k] for k in OUTPUTS], axis=1)
-
-    def rel(a: np.ndarray, b: np.ndarray) -> float:
-        return float(np.max(np.abs(a - b) / output_scale(b)))
-
-    out = [
-        check(
-            "serialized CasADi = SymPy lambdify, 1000 random elements (max rel diff)",
-            rel(ca_out, lam_out),
-            0,
-            1e-12,
-            False,
+    out = []
+    for spec in (ELEMENT, TURNING):
+        names = spec.output_names
+        ref = np.stack([lam[k] for k in names], axis=1)
+        scale = output_scale(ref, names, lam)
+        rel = lambda a, b, scale=scale: float(np.max(np.abs(a - b) / scale))  # noqa: E731
+        tag = "" if spec is ELEMENT else f" ({spec.name})"
+        ca_out = load_kernel(tier="casadi", name=spec.name).evaluate(p)
+        out.append(
+            check(
+                f"serialized CasADi = SymPy lambdify{tag}, 1000 random elements (max rel diff)",
+                rel(ca_out, ref),
+                0,
+                1e-12,
+                False,
+            )
         )
-    ]
-    if c_out is not None:
-        out.append(check("compiled C = CasADi function (max rel diff)", rel(c_out, ca_out), 0, 1e-12, False))
-        out.append(check("compiled C = SymPy lambdify (max rel diff)", rel(c_out, lam_out), 0, 1e-12, False))
+        if _has_cc():
+            c_out = load_kernel(tier="c", name=spec.name).evaluate(p)
+            out.append(check(f"compiled C = CasADi function{tag} (max rel diff)", rel(c_out, ca_out), 0, 1e-12, False))
+            out.append(check(f"compiled C = SymPy lambdify{tag} (max rel diff)", rel(c_out, ref), 0, 1e-12, False))
     return out
 
 
@@ -301,13 +302,19 @@ def _tiers() -> list[Check]:
 SCALE_OF = {"Wvt": "Mt", "Wqt": "Mt", "Wvr": "Mr", "Wqr": "Mr"}
 
 
-def output_scale(out: np.ndarray) -> np.ndarray:
-    """(n, NOUT, 1, 1) the magnitude each element's output is compared at: its largest entry,
-    or for Wv and Wq the larger of theirs and their inertia's (`SCALE_OF`)."""
-    names = ELEMENT.output_names
+def output_scale(out: np.ndarray, names: tuple[str, ...] = ELEMENT.output_names, inertia=None) -> np.ndarray:
+    """(n, NOUT, 1, 1) the magnitude each element's output `names` is compared at: its largest
+    entry, or for Wv and Wq the larger of theirs and their inertia's (`SCALE_OF`; `inertia`:
+    {"Mt": (n, 10, 10), "Mr": ...} when those are another kernel's outputs)."""
     mag = np.abs(out).max(axis=(2, 3), keepdims=True)
-    ref = mag[:, [names.index(SCALE_OF.get(k, k)) for k in names]]
-    return np.maximum(mag, ref) + 1e-300
+
+    def ref(k: str) -> np.ndarray:
+        r = SCALE_OF.get(k, k)
+        if r in names:
+            return mag[:, names.index(r)]
+        return np.abs(inertia[r]).max(axis=(1, 2))[:, None, None]
+
+    return np.maximum(mag, np.stack([ref(k) for k in names], axis=1)) + 1e-300
 
 
 def _has_cc() -> bool:
@@ -375,9 +382,9 @@ def quadrature_checks(n: int = 40, seed: int = 5) -> list[Check]:
     from symrotor.quadrature import element_matrices
 
     p = _random_params(n, seed)
-    m = element_batch(p)
-    names = ELEMENT.output_names
-    scale = output_scale(np.stack([m[k] for k in names], axis=1))[:, :, 0, 0]
+    m = element_batch(p) | element_batch(p, TURNING.name)
+    names = ELEMENT.output_names + TURNING.output_names
+    scale = output_scale(np.stack([m[k] for k in names], axis=1), names)[:, :, 0, 0]
     worst: dict[str, float] = {}
     for i in range(n):
         for k, v in element_matrices(p[i]).items():
@@ -390,7 +397,7 @@ def quadrature_checks(n: int = 40, seed: int = 5) -> list[Check]:
             1e-11,
             False,
         )
-        for k in ELEMENT.output_names
+        for k in names
     ]
 
 

@@ -30,7 +30,7 @@ def test_spec_is_the_derivation_s_parameter_order():
 
     assert [str(s) for s in S.INPUT_SYMBOLS] == list(ELEMENT.input_names)
     assert OUTPUTS == ELEMENT.output_names and NDOF == ELEMENT.ndof == 2 * NDN
-    assert set(ELEMENT.groups) == {"M", "G", "Gst", "K", "Me_cos", "Me_sin", "Wv", "Wq"}
+    assert set(ELEMENT.groups) == {"M", "G", "Gst", "K", "Me_cos", "Me_sin"}
     assert ELEMENT.groups["K"] == ("Ke", "Ks", "Kphi")
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from symrotor.assembly import ROTARY, TURNING, assemble_system, shaft_matrices
+from symrotor.assembly import ROTARY, assemble_system, shaft_matrices
 from symrotor.kernels import element_batch
 from symrotor.model import Rotor, discretize
 from symrotor.spec import ELEMENT, NDN
@@ -22,8 +22,6 @@ def naive(disc) -> dict[str, np.ndarray]:
         for e in range(disc.n_elements):
             for k in names:
                 if disc.no_rotary is not None and disc.no_rotary[e] and k in ROTARY:
-                    continue
-                if k in TURNING and disc.params[e, ELEMENT.index("c")] == 0.0:  # exactly zero uncracked
                     continue
                 X[NDN * e : NDN * e + 10, NDN * e : NDN * e + 10] += mats[k][e]
         out[g] = X
@@ -86,5 +84,5 @@ def test_one_element_and_uniform_zero_groups():
     for g, X in naive(disc).items():
         np.testing.assert_allclose(got[g].toarray(), X, rtol=0, atol=1e-13 * max(np.abs(X).max(), 1e-300))
     assert got["Me_cos"].nnz == 0 and got["Me_sin"].nnz == 0
-    assert got["Wv"].nnz == 0 and got["Wq"].nnz == 0  # no crack
+    assert assemble_system(r).Wv.nnz == 0 and assemble_system(r).Wq.nnz == 0  # no crack
     assert assemble_system(r).K.shape == (10, 10)

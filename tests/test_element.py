@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from symrotor import verify
-from symrotor.spec import ELEMENT
+from symrotor.spec import ELEMENT, TURNING
 
 
 @pytest.mark.parametrize(
@@ -43,6 +43,6 @@ def test_every_output_equals_the_quadrature_of_the_energies():
     from symrotor.verify import quadrature_checks
 
     checks = quadrature_checks(n=24, seed=9)
-    assert len(checks) == len(ELEMENT.outputs) and all(c.passed for c in checks), [
+    assert len(checks) == len(ELEMENT.outputs) + len(TURNING.outputs) and all(c.passed for c in checks), [
         (c.name, c.value) for c in checks if not c.passed
     ]

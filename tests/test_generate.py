@@ -45,10 +45,8 @@ def test_manifest_describes_every_registered_kernel():
     assert list(m["kernels"]) == sorted(KERNELS)
     f = m["kernels"]["symrotor_element"]
     assert [i["name"] for i in f["inputs"]][:5] == ["E", "G_shear", "rho", "kappa", "l"]
-    assert [o["name"] for o in f["outputs"]] == [
-        *("Mt", "Mr", "Mphi", "G", "Gst", "Ke", "Ks", "Kphi", "Me_cos", "Me_sin"),
-        *("Wvt", "Wvr", "Wqt", "Wqr"),
-    ]
+    assert [o["name"] for o in f["outputs"]] == ["Mt", "Mr", "Mphi", "G", "Gst", "Ke", "Ks", "Kphi", "Me_cos", "Me_sin"]
+    assert [o["name"] for o in m["kernels"]["symrotor_element_turning"]["outputs"]] == ["Wvt", "Wvr", "Wqt", "Wqr"]
     assert f["operations"]["arithmetic"] > 100 and f["derivative"] is None
     d = m["kernels"]["symrotor_element_crack_derivatives"]
     assert d["derivative"] == {"of": "symrotor_element", "wrt": ["xi", "c", "theta"]}

@@ -112,7 +112,7 @@ def test_two_processes_compiling_at_once_both_succeed(tmp_path):
     outs = [p.communicate(timeout=300) for p in procs]
     assert all(p.returncode == 0 for p in procs), outs
     assert [o[0].strip() for o in outs] == ["c", "c"]
-    libs = list((tmp_path / "cache" / "kernels").glob("*/*.so"))
+    libs = list((tmp_path / "cache" / "kernels").glob("*/symrotor_element.so"))
     assert len(libs) == 1 and not list((tmp_path / "cache" / "kernels").glob("*/.*tmp"))
 
 
@@ -120,7 +120,7 @@ def test_two_processes_compiling_at_once_both_succeed(tmp_path):
 def test_truncated_cached_library_is_rebuilt(tmp_path):
     env = _subprocess_env(tmp_path / "cache")
     subprocess.run([sys.executable, "-c", _LOAD], env=env, check=True, capture_output=True)
-    (lib,) = (tmp_path / "cache" / "kernels").glob("*/*.so")
+    (lib,) = (tmp_path / "cache" / "kernels").glob("*/symrotor_element.so")
     lib.write_bytes(lib.read_bytes()[:1000])
     out = subprocess.run([sys.executable, "-W", "error", "-c", _LOAD], env=env, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr

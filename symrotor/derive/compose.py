@@ -17,10 +17,11 @@ from typing import Any
 
 import numpy as np
 
-from symrotor.spec import ELEMENT
+from symrotor.spec import ELEMENT, TURNING
 
 NDOF = ELEMENT.ndof
 OUTPUTS = ELEMENT.output_names
+COMPOSED = OUTPUTS + TURNING.output_names  # every matrix `compose` makes (two kernels)
 
 
 def _selector(rows: list[tuple[int, float]]) -> np.ndarray:
@@ -44,8 +45,9 @@ class Ops:
     scale: Callable[[Any, Any], Any]
 
 
-def compose(b: Mapping[str, Any], cth: Any, sth: Any, eps: Any, ops: Ops) -> dict[str, Any]:
-    """10x10 constituent matrices from the plane blocks `b` (see derive.element.BLOCKS)."""
+def compose(b: Mapping[str, Any], cth: Any, sth: Any, eps: Any, ops: Ops, turning: bool = True) -> dict[str, Any]:
+    """10x10 constituent matrices from the plane blocks `b` (see derive.element.BLOCKS); with
+    `turning`, also those of a crack turning with the shaft (the kernel `spec.TURNING`)."""
     ty, tz, tphi = ops.const(T_Y), ops.const(T_Z), ops.const(T_PHI)
     tn = ops.scale(cth, ty) + ops.scale(sth, tz)
     tt = ops.scale(-sth, ty) + ops.scale(cth, tz)
@@ -79,7 +81,8 @@ def compose(b: Mapping[str, Any], cth: Any, sth: Any, eps: Any, ops: Ops) -> dic
     xw = ops.scale(eps, (ops.scale(sth, tr(tn)) @ b["E_c"] + ops.scale(cth, tr(tt)) @ b["E_u"]) @ tphi)
     out["Me_sin"] = ops.scale(-0.5, xv + tr(xv))
     out["Me_cos"] = ops.scale(0.5, xw + tr(xw))
-    out.update(_turning(b, cth, sth, tn, tt, ops))
+    if turning:
+        out.update(_turning(b, cth, sth, tn, tt, ops))
     return out
 
 

@@ -12,7 +12,7 @@ import sympy as sp
 
 from symrotor.derive import SymbolicElement
 from symrotor.derive import symbols as S
-from symrotor.derive.compose import OUTPUTS, Ops, compose
+from symrotor.derive.compose import COMPOSED, Ops, compose
 from symrotor.derive.element import BLOCKS
 from symrotor.generate.translate import Translator
 from symrotor.spec import ELEMENT, KERNELS, ElementSpec
@@ -80,8 +80,9 @@ def mirror(m: ca.SX, sign: float) -> ca.SX:
     return ca.densify(out)
 
 
-def build(el: SymbolicElement) -> ElementFunction:
-    """Named CasADi Function: scalar inputs (symbols.INPUTS order) -> dense 10x10 outputs."""
+def build(el: SymbolicElement, spec: ElementSpec = ELEMENT) -> ElementFunction:
+    """Named CasADi Function of kernel `spec` (outputs among `compose`'s): scalar inputs
+    (symbols.INPUTS order) -> dense 10x10 outputs."""
     inputs = {sym: ca.SX.sym(name) for sym, (name, _, _) in zip(S.INPUT_SYMBOLS, S.INPUTS, strict=True)}
     tr = Translator(inputs)
     for sym, expr in S.definitions():
@@ -94,14 +95,14 @@ def build(el: SymbolicElement) -> ElementFunction:
     sign = {"symmetric": 1.0, "skew": -1.0}
     outs = [
         mirror(ca.densify(mats[o.name]), sign[o.symmetry]) if o.symmetry in sign else ca.densify(mats[o.name])
-        for o in ELEMENT.outputs
+        for o in spec.outputs
     ]
     f = ca.Function(
-        ELEMENT.name,
+        spec.name,
         list(inputs.values()),
         outs,
         [name for name, _, _ in S.INPUTS],
-        list(OUTPUTS),
+        list(spec.output_names),
         {"cse": True},
     )
     return ElementFunction(f, len(replacements))
@@ -134,9 +135,9 @@ def kernel_functions(el: SymbolicElement) -> dict[str, ElementFunction]:
     out: dict[str, ElementFunction] = {}
     for name, spec in KERNELS.items():
         if spec.derivative is None:
-            if name != ELEMENT.name:
-                raise NotImplementedError(f"no derivation registered for kernel {name!r}")
-            out[name] = build(el)
+            if not set(spec.output_names) <= set(COMPOSED):
+                raise NotImplementedError(f"kernel {name!r} has outputs compose does not make")
+            out[name] = build(el, spec)
         else:
             base = out[spec.derivative[0]]
             out[name] = ElementFunction(derivative_function(base.function, spec), base.n_cse)
@@ -150,11 +151,11 @@ def operation_count(f: ca.Function) -> dict[str, int]:
     return {"instructions": int(n_instr), "nodes": int(f.n_nodes()), "arithmetic": int(n_instr - n_io)}
 
 
-def lambdify_batch(el: SymbolicElement):
+def lambdify_batch(el: SymbolicElement, turning: bool = True):
     """Reference tier (tests, benchmark): numpy lambdify with CSE, evaluated over a batch.
 
-    Returns a callable(params: (n, 13) array) -> dict of (n, 10, 10) arrays.
-    """
+    Returns a callable(params: (n, 13) array) -> dict of (n, 10, 10) arrays (`turning=False`:
+    the element kernel's outputs only, as the benchmark compares)."""
     from symrotor.derive.compose import numpy_batch_ops
 
     defs = S.definitions()
@@ -175,6 +176,6 @@ def lambdify_batch(el: SymbolicElement):
             args[len(S.INPUTS) + def_syms.index(S.sth)],
             p[:, ELEMENT.index("eps")],
         )
-        return compose(blocks, cth, sth, eps, numpy_batch_ops())
+        return compose(blocks, cth, sth, eps, numpy_batch_ops(), turning)
 
     return evaluate

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from symrotor.kernels import loader
-from symrotor.spec import ELEMENT, ElementSpec
+from symrotor.spec import ELEMENT, TURNING, ElementSpec
 
 
 def shear_coefficient(nu: np.ndarray | float, d_out: np.ndarray | float, d_in: np.ndarray | float = 0.0):
@@ -171,7 +171,7 @@ def element(
     p = element_params(
         E, G, rho, length, outer_diameter, inner_diameter, crack_x, crack_compliance, crack_angle, eccentricity, kappa
     )
-    m = element_batch(p)
+    m = element_batch(p) | element_batch(p, TURNING.name)
     return ElementMatrices(**{k: v[0] for k, v in m.items()})
 
 

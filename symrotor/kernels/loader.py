@@ -353,13 +353,16 @@ def load_kernel(directory: Path | None = None, tier: str | None = None, name: st
         elif tier == "c":
             raise KernelError("no C compiler found (set CC); the compiled kernel tier was required")
         else:
-            warnings.warn(
-                "symrotor: no C compiler found; using the serialized CasADi kernels (slower)",
-                stacklevel=2,
-            )
+            _warn_no_compiler()
     elif tier != "casadi":
         raise KernelError(f"SYMROTOR_KERNEL={tier!r}: expected 'c', 'casadi' or 'auto'")
     return Kernel("casadi", *_load_casadi(directory, manifest, spec), manifest, spec)
+
+
+@cache
+def _warn_no_compiler() -> None:
+    """Once per process, however many kernels are loaded."""
+    warnings.warn("symrotor: no C compiler found; using the serialized CasADi kernels (slower)", stacklevel=4)
 
 
 def _clear(lib: Path) -> None:
