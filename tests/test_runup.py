@@ -160,3 +160,29 @@ def test_uncracked_run_up_reduced_matches_full():
     orbit = lambda r: np.stack([r.series(5, "v"), r.series(5, "w")])  # noqa: E731  (what the estimate watches)
     a, b = orbit(red), orbit(full)
     assert red.time_varying and np.linalg.norm(a - b) / np.linalg.norm(b) < red.notes["error_estimate"] <= 0.01
+
+
+def test_cracked_run_up_from_the_sag_reduced_within_its_estimate():
+    """A run-up from the static sag with a turning breathing crack, unbalance and weight (the
+    Jeffcott rotor of tests/data): the reduced model's motion about the sag, the quantity its
+    estimate measures, is within that estimate of a converged full-order run (modes alone left
+    it 8 % off at 16 coordinates; the crack's attachment shapes make the sag exact)."""
+    import tomllib
+    from pathlib import Path
+
+    d = tomllib.loads((Path(__file__).parent / "data" / "crack_jeffcott.toml").read_text())
+    d["gravity"] = [-9.8065, 0.0]
+    d["crack"] = [{"x": 0.4 - 1e-9, "depth": 0.3, "angle": 180.0, "frame": "rotating", "model": "cosine"}]
+    rotor = Rotor.from_dict(d)
+    kw = dict(speed_profile=(60.0, 200.0), start="static")
+    ref = response(rotor, [], 0.12, 1e-4, "full", tol=1e-3, **kw)  # its own change 6e-4, error ~15x less
+    red = response(rotor, [], 0.12, 1e-4, "reduced", tol=0.01, **kw)
+
+    def motion(r):
+        x = np.stack([r.series(9, "v"), r.series(9, "w")])
+        return x - x[:, :1]
+
+    a, b = motion(red), motion(ref)
+    err = np.linalg.norm(a - b) / np.linalg.norm(b)
+    assert err < red.notes["error_estimate"] <= 0.01, (err, red.notes)
+    assert red.notes["basis"]["static_shapes"] > 3 and red.coordinates_kept < 2 * len(assemble_system(rotor).free)
