@@ -27,6 +27,7 @@ RESIDUAL_TOL = 1e-8
 # 1000-element shaft at rest, every eigenvalue double) where 1e-10 takes 3 s; every pair still
 # faces the residual check
 ARNOLDI_TOL = 1e-10
+FIRST_RESTARTS = 12  # then the pairs are checked themselves (a well-separated spectrum converges in 2-3)
 DENSE_STATES = 160  # measured crossover: dense LAPACK is cheaper below this many states
 DENSE_FRACTION = 0.25  # ... and whenever more than this fraction of the spectrum is wanted
 DENSE_MAX = 6000  # largest state space the dense fallback may take (memory ~ 16 n^2 bytes x 4)
@@ -129,8 +130,16 @@ class ShiftInvert:
         op = self._op(adjoint)
         ncv = min(self.n - 1, max(2 * k + 1, k + 20))
         try:
-            mu, V = spla.eigs(op, k=k, which="LM", tol=ARNOLDI_TOL, v0=v0, ncv=ncv, maxiter=max(60, 3 * k))
-        except spla.ArpackNoConvergence:
+            mu, V = spla.eigs(op, k=k, which="LM", tol=ARNOLDI_TOL, v0=v0, ncv=ncv, maxiter=FIRST_RESTARTS)
+        except spla.ArpackNoConvergence as exc:
+            # Exactly repeated eigenvalues (an isotropic rotor at rest: every one double) end
+            # ARPACK without success with every wanted pair there; when they all pass the
+            # residual check, they are used instead of running again wider (measured: 1.3 s
+            # saved of 2.7 for 24 pairs of a 3000-element shaft)
+            if len(exc.eigenvalues) == k:
+                lam, V = self.sigma + 1.0 / exc.eigenvalues, np.ascontiguousarray(exc.eigenvectors)
+                if (residuals(self.A, self.B, lam, V, adjoint) <= RESIDUAL_TOL).all():
+                    return lam, V
             mu, V = self._arnoldi_wide(op, k, v0)
         return self.sigma + 1.0 / mu, np.ascontiguousarray(V)  # ARPACK's are Fortran-ordered: 2x slower products
 
