@@ -37,6 +37,12 @@ class EigenError(RuntimeError):
     """An eigenproblem that did not converge to pairs passing the residual check."""
 
 
+def no_left(R: np.ndarray) -> np.ndarray:
+    """The left vectors of a solve that did not compute them: zeros shaped like R, as a
+    read-only view that takes no memory (R is 2n x k complex: 3.8 GB at 10^6 elements)."""
+    return np.broadcast_to(np.zeros((), dtype=R.dtype), R.shape)
+
+
 def state_operator(A, B) -> np.ndarray:
     """S = -A^-1 B = [[-M^-1 Cs, -M^-1 K], [I, 0]] from the blocks of A = [[0, M], [M, Cs]],
     B = [[-M, 0], [0, K]]: one Cholesky solve with M instead of a solve with A."""
@@ -161,7 +167,7 @@ class ShiftInvert:
         gets as many distinct left vectors as right ones."""
         lam, R = self._arnoldi(k, adjoint=False)
         if not left:
-            return lam, R, np.zeros_like(R)
+            return lam, R, no_left(R)
         lamt, L = self._arnoldi(k, adjoint=True)
         rows, cols = linear_sum_assignment(np.abs(lam[:, None] - lamt[None, :]))
         order = np.empty(k, dtype=int)

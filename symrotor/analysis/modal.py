@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sps
 
-from symrotor.analysis.eigensolve import nearest
+from symrotor.analysis.eigensolve import nearest, no_left
 from symrotor.analysis.state import state_matrices
 from symrotor.assembly import NDN, System, assemble_system
 from symrotor.model import Rotor
@@ -158,7 +158,8 @@ def finish(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A, B, n_rigid: int | N
         rigid[np.argsort(np.abs(lam))[:n_rigid]] = True
     keep = np.flatnonzero(~rigid)
     keep = keep[np.lexsort((-lam[keep].imag, np.abs(lam[keep].imag)))]  # one gather of the n x k arrays
-    lam, R, L = lam[keep], R[:, keep], L[:, keep]
+    lam, R = lam[keep], R[:, keep]
+    L = L[:, keep] if left else no_left(R)
     R /= np.linalg.norm(R, axis=0)
     if left:
         L = biorthonormalize(lam, R, L, A)
