@@ -107,20 +107,20 @@ class ModalResult(Plottable):
 
 def biorthonormalize(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A) -> np.ndarray:
     """Rescale L so that L^T A R = I, treating clusters of (nearly) equal eigenvalues together:
-    D = L^T A R once (k x k), each cluster's block inverted, then L T^T with the block-diagonal
-    T (two products with the n x k arrays, not a gather per cluster)."""
+    D = L^T A R once (k x k), each cluster's block inverted (a single eigenvalue: 1 / D_ii), then
+    L T^T with the block-diagonal T (two products with the n x k arrays, not a gather per
+    cluster)."""
     D = L.T @ (A @ R)
-    T = np.zeros_like(D)
     scale = max(np.abs(lam).max(), 1.0)
     order = np.argsort(lam.imag + 1e-3 * lam.real)
-    i = 0
-    while i < len(order):
-        j = i + 1
-        while j < len(order) and abs(lam[order[j]] - lam[order[i]]) < 1e-7 * scale:
-            j += 1
-        idx = order[i:j]
-        T[np.ix_(idx, idx)] = np.linalg.inv(D[np.ix_(idx, idx)])  # L_idx <- L_idx inv(D_idx)^T
-        i = j
+    near = np.abs(np.diff(lam[order])) < 1e-7 * scale  # order[i + 1] joins the cluster of order[i]
+    T = np.diag(1.0 / np.diag(D))
+    starts = np.flatnonzero(np.r_[True, ~near])
+    ends = np.r_[starts[1:], len(order)]
+    for i, j in zip(starts, ends, strict=True):
+        if j - i > 1:  # a repeated eigenvalue: its block
+            idx = order[i:j]
+            T[np.ix_(idx, idx)] = np.linalg.inv(D[np.ix_(idx, idx)])  # L_idx <- L_idx inv(D_idx)^T
     return L @ T.T
 
 

@@ -23,7 +23,6 @@ import scipy.sparse as sps
 from symrotor.analysis.eigensolve import (
     DENSE_FRACTION,
     DENSE_MAX,
-    DENSE_STATES,
     EigenError,
     ShiftInvert,
     checked,
@@ -42,6 +41,9 @@ from symrotor.transient.reduce import ModalBasis, modal_response, select
 DEFAULT_TOL = 0.01
 BAND_FACTOR = 3.0  # keep at least every mode with |lambda| <= 3 x the highest forcing frequency
 MIN_COORDS = 8
+REDUCTION_DENSE = (
+    400  # states up to which a reduction takes every eigenpair at once (the widening usually wants a quarter of them)
+)
 
 
 def check_tol(tol: float) -> float:
@@ -71,7 +73,7 @@ class Spectrum:
             return self.eig
         n = self.n_states
         k = 2 * count + self.n_rigid + 8  # twice what is asked: the next widening is usually free
-        if n <= DENSE_STATES or (k >= DENSE_FRACTION * n and n <= DENSE_MAX):
+        if n <= REDUCTION_DENSE or (k >= DENSE_FRACTION * n and n <= DENSE_MAX):
             lam, R, L = dense(self.A, self.B)
             ok = checked(self.A, self.B, lam, R, L, left=True)
             self.complete = True
