@@ -241,7 +241,7 @@ def bench_scale(quick: bool) -> list[dict]:
     modal = {n: best(lambda s=s: eigen(s, 1000.0, 20, left=True), 2) for n, s in systems.items()}
     out = [
         result(
-            f"lowest 20 modes with left vectors, {big} vs 1000 elements (target ratio < {8 if big == 10_000 else 1.6:g})",
+            f"lowest 20 modes with left vectors, {big} vs 1000 elements (target at 10^4: under 8x the time)",
             modal[big],
             "s",
             "1000 elements",
