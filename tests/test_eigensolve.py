@@ -120,3 +120,25 @@ def test_ritz_pairs_pass_the_backward_error_check_and_enrich():
     n = len(system.free)
     err = backward_error(basis.mats, basis.norms, eig.lam[up], eig.R[n:, up], 5000.0)
     assert err.max() <= 1e-6
+
+
+@pytest.mark.parametrize(("cross", "speed"), [(0.0, 3000.0), (5e6, 3000.0), (0.0, 0.0)])
+def test_symmetric_ritz_pairs_match_the_dense_spectrum_with_left_vectors(cross, speed):
+    """The lowest pairs of a large model come from a Ritz basis (undamped modes by symmetric
+    Lanczos, enriched with their responses to damping and gyroscopic forces): the same
+    eigenvalues as the dense spectrum, right and left vectors passing the residual check and
+    bi-orthonormal; cross-coupled bearings (non-symmetric K), gyroscopic, and at rest (every
+    eigenvalue of the torsion-free... shaft double in the two planes)."""
+    A, B = state_matrices(assemble_system(bearing_shaft(60, cross, speed)), speed)
+    lam, R, L = es.ritz_lowest(A, B, 24, left=True)
+    ref = es.dense(A, B, left=False)[0]
+    for x in lowest(lam, 20):
+        assert np.min(np.abs(ref - x)) / abs(x) < 1e-9
+    assert es.checked(A, B, lam, R, L, left=True).all()
+    # the path nearest() takes from RITZ_STATES on, with the bi-orthonormal left vectors
+    old = es.RITZ_STATES
+    try:
+        es.RITZ_STATES = 0
+        assert_biorthonormal(A, eigen_pencil(A, B, n_modes=10, n_rigid=2), 20)
+    finally:
+        es.RITZ_STATES = old

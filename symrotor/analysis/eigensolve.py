@@ -195,11 +195,84 @@ def checked(A, B, lam: np.ndarray, R: np.ndarray, L: np.ndarray, left: bool) -> 
     return ok
 
 
+def _orthonormal(X: np.ndarray) -> np.ndarray:
+    """An orthonormal basis of the columns of X by their Gram matrix (two n x m products: an
+    SVD of the tall matrix cost 0.7 s at 10^5 rows); directions below 1e-6 of the largest
+    singular value dropped, zero columns first."""
+    norm = np.linalg.norm(X, axis=0)
+    X = X[:, norm > 0] / norm[norm > 0]
+    w, U = np.linalg.eigh(X.T @ X)
+    keep = w > 1e-12 * w.max()
+    Q = X @ (U[:, keep] / np.sqrt(w[keep]))
+    w2, U2 = np.linalg.eigh(Q.T @ Q)  # once more (CholQR2): orthonormal to round-off
+    return Q @ (U2 / np.sqrt(w2))
+
+
+RITZ_STATES = 20_000  # state sizes from which the lowest pairs are tried on a symmetric Ritz basis first
+
+
+def ritz_lowest(A, B, k: int, left: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """The k eigenpairs of smallest |lambda| from a Ritz basis, or None when a pair fails the
+    residual check (the caller then runs Arnoldi). The basis: the lowest undamped modes of
+    (K_s, M) by shift-invert Lanczos on the n x n symmetric pencil (half the state, real,
+    symmetric: far cheaper than Arnoldi on the 2n state pencil), enriched with their static
+    responses (K_s + s M)^-1 Cs V to the damping and gyroscopic forces (`analysis.ritz`
+    explains the choice); M, Cs, K projected and the small pencil solved densely, right and
+    left. Every returned pair passes the same residual check as Arnoldi's."""
+    blocks = state_blocks(A, B)
+    if blocks is None:
+        return None
+    M, Cs, K = blocks
+    n = M.shape[0]
+    m = min(n - 2, k // 2 + 8)
+    Ks = ((K + K.T) / 2).tocsc()
+    shift = 1e-6 * abs(Ks.diagonal()).max() / max(abs(M.diagonal()).max(), 1e-300)  # K_s may be singular
+    lu = spla.splu((Ks + shift * M).tocsc())
+    inv = spla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
+    try:
+        _, V = spla.eigsh(Ks, k=m, M=M, sigma=-shift, which="LM", OPinv=inv, v0=np.ones(n), tol=ARNOLDI_TOL)
+    except spla.ArpackNoConvergence:
+        return None
+    Q = _orthonormal(np.hstack([V, lu.solve(np.asarray(Cs @ V))]))
+
+    def solve_projected(Q: np.ndarray):
+        proj = [Q.T @ np.asarray(Y @ Q) for Y in (M, Cs, K)]
+        Z = np.zeros_like(proj[0])
+        Ap, Bp = np.block([[Z, proj[0]], [proj[0], proj[1]]]), np.block([[-proj[0], Z], [Z, proj[2]]])
+        lam, Yr, Yl = dense(Ap, Bp, left)
+        keep = np.argsort(np.abs(lam), kind="stable")[:k]
+        return lam[keep], Yr[:, keep], Yl[:, keep]
+
+    lam, Yr, _ = solve_projected(Q)
+    q = Q.shape[1]
+    x = Q @ Yr[q:].real + 1j * (Q @ Yr[q:].imag)  # the Ritz displacements; their residuals refine the basis
+    res = np.asarray(M @ x) * lam**2 + np.asarray(Cs @ x) * lam + np.asarray(K @ x)
+    Y = lu.solve(np.hstack([res.real, res.imag]))
+    Y -= Q @ (Q.T @ Y)
+    Q = np.hstack([Q, _orthonormal(Y)])
+    lam, Yr, Yl = solve_projected(Q)
+    q = Q.shape[1]
+
+    def expand(Y: np.ndarray) -> np.ndarray:  # two real products each: Q @ complex would copy Q complex
+        out = np.empty((2 * n, Y.shape[1]), dtype=complex)
+        for rows, part in ((slice(0, n), Y[:q]), (slice(n, 2 * n), Y[q:])):
+            out[rows].real, out[rows].imag = Q @ part.real, Q @ part.imag
+        return out
+
+    R = expand(Yr)
+    L = expand(Yl) if left else no_left(R)
+    return (lam, R, L) if checked(A, B, lam, R, L, left).all() else None
+
+
 def nearest(A, B, k: int | None, left: bool, sigma: complex = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The k eigenpairs nearest `sigma` (None: all), by the cheaper solver for the size;
     every pair residual-checked. Raises EigenError when a pair fails and no dense fallback fits."""
     n = A.shape[0]
     use_dense = k is None or n <= DENSE_STATES or k >= DENSE_FRACTION * n
+    if not use_dense and n >= RITZ_STATES and abs(sigma) <= 1.0:  # the lowest pairs
+        found = ritz_lowest(A, B, k, left)
+        if found is not None:
+            return found
     if not use_dense:
         try:
             lam, R, L = ShiftInvert(A, B, sigma).eigs(k, left)
