@@ -208,6 +208,7 @@ def _orthonormal(X: np.ndarray) -> np.ndarray:
     return Q @ (U2 / np.sqrt(w2))
 
 
+RITZ_SHIFT = 1.0  # [rad^2/s^2]: K_s + M, the shift of the state solver squared
 RITZ_STATES = 20_000  # state sizes from which the lowest pairs are tried on a symmetric Ritz basis first
 
 
@@ -226,7 +227,8 @@ def ritz_lowest(A, B, k: int, left: bool) -> tuple[np.ndarray, np.ndarray, np.nd
     n = M.shape[0]
     m = min(n - 2, k // 2 + 8)
     Ks = ((K + K.T) / 2).tocsc()
-    shift = 1e-6 * abs(Ks.diagonal()).max() / max(abs(M.diagonal()).max(), 1e-300)  # K_s may be singular
+    shift = RITZ_SHIFT  # K_s may be singular (a free rigid-body motion); relative to the diagonal's
+    # ratio instead (as Campbell's basis), a fine mesh made it larger than the lowest eigenvalues
     lu = spla.splu((Ks + shift * M).tocsc())
     inv = spla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
     try:
