@@ -195,7 +195,7 @@ def checked(A, B, lam: np.ndarray, R: np.ndarray, L: np.ndarray, left: bool) -> 
     return ok
 
 
-def _orthonormal(X: np.ndarray) -> np.ndarray:
+def orthonormal(X: np.ndarray) -> np.ndarray:
     """An orthonormal basis of the columns of X by their Gram matrix (two n x m products: an
     SVD of the tall matrix cost 0.7 s at 10^5 rows); directions below 1e-6 of the largest
     singular value dropped, zero columns first."""
@@ -208,7 +208,21 @@ def _orthonormal(X: np.ndarray) -> np.ndarray:
     return Q @ (U2 / np.sqrt(w2))
 
 
-RITZ_SHIFT = 1.0  # [rad^2/s^2]: K_s + M, the shift of the state solver squared
+def undamped_modes(Ks, M, m: int, lu) -> np.ndarray:
+    """The lowest m eigenvectors of the symmetric (K_s, M): dense up to 600 DOFs, else
+    shift-invert Lanczos with `lu`, the factorization of K_s + RITZ_SHIFT M."""
+    n = M.shape[0]
+    m = min(m, n)
+    if n <= 600 or m >= n // 3:
+        return sla.eigh(Ks.toarray(), M.toarray(), subset_by_index=[0, m - 1])[1]
+    inv = spla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
+    return spla.eigsh(Ks, k=m, M=M, sigma=-RITZ_SHIFT, which="LM", OPinv=inv, v0=np.ones(n), tol=ARNOLDI_TOL)[1]
+
+
+# K_s + s M with s = 1 rad^2/s^2 (the state solver's shift squared): K_s may be singular (a free
+# rigid-body motion); a shift relative to the stiffness-to-mass diagonal ratio (1e-6 of it, the
+# first choice) exceeded the lowest eigenvalues on a fine mesh
+RITZ_SHIFT = 1.0
 RITZ_STATES = 20_000  # state sizes from which the lowest pairs are tried on a symmetric Ritz basis first
 
 
@@ -227,15 +241,12 @@ def ritz_lowest(A, B, k: int, left: bool) -> tuple[np.ndarray, np.ndarray, np.nd
     n = M.shape[0]
     m = min(n - 2, k // 2 + 8)
     Ks = ((K + K.T) / 2).tocsc()
-    shift = RITZ_SHIFT  # K_s may be singular (a free rigid-body motion); relative to the diagonal's
-    # ratio instead (as Campbell's basis), a fine mesh made it larger than the lowest eigenvalues
-    lu = spla.splu((Ks + shift * M).tocsc())
-    inv = spla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
+    lu = spla.splu((Ks + RITZ_SHIFT * M).tocsc())
     try:
-        _, V = spla.eigsh(Ks, k=m, M=M, sigma=-shift, which="LM", OPinv=inv, v0=np.ones(n), tol=ARNOLDI_TOL)
+        V = undamped_modes(Ks, M, m, lu)
     except spla.ArpackNoConvergence:
         return None
-    Q = _orthonormal(np.hstack([V, lu.solve(np.asarray(Cs @ V))]))
+    Q = orthonormal(np.hstack([V, lu.solve(np.asarray(Cs @ V))]))
 
     def solve_projected(Q: np.ndarray):
         proj = [Q.T @ np.asarray(Y @ Q) for Y in (M, Cs, K)]
@@ -251,7 +262,7 @@ def ritz_lowest(A, B, k: int, left: bool) -> tuple[np.ndarray, np.ndarray, np.nd
     res = np.asarray(M @ x) * lam**2 + np.asarray(Cs @ x) * lam + np.asarray(K @ x)
     Y = lu.solve(np.hstack([res.real, res.imag]))
     Y -= Q @ (Q.T @ Y)
-    Q = np.hstack([Q, _orthonormal(Y)])
+    Q = np.hstack([Q, orthonormal(Y)])
     lam, Yr, Yl = solve_projected(Q)
     q = Q.shape[1]
 

@@ -19,35 +19,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
-import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
-from symrotor.analysis.eigensolve import dense
+from symrotor.analysis.eigensolve import RITZ_SHIFT, dense, orthonormal, undamped_modes
 from symrotor.analysis.modal import Eigen
 from symrotor.analysis.state import pencil
 from symrotor.assembly import System
 
 RITZ_TOL = 1e-6  # backward error of a Ritz pair in the full model (frequency error ~ its square)
 MAX_ENRICH = 3
-
-
-def _symmetric_modes(K: sps.spmatrix, M: sps.spmatrix, m: int, shift: float) -> np.ndarray:
-    """Lowest m eigenvectors of (K, M) (symmetric; dense up to 600 DOFs, else shift-invert Lanczos)."""
-    n = M.shape[0]
-    m = min(m, n)
-    if n <= 600 or m >= n // 3:
-        return sla.eigh(K.toarray(), M.toarray(), subset_by_index=[0, m - 1])[1]
-    v0 = np.ones(n)
-    return spla.eigsh(K, k=m, M=M, sigma=-shift, which="LM", v0=v0)[1]
-
-
-def _orthonormal(V: np.ndarray) -> np.ndarray:
-    """An orthonormal basis of the columns of V, dropping directions below 1e-10 of the largest."""
-    norm = np.linalg.norm(V, axis=0)
-    V = V[:, norm > 0] / norm[norm > 0]  # no damping, no gyroscopic coupling: zero columns
-    U, s, _ = np.linalg.svd(V, full_matrices=False)
-    return U[:, s > 1e-10 * s[0]]
 
 
 def unbalanced(mats: tuple, lam: np.ndarray, x: np.ndarray, speed: float) -> np.ndarray:
@@ -82,12 +62,9 @@ class RitzBasis:
         mats = tuple(system.reduced(k) for k in ("M", "C", "G", "K"))
         M, C, G, K = mats
         Ks = ((K + K.T) / 2).tocsc()
-        s = (
-            1e-6 * abs(Ks.diagonal()).max() / max(abs(M.diagonal()).max(), 1e-300)
-        )  # tiny shift: K_s may be singular (free torsion)
-        lu = spla.splu((Ks + s * M).tocsc())
-        V0 = _symmetric_modes(Ks, M.tocsc(), n_modes + 6, s)
-        Q = _orthonormal(np.hstack([V0, lu.solve(np.asarray(G @ V0)), lu.solve(np.asarray(C @ V0))]))
+        lu = spla.splu((Ks + RITZ_SHIFT * M).tocsc())  # K_s may be singular (free torsion)
+        V0 = undamped_modes(Ks, M.tocsc(), n_modes + 6, lu)
+        Q = orthonormal(np.hstack([V0, lu.solve(np.asarray(G @ V0)), lu.solve(np.asarray(C @ V0))]))
         norms = tuple(float(spla.norm(X, 1)) for X in mats)
         return cls(mats, norms, Q, _project(mats, Q), lu)
 
@@ -95,7 +72,7 @@ class RitzBasis:
         """Add the directions (K_s + s M)^-1 X (real and imaginary parts) to the basis."""
         Y = self.shifted.solve(np.hstack([X.real, X.imag]))
         Y = Y - self.Q @ (self.Q.T @ Y)
-        self.Q = _orthonormal(np.hstack([self.Q, Y]))
+        self.Q = orthonormal(np.hstack([self.Q, Y]))
         self.projected = _project(self.mats, self.Q)
 
     def eigen(self, speed: float, n_modes: int, n_rigid: int) -> Eigen | None:
