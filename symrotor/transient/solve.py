@@ -290,7 +290,8 @@ def _tv_full(rotor, system, forcing, t, profile, how: Method, notes: dict):
     change = lambda a, b: relative_change(a, b, free, groups, about=x0[: len(free)])  # noqa: E731
     force = lambda times: forcing.at(times)[:, free]  # noqa: E731
     run = lambda h: integrate.run_steps(tv, force, t, x0, h)  # noqa: E731
-    out = integrate.halved(run, change, how.tol, *_steps(tv, t, _band(forcing, profile, tv)))
+    M, _, K = tv.mean
+    out = integrate.halved(run, change, how.tol, *_steps(tv, t, _band(forcing, profile, lowest_frequency(M, K))))
     notes["integrator"] = integrator_note(out.h, _interval(t), out.estimate, "Gauss-Legendre 2-stage, order 4")
     return out.fine, None, None
 
@@ -299,11 +300,10 @@ def _interval(t: np.ndarray) -> float:
     return float(t[1] - t[0]) if len(t) > 1 else float(t[0])
 
 
-def _band(forcing: Forcing, profile: SpeedProfile, tv) -> float:
+def _band(forcing: Forcing, profile: SpeedProfile, lowest: float) -> float:
     """The highest frequency [rad/s] a time-varying response carries: BAND_FACTOR x the highest
-    of the loads' frequencies, the spin speed and the mean system's lowest frequency."""
-    M, _, K = tv.mean
-    return BAND_FACTOR * max(forcing.max_frequency, profile.top, lowest_frequency(M, K))
+    of the loads' frequencies, the spin speed and the mean system's `lowest` frequency."""
+    return BAND_FACTOR * max(forcing.max_frequency, profile.top, lowest)
 
 
 def _steps(tv, t: np.ndarray, band: float) -> tuple[float, float]:
@@ -331,17 +331,25 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
     groups = how.watch or watched_groups(forcing, system)
     change = lambda a, b: relative_change(a, b, free, groups, about=x0[:nf])  # noqa: E731
     ladder = Ladder.of(tv, forcing, x0, how.correction)
-    band = _band(forcing, profile, tv)
+    band = _band(forcing, profile, ladder.lowest())
+
+    projections: dict[int, tuple] = {}
+
+    def projected(basis: VaryingBasis):
+        """The system projected on `basis`, once per basis (every run and the step bound use it)."""
+        if id(basis) not in projections:
+            projections[id(basis)] = (basis, tv.projected(basis.T))
+        return projections[id(basis)][1]
 
     def run(basis: VaryingBasis, h: float) -> np.ndarray:
         T = basis.T
         force = lambda times: forcing.at(times)[:, free] @ T  # noqa: E731
         y0 = basis.coordinates(x0, ladder.M)
-        return integrate.run_steps(tv.projected(T), force, t, y0, h, displacements=lambda y: T @ y) @ T.T
+        return integrate.run_steps(projected(basis), force, t, y0, h, displacements=lambda y: T @ y) @ T.T
 
     p = ladder.count(max(1, how.n_coordinates // 2)) if how.n_coordinates else ladder.first(band)
     basis = ladder.basis(p)
-    steps = integrate.halved(partial(run, basis), change, how.tol / 2, *_steps(tv.projected(basis.T), t, band))
+    steps = integrate.halved(partial(run, basis), change, how.tol / 2, *_steps(projected(basis), t, band))
     est = float("nan")
     for _ in range(64):
         wide = ladder.basis(ladder.wider(basis.n_modes))
@@ -365,7 +373,7 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
             return steps.fine, None, basis.size
         basis = wide
         steps = integrate.halved(
-            partial(run, wide), change, how.tol / 2, steps.h, _steps(tv.projected(wide.T), t, band)[1], wide_coarse
+            partial(run, wide), change, how.tol / 2, steps.h, _steps(projected(wide), t, band)[1], wide_coarse
         )
     raise unmet(how.tol, est, basis.size, "a wider one would span the whole model")
 

@@ -113,6 +113,11 @@ class Ladder:
             w2, V = sla.eigh(self.Ks, self.M, subset_by_index=[0, k - 1])
             self.omega, self.modes = np.sqrt(np.abs(w2)), V
 
+    def lowest(self) -> float:
+        """The mean system's lowest undamped frequency [rad/s] (from the modes computed)."""
+        self._modes(1)
+        return float(self.omega[0])
+
     def count(self, p: int) -> int:
         """p, completed so that a degenerate pair (the v and w planes) is not split."""
         self._modes(p + 1)
