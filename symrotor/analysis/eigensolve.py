@@ -70,7 +70,7 @@ def dense(A, B, left: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     S = state_operator(A, B)
     if not left:
         lam, R = sla.eig(S, right=True, overwrite_a=True, check_finite=False)
-        return lam, R, np.zeros_like(R)
+        return lam, R, no_left(R)
     lam, vl, vr = sla.eig(S, left=True, right=True, overwrite_a=True, check_finite=False)
     return lam, vr, np.linalg.solve(_dense_array(A).T, vl.conj())
 

@@ -151,9 +151,12 @@ def response(
         fewest coordinates whose a-posteriori error estimate is within `tol`.
     n_coordinates : int, optional
         Reduced method: exactly this many complex coordinates instead of the error control
-        (conjugate pairs completed; the CLI's --modes).
+        (conjugate pairs completed; the CLI's --modes). A time-varying system keeps
+        n_coordinates / 2 modes of its mean system, plus the static shapes of its loads and
+        time-varying parts (`varying_basis`); its estimate is still reported.
     correction : bool
-        Add the truncated modes' static part (reduced method).
+        Add the truncated modes' static part (reduced method; time-varying: the static shapes
+        in the basis).
     speed : float, optional
         Spin speed [rad/s] (default: the rotor file's).
     tol : float
