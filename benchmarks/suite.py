@@ -567,7 +567,35 @@ def bench_diagnostics(quick: bool) -> list[dict]:
         result("run-up 20 -> 400 rad/s over 1 s (5000 samples), breathing crack, full order", t_run, "s", None, None),
         *_bench_hb_against_time_integration(quick),
         *_bench_runup_against_ross(quick),
+        _bench_varying_reduction(),
     ]
+
+
+def _bench_varying_reduction() -> dict:
+    """The reduced time-varying model against full order where the full model is not small: a
+    40-element shaft (200 DOFs) with a disk, unbalance, weight and a turning breathing crack,
+    0.05 s at 1e-5 s from the static sag, both at 1 % (each with its estimate)."""
+    from symrotor.model import Rotor
+    from symrotor.transient import response
+    from symrotor.verify import ss_shaft
+
+    d = ss_shaft(40, speed=300.0).to_dict()
+    d["crack"] = [{"x": 0.5, "depth": 0.3, "frame": "rotating", "model": "cosine"}]
+    d["gravity"] = [-9.81, 0.0]
+    d["disk"] = [{"node": 21, "mass": 20.0, "Ip": 0.2, "Id": 0.1, "unbalance": 1e-4}]
+    rotor = Rotor.from_dict(d)
+    run = lambda method: response(rotor, [], 0.05, 1e-5, method, start="static")  # noqa: E731
+    t_red, red = _timed(lambda: run("reduced"))
+    t_full, full = _timed(lambda: run("full"))
+    return result(
+        f"turning breathing crack, 200 DOFs, 0.05 s: reduced ({red.coordinates_kept} coordinates, estimate "
+        f"{red.notes['error_estimate']:.1e}) vs full order (step estimate "
+        f"{full.notes['integrator']['step_error_estimate']:.1e}) (target 10x)",
+        t_red,
+        "s",
+        "symrotor full order",
+        t_full,
+    )
 
 
 def _bench_hb_against_time_integration(quick: bool) -> list[dict]:
