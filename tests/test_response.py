@@ -195,7 +195,6 @@ def test_sparse_full_order_stepping_equals_the_dense_steps():
     same steps as the dense ones."""
     from symrotor.transient import integrate
     from symrotor.transient.forcing import build_forcing
-    from symrotor.transient.stepping import sparse_steps
 
     system = assemble_system(ss_shaft(12, speed=500.0))
     forcing = build_forcing(system, [Load("step", 7, "v", 1.0)], ss_shaft(12, speed=500.0))
@@ -208,4 +207,5 @@ def test_sparse_full_order_stepping_equals_the_dense_steps():
     dense = (M.toarray(), Cs.toarray(), K.toarray())
     for m in (1, 3):
         ref = integrate.gauss_legendre_full(lambda _t, _e: dense, force, t, x0, m, constant=True)
-        np.testing.assert_allclose(sparse_steps(M, Cs, K, force, t, x0, m), ref, rtol=0, atol=1e-10 * np.abs(ref).max())
+        got = integrate.gauss_legendre_full(lambda _t, _e: (M, Cs, K), force, t, x0, m, constant=True)
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-10 * np.abs(ref).max())

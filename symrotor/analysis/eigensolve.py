@@ -22,6 +22,8 @@ import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 from scipy.optimize import linear_sum_assignment
 
+from symrotor.analysis.state import pencil
+
 RESIDUAL_TOL = 1e-8
 # ARPACK's relative accuracy of the Ritz values: 1e-13 restarted for 26 s (46 pairs of a
 # 1000-element shaft at rest, every eigenvalue double) where 1e-10 takes 3 s; every pair still
@@ -249,10 +251,7 @@ def ritz_lowest(A, B, k: int, left: bool) -> tuple[np.ndarray, np.ndarray, np.nd
     Q = orthonormal(np.hstack([V, lu.solve(np.asarray(Cs @ V))]))
 
     def solve_projected(Q: np.ndarray):
-        proj = [Q.T @ np.asarray(Y @ Q) for Y in (M, Cs, K)]
-        Z = np.zeros_like(proj[0])
-        Ap, Bp = np.block([[Z, proj[0]], [proj[0], proj[1]]]), np.block([[-proj[0], Z], [Z, proj[2]]])
-        lam, Yr, Yl = dense(Ap, Bp, left)
+        lam, Yr, Yl = dense(*pencil(*(Q.T @ np.asarray(Y @ Q) for Y in (M, Cs, K))), left)
         keep = np.argsort(np.abs(lam), kind="stable")[:k]
         return lam[keep], Yr[:, keep], Yl[:, keep]
 

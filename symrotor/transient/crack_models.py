@@ -322,8 +322,9 @@ class TimeVarying:
             w[2, self.bearings.K], w[1, self.bearings.C] = h, h
         return w
 
-    @property
+    @cached_property
     def mean(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(M, Cs, K) of the mean system (`mean_weights`), formed once."""
         return tuple(np.tensordot(w, self.parts, axes=1) for w in self.mean_weights())
 
     @cached_property

@@ -27,6 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
+import scipy.sparse as sps
+import scipy.sparse.linalg as spla
 
 from symrotor.transient import native_steps
 from symrotor.transient.crack_models import TimeVarying
@@ -49,17 +51,41 @@ def acceleration_matrix(M: np.ndarray, Cs: np.ndarray, K: np.ndarray, h: float) 
     B_ij = delta_ij M_i + h a_ij Cs_i + h^2 (a^2)_ij K_i. M, Cs, K: (..., 2, n, n), the matrices
     at the stage times t + c_i h (leading axes: a stack of steps, giving a stack)."""
     n = M.shape[-1]
-    A = np.array(GAUSS_A)
-    A2 = A @ A
+    hA, h2A2 = _coefficients(h)
     B = np.empty(M.shape[:-3] + (2 * n, 2 * n), dtype=np.result_type(M, Cs, K))
     for i in range(2):
         for j in range(2):
             blk = B[..., i * n : (i + 1) * n, j * n : (j + 1) * n]  # filled in place
-            np.multiply(h * A[i, j], Cs[..., i, :, :], out=blk)
-            blk += (h * h * A2[i, j]) * K[..., i, :, :]
+            np.multiply(hA[i, j], Cs[..., i, :, :], out=blk)
+            blk += h2A2[i, j] * K[..., i, :, :]
             if i == j:
                 blk += M[..., i, :, :]
     return B
+
+
+def _coefficients(h: float) -> tuple[np.ndarray, np.ndarray]:
+    """(h a_ij, h^2 (a^2)_ij) of the stage-acceleration matrix."""
+    A = np.array(GAUSS_A)
+    return h * A, h * h * (A @ A)
+
+
+def _stage_solver(stages: list[tuple], h: float, constant: bool) -> Callable[[np.ndarray], np.ndarray]:
+    """Solves of the stage-acceleration system of one step, `stages` = [(M, Cs, K) at t + c_i h]:
+    dense (factorized when `constant`, to serve every step), or sparse (constant matrices:
+    assembled sparse and factorized once with SuperLU)."""
+    if sps.issparse(stages[0][0]):
+        if not constant:
+            raise ValueError("sparse matrices are stepped only when they are constant")
+        hA, h2A2 = _coefficients(h)
+        rows = [[hA[i, j] * Cs + h2A2[i, j] * K for j in range(2)] for i, (_, Cs, K) in enumerate(stages)]
+        for i, (M, _, _) in enumerate(stages):
+            rows[i][i] = rows[i][i] + M
+        return spla.splu(sps.bmat(rows, format="csc")).solve
+    big = acceleration_matrix(*(np.stack(x) for x in zip(*stages, strict=True)), h)
+    if constant:
+        factors = sla.lu_factor(big)
+        return lambda r: sla.lu_solve(factors, r)
+    return lambda r: np.linalg.solve(big, r)
 
 
 def stage_rhs(Cs: np.ndarray, K: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
@@ -222,8 +248,8 @@ def gauss_legendre_full(
     states: bool = False,
 ) -> np.ndarray:
     """Displacements (len(t), n) (`states`: [e, e'] (len(t), 2n)) by m Gauss-Legendre steps per
-    sample of M e'' + Cs e' + K e = F, one step at a time: `matrices(t, e) -> (M, Cs, K)` dense
-    (`constant`: factorized once), `force(times) -> (len(times), n)`.
+    sample of M e'' + Cs e' + K e = F, one step at a time: `matrices(t, e) -> (M, Cs, K)` dense,
+    or sparse when `constant` (factorized once), `force(times) -> (len(times), n)`.
 
     The stage slopes of e are eliminated (k_e,i = v + h sum_j a_ij k_v,j), leaving one 2n
     system for the stage accelerations k_v,i:
@@ -231,30 +257,23 @@ def gauss_legendre_full(
     with M_i, Cs_i, K_i, F_i at t + c_i h."""
     n = len(x0) // 2
     h = float(t[1] - t[0]) / m
-    A = np.array(GAUSS_A)
     e, v = x0[:n].astype(float).copy(), x0[n:].astype(float).copy()
     out = np.empty((len(t), 2 * n if states else n))
     out[0] = x0 if states else e
     rhs = np.empty(2 * n)
     c = np.array(GAUSS_C)
-    factors = None
+    solve = None
     for k in range(1, len(t)):
         forces = force(t[k - 1] + (np.arange(m)[:, None] + c[None, :]).ravel() * h).reshape(m, 2, n)
         for j in range(m):
             t0 = t[k - 1] + j * h
             stages = [matrices(t0 + ci * h, e) for ci in GAUSS_C]  # breathing by switching: e at the step's start
-            if factors is None:
-                big = acceleration_matrix(*(np.stack(x) for x in zip(*stages, strict=True)), h)
+            if solve is None or not constant:
+                solve = _stage_solver(stages, h, constant)
             for i, (ci, (_, Cs, K)) in enumerate(zip(GAUSS_C, stages, strict=True)):
                 rhs[i * n : (i + 1) * n] = forces[j, i] - Cs @ v - K @ (e + ci * h * v)
-            if constant:
-                factors = factors or sla.lu_factor(big)
-                kv = sla.lu_solve(factors, rhs).reshape(2, n)
-            else:
-                kv = np.linalg.solve(big, rhs).reshape(2, n)
-            ke = v[None, :] + h * (A @ kv)
-            e = e + 0.5 * h * (ke[0] + ke[1])
-            v = v + 0.5 * h * (kv[0] + kv[1])
+            de, dv = advance(h, n, solve(rhs)[:, None])
+            e, v = e + h * v + de[:, 0], v + dv[:, 0]
         out[k] = np.concatenate([e, v]) if states else e
     return out
 

@@ -154,12 +154,14 @@ class Ladder:
 
 def top_frequency(M: np.ndarray, K: np.ndarray) -> float:
     """The highest undamped frequency [rad/s] of (K_s, M): what a step must resolve."""
-    n = len(M)
-    w2 = sla.eigh(0.5 * (K + K.T), M, eigvals_only=True, subset_by_index=[n - 1, n - 1])
-    return float(np.sqrt(abs(w2[0])))
+    return _undamped_frequency(M, K, len(M) - 1)
 
 
 def lowest_frequency(M: np.ndarray, K: np.ndarray) -> float:
     """The lowest undamped frequency [rad/s] of (K_s, M) (0 for a free rigid-body motion)."""
-    w2 = sla.eigh(0.5 * (K + K.T), M, eigvals_only=True, subset_by_index=[0, 0])
+    return _undamped_frequency(M, K, 0)
+
+
+def _undamped_frequency(M: np.ndarray, K: np.ndarray, i: int) -> float:
+    w2 = sla.eigh(0.5 * (K + K.T), M, eigvals_only=True, subset_by_index=[i, i])
     return float(np.sqrt(abs(w2[0])))
