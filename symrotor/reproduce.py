@@ -218,7 +218,7 @@ def run_case(case: Case, root: Path, out: Path) -> dict:
         row["tol"] = case.tol
         for k in keys:
             row[f"l2_{k}"] = rel_l2(red.series(n, k), full.series(n, k))
-        row["l2"] = rel_l2(at_node(red.displacement, n, keys), at_node(full.displacement, n, keys))
+        row["l2"] = rel_l2(at_node(red, n, keys), at_node(full, n, keys))
         row.update(efficiency(case, rotor, full, max(case.tol, row["l2"]), keys))
     return row
 
@@ -226,9 +226,12 @@ def run_case(case: Case, root: Path, out: Path) -> dict:
 MAX_SUBSTEPS = 256
 
 
-def at_node(displacement: np.ndarray, node: int, keys: list[str]) -> np.ndarray:
-    """(nt, len(keys)) histories of the DOFs `keys` at `node` (v and w together: the orbit)."""
-    return displacement[:, node - 1, [dof_position(k) for k in keys]]
+def at_node(x, node: int, keys: list[str]) -> np.ndarray:
+    """(nt, len(keys)) histories of the DOFs `keys` at `node` (v and w together: the orbit) of a
+    response (read by `series`: a reduced one is not formed whole) or of an (nt, n_nodes, 5) array."""
+    if hasattr(x, "series"):
+        return np.column_stack([x.series(node, k) for k in keys])
+    return x[:, node - 1, [dof_position(k) for k in keys]]
 
 
 def efficiency(case: Case, rotor: Rotor, reference, target: float, keys: list[str]) -> dict:
@@ -244,7 +247,7 @@ def efficiency(case: Case, rotor: Rotor, reference, target: float, keys: list[st
     m, err, cpu = 1, float("inf"), 0.0
     while m <= MAX_SUBSTEPS:
         disp, cpu = stepped(rotor, [case.load], t, m)
-        err = rel_l2(at_node(disp, n, keys), at_node(reference.displacement, n, keys))
+        err = rel_l2(at_node(disp, n, keys), at_node(reference, n, keys))
         if err <= max(target, 1e-9):
             break
         m *= 2

@@ -95,6 +95,8 @@ class Plottable(Result):
 
 
 def _encode(x: Any) -> Any:
+    if callable(getattr(x, "dense", None)):  # a factored history is stored formed
+        return _encode(x.dense())
     if is_dataclass(x) and not isinstance(x, type):
         name = type(x).__name__
         if name not in _REGISTRY:
@@ -140,7 +142,8 @@ def _decode(x: Any) -> Any:
         if cls is None:
             raise ValueError(f"unknown result type {x['__result__']!r}")
         names = {f.name for f in fields(cls) if f.init}
-        return cls(**{k: _decode(v) for k, v in x.items() if k in names})
+        renamed = getattr(cls, "renamed", {})  # fields of earlier files under their new names
+        return cls(**{renamed.get(k, k): _decode(v) for k, v in x.items() if renamed.get(k, k) in names})
     if "__array__" in x:
         shape = tuple(int(n) for n in x["__array__"])
         if x["dtype"] == "complex":

@@ -9,7 +9,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -255,9 +254,12 @@ def test_interrupt_exits_130_in_one_line():
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(4.0)
+    seen = ""  # interrupt once the sweep's progress shows (a fixed wait let a faster sweep finish first)
+    while "speed/s" not in seen and proc.poll() is None:
+        seen += proc.stderr.read(1)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
+    err = seen + err
     assert proc.returncode == 130, err
     lines = [e for e in err.strip().splitlines() if e.startswith("symrotor:")]
     assert lines == ["symrotor: error: interrupted"] and "Traceback" not in err

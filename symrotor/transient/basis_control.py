@@ -35,8 +35,9 @@ from symrotor.assembly import NDN, System
 from symrotor.model import InputError
 from symrotor.spec import dof_position
 from symrotor.transient.forcing import Forcing
+from symrotor.transient.history import History, LowRank
 from symrotor.transient.lti import initial_state, state_force
-from symrotor.transient.reduce import ModalBasis, modal_response, select
+from symrotor.transient.reduce import ModalBasis, modal_factors, select
 
 DEFAULT_TOL = 0.01
 BAND_FACTOR = 3.0  # keep at least every mode with |lambda| <= 3 x the highest forcing frequency
@@ -133,17 +134,31 @@ def relative_change(
     return max(errs, default=0.0)
 
 
-def _norm(x: np.ndarray, cols: np.ndarray, minus: np.ndarray | None = None, rows: int = 256) -> float:
-    """||x[:, cols] - minus[..., cols]|| a block of rows at a time (no copy of the whole history)."""
-    every = len(cols) == x.shape[1]
+def _norm(x: History, cols: np.ndarray, minus: History | None = None, rows: int = 256) -> float:
+    """||x[:, cols] - minus[..., cols]|| without a copy of the whole history: factored histories
+    (and a constant `minus`) from their factors, arrays a block of rows at a time."""
+    if isinstance(x, LowRank) and (minus is None or isinstance(minus, LowRank) or minus.ndim == 1):
+        d = x.columns(cols)
+        if isinstance(minus, LowRank):
+            d = d.plus(minus.columns(cols), -1.0)
+        elif minus is not None:
+            d = d.about(minus[cols])
+        return d.norm()
+    x, minus = (y.columns(cols) if isinstance(y, LowRank) else y for y in (x, minus))
     total = 0.0
     for r in range(0, len(x), rows):
-        blk = x[r : r + rows] if every else x[r : r + rows, cols]
+        blk = _block(x, cols, r, rows)
         if minus is not None:
-            m = minus if minus.ndim == 1 else minus[r : r + rows]
-            blk = blk - (m if every else m[..., cols])
+            blk = blk - (minus[cols] if minus.ndim == 1 else _block(minus, cols, r, rows))
         total += float(np.einsum("ij,ij->", blk, blk))
     return float(np.sqrt(total))
+
+
+def _block(x: History, cols: np.ndarray, r: int, rows: int) -> np.ndarray:
+    """Rows r:r+rows of x[:, cols] (a factored x already restricted to cols)."""
+    if isinstance(x, LowRank):
+        return x.P[r : r + rows] @ x.Q.T
+    return x[r : r + rows] if len(cols) == x.shape[1] else x[r : r + rows, cols]
 
 
 def amplitudes(eig: Eigen, u0: np.ndarray, g: np.ndarray, harmonics: list) -> np.ndarray:
@@ -177,18 +192,17 @@ class StaticParts:
         return StaticParts(c, h)
 
 
-def corrected(
+def static_correction(
     system: System,
     basis: ModalBasis,
     parts: StaticParts,
     forcing: Forcing,
     t: np.ndarray,
-    out: np.ndarray | None = None,
     rows: np.ndarray | None = None,
-) -> np.ndarray:
-    """Quasi-static contribution of the truncated modes, (len(t), n_free): D f(t) with
-    D = K^-1 - R diag(-1/lam) L^T, applied once per load part (D is linear), not per sample.
-    Added into `out` when given (no second history of the model's size); `rows`: only those
+) -> LowRank:
+    """Quasi-static contribution of the truncated modes, (len(t), n_free) in factored form:
+    D f(t) with D = K^-1 - R diag(-1/lam) L^T, applied once per load part (D is linear), not
+    per sample: a constant shape, and a cos and a sin shape per harmonic. `rows`: only those
     free DOFs."""
     nf = len(system.free)
     take = slice(None) if rows is None else rows
@@ -196,21 +210,22 @@ def corrected(
     def modal_static(q: np.ndarray) -> np.ndarray:
         return basis.expand(-basis.reduce_vector(state_force(system, q)) / basis.lam)[nf:][take]
 
-    if out is None:
-        out = np.zeros((len(t), nf if rows is None else len(rows)))
+    P, Q = [], []
     if parts.constant is not None:
-        out += (parts.constant[take] - modal_static(forcing.constant))[None, :]
+        P.append(np.ones_like(t))
+        Q.append(parts.constant[take] - modal_static(forcing.constant))
     harm = [(q, w) for q, w in forcing.harmonics if np.any(q)]
     for (q, w), (xs, _) in zip(harm, parts.harmonics, strict=True):
         rh = xs[take] - (modal_static(q.real) + 1j * modal_static(q.imag))
-        c, s = np.cos(w * t)[:, None], np.sin(w * t)[:, None]
-        out += c * rh.real[None, :] - s * rh.imag[None, :]  # Re(e^{i w t} rh)
-    return out
+        P += [np.cos(w * t), np.sin(w * t)]  # Re(e^{i w t} rh)
+        Q += [rh.real, -rh.imag]
+    n = nf if rows is None else len(rows)
+    return LowRank(np.array(P).reshape(len(P), len(t)).T, np.array(Q).reshape(len(Q), n).T)
 
 
 @dataclass(frozen=True)
 class Controlled:
-    e: np.ndarray  # (nt, n_free) displacements
+    e: LowRank  # (nt, n_free) displacements
     v: np.ndarray | Callable[[], np.ndarray] | None  # (nt, n_free) velocities (or how to compute them)
     basis: ModalBasis
     error_estimate: float
@@ -364,16 +379,14 @@ def reduced_response(
     red = Reduction.of(system, forcing, *state_matrices(system, speed), watch=watch)
     parts = StaticParts.of(lambda q: solve_static(system, q)[system.free], forcing) if correction else None
 
-    def displacements(basis: ModalBasis, ts: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
-        """(len(ts), n_free) displacements, or only the free DOFs `rows`."""
-        e = modal_response(
+    def displacements(basis: ModalBasis, ts: np.ndarray, rows: np.ndarray | None = None) -> LowRank:
+        """(len(ts), n_free) displacements in factored form, or only the free DOFs `rows`."""
+        e = modal_factors(
             basis, red.fc, red.fh, basis.reduce_vector(red.Aq0), ts, nf + (rows if rows is not None else np.arange(nf))
         )
-        if parts is not None:
-            corrected(system, basis, parts, forcing, ts, out=e, rows=rows)
-        return e
+        return e if parts is None else e.plus(static_correction(system, basis, parts, forcing, ts, rows))
 
-    def on(ts: np.ndarray) -> Callable[[ModalBasis], tuple[np.ndarray, None]]:
+    def on(ts: np.ndarray) -> Callable[[ModalBasis], tuple[LowRank, None]]:
         return lambda basis: (displacements(basis, ts), None)
 
     ts = t[estimate_times(len(t))]
@@ -382,11 +395,11 @@ def reduced_response(
         e = displacements(out.basis, t)
         watched = np.flatnonzero(watched_columns(system.free, red.groups))
         other = displacements(out.compared, t, watched)
-        mine = e[:, watched]
+        mine = e.columns(watched)
         narrow, wide = (other, mine) if out.compared.size < out.basis.size else (mine, other)
         out = replace(out, e=e, error_estimate=relative_change(narrow, wide, system.free[watched], red.groups))
         if n_coordinates is None and out.error_estimate > tol:  # a transient the sample missed: widen on every time
             out = red.run(on(t), tol, None, start=out.compared.size)
     basis = out.basis
-    v = lambda: modal_response(basis, red.fc, red.fh, basis.reduce_vector(red.Aq0), t, slice(0, nf))  # noqa: E731
+    v = lambda: modal_factors(basis, red.fc, red.fh, basis.reduce_vector(red.Aq0), t, slice(0, nf)).dense()  # noqa: E731
     return replace(out, v=v, eigenvalues=red.spec.eig.lam)

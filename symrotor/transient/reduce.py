@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from symrotor.analysis.modal import Eigen
+from symrotor.transient.history import LowRank
 
 
 @dataclass(frozen=True)
@@ -88,8 +89,21 @@ def modal_response(
 ) -> np.ndarray:
     """Exact solution of u' = Lambda u + L^T f(t) for f = f_c + sum Re(fhat e^{i w t}),
     u(0) = L^T A q0 (given as `q0` already projected: pass basis.L.T @ (A @ q0)).
-    Returns real states (len(t), 2 n_free), or only the state `rows` (e.g. the displacements).
-    Each conjugate pair is evaluated once (`conjugate_weights`)."""
+    Returns real states (len(t), 2 n_free), or only the state `rows` (e.g. the displacements)."""
+    return modal_factors(basis, f_const, harmonics, q0, t, rows).dense()
+
+
+def modal_factors(
+    basis: ModalBasis,
+    f_const: np.ndarray,
+    harmonics: list[tuple[np.ndarray, float]],
+    q0: np.ndarray,
+    t: np.ndarray,
+    rows: slice | np.ndarray | None = None,
+) -> LowRank:
+    """`modal_response` in factored form: the modal coordinates' real and imaginary parts times
+    the right vectors' (Re(U R^T) = Re U Re R^T - Im U Im R^T). Each conjugate pair is evaluated
+    once (`conjugate_weights`)."""
     w = conjugate_weights(basis.lam)
     keep = w > 0
     R = basis.R if rows is None else basis.R[rows]
@@ -108,5 +122,4 @@ def modal_response(
     U = np.exp(np.outer(t, lam)) * c0[None, :] + up0[None, :]
     for c, w in parts:
         U += np.exp(1j * w * t)[:, None] * c[None, :]
-    # Re(U R^T) = Re U Re R^T - Im U Im R^T, as one real product
-    return np.hstack([U.real, U.imag]) @ np.vstack([basis.R.real.T, -basis.R.imag.T])
+    return LowRank(np.hstack([U.real, U.imag]), np.hstack([basis.R.real, -basis.R.imag]))

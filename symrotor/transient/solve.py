@@ -7,6 +7,7 @@ import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property, partial
+from typing import ClassVar
 
 import numpy as np
 
@@ -30,6 +31,7 @@ from symrotor.transient.basis_control import (
 )
 from symrotor.transient.crack_models import is_time_varying, time_varying
 from symrotor.transient.forcing import Forcing, Load, build_forcing
+from symrotor.transient.history import History, LowRank, dense
 from symrotor.transient.lti import full_response, initial_state
 from symrotor.transient.speed import SpeedProfile
 from symrotor.transient.varying_basis import Ladder, VaryingBasis, lowest_frequency, top_frequency
@@ -38,13 +40,20 @@ from symrotor.transient.varying_basis import Ladder, VaryingBasis, lowest_freque
 @dataclass(frozen=True, repr=False)
 class ResponseResult(Plottable):
     t: np.ndarray  # (nt,) s
-    displacement: np.ndarray  # (nt, n_nodes, 5) [m, rad]
+    history: np.ndarray | LowRank  # (nt, n_nodes * 5) [m, rad], factored for a reduced run
     method: str
     coordinates_kept: int | None
     cpu_time: float
     time_varying: bool
     notes: dict = field(default_factory=dict)
     velocity_of: Callable[[], np.ndarray | None] | np.ndarray | None = field(default=None, compare=False)
+    renamed: ClassVar[dict[str, str]] = {"displacement": "history"}  # result files before the factored history
+
+    @cached_property
+    def displacement(self) -> np.ndarray:
+        """(nt, n_nodes, 5) [m, rad]; a reduced run's is formed from its modal coordinates on
+        first use (`series` reads one DOF without it)."""
+        return dense(self.history).reshape(len(self.t), -1, NDN)
 
     @cached_property
     def velocity(self) -> np.ndarray | None:
@@ -53,18 +62,24 @@ class ResponseResult(Plottable):
         v = self.velocity_of
         return v() if callable(v) else v
 
+    @property
+    def n_nodes(self) -> int:
+        return self.history.shape[1] // NDN
+
     def series(self, node: int, dof: str) -> np.ndarray:
-        return self.displacement[:, node - 1, DOF_NAMES.index(dof)]
+        """(nt,) history of one DOF [m or rad]."""
+        j = (node - 1) * NDN + DOF_NAMES.index(dof)
+        return self.history.column(j) if isinstance(self.history, LowRank) else self.history[:, j]
 
     def columns(self) -> list[str]:
         from symrotor.io import channel_names
 
-        return channel_names(self.displacement.shape[1])
+        return channel_names(self.n_nodes)
 
     def as_dict(self) -> dict:
         """The run's summary (the histories are `rows()`, the CSV, or `save`)."""
-        flat = self.displacement.reshape(len(self.t), -1)
-        peaks = {c: float(np.max(np.abs(flat[:, j]))) for j, c in enumerate(self.columns())}
+        top = self.history.max_abs_columns() if isinstance(self.history, LowRank) else np.abs(self.history).max(axis=0)
+        peaks = {c: float(top[j]) for j, c in enumerate(self.columns())}
         return {
             "method": self.method,
             "coordinates_kept": self.coordinates_kept,
@@ -85,7 +100,7 @@ class ResponseResult(Plottable):
         ]
 
     def _summary(self) -> str:
-        return f"{self.method}, {len(self.t)} samples to {self.t[-1]:g} s, {self.displacement.shape[1]} nodes"
+        return f"{self.method}, {len(self.t)} samples to {self.t[-1]:g} s, {self.n_nodes} nodes"
 
     def figure(self, node: int = 1, dofs: tuple[str, ...] = ("v", "w"), title: str = "Time response"):
         from symrotor.plots import response_figure
@@ -203,15 +218,21 @@ def response(
             e, vel, kept = SOLVERS[method].time_varying(rotor, system, forcing, t, profile, how, notes)
     cpu = time.process_time() - t0
     check_bounded(e, t_end, unstable)
+    history = e.rows_placed(system.free, system.ndof) if isinstance(e, LowRank) else system.expand(e.T).T
     expand = lambda x: None if x is None else system.expand(x.T).T.reshape(len(t), -1, NDN)  # noqa: E731
     return ResponseResult(
-        t, expand(e), method, kept, cpu, tv_flag, notes, lambda: expand(vel() if callable(vel) else vel)
+        t, history, method, kept, cpu, tv_flag, notes, lambda: expand(vel() if callable(vel) else vel)
     )
 
 
-def check_bounded(e: np.ndarray, t_end: float, unstable: tuple[float, float] | None) -> None:
-    """InputError (naming t_end) when the response is not finite or grows past MAX_DISPLACEMENT."""
-    if not np.all(np.isfinite(e)) or np.abs(e).max() > MAX_DISPLACEMENT:
+def check_bounded(e: History, t_end: float, unstable: tuple[float, float] | None) -> None:
+    """InputError (naming t_end) when the response is not finite or grows past MAX_DISPLACEMENT
+    (a factored history is formed for it only when its bound exceeds that)."""
+    if isinstance(e, LowRank):
+        ok = e.all_finite() and (e.max_abs_bound() <= MAX_DISPLACEMENT or e.max_abs() <= MAX_DISPLACEMENT)
+    else:
+        ok = np.all(np.isfinite(e)) and np.abs(e).max() <= MAX_DISPLACEMENT
+    if not ok:
         grow = "" if unstable is None else f" (unstable mode at {unstable[0]:.6g} rad/s, log dec {unstable[1]:.4g})"
         raise InputError(
             "t_end",
@@ -344,11 +365,11 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
             projections[id(basis)] = (basis, tv.projected(basis.T))
         return projections[id(basis)][1]
 
-    def run(basis: VaryingBasis, h: float) -> np.ndarray:
+    def run(basis: VaryingBasis, h: float) -> LowRank:
         T = basis.T
         force = lambda times: forcing.at(times)[:, free] @ T  # noqa: E731
         y0 = basis.coordinates(x0, ladder.M)
-        return integrate.run_steps(projected(basis), force, t, y0, h, displacements=lambda y: T @ y) @ T.T
+        return LowRank(integrate.run_steps(projected(basis), force, t, y0, h, displacements=lambda y: T @ y), T)
 
     p = ladder.count(max(1, how.n_coordinates // 2)) if how.n_coordinates else ladder.first(band)
     basis = ladder.basis(p)
