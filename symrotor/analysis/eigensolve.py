@@ -48,17 +48,24 @@ def no_left(R: np.ndarray) -> np.ndarray:
 def state_operator(A, B) -> np.ndarray:
     """S = -A^-1 B = [[-M^-1 Cs, -M^-1 K], [I, 0]] from the blocks of A = [[0, M], [M, Cs]],
     B = [[-M, 0], [0, K]]: one Cholesky solve with M instead of a solve with A."""
+    return _state_operator(A, B)[0]
+
+
+def _state_operator(A, B):
+    """(S, solve with M, Cs): `state_operator` and what solving with A^T needs."""
     n = A.shape[0] // 2
     Ad, Bd = _dense_array(A), _dense_array(B)
     M, Cs, K = Ad[:n, n:], Ad[n:, n:], Bd[n:, n:]
     try:
-        X = sla.cho_solve(sla.cho_factor(M, check_finite=False), np.hstack([Cs, K]), check_finite=False)
+        factor = sla.cho_factor(M, check_finite=False)
+        solve_m = lambda Y: sla.cho_solve(factor, Y, check_finite=False)  # noqa: E731
     except np.linalg.LinAlgError:
-        X = np.linalg.solve(M, np.hstack([Cs, K]))
+        solve_m = lambda Y: np.linalg.solve(M, Y)  # noqa: E731
+    X = solve_m(np.hstack([Cs, K]))
     S = np.zeros((2 * n, 2 * n))
     S[:n] = -X
     S[n:, :n] = np.eye(n)
-    return S
+    return S, solve_m, Cs
 
 
 def _dense_array(X) -> np.ndarray:
@@ -69,12 +76,16 @@ def dense(A, B, left: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """All eigenpairs: standard eigenproblem of S = -A^-1 B (QZ on the badly scaled pencil
     (-B, A) returned spurious unstable eigenvalues for stepped rotors). Right vectors of S are
     the pencil's; a left vector y of S gives the pencil's l = A^-T y. L = 0 without `left`."""
-    S = state_operator(A, B)
+    S, solve_m, Cs = _state_operator(A, B)
     if not left:
         lam, R = sla.eig(S, right=True, overwrite_a=True, check_finite=False)
         return lam, R, no_left(R)
     lam, vl, vr = sla.eig(S, left=True, right=True, overwrite_a=True, check_finite=False)
-    return lam, vr, np.linalg.solve(_dense_array(A).T, vl.conj())
+    # A^T l = conj(y) by blocks, A^T = [[0, M], [M, Cs^T]]: M l2 = y1, M l1 = y2 - Cs^T l2
+    n = len(Cs)
+    y = vl.conj()
+    l2 = solve_m(y[:n])
+    return lam, vr, np.vstack([solve_m(y[n:] - Cs.T @ l2), l2])
 
 
 def state_blocks(A, B) -> tuple | None:

@@ -119,7 +119,25 @@ def modal_factors(
         parts.append((gm / (-1j * w - lam), -w))
     up_at0 = up0 + sum((c for c, _ in parts), np.zeros_like(lam))
     c0 = q0 - up_at0
-    U = np.exp(np.outer(t, lam)) * c0[None, :] + up0[None, :]
+    U = exp_outer(t, lam) * c0[None, :] + up0[None, :]
     for c, w in parts:
         U += np.exp(1j * w * t)[:, None] * c[None, :]
     return LowRank(np.hstack([U.real, U.imag]), np.hstack([basis.R.real, -basis.R.imag]))
+
+
+EXP_BLOCK = 64
+
+
+def exp_outer(t: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    """exp(outer(t, lam)), (len(t), len(lam)). On uniform times as the product of the
+    exponentials of EXP_BLOCK offsets and of the block starts (e^{lam (t_b + s)} = e^{lam t_b}
+    e^{lam s}): a complex exponential costs some 20 products, so this is ~10x cheaper, and
+    exact to a few ulps."""
+    nt = len(t)
+    if nt < 4 * EXP_BLOCK or not np.allclose(np.diff(t), t[1] - t[0], rtol=1e-9, atol=0):
+        return np.exp(np.outer(t, lam))
+    dt = (t[-1] - t[0]) / (nt - 1)
+    nb = -(-nt // EXP_BLOCK)
+    within = np.exp(np.outer(np.arange(EXP_BLOCK) * dt, lam))
+    starts = np.exp(np.outer(t[0] + np.arange(nb) * (EXP_BLOCK * dt), lam))
+    return (starts[:, None, :] * within[None, :, :]).reshape(nb * EXP_BLOCK, len(lam))[:nt]
