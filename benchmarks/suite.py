@@ -754,12 +754,17 @@ SUITE = (
 
 
 def run(quick: bool = False, progress: bool = True) -> dict:
+    """Every benchmark of SUITE; one that fails is listed in "failures" (its message) and the
+    others still run and report."""
     from tqdm import tqdm
 
-    results = []
+    results, failures = [], []
     for fn in tqdm(SUITE, desc="bench", disable=not progress):
-        results += fn(quick)
-    return {"machine": machine(), "results": results}
+        try:
+            results += fn(quick)
+        except Exception as exc:  # noqa: BLE001 - reported, and the run's exit status says so
+            failures.append({"benchmark": fn.__name__, "error": f"{type(exc).__name__}: {exc}"})
+    return {"machine": machine(), "results": results, "failures": failures}
 
 
 if __name__ == "__main__":

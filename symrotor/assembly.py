@@ -14,7 +14,7 @@ import numpy as np
 import scipy.sparse as sps
 
 from symrotor.chain import CHUNK, ElementSource, chain_matrices
-from symrotor.kernels.api import element_batch
+from symrotor.kernels.api import element_batch, group_sums
 from symrotor.kernels.loader import evaluate_sparse, sparsity
 from symrotor.model import Bearing, Discretization, InputError, Rotor, discretize
 from symrotor.spec import DOF_NAMES, ELEMENT, NDN, TURNING, dof_position
@@ -242,6 +242,23 @@ def turning_matrices(disc: Discretization) -> dict[str, sps.csr_matrix]:
     for g, names in TURNING.groups.items():
         vals = sum(mats[k] for k in names)
         out[g] = sps.csr_matrix((vals.ravel(), (rows.ravel(), cols.ravel())), shape=(ndof, ndof))
+    return out
+
+
+def element_groups(disc: Discretization, e: int, params: np.ndarray) -> dict[str, np.ndarray]:
+    """Element e's group matrices (M, G, K, Gst, Me_cos, Me_sin, Wv, Wq), each (len(params), 10,
+    10), for rows of its parameters (the element's own with a crack turned or removed): both
+    kernels on one element, its rotary inertia zeroed when it is an Euler-Bernoulli element.
+    What changes with a crack lives on its element alone; assembling the whole rotor per
+    sample is not needed for it."""
+    out = {}
+    for spec in (ELEMENT, TURNING):
+        mats = element_batch(params, spec.name)
+        if disc.no_rotary is not None and disc.no_rotary[e]:
+            for k in ROTARY:
+                if k in mats:
+                    mats[k] = np.zeros_like(mats[k])
+        out.update(group_sums(mats, spec))
     return out
 
 

@@ -78,7 +78,9 @@ def cmd_bench(args) -> int:
         for r in res["results"]:
             ratio = "" if r["ratio"] is None else f"{r['ratio']:.2f}"
             print(f"{r['name'][:72]:<72} {r['value']:12.4g} {r['unit']:<4} {ratio:>8}  {r['baseline'] or ''}")
-    return 0
+    for f in res.get("failures", []):
+        print(f"symrotor: error: benchmark {f['benchmark']} failed: {f['error'].splitlines()[0]}", file=sys.stderr)
+    return 1 if res.get("failures") else 0
 
 
 def register(sub) -> None:

@@ -35,10 +35,11 @@ from symrotor.assembly import (
     bearing_matrices,
     eccentricity_coupling,
     element_free_positions,
+    element_groups,
     warn_outside_tables,
 )
-from symrotor.model import Rotor
-from symrotor.spec import dof_position
+from symrotor.model import Discretization, Rotor, discretize
+from symrotor.spec import ELEMENT, dof_position
 from symrotor.transient.speed import SpeedProfile
 
 N_SAMPLES = 5  # harmonics 0, 2 theta, 4 theta
@@ -368,38 +369,68 @@ def is_time_varying(rotor: Rotor, profile: SpeedProfile | None = None) -> bool:
     )
 
 
-def time_varying(rotor: Rotor, speed: float | SpeedProfile) -> TimeVarying:
+def crack_samples(
+    cracked: Discretization, plain: Discretization, e: int, angles: np.ndarray | None = None
+) -> dict[str, np.ndarray]:
+    """A crack's element e at `angles` [rad] (default the N_SAMPLES angles k pi / N_SAMPLES): the
+    change of its group matrices from the uncracked element (M, G, K, Gst: (len(angles), 10,
+    10)) and its turning matrices (Wv, Wq), from the element kernels alone."""
+    angles = np.arange(N_SAMPLES) * np.pi / N_SAMPLES if angles is None else np.asarray(angles, dtype=float)
+    params = np.repeat(cracked.params[e][None, :], len(angles), axis=0)
+    params[:, ELEMENT.index("theta")] = angles
+    at = element_groups(cracked, e, params)
+    ref = element_groups(plain, e, plain.params[e][None, :])
+    return {k: at[k] - ref[k] if k in ("M", "G", "K", "Gst") else at[k] for k in ("M", "G", "K", "Gst", "Wv", "Wq")}
+
+
+def _on_free(X: np.ndarray, a_i: np.ndarray, f_i: np.ndarray, nf: int) -> np.ndarray:
+    """(k, 10, 10) element blocks -> (k, nf, nf): local DOFs a_i at free positions f_i."""
+    out = np.zeros((len(X), nf, nf))
+    out[:, f_i[:, None], f_i[None, :]] = X[:, a_i[:, None], a_i[None, :]]
+    return out
+
+
+def time_varying(rotor: Rotor, speed: float | SpeedProfile, base: System | None = None) -> TimeVarying:
     """The uncracked system, and for each crack its change sampled at five angles; `speed`
-    [rad/s] or a speed profile."""
-    base = assemble_system(rotor)  # every crack open at its angle: M_e, C and the free DOFs
+    [rad/s] or a speed profile. `base`: the rotor's assembled system, when the caller has it.
+    The uncracked matrices are the assembled ones less each crack's change at its own angle
+    (a crack changes its element alone)."""
+    base = assemble_system(rotor) if base is None else base  # every crack open at its angle
     free = base.free
     dense = lambda m: m[free][:, free].toarray()  # noqa: E731
-    plain = assemble_system(rotor.with_cracks(()))
-    K_u, C = (plain.K_base, base.C_base) if base.speed_dependent else (plain.K, base.C)
+    plain = discretize(rotor.with_cracks(()))
+    C = base.C_base if base.speed_dependent else base.C
     fixed = [
-        dense(plain.M),
-        dense(plain.G),
-        dense(K_u),
+        dense(base.M),
+        dense(base.G),
+        dense(base.K_base if base.speed_dependent else base.K),
         dense(C),
         dense(base.Me_cos),
         dense(base.Me_sin),
-        dense(plain.Gst),
+        dense(base.Gst),
     ]
+    blocks = []
+    for e in base.disc.crack_element:
+        a_i, f_i = element_free_positions(base, e)
+        blocks.append((a_i, f_i))
+        opened = crack_samples(base.disc, plain, e, [base.disc.params[e, ELEMENT.index("theta")]])
+        for j, name in ((0, "M"), (1, "G"), (2, "K"), (6, "Gst")):
+            fixed[j] -= _on_free(opened[name], a_i, f_i, len(free))[0]
     terms, series = [], []
     g, b = dof_position("gamma"), dof_position("beta")
     for i, crack in enumerate(rotor.crack):
-        samples = [
-            assemble_system(rotor.with_cracks((replace(crack, angle=float(np.rad2deg(k * np.pi / N_SAMPLES))),)))
-            for k in range(N_SAMPLES)
-        ]
+        e = base.disc.crack_element[i]
+        a_i, f_i = blocks[i]
+        samples = crack_samples(base.disc, plain, e)
+        on_free = lambda X, a_i=a_i, f_i=f_i: list(_on_free(X, a_i, f_i, len(free)))  # noqa: E731
+
         first = N_FIXED + sum(len(x) for x in series)
-        for name, ref in (("M", plain.M), ("G", plain.G), ("K", plain.K), ("Gst", plain.Gst)):
-            series.append(AngleSeries.from_samples([dense(getattr(sm, name) - ref) for sm in samples]).coeffs)
+        for name in ("M", "G", "K", "Gst"):
+            series.append(AngleSeries.from_samples(on_free(samples[name])).coeffs)
         if crack.frame == "rotating":
-            wv = AngleSeries.from_samples([dense(sm.Wv) for sm in samples]).coeffs
-            wq = AngleSeries.from_samples([dense(sm.Wq) for sm in samples]).coeffs
+            wv = AngleSeries.from_samples(on_free(samples["Wv"])).coeffs
+            wq = AngleSeries.from_samples(on_free(samples["Wq"])).coeffs
             series += [wv, wv - np.swapaxes(wv, 1, 2), wq]
-        a_i, f_i = element_free_positions(base, base.disc.crack_element[i])
         where = dict(zip(a_i.tolist(), f_i.tolist(), strict=True))
         dofs = np.array([where.get(a, -1) for a in (g, g + NDN, b, b + NDN)])  # gamma1, gamma2, beta1, beta2
         terms.append(

@@ -307,7 +307,7 @@ def _tv_full(rotor, system, forcing, t, profile, how: Method, notes: dict):
     """Gauss-Legendre steps of the full time-varying model, the step halved until the change of
     the motion is within tol, at the smallest the step that resolves the highest frequency:
     (e, None, None)."""
-    tv = time_varying(rotor, profile)
+    tv = time_varying(rotor, profile, system)
     x0 = _varying_start(system, forcing)
     free = system.free
     groups = how.watch or tuple(GROUPS)  # every group: the full model has no basis to choose
@@ -348,7 +348,7 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
     the basis's error is its change to a wider one, both at twice the step (the basis's run
     there is the step check's coarse run); the estimate is the sum of both, and the basis
     widens until it is within tol."""
-    tv = time_varying(rotor, profile)
+    tv = time_varying(rotor, profile, system)
     free = system.free
     nf = len(free)
     x0 = _varying_start(system, forcing)
