@@ -351,9 +351,10 @@ ASSEMBLY_BYTES_PER_ELEMENT = 2_000  # measured peak: 1.39 GB for 10^6 elements (
 def available_memory() -> int | None:
     """Bytes of memory available now (Linux MemAvailable), or None when unknown."""
     try:
-        for line in open("/proc/meminfo"):
-            if line.startswith("MemAvailable:"):
-                return int(line.split()[1]) * 1024
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
     except OSError:
         return None
     return None

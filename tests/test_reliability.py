@@ -372,3 +372,17 @@ def test_assembly_refuses_what_does_not_fit_in_memory():
     assert "GiB" in str(err.value) and err.value.key == "shaft"
     check_memory(ss_shaft(1_000_000), available=8 * 1024**3)
     check_memory(ss_shaft(1000), available=8 * 1024**3)
+
+
+def test_free_memory_is_read_without_leaving_the_file_open():
+    """The fuzzer's long profile found /proc/meminfo left open (a ResourceWarning at exit)."""
+    import gc
+    import warnings
+
+    from symrotor.assembly import available_memory
+
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always", ResourceWarning)
+        available_memory()
+        gc.collect()
+    assert not [w for w in seen if issubclass(w.category, ResourceWarning)]
