@@ -104,7 +104,6 @@ def cases() -> list[Case]:
             fig=6,
             title="Torsional response of the cracked simply supported shaft (inertial coupling)",
             torsion=True,
-            tol=0.2,
         ),
         Case(
             7,
@@ -315,17 +314,20 @@ impulse response. CPU times are process times of this run.
   response content, widened until the a-posteriori estimate (the change of the displacement
   histories when the basis widens) is within 1 %, with the static correction of the truncated
   modes. The time-varying Figs 5-6 are projected on a Ritz basis of the mean system's modes
-  and the static shapes of the load and the time-varying parts. Fig. 6 watches the torsion
-  and allows 20 %: the torsion comes through the first-order eccentricity coupling from the
-  lateral accelerations, and a step's initial acceleration M^-1 F is local to one node, so
-  every lateral mode carries it; no basis cheaper than full order reaches a few per cent
-  there (docs/reduction.md).
+  and the static shapes of the load and the time-varying parts. Fig. 6 watches the torsion:
+  it comes through the first-order eccentricity coupling from the lateral accelerations, and
+  a step's initial acceleration M^-1 F is local to one node, so every lateral mode carries it
+  (the torsion's spectrum reaches the 15th lateral mode, 4.5e4 rad/s, turned by the spin).
+  Measured: 20 of the 55 modes leave 5 %, 40 leave 1 %; with the static shapes the basis
+  passes 60 % of the model before it reaches 2 %, and the reduced method then runs the full
+  model (and says so): Fig. 6 has no reduction cheaper than full order (docs/reduction.md).
 
 ## Efficiency (the paper's claim)
 
 For each figure with a reduced model, three runs of the same model: **exact** (the matrix
 exponential of the full state space, exact at the samples; for the time-varying Figs 5-6 the
-full model's Gauss-Legendre steps resolving its excited spectrum, converged to 1e-6), **full
+full model's Gauss-Legendre steps, halved until their change is within 1 %, which they
+meet at 6e-4 with an error of 1.6e-5 against steps half as long), **full
 stepping** (the paper's way: Gauss-Legendre steps of the full state space with the fewest
 substeps per sample that reach the reduced model's accuracy or its tolerance, whichever is
 larger; step matrix factorized once when time-invariant) and **reduced**. Errors are relative L2 at the response node against the exact

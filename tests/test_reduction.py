@@ -304,3 +304,18 @@ def test_steps_spanning_several_samples_are_interpolated():
     long = integrate.run_steps(tv, force, t, x0, 4 * dt)
     err = np.linalg.norm(long - fine) / np.linalg.norm(fine)
     assert 1e-9 < err < 1e-2, err
+
+
+def test_time_varying_basis_that_needs_nearly_the_whole_model_runs_full_order_and_says_so():
+    """Fig. 6's torsion (eccentricity coupling, a step): every lateral mode carries it, the
+    Ritz basis passes 60 % of the model before 2 %, and the reduced method runs the full model
+    instead, with a warning and a note; its torsion is then the full-order run's, converged
+    within the tolerance against steps half as long."""
+    rotor = load_rotor(EXAMPLES / "ex52_ss_cracked.toml")
+    load = [Load("step", 5, "v", 1.0)]
+    with pytest.warns(UserWarning, match="this run is full order"):
+        red = response(rotor, load, 0.006, 2e-5, "reduced", tol=0.02, watch=("torsion",))
+    assert red.notes["whole_model"] and red.coordinates_kept == 110  # 55 free DOFs
+    fine = response(rotor, load, 0.006, 2e-5, "full", tol=1e-4)
+    assert rel(red.series(5, "phi"), fine.series(5, "phi")) <= 0.02
+    assert red.notes["error_estimate"] <= 0.02

@@ -386,3 +386,15 @@ def test_free_memory_is_read_without_leaving_the_file_open():
         available_memory()
         gc.collect()
     assert not [w for w in seen if issubclass(w.category, ResourceWarning)]
+
+
+def test_time_varying_model_refuses_what_does_not_fit_in_memory():
+    """Its parts are dense n_free^2 matrices: 20 000 free DOFs need tens of GiB."""
+    from symrotor.model import InputError, load_rotor
+    from symrotor.transient.crack_models import check_dense_parts
+
+    rotor = load_rotor(EX53)
+    with pytest.raises(InputError, match="n_elements") as err:
+        check_dense_parts(rotor, 20_000, available=24 * 1024**3)
+    assert err.value.key == "shaft" and "GiB" in str(err.value)
+    check_dense_parts(rotor, 95, available=24 * 1024**3)

@@ -8,7 +8,7 @@ import pytest
 from symrotor.paths import examples_dir
 from symrotor.reproduce import cases, reproduce, run_case
 
-CHEAP = (1, 2, 8, 10, 11)  # the time-invariant figures: seconds in all
+CHEAP = (1, 2, 4, 8, 10, 11)  # the time-invariant figures: seconds in all
 
 
 @pytest.mark.parametrize("fig", CHEAP)
@@ -26,6 +26,6 @@ def test_every_figure(tmp_path):
     by_fig = {r["fig"]: r for r in rows}
     assert set(by_fig) == set(range(1, 12))
     for r in rows:
-        if "l2" in r and r["fig"] != 6:  # Fig. 6: torsion through the coupling, tol 20 % (docs/reduction.md)
+        if "l2" in r:  # Fig. 6 included: its reduced run is the full model (docs/reduction.md)
             assert r["l2"] < 0.02, r
     assert (tmp_path / "report.md").read_text().count("| ") > 20

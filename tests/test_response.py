@@ -209,3 +209,19 @@ def test_sparse_full_order_stepping_equals_the_dense_steps():
         ref = integrate.gauss_legendre_full(lambda _t, _e: dense, force, t, x0, m, constant=True)
         got = integrate.gauss_legendre_full(lambda _t, _e: (M, Cs, K), force, t, x0, m, constant=True)
         np.testing.assert_allclose(got, ref, rtol=0, atol=1e-10 * np.abs(ref).max())
+
+
+def test_large_full_order_model_is_stepped_within_tol_of_its_exponential(monkeypatch):
+    """Above EXPM_STATES states the full model is stepped (sparse, factorized once, the step
+    halved to tol): within tol of the matrix exponential of the same model, which it replaces
+    because the exponential's cost grows as the cube (333 s at 4000 states, 12 GB at 20 000)."""
+    import symrotor.transient.solve as solve
+
+    rotor = ss_shaft(125)  # 625 free DOFs: 1250 states, just above the bound
+    load = [Load("step", 40, "v", 1.0)]
+    stepped = response(rotor, load, 0.004, 1e-5, "full", tol=1e-3)
+    assert "integrator" in stepped.notes and stepped.notes["integrator"]["step_error_estimate"] <= 1e-3
+    monkeypatch.setattr(solve, "EXPM_STATES", 10**6)
+    exact = response(rotor, load, 0.004, 1e-5, "full")
+    assert "integrator" not in exact.notes
+    assert rel(stepped.series(40, "v"), exact.series(40, "v")) <= 1e-3

@@ -32,13 +32,14 @@ from symrotor.assembly import (
     NDN,
     System,
     assemble_system,
+    available_memory,
     bearing_matrices,
     eccentricity_coupling,
     element_free_positions,
     element_groups,
     warn_outside_tables,
 )
-from symrotor.model import Discretization, Rotor, discretize
+from symrotor.model import Discretization, InputError, Rotor, discretize
 from symrotor.spec import ELEMENT, dof_position
 from symrotor.transient.speed import SpeedProfile
 
@@ -383,6 +384,21 @@ def crack_samples(
     return {k: at[k] - ref[k] if k in ("M", "G", "K", "Gst") else at[k] for k in ("M", "G", "K", "Gst", "Wv", "Wq")}
 
 
+def check_dense_parts(rotor: Rotor, nf: int, available: int | None = None) -> None:
+    """InputError (key `shaft`) when the time-varying model's dense parts (n_free^2 each: the
+    fixed ones, N_SAMPLES per crack series, the eccentricity's) would not fit in memory."""
+    n_parts = N_FIXED + N_SAMPLES * 7 * len(rotor.crack) + 4 + 2 * sum(b.speed_dependent for b in rotor.bearing)
+    need = 2 * 8 * n_parts * nf * nf  # the parts and one working copy
+    free = available_memory() if available is None else available
+    if free is not None and need > 0.8 * free:
+        raise InputError(
+            rotor.source,
+            "shaft",
+            f"a time-varying model of {nf} free DOFs needs about {need / 1024**3:.1f} GiB as dense matrices; "
+            f"{free / 1024**3:.1f} GiB are free: use fewer elements (n_elements)",
+        )
+
+
 def _on_free(X: np.ndarray, a_i: np.ndarray, f_i: np.ndarray, nf: int) -> np.ndarray:
     """(k, 10, 10) element blocks -> (k, nf, nf): local DOFs a_i at free positions f_i."""
     out = np.zeros((len(X), nf, nf))
@@ -397,6 +413,7 @@ def time_varying(rotor: Rotor, speed: float | SpeedProfile, base: System | None 
     (a crack changes its element alone)."""
     base = assemble_system(rotor) if base is None else base  # every crack open at its angle
     free = base.free
+    check_dense_parts(rotor, len(free))
     dense = lambda m: m[free][:, free].toarray()  # noqa: E731
     plain = discretize(rotor.with_cracks(()))
     C = base.C_base if base.speed_dependent else base.C

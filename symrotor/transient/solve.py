@@ -34,6 +34,7 @@ from symrotor.transient.forcing import Forcing, Load, build_forcing
 from symrotor.transient.history import History, LowRank, dense
 from symrotor.transient.lti import full_response, initial_state
 from symrotor.transient.speed import SpeedProfile
+from symrotor.transient.stepping import constant_steps
 from symrotor.transient.varying_basis import Ladder, VaryingBasis, lowest_frequency, top_frequency
 
 
@@ -243,7 +244,9 @@ def check_bounded(e: History, t_end: float, unstable: tuple[float, float] | None
 
 
 MAX_DISPLACEMENT = 1e3  # [m or rad]: beyond it a linear rotor model has long stopped meaning anything
-STABILITY_STATES = 4000  # largest full-order state space whose spectrum is checked before integrating
+# largest full-order state space whose spectrum is checked before integrating (dense eigvalues:
+# 0.2 s at 1200 states; 4000 took 170 s)
+STABILITY_STATES = 1200
 
 
 def warn_unstable(rotor: Rotor, w: float, unstable: tuple[float, float] | None, notes: dict):
@@ -282,10 +285,27 @@ class Method:
 
 
 def _lti_full(system: System, forcing: Forcing, t: np.ndarray, w: float, how: Method, notes: dict):
-    """Exact LTI solution at full order (matrix exponential): (e, e', None)."""
+    """Exact LTI solution at full order (matrix exponential): (e, e', None). Above EXPM_STATES
+    states (the exponential's dense cubic cost and memory), Gauss-Legendre steps of the sparse
+    model, factorized once, halved until the change of the motion is within tol: (e, None, None)."""
     nf = len(system.free)
+    if 2 * nf > EXPM_STATES and len(t) > 2:
+        x0 = _varying_start(system, forcing)
+        groups = how.watch or tuple(GROUPS)
+        change = lambda a, b: relative_change(a, b, system.free, groups, about=x0[:nf])  # noqa: E731
+        dt = _interval(t)
+        run = lambda h: constant_steps(system, forcing, t, x0, max(1, int(round(dt / h))), w)  # noqa: E731
+        out = integrate.halved(run, change, how.tol, dt / 2, dt / MAX_LTI_SUBSTEPS)
+        notes["integrator"] = integrator_note(out.h, dt, out.estimate, "Gauss-Legendre 2-stage, order 4 (sparse)")
+        return out.fine, None, None
     q = full_response(system, forcing, t, w)
     return q[:, nf:], q[:, :nf], None
+
+
+# states above which the full time-invariant model is stepped, not exponentiated (measured:
+# expm 1.7 s at 1000 states, 7.3 s at 2000, 333 s at 4000; the sparse steps 0.1-0.3 s each)
+EXPM_STATES = 1200
+MAX_LTI_SUBSTEPS = 64
 
 
 def _lti_reduced(system: System, forcing: Forcing, t: np.ndarray, w: float, how: Method, notes: dict):
@@ -374,32 +394,49 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
     p = ladder.count(max(1, how.n_coordinates // 2)) if how.n_coordinates else ladder.first(band)
     basis = ladder.basis(p)
     steps = integrate.halved(partial(run, basis), change, how.tol / 2, *_steps(projected(basis), t, band))
+
+    def finish(basis: VaryingBasis, steps: integrate.Halved, est: float):
+        notes["integrator"] = integrator_note(
+            steps.h, _interval(t), steps.estimate, "Gauss-Legendre 2-stage, order 4 (Ritz basis)"
+        )
+        notes.update(
+            {
+                "error_estimate": est,
+                "tol": how.tol,
+                "static_correction": how.correction,
+                "watched": list(groups),
+                "basis": {"modes": basis.n_modes, "static_shapes": basis.n_shapes},
+            }
+        )
+        return steps.fine, None, basis.size
+
     est = float("nan")
     for _ in range(64):
         wide = ladder.basis(ladder.wider(basis.n_modes))
-        if how.n_coordinates is None and wide.T.shape[1] >= nf:  # spanning the whole model is no reduction
-            break
+        if how.n_coordinates is None and wide.T.shape[1] > WHOLE_FRACTION * nf:
+            # a basis this wide costs what the whole model does: the full-order run instead
+            # (no basis error; its estimate is the step's), said, as it is no reduction
+            warnings.warn(
+                f"{rotor.source}: the reduced basis reaches only {est:.2g} with {basis.size} of {2 * nf} "
+                f"coordinates; tol {how.tol:g} needs nearly the whole model: this run is full order",
+                stacklevel=4,
+            )
+            e, _, _ = _tv_full(rotor, system, forcing, t, profile, how, notes)
+            notes.update({"error_estimate": notes["integrator"]["step_error_estimate"], "tol": how.tol})
+            notes.update({"watched": list(how.watch or GROUPS), "whole_model": True})
+            return e, None, 2 * nf
         wide_coarse = run(wide, 2 * steps.h)  # the basis's change, at the coarser step (half the work)
         est = change(steps.coarse, wide_coarse) + steps.estimate
         if est <= how.tol or how.n_coordinates is not None or wide.T.shape[1] == basis.T.shape[1]:
-            notes["integrator"] = integrator_note(
-                steps.h, _interval(t), steps.estimate, "Gauss-Legendre 2-stage, order 4 (Ritz basis)"
-            )
-            notes.update(
-                {
-                    "error_estimate": est,
-                    "tol": how.tol,
-                    "static_correction": how.correction,
-                    "watched": list(groups),
-                    "basis": {"modes": basis.n_modes, "static_shapes": basis.n_shapes},
-                }
-            )
-            return steps.fine, None, basis.size
+            return finish(basis, steps, est)
         basis = wide
         steps = integrate.halved(
             partial(run, wide), change, how.tol / 2, steps.h, _steps(projected(wide), t, band)[1], wide_coarse
         )
-    raise unmet(how.tol, est, basis.size, "a wider one would span the whole model")
+    raise unmet(how.tol, est, basis.size, "widening it further does not meet it")
+
+
+WHOLE_FRACTION = 0.6  # a time-varying basis wider than this fraction of the model: the whole model instead
 
 
 @dataclass(frozen=True)

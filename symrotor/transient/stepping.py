@@ -9,12 +9,12 @@ import time
 
 import numpy as np
 
-from symrotor.assembly import NDN, assemble_system
+from symrotor.assembly import NDN, System, assemble_system
 from symrotor.model import Rotor
 from symrotor.threads import limited_blas
 from symrotor.transient import integrate
 from symrotor.transient.crack_models import is_time_varying, time_varying
-from symrotor.transient.forcing import Load, build_forcing
+from symrotor.transient.forcing import Forcing, Load, build_forcing
 from symrotor.transient.lti import initial_state
 
 
@@ -32,14 +32,25 @@ def stepped(rotor: Rotor, loads: list[Load], t: np.ndarray, substeps: int) -> tu
         tv = time_varying(rotor, rotor.speed)
         e = integrate.full_time_varying(tv, forcing, t, x0, substeps)
     else:
-        M, K = system.reduced("M"), system.reduced("K")
-        Cs = (rotor.speed * system.reduced("G") + system.reduced("C")).tocsr()
-        force = lambda times: forcing.at(times)[:, system.free]  # noqa: E731
-        mats = (M.toarray(), Cs.toarray(), K.toarray()) if nf <= DENSE_STEPPING else (M, Cs, K)
-        e = integrate.gauss_legendre_full(lambda _t, _e: mats, force, t, x0, substeps, constant=True)
+        e = constant_steps(system, forcing, t, x0, substeps, rotor.speed)
     out = np.zeros((len(t), system.ndof))
     out[:, system.free] = e
     return out.reshape(len(t), -1, NDN), time.process_time() - t0
 
 
-DENSE_STEPPING = 1500  # free DOFs above which the constant step matrix is factorized sparse
+def constant_steps(
+    system: System, forcing: Forcing, t: np.ndarray, x0: np.ndarray, substeps: int, speed: float
+) -> np.ndarray:
+    """Displacements (len(t), n_free) of the time-invariant system at `speed` [rad/s] by
+    `substeps` Gauss-Legendre steps per sample of t, x0 = [e0; e0'] on the free DOFs: the step
+    matrix factorized once (sparse above DENSE_STEPPING free DOFs)."""
+    M, K = system.reduced("M"), system.reduced("K")
+    Cs = (speed * system.reduced("G") + system.reduced("C")).tocsr()
+    force = lambda times: forcing.at(times)[:, system.free]  # noqa: E731
+    mats = (M.toarray(), Cs.toarray(), K.toarray()) if len(system.free) <= DENSE_STEPPING else (M, Cs, K)
+    return integrate.gauss_legendre_full(lambda _t, _e: mats, force, t, x0, substeps, constant=True)
+
+
+# free DOFs above which the constant step matrix is factorized sparse (measured, uniform shaft,
+# 10^3 samples: equal at 100 DOFs, sparse 1.8x faster at 200 and 13x at 800)
+DENSE_STEPPING = 100
