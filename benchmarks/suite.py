@@ -252,19 +252,31 @@ def bench_scale(quick: bool) -> list[dict]:
     node = big // 3 + 1
     load = [Load("step", node, "v", 1000.0)]
     t_red, red = _timed(lambda: response(rotor, load, 0.05, 2e-5, "reduced", tol=0.01))
+    t_read, a = _timed(lambda: red.series(node, "v"))
+    t_form, _ = _timed(lambda: red.displacement)
     t_step, (D, _) = _timed(lambda: stepped(rotor, load, red.t, 1))
-    a, b = red.series(node, "v"), D[:, node - 1, 0]
+    b = D[:, node - 1, 0]
     err = float(np.linalg.norm(a - b) / np.linalg.norm(b))
-    out.append(
+    what = (
+        f"{big}-element step response 0.05 s (2500 samples): reduced ({red.coordinates_kept} coordinates, "
+        f"{err:.1e} from the stepping, estimate {red.notes['error_estimate']:.1e})"
+    )
+    out += [
         result(
-            f"{big}-element step response 0.05 s (2500 samples): reduced ({red.coordinates_kept} coordinates, "
-            f"{err:.1e} from the stepping, estimate {red.notes['error_estimate']:.1e}) vs full-order sparse stepping",
-            t_red,
+            f"{what}, read at the load node, vs full-order sparse stepping (target 10x)",
+            t_red + t_read,
             "s",
             "full order, Gauss-Legendre at the samples",
             t_step,
-        )
-    )
+        ),
+        result(
+            f"{what}, its history formed at every DOF, vs full-order sparse stepping",
+            t_red + t_form,
+            "s",
+            "full order, Gauss-Legendre at the samples",
+            t_step,
+        ),
+    ]
     return out
 
 
@@ -304,7 +316,8 @@ def bench_ross(quick: bool) -> list[dict]:
 
     load = [Load("step", 13, "v", 1.0)]
     ours["time_full"] = best(lambda: response(rotor, load, 0.05, 1e-5, "full"), 3)
-    ours["time_reduced"] = best(lambda: response(rotor, load, 0.05, 1e-5, "reduced", tol=0.01), 3)
+    # the history formed at every DOF, as ROSS returns it (a reduced run keeps it factored until read)
+    ours["time_reduced"] = best(lambda: response(rotor, load, 0.05, 1e-5, "reduced", tol=0.01).displacement, 3)
     full = response(rotor, load, 0.05, 1e-5, "full")
     red = response(rotor, load, 0.05, 1e-5, "reduced", tol=0.01)
     l2 = float(np.linalg.norm(red.series(13, "v") - full.series(13, "v")) / np.linalg.norm(full.series(13, "v")))

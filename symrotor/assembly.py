@@ -362,14 +362,20 @@ def available_memory() -> int | None:
 
 def check_memory(rotor: Rotor, available: int | None = None) -> None:
     """InputError (key `shaft`) when assembling the rotor would need more memory than is free."""
-    need = rotor.n_elements * ASSEMBLY_BYTES_PER_ELEMENT
+    check_work(rotor.source, rotor.n_elements, ASSEMBLY_BYTES_PER_ELEMENT, "assemble", available)
+
+
+def check_work(source: str, n_elements: int, per_element: float, what: str, available: int | None = None) -> None:
+    """InputError (key `shaft`) when `what` on n_elements, `per_element` bytes each (measured),
+    would need more than 80 % of the memory free now: said before the work, not by the OOM killer."""
+    need = n_elements * per_element
     free = available_memory() if available is None else available
     if free is not None and need > 0.8 * free:
         raise InputError(
-            rotor.source,
+            source,
             "shaft",
-            f"{rotor.n_elements} elements need about {need / 1024**3:.1f} GiB to "
-            f"assemble; {free / 1024**3:.1f} GiB are free: use fewer elements (n_elements)",
+            f"{n_elements} elements need about {need / 1024**3:.1f} GiB to "
+            f"{what}; {free / 1024**3:.1f} GiB are free: use fewer elements (n_elements)",
         )
 
 

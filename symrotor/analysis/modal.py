@@ -14,7 +14,7 @@ import scipy.sparse as sps
 
 from symrotor.analysis.eigensolve import nearest, no_left
 from symrotor.analysis.state import state_matrices
-from symrotor.assembly import NDN, System, assemble_system
+from symrotor.assembly import NDN, System, assemble_system, check_work
 from symrotor.model import Rotor
 from symrotor.results import Plottable, Result
 from symrotor.spec import dof_position
@@ -128,7 +128,17 @@ def eigen(system: System, speed: float | None = None, n_modes: int | None = None
     """Eigenvalues and bi-orthonormal left/right eigenvectors, rigid-body modes removed,
     sorted by |Im lambda| (conjugates adjacent, positive imaginary part first).
     With left=False (frequencies and shapes only) L is returned as zeros."""
+    n_el = system.disc.n_elements
+    if n_el > 50_000:
+        k = 20 if n_modes is None else n_modes
+        check_work(system.source, n_el, MODAL_BYTES_PER_ELEMENT + MODAL_BYTES_PER_MODE * k, "solve for their modes")
     return eigen_pencil(*state_matrices(system, speed), n_modes=n_modes, left=left, n_rigid=rigid_count(system))
+
+
+# peak memory of the lowest modes of a large model, measured (simply supported shaft, 5 10^4 and
+# 10^5 elements, 2-40 modes): about 14.5 kB per element plus 1.5 kB per element and mode
+MODAL_BYTES_PER_ELEMENT = 14_500
+MODAL_BYTES_PER_MODE = 1_500
 
 
 def rigid_count(system: System) -> int:
