@@ -162,8 +162,9 @@ def response(
     t_end, dt : float
         Duration and sample interval [s].
     method : {"full", "reduced"}
-        "full": exact discretization of the state-space model (Gauss-Legendre steps with step
-        doubling when the system is time-varying). "reduced": complex modal reduction on the
+        "full": exact discretization of the state-space model (the matrix exponential up to
+        EXPM_STATES states; Gauss-Legendre steps halved to `tol` above it and whenever the
+        system is time-varying). "reduced": complex modal reduction on the
         fewest coordinates whose a-posteriori error estimate is within `tol`.
     n_coordinates : int, optional
         Reduced method: exactly this many complex coordinates instead of the error control
