@@ -137,11 +137,11 @@ def test_cli_reports_the_estimate(tmp_path):
 
 
 def test_conjugate_pairs_are_evaluated_once_with_the_same_result():
-    """modal_response sums each conjugate pair as twice one member's real part: equal to the
+    """modal_factors sums each conjugate pair as twice one member's real part: equal to the
     plain sum over every kept mode (computed here directly), unpaired modes included."""
     from symrotor.analysis.modal import eigen
     from symrotor.assembly import assemble_system
-    from symrotor.transient.reduce import ModalBasis, conjugate_weights, modal_response, select
+    from symrotor.transient.reduce import ModalBasis, conjugate_weights, modal_factors, select
 
     system = assemble_system(load_rotor(EXAMPLES / "ex53_nelson_mcvaugh_unbalance.toml"))
     eig = eigen(system, 2000.0, 10)
@@ -168,7 +168,7 @@ def test_conjugate_pairs_are_evaluated_once_with_the_same_result():
                 np.exp(-1j * om * t)[:, None] - np.exp(np.outer(t, lam))
             ) * cm
         want = np.real(U @ basis.R.T)
-        got = modal_response(basis, fc, fh, u0, t)
+        got = modal_factors(basis, fc, fh, u0, t).dense()
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-10 * np.abs(want).max())
 
 

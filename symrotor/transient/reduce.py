@@ -79,20 +79,6 @@ def conjugate_weights(lam: np.ndarray) -> np.ndarray:
     return w
 
 
-def modal_response(
-    basis: ModalBasis,
-    f_const: np.ndarray,
-    harmonics: list[tuple[np.ndarray, float]],
-    q0: np.ndarray,
-    t: np.ndarray,
-    rows: slice | np.ndarray | None = None,
-) -> np.ndarray:
-    """Exact solution of u' = Lambda u + L^T f(t) for f = f_c + sum Re(fhat e^{i w t}),
-    u(0) = L^T A q0 (given as `q0` already projected: pass basis.L.T @ (A @ q0)).
-    Returns real states (len(t), 2 n_free), or only the state `rows` (e.g. the displacements)."""
-    return modal_factors(basis, f_const, harmonics, q0, t, rows).dense()
-
-
 def modal_factors(
     basis: ModalBasis,
     f_const: np.ndarray,
@@ -101,9 +87,12 @@ def modal_factors(
     t: np.ndarray,
     rows: slice | np.ndarray | None = None,
 ) -> LowRank:
-    """`modal_response` in factored form: the modal coordinates' real and imaginary parts times
-    the right vectors' (Re(U R^T) = Re U Re R^T - Im U Im R^T). Each conjugate pair is evaluated
-    once (`conjugate_weights`)."""
+    """Exact solution of u' = Lambda u + L^T f(t) for f = f_c + sum Re(fhat e^{i w t}),
+    u(0) = L^T A q0 (given as `q0` already projected: pass basis.L.T @ (A @ q0)): the real
+    states (len(t), 2 n_free), or only the state `rows`, in factored form, the modal
+    coordinates' real and imaginary parts times the right vectors' (Re(U R^T) = Re U Re R^T -
+    Im U Im R^T; `.dense()` forms it). Each conjugate pair is evaluated once
+    (`conjugate_weights`)."""
     w = conjugate_weights(basis.lam)
     keep = w > 0
     R = basis.R if rows is None else basis.R[rows]
