@@ -156,3 +156,23 @@ def test_unknown_beam_theory():
     d["shaft"][0]["beam"] = "euler"
     with pytest.raises(InputError, match=r"shaft\[0\]\.beam: unknown beam theory 'euler'; expected one of"):
         Rotor.from_dict(d)
+
+
+def test_modes_far_below_one_rad_s_are_found():
+    """A 796 m shaft (the fuzzer's): its modes, ~2e-3 rad/s, all map next to 1 / (0 - SHIFT), where
+    Arnoldi cannot separate them; the solver then shifts at 0 (no free motion). Against the
+    simply supported Euler-Bernoulli closed form (pi / L)^2 sqrt(E I / rho A) (slender: Timoshenko
+    adds ~1e-9)."""
+    from symrotor.model import Rotor
+
+    L, n, d, E, rho = 796.0, 400, 0.1016, 2.068e11, 7833.0
+    rotor = Rotor.from_dict(
+        {
+            "materials": {"s": {"E": E, "rho": rho, "nu": 0.3}},
+            "shaft": [{"length": L, "outer_diameter": [d, d], "material": "s", "n_elements": n}],
+            "support": [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": n + 1, "dofs": ["v", "w"]}],
+        }
+    )
+    w1 = modal(rotor, 0.0, 2).modes[0].frequency
+    closed = (np.pi / L) ** 2 * np.sqrt(E * d**2 / 16 / rho)
+    assert abs(w1 - closed) <= 1e-4 * closed

@@ -287,9 +287,13 @@ def ritz_lowest(A, B, k: int, left: bool) -> tuple[np.ndarray, np.ndarray, np.nd
     return (lam, R, L) if checked(A, B, lam, R, L, left).all() else None
 
 
-def nearest(A, B, k: int | None, left: bool, sigma: complex = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def nearest(
+    A, B, k: int | None, left: bool, sigma: complex = 0.0, retry_sigma: complex | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The k eigenpairs nearest `sigma` (None: all), by the cheaper solver for the size;
-    every pair residual-checked. Raises EigenError when a pair fails and no dense fallback fits."""
+    every pair residual-checked. When Arnoldi fails there, it is tried once at `retry_sigma`
+    (when given), then the dense solver. Raises EigenError when a pair fails and no dense
+    fallback fits."""
     n = A.shape[0]
     use_dense = k is None or n <= DENSE_STATES or k >= DENSE_FRACTION * n
     if not use_dense and n >= RITZ_STATES and abs(sigma) <= 1.0:  # the lowest pairs
@@ -297,14 +301,15 @@ def nearest(A, B, k: int | None, left: bool, sigma: complex = 0.0) -> tuple[np.n
         if found is not None:
             return found
     if not use_dense:
-        try:
-            lam, R, L = ShiftInvert(A, B, sigma).eigs(k, left)
-            ok = checked(A, B, lam, R, L, left)
-            if ok.all():
-                return lam, R, L
-            problem = f"{int((~ok).sum())} of {k} Arnoldi eigenpairs fail the residual check"
-        except EigenError as exc:  # repeated eigenvalues at rest can stall ARPACK
-            problem = str(exc)
+        for s in (sigma,) if retry_sigma is None else (sigma, retry_sigma):
+            try:
+                lam, R, L = ShiftInvert(A, B, s).eigs(k, left)
+                ok = checked(A, B, lam, R, L, left)
+                if ok.all():
+                    return lam, R, L
+                problem = f"{int((~ok).sum())} of {k} Arnoldi eigenpairs fail the residual check"
+            except EigenError as exc:  # repeated eigenvalues at rest can stall ARPACK
+                problem = str(exc)
         if n > DENSE_MAX:
             raise EigenError(f"{problem}; the {n}-state problem is too large for the dense fallback")
     lam, R, L = dense(A, B, left)

@@ -153,7 +153,10 @@ def eigen_pencil(A, B, n_modes: int | None = None, left: bool = True, n_rigid: i
     eigenvalues (the smallest |lambda|) are removed; None: those with |lambda| ~ 0."""
     A, B = sps.csr_matrix(A), sps.csr_matrix(B)
     k = None if n_modes is None else 2 * n_modes + (12 if n_rigid is None else n_rigid + 4)
-    lam, R, L = nearest(A, B, k, left, sigma=SHIFT)
+    # modes far below 1 rad/s (a very long or soft shaft: 796 m) all map near 1 / (0 - SHIFT)
+    # and Arnoldi cannot separate them; without a free motion the pencil is regular at 0, which
+    # separates them by their own size
+    lam, R, L = nearest(A, B, k, left, sigma=SHIFT, retry_sigma=0.0 if n_rigid == 0 else None)
     return finish(lam, R, L, A, B, n_rigid, left)
 
 
