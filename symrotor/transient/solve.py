@@ -328,7 +328,11 @@ def _tv_full(rotor, system, forcing, t, profile, how: Method, notes: dict):
     """Gauss-Legendre steps of the full time-varying model, the step halved until the change of
     the motion is within tol, at the smallest the step that resolves the highest frequency:
     (e, None, None)."""
-    tv = time_varying(rotor, profile, system)
+    return _full_steps(time_varying(rotor, profile, system), system, forcing, t, profile, how, notes), None, None
+
+
+def _full_steps(tv, system, forcing, t, profile, how: Method, notes: dict) -> np.ndarray:
+    """`_tv_full`'s displacements (n_t, n_free), for its time-varying system `tv`."""
     x0 = _varying_start(system, forcing)
     free = system.free
     groups = how.watch or tuple(GROUPS)  # every group: the full model has no basis to choose
@@ -338,7 +342,7 @@ def _tv_full(rotor, system, forcing, t, profile, how: Method, notes: dict):
     M, _, K = tv.mean
     out = integrate.halved(run, change, how.tol, *_steps(tv, t, _band(forcing, profile, lowest_frequency(M, K))))
     notes["integrator"] = integrator_note(out.h, _interval(t), out.estimate, "Gauss-Legendre 2-stage, order 4")
-    return out.fine, None, None
+    return out.fine
 
 
 def _interval(t: np.ndarray) -> float:
@@ -417,12 +421,13 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
         if how.n_coordinates is None and wide.T.shape[1] > WHOLE_FRACTION * nf:
             # a basis this wide costs what the whole model does: the full-order run instead
             # (no basis error; its estimate is the step's), said, as it is no reduction
+            reached = f"reaches only {est:.2g} with" if np.isfinite(est) else "is not checked below"
             warnings.warn(
-                f"{rotor.source}: the reduced basis reaches only {est:.2g} with {basis.size} of {2 * nf} "
-                f"coordinates; tol {how.tol:g} needs nearly the whole model: this run is full order",
+                f"{rotor.source}: the reduced basis {reached} {basis.size} of {2 * nf} coordinates; "
+                f"tol {how.tol:g} needs nearly the whole model: this run is full order",
                 stacklevel=4,
             )
-            e, _, _ = _tv_full(rotor, system, forcing, t, profile, how, notes)
+            e = _full_steps(tv, system, forcing, t, profile, how, notes)
             notes.update({"error_estimate": notes["integrator"]["step_error_estimate"], "tol": how.tol})
             notes.update({"watched": list(how.watch or GROUPS), "whole_model": True})
             return e, None, 2 * nf
