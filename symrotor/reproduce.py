@@ -9,6 +9,7 @@ the peak of the uncracked impulse response.
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -176,13 +177,13 @@ def run_case(case: Case, root: Path, out: Path) -> dict:
     lam = normalizer(case, load_rotor(root / case.uncracked))
     full = response(rotor, [case.load], case.t_end, case.dt, "full")
     watch = ("torsion",) if case.torsion else None
-    red = (
-        response(
-            rotor, [case.load], case.t_end, case.dt, "reduced", case.reduced_coordinates, tol=case.tol, watch=watch
-        )
-        if case.compare_reduced
-        else None
-    )
+    red = None
+    if case.compare_reduced:
+        with warnings.catch_warnings(record=True) as said:  # in the report, not on the console
+            warnings.simplefilter("always")
+            red = response(
+                rotor, [case.load], case.t_end, case.dt, "reduced", case.reduced_coordinates, tol=case.tol, watch=watch
+            )
     n = case.node
     keys = ["phi"] if case.torsion else ["v", "w"]
     if case.torsion:
@@ -212,7 +213,24 @@ def run_case(case: Case, root: Path, out: Path) -> dict:
         row[f"peak_{k}"] = float(np.abs(full.series(n, k)).max() / sc)
     if red is not None:
         row["coordinates_kept"] = red.coordinates_kept
-        row["cpu_reduced"] = red.cpu_time
+        red_cpu = warm_cpu(
+            red.cpu_time,
+            lambda: (
+                response(
+                    rotor,
+                    [case.load],
+                    case.t_end,
+                    case.dt,
+                    "reduced",
+                    case.reduced_coordinates,
+                    tol=case.tol,
+                    watch=watch,
+                ).cpu_time
+            ),
+        )
+        row["whole_model"] = bool(red.notes.get("whole_model"))
+        row["reduced_warnings"] = [str(w.message) for w in said]
+        row["cpu_reduced"] = red_cpu
         row["error_estimate"] = red.notes.get("error_estimate")
         row["tol"] = case.tol
         for k in keys:
@@ -250,7 +268,25 @@ def efficiency(case: Case, rotor: Rotor, reference, target: float, keys: list[st
         if err <= max(target, 1e-9):
             break
         m *= 2
+    cpu = warm_cpu(cpu, lambda: stepped(rotor, [case.load], t, m)[1])
     return {"stepping_substeps": m, "cpu_stepping": cpu, "l2_stepping": err}
+
+
+WARM_BUDGET = 1.0  # [s] CPU of one run below which it is repeated for its best time
+
+
+def warm_cpu(first: float, again, repeats: int = 3) -> float:
+    """The least CPU [s] of a run (first: its first time) and up to `repeats` - 1 more when it is
+    short: a single cold run of a few ms carries one-off costs that the longer run it is
+    compared with hides."""
+    best = first
+    for _ in range(repeats - 1):
+        if best > WARM_BUDGET:
+            break
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            best = min(best, again())
+    return best
 
 
 def rotor_drawing(root: Path, out: Path) -> dict:
@@ -359,6 +395,7 @@ def write_report(rows: list[dict], out: Path) -> str:
                     for k in ("v", "w", "phi")
                     if f"l2_{k}" in r
                 ]
+                facts += [f"the reduced method said: {w.split(': ', 1)[-1]}" for w in r.get("reduced_warnings", [])]
             lines.append("- " + "\n- ".join(facts) + "\n")
     text = "\n".join(lines)
     write_text(out / "report.md", text)
@@ -377,7 +414,8 @@ def efficiency_table(rows: list[dict]) -> str:
         err = r["l2"]
         body.append(
             f"| {r['fig']} | {r['cpu_full']:.3f} | {r['stepping_substeps']}, {r['cpu_stepping']:.3f}, "
-            f"{r['l2_stepping']:.1e} | {r['coordinates_kept']}, {r['cpu_reduced']:.3f}, {err:.1e} | "
+            f"{r['l2_stepping']:.1e} | {r['coordinates_kept']}{' (full order)' if r.get('whole_model') else ''}, "
+            f"{r['cpu_reduced']:.3f}, {err:.1e} | "
             f"{r['cpu_stepping'] / max(r['cpu_reduced'], 1e-9):.1f} |"
         )
     return head + "\n" + "\n".join(body) + "\n"
