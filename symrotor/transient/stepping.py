@@ -1,7 +1,9 @@
 """Full-order time stepping, the way the paper's comparison solves the full model: 2-stage
 Gauss-Legendre steps of the whole state space with a fixed number of substeps per sample
-(time-invariant systems: the step matrix factorized once). Used to measure what the complex
-modal reduction saves at matched accuracy (`symrotor reproduce`, `symrotor bench`)."""
+(time-invariant systems: the step matrix factorized once). `stepped` measures what the
+complex modal reduction saves at matched accuracy (`symrotor reproduce`, `symrotor bench`);
+`constant_steps` is also the full method's solver of time-invariant models too large for the
+matrix exponential (`solve._lti_full`)."""
 
 from __future__ import annotations
 
