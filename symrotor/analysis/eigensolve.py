@@ -195,9 +195,17 @@ def residuals(A, B, lam: np.ndarray, X: np.ndarray, adjoint: bool = False) -> np
     if adjoint:  # row-major again: a CSC product with C-ordered vectors is 2-3x slower
         A, B = A.T.tocsr(), B.T.tocsr()
     nA, nB = spla.norm(A, 1), spla.norm(B, 1)
-    res = A @ X * lam[None, :] + B @ X
-    scale = (np.abs(lam) * nA + nB) * np.maximum(np.linalg.norm(X, axis=0), 1e-300)
-    return np.linalg.norm(res, axis=0) / scale
+    out = np.empty(len(lam))
+    for j in range(0, len(lam), RESIDUAL_BLOCK):  # a few columns at a time: no 2n x k temporaries
+        c = slice(j, j + RESIDUAL_BLOCK)
+        x = X[:, c]
+        res = A @ x * lam[None, c] + B @ x
+        scale = (np.abs(lam[c]) * nA + nB) * np.maximum(np.linalg.norm(x, axis=0), 1e-300)
+        out[c] = np.linalg.norm(res, axis=0) / scale
+    return out
+
+
+RESIDUAL_BLOCK = 8  # columns per residual product (4 temporaries of 2n x 8 complex)
 
 
 def checked(A, B, lam: np.ndarray, R: np.ndarray, L: np.ndarray, left: bool) -> np.ndarray:
@@ -269,8 +277,14 @@ def ritz_lowest(A, B, k: int, left: bool) -> tuple[np.ndarray, np.ndarray, np.nd
     lam, Yr, _ = solve_projected(Q)
     q = Q.shape[1]
     x = Q @ Yr[q:].real + 1j * (Q @ Yr[q:].imag)  # the Ritz displacements; their residuals refine the basis
-    res = np.asarray(M @ x) * lam**2 + np.asarray(Cs @ x) * lam + np.asarray(K @ x)
-    Y = lu.solve(np.hstack([res.real, res.imag]))
+    nk = len(lam)
+    Y = np.empty((n, 2 * nk))
+    for j in range(0, nk, RESIDUAL_BLOCK):  # a few columns at a time: no n x k temporaries
+        c = slice(j, min(j + RESIDUAL_BLOCK, nk))
+        xj, lj = x[:, c], lam[c]
+        res = np.asarray(M @ xj) * lj**2 + np.asarray(Cs @ xj) * lj + np.asarray(K @ xj)
+        Y[:, c], Y[:, nk + c.start : nk + c.stop] = lu.solve(res.real), lu.solve(res.imag)
+    del x
     Y -= Q @ (Q.T @ Y)
     Q = np.hstack([Q, orthonormal(Y)])
     lam, Yr, Yl = solve_projected(Q)

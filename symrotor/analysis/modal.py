@@ -136,7 +136,8 @@ def eigen(system: System, speed: float | None = None, n_modes: int | None = None
 
 
 # peak memory of the lowest modes of a large model, measured (simply supported shaft, 5 10^4 and
-# 10^5 elements, 2-40 modes): about 14.5 kB per element plus 1.5 kB per element and mode
+# 10^5 elements, 2-40 modes): about 14.5 kB per element plus 1.5 kB per element and mode (before
+# the block-wise residuals, which took 10^5 elements with 10 modes from 2.68 to 2.32 GB: a margin)
 MODAL_BYTES_PER_ELEMENT = 14_500
 MODAL_BYTES_PER_MODE = 1_500
 
