@@ -176,3 +176,23 @@ def test_modes_far_below_one_rad_s_are_found():
     w1 = modal(rotor, 0.0, 2).modes[0].frequency
     closed = (np.pi / L) ** 2 * np.sqrt(E * d**2 / 16 / rho)
     assert abs(w1 - closed) <= 1e-4 * closed
+
+
+def test_reduced_response_of_modes_far_below_one_rad_s():
+    """The reduced method on the 796 m shaft (its own Arnoldi, more than 400 states): the
+    undamped step response at mid-span peaks at twice the static deflection L^3 / 48 E I (the
+    first mode carries 98.5 % of it)."""
+    from symrotor.model import Rotor
+    from symrotor.transient import Load, response
+
+    L, n, d, E = 796.0, 400, 0.1016, 2.068e11
+    rotor = Rotor.from_dict(
+        {
+            "materials": {"s": {"E": E, "rho": 7833.0, "nu": 0.3}},
+            "shaft": [{"length": L, "outer_diameter": [d, d], "material": "s", "n_elements": n}],
+            "support": [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": n + 1, "dofs": ["v", "w"]}],
+        }
+    )
+    res = response(rotor, [Load("step", n // 2 + 1, "v", 1.0)], 2000.0, 10.0, "reduced")
+    static = L**3 / (48 * E * np.pi * d**4 / 64)
+    assert abs(res.series(n // 2 + 1, "v").max() / static - 2.0) <= 0.02

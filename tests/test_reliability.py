@@ -412,3 +412,17 @@ def test_modal_analysis_refuses_what_does_not_fit_in_memory():
         check_work("r.toml", 1_000_000, per, "solve for their modes", available=8 * 1024**3)
     assert err.value.key == "shaft" and "27.5 GiB" in str(err.value)
     check_work("r.toml", 100_000, per, "solve for their modes", available=8 * 1024**3)
+
+
+def test_eigensolver_failure_is_one_line_naming_the_rotor(capsys, monkeypatch):
+    """A model the eigensolvers cannot resolve ends in one line with exit status 2 (it had been
+    an 'internal error', status 1), naming the rotor file."""
+    import symrotor.analysis.modal as modal_module
+    from symrotor.analysis.eigensolve import EigenError
+
+    def fail(*args, **kwargs):
+        raise EigenError("Arnoldi did not converge for 8 eigenpairs near -1.0")
+
+    monkeypatch.setattr(modal_module, "nearest", fail)
+    err = one_error(capsys, main(["modal", str(EX51), "--modes", "2"]), "eigensolver failed")
+    assert str(EX51) in err

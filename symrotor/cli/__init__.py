@@ -46,6 +46,7 @@ def _fail(message: str, status: int) -> int:
 def main(argv: list[str] | None = None) -> int:
     import warnings
 
+    from symrotor.analysis.eigensolve import EigenError
     from symrotor.analysis.static import FreeMotionError
     from symrotor.kernels import KernelError
 
@@ -81,6 +82,10 @@ def main(argv: list[str] | None = None) -> int:
         if debug:
             raise
         return _fail(f"{getattr(args, 'rotor', '')}: {exc}", 2)
+    except EigenError as exc:  # a model the eigensolvers cannot resolve: said, not a crash
+        if debug:
+            raise
+        return _fail(f"{getattr(args, 'rotor', '')}: the eigensolver failed: {exc}", 2)
     except KernelError as exc:
         if debug:
             raise
