@@ -386,7 +386,8 @@ def crack_samples(
 
 def check_dense_parts(rotor: Rotor, nf: int, available: int | None = None) -> None:
     """InputError (key `shaft`) when the time-varying model's dense parts (n_free^2 each: the
-    fixed ones, N_SAMPLES per crack series, the eccentricity's) would not fit in memory."""
+    fixed ones, at most N_SAMPLES per crack series, the eccentricity's; an upper bound) would
+    not fit in memory."""
     n_parts = N_FIXED + N_SAMPLES * 7 * len(rotor.crack) + 4 + 2 * sum(b.speed_dependent for b in rotor.bearing)
     need = 2 * 8 * n_parts * nf * nf  # the parts and one working copy
     free = available_memory() if available is None else available

@@ -290,7 +290,7 @@ def _lti_full(system: System, forcing: Forcing, t: np.ndarray, w: float, how: Me
     states (the exponential's dense cubic cost and memory), Gauss-Legendre steps of the sparse
     model, factorized once, halved until the change of the motion is within tol: (e, None, None)."""
     nf = len(system.free)
-    if 2 * nf > EXPM_STATES and len(t) > 2:
+    if 2 * nf > EXPM_STATES:
         x0 = _varying_start(system, forcing)
         groups = how.watch or tuple(GROUPS)
         change = lambda a, b: relative_change(a, b, system.free, groups, about=x0[:nf])  # noqa: E731
