@@ -107,21 +107,21 @@ class ModalResult(Plottable):
 
 def biorthonormalize(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A) -> np.ndarray:
     """Rescale L so that L^T A R = I, treating clusters of (nearly) equal eigenvalues together:
-    D = L^T A R once (k x k), each cluster's block inverted (a single eigenvalue: 1 / D_ii), then
-    L T^T with the block-diagonal T (two products with the n x k arrays, not a gather per
-    cluster)."""
-    D = L.T @ (A @ R)
+    a single eigenvalue's l divided by l^T A r, a cluster's block of L^T A R inverted (left
+    vectors of distinct eigenvalues are A-orthogonal to the right ones already, so nothing
+    else of the k x k product is needed: O(n k) work, not two n k^2 products)."""
+    AR = A @ R
+    out = L / np.einsum("ij,ij->j", L, AR)[None, :]
     scale = max(np.abs(lam).max(), 1.0)
     order = np.argsort(lam.imag + 1e-3 * lam.real)
     near = np.abs(np.diff(lam[order])) < 1e-7 * scale  # order[i + 1] joins the cluster of order[i]
-    T = np.diag(1.0 / np.diag(D))
     starts = np.flatnonzero(np.r_[True, ~near])
     ends = np.r_[starts[1:], len(order)]
     for i, j in zip(starts, ends, strict=True):
-        if j - i > 1:  # a repeated eigenvalue: its block
+        if j - i > 1:  # a repeated eigenvalue: its block, L_idx <- L_idx inv(D_idx)^T
             idx = order[i:j]
-            T[np.ix_(idx, idx)] = np.linalg.inv(D[np.ix_(idx, idx)])  # L_idx <- L_idx inv(D_idx)^T
-    return L @ T.T
+            out[:, idx] = L[:, idx] @ np.linalg.inv(L[:, idx].T @ AR[:, idx]).T
+    return out
 
 
 def eigen(system: System, speed: float | None = None, n_modes: int | None = None, left: bool = True) -> Eigen:
