@@ -194,7 +194,8 @@ def run_case(case: Case, root: Path, out: Path) -> dict:
         sc = lam
         names = {"v": "zeta_v, direction of force", "w": "zeta_w, perpendicular"}
     series = {f"{names[k]} (full)": full.series(n, k) / sc for k in keys}
-    overlay = {f"{names[k].split(',')[0]} (complex reduced)": red.series(n, k) / sc for k in keys} if red else {}
+    how = "reduced method, run full order" if red is not None and red.notes.get("whole_model") else "complex reduced"
+    overlay = {f"{names[k].split(',')[0]} ({how})": red.series(n, k) / sc for k in keys} if red else {}
     png = f"fig{case.fig:02d}.png"
     ylabel = "zeta_phi" if case.torsion else ("zeta (impulse-normalized)" if case.load.kind == "impulse" else "zeta")
     save_figure(response_figure(full.t, series, f"Fig. {case.fig}: {case.title}", ylabel, overlay), out / png)
