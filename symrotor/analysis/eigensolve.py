@@ -205,7 +205,7 @@ def residuals(A, B, lam: np.ndarray, X: np.ndarray, adjoint: bool = False) -> np
     return out
 
 
-RESIDUAL_BLOCK = 8  # columns per residual product (4 temporaries of 2n x 8 complex)
+RESIDUAL_BLOCK = 16  # columns per residual product (4 temporaries of 2n x 16 complex)
 
 
 def checked(A, B, lam: np.ndarray, R: np.ndarray, L: np.ndarray, left: bool) -> np.ndarray:
