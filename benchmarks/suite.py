@@ -308,8 +308,8 @@ def bench_ross(quick: bool) -> list[dict]:
     rotor = load_rotor(NM)
     ours = {
         "build": best(lambda: assemble_system(rotor), 5),
-        "modal": best(lambda: modal(rotor, 2000.0, 6), 5),  # 6 pairs: ROSS's default num_modes=12 eigenvalues
-        "modal12": best(lambda: modal(rotor, 2000.0, 12), 5),
+        "modal": best(lambda: modal(rotor, 2000.0, 6), 10),  # 6 pairs: ROSS's default num_modes=12 eigenvalues
+        "modal12": best(lambda: modal(rotor, 2000.0, 12), 10),
         "campbell40": best(lambda: campbell(rotor, np.linspace(0, 4000, 40), 6), 3),
     }
     from symrotor.transient.stepping import stepped
@@ -350,7 +350,7 @@ def bench_ross(quick: bool) -> list[dict]:
         )
         return out
     proc = subprocess.run(
-        [py, str(ROOT / "benchmarks" / "ross_timing.py"), str(NM), "--repeat", "1" if quick else "3"],
+        [py, str(ROOT / "benchmarks" / "ross_timing.py"), str(NM), "--repeat", "1" if quick else "7"],
         env=pinned_env(),
         capture_output=True,
         text=True,
