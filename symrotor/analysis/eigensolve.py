@@ -111,12 +111,13 @@ class ShiftInvert:
     (M is positive definite). The adjoint is the same with Cs^T, K^T and Q^T. Measured on a
     10 000-element shaft: the 2n factorization made 20 pairs with left vectors take 9.6 s."""
 
-    def __init__(self, A, B, sigma: complex = 0.0):
+    def __init__(self, A, B, sigma: complex = 0.0, blocks: tuple | None = None):
+        """`blocks`: (M, Cs, K) of the state form when the caller has them (else found in A, B)."""
         self.A, self.B = sps.csc_matrix(A), sps.csc_matrix(B)
         self.sigma = sigma
         self.n = self.A.shape[0]
         self.dtype = np.result_type(float, type(sigma))
-        self.blocks = state_blocks(self.A, self.B)
+        self.blocks = state_blocks(self.A, self.B) if blocks is None else tuple(sps.csc_matrix(X) for X in blocks)
         if self.blocks is not None:
             M, Cs, K = self.blocks
             self.lu = spla.splu((sigma * sigma * M + sigma * Cs + K).tocsc())
@@ -247,7 +248,9 @@ RITZ_SHIFT = 1.0
 RITZ_STATES = 20_000  # state sizes from which the lowest pairs are tried on a symmetric Ritz basis first
 
 
-def ritz_lowest(A, B, k: int, left: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+def ritz_lowest(
+    A, B, k: int, left: bool, blocks: tuple | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """The k eigenpairs of smallest |lambda| from a Ritz basis, or None when a pair fails the
     residual check (the caller then runs Arnoldi). The basis: the lowest undamped modes of
     (K_s, M) by shift-invert Lanczos on the n x n symmetric pencil (half the state, real,
@@ -255,7 +258,7 @@ def ritz_lowest(A, B, k: int, left: bool) -> tuple[np.ndarray, np.ndarray, np.nd
     responses (K_s + s M)^-1 Cs V to the damping and gyroscopic forces (`analysis.ritz`
     explains the choice); M, Cs, K projected and the small pencil solved densely, right and
     left. Every returned pair passes the same residual check as Arnoldi's."""
-    blocks = state_blocks(A, B)
+    blocks = state_blocks(A, B) if blocks is None else tuple(sps.csc_matrix(X) for X in blocks)
     if blocks is None:
         return None
     M, Cs, K = blocks
@@ -302,22 +305,28 @@ def ritz_lowest(A, B, k: int, left: bool) -> tuple[np.ndarray, np.ndarray, np.nd
 
 
 def nearest(
-    A, B, k: int | None, left: bool, sigma: complex = 0.0, retry_sigma: complex | None = None
+    A,
+    B,
+    k: int | None,
+    left: bool,
+    sigma: complex = 0.0,
+    retry_sigma: complex | None = None,
+    blocks: tuple | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The k eigenpairs nearest `sigma` (None: all), by the cheaper solver for the size;
     every pair residual-checked. When Arnoldi fails there, it is tried once at `retry_sigma`
-    (when given), then the dense solver. Raises EigenError when a pair fails and no dense
-    fallback fits."""
+    (when given), then the dense solver. `blocks`: (M, Cs, K) of the state form when the
+    caller has them. Raises EigenError when a pair fails and no dense fallback fits."""
     n = A.shape[0]
     use_dense = k is None or n <= DENSE_STATES or k >= DENSE_FRACTION * n
     if not use_dense and n >= RITZ_STATES and abs(sigma) <= 1.0:  # the lowest pairs
-        found = ritz_lowest(A, B, k, left)
+        found = ritz_lowest(A, B, k, left, blocks)
         if found is not None:
             return found
     if not use_dense:
         for s in (sigma,) if retry_sigma is None else (sigma, retry_sigma):
             try:
-                lam, R, L = ShiftInvert(A, B, s).eigs(k, left)
+                lam, R, L = ShiftInvert(A, B, s, blocks).eigs(k, left)
                 ok = checked(A, B, lam, R, L, left)
                 if ok.all():
                     return lam, R, L

@@ -13,7 +13,7 @@ import numpy as np
 import scipy.sparse as sps
 
 from symrotor.analysis.eigensolve import nearest, no_left
-from symrotor.analysis.state import state_matrices
+from symrotor.analysis.state import state_blocks_of, state_pencil
 from symrotor.assembly import NDN, System, assemble_system, check_work
 from symrotor.model import Rotor
 from symrotor.results import Plottable, Result
@@ -132,7 +132,8 @@ def eigen(system: System, speed: float | None = None, n_modes: int | None = None
     if n_el > 50_000:
         k = 20 if n_modes is None else n_modes
         check_work(system.source, n_el, MODAL_BYTES_PER_ELEMENT + MODAL_BYTES_PER_MODE * k, "solve for their modes")
-    return eigen_pencil(*state_matrices(system, speed), n_modes=n_modes, left=left, n_rigid=rigid_count(system))
+    blocks = state_blocks_of(system, speed)
+    return eigen_pencil(*state_pencil(*blocks), n_modes=n_modes, left=left, n_rigid=rigid_count(system), blocks=blocks)
 
 
 # peak memory of the lowest modes of a large model, measured (simply supported shaft, 5 10^4 and
@@ -149,15 +150,18 @@ def rigid_count(system: System) -> int:
     return 2 * sum(free_motion_counts(system).values())
 
 
-def eigen_pencil(A, B, n_modes: int | None = None, left: bool = True, n_rigid: int | None = None) -> Eigen:
+def eigen_pencil(
+    A, B, n_modes: int | None = None, left: bool = True, n_rigid: int | None = None, blocks: tuple | None = None
+) -> Eigen:
     """`eigen` for a given state-space pencil (A, B) (sparse or dense). `n_rigid` rigid-body
-    eigenvalues (the smallest |lambda|) are removed; None: those with |lambda| ~ 0."""
+    eigenvalues (the smallest |lambda|) are removed; None: those with |lambda| ~ 0. `blocks`:
+    its (M, Cs, K), when known (the shift-invert would take A and B apart into them again)."""
     A, B = sps.csr_matrix(A), sps.csr_matrix(B)
     k = None if n_modes is None else 2 * n_modes + (12 if n_rigid is None else n_rigid + 4)
     # modes far below 1 rad/s (a very long or soft shaft: 796 m) all map near 1 / (0 - SHIFT)
     # and Arnoldi cannot separate them; without a free motion the pencil is regular at 0, which
     # separates them by their own size
-    lam, R, L = nearest(A, B, k, left, sigma=SHIFT, retry_sigma=0.0 if n_rigid == 0 else None)
+    lam, R, L = nearest(A, B, k, left, sigma=SHIFT, retry_sigma=0.0 if n_rigid == 0 else None, blocks=blocks)
     return finish(lam, R, L, A, B, n_rigid, left)
 
 

@@ -13,10 +13,18 @@ from symrotor.assembly import System
 
 def state_matrices(system: System, speed: float | None = None) -> tuple[sps.csr_matrix, sps.csr_matrix]:
     """(A, B) on the free DOFs at spin speed `speed` [rad/s] (default: the rotor's)."""
+    return state_pencil(*state_blocks_of(system, speed))
+
+
+def state_blocks_of(system: System, speed: float | None = None) -> tuple:
+    """(M, Cs, K) on the free DOFs at spin speed `speed` [rad/s], Cs = W G + C (sparse)."""
     w = system.speed if speed is None else speed
     system = system.at_speed(w)  # speed-dependent bearings
-    M, K = system.reduced("M"), system.reduced("K")
-    Cs = w * system.reduced("G") + system.reduced("C")
+    return system.reduced("M"), (w * system.reduced("G") + system.reduced("C")).tocsr(), system.reduced("K")
+
+
+def state_pencil(M, Cs, K) -> tuple[sps.csr_matrix, sps.csr_matrix]:
+    """Sparse (A, B) of the state form from the free-DOF blocks."""
     n = M.shape[0]
     A = block_csr([(M, 0, n), (M, n, 0), (Cs, n, n)], 2 * n)
     B = block_csr([(-M, 0, 0), (K, n, n)], 2 * n)
