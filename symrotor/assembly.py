@@ -231,18 +231,24 @@ def turning_matrices(disc: Discretization) -> dict[str, sps.csr_matrix]:
     out = {g: sps.csr_matrix((ndof, ndof)) for g in TURNING.groups}
     if not len(cracked):
         return out
-    mats = element_batch(disc.params[cracked], TURNING.name)
-    if disc.no_rotary is not None:
-        for k in ROTARY:
-            if k in mats:
-                mats[k][disc.no_rotary[cracked]] = 0.0
+    groups = kernel_groups(disc.params[cracked], TURNING, None if disc.no_rotary is None else disc.no_rotary[cracked])
     local = np.arange(2 * NDN)
     rows = (NDN * cracked[:, None, None] + local[None, :, None]) * np.ones((1, 1, 2 * NDN), int)
     cols = np.swapaxes(rows, 1, 2)
-    for g, names in TURNING.groups.items():
-        vals = sum(mats[k] for k in names)
+    for g, vals in groups.items():
         out[g] = sps.csr_matrix((vals.ravel(), (rows.ravel(), cols.ravel())), shape=(ndof, ndof))
     return out
+
+
+def kernel_groups(params: np.ndarray, spec, no_rotary: np.ndarray | None) -> dict[str, np.ndarray]:
+    """Kernel `spec` on parameter rows, summed by spec group ((len(params), 10, 10) each), the
+    rotary-inertia outputs zeroed on the rows `no_rotary` marks (Euler-Bernoulli elements)."""
+    mats = element_batch(params, spec.name)
+    if no_rotary is not None and no_rotary.any():
+        for k in ROTARY:
+            if k in mats:
+                mats[k][no_rotary] = 0.0
+    return group_sums(mats, spec)
 
 
 def element_groups(disc: Discretization, e: int, params: np.ndarray) -> dict[str, np.ndarray]:
@@ -251,15 +257,8 @@ def element_groups(disc: Discretization, e: int, params: np.ndarray) -> dict[str
     kernels on one element, its rotary inertia zeroed when it is an Euler-Bernoulli element.
     What changes with a crack lives on its element alone; assembling the whole rotor per
     sample is not needed for it."""
-    out = {}
-    for spec in (ELEMENT, TURNING):
-        mats = element_batch(params, spec.name)
-        if disc.no_rotary is not None and disc.no_rotary[e]:
-            for k in ROTARY:
-                if k in mats:
-                    mats[k] = np.zeros_like(mats[k])
-        out.update(group_sums(mats, spec))
-    return out
+    no_rotary = None if disc.no_rotary is None else np.full(len(params), disc.no_rotary[e])
+    return {g: X for spec in (ELEMENT, TURNING) for g, X in kernel_groups(params, spec, no_rotary).items()}
 
 
 def assemble_elements(rotor: Rotor, disc: Discretization) -> System:
