@@ -291,14 +291,14 @@ def _lti_full(system: System, forcing: Forcing, t: np.ndarray, w: float, how: Me
     model, factorized once, halved until the change of the motion is within tol: (e, None, None)."""
     nf = len(system.free)
     if 2 * nf > EXPM_STATES:
-        x0 = _varying_start(system, forcing)
-        groups = how.watch or tuple(GROUPS)
-        change = lambda a, b: relative_change(a, b, system.free, groups, about=x0[:nf])  # noqa: E731
         dt = _interval(t)
-        run = lambda h: constant_steps(system, forcing, t, x0, max(1, int(round(dt / h))), w)  # noqa: E731
-        out = integrate.halved(run, change, how.tol, dt / 2, dt / MAX_LTI_SUBSTEPS)
-        notes["integrator"] = integrator_note(out.h, dt, out.estimate, "Gauss-Legendre 2-stage, order 4 (sparse)")
-        return out.fine, None, None
+        run = lambda x0, h: constant_steps(system, forcing, t, x0, max(1, int(round(dt / h))), w)  # noqa: E731
+        steps = (dt / 2, dt / MAX_LTI_SUBSTEPS)
+        return (
+            _halved_full(system, forcing, t, how, notes, run, steps, "Gauss-Legendre 2-stage, order 4 (sparse)"),
+            None,
+            None,
+        )
     q = full_response(system, forcing, t, w)
     return q[:, nf:], q[:, :nf], None
 
@@ -317,8 +317,8 @@ def _lti_reduced(system: System, forcing: Forcing, t: np.ndarray, w: float, how:
     return red.e, red.v, red.size
 
 
-def _varying_start(system: System, forcing: Forcing) -> np.ndarray:
-    """The free-DOF initial state [e0; e0'] of a time-varying run."""
+def _free_start(system: System, forcing: Forcing) -> np.ndarray:
+    """The initial state [e0; e0'] on the free DOFs (of a stepped run)."""
     nf = len(system.free)
     q0 = initial_state(system, forcing)
     return np.concatenate([q0[nf:], q0[:nf]])
@@ -333,15 +333,24 @@ def _tv_full(rotor, system, forcing, t, profile, how: Method, notes: dict):
 
 def _full_steps(tv, system, forcing, t, profile, how: Method, notes: dict) -> np.ndarray:
     """`_tv_full`'s displacements (n_t, n_free), for its time-varying system `tv`."""
-    x0 = _varying_start(system, forcing)
-    free = system.free
-    groups = how.watch or tuple(GROUPS)  # every group: the full model has no basis to choose
-    change = lambda a, b: relative_change(a, b, free, groups, about=x0[: len(free)])  # noqa: E731
-    force = lambda times: forcing.at(times)[:, free]  # noqa: E731
-    run = lambda h: integrate.run_steps(tv, force, t, x0, h)  # noqa: E731
+    force = lambda times: forcing.at(times)[:, system.free]  # noqa: E731
+    run = lambda x0, h: integrate.run_steps(tv, force, t, x0, h)  # noqa: E731
     M, _, K = tv.mean
-    out = integrate.halved(run, change, how.tol, *_steps(tv, t, _band(forcing, profile, lowest_frequency(M, K))))
-    notes["integrator"] = integrator_note(out.h, _interval(t), out.estimate, "Gauss-Legendre 2-stage, order 4")
+    steps = _steps(tv, t, _band(forcing, profile, lowest_frequency(M, K)))
+    return _halved_full(system, forcing, t, how, notes, run, steps, "Gauss-Legendre 2-stage, order 4")
+
+
+def _halved_full(system, forcing, t, how: Method, notes: dict, run, steps: tuple[float, float], method: str):
+    """Full-order displacements (n_t, n_free) by `run(x0, h)` from the initial state x0, the
+    step halved from steps[0] (down to steps[1]) until the change of the motion about x0 is
+    within tol, watched on every group (the full model has no basis to choose); its
+    integrator note."""
+    x0 = _free_start(system, forcing)
+    free = system.free
+    groups = how.watch or tuple(GROUPS)
+    change = lambda a, b: relative_change(a, b, free, groups, about=x0[: len(free)])  # noqa: E731
+    out = integrate.halved(partial(run, x0), change, how.tol, *steps)
+    notes["integrator"] = integrator_note(out.h, _interval(t), out.estimate, method)
     return out.fine
 
 
@@ -376,7 +385,7 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
     tv = time_varying(rotor, profile, system)
     free = system.free
     nf = len(free)
-    x0 = _varying_start(system, forcing)
+    x0 = _free_start(system, forcing)
     groups = how.watch or watched_groups(forcing, system)
     change = lambda a, b: relative_change(a, b, free, groups, about=x0[:nf])  # noqa: E731
     ladder = Ladder.of(tv, forcing, x0, how.correction)
