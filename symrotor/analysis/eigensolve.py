@@ -101,6 +101,11 @@ def state_blocks(A, B) -> tuple | None:
     return M.tocsc(), A[n:, n:].tocsc(), B[n:, n:].tocsc()
 
 
+def given_blocks(A, B, blocks: tuple | None) -> tuple | None:
+    """(M, Cs, K) as CSC: the caller's `blocks`, else those found in (A, B) (`state_blocks`)."""
+    return state_blocks(A, B) if blocks is None else tuple(sps.csc_matrix(X) for X in blocks)
+
+
 class ShiftInvert:
     """The pencil factorized at one shift `sigma` (real: a real factorization), for any number
     of eigenpairs nearest to it, right and left.
@@ -117,7 +122,7 @@ class ShiftInvert:
         self.sigma = sigma
         self.n = self.A.shape[0]
         self.dtype = np.result_type(float, type(sigma))
-        self.blocks = state_blocks(self.A, self.B) if blocks is None else tuple(sps.csc_matrix(X) for X in blocks)
+        self.blocks = given_blocks(self.A, self.B, blocks)
         if self.blocks is not None:
             M, Cs, K = self.blocks
             self.lu = spla.splu((sigma * sigma * M + sigma * Cs + K).tocsc())
@@ -258,7 +263,7 @@ def ritz_lowest(
     responses (K_s + s M)^-1 Cs V to the damping and gyroscopic forces (`analysis.ritz`
     explains the choice); M, Cs, K projected and the small pencil solved densely, right and
     left. Every returned pair passes the same residual check as Arnoldi's."""
-    blocks = state_blocks(A, B) if blocks is None else tuple(sps.csc_matrix(X) for X in blocks)
+    blocks = given_blocks(A, B, blocks)
     if blocks is None:
         return None
     M, Cs, K = blocks
