@@ -177,13 +177,14 @@ def run_case(case: Case, root: Path, out: Path) -> dict:
     lam = normalizer(case, load_rotor(root / case.uncracked))
     full = response(rotor, [case.load], case.t_end, case.dt, "full")
     watch = ("torsion",) if case.torsion else None
+    reduced = lambda: response(  # noqa: E731
+        rotor, [case.load], case.t_end, case.dt, "reduced", case.reduced_coordinates, tol=case.tol, watch=watch
+    )
     red = None
     if case.compare_reduced:
         with warnings.catch_warnings(record=True) as said:  # in the report, not on the console
             warnings.simplefilter("always")
-            red = response(
-                rotor, [case.load], case.t_end, case.dt, "reduced", case.reduced_coordinates, tol=case.tol, watch=watch
-            )
+            red = reduced()
     n = case.node
     keys = ["phi"] if case.torsion else ["v", "w"]
     if case.torsion:
@@ -214,21 +215,7 @@ def run_case(case: Case, root: Path, out: Path) -> dict:
         row[f"peak_{k}"] = float(np.abs(full.series(n, k)).max() / sc)
     if red is not None:
         row["coordinates_kept"] = red.coordinates_kept
-        red_cpu = warm_cpu(
-            red.cpu_time,
-            lambda: (
-                response(
-                    rotor,
-                    [case.load],
-                    case.t_end,
-                    case.dt,
-                    "reduced",
-                    case.reduced_coordinates,
-                    tol=case.tol,
-                    watch=watch,
-                ).cpu_time
-            ),
-        )
+        red_cpu = warm_cpu(red.cpu_time, lambda: reduced().cpu_time)
         row["whole_model"] = bool(red.notes.get("whole_model"))
         row["reduced_warnings"] = [str(w.message) for w in said]
         row["cpu_reduced"] = red_cpu
