@@ -142,3 +142,45 @@ def test_symmetric_ritz_pairs_match_the_dense_spectrum_with_left_vectors(cross, 
         assert_biorthonormal(A, eigen_pencil(A, B, n_modes=10, n_rigid=2), 20)
     finally:
         es.RITZ_STATES = old
+
+
+def test_dense_solves_the_decoupled_parts_apart():
+    """Torsion and bending are independent parts of an uncracked rotor: solved one at a time,
+    the eigenvalues are those of the whole state matrix, every pair passes its residual check,
+    and each vector is zero outside its own part."""
+    A, B = state_matrices(assemble_system(bearing_shaft(20, 5e6)), 3000.0)
+    M, Cs, K = es._dense_blocks(A, B)
+    parts = es.decoupled(M, Cs, K)
+    n = len(M)
+    assert len(parts) == 2 and sorted(map(len, parts)) == [n // 5, 4 * n // 5]  # phi; v, w, beta, gamma
+    lam, R, L = es.dense(A, B)
+    whole = np.linalg.eigvals(es.state_operator(A, B))
+    big = np.abs(whole) > 1.0  # the rigid-body pair of free torsion is a double zero
+    for x in whole[big]:
+        assert np.min(np.abs(lam - x)) <= 1e-9 * abs(x)
+    assert es.checked(A, B, lam, R, L, left=True).all()
+    torsion = np.concatenate([parts[1], n + parts[1]])
+    other = np.setdiff1d(np.arange(2 * n), torsion)
+    in_torsion = np.abs(R[torsion]).sum(axis=0) > 0
+    assert in_torsion.sum() == 2 * len(parts[1])
+    assert not np.abs(R[np.ix_(other, np.flatnonzero(in_torsion))]).any()
+
+
+def test_reduction_forms_only_the_left_vectors_a_basis_takes():
+    """The reduction's spectrum projects on the left vectors without forming them, and forms
+    (and checks) only the columns a basis takes: both agree with L^T A R = I and L^T v."""
+    import scipy.sparse as sps
+
+    from symrotor.transient.basis_control import Spectrum
+
+    A, B = state_matrices(assemble_system(bearing_shaft(20, 5e6)), 3000.0)
+    spec = Spectrum(sps.csr_matrix(A), sps.csr_matrix(B), 2)
+    eig = spec.lowest(8)
+    assert spec.complete and not spec.verified.any()
+    take = np.arange(12)
+    L = spec.left(take)
+    assert spec.verified[take].all() and not spec.verified[12:].any()
+    LA = L.T @ (A @ eig.R[:, take])
+    np.testing.assert_allclose(LA, np.eye(12), atol=1e-9)
+    v = np.random.default_rng(0).standard_normal(A.shape[0])
+    np.testing.assert_allclose(spec.project(v)[take], L.T @ v, rtol=1e-9, atol=1e-12 * np.abs(L.T @ v).max())

@@ -21,6 +21,7 @@ import scipy.linalg as sla
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 from scipy.optimize import linear_sum_assignment
+from scipy.sparse.csgraph import connected_components
 
 from symrotor.analysis.state import pencil
 
@@ -48,44 +49,128 @@ def no_left(R: np.ndarray) -> np.ndarray:
 def state_operator(A, B) -> np.ndarray:
     """S = -A^-1 B = [[-M^-1 Cs, -M^-1 K], [I, 0]] from the blocks of A = [[0, M], [M, Cs]],
     B = [[-M, 0], [0, K]]: one Cholesky solve with M instead of a solve with A."""
-    return _state_operator(A, B)[0]
+    return _state_operator(*_dense_blocks(A, B))[0]
 
 
-def _state_operator(A, B):
-    """(S, solve with M, Cs): `state_operator` and what solving with A^T needs."""
+def _dense_blocks(A, B) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Dense (M, Cs, K) of the state form."""
     n = A.shape[0] // 2
     Ad, Bd = _dense_array(A), _dense_array(B)
-    M, Cs, K = Ad[:n, n:], Ad[n:, n:], Bd[n:, n:]
-    try:
-        factor = sla.cho_factor(M, check_finite=False)
-        solve_m = lambda Y: sla.cho_solve(factor, Y, check_finite=False)  # noqa: E731
-    except np.linalg.LinAlgError:
-        solve_m = lambda Y: np.linalg.solve(M, Y)  # noqa: E731
+    return Ad[:n, n:], Ad[n:, n:], Bd[n:, n:]
+
+
+def _state_operator(M: np.ndarray, Cs: np.ndarray, K: np.ndarray):
+    """(S, solve with M): `state_operator` of the dense blocks and what solving with A^T needs."""
+    n = len(M)
+    solve_m = _m_solver(M)
     X = solve_m(np.hstack([Cs, K]))
     S = np.zeros((2 * n, 2 * n))
     S[:n] = -X
     S[n:, :n] = np.eye(n)
-    return S, solve_m, Cs
+    return S, solve_m
+
+
+def _m_solver(M: np.ndarray):
+    """Y -> M^-1 Y by Cholesky (a general solve when M is not positive definite); a complex Y
+    as its real and imaginary parts side by side (a real factor with a complex right-hand side
+    is solved in complex arithmetic, twice the work)."""
+    try:
+        factor = sla.cho_factor(M, check_finite=False)
+        real_solve = lambda Y: sla.cho_solve(factor, Y, check_finite=False)  # noqa: E731
+    except np.linalg.LinAlgError:
+        real_solve = lambda Y: np.linalg.solve(M, Y)  # noqa: E731
+
+    def solve_m(Y: np.ndarray) -> np.ndarray:
+        if not np.iscomplexobj(Y):
+            return real_solve(Y)
+        if Y.ndim == 1:
+            X = real_solve(np.column_stack([Y.real, Y.imag]))
+            return X[:, 0] + 1j * X[:, 1]
+        X = real_solve(np.hstack([Y.real, Y.imag]))
+        return X[:, : Y.shape[1]] + 1j * X[:, Y.shape[1] :]
+
+    return solve_m
 
 
 def _dense_array(X) -> np.ndarray:
     return X.toarray() if sps.issparse(X) else np.asarray(X)
 
 
+def decoupled(M: np.ndarray, Cs: np.ndarray, K: np.ndarray) -> list[np.ndarray]:
+    """The DOFs of each independent part of M e'' + Cs e' + K e = 0 (the connected sets of the
+    coupling graph; an uncracked rotor's torsion is one part, its bending another), largest first."""
+    coupled = sps.csr_matrix((M != 0) | (Cs != 0) | (K != 0))
+    count, label = connected_components(coupled, directed=False)
+    parts = [np.flatnonzero(label == c) for c in range(count)]
+    return sorted(parts, key=len, reverse=True)
+
+
+class Adjoint:
+    """Solves with A = [[0, M], [M, Cs]] and its transpose, by two Cholesky solves with M: what
+    turns the left vectors y of S = -A^-1 B into the pencil's, l = A^-T conj(y), and projects a
+    force on them without forming l, l^T f = conj(y)^T (A^-1 f)."""
+
+    def __init__(self, M: np.ndarray, Cs: np.ndarray):
+        self.n, self.Cs, self.solve_m = len(M), Cs, _m_solver(M)
+
+    def left(self, Yc: np.ndarray) -> np.ndarray:
+        """A^-T Yc (Yc: conjugated left vectors of S): A^T l = y by blocks, A^T = [[0, M], [M, Cs^T]]:
+        M l2 = y1, M l1 = y2 - Cs^T l2."""
+        n = self.n
+        l2 = self.solve_m(Yc[:n])
+        return np.concatenate([self.solve_m(Yc[n:] - self.Cs.T @ l2), l2])
+
+    def solve(self, f: np.ndarray) -> np.ndarray:
+        """A^-1 f: M x2 = f1, M x1 = f2 - Cs x2."""
+        n = self.n
+        x2 = self.solve_m(f[:n])
+        return np.concatenate([self.solve_m(f[n:] - self.Cs @ x2), x2])
+
+
 def dense(A, B, left: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """All eigenpairs: standard eigenproblem of S = -A^-1 B (QZ on the badly scaled pencil
     (-B, A) returned spurious unstable eigenvalues for stepped rotors). Right vectors of S are
-    the pencil's; a left vector y of S gives the pencil's l = A^-T y. L = 0 without `left`."""
-    S, solve_m, Cs = _state_operator(A, B)
+    the pencil's; a left vector y of S gives the pencil's l = A^-T conj(y). L = 0 without `left`."""
+    lam, R, Yc, adjoint = dense_adjoint(A, B, left)
+    return lam, R, (adjoint.left(Yc) if left else no_left(R))
+
+
+def dense_adjoint(A, B, left: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray, Adjoint]:
+    """(lam, R, conj(Y), adjoint): `dense` with S's conjugated left vectors, which `adjoint`
+    turns into the pencil's (for the columns wanted only). Independent parts of the system
+    (`decoupled`) are solved one at a time: LAPACK's cost is cubic, so the Nelson-McVaugh
+    rotor's bending (152 states) and torsion (38) cost 0.6 of its 190 states together (7.0
+    against 11.4 ms); their vectors are zero outside their own states."""
+    M, Cs, K = _dense_blocks(A, B)
+    parts = decoupled(M, Cs, K)
+    n = len(M)
+    if len(parts) == 1:
+        lam, R, Yc = _dense_part(M, Cs, K, left)
+        return lam, R, Yc, Adjoint(M, Cs)
+    lam, R = [], np.zeros((2 * n, 2 * n), complex)
+    Yc = np.zeros((2 * n, 2 * n), complex) if left else None
+    col = 0
+    for dofs in parts:
+        ix = np.ix_(dofs, dofs)
+        lp, Rp, Yp = _dense_part(M[ix], Cs[ix], K[ix], left)
+        states = np.concatenate([dofs, n + dofs])
+        cols = slice(col, col + len(lp))
+        R[states, cols] = Rp
+        if left:
+            Yc[states, cols] = Yp
+        lam.append(lp)
+        col += len(lp)
+    return np.concatenate(lam), R, (Yc if left else no_left(R)), Adjoint(M, Cs)
+
+
+def _dense_part(M: np.ndarray, Cs: np.ndarray, K: np.ndarray, left: bool) -> tuple:
+    """(lam, R, conj(Y)) of S for one coupled system, from its dense blocks."""
+    S, _ = _state_operator(M, Cs, K)
     if not left:
         lam, R = sla.eig(S, right=True, overwrite_a=True, check_finite=False)
         return lam, R, no_left(R)
     lam, vl, vr = sla.eig(S, left=True, right=True, overwrite_a=True, check_finite=False)
-    # A^T l = conj(y) by blocks, A^T = [[0, M], [M, Cs^T]]: M l2 = y1, M l1 = y2 - Cs^T l2
-    n = len(Cs)
-    y = vl.conj()
-    l2 = solve_m(y[:n])
-    return lam, vr, np.vstack([solve_m(y[n:] - Cs.T @ l2), l2])
+    return lam, vr, vl.conj()
 
 
 def state_blocks(A, B) -> tuple | None:
@@ -202,8 +287,9 @@ def residuals(A, B, lam: np.ndarray, X: np.ndarray, adjoint: bool = False) -> np
         A, B = A.T.tocsr(), B.T.tocsr()
     nA, nB = spla.norm(A, 1), spla.norm(B, 1)
     out = np.empty(len(lam))
-    for j in range(0, len(lam), RESIDUAL_BLOCK):  # a few columns at a time: no 2n x k temporaries
-        c = slice(j, j + RESIDUAL_BLOCK)
+    step = max(RESIDUAL_BLOCK, RESIDUAL_ENTRIES // max(X.shape[0], 1))
+    for j in range(0, len(lam), step):  # a few columns at a time: no 2n x k temporaries
+        c = slice(j, j + step)
         x = X[:, c]
         res = A @ x * lam[None, c] + B @ x
         scale = (np.abs(lam[c]) * nA + nB) * np.maximum(np.linalg.norm(x, axis=0), 1e-300)
@@ -211,7 +297,8 @@ def residuals(A, B, lam: np.ndarray, X: np.ndarray, adjoint: bool = False) -> np
     return out
 
 
-RESIDUAL_BLOCK = 16  # columns per residual product (4 temporaries of 2n x 16 complex)
+RESIDUAL_BLOCK = 16  # least columns per residual product (4 temporaries of 2n x 16 complex) ...
+RESIDUAL_ENTRIES = 2**18  # ... or as many as fill 4 MB per temporary (a small model: every column at once)
 
 
 def checked(A, B, lam: np.ndarray, R: np.ndarray, L: np.ndarray, left: bool) -> np.ndarray:

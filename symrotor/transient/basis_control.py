@@ -7,7 +7,9 @@ basis widens until the estimate meets the tolerance; the wider response is retur
 estimate bounds the narrower one, so it is conservative for the one returned).
 
 Only the modes kept and those of the comparison are computed: `Spectrum` factorizes the
-shifted pencil once and asks Arnoldi for more pairs only when a wider basis needs them.
+shifted pencil once and asks Arnoldi for more pairs only when a wider basis needs them
+(up to REDUCTION_DENSE states every pair comes at once from dense LAPACK, cheaper there, and
+each pair is residual-checked when a basis first takes it).
 The static (residual-flexibility) correction adds the truncated modes' quasi-static part of
 the constant and harmonic loads; the full static solutions it needs are computed once.
 """
@@ -23,10 +25,12 @@ import scipy.sparse as sps
 from symrotor.analysis.eigensolve import (
     DENSE_FRACTION,
     DENSE_MAX,
+    Adjoint,
     EigenError,
     ShiftInvert,
     checked,
-    dense,
+    dense_adjoint,
+    no_left,
 )
 from symrotor.analysis.modal import SHIFT, Eigen, finish, rigid_count
 from symrotor.analysis.state import state_matrices
@@ -37,7 +41,7 @@ from symrotor.spec import dof_position
 from symrotor.transient.forcing import Forcing
 from symrotor.transient.history import History, LowRank
 from symrotor.transient.lti import initial_state, state_force
-from symrotor.transient.reduce import ModalBasis, modal_factors, select
+from symrotor.transient.reduce import ModalBasis, modal_factors, selected
 
 DEFAULT_TOL = 0.01
 BAND_FACTOR = 3.0  # keep at least every mode with |lambda| <= 3 x the highest forcing frequency
@@ -55,13 +59,20 @@ def check_tol(tol: float) -> float:
 
 @dataclass
 class Spectrum:
-    """The lowest eigenpairs (with left vectors) of one state pencil, computed on demand."""
+    """The lowest eigenpairs (with left vectors) of one state pencil, computed on demand.
+
+    The left vectors are read through `project` (L^T v for every pair) and `left` (the columns
+    a basis takes): from dense LAPACK, only those columns are formed (l = A^-T conj(y), `Adjoint`),
+    and a projection costs one solve with A, not a 2n x 2n product."""
 
     A: sps.csr_matrix
     B: sps.csr_matrix
     n_rigid: int
-    eig: Eigen | None = None
+    eig: Eigen | None = None  # its L: the left vectors (Arnoldi), or not formed (dense: `left`)
     complete: bool = False  # every eigenpair is in `eig`
+    verified: np.ndarray | None = None  # (len(eig.lam),) the pairs that passed the residual check
+    _dual: np.ndarray | None = field(default=None, repr=False)  # dense: conj(Y), Y^H R = I
+    _adjoint: Adjoint | None = field(default=None, repr=False)
     _si: ShiftInvert | None = field(default=None, repr=False)
 
     @property
@@ -75,20 +86,46 @@ class Spectrum:
         n = self.n_states
         k = 2 * count + self.n_rigid + 8  # twice what is asked: the next widening is usually free
         if n <= REDUCTION_DENSE or (k >= DENSE_FRACTION * n and n <= DENSE_MAX):
-            lam, R, L = dense(self.A, self.B)
-            ok = checked(self.A, self.B, lam, R, L, left=True)
+            # every pair at once; each is checked when a basis first takes it (`verify`). S's left
+            # vectors are bi-orthonormalized to R directly: l^T A r = conj(y)^T A^-1 A r = conj(y)^T r
+            lam, R, Yc, self._adjoint = dense_adjoint(self.A, self.B)
+            dual = finish(lam, R, Yc, sps.identity(n, format="csr"), self.B, self.n_rigid, left=True)
+            self._dual = dual.L
+            self.eig = replace(dual, L=no_left(dual.R))
             self.complete = True
-        else:
-            if self._si is None:
-                self._si = ShiftInvert(self.A, self.B, SHIFT)
-            k = min(k, n - 2)
-            lam, R, L = self._si.eigs(k, left=True)
-            self.complete = k == n - 2
-            ok = checked(self.A, self.B, lam, R, L, left=True)
+            self.verified = np.zeros(len(self.eig.lam), bool)
+            return self.eig
+        if self._si is None:
+            self._si = ShiftInvert(self.A, self.B, SHIFT)
+        k = min(k, n - 2)
+        lam, R, L = self._si.eigs(k, left=True)
+        self.complete = k == n - 2
+        ok = checked(self.A, self.B, lam, R, L, left=True)
         if not ok.all():
             raise EigenError(f"{int((~ok).sum())} eigenpairs of the reduced basis fail the residual check")
         self.eig = finish(lam, R, L, self.A, self.B, self.n_rigid, left=True)
+        self._dual = None
+        self.verified = np.ones(len(self.eig.lam), bool)
         return self.eig
+
+    def project(self, v: np.ndarray) -> np.ndarray:
+        """L^T v for every pair of `eig`."""
+        if self._dual is None:
+            return self.eig.L.T @ v
+        return self._dual.T @ self._adjoint.solve(v)
+
+    def left(self, indices: np.ndarray) -> np.ndarray:
+        """The left vectors L[:, indices], residual-checked with their right ones on first use
+        (EigenError when one fails: no pair that fails its check enters a basis)."""
+        L = self.eig.L[:, indices] if self._dual is None else self._adjoint.left(self._dual[:, indices])
+        new = ~self.verified[indices]
+        if new.any():
+            e, idx = self.eig, indices[new]
+            ok = checked(self.A, self.B, e.lam[idx], e.R[:, idx], L[:, new], left=True)
+            if not ok.all():
+                raise EigenError(f"{int((~ok).sum())} eigenpairs of the reduced basis fail the residual check")
+            self.verified[idx] = True
+        return L
 
 
 GROUPS = {"lateral": ("v", "w"), "torsion": ("phi",)}  # what an error estimate can watch
@@ -174,6 +211,24 @@ def amplitudes(eig: Eigen, u0: np.ndarray, g: np.ndarray, harmonics: list) -> np
 def content_order(content: np.ndarray, lam: np.ndarray) -> np.ndarray:
     """Indices by decreasing content; lowest |lambda| breaks ties."""
     return np.lexsort((np.abs(lam), -np.round(content / max(content.max(), 1e-300), 12)))
+
+
+# the content a start may leave out, in tolerances: content overstates a mode's share of the L2
+# error (damping shortens the higher modes' transients, the static correction carries their
+# quasi-static part): measured 10-30x on the Nelson-McVaugh step, so 3 tol still starts low
+CONTENT_SLACK = 3.0
+
+
+def content_size(content: np.ndarray, lam: np.ndarray, tol: float) -> int:
+    """The fewest modes, by decreasing content, whose left-out content is at most `tol` of the
+    whole in the root-sum-square (the content of a mode is its amplitude times its shape's
+    norm: for a step or an initial state, the size of its part of the motion)."""
+    c = content[content_order(content, lam)] ** 2
+    total = c.sum()
+    if total <= 0:
+        return 0
+    left_out = np.cumsum(c[::-1])[::-1]  # left_out[k]: the content of modes k, k+1, ...
+    return int(np.argmax(np.append(left_out, 0.0) <= tol**2 * total))
 
 
 @dataclass(frozen=True)
@@ -283,7 +338,8 @@ class Reduction:
     def content(self, eig: Eigen) -> np.ndarray:
         """Modal content of the response per mode: its displacement norm times the amplitude of
         its coordinate from the loads."""
-        amp = amplitudes(eig, eig.L.T @ self.Aq0, eig.L.T @ self.fc, [(eig.L.T @ f, w) for f, w in self.fh])
+        p = self.spec.project
+        amp = amplitudes(eig, p(self.Aq0), p(self.fc), [(p(f), w) for f, w in self.fh])
         return np.linalg.norm(eig.R[len(self.system.free) :], axis=0) * amp
 
     def basis(self, n: int) -> ModalBasis:
@@ -292,15 +348,20 @@ class Reduction:
         order = content_order(self.content(eig), eig.lam)
         inside = np.abs(eig.lam[order]) <= self.band
         order = np.concatenate([order[inside], order[~inside]])
-        return select(eig, indices=list(order[: min(n, len(order))]))
+        keep = selected(eig.lam, indices=list(order[: min(n, len(order))]))
+        return ModalBasis(eig.lam[keep], eig.R[:, keep], self.spec.left(keep))
 
-    def first_size(self) -> int:
-        """Coordinates holding every mode inside the band (at least MIN_COORDS)."""
+    def first_size(self, tol: float) -> int:
+        """Coordinates holding every mode inside the band (at least MIN_COORDS); when the whole
+        spectrum is known, also all but CONTENT_SLACK `tol` of the modal content (`content_size`), so that the
+        widening starts near its end rather than at MIN_COORDS."""
         n = MIN_COORDS
         while True:
             eig = self.spec.lowest(n)
             inside = int(np.sum(np.abs(eig.lam) <= self.band))
-            if inside < len(eig.lam) or self.spec.complete:
+            if self.spec.complete:
+                return max(n, inside, content_size(self.content(eig), eig.lam, CONTENT_SLACK * tol))
+            if inside < len(eig.lam):
                 return max(n, inside)
             n = 2 * n
 
@@ -323,7 +384,7 @@ class Reduction:
             e_wide, _ = solve(wide)
             est = relative_change(e, e_wide, free, self.groups)
             return Controlled(e, v, basis, est, 0, self.groups, compared=wide)
-        basis = self.basis(start or self.first_size())
+        basis = self.basis(start or self.first_size(tol))
         e, v = solve(basis)
         est = float("nan")
         for widenings in range(64):

@@ -46,7 +46,14 @@ def select(
 ) -> ModalBasis:
     """Keep `n_coordinates` complex coordinates of lowest |lambda|, or every mode with
     |lambda| <= cutoff [rad/s], or the given `indices`; conjugate pairs are completed."""
-    lam = eig.lam
+    keep = selected(eig.lam, n_coordinates, cutoff, indices)
+    return ModalBasis(eig.lam[keep], eig.R[:, keep], eig.L[:, keep])
+
+
+def selected(
+    lam: np.ndarray, n_coordinates: int | None = None, cutoff: float | None = None, indices: list[int] | None = None
+) -> np.ndarray:
+    """The indices `select` keeps, by increasing |lambda|."""
     order = np.argsort(np.abs(lam), kind="stable")
     if indices is not None:
         keep = [int(i) for i in indices]
@@ -59,8 +66,7 @@ def select(
             j = int(np.argmin(np.abs(lam - lam[i].conj())))
             if j not in keep:
                 keep.append(j)
-    keep = np.array(sorted(keep, key=lambda i: (abs(lam[i]), -lam[i].imag)), dtype=int)
-    return ModalBasis(lam[keep], eig.R[:, keep], eig.L[:, keep])
+    return np.array(sorted(keep, key=lambda i: (abs(lam[i]), -lam[i].imag)), dtype=int)
 
 
 def conjugate_weights(lam: np.ndarray) -> np.ndarray:
@@ -91,7 +97,7 @@ def modal_factors(
     u(0) = L^T A q0 (given as `q0` already projected: pass basis.L.T @ (A @ q0)): the real
     states (len(t), 2 n_free), or only the state `rows`, in factored form, the modal
     coordinates' real and imaginary parts times the right vectors' (Re(U R^T) = Re U Re R^T -
-    Im U Im R^T; `.dense()` forms it). Each conjugate pair is evaluated once
+    Im U Im R^T, the columns interleaved; `.dense()` forms it). Each conjugate pair is evaluated once
     (`conjugate_weights`)."""
     w = conjugate_weights(basis.lam)
     keep = w > 0
@@ -111,7 +117,8 @@ def modal_factors(
     U = exp_outer(t, lam) * c0[None, :] + up0[None, :]
     for c, w in parts:
         U += np.exp(1j * w * t)[:, None] * c[None, :]
-    return LowRank(np.hstack([U.real, U.imag]), np.hstack([basis.R.real, -basis.R.imag]))
+    # Re U Re R^T - Im U Im R^T: the complex columns read as (real, imaginary) pairs, not copied
+    return LowRank(U.view(np.float64), np.ascontiguousarray(np.conj(basis.R)).view(np.float64))
 
 
 EXP_BLOCK = 64
