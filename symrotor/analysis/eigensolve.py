@@ -23,6 +23,7 @@ import scipy.sparse.linalg as spla
 from scipy.optimize import linear_sum_assignment
 from scipy.sparse.csgraph import connected_components
 
+from symrotor.analysis.complex_blocks import column_norms, sparse_times
 from symrotor.analysis.state import pencil
 
 RESIDUAL_TOL = 1e-8
@@ -291,9 +292,11 @@ def residuals(A, B, lam: np.ndarray, X: np.ndarray, adjoint: bool = False) -> np
     for j in range(0, len(lam), step):  # a few columns at a time: no 2n x k temporaries
         c = slice(j, j + step)
         x = X[:, c]
-        res = A @ x * lam[None, c] + B @ x
-        scale = (np.abs(lam[c]) * nA + nB) * np.maximum(np.linalg.norm(x, axis=0), 1e-300)
-        out[c] = np.linalg.norm(res, axis=0) / scale
+        res = sparse_times(A, x)
+        res *= lam[None, c]
+        res += sparse_times(B, x)
+        scale = (np.abs(lam[c]) * nA + nB) * np.maximum(column_norms(x), 1e-300)
+        out[c] = column_norms(res) / scale
     return out
 
 
@@ -377,7 +380,7 @@ def ritz_lowest(
     for j in range(0, nk, RESIDUAL_BLOCK):  # a few columns at a time: no n x k temporaries
         c = slice(j, min(j + RESIDUAL_BLOCK, nk))
         xj, lj = x[:, c], lam[c]
-        res = np.asarray(M @ xj) * lj**2 + np.asarray(Cs @ xj) * lj + np.asarray(K @ xj)
+        res = sparse_times(M, xj) * lj**2 + sparse_times(Cs, xj) * lj + sparse_times(K, xj)
         Y[:, c], Y[:, nk + c.start : nk + c.stop] = lu.solve(res.real), lu.solve(res.imag)
     del x
     Y -= Q @ (Q.T @ Y)
@@ -385,10 +388,12 @@ def ritz_lowest(
     lam, Yr, Yl = solve_projected(Q)
     q = Q.shape[1]
 
-    def expand(Y: np.ndarray) -> np.ndarray:  # two real products each: Q @ complex would copy Q complex
+    def expand(Y: np.ndarray) -> np.ndarray:
+        """[Q Y1; Q Y2]: real products written in place, Y's columns read as (real, imaginary)
+        pairs (Q @ complex would copy Q complex; assigning .real and .imag copies twice)."""
         out = np.empty((2 * n, Y.shape[1]), dtype=complex)
         for rows, part in ((slice(0, n), Y[:q]), (slice(n, 2 * n), Y[q:])):
-            out[rows].real, out[rows].imag = Q @ part.real, Q @ part.imag
+            np.matmul(Q, np.ascontiguousarray(part).view(np.float64), out=out[rows].view(np.float64))
         return out
 
     R = expand(Yr)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sps
 
+from symrotor.analysis.complex_blocks import column_norms, sparse_times
 from symrotor.analysis.eigensolve import nearest, no_left
 from symrotor.analysis.state import state_blocks_of, state_pencil
 from symrotor.assembly import NDN, System, assemble_system, check_work
@@ -110,7 +111,7 @@ def biorthonormalize(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A) -> np.nda
     a single eigenvalue's l divided by l^T A r, a cluster's block of L^T A R inverted (left
     vectors of distinct eigenvalues are A-orthogonal to the right ones already, so nothing
     else of the k x k product is needed: O(n k) work, not two n k^2 products)."""
-    AR = A @ R
+    AR = sparse_times(A, R)
     out = L / np.einsum("ij,ij->j", L, AR)[None, :]
     scale = max(np.abs(lam).max(), 1.0)
     order = np.argsort(lam.imag + 1e-3 * lam.real)
@@ -178,7 +179,7 @@ def finish(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A, B, n_rigid: int | N
     keep = keep[np.lexsort((-lam[keep].imag, np.abs(lam[keep].imag)))]  # one gather of the n x k arrays
     lam, R = lam[keep], R[:, keep]
     L = L[:, keep] if left else no_left(R)
-    R /= np.linalg.norm(R, axis=0)
+    R /= column_norms(R)
     if left:
         L = biorthonormalize(lam, R, L, A)
     return Eigen(lam, R, L, int(rigid.sum()))

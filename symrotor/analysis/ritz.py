@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse.linalg as spla
 
+from symrotor.analysis.complex_blocks import column_norms, sparse_times
 from symrotor.analysis.eigensolve import RITZ_SHIFT, dense, orthonormal, undamped_modes
 from symrotor.analysis.modal import Eigen
 from symrotor.analysis.state import pencil
@@ -33,7 +34,7 @@ MAX_ENRICH = 3
 def unbalanced(mats: tuple, lam: np.ndarray, x: np.ndarray, speed: float) -> np.ndarray:
     """(lam^2 M + lam (C + W G) + K) x per column: the force a trial pair leaves unbalanced."""
     M, C, G, K = mats
-    return np.asarray(M @ x) * lam**2 + (np.asarray(C @ x) + speed * np.asarray(G @ x)) * lam + np.asarray(K @ x)
+    return sparse_times(M, x) * lam**2 + (sparse_times(C, x) + speed * sparse_times(G, x)) * lam + sparse_times(K, x)
 
 
 def backward_error(mats: tuple, norms: tuple, lam: np.ndarray, x: np.ndarray, speed: float) -> np.ndarray:
@@ -42,8 +43,8 @@ def backward_error(mats: tuple, norms: tuple, lam: np.ndarray, x: np.ndarray, sp
     nM, nC, nG, nK = norms
     r = unbalanced(mats, lam, x, speed)
     a = np.abs(lam)
-    scale = (a**2 * nM + a * (nC + abs(speed) * nG) + nK) * np.linalg.norm(x, axis=0)
-    return np.linalg.norm(r, axis=0) / np.maximum(scale, 1e-300)
+    scale = (a**2 * nM + a * (nC + abs(speed) * nG) + nK) * column_norms(x)
+    return column_norms(r) / np.maximum(scale, 1e-300)
 
 
 @dataclass

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import scipy.sparse as sps
 
+from symrotor.analysis.complex_blocks import column_norms
 from symrotor.analysis.eigensolve import (
     DENSE_FRACTION,
     DENSE_MAX,
@@ -340,7 +341,7 @@ class Reduction:
         its coordinate from the loads."""
         p = self.spec.project
         amp = amplitudes(eig, p(self.Aq0), p(self.fc), [(p(f), w) for f, w in self.fh])
-        return np.linalg.norm(eig.R[len(self.system.free) :], axis=0) * amp
+        return column_norms(eig.R[len(self.system.free) :]) * amp
 
     def basis(self, n: int) -> ModalBasis:
         """n complex coordinates: the modes inside the band, then by decreasing content."""
