@@ -81,7 +81,9 @@ class System:
     def reduced(self, name: str) -> sps.csr_matrix:
         """Matrix `name` restricted to the free DOFs (computed once per system; do not modify it)."""
         if name not in self._reduced:
-            self._reduced[name] = getattr(self, name)[self.free][:, self.free].tocsr()
+            X = getattr(self, name)
+            whole = len(self.free) == self.ndof  # nothing held: the matrix itself (no fancy indexing)
+            self._reduced[name] = X.tocsr() if whole else X[self.free][:, self.free].tocsr()
         return self._reduced[name]
 
     def expand(self, x: np.ndarray) -> np.ndarray:

@@ -204,33 +204,43 @@ class ShiftInvert:
 
     def __init__(self, A, B, sigma: complex = 0.0, blocks: tuple | None = None):
         """`blocks`: (M, Cs, K) of the state form when the caller has them (else found in A, B)."""
-        self.A, self.B = sps.csc_matrix(A), sps.csc_matrix(B)
+        self.A, self.B = A, B
         self.sigma = sigma
-        self.n = self.A.shape[0]
+        self.n = A.shape[0]
         self.dtype = np.result_type(float, type(sigma))
-        self.blocks = given_blocks(self.A, self.B, blocks)
+        self.blocks = given_blocks(A, B, blocks)
+        self._rhs: dict[bool, sps.csr_matrix] = {}
         if self.blocks is not None:
             M, Cs, K = self.blocks
             self.lu = spla.splu((sigma * sigma * M + sigma * Cs + K).tocsc())
-            # the right-hand side M v1 + (Cs + sigma M) v2 as one product (Cs^T for the adjoint; M = M^T)
-            self.rhs = {adj: sps.hstack([M, (C + sigma * M)]).tocsr() for adj, C in ((False, Cs), (True, Cs.T.tocsc()))}
         else:
-            self.lu = spla.splu((self.B + sigma * self.A).tocsc())
-            self.AT = self.A.T.tocsc()
+            self.lu = spla.splu((sps.csc_matrix(B) + sigma * sps.csc_matrix(A)).tocsc())
+
+    def rhs(self, adjoint: bool) -> sps.csr_matrix:
+        """[M, Cs + sigma M] (Cs^T for the adjoint; M = M^T): the right-hand side M v1 + (Cs +
+        sigma M) v2 as one product; built on first use (a solve without left vectors never
+        needs the adjoint's)."""
+        if adjoint not in self._rhs:
+            M, Cs, _ = self.blocks
+            C = Cs.T.tocsc() if adjoint else Cs
+            self._rhs[adjoint] = sps.hstack([M, (C + self.sigma * M)]).tocsr()
+        return self._rhs[adjoint]
 
     def _op(self, adjoint: bool) -> spla.LinearOperator:
         # (lambda A + B) r = 0  <=>  -(B + sigma A)^-1 A r = r / (lambda - sigma)
         if self.blocks is not None:
-            W = self.rhs[adjoint]
+            W = self.rhs(adjoint)
             h, sg, trans = self.n // 2, self.sigma, "T" if adjoint else "N"
 
             def mv(v):
                 x2 = self.lu.solve(W @ v, trans=trans)
                 return np.concatenate([v[h:] - sg * x2, -x2])
         elif adjoint:
-            mv = lambda x: -self.lu.solve(self.AT @ x, trans="T")  # noqa: E731
+            AT = sps.csr_matrix(self.A.T)
+            mv = lambda x: -self.lu.solve(AT @ x, trans="T")  # noqa: E731
         else:
-            mv = lambda x: -self.lu.solve(self.A @ x)  # noqa: E731
+            A = sps.csr_matrix(self.A)
+            mv = lambda x: -self.lu.solve(A @ x)  # noqa: E731
         return spla.LinearOperator((self.n, self.n), matvec=mv, dtype=self.dtype)
 
     def _arnoldi(self, k: int, adjoint: bool) -> tuple[np.ndarray, np.ndarray]:
