@@ -238,7 +238,9 @@ def bench_scale(quick: bool) -> list[dict]:
 
     big = 2_000 if quick else 10_000
     systems = {n: assemble_system(_scale_rotor(n)) for n in (1_000, big)}
-    modal = {n: best(lambda s=s: eigen(s, 1000.0, 20, left=True), 2) for n, s in systems.items()}
+    # best of 3 on both sides: fresh memory on this VM is erratic (one 10^4 solve measured 1.9 s and
+    # 3.6 s a minute apart)
+    modal = {n: best(lambda s=s: eigen(s, 1000.0, 20, left=True), 3) for n, s in systems.items()}
     out = [
         result(
             f"lowest 20 modes with left vectors, {big} vs 1000 elements (target at 10^4: under 8x the time)",

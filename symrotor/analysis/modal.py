@@ -111,18 +111,25 @@ def biorthonormalize(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A) -> np.nda
     a single eigenvalue's l divided by l^T A r, a cluster's block of L^T A R inverted (left
     vectors of distinct eigenvalues are A-orthogonal to the right ones already, so nothing
     else of the k x k product is needed: O(n k) work, not two n k^2 products)."""
-    AR = sparse_times(A, R)
-    out = L / np.einsum("ij,ij->j", L, AR)[None, :]
     scale = max(np.abs(lam).max(), 1.0)
     order = np.argsort(lam.imag + 1e-3 * lam.real)
     near = np.abs(np.diff(lam[order])) < 1e-7 * scale  # order[i + 1] joins the cluster of order[i]
     starts = np.flatnonzero(np.r_[True, ~near])
     ends = np.r_[starts[1:], len(order)]
-    for i, j in zip(starts, ends, strict=True):
-        if j - i > 1:  # a repeated eigenvalue: its block, L_idx <- L_idx inv(D_idx)^T
-            idx = order[i:j]
-            out[:, idx] = L[:, idx] @ np.linalg.inv(L[:, idx].T @ AR[:, idx]).T
+    clusters = [order[i:j] for i, j in zip(starts, ends, strict=True) if j - i > 1]
+    # a repeated eigenvalue: its block, L_idx <- L_idx inv(L_idx^T A R_idx)^T
+    blocks = [(idx, L[:, idx] @ np.linalg.inv(L[:, idx].T @ sparse_times(A, R[:, idx])).T) for idx in clusters]
+    d = np.empty(len(lam), dtype=np.result_type(L, R))
+    for j in range(0, len(lam), BIORTHO_BLOCK):  # A R a few columns at a time: no 2n x k temporary
+        c = slice(j, j + BIORTHO_BLOCK)
+        d[c] = np.einsum("ij,ij->j", L[:, c], sparse_times(A, R[:, c]))
+    out = L / d[None, :]
+    for idx, block in blocks:
+        out[:, idx] = block
     return out
+
+
+BIORTHO_BLOCK = 16
 
 
 def eigen(system: System, speed: float | None = None, n_modes: int | None = None, left: bool = True) -> Eigen:
