@@ -290,24 +290,47 @@ class ShiftInvert:
         return lam, R, L[:, order]
 
 
+class ResidualCheck:
+    """A pencil prepared for residual checks: CSR (A, B), their transposes (made on the first
+    adjoint check) and 1-norms, once for every check of the same pencil."""
+
+    def __init__(self, A, B):
+        self._pencil = {False: self._with_norms(sps.csr_matrix(A), sps.csr_matrix(B))}
+
+    @staticmethod
+    def _with_norms(A, B) -> tuple:
+        return A, B, spla.norm(A, 1), spla.norm(B, 1)
+
+    def residuals(self, lam: np.ndarray, X: np.ndarray, adjoint: bool = False) -> np.ndarray:
+        """Relative residuals ||(lam A + B) x|| / ((|lam| ||A|| + ||B||) ||x||) per column
+        (transposed pencil with `adjoint`)."""
+        if adjoint not in self._pencil:  # row-major again: a CSC product with C-ordered vectors is 2-3x slower
+            A, B, _, _ = self._pencil[False]
+            self._pencil[True] = self._with_norms(A.T.tocsr(), B.T.tocsr())
+        A, B, nA, nB = self._pencil[adjoint]
+        out = np.empty(len(lam))
+        step = max(RESIDUAL_BLOCK, RESIDUAL_ENTRIES // max(X.shape[0], 1))
+        for j in range(0, len(lam), step):  # a few columns at a time: no 2n x k temporaries
+            c = slice(j, j + step)
+            x = X[:, c]
+            res = sparse_times(A, x)
+            res *= lam[None, c]
+            res += sparse_times(B, x)
+            scale = (np.abs(lam[c]) * nA + nB) * np.maximum(column_norms(x), 1e-300)
+            out[c] = column_norms(res) / scale
+        return out
+
+    def passed(self, lam: np.ndarray, R: np.ndarray, L: np.ndarray, left: bool) -> np.ndarray:
+        """Boolean mask of the pairs that pass RESIDUAL_TOL (right, and left with `left`)."""
+        ok = self.residuals(lam, R) <= RESIDUAL_TOL
+        if left:
+            ok &= self.residuals(lam, L, adjoint=True) <= RESIDUAL_TOL
+        return ok
+
+
 def residuals(A, B, lam: np.ndarray, X: np.ndarray, adjoint: bool = False) -> np.ndarray:
-    """Relative residuals ||(lam A + B) x|| / ((|lam| ||A|| + ||B||) ||x||) per column
-    (transposed pencil with `adjoint`)."""
-    A, B = sps.csr_matrix(A), sps.csr_matrix(B)
-    if adjoint:  # row-major again: a CSC product with C-ordered vectors is 2-3x slower
-        A, B = A.T.tocsr(), B.T.tocsr()
-    nA, nB = spla.norm(A, 1), spla.norm(B, 1)
-    out = np.empty(len(lam))
-    step = max(RESIDUAL_BLOCK, RESIDUAL_ENTRIES // max(X.shape[0], 1))
-    for j in range(0, len(lam), step):  # a few columns at a time: no 2n x k temporaries
-        c = slice(j, j + step)
-        x = X[:, c]
-        res = sparse_times(A, x)
-        res *= lam[None, c]
-        res += sparse_times(B, x)
-        scale = (np.abs(lam[c]) * nA + nB) * np.maximum(column_norms(x), 1e-300)
-        out[c] = column_norms(res) / scale
-    return out
+    """`ResidualCheck.residuals` of one pencil, once."""
+    return ResidualCheck(A, B).residuals(lam, X, adjoint)
 
 
 RESIDUAL_BLOCK = 16  # least columns per residual product (4 temporaries of 2n x 16 complex) ...
@@ -315,11 +338,8 @@ RESIDUAL_ENTRIES = 2**18  # ... or as many as fill 4 MB per temporary (a small m
 
 
 def checked(A, B, lam: np.ndarray, R: np.ndarray, L: np.ndarray, left: bool) -> np.ndarray:
-    """Boolean mask of the pairs that pass RESIDUAL_TOL (right, and left with `left`)."""
-    ok = residuals(A, B, lam, R) <= RESIDUAL_TOL
-    if left:
-        ok &= residuals(A, B, lam, L, adjoint=True) <= RESIDUAL_TOL
-    return ok
+    """`ResidualCheck.passed` of one pencil, once."""
+    return ResidualCheck(A, B).passed(lam, R, L, left)
 
 
 def orthonormal(X: np.ndarray) -> np.ndarray:

@@ -28,6 +28,7 @@ from symrotor.analysis.eigensolve import (
     DENSE_MAX,
     Adjoint,
     EigenError,
+    ResidualCheck,
     ShiftInvert,
     checked,
     dense_adjoint,
@@ -75,6 +76,7 @@ class Spectrum:
     _dual: np.ndarray | None = field(default=None, repr=False)  # dense: conj(Y), Y^H R = I
     _adjoint: Adjoint | None = field(default=None, repr=False)
     _si: ShiftInvert | None = field(default=None, repr=False)
+    _check: ResidualCheck | None = field(default=None, repr=False)
 
     @property
     def n_states(self) -> int:
@@ -122,7 +124,8 @@ class Spectrum:
         new = ~self.verified[indices]
         if new.any():
             e, idx = self.eig, indices[new]
-            ok = checked(self.A, self.B, e.lam[idx], e.R[:, idx], L[:, new], left=True)
+            self._check = self._check or ResidualCheck(self.A, self.B)
+            ok = self._check.passed(e.lam[idx], e.R[:, idx], L[:, new], left=True)
             if not ok.all():
                 raise EigenError(f"{int((~ok).sum())} eigenpairs of the reduced basis fail the residual check")
             self.verified[idx] = True
