@@ -401,8 +401,9 @@ def test_time_varying_model_refuses_what_does_not_fit_in_memory():
 
 
 def test_modal_analysis_refuses_what_does_not_fit_in_memory():
-    """Measured 14.5 kB per element and 1.5 kB per element and mode: 10^6 elements and 10 modes
-    need about 27.5 GiB, refused on an 8 GiB machine before the work, naming n_elements."""
+    """Measured (with a margin) 11 kB per element and 0.7 kB per element and mode: 10^6
+    elements and 10 modes need about 16.8 GiB, refused on an 8 GiB machine before the work,
+    naming n_elements."""
     from symrotor.analysis.modal import MODAL_BYTES_PER_ELEMENT, MODAL_BYTES_PER_MODE
     from symrotor.assembly import check_work
     from symrotor.model import InputError
@@ -410,7 +411,7 @@ def test_modal_analysis_refuses_what_does_not_fit_in_memory():
     per = MODAL_BYTES_PER_ELEMENT + 10 * MODAL_BYTES_PER_MODE
     with pytest.raises(InputError, match="n_elements") as err:
         check_work("r.toml", 1_000_000, per, "solve for their modes", available=8 * 1024**3)
-    assert err.value.key == "shaft" and "27.5 GiB" in str(err.value)
+    assert err.value.key == "shaft" and "16.8 GiB" in str(err.value)
     check_work("r.toml", 100_000, per, "solve for their modes", available=8 * 1024**3)
 
 

@@ -34,3 +34,14 @@ def column_norms(X: np.ndarray) -> np.ndarray:
     if np.iscomplexobj(X):
         return np.sqrt(np.einsum("ij,ij->j", X.real, X.real) + np.einsum("ij,ij->j", X.imag, X.imag))
     return np.sqrt(np.einsum("ij,ij->j", X, X))
+
+
+def real_times(Q: np.ndarray, Y: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Q @ Y for a real dense Q (n, q) and a complex Y (q, k): one real product with Y's columns
+    read as (real, imaginary) pairs, written into `out` (n, k) complex when given (Q @ complex
+    would copy Q complex; Q @ Y.real + 1j Q @ Y.imag makes three n x k temporaries)."""
+    Yv = np.ascontiguousarray(Y, dtype=np.complex128).view(np.float64)
+    if out is None:
+        return (Q @ Yv).view(np.complex128)
+    np.matmul(Q, Yv, out=out.view(np.float64))
+    return out

@@ -23,7 +23,7 @@ import scipy.sparse.linalg as spla
 from scipy.optimize import linear_sum_assignment
 from scipy.sparse.csgraph import connected_components
 
-from symrotor.analysis.complex_blocks import column_norms, sparse_times
+from symrotor.analysis.complex_blocks import column_norms, real_times, sparse_times
 from symrotor.analysis.state import pencil
 
 RESIDUAL_TOL = 1e-8
@@ -309,7 +309,7 @@ class ResidualCheck:
             self._pencil[True] = self._with_norms(A.T.tocsr(), B.T.tocsr())
         A, B, nA, nB = self._pencil[adjoint]
         out = np.empty(len(lam))
-        step = max(RESIDUAL_BLOCK, RESIDUAL_ENTRIES // max(X.shape[0], 1))
+        step = block_columns(X.shape[0])
         for j in range(0, len(lam), step):  # a few columns at a time: no 2n x k temporaries
             c = slice(j, j + step)
             x = X[:, c]
@@ -333,8 +333,16 @@ def residuals(A, B, lam: np.ndarray, X: np.ndarray, adjoint: bool = False) -> np
     return ResidualCheck(A, B).residuals(lam, X, adjoint)
 
 
-RESIDUAL_BLOCK = 16  # least columns per residual product (4 temporaries of 2n x 16 complex) ...
-RESIDUAL_ENTRIES = 2**18  # ... or as many as fill 4 MB per temporary (a small model: every column at once)
+# entries of one temporary in a block of columns (a residual product, a refinement direction):
+# 32 MB of complex, the size glibc's allocator still reuses instead of mapping fresh pages each
+# time; a small model takes every column at once. At 10^5 elements 16 columns of 2n rows were
+# 256 MB per temporary and put 0.7 GB on the modal analysis' peak.
+BLOCK_ENTRIES = 2**21
+
+
+def block_columns(rows: int) -> int:
+    """Columns per block of `rows`-long vectors (at least one)."""
+    return max(1, BLOCK_ENTRIES // max(rows, 1))
 
 
 def checked(A, B, lam: np.ndarray, R: np.ndarray, L: np.ndarray, left: bool) -> np.ndarray:
@@ -346,11 +354,13 @@ def orthonormal(X: np.ndarray) -> np.ndarray:
     """An orthonormal basis of the columns of X by their Gram matrix (two n x m products: an
     SVD of the tall matrix cost 0.7 s at 10^5 rows); directions below 1e-6 of the largest
     singular value dropped, zero columns first."""
-    norm = np.linalg.norm(X, axis=0)
-    X = X[:, norm > 0] / norm[norm > 0]
+    norm = column_norms(X)
+    X = X[:, norm > 0]  # a copy, scaled in place (the tall temporaries are what a large model's peak holds)
+    X /= norm[norm > 0]
     w, U = np.linalg.eigh(X.T @ X)
     keep = w > 1e-12 * w.max()
     Q = X @ (U[:, keep] / np.sqrt(w[keep]))
+    del X
     w2, U2 = np.linalg.eigh(Q.T @ Q)  # once more (CholQR2): orthonormal to round-off
     return Q @ (U2 / np.sqrt(w2))
 
@@ -364,6 +374,38 @@ def undamped_modes(Ks, M, m: int, lu) -> np.ndarray:
         return sla.eigh(Ks.toarray(), M.toarray(), subset_by_index=[0, m - 1])[1]
     inv = spla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
     return spla.eigsh(Ks, k=m, M=M, sigma=-RITZ_SHIFT, which="LM", OPinv=inv, v0=np.ones(n), tol=ARNOLDI_TOL)[1]
+
+
+BAND_MAX = 64  # half-bandwidth up to which a symmetric positive definite matrix is factorized banded
+
+
+class BandedCholesky:
+    """Cholesky factor of a symmetric positive definite matrix of small half-bandwidth (a
+    shaft's node-major DOFs: two nodes' worth, 9), stored by diagonals (LAPACK pbtrf): n (u + 1)
+    numbers, against SuperLU's general LU with its fill and indices (measured at 10^4
+    elements: a tenth of the memory and a third of the solve time)."""
+
+    def __init__(self, S, u: int):
+        coo = sps.triu(S, format="coo")
+        ab = np.zeros((u + 1, S.shape[0]))
+        ab[u + coo.row - coo.col, coo.col] = coo.data
+        self.factor = sla.cholesky_banded(ab, lower=False, check_finite=False)
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        return sla.cho_solve_banded((self.factor, False), b, check_finite=False)
+
+
+def symmetric_factor(S):
+    """A factorization of the symmetric S with `.solve`: banded Cholesky when S is positive
+    definite with a half-bandwidth of at most BAND_MAX, else SuperLU."""
+    coo = S.tocoo()
+    u = int(np.abs(coo.row - coo.col).max(initial=0))
+    if u <= BAND_MAX:
+        try:
+            return BandedCholesky(S, u)
+        except np.linalg.LinAlgError:  # not positive definite
+            pass
+    return spla.splu(sps.csc_matrix(S))
 
 
 # K_s + s M with s = 1 rad^2/s^2 (the state solver's shift squared): K_s may be singular (a free
@@ -390,7 +432,7 @@ def ritz_lowest(
     n = M.shape[0]
     m = min(n - 2, k // 2 + 8)
     Ks = ((K + K.T) / 2).tocsc()
-    lu = spla.splu((Ks + RITZ_SHIFT * M).tocsc())
+    lu = symmetric_factor(Ks + RITZ_SHIFT * M)
     try:
         V = undamped_modes(Ks, M, m, lu)
     except spla.ArpackNoConvergence:
@@ -404,26 +446,29 @@ def ritz_lowest(
 
     lam, Yr, _ = solve_projected(Q)
     q = Q.shape[1]
-    x = Q @ Yr[q:].real + 1j * (Q @ Yr[q:].imag)  # the Ritz displacements; their residuals refine the basis
+    x = real_times(Q, Yr[q:])  # the Ritz displacements; their residuals refine the basis
     nk = len(lam)
     Y = np.empty((n, 2 * nk))
-    for j in range(0, nk, RESIDUAL_BLOCK):  # a few columns at a time: no n x k temporaries
-        c = slice(j, min(j + RESIDUAL_BLOCK, nk))
+    step = block_columns(n)
+    for j in range(0, nk, step):  # a few columns at a time: no n x k temporaries
+        c = slice(j, min(j + step, nk))
         xj, lj = x[:, c], lam[c]
         res = sparse_times(M, xj) * lj**2 + sparse_times(Cs, xj) * lj + sparse_times(K, xj)
         Y[:, c], Y[:, nk + c.start : nk + c.stop] = lu.solve(res.real), lu.solve(res.imag)
-    del x
+    del x, V
     Y -= Q @ (Q.T @ Y)
     Q = np.hstack([Q, orthonormal(Y)])
+    del Y
     lam, Yr, Yl = solve_projected(Q)
+    order = np.lexsort((-lam.imag, np.abs(lam.imag)))  # `finish`'s order: it then gathers nothing
+    lam, Yr, Yl = lam[order], Yr[:, order], Yl[:, order]
     q = Q.shape[1]
 
     def expand(Y: np.ndarray) -> np.ndarray:
-        """[Q Y1; Q Y2]: real products written in place, Y's columns read as (real, imaginary)
-        pairs (Q @ complex would copy Q complex; assigning .real and .imag copies twice)."""
+        """[Q Y1; Q Y2], each half by `real_times` written into the output."""
         out = np.empty((2 * n, Y.shape[1]), dtype=complex)
         for rows, part in ((slice(0, n), Y[:q]), (slice(n, 2 * n), Y[q:])):
-            np.matmul(Q, np.ascontiguousarray(part).view(np.float64), out=out[rows].view(np.float64))
+            real_times(Q, part, out=out[rows])
         return out
 
     R = expand(Yr)

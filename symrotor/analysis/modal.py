@@ -13,7 +13,7 @@ import numpy as np
 import scipy.sparse as sps
 
 from symrotor.analysis.complex_blocks import column_norms, sparse_times
-from symrotor.analysis.eigensolve import nearest, no_left
+from symrotor.analysis.eigensolve import block_columns, nearest, no_left
 from symrotor.analysis.state import state_blocks_of, state_pencil
 from symrotor.assembly import NDN, System, assemble_system, check_work
 from symrotor.model import Rotor
@@ -120,16 +120,14 @@ def biorthonormalize(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A) -> np.nda
     # a repeated eigenvalue: its block, L_idx <- L_idx inv(L_idx^T A R_idx)^T
     blocks = [(idx, L[:, idx] @ np.linalg.inv(L[:, idx].T @ sparse_times(A, R[:, idx])).T) for idx in clusters]
     d = np.empty(len(lam), dtype=np.result_type(L, R))
-    for j in range(0, len(lam), BIORTHO_BLOCK):  # A R a few columns at a time: no 2n x k temporary
-        c = slice(j, j + BIORTHO_BLOCK)
+    step = block_columns(R.shape[0])
+    for j in range(0, len(lam), step):  # A R a few columns at a time: no 2n x k temporary
+        c = slice(j, j + step)
         d[c] = np.einsum("ij,ij->j", L[:, c], sparse_times(A, R[:, c]))
     out = L / d[None, :]
     for idx, block in blocks:
         out[:, idx] = block
     return out
-
-
-BIORTHO_BLOCK = 16
 
 
 def eigen(system: System, speed: float | None = None, n_modes: int | None = None, left: bool = True) -> Eigen:
@@ -144,11 +142,13 @@ def eigen(system: System, speed: float | None = None, n_modes: int | None = None
     return eigen_pencil(*state_pencil(*blocks), n_modes=n_modes, left=left, n_rigid=rigid_count(system), blocks=blocks)
 
 
-# peak memory of the lowest modes of a large model, measured (simply supported shaft, 5 10^4 and
-# 10^5 elements, 2-40 modes): about 14.5 kB per element plus 1.5 kB per element and mode (before
-# the block-wise residuals, which took 10^5 elements with 10 modes from 2.68 to 2.32 GB: a margin)
-MODAL_BYTES_PER_ELEMENT = 14_500
-MODAL_BYTES_PER_MODE = 1_500
+# peak memory of the lowest modes of a large model, measured on a simply supported shaft of
+# 10^5 elements: 1.06 GB with 2 modes, 1.54 GB with 10, 3.34 GB with 40, so 9.4 kB per element
+# plus 0.6 kB per element and mode; taken with a 15 % margin (it was 14.5 + 1.5 kB and 2.7 GB
+# for 10 modes before the blocks of the checks fitted the allocator and the Ritz path stopped
+# copying its 2n x k vectors)
+MODAL_BYTES_PER_ELEMENT = 11_000
+MODAL_BYTES_PER_MODE = 700
 
 
 def rigid_count(system: System) -> int:
@@ -175,7 +175,8 @@ def eigen_pencil(
 
 def finish(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A, B, n_rigid: int | None, left: bool) -> Eigen:
     """Checked eigenpairs -> `Eigen`: rigid-body eigenvalues removed (`n_rigid` smallest |lambda|,
-    or None: those with |lambda| ~ 0), sorted by |Im lambda|, R normalized, L bi-orthonormal."""
+    or None: those with |lambda| ~ 0), sorted by |Im lambda|, R normalized, L bi-orthonormal.
+    The caller hands R over: when it is already in order it is normalized in place."""
     if n_rigid is None:
         kmax = np.sqrt(abs(sps.linalg.norm(B) / max(sps.linalg.norm(A), 1e-300)))
         rigid = np.abs(lam) < 1e-6 * max(kmax, 1.0)
@@ -184,6 +185,8 @@ def finish(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A, B, n_rigid: int | N
         rigid[np.argsort(np.abs(lam))[:n_rigid]] = True
     keep = np.flatnonzero(~rigid)
     keep = keep[np.lexsort((-lam[keep].imag, np.abs(lam[keep].imag)))]  # one gather of the n x k arrays
+    if len(keep) and np.array_equal(keep, np.arange(keep[0], keep[0] + len(keep))):
+        keep = slice(keep[0], keep[0] + len(keep))  # already in order: a view, not a copy of 2n x k
     lam, R = lam[keep], R[:, keep]
     L = L[:, keep] if left else no_left(R)
     R /= column_norms(R)
