@@ -184,3 +184,39 @@ def test_reduction_forms_only_the_left_vectors_a_basis_takes():
     np.testing.assert_allclose(LA, np.eye(12), atol=1e-9)
     v = np.random.default_rng(0).standard_normal(A.shape[0])
     np.testing.assert_allclose(spec.project(v)[take], L.T @ v, rtol=1e-9, atol=1e-12 * np.abs(L.T @ v).max())
+
+
+def test_block_residuals_equal_the_state_pencil_ones():
+    """The residual check on the blocks (M, Cs, K) gives the state pencil's residuals and norms,
+    right and adjoint, and the same products with A."""
+    A, B = state_matrices(assemble_system(bearing_shaft(20, 5e6)), 3000.0)
+    lam, R, L = es.dense(A, B)
+    blocks = es.StateBlocks(*es.state_blocks(A, B))
+    full = es.ResidualCheck(A, B)
+    for adjoint, X in ((False, R), (True, L)):
+        got, want = blocks.residuals(lam, X, adjoint), full.residuals(lam, X, adjoint)
+        np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-18)
+    X = np.random.default_rng(0).standard_normal((A.shape[0], 3))
+    np.testing.assert_allclose(blocks @ X, A @ X, rtol=1e-14, atol=1e-14 * np.abs(A @ X).max())
+
+
+def test_large_model_lowest_modes_never_form_the_state_matrices(monkeypatch):
+    """The lowest modes of a model from RITZ_STATES states come from the Ritz path on the
+    blocks: the 2n x 2n matrices are never formed (3.2 kB per element at 10^5 elements)."""
+    import symrotor.analysis.modal as modal_module
+
+    def refuse(*_):
+        raise AssertionError("the state pencil was formed")
+
+    monkeypatch.setattr(es, "RITZ_STATES", 0)
+    monkeypatch.setattr(modal_module, "RITZ_STATES", 0)
+    monkeypatch.setattr(modal_module, "state_pencil", refuse)
+    system = assemble_system(bearing_shaft(60, 5e6))
+    eig = modal_module.eigen(system, 3000.0, 10, left=True)
+    monkeypatch.undo()
+    A, B = state_matrices(system, 3000.0)
+    ref = es.dense(A, B, left=False)[0]
+    for x in eig.lam[:20]:
+        assert np.min(np.abs(ref - x)) / abs(x) < 1e-9
+    assert es.checked(A, B, eig.lam, eig.R, eig.L, left=True).all()
+    assert_biorthonormal(A, eig, 20)

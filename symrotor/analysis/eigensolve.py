@@ -328,6 +328,57 @@ class ResidualCheck:
         return ok
 
 
+class StateBlocks(ResidualCheck):
+    """The state pencil A = [[0, M], [M, Cs]], B = [[-M, 0], [0, K]] kept as its n x n blocks:
+    products with A and the residual checks of `ResidualCheck` (the same residuals and norms)
+    without the 2n x 2n matrices (a large model's modal analysis held 3.2 kB per element in
+    them)."""
+
+    def __init__(self, M, Cs, K):
+        self.M, self.Cs, self.K = (sps.csr_matrix(X) for X in (M, Cs, K))
+        self._transposed: tuple | None = None
+        self.shape = (2 * M.shape[0], 2 * M.shape[0])
+        col = lambda X: np.asarray(abs(X).sum(axis=0)).ravel()  # noqa: E731
+        row = lambda X: np.asarray(abs(X).sum(axis=1)).ravel()  # noqa: E731
+        # ||A||_1 and ||B||_1 by columns; the adjoint's (A^T, B^T) by rows
+        self.norms = {
+            False: (float((col(self.M) + col(self.Cs)).max()), float(max(col(self.M).max(), col(self.K).max()))),
+            True: (float((row(self.M) + row(self.Cs)).max()), float(max(row(self.M).max(), row(self.K).max()))),
+        }
+
+    def __matmul__(self, X: np.ndarray) -> np.ndarray:
+        """A X = [M X2; M X1 + Cs X2]."""
+        n = self.M.shape[0]
+        X1, X2 = X[:n], X[n:]
+        return np.concatenate([self.M @ X2, self.M @ X1 + self.Cs @ X2])
+
+    def _blocks(self, adjoint: bool) -> tuple:
+        if not adjoint:
+            return self.M, self.Cs, self.K
+        if self._transposed is None:
+            self._transposed = (self.M, self.Cs.T.tocsr(), self.K.T.tocsr())  # M = M^T
+        return self._transposed
+
+    def residuals(self, lam: np.ndarray, X: np.ndarray, adjoint: bool = False) -> np.ndarray:
+        """`ResidualCheck.residuals`: (lam A + B) x = [M (lam x2 - x1); lam (M x1 + Cs x2) + K x2],
+        Cs^T and K^T for the adjoint."""
+        M, Cs, K = self._blocks(adjoint)
+        nA, nB = self.norms[adjoint]
+        n = M.shape[0]
+        out = np.empty(len(lam))
+        step = block_columns(X.shape[0])
+        for j in range(0, len(lam), step):
+            c = slice(j, j + step)
+            x1, x2, lj = X[:n, c], X[n:, c], lam[None, c]
+            top = sparse_times(M, x2 * lj - x1)
+            low = sparse_times(M, x1) + sparse_times(Cs, x2)
+            low *= lj
+            low += sparse_times(K, x2)
+            scale = (np.abs(lam[c]) * nA + nB) * np.maximum(column_norms(X[:, c]), 1e-300)
+            out[c] = np.sqrt(column_norms(top) ** 2 + column_norms(low) ** 2) / scale
+        return out
+
+
 def residuals(A, B, lam: np.ndarray, X: np.ndarray, adjoint: bool = False) -> np.ndarray:
     """`ResidualCheck.residuals` of one pencil, once."""
     return ResidualCheck(A, B).residuals(lam, X, adjoint)
@@ -424,42 +475,40 @@ def ritz_lowest(
     symmetric: far cheaper than Arnoldi on the 2n state pencil), enriched with their static
     responses (K_s + s M)^-1 Cs V to the damping and gyroscopic forces (`analysis.ritz`
     explains the choice); M, Cs, K projected and the small pencil solved densely, right and
-    left. Every returned pair passes the same residual check as Arnoldi's."""
-    blocks = given_blocks(A, B, blocks)
+    left. The pairs whose residual exceeds REFINE_TOL add their residuals' static responses
+    and the pencil is solved again (none: nothing added, as at rest and undamped, where the
+    undamped modes are the modes, or a converged basis). Every returned pair passes the same
+    residual check as Arnoldi's, computed on the blocks (`StateBlocks`: A and B may be None
+    when `blocks` are given)."""
+    if blocks is None:
+        blocks = state_blocks(A, B) if A is not None else None
     if blocks is None:
         return None
-    M, Cs, K = blocks
+    check = StateBlocks(*blocks)
+    M, Cs, K = check.M, check.Cs, check.K
     n = M.shape[0]
     m = min(n - 2, k // 2 + 8)
-    Ks = ((K + K.T) / 2).tocsc()
+    Ks = K if (K != K.T).nnz == 0 else ((K + K.T) / 2).tocsr()
     lu = symmetric_factor(Ks + RITZ_SHIFT * M)
     try:
         V = undamped_modes(Ks, M, m, lu)
     except spla.ArpackNoConvergence:
         return None
     Q = orthonormal(np.hstack([V, lu.solve(np.asarray(Cs @ V))]))
+    del V
 
     def solve_projected(Q: np.ndarray):
         lam, Yr, Yl = dense(*pencil(*(Q.T @ np.asarray(Y @ Q) for Y in (M, Cs, K))), left)
         keep = np.argsort(np.abs(lam), kind="stable")[:k]
         return lam[keep], Yr[:, keep], Yl[:, keep]
 
-    lam, Yr, _ = solve_projected(Q)
-    q = Q.shape[1]
-    x = real_times(Q, Yr[q:])  # the Ritz displacements; their residuals refine the basis
-    nk = len(lam)
-    Y = np.empty((n, 2 * nk))
-    step = block_columns(n)
-    for j in range(0, nk, step):  # a few columns at a time: no n x k temporaries
-        c = slice(j, min(j + step, nk))
-        xj, lj = x[:, c], lam[c]
-        res = sparse_times(M, xj) * lj**2 + sparse_times(Cs, xj) * lj + sparse_times(K, xj)
-        Y[:, c], Y[:, nk + c.start : nk + c.stop] = lu.solve(res.real), lu.solve(res.imag)
-    del x, V
-    Y -= Q @ (Q.T @ Y)
-    Q = np.hstack([Q, orthonormal(Y)])
-    del Y
     lam, Yr, Yl = solve_projected(Q)
+    directions = refinement(check, lu, lam, real_times(Q, Yr[Q.shape[1] :]))
+    if directions is not None:
+        directions -= Q @ (Q.T @ directions)
+        Q = np.hstack([Q, orthonormal(directions)])
+        del directions
+        lam, Yr, Yl = solve_projected(Q)
     order = np.lexsort((-lam.imag, np.abs(lam.imag)))  # `finish`'s order: it then gathers nothing
     lam, Yr, Yl = lam[order], Yr[:, order], Yl[:, order]
     q = Q.shape[1]
@@ -473,7 +522,32 @@ def ritz_lowest(
 
     R = expand(Yr)
     L = expand(Yl) if left else no_left(R)
-    return (lam, R, L) if checked(A, B, lam, R, L, left).all() else None
+    return (lam, R, L) if check.passed(lam, R, L, left).all() else None
+
+
+# the residual of a Ritz pair relative to its own terms, ||(lam^2 M + lam Cs + K) x|| /
+# (||lam^2 M x|| + ||lam Cs x|| + ||K x||), above which it refines the basis (the normwise
+# backward error is too forgiving for the lowest modes: 5.5e-14 of it left a 10^4-element
+# shaft's first eigenvalue 2.4e-7 off)
+REFINE_TOL = 1e-11
+
+
+def refinement(check: StateBlocks, lu, lam: np.ndarray, x: np.ndarray) -> np.ndarray | None:
+    """The static responses (K_s + s M)^-1 of the residuals (lam^2 M + lam Cs + K) x of the Ritz
+    displacements x whose residual relative to its terms exceeds REFINE_TOL, real and
+    imaginary parts; None when every pair meets it."""
+    found = []
+    step = block_columns(x.shape[0])
+    for j in range(0, len(lam), step):  # a few columns at a time: no n x k temporaries
+        c = slice(j, min(j + step, len(lam)))
+        xj, lj = x[:, c], lam[c]
+        terms = (sparse_times(check.M, xj) * lj**2, sparse_times(check.Cs, xj) * lj, sparse_times(check.K, xj))
+        res = terms[0] + terms[1] + terms[2]
+        rel = column_norms(res) / np.maximum(sum(column_norms(t) for t in terms), 1e-300)
+        miss = rel > REFINE_TOL
+        if miss.any():
+            found.append(lu.solve(np.hstack([res.real[:, miss], res.imag[:, miss]])))
+    return np.hstack(found) if found else None
 
 
 def nearest(
@@ -484,14 +558,16 @@ def nearest(
     sigma: complex = 0.0,
     retry_sigma: complex | None = None,
     blocks: tuple | None = None,
+    ritz: bool = True,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The k eigenpairs nearest `sigma` (None: all), by the cheaper solver for the size;
     every pair residual-checked. When Arnoldi fails there, it is tried once at `retry_sigma`
     (when given), then the dense solver. `blocks`: (M, Cs, K) of the state form when the
-    caller has them. Raises EigenError when a pair fails and no dense fallback fits."""
+    caller has them; `ritz`: try the Ritz path first for the lowest pairs of a large model.
+    Raises EigenError when a pair fails and no dense fallback fits."""
     n = A.shape[0]
     use_dense = k is None or n <= DENSE_STATES or k >= DENSE_FRACTION * n
-    if not use_dense and n >= RITZ_STATES and abs(sigma) <= 1.0:  # the lowest pairs
+    if ritz and not use_dense and n >= RITZ_STATES and abs(sigma) <= 1.0:  # the lowest pairs
         found = ritz_lowest(A, B, k, left, blocks)
         if found is not None:
             return found

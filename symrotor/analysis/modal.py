@@ -13,7 +13,7 @@ import numpy as np
 import scipy.sparse as sps
 
 from symrotor.analysis.complex_blocks import column_norms, sparse_times
-from symrotor.analysis.eigensolve import block_columns, nearest, no_left
+from symrotor.analysis.eigensolve import RITZ_STATES, StateBlocks, block_columns, nearest, no_left, ritz_lowest
 from symrotor.analysis.state import state_blocks_of, state_pencil
 from symrotor.assembly import NDN, System, assemble_system, check_work
 from symrotor.model import Rotor
@@ -139,7 +139,14 @@ def eigen(system: System, speed: float | None = None, n_modes: int | None = None
         k = 20 if n_modes is None else n_modes
         check_work(system.source, n_el, MODAL_BYTES_PER_ELEMENT + MODAL_BYTES_PER_MODE * k, "solve for their modes")
     blocks = state_blocks_of(system, speed)
-    return eigen_pencil(*state_pencil(*blocks), n_modes=n_modes, left=left, n_rigid=rigid_count(system), blocks=blocks)
+    n_rigid = rigid_count(system)
+    if n_modes is not None and 2 * blocks[0].shape[0] >= RITZ_STATES:
+        # the lowest pairs of a large model: the Ritz path on the blocks, no 2n x 2n matrices
+        found = ritz_lowest(None, None, pairs_wanted(n_modes, n_rigid), left, blocks)
+        if found is not None:
+            return finish(*found, StateBlocks(*blocks), None, n_rigid, left)
+    A, B = state_pencil(*blocks)
+    return eigen_pencil(A, B, n_modes=n_modes, left=left, n_rigid=n_rigid, blocks=blocks, ritz=False)
 
 
 # peak memory of the lowest modes of a large model, measured on a simply supported shaft of
@@ -158,18 +165,31 @@ def rigid_count(system: System) -> int:
     return 2 * sum(free_motion_counts(system).values())
 
 
+def pairs_wanted(n_modes: int, n_rigid: int | None) -> int:
+    """Eigenpairs asked of a solver for `n_modes` conjugate pairs: the rigid-body ones and a
+    margin beyond (12 when the rigid-body count is unknown)."""
+    return 2 * n_modes + (12 if n_rigid is None else n_rigid + 4)
+
+
 def eigen_pencil(
-    A, B, n_modes: int | None = None, left: bool = True, n_rigid: int | None = None, blocks: tuple | None = None
+    A,
+    B,
+    n_modes: int | None = None,
+    left: bool = True,
+    n_rigid: int | None = None,
+    blocks: tuple | None = None,
+    ritz: bool = True,
 ) -> Eigen:
     """`eigen` for a given state-space pencil (A, B) (sparse or dense). `n_rigid` rigid-body
     eigenvalues (the smallest |lambda|) are removed; None: those with |lambda| ~ 0. `blocks`:
-    its (M, Cs, K), when known (the shift-invert would take A and B apart into them again)."""
+    its (M, Cs, K), when known (the shift-invert would take A and B apart into them again).
+    `ritz`: try the Ritz path first on a large model (False: it was tried)."""
     A, B = sps.csr_matrix(A), sps.csr_matrix(B)
-    k = None if n_modes is None else 2 * n_modes + (12 if n_rigid is None else n_rigid + 4)
+    k = None if n_modes is None else pairs_wanted(n_modes, n_rigid)
     # modes far below 1 rad/s (a very long or soft shaft: 796 m) all map near 1 / (0 - SHIFT)
     # and Arnoldi cannot separate them; without a free motion the pencil is regular at 0, which
     # separates them by their own size
-    lam, R, L = nearest(A, B, k, left, sigma=SHIFT, retry_sigma=0.0 if n_rigid == 0 else None, blocks=blocks)
+    lam, R, L = nearest(A, B, k, left, sigma=SHIFT, retry_sigma=0.0 if n_rigid == 0 else None, blocks=blocks, ritz=ritz)
     return finish(lam, R, L, A, B, n_rigid, left)
 
 
