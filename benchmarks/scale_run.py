@@ -36,8 +36,13 @@ def main(n: int, what: str) -> dict:
         out["relative_error"] = abs(out["midspan_deflection_m"] - closed) / closed
     elif what == "modal":
         from symrotor.analysis.modal import eigen
+        from symrotor.verify import timoshenko_ss_frequency
 
         out["lowest_rad_s"] = float(abs(eigen(system, 0.0, 10, left=False).lam[0]))
+        E, nu = 2.068e11, 0.3
+        closed = timoshenko_ss_frequency(1, 1.27, E, E / (2 * (1 + nu)), 7833.0, 0.1016, 6 * (1 + nu) / (7 + 6 * nu))
+        out["closed_form_rad_s"] = closed
+        out["relative_error"] = abs(out["lowest_rad_s"] - closed) / closed
     out[f"{what}_s"] = time.perf_counter() - t
     out["peak_GB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
     return out

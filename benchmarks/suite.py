@@ -207,7 +207,40 @@ def bench_assembly(quick: bool) -> list[dict]:
             None,
         ),
     ]
-    return out
+    return out + _modal_at_scale(big)
+
+
+def _modal_at_scale(big: int) -> list[dict]:
+    """The lowest 10 modes of the 10^6-element shaft in a fresh process: peak memory, time, and
+    the first frequency against the Timoshenko closed form (the mesh's own conditioning, n^4,
+    sets the error there)."""
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "scale_run.py"), str(big), "modal"],
+        env=pinned_env(),
+        capture_output=True,
+        text=True,
+        timeout=1800,
+    )
+    if proc.returncode != 0:
+        return [result("10^6-element modal run failed: " + proc.stderr.strip()[-200:], 0.0, "-", None, None)]
+    run = json.loads(proc.stdout.strip().splitlines()[-1])
+    return [
+        result(
+            "10^6-element modal run, lowest 10 modes (assembly + solve): peak memory (target <= 8)",
+            run["peak_GB"],
+            "GB",
+            None,
+            None,
+        ),
+        result("10^6-element modal run: solve", run["modal_s"], "s", None, None),
+        result(
+            "10^6-element first frequency vs Timoshenko closed form (relative error)",
+            run["relative_error"],
+            "-",
+            None,
+            None,
+        ),
+    ]
 
 
 def _scale_rotor(n: int):

@@ -401,18 +401,21 @@ def test_time_varying_model_refuses_what_does_not_fit_in_memory():
 
 
 def test_modal_analysis_refuses_what_does_not_fit_in_memory():
-    """Measured (with a margin) 11 kB per element and 0.7 kB per element and mode: 10^6
-    elements and 10 modes need about 16.8 GiB, refused on an 8 GiB machine before the work,
-    naming n_elements."""
-    from symrotor.analysis.modal import MODAL_BYTES_PER_ELEMENT, MODAL_BYTES_PER_MODE
+    """Measured (with a margin) 0.4 GB + 4.3 kB per element + 0.33 kB per element and mode:
+    10^6 elements and 10 modes need about 7.5 GiB, refused on an 8 GiB machine (80 % of it
+    free) before the work, naming n_elements; 10^5 elements pass."""
+    from symrotor.analysis.modal import MODAL_BYTES_FIXED, MODAL_BYTES_PER_ELEMENT, MODAL_BYTES_PER_MODE
     from symrotor.assembly import check_work
     from symrotor.model import InputError
 
-    per = MODAL_BYTES_PER_ELEMENT + 10 * MODAL_BYTES_PER_MODE
+    def per(n: int) -> float:
+        return MODAL_BYTES_PER_ELEMENT + 10 * MODAL_BYTES_PER_MODE + MODAL_BYTES_FIXED / n
+
     with pytest.raises(InputError, match="n_elements") as err:
-        check_work("r.toml", 1_000_000, per, "solve for their modes", available=8 * 1024**3)
-    assert err.value.key == "shaft" and "16.8 GiB" in str(err.value)
-    check_work("r.toml", 100_000, per, "solve for their modes", available=8 * 1024**3)
+        check_work("r.toml", 1_000_000, per(1_000_000), "solve for their modes", available=8 * 1024**3)
+    assert err.value.key == "shaft" and "7.5 GiB" in str(err.value)
+    check_work("r.toml", 100_000, per(100_000), "solve for their modes", available=8 * 1024**3)
+    check_work("r.toml", 1_000_000, per(1_000_000), "solve for their modes", available=10 * 1024**3)
 
 
 def test_eigensolver_failure_is_one_line_naming_the_rotor(capsys, monkeypatch):

@@ -404,16 +404,28 @@ def checked(A, B, lam: np.ndarray, R: np.ndarray, L: np.ndarray, left: bool) -> 
 def orthonormal(X: np.ndarray) -> np.ndarray:
     """An orthonormal basis of the columns of X by their Gram matrix (two n x m products: an
     SVD of the tall matrix cost 0.7 s at 10^5 rows); directions below 1e-6 of the largest
-    singular value dropped, zero columns first."""
+    singular value dropped, zero columns first. X is overwritten: the basis is formed in its
+    memory a block of rows at a time (a large model's peak had held three n x m copies)."""
     norm = column_norms(X)
-    X = X[:, norm > 0]  # a copy, scaled in place (the tall temporaries are what a large model's peak holds)
-    X /= norm[norm > 0]
-    w, U = np.linalg.eigh(X.T @ X)
-    keep = w > 1e-12 * w.max()
-    Q = X @ (U[:, keep] / np.sqrt(w[keep]))
-    del X
-    w2, U2 = np.linalg.eigh(Q.T @ Q)  # once more (CholQR2): orthonormal to round-off
-    return Q @ (U2 / np.sqrt(w2))
+    if not (norm > 0).all():
+        X = X[:, norm > 0]  # a copy without the zero columns
+        norm = norm[norm > 0]
+    X /= norm
+    for first in (True, False):  # twice (CholQR2): orthonormal to round-off
+        w, U = np.linalg.eigh(X.T @ X)
+        keep = w > 1e-12 * w.max() if first else np.ones(len(w), bool)
+        X = rows_times(X, U[:, keep] / np.sqrt(w[keep]))
+    return X
+
+
+def rows_times(X: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """X W in X's memory (W: m x m' with m' <= m), a block of rows at a time; the first m'
+    columns of X are returned."""
+    m = W.shape[1]
+    step = block_columns(X.shape[1])
+    for r in range(0, X.shape[0], step):
+        X[r : r + step, :m] = X[r : r + step] @ W
+    return X[:, :m]
 
 
 def undamped_modes(Ks, M, m: int, lu) -> np.ndarray:
@@ -503,25 +515,32 @@ def ritz_lowest(
         return lam[keep], Yr[:, keep], Yl[:, keep]
 
     lam, Yr, Yl = solve_projected(Q)
-    directions = refinement(check, lu, lam, real_times(Q, Yr[Q.shape[1] :]))
+    directions = refinement(check, lu, lam, Q, Yr[Q.shape[1] :])
     if directions is not None:
-        directions -= Q @ (Q.T @ directions)
+        C = Q.T @ directions
+        step = block_columns(directions.shape[1])
+        for r in range(0, n, step):  # minus their part in Q, in place
+            directions[r : r + step] -= Q[r : r + step] @ C
         Q = np.hstack([Q, orthonormal(directions)])
         del directions
         lam, Yr, Yl = solve_projected(Q)
+    del lu  # not needed for the vectors: its memory is free for them (10^6 elements: 0.4 GB)
     order = np.lexsort((-lam.imag, np.abs(lam.imag)))  # `finish`'s order: it then gathers nothing
     lam, Yr, Yl = lam[order], Yr[:, order], Yl[:, order]
+    # The state vectors' displacement halves Q Y2 first; then, Q freed, the velocity halves as
+    # lambda times them (a state-form eigenvector, right or left, is [lambda x; x]: the first
+    # block row of (lambda A + B) r = 0 is M (lambda x - v) = 0). The pages of the first halves
+    # are written only then, so Q and the vectors are never resident together: at 10^6 elements
+    # that is 1.8 GB of the peak.
     q = Q.shape[1]
-
-    def expand(Y: np.ndarray) -> np.ndarray:
-        """[Q Y1; Q Y2], each half by `real_times` written into the output."""
-        out = np.empty((2 * n, Y.shape[1]), dtype=complex)
-        for rows, part in ((slice(0, n), Y[:q]), (slice(n, 2 * n), Y[q:])):
-            real_times(Q, part, out=out[rows])
-        return out
-
-    R = expand(Yr)
-    L = expand(Yl) if left else no_left(R)
+    vectors = [np.empty((2 * n, len(lam)), dtype=complex) for _ in range(2 if left else 1)]
+    for V, Y in zip(vectors, (Yr, Yl), strict=False):
+        real_times(Q, Y[q:], out=V[n:])
+    del Q
+    for V in vectors:
+        np.multiply(V[n:], lam[None, :], out=V[:n])
+    R = vectors[0]
+    L = vectors[1] if left else no_left(R)
     return (lam, R, L) if check.passed(lam, R, L, left).all() else None
 
 
@@ -532,22 +551,28 @@ def ritz_lowest(
 REFINE_TOL = 1e-11
 
 
-def refinement(check: StateBlocks, lu, lam: np.ndarray, x: np.ndarray) -> np.ndarray | None:
+def refinement(check: StateBlocks, lu, lam: np.ndarray, Q: np.ndarray, Yd: np.ndarray) -> np.ndarray | None:
     """The static responses (K_s + s M)^-1 of the residuals (lam^2 M + lam Cs + K) x of the Ritz
-    displacements x whose residual relative to its terms exceeds REFINE_TOL, real and
-    imaginary parts; None when every pair meets it."""
-    found = []
-    step = block_columns(x.shape[0])
-    for j in range(0, len(lam), step):  # a few columns at a time: no n x k temporaries
-        c = slice(j, min(j + step, len(lam)))
-        xj, lj = x[:, c], lam[c]
+    displacements x = Q Yd whose residual relative to its terms exceeds REFINE_TOL, real and
+    imaginary parts; None when every pair meets it. One of each conjugate pair (the other's
+    residual is its conjugate: the same two directions); x is formed a block of columns at a
+    time."""
+    reps = np.flatnonzero(lam.imag >= 0)
+    out, used = None, 0
+    step = block_columns(Q.shape[0])
+    for j in range(0, len(reps), step):
+        c = reps[j : j + step]
+        xj, lj = real_times(Q, Yd[:, c]), lam[c]
         terms = (sparse_times(check.M, xj) * lj**2, sparse_times(check.Cs, xj) * lj, sparse_times(check.K, xj))
         res = terms[0] + terms[1] + terms[2]
-        rel = column_norms(res) / np.maximum(sum(column_norms(t) for t in terms), 1e-300)
-        miss = rel > REFINE_TOL
+        miss = column_norms(res) / np.maximum(sum(column_norms(t) for t in terms), 1e-300) > REFINE_TOL
         if miss.any():
-            found.append(lu.solve(np.hstack([res.real[:, miss], res.imag[:, miss]])))
-    return np.hstack(found) if found else None
+            if out is None:
+                out = np.empty((Q.shape[0], 2 * len(reps)))
+            k = int(miss.sum())
+            out[:, used : used + 2 * k] = lu.solve(np.hstack([res.real[:, miss], res.imag[:, miss]]))
+            used += 2 * k
+    return None if out is None else out[:, :used]
 
 
 def nearest(

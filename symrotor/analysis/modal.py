@@ -137,7 +137,8 @@ def eigen(system: System, speed: float | None = None, n_modes: int | None = None
     n_el = system.disc.n_elements
     if n_el > 50_000:
         k = 20 if n_modes is None else n_modes
-        check_work(system.source, n_el, MODAL_BYTES_PER_ELEMENT + MODAL_BYTES_PER_MODE * k, "solve for their modes")
+        per = MODAL_BYTES_PER_ELEMENT + MODAL_BYTES_PER_MODE * k + MODAL_BYTES_FIXED / n_el
+        check_work(system.source, n_el, per, "solve for their modes")
     blocks = state_blocks_of(system, speed)
     n_rigid = rigid_count(system)
     if n_modes is not None and 2 * blocks[0].shape[0] >= RITZ_STATES:
@@ -149,13 +150,15 @@ def eigen(system: System, speed: float | None = None, n_modes: int | None = None
     return eigen_pencil(A, B, n_modes=n_modes, left=left, n_rigid=n_rigid, blocks=blocks, ritz=False)
 
 
-# peak memory of the lowest modes of a large model, measured on a simply supported shaft of
-# 10^5 elements: 1.06 GB with 2 modes, 1.54 GB with 10, 3.34 GB with 40, so 9.4 kB per element
-# plus 0.6 kB per element and mode; taken with a 15 % margin (it was 14.5 + 1.5 kB and 2.7 GB
-# for 10 modes before the blocks of the checks fitted the allocator and the Ritz path stopped
-# copying its 2n x k vectors)
-MODAL_BYTES_PER_ELEMENT = 11_000
-MODAL_BYTES_PER_MODE = 700
+# peak memory of the lowest modes of a large model, measured on a simply supported shaft: at
+# 10^5 elements 0.78 GB with 2 modes, 0.90 GB with 10, 1.84 GB with 40; at 10^6 elements 6.9 GB
+# with 10. Fitted as 0.35 GB + 3.7 kB per element + 0.28 kB per element and mode, taken with
+# a 15 % margin (it was 14.5 + 1.5 kB per element and 2.7 GB at 10^5 with 10 modes before the
+# Ritz path kept to the blocks, its temporaries to the allocator's size and its vectors from
+# being resident with its basis)
+MODAL_BYTES_FIXED = 400e6
+MODAL_BYTES_PER_ELEMENT = 4_300
+MODAL_BYTES_PER_MODE = 330
 
 
 def rigid_count(system: System) -> int:
