@@ -176,17 +176,10 @@ def bench_assembly(quick: bool) -> list[dict]:
     )
     if quick:
         return out
-    big = 1_000_000  # a fresh process: its peak memory is the run's own
-    proc = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks" / "scale_run.py"), str(big), "static"],
-        env=pinned_env(),
-        capture_output=True,
-        text=True,
-        timeout=1800,
-    )
-    if proc.returncode != 0:
-        return out + [result("10^6-element static run failed: " + proc.stderr.strip()[-200:], 0.0, "-", None, None)]
-    run = json.loads(proc.stdout.strip().splitlines()[-1])
+    big = 1_000_000
+    run = _scale_run(big, "static")
+    if isinstance(run, str):
+        return out + [result(run, 0.0, "-", None, None)]
     out += [
         result(
             "assembly per element at 10^6 (fresh process) vs at 1000 (target ratio <= 1.3)",
@@ -210,20 +203,28 @@ def bench_assembly(quick: bool) -> list[dict]:
     return out + _modal_at_scale(big)
 
 
-def _modal_at_scale(big: int) -> list[dict]:
-    """The lowest 10 modes of the 10^6-element shaft in a fresh process: peak memory, time, and
-    the first frequency against the Timoshenko closed form (the mesh's own conditioning, n^4,
-    sets the error there)."""
+def _scale_run(n: int, what: str) -> dict | str:
+    """`scale_run.py n what` in a fresh process (its peak memory is the run's own): its JSON
+    line, or the line saying how it failed."""
     proc = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks" / "scale_run.py"), str(big), "modal"],
+        [sys.executable, str(ROOT / "benchmarks" / "scale_run.py"), str(n), what],
         env=pinned_env(),
         capture_output=True,
         text=True,
         timeout=1800,
     )
     if proc.returncode != 0:
-        return [result("10^6-element modal run failed: " + proc.stderr.strip()[-200:], 0.0, "-", None, None)]
-    run = json.loads(proc.stdout.strip().splitlines()[-1])
+        return f"{n}-element {what} run failed: " + proc.stderr.strip()[-200:]
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def _modal_at_scale(big: int) -> list[dict]:
+    """The lowest 10 modes of the 10^6-element shaft in a fresh process: peak memory, time, and
+    the first frequency against the Timoshenko closed form (the mesh's own conditioning, n^4,
+    sets the error there)."""
+    run = _scale_run(big, "modal")
+    if isinstance(run, str):
+        return [result(run, 0.0, "-", None, None)]
     return [
         result(
             "10^6-element modal run, lowest 10 modes (assembly + solve): peak memory (target <= 8)",
