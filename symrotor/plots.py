@@ -140,11 +140,13 @@ def sensitivity_figure(t: np.ndarray, y: np.ndarray, dy: np.ndarray, label: str)
     return fig
 
 
-def identification_figure(meas, res, fit: np.ndarray | None, unc: np.ndarray):
-    """Measured data against the identified model's prediction `fit` (None: no crack found)
-    and the uncracked model's `unc` (`detect.identify.prediction`)."""
+def identification_figure(rotor, meas, res):
+    """Measured data against the identified and the uncracked model."""
+    from symrotor.detect.identify import prediction
     from symrotor.detect.measured import Measurement
 
+    fit = prediction(rotor, meas, res.crack) if res.crack else None
+    unc = prediction(rotor, meas, None)
     c = res.crack
     title = (
         "no significant crack"

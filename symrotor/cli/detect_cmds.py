@@ -113,11 +113,9 @@ def cmd_identify(args) -> int:
         meas = load_measured(args.measured, rotor, loads)
         res = identify(rotor, meas, noise=noise, n_starts=args.starts, progress=not args.json)
         if args.plot:
-            from symrotor.detect.identify import prediction
             from symrotor.plots import identification_figure
 
-            fit = prediction(rotor, meas, res.crack) if res.crack else None
-            save_plot(out, "--plot", identification_figure(meas, res, fit, prediction(rotor, meas, None)))
+            save_plot(out, "--plot", identification_figure(rotor, meas, res))
         out.commit()
     if args.json:
         emit(res.as_dict())
