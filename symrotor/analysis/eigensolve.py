@@ -392,7 +392,8 @@ BLOCK_ENTRIES = 2**21
 
 
 def block_columns(rows: int) -> int:
-    """Columns per block of `rows`-long vectors (at least one)."""
+    """Columns per block of `rows`-long vectors (at least one); read the other way, rows per
+    block of an array with `rows` columns."""
     return max(1, BLOCK_ENTRIES // max(rows, 1))
 
 
@@ -445,8 +446,8 @@ BAND_MAX = 64  # half-bandwidth up to which a symmetric positive definite matrix
 class BandedCholesky:
     """Cholesky factor of a symmetric positive definite matrix of small half-bandwidth (a
     shaft's node-major DOFs: two nodes' worth, 9), stored by diagonals (LAPACK pbtrf): n (u + 1)
-    numbers, against SuperLU's general LU with its fill and indices (measured at 10^4
-    elements: a tenth of the memory and a third of the solve time)."""
+    numbers, against SuperLU's general LU with its fill and indices (measured at 10^5
+    elements: 40 MB against SuperLU's 0.3 GB)."""
 
     def __init__(self, S, u: int):
         coo = sps.triu(S, format="coo")
