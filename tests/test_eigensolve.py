@@ -209,7 +209,6 @@ def test_large_model_lowest_modes_never_form_the_state_matrices(monkeypatch):
         raise AssertionError("the state pencil was formed")
 
     monkeypatch.setattr(es, "RITZ_STATES", 0)
-    monkeypatch.setattr(modal_module, "RITZ_STATES", 0)
     monkeypatch.setattr(modal_module, "state_pencil", refuse)
     system = assemble_system(bearing_shaft(60, 5e6))
     eig = modal_module.eigen(system, 3000.0, 10, left=True)

@@ -501,7 +501,7 @@ def ritz_lowest(
     M, Cs, K = check.M, check.Cs, check.K
     n = M.shape[0]
     m = min(n - 2, k // 2 + 8)
-    Ks = K if (K != K.T).nnz == 0 else ((K + K.T) / 2).tocsr()
+    Ks = symmetric_part(K)
     lu = symmetric_factor(Ks + RITZ_SHIFT * M)
     try:
         V = undamped_modes(Ks, M, m, lu)
@@ -576,6 +576,23 @@ def refinement(check: StateBlocks, lu, lam: np.ndarray, Q: np.ndarray, Yd: np.nd
     return None if out is None else out[:, :used]
 
 
+def wants_dense(n: int, k: int | None) -> bool:
+    """Whether k eigenpairs (None: all) of an n-state pencil go to the dense solver."""
+    return k is None or n <= DENSE_STATES or k >= DENSE_FRACTION * n
+
+
+def ritz_first(n: int, k: int | None, sigma: complex) -> bool:
+    """Whether the k pairs nearest `sigma` of an n-state pencil are tried on the Ritz basis
+    first: the lowest pairs of a large model, not a dense query."""
+    return not wants_dense(n, k) and n >= RITZ_STATES and abs(sigma) <= 1.0
+
+
+def symmetric_part(K) -> sps.csr_matrix:
+    """(K + K^T) / 2, or K itself when it is symmetric (no copy)."""
+    K = sps.csr_matrix(K)
+    return K if (K != K.T).nnz == 0 else ((K + K.T) / 2).tocsr()
+
+
 def nearest(
     A,
     B,
@@ -592,8 +609,8 @@ def nearest(
     caller has them; `ritz`: try the Ritz path first for the lowest pairs of a large model.
     Raises EigenError when a pair fails and no dense fallback fits."""
     n = A.shape[0]
-    use_dense = k is None or n <= DENSE_STATES or k >= DENSE_FRACTION * n
-    if ritz and not use_dense and n >= RITZ_STATES and abs(sigma) <= 1.0:  # the lowest pairs
+    use_dense = wants_dense(n, k)
+    if ritz and ritz_first(n, k, sigma):
         found = ritz_lowest(A, B, k, left, blocks)
         if found is not None:
             return found

@@ -13,7 +13,7 @@ import numpy as np
 import scipy.sparse as sps
 
 from symrotor.analysis.complex_blocks import column_norms, sparse_times
-from symrotor.analysis.eigensolve import RITZ_STATES, StateBlocks, block_columns, nearest, no_left, ritz_lowest
+from symrotor.analysis.eigensolve import StateBlocks, block_columns, nearest, no_left, ritz_first, ritz_lowest
 from symrotor.analysis.state import state_blocks_of, state_pencil
 from symrotor.assembly import NDN, System, assemble_system, check_work
 from symrotor.model import Rotor
@@ -141,9 +141,10 @@ def eigen(system: System, speed: float | None = None, n_modes: int | None = None
         check_work(system.source, n_el, per, "solve for their modes")
     blocks = state_blocks_of(system, speed)
     n_rigid = rigid_count(system)
-    if n_modes is not None and 2 * blocks[0].shape[0] >= RITZ_STATES:
+    k = None if n_modes is None else pairs_wanted(n_modes, n_rigid)
+    if ritz_first(2 * blocks[0].shape[0], k, SHIFT):
         # the lowest pairs of a large model: the Ritz path on the blocks, no 2n x 2n matrices
-        found = ritz_lowest(None, None, pairs_wanted(n_modes, n_rigid), left, blocks)
+        found = ritz_lowest(None, None, k, left, blocks)
         if found is not None:
             return finish(*found, StateBlocks(*blocks), None, n_rigid, left)
     A, B = state_pencil(*blocks)

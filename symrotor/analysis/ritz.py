@@ -22,7 +22,14 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from symrotor.analysis.complex_blocks import column_norms, sparse_times
-from symrotor.analysis.eigensolve import RITZ_SHIFT, dense, orthonormal, symmetric_factor, undamped_modes
+from symrotor.analysis.eigensolve import (
+    RITZ_SHIFT,
+    dense,
+    orthonormal,
+    symmetric_factor,
+    symmetric_part,
+    undamped_modes,
+)
 from symrotor.analysis.modal import Eigen
 from symrotor.analysis.state import pencil
 from symrotor.assembly import System
@@ -62,7 +69,7 @@ class RitzBasis:
         """A basis for the lowest `n_modes` mode pairs at any speed."""
         mats = tuple(system.reduced(k) for k in ("M", "C", "G", "K"))
         M, C, G, K = mats
-        Ks = ((K + K.T) / 2).tocsc()
+        Ks = symmetric_part(K).tocsc()
         lu = symmetric_factor(Ks + RITZ_SHIFT * M)  # K_s may be singular (free torsion)
         V0 = undamped_modes(Ks, M.tocsc(), n_modes + 6, lu)
         Q = orthonormal(np.hstack([V0, lu.solve(np.asarray(G @ V0)), lu.solve(np.asarray(C @ V0))]))

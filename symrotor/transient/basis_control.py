@@ -30,7 +30,6 @@ from symrotor.analysis.eigensolve import (
     EigenError,
     ResidualCheck,
     ShiftInvert,
-    checked,
     dense_adjoint,
     no_left,
 )
@@ -82,6 +81,13 @@ class Spectrum:
     def n_states(self) -> int:
         return self.A.shape[0]
 
+    @property
+    def check(self) -> ResidualCheck:
+        """The pencil prepared once for every residual check of this spectrum."""
+        if self._check is None:
+            self._check = ResidualCheck(self.A, self.B)
+        return self._check
+
     def lowest(self, count: int) -> Eigen:
         """At least `count` eigenpairs beyond the rigid-body ones (all, when there are fewer)."""
         if self.eig is not None and (self.complete or len(self.eig.lam) >= count):
@@ -89,7 +95,7 @@ class Spectrum:
         n = self.n_states
         k = 2 * count + self.n_rigid + 8  # twice what is asked: the next widening is usually free
         if n <= REDUCTION_DENSE or (k >= DENSE_FRACTION * n and n <= DENSE_MAX):
-            # every pair at once; each is checked when a basis first takes it (`verify`). S's left
+            # every pair at once; each is checked when a basis first takes it (`left`). S's left
             # vectors are bi-orthonormalized to R directly: l^T A r = conj(y)^T A^-1 A r = conj(y)^T r
             lam, R, Yc, self._adjoint = dense_adjoint(self.A, self.B)
             dual = finish(lam, R, Yc, sps.identity(n, format="csr"), self.B, self.n_rigid, left=True)
@@ -103,7 +109,7 @@ class Spectrum:
         k = min(k, n - 2)
         lam, R, L = self._si.eigs(k, left=True)
         self.complete = k == n - 2
-        ok = checked(self.A, self.B, lam, R, L, left=True)
+        ok = self.check.passed(lam, R, L, left=True)
         if not ok.all():
             raise EigenError(f"{int((~ok).sum())} eigenpairs of the reduced basis fail the residual check")
         self.eig = finish(lam, R, L, self.A, self.B, self.n_rigid, left=True)
@@ -124,8 +130,7 @@ class Spectrum:
         new = ~self.verified[indices]
         if new.any():
             e, idx = self.eig, indices[new]
-            self._check = self._check or ResidualCheck(self.A, self.B)
-            ok = self._check.passed(e.lam[idx], e.R[:, idx], L[:, new], left=True)
+            ok = self.check.passed(e.lam[idx], e.R[:, idx], L[:, new], left=True)
             if not ok.all():
                 raise EigenError(f"{int((~ok).sum())} eigenpairs of the reduced basis fail the residual check")
             self.verified[idx] = True
