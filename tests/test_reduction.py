@@ -89,6 +89,7 @@ def test_a_sample_that_misses_the_transient_is_caught(example, monkeypatch):
     loads = [Load("step", 5, "v", 1.0)]
     full = response(rotor, loads, 0.05, 2e-5, "full")
     monkeypatch.setattr(bc, "estimate_times", lambda n: np.arange(1))
+    monkeypatch.setattr(bc, "WHOLE_HISTORY", 0)  # the sample even for a model this small
     monkeypatch.setattr(bc, "CONTENT_SLACK", 1e6)  # start from MIN_COORDS, not near the end
     starts = []
     run = bc.Reduction.run

@@ -107,7 +107,7 @@ class ModalResult(Plottable):
 
 
 def biorthonormalize(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A) -> np.ndarray:
-    """Rescale L so that L^T A R = I, treating clusters of (nearly) equal eigenvalues together:
+    """Rescale L so that L^T A R = I (A None: the identity), treating clusters of (nearly) equal eigenvalues together:
     a single eigenvalue's l divided by l^T A r, a cluster's block of L^T A R inverted (left
     vectors of distinct eigenvalues are A-orthogonal to the right ones already, so nothing
     else of the k x k product is needed: O(n k) work, not two n k^2 products)."""
@@ -118,12 +118,13 @@ def biorthonormalize(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A) -> np.nda
     ends = np.r_[starts[1:], len(order)]
     clusters = [order[i:j] for i, j in zip(starts, ends, strict=True) if j - i > 1]
     # a repeated eigenvalue: its block, L_idx <- L_idx inv(L_idx^T A R_idx)^T
-    blocks = [(idx, L[:, idx] @ np.linalg.inv(L[:, idx].T @ sparse_times(A, R[:, idx])).T) for idx in clusters]
+    times_a = (lambda X: X) if A is None else (lambda X: sparse_times(A, X))  # noqa: E731
+    blocks = [(idx, L[:, idx] @ np.linalg.inv(L[:, idx].T @ times_a(R[:, idx])).T) for idx in clusters]
     d = np.empty(len(lam), dtype=np.result_type(L, R))
     step = block_columns(R.shape[0])
     for j in range(0, len(lam), step):  # A R a few columns at a time: no 2n x k temporary
         c = slice(j, j + step)
-        d[c] = np.einsum("ij,ij->j", L[:, c], sparse_times(A, R[:, c]))
+        d[c] = np.einsum("ij,ij->j", L[:, c], times_a(R[:, c]))
     out = L / d[None, :]
     for idx, block in blocks:
         out[:, idx] = block
@@ -199,8 +200,9 @@ def eigen_pencil(
 
 def finish(lam: np.ndarray, R: np.ndarray, L: np.ndarray, A, B, n_rigid: int | None, left: bool) -> Eigen:
     """Checked eigenpairs -> `Eigen`: rigid-body eigenvalues removed (`n_rigid` smallest |lambda|,
-    or None: those with |lambda| ~ 0), sorted by |Im lambda|, R normalized, L bi-orthonormal.
-    The caller hands R over: when it is already in order it is normalized in place."""
+    or None: those with |lambda| ~ 0), sorted by |Im lambda|, R normalized, L bi-orthonormal
+    (L^T A R = I; A None: the identity, for the left vectors of S itself). The caller hands R
+    over: when it is already in order it is normalized in place."""
     if n_rigid is None:
         kmax = np.sqrt(abs(sps.linalg.norm(B) / max(sps.linalg.norm(A), 1e-300)))
         rigid = np.abs(lam) < 1e-6 * max(kmax, 1.0)

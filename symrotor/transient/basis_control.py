@@ -98,7 +98,7 @@ class Spectrum:
             # every pair at once; each is checked when a basis first takes it (`left`). S's left
             # vectors are bi-orthonormalized to R directly: l^T A r = conj(y)^T A^-1 A r = conj(y)^T r
             lam, R, Yc, self._adjoint = dense_adjoint(self.A, self.B)
-            dual = finish(lam, R, Yc, sps.identity(n, format="csr"), self.B, self.n_rigid, left=True)
+            dual = finish(lam, R, Yc, None, self.B, self.n_rigid, left=True)
             self._dual = dual.L
             self.eig = replace(dual, L=no_left(dual.R))
             self.complete = True
@@ -328,6 +328,7 @@ class Reduction:
     fh: list[tuple[np.ndarray, float]]  # harmonic loads, state form
     band: float
     groups: tuple[str, ...]  # what the error estimate watches
+    _content: list = field(default_factory=list, compare=False, repr=False)  # [(eig, its content)]
 
     @staticmethod
     def of(system: System, forcing: Forcing, A, B, watch: tuple[str, ...] | None = None) -> Reduction:
@@ -346,10 +347,15 @@ class Reduction:
 
     def content(self, eig: Eigen) -> np.ndarray:
         """Modal content of the response per mode: its displacement norm times the amplitude of
-        its coordinate from the loads."""
+        its coordinate from the loads (computed once per spectrum: the start and every basis
+        read it)."""
+        if self._content and self._content[0][0] is eig:
+            return self._content[0][1]
         p = self.spec.project
         amp = amplitudes(eig, p(self.Aq0), p(self.fc), [(p(f), w) for f, w in self.fh])
-        return column_norms(eig.R[len(self.system.free) :]) * amp
+        content = column_norms(eig.R[len(self.system.free) :]) * amp
+        self._content[:] = [(eig, content)]
+        return content
 
     def basis(self, n: int) -> ModalBasis:
         """n complex coordinates: the modes inside the band, then by decreasing content."""
@@ -430,6 +436,21 @@ def estimate_times(n: int, count: int = ESTIMATE_SAMPLES) -> np.ndarray:
     return np.unique(np.minimum((edges[:-1] + u * np.diff(edges)).astype(int), n - 1))
 
 
+# samples x states up to which a model whose whole spectrum comes at once compares its bases on
+# every sample time: its widening starts from the modal content and usually ends at the first
+# comparison, which the sample would then repeat on every time (Nelson-McVaugh, 5001 samples x
+# 190 states: 1.5-2 ms of a 30 ms reduced step)
+WHOLE_HISTORY = 2_000_000
+
+
+def compared_times(t: np.ndarray, n_states: int) -> np.ndarray:
+    """The sample times the widening compares bases on: every one for a small dense model and a
+    short history (`WHOLE_HISTORY`), else the stratified sample (`estimate_times`)."""
+    if n_states <= REDUCTION_DENSE and len(t) * n_states <= WHOLE_HISTORY:
+        return t
+    return t[estimate_times(len(t))]
+
+
 def reduced_response(
     system: System,
     forcing: Forcing,
@@ -459,7 +480,7 @@ def reduced_response(
     def on(ts: np.ndarray) -> Callable[[ModalBasis], tuple[LowRank, None]]:
         return lambda basis: (displacements(basis, ts), None)
 
-    ts = t[estimate_times(len(t))]
+    ts = compared_times(t, red.spec.n_states)
     out = red.run(on(ts), tol, n_coordinates)
     if len(ts) < len(t):  # the returned run and its estimate at every sample time (on the watched DOFs)
         e = displacements(out.basis, t)
