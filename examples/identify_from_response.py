@@ -11,10 +11,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from symrotor.detect.identify import identify, synthetic_response
+from symrotor.detect.identify import identification_figure, identify, synthetic_response
 from symrotor.io import save_figure
 from symrotor.model import Crack, load_rotor
-from symrotor.plots import identification_figure
 from symrotor.transient import parse_load
 
 HERE = Path(__file__).resolve().parent

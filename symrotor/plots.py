@@ -140,43 +140,40 @@ def sensitivity_figure(t: np.ndarray, y: np.ndarray, dy: np.ndarray, label: str)
     return fig
 
 
-def identification_figure(rotor, meas, res):
-    """Measured data against the identified and the uncracked model."""
-    from symrotor.detect.identify import prediction
-    from symrotor.detect.measured import Measurement
+def frequency_fit_figure(measured: np.ndarray, uncracked: np.ndarray, identified: np.ndarray | None, title: str):
+    """Model against measured frequencies [%], each measured frequency (all speeds, lowest first)
+    for the uncracked and the identified model (None: not drawn)."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    k = np.arange(1, len(measured) + 1)
+    ax.plot(k, 100 * (uncracked - measured) / measured, "s", label="uncracked model")
+    if identified is not None:
+        ax.plot(k, 100 * (identified - measured) / measured, "o", label="identified model")
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_xlabel("measured frequency number [-] (all speeds, lowest first)")
+    ax.set_ylabel("model - measured [%]")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    ax.set_title(title)
+    return fig
 
-    fit = prediction(rotor, meas, res.crack) if res.crack else None
-    unc = prediction(rotor, meas, None)
-    c = res.crack
-    title = (
-        "no significant crack"
-        if c is None
-        else (
-            f"identified: x = {c['x']:.3f} m, a/D = {c['depth']:.3f}"
-            + ("" if c["angle"] is None else f", {c['angle']:.1f} deg")
-        )
-    )
-    if isinstance(meas, Measurement):
-        fig, ax = plt.subplots(figsize=(7, 4))
-        v = np.concatenate(meas.values)
-        k = np.arange(1, len(v) + 1)
-        ax.plot(k, 100 * (unc - v) / v, "s", label="uncracked model")
-        if fit is not None:
-            ax.plot(k, 100 * (fit - v) / v, "o", label="identified model")
-        ax.axhline(0, color="k", lw=0.8)
-        ax.set_xlabel("measured frequency number [-] (all speeds, lowest first)")
-        ax.set_ylabel("model - measured [%]")
-        ax.legend(fontsize=8)
-        ax.grid(alpha=0.3)
-        ax.set_title(title)
-        return fig
-    n = len(meas.channels)
+
+def response_fit_figure(
+    t: np.ndarray,
+    channels: list[tuple[int, str]],
+    measured: np.ndarray,
+    uncracked: np.ndarray,
+    identified: np.ndarray | None,
+    title: str,
+):
+    """A measured response (nt, n_channels) [m or rad] at its (node, dof) channels against the
+    uncracked and the identified model's (None: not drawn), one panel per channel, t [s]."""
+    n = len(channels)
     fig, axes = plt.subplots(n, 1, figsize=(7, 1.9 * n + 1), sharex=True, squeeze=False)
-    for j, (ax, (node, dof)) in enumerate(zip(axes[:, 0], meas.channels, strict=True)):
-        ax.plot(meas.t, meas.values[:, j], lw=0.8, color="0.5", label="measured")
-        ax.plot(meas.t, unc[:, j], "--", lw=1.0, label="uncracked model")
-        if fit is not None:
-            ax.plot(meas.t, fit[:, j], lw=1.2, label="identified model")
+    for j, (ax, (node, dof)) in enumerate(zip(axes[:, 0], channels, strict=True)):
+        ax.plot(t, measured[:, j], lw=0.8, color="0.5", label="measured")
+        ax.plot(t, uncracked[:, j], "--", lw=1.0, label="uncracked model")
+        if identified is not None:
+            ax.plot(t, identified[:, j], lw=1.2, label="identified model")
         ax.set_ylabel(f"n{node}_{dof} [{DOF_UNITS[dof]}]", fontsize=8)
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=7)

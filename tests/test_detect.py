@@ -59,6 +59,26 @@ def test_identify_recovers_a_crack_from_noisy_frequencies(example):
     assert res.uncertainty["x"] < 0.02 and res.uncertainty["depth"] < 0.03
 
 
+def test_a_crack_at_the_deepest_the_law_allows_is_found_without_refusals(example, capfd):
+    """IPOPT relaxes its bounds by 1e-8 and evaluates there: with the truth at the compliance
+    law's greatest depth it asked for a/D = 0.5 + 5e-9, which the model refuses, and CasADi
+    printed the refusal's traceback at every such step. The parameters are clipped to the bounds."""
+    from symrotor.compliance import MAX_DEPTH
+    from symrotor.detect.identify import synthetic_response
+    from symrotor.transient import parse_load
+
+    rotor = example("ex52_ss_uncracked.toml")
+    loads = [parse_load("step:5:v:1000", rotor)]
+    true = Crack(0.3, MAX_DEPTH, 0.0)
+    channels = [(4, "v"), (4, "w"), (9, "v"), (9, "w")]
+    meas = synthetic_response(rotor, true, loads, channels, 0.004, 2e-5, noise=0.01, seed=0)
+    res = identify(rotor, meas, noise=0.01, n_starts=3)  # the third start went to the bound
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "eval_f failed" not in err, err[:400]
+    assert abs(res.crack["x"] - true.x) < 0.01 * rotor.length
+    assert abs(res.crack["depth"] - MAX_DEPTH) < 1e-3 and res.crack["depth"] <= MAX_DEPTH
+
+
 def test_no_crack_is_reported_as_none(example, tmp_path):
     rotor = example("ex52_cantilever_uncracked.toml")
     vals = [modal(rotor, 3000.0, 6).frequencies[:6] * (1 + 2e-5 * np.random.default_rng(3).standard_normal(6))]

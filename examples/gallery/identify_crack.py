@@ -10,11 +10,10 @@ import sys
 from pathlib import Path
 
 import symrotor
-from symrotor.detect.identify import synthetic
+from symrotor.detect.identify import identification_figure, synthetic
 from symrotor.io import save_figure
 from symrotor.model import Crack
 from symrotor.paths import example
-from symrotor.plots import identification_figure
 
 
 def main(out: Path) -> dict:

@@ -113,7 +113,7 @@ def cmd_identify(args) -> int:
         meas = load_measured(args.measured, rotor, loads)
         res = identify(rotor, meas, noise=noise, n_starts=args.starts, progress=not args.json)
         if args.plot:
-            from symrotor.plots import identification_figure
+            from symrotor.detect.identify import identification_figure
 
             save_plot(out, "--plot", identification_figure(rotor, meas, res))
         out.commit()

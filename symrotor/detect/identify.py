@@ -157,10 +157,14 @@ class _Fn(ca.Callback):
 
 class LeastSquares:
     """f(u) = 1/2 |r(p(u))|^2 for IPOPT with its exact gradient J^T r and the Gauss-Newton
-    Hessian J^T J; u = the active crack parameters over their scales."""
+    Hessian J^T J; u = the active crack parameters over their scales. `bounds`: (lower, upper)
+    of all three parameters, to which p is clipped (IPOPT relaxes its bounds by 1e-8 and
+    evaluates there: a crack at the law's greatest depth was then asked at a/D = 0.5 + 5e-9,
+    beyond the law, and every such evaluation printed CasADi's traceback of the refusal)."""
 
-    def __init__(self, fit, active: list[int], scale: np.ndarray, fixed: np.ndarray):
+    def __init__(self, fit, active: list[int], scale: np.ndarray, fixed: np.ndarray, bounds: tuple):
         self.fit, self.active, self.scale, self.fixed = fit, active, scale, fixed
+        self.lower, self.upper = (np.asarray(b, float)[active] for b in bounds)
         self.n = len(active)
         self._cache: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self.f = _Fn("crack_misfit", [(self.n, 1)], [(1, 1)], self._value, self._gradient_function)
@@ -184,7 +188,7 @@ class LeastSquares:
 
     def params(self, u: np.ndarray) -> np.ndarray:
         p = self.fixed.copy()
-        p[self.active] = np.ravel(u) * self.scale
+        p[self.active] = np.clip(np.ravel(u) * self.scale, self.lower, self.upper)
         return p
 
     def _evaluate(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -292,13 +296,13 @@ def identify(
     with_angle = angle_observable(fit, fit.rotor)
     active = [0, 1, 2] if with_angle else [0, 1]
     scale = np.array([L, 1.0, ANGLE_PERIOD])[active]
-    cb = LeastSquares(fit, active, scale, np.zeros(3))
+    margin = 1e-3 * L
+    bounds = ([margin, DEPTH_BOUNDS[0], ANGLE_BOUNDS[0]], [L - margin, DEPTH_BOUNDS[1], ANGLE_BOUNDS[1]])
+    cb = LeastSquares(fit, active, scale, np.zeros(3), bounds)
     u = ca.MX.sym("u", len(active))
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-8, "ipopt.max_iter": 30, "ipopt.sb": "yes"}
     solver = ca.nlpsol("identify", "ipopt", {"x": u, "f": cb.f(u)}, opts)
-    margin = 1e-3 * L
-    lb = np.array([margin, DEPTH_BOUNDS[0], ANGLE_BOUNDS[0]])[active] / scale
-    ub = np.array([L - margin, DEPTH_BOUNDS[1], ANGLE_BOUNDS[1]])[active] / scale
+    lb, ub = cb.lower / scale, cb.upper / scale
     starts = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
@@ -350,6 +354,24 @@ def prediction(rotor: Rotor, meas: Measurement | ResponseMeasurement, crack: dic
         v = np.concatenate(meas.values)
         return v * (1 + r)
     return meas.values + r.reshape(meas.values.shape) * fit.scale
+
+
+def identification_figure(rotor: Rotor, meas: Measurement | ResponseMeasurement, res: Identification):
+    """The measurement against the identified and the uncracked model (matplotlib figure):
+    frequencies as the models' relative errors, a response channel by channel."""
+    from symrotor.plots import frequency_fit_figure, response_fit_figure
+
+    c = res.crack
+    fit = prediction(rotor, meas, c) if c else None
+    unc = prediction(rotor, meas, None)
+    if c is None:
+        title = "no significant crack"
+    else:
+        angle = "" if c["angle"] is None else f", {c['angle']:.1f} deg"
+        title = f"identified: x = {c['x']:.3f} m, a/D = {c['depth']:.3f}{angle}"
+    if isinstance(meas, Measurement):
+        return frequency_fit_figure(np.concatenate(meas.values), unc, fit, title)
+    return response_fit_figure(meas.t, meas.channels, meas.values, unc, fit, title)
 
 
 def synthetic(rotor: Rotor, crack: Crack, speeds: list[float], n: int, noise: float, seed: int = 0) -> Measurement:
