@@ -202,9 +202,11 @@ class ShiftInvert:
     (M is positive definite). The adjoint is the same with Cs^T, K^T and Q^T. Measured on a
     10 000-element shaft: the 2n factorization made 20 pairs with left vectors take 9.6 s."""
 
-    def __init__(self, A, B, sigma: complex = 0.0, blocks: tuple | None = None):
-        """`blocks`: (M, Cs, K) of the state form when the caller has them (else found in A, B)."""
+    def __init__(self, A, B, sigma: complex = 0.0, blocks: tuple | None = None, check: ResidualCheck | None = None):
+        """`blocks`: (M, Cs, K) of the state form when the caller has them (else found in A, B);
+        `check`: the caller's residual check of (A, B), when it has one (else made on first use)."""
         self.A, self.B = A, B
+        self._check = check
         self.sigma = sigma
         self.n = A.shape[0]
         self.dtype = np.result_type(float, type(sigma))
@@ -215,6 +217,13 @@ class ShiftInvert:
             self.lu = spla.splu((sigma * sigma * M + sigma * Cs + K).tocsc())
         else:
             self.lu = spla.splu((sps.csc_matrix(B) + sigma * sps.csc_matrix(A)).tocsc())
+
+    @property
+    def check(self) -> ResidualCheck:
+        """The residual check of (A, B), prepared once for every check of this factorization."""
+        if self._check is None:
+            self._check = ResidualCheck(self.A, self.B)
+        return self._check
 
     def rhs(self, adjoint: bool) -> sps.csr_matrix:
         """[M, Cs + sigma M] (Cs^T for the adjoint; M = M^T): the right-hand side M v1 + (Cs +
@@ -259,7 +268,7 @@ class ShiftInvert:
             # saved of 2.7 for 24 pairs of a 3000-element shaft)
             if len(exc.eigenvalues) == k:
                 lam, V = self.sigma + 1.0 / exc.eigenvalues, np.ascontiguousarray(exc.eigenvectors)
-                if (residuals(self.A, self.B, lam, V, adjoint) <= RESIDUAL_TOL).all():
+                if (self.check.residuals(lam, V, adjoint) <= RESIDUAL_TOL).all():
                     return lam, V
             mu, V = self._arnoldi_wide(op, k, v0)
         return self.sigma + 1.0 / mu, np.ascontiguousarray(V)  # ARPACK's are Fortran-ordered: 2x slower products
@@ -617,8 +626,9 @@ def nearest(
     if not use_dense:
         for s in (sigma,) if retry_sigma is None else (sigma, retry_sigma):
             try:
-                lam, R, L = ShiftInvert(A, B, s, blocks).eigs(k, left)
-                ok = checked(A, B, lam, R, L, left)
+                si = ShiftInvert(A, B, s, blocks)
+                lam, R, L = si.eigs(k, left)
+                ok = si.check.passed(lam, R, L, left)
                 if ok.all():
                     return lam, R, L
                 problem = f"{int((~ok).sum())} of {k} Arnoldi eigenpairs fail the residual check"

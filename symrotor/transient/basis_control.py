@@ -105,7 +105,7 @@ class Spectrum:
             self.verified = np.zeros(len(self.eig.lam), bool)
             return self.eig
         if self._si is None:
-            self._si = ShiftInvert(self.A, self.B, SHIFT)
+            self._si = ShiftInvert(self.A, self.B, SHIFT, check=self.check)
         k = min(k, n - 2)
         lam, R, L = self._si.eigs(k, left=True)
         self.complete = k == n - 2
