@@ -48,3 +48,50 @@ def test_no_kernel_column_literals_outside_the_spec():
         if pattern.search(line)
     ]
     assert not hits, hits
+
+
+def _import_graph() -> dict[str, set[str]]:
+    """symrotor module -> the symrotor modules it imports, the imports inside functions included
+    (a lazy import still ties the two modules together)."""
+    import ast
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1] / "symrotor"
+    mods = {}
+    for p in root.rglob("*.py"):
+        parts = list(p.relative_to(root.parent).with_suffix("").parts)
+        mods[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = p
+    graph: dict[str, set[str]] = {m: set() for m in mods}
+    for m, p in mods.items():
+        for node in ast.walk(ast.parse(p.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                targets = [
+                    f"{node.module}.{a.name}" if f"{node.module}.{a.name}" in mods else node.module for a in node.names
+                ]
+            elif isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            else:
+                continue
+            graph[m] |= {t for t in targets if t in mods and t != m}
+    return graph
+
+
+def test_the_package_imports_have_no_circle():
+    """Each module's imports lead only downstream (derive -> generate -> kernels -> model ->
+    assemble -> analysis -> transient -> detect / plots / cli): no chain of imports, lazy
+    ones included, comes back to where it started."""
+    graph = _import_graph()
+    assert len(graph) > 50 and graph["symrotor.detect.identify"]  # the graph was read
+    done: set[str] = set()
+
+    def visit(m: str, path: list[str]) -> None:
+        if m in path:
+            raise AssertionError("import circle: " + " -> ".join(path[path.index(m) :] + [m]))
+        if m in done:
+            return
+        for n in sorted(graph[m]):
+            visit(n, path + [m])
+        done.add(m)
+
+    for m in sorted(graph):
+        visit(m, [])
