@@ -79,6 +79,33 @@ def test_a_crack_at_the_deepest_the_law_allows_is_found_without_refusals(example
     assert abs(res.crack["depth"] - MAX_DEPTH) < 1e-3 and res.crack["depth"] <= MAX_DEPTH
 
 
+def test_a_point_the_model_refuses_is_stepped_back_from_or_reported(example, capfd, monkeypatch):
+    """A refusal (InputError) inside IPOPT's evaluations: NaN there, so IPOPT steps back, and
+    no traceback; refused at the start too, the refusal itself is the error."""
+    import symrotor.detect.identify as idf
+    from symrotor.model import InputError
+
+    rotor = example("ex52_cantilever_uncracked.toml")
+    meas = synthetic(rotor, Crack(0.42, 0.35), [0.0, 3000.0], 6, noise=1e-4, seed=1)
+    real = idf.FrequencyFit.residual_and_jacobian
+    calls, refused = [], {2}  # IPOPT's evaluations: the start, then its first trial point
+
+    def refusing(self, p):
+        calls.append(p)
+        if refused == "all" or len(calls) in refused:
+            raise InputError("<test>", "crack", f"{p} refused")
+        return real(self, p)
+
+    monkeypatch.setattr(idf.FrequencyFit, "residual_and_jacobian", refusing)
+    res = identify(rotor, meas, noise=1e-4, n_starts=3)
+    assert len(calls) > 3 and abs(res.crack["depth"] - 0.35) < 0.03 and abs(res.crack["x"] - 0.42) < 0.02
+    refused = "all"  # the start included
+    with pytest.raises(InputError, match="refused"):
+        identify(rotor, meas, noise=1e-4, n_starts=1)
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "eval_f failed" not in err, err[:400]
+
+
 def test_no_crack_is_reported_as_none(example, tmp_path):
     rotor = example("ex52_cantilever_uncracked.toml")
     vals = [modal(rotor, 3000.0, 6).frequencies[:6] * (1 + 2e-5 * np.random.default_rng(3).standard_normal(6))]

@@ -125,11 +125,14 @@ def fit_for(rotor: Rotor, meas: Measurement | ResponseMeasurement) -> FrequencyF
 
 
 class _Fn(ca.Callback):
-    """A dense CasADi callback from numpy: `fn(*args) -> list of arrays`, optional Jacobian."""
+    """A dense CasADi callback from numpy: `fn(*args) -> list of arrays`, optional Jacobian.
+    A model that refuses a point (InputError) gives NaN there, which IPOPT steps back from, and
+    the refusal is kept in `refusals` (CasADi would print its traceback and go on)."""
 
-    def __init__(self, name: str, shapes_in: list, shapes_out: list, fn, jacobian=None):
+    def __init__(self, name: str, shapes_in: list, shapes_out: list, fn, jacobian=None, refusals: list | None = None):
         ca.Callback.__init__(self)
         self.shapes_in, self.shapes_out, self.fn, self.jac_factory = shapes_in, shapes_out, fn, jacobian
+        self.refusals = [] if refusals is None else refusals
         self.construct(name, {"enable_fd": False})
 
     def get_n_in(self):
@@ -145,7 +148,11 @@ class _Fn(ca.Callback):
         return ca.Sparsity.dense(*self.shapes_out[i])
 
     def eval(self, arg):
-        return self.fn(*[np.asarray(a) for a in arg])
+        try:
+            return self.fn(*[np.asarray(a) for a in arg])
+        except InputError as exc:
+            self.refusals.append(exc)
+            return [np.full(shape, np.nan) for shape in self.shapes_out]
 
     def has_jacobian(self):
         return self.jac_factory is not None
@@ -167,7 +174,11 @@ class LeastSquares:
         self.lower, self.upper = (np.asarray(b, float)[active] for b in bounds)
         self.n = len(active)
         self._cache: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
-        self.f = _Fn("crack_misfit", [(self.n, 1)], [(1, 1)], self._value, self._gradient_function)
+        self.refusals: list[InputError] = []  # the points the model refused (`_Fn`)
+        self.f = self._fn("crack_misfit", [(self.n, 1)], [(1, 1)], self._value, self._gradient_function)
+
+    def _fn(self, name: str, shapes_in: list, shapes_out: list, fn, jacobian=None) -> _Fn:
+        return _Fn(name, shapes_in, shapes_out, fn, jacobian, self.refusals)
 
     # CasADi asks a callback's Jacobian for a function of (inputs, nominal outputs): the
     # gradient is a function of (u, f), the Hessian one of (u, f, g) with a zero block for f.
@@ -175,13 +186,13 @@ class LeastSquares:
         return [0.5 * self.r(u) @ self.r(u)]
 
     def _gradient_function(self, name: str) -> _Fn:
-        return _Fn(name, [(self.n, 1), (1, 1)], [(1, self.n)], self._gradient, self._hessian_function)
+        return self._fn(name, [(self.n, 1), (1, 1)], [(1, self.n)], self._gradient, self._hessian_function)
 
     def _gradient(self, u: np.ndarray, _f) -> list:
         return [(self.J(u).T @ self.r(u))[None, :]]
 
     def _hessian_function(self, name: str) -> _Fn:
-        return _Fn(name, [(self.n, 1), (1, 1), (1, self.n)], [(self.n, self.n), (self.n, 1)], self._gauss_newton)
+        return self._fn(name, [(self.n, 1), (1, 1), (1, self.n)], [(self.n, self.n), (self.n, 1)], self._gauss_newton)
 
     def _gauss_newton(self, u: np.ndarray, *_) -> list:
         return [self.J(u).T @ self.J(u), np.zeros((self.n, 1))]
@@ -309,7 +320,10 @@ def identify(
         starts_x = np.linspace(0.1, 0.9, n_starts) * L
         for k, x0 in enumerate(tqdm(starts_x, desc="identify", unit="start", leave=False, disable=not progress)):
             a0 = (45.0, 135.0)[k % 2] if with_angle else 0.0
+            cb.refusals.clear()
             sol = solver(x0=np.array([x0, 0.3, a0])[active] / scale, lbx=lb, ubx=ub)
+            if cb.refusals and not np.isfinite(float(sol["f"])):
+                raise cb.refusals[-1]  # refused where IPOPT could not step back from (the start)
             p = cb.params(np.asarray(sol["x"]).ravel())
             starts.append(
                 {
