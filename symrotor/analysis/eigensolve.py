@@ -112,20 +112,29 @@ class Adjoint:
     force on them without forming l, l^T f = conj(y)^T (A^-1 f)."""
 
     def __init__(self, M: np.ndarray, Cs: np.ndarray):
-        self.n, self.Cs, self.solve_m = len(M), Cs, _m_solver(M)
+        # Cs sparse for its products (a dense real Cs times complex vectors was made complex
+        # first: 0.4 ms of the Nelson-McVaugh rotor's 0.8 ms of left vectors)
+        self.n, self.solve_m = len(M), _m_solver(M)
+        self.Cs = sps.csr_matrix(Cs)
+        self.CsT = self.Cs.T.tocsr()
 
     def left(self, Yc: np.ndarray) -> np.ndarray:
         """A^-T Yc (Yc: conjugated left vectors of S): A^T l = y by blocks, A^T = [[0, M], [M, Cs^T]]:
         M l2 = y1, M l1 = y2 - Cs^T l2."""
         n = self.n
         l2 = self.solve_m(Yc[:n])
-        return np.concatenate([self.solve_m(Yc[n:] - self.Cs.T @ l2), l2])
+        return np.concatenate([self.solve_m(Yc[n:] - _times(self.CsT, l2)), l2])
 
     def solve(self, f: np.ndarray) -> np.ndarray:
         """A^-1 f: M x2 = f1, M x1 = f2 - Cs x2."""
         n = self.n
         x2 = self.solve_m(f[:n])
-        return np.concatenate([self.solve_m(f[n:] - self.Cs @ x2), x2])
+        return np.concatenate([self.solve_m(f[n:] - _times(self.Cs, x2)), x2])
+
+
+def _times(S: sps.csr_matrix, x: np.ndarray) -> np.ndarray:
+    """S x for a vector or a block of columns (a complex block by its real view)."""
+    return S @ x if x.ndim == 1 else sparse_times(S, x)
 
 
 def dense(A, B, left: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
