@@ -37,7 +37,16 @@ class RowTemplate:
     @staticmethod
     def of(slots: np.ndarray, row: np.ndarray, col: np.ndarray, nsp: int) -> RowTemplate:
         """The template of the matrix summing kernel entries `slots` (those nonzero somewhere),
-        with local (row, col) of every kernel entry."""
+        with local (row, col) of every kernel entry; made once per pattern (`_TEMPLATES`: the
+        same few for every rotor, and building one is a Python loop over the slots, a third
+        of a small model's assembly)."""
+        key = (np.asarray(slots).tobytes(), row.tobytes(), col.tobytes(), nsp)
+        if key not in _TEMPLATES:
+            _TEMPLATES[key] = RowTemplate._made(slots, row, col, nsp)
+        return _TEMPLATES[key]
+
+    @staticmethod
+    def _made(slots: np.ndarray, row: np.ndarray, col: np.ndarray, nsp: int) -> RowTemplate:
         prev: dict[tuple[int, int], list[int]] = {}
         cur: dict[tuple[int, int], list[int]] = {}
         for s in slots:
@@ -56,12 +65,15 @@ class RowTemplate:
                     out[m, t] = s
             return out
 
-        return RowTemplate(
+        arrays = (
             np.array([u for _, u in keys], dtype=np.int64),
             np.array([d for d, _ in keys], dtype=np.int64),
             table(prev),
             table(cur),
         )
+        for a in arrays:  # shared by every assembly that meets the pattern
+            a.flags.writeable = False
+        return RowTemplate(*arrays)
 
     def present(self, nsp: int, first: bool, last: bool) -> np.ndarray:
         """Entries present at a node: the first has no element i - 1, the last no element i."""
@@ -77,6 +89,9 @@ class RowTemplate:
             out += Wx[self.prev[m], :-1]
             out += Wx[self.cur[m], 1:]
         return out
+
+
+_TEMPLATES: dict[tuple, RowTemplate] = {}  # by (slots, row, col, nsp); templates are read only
 
 
 class _Csr:
