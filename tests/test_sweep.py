@@ -142,3 +142,17 @@ def test_a_small_grid_runs_in_process():
     for x, f in zip(res.x, res.frequencies, strict=True):
         ref = modal(rotor.with_cracks((Crack(float(x), 0.3),)), 3000.0, 3).frequencies[:3]
         np.testing.assert_allclose(f, ref, rtol=1e-9)
+
+
+def test_a_distributed_sweep_says_each_warning_once(example, capfd):
+    """Cracks that reach the Nelson-McVaugh rotor's bore warn (the solid-section compliance
+    is used there): each distinct warning once, in the client, not printed by every worker
+    in its own format."""
+    rotor = example("ex53_nelson_mcvaugh_uncracked.toml")
+    xs, ds = np.array([0.11, 0.12, 0.35]), np.array([0.3, 0.5])  # three hollow elements
+    with pytest.warns(UserWarning, match="reaches the bore") as said:
+        res = sweep(rotor, xs, ds, 2000.0, 2, workers=2, progress=False, in_process=False)
+    assert res.workers == 2 and not np.isnan(res.frequencies).any()
+    messages = [str(w.message) for w in said if "reaches the bore" in str(w.message)]
+    assert len(messages) == len(set(messages)) >= 2  # one per distinct section and depth, once
+    assert "UserWarning" not in capfd.readouterr().err

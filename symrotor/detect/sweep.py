@@ -10,6 +10,7 @@ mid-run costs only its unfinished chunks, which the scheduler reschedules.
 from __future__ import annotations
 
 import os
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -139,6 +140,22 @@ def evaluate_chunk(
     return out
 
 
+def worker_chunk(*args) -> tuple[np.ndarray, list[tuple[type, str]]]:
+    """`evaluate_chunk` on a Dask worker, with the warnings it raised returned (category,
+    message; each once) instead of printed in the worker's own format, every worker and chunk
+    again: the client says each once (`say_once`)."""
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        out = evaluate_chunk(*args)
+    return out, list(dict.fromkeys((w.category, str(w.message)) for w in said))
+
+
+def say_once(said: list[tuple[type, str]]) -> None:
+    """The workers' warnings, each distinct one once, in this process."""
+    for category, message in dict.fromkeys(said):
+        warnings.warn(message, category, stacklevel=3)
+
+
 def chunks(n: int, workers: int, min_size: int = 4) -> list[slice]:
     size = max(min_size, int(np.ceil(n / (4 * max(workers, 1)))))
     return [slice(i, min(i + size, n)) for i in range(0, n, size)]
@@ -261,13 +278,15 @@ def sweep(
     try:
         n_workers = len(client.scheduler_info()["workers"]) or workers
         # warm every worker (imports, kernel load) so that compute_seconds is the steady rate
-        client.run(evaluate_chunk, rd, X[:1], D[:1], speed, n_modes, None, load)
+        said = [
+            w for _, ws in client.run(worker_chunk, rd, X[:1], D[:1], speed, n_modes, None, load).values() for w in ws
+        ]
         t1 = time.perf_counter()
         parts = chunks(len(X), n_workers)
         futures = {}
         for j, s in enumerate(parts):
             fut = client.submit(
-                evaluate_chunk,
+                worker_chunk,
                 rd,
                 X[s],
                 D[s],
@@ -284,7 +303,8 @@ def sweep(
         bar = tqdm(total=len(X), desc="sweep", unit="scenario", disable=not progress)
         for fut in as_completed(list(futures)):
             s = futures[fut]
-            out[s] = fut.result()  # kept on the client as soon as it is done
+            out[s], chunk_said = fut.result()  # kept on the client as soon as it is done
+            said += chunk_said
             bar.update(s.stop - s.start)
         bar.close()
         t2 = time.perf_counter()
@@ -292,6 +312,7 @@ def sweep(
         client.close()
         if cluster is not None:
             cluster.close()
+    say_once(said)
     return _result(base, rd, X, D, speed, n_modes, load, out, t0, n_workers, t2 - t1)
 
 
