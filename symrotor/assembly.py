@@ -17,6 +17,7 @@ from symrotor.chain import CHUNK, ElementSource, chain_matrices
 from symrotor.kernels.api import element_batch, group_sums
 from symrotor.kernels.loader import evaluate_sparse, sparsity
 from symrotor.model import Bearing, Discretization, InputError, Rotor, discretize
+from symrotor.progress import stage
 from symrotor.spec import DOF_NAMES, ELEMENT, NDN, TURNING, dof_position
 
 
@@ -384,6 +385,7 @@ def assemble_system(rotor: Rotor, crack_angle_offset: float = 0.0) -> System:
     """Assemble the rotor; `crack_angle_offset` [deg] turns every crack (rotating-crack models)."""
     if rotor.n_elements > 50_000:
         check_memory(rotor)
+    stage(f"assembling {rotor.n_elements} elements")
     disc = discretize(rotor)
     params = disc.params
     if crack_angle_offset and disc.crack_element:

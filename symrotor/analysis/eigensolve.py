@@ -25,6 +25,7 @@ from scipy.sparse.csgraph import connected_components
 
 from symrotor.analysis.complex_blocks import column_norms, real_times, sparse_times
 from symrotor.analysis.state import pencil
+from symrotor.progress import stage
 
 RESIDUAL_TOL = 1e-8
 # ARPACK's relative accuracy of the Ritz values: 1e-13 restarted for 26 s (46 pairs of a
@@ -154,6 +155,7 @@ def dense_adjoint(A, B, left: bool = True) -> tuple[np.ndarray, np.ndarray, np.n
     M, Cs, K = _dense_blocks(A, B)
     parts = decoupled(M, Cs, K)
     n = len(M)
+    stage(f"dense eigensolve ({2 * n} states)")
     if len(parts) == 1:
         lam, R, Yc = _dense_part(M, Cs, K, left)
         return lam, R, Yc, Adjoint(M, Cs)
@@ -221,6 +223,7 @@ class ShiftInvert:
         self.dtype = np.result_type(float, type(sigma))
         self.blocks = given_blocks(A, B, blocks)
         self._rhs: dict[bool, sps.csr_matrix] = {}
+        stage(f"factorizing the pencil at the shift ({self.n} states)")
         if self.blocks is not None:
             M, Cs, K = self.blocks
             self.lu = spla.splu((sigma * sigma * M + sigma * Cs + K).tocsc())
@@ -298,9 +301,11 @@ class ShiftInvert:
         """The k eigenpairs nearest sigma: (lam, R, L); L = 0 without `left`. Left and right
         runs are paired by an optimal assignment on the eigenvalues, so a repeated eigenvalue
         gets as many distinct left vectors as right ones."""
+        stage(f"Arnoldi, {k} eigenpairs")
         lam, R = self._arnoldi(k, adjoint=False)
         if not left:
             return lam, R, no_left(R)
+        stage(f"Arnoldi, {k} eigenpairs of the adjoint (left vectors)")
         lamt, L = self._arnoldi(k, adjoint=True)
         rows, cols = linear_sum_assignment(np.abs(lam[:, None] - lamt[None, :]))
         order = np.empty(k, dtype=int)
@@ -520,7 +525,9 @@ def ritz_lowest(
     n = M.shape[0]
     m = min(n - 2, k // 2 + 8)
     Ks = symmetric_part(K)
+    stage(f"factorizing K_s + M ({n} DOFs)")
     lu = symmetric_factor(Ks + RITZ_SHIFT * M)
+    stage(f"{m} undamped modes (Lanczos)")
     try:
         V = undamped_modes(Ks, M, m, lu)
     except spla.ArpackNoConvergence:
@@ -533,7 +540,9 @@ def ritz_lowest(
         keep = np.argsort(np.abs(lam), kind="stable")[:k]
         return lam[keep], Yr[:, keep], Yl[:, keep]
 
+    stage(f"Ritz pencil on {Q.shape[1]} vectors")
     lam, Yr, Yl = solve_projected(Q)
+    stage("refining the Ritz pairs")
     directions = refinement(check, lu, lam, Q, Yr[Q.shape[1] :])
     if directions is not None:
         C = Q.T @ directions
@@ -552,6 +561,7 @@ def ritz_lowest(
     # are written only then, so Q and the vectors are never resident together: at 10^6 elements
     # that is 1.8 GB of the peak.
     q = Q.shape[1]
+    stage(f"{len(lam)} eigenvectors")
     vectors = [np.empty((2 * n, len(lam)), dtype=complex) for _ in range(2 if left else 1)]
     for V, Y in zip(vectors, (Yr, Yl), strict=False):
         real_times(Q, Y[q:], out=V[n:])
@@ -560,6 +570,7 @@ def ritz_lowest(
         np.multiply(V[n:], lam[None, :], out=V[:n])
     R = vectors[0]
     L = vectors[1] if left else no_left(R)
+    stage("residual check")
     return (lam, R, L) if check.passed(lam, R, L, left).all() else None
 
 

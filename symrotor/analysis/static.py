@@ -9,6 +9,7 @@ import scipy.sparse.linalg as spla
 
 from symrotor.assembly import NDN, System, assemble_system, dof_mask, gravity_load, loaded_index
 from symrotor.model import DOF_NAMES, Rotor
+from symrotor.progress import stage
 from symrotor.results import Result
 from symrotor.spec import dof_position
 from symrotor.threads import limited_blas
@@ -116,6 +117,7 @@ def solve_static(system: System, force: np.ndarray) -> np.ndarray:
     load with no net torque by taking the twist at the first node as the reference (phi = 0).
     """
     keep = system.free[static_dofs(system, force)]
+    stage(f"solving K u = F ({int(keep.sum())} DOFs)")
     u = spla.spsolve(system.K[keep][:, keep].tocsc(), force[keep])
     if not np.all(np.isfinite(u)):
         raise FreeMotionError("the stiffness matrix is singular for this load")

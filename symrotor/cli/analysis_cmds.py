@@ -14,6 +14,7 @@ from symrotor.cli.common import (
     save_plot,
     speed_of,
     speed_range,
+    stages,
     title_name,
     unit_factor,
 )
@@ -26,7 +27,8 @@ def cmd_modal(args) -> int:
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot", "plot_3d")) as out:
         speed = speed_of(args, rotor)
-        res = modal(rotor, speed, args.modes)
+        with stages(args, rotor, "modal"):
+            res = modal(rotor, speed, args.modes)
         title = f"{title_name(args.rotor)} at {speed / unit_factor(args):g} {args.units}"
         if args.plot:
             save_plot(out, "--plot", res.figure(n=args.modes or 6, title=title))
@@ -77,7 +79,8 @@ def cmd_static(args) -> int:
     forces = [parse_point_force(f, "--force", rotor) for f in args.force or []]
     if not forces and not any(rotor.gravity):
         raise InputError("--force", "", "nothing to solve: give --force NODE:DOF:AMP, or gravity in the rotor file")
-    res = static(rotor, forces)
+    with stages(args, rotor, "static"):
+        res = static(rotor, forces)
     if args.json:
         emit(res.as_dict())
         return 0

@@ -186,6 +186,19 @@ def outputs(args, inputs: list[str], keys: tuple[str, ...] = ("out", "plot")):
     return out
 
 
+# elements from which a command shows the stages of its computation (a modal analysis of
+# 2 x 10^4 elements takes about 2 s, of 10^6 some 150 s, in a handful of steps)
+PROGRESS_ELEMENTS = 20_000
+
+
+def stages(args, rotor, what: str):
+    """The report of `what`'s stages on stderr (`symrotor.progress`), for a large rotor and
+    without --json."""
+    from symrotor.progress import reporting
+
+    return reporting(what, enabled=not getattr(args, "json", False) and rotor.n_elements >= PROGRESS_ELEMENTS)
+
+
 def save_plot(out, key: str, fig) -> None:
     from symrotor.io import figure_to
 

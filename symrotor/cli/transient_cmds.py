@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from symrotor.cli.common import emit, load, outputs, parse_float, save_plot, title_name
+from symrotor.cli.common import emit, load, outputs, parse_float, save_plot, stages, title_name
 from symrotor.model.errors import InputError
 
 
@@ -31,19 +31,20 @@ def cmd_response(args) -> int:
 
             p = SpeedProfile.parse(args.speed_profile, t_end)
             profile = (p.w0, p.w1)
-        res = response(
-            rotor,
-            loads,
-            t_end,
-            dt,
-            args.method,
-            n_coordinates=args.modes,
-            correction=args.static_correction,
-            tol=tol,
-            watch=watch,
-            start=args.start,
-            speed_profile=profile,
-        )
+        with stages(args, rotor, "response"):
+            res = response(
+                rotor,
+                loads,
+                t_end,
+                dt,
+                args.method,
+                n_coordinates=args.modes,
+                correction=args.static_correction,
+                tol=tol,
+                watch=watch,
+                start=args.start,
+                speed_profile=profile,
+            )
         if args.out:
             with open(out.path("--out"), "w") as f:
                 csv_to(f, res.t, res.columns(), res.displacement.reshape(len(res.t), -1))

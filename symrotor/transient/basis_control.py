@@ -38,6 +38,7 @@ from symrotor.analysis.state import state_matrices
 from symrotor.analysis.static import solve_static
 from symrotor.assembly import NDN, System
 from symrotor.model import InputError
+from symrotor.progress import stage
 from symrotor.spec import dof_position
 from symrotor.transient.forcing import Forcing
 from symrotor.transient.history import History, LowRank
@@ -403,6 +404,7 @@ class Reduction:
         e, v = solve(basis)
         est = float("nan")
         for widenings in range(64):
+            stage(f"reduced basis: {basis.size} coordinates against {wider(basis.size)}")
             wide = self.basis(wider(basis.size))
             e_wide, v_wide = solve(wide)
             est = relative_change(e, e_wide, free, self.groups)

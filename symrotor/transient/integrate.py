@@ -30,6 +30,7 @@ import scipy.linalg as sla
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
+from symrotor.progress import stage
 from symrotor.transient import native_steps
 from symrotor.transient.crack_models import TimeVarying
 from symrotor.transient.forcing import Forcing
@@ -160,10 +161,12 @@ def halved(
     half, or is given as `coarse`); while the change exceeds tol and h > h_min the step is
     halved and compared with the last (`Halved.estimate`: the last change)."""
     h = h0
+    stage(f"steps of {h:.3g} s")
     e = run(h)
     c = coarse if coarse is not None else run(2 * h)
     est = change(c, e) if len(e) > 2 else 0.0
     while est > tol and h / 2 >= h_min * (1 - 1e-12):
+        stage(f"steps of {h / 2:.3g} s (change {est:.2g} at {h:.3g} s)")
         c, e, h = e, run(h / 2), h / 2
         est = change(c, e)
     return Halved(e, c, h, est)
