@@ -2,8 +2,8 @@
 
 Pipeline: spec (layouts) -> derive (SymPy) -> generate (CasADi, C) -> kernels (compiled,
 loaded) -> model (rotor files) -> assembly -> analysis (modal, static, Campbell, frequency
-domain) -> transient (time response) -> reproduce; and detect (crack sensitivities,
-identification, sweeps). Heavy stages are imported lazily, so `import symrotor` is cheap and
+domain) -> transient (time response) -> periodic (steady states, Floquet stability) ->
+reproduce; and detect (crack sensitivities, identification, sweeps). Heavy stages are imported lazily, so `import symrotor` is cheap and
 never re-derives anything. The public functions (`assemble`, `response`, ...) are never
 shadowed by a submodule of the same name.
 """

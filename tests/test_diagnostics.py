@@ -10,10 +10,10 @@ import sys
 import numpy as np
 import pytest
 
-from symrotor.analysis.floquet import floquet
 from symrotor.analysis.modal import modal
 from symrotor.analysis.spectrum import orders
 from symrotor.model import InputError, Rotor
+from symrotor.periodic.floquet import floquet
 from symrotor.transient import response
 from symrotor.verify import ss_shaft
 

@@ -46,7 +46,7 @@ def positive_speeds(args, max_n: int) -> np.ndarray:
 
 
 def cmd_stability(args) -> int:
-    from symrotor.analysis.floquet import stability
+    from symrotor.periodic.floquet import stability
 
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot",)) as out:
@@ -77,7 +77,7 @@ MAX_PERIODIC = 500  # speeds in one periodic sweep
 
 
 def cmd_periodic(args) -> int:
-    from symrotor.analysis.periodic import periodic
+    from symrotor.periodic.steady_state import periodic
 
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot",)) as out:

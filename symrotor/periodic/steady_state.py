@@ -28,9 +28,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from symrotor.analysis.floquet import STABLE_MARGIN, affine_step, state_step
 from symrotor.assembly import assemble_system, dof_index
 from symrotor.model import InputError, Rotor
+from symrotor.periodic.floquet import STABLE_MARGIN, affine_step, state_step
 from symrotor.results import Plottable, Result
 from symrotor.threads import limited_blas
 from symrotor.transient.crack_models import TimeVarying, time_varying
@@ -252,7 +252,7 @@ def balanced_state(
     with the orbit's breathing pattern frozen (`stability`; skipped when False, the larger part
     of the work). Returns the state and the coefficients (for continuation: pass them as X0 at
     the next speed)."""
-    from symrotor.analysis.harmonic_balance import balance
+    from symrotor.periodic.harmonic_balance import balance
 
     tv, system, forcing = _periodic_system(rotor, speed)
     force = _free_force(tv, forcing)
