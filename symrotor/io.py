@@ -1,4 +1,5 @@
-"""Files in and out: safe reading, atomic writing, the result formats and the column codec.
+"""Files out, and the formats: atomic writing, the result formats and the column codec (the
+safe reading of input files is `symrotor.model.reading`, below the model that needs it).
 
 Every file symrotor writes goes through here:
 - `check_writable` refuses, before any work, an output that is a folder, a device, a FIFO,
@@ -27,7 +28,6 @@ import numpy as np
 from symrotor.model.errors import InputError
 from symrotor.spec import DOF_NAMES
 
-MAX_INPUT_BYTES = 64 * 1024 * 1024  # a rotor or measurement file larger than this is refused
 _TMP = ".symrotor-part"
 
 # ---- the column codec: n{node}_{dof} --------------------------------------------------------
@@ -100,35 +100,6 @@ def parse_response_csv(path: str, text: str) -> tuple[np.ndarray, list[tuple[int
     if abs(t[0]) > 1e-9 * max(dt, 1e-300) or dt <= 0 or np.abs(np.diff(t) - dt).max() > 1e-6 * dt:
         raise InputError(path, "t", "samples must be uniformly spaced and start at t = 0")
     return np.arange(len(t)) * dt, channels, data[:, 1:]
-
-
-def read_text(path: str | Path, what: str = "file", limit: int = MAX_INPUT_BYTES) -> str:
-    """UTF-8 text of a regular file, at most `limit` bytes; InputError otherwise (a FIFO or a
-    device such as /dev/zero is refused before it is opened, so reading never blocks)."""
-    source = str(path)
-    try:
-        st = os.stat(path)
-    except FileNotFoundError:
-        raise InputError(source, "", "no such file") from None
-    except OSError as exc:
-        raise InputError(source, "", f"cannot be read ({exc.strerror})") from None
-    if stat.S_ISDIR(st.st_mode):
-        raise InputError(source, "", f"is a directory, expected a {what}")
-    if not stat.S_ISREG(st.st_mode):
-        raise InputError(source, "", f"is not a regular file (a device, FIFO or socket), expected a {what}")
-    if st.st_size > limit:
-        raise InputError(source, "", f"is {st.st_size} bytes; a {what} of at most {limit} bytes is expected")
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as exc:
-        raise InputError(source, "", f"cannot be read ({exc.strerror})") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise InputError(source, "", "not a text file (not UTF-8)") from None
-    if not text.strip():
-        raise InputError(source, "", "empty file")
-    return text
 
 
 # ---- checking outputs ---------------------------------------------------------------------------

@@ -117,7 +117,8 @@ def _channel(args, t, channels, data, dof: str) -> np.ndarray:
 
 
 def _read(args):
-    from symrotor.io import parse_response_csv, read_text
+    from symrotor.io import parse_response_csv
+    from symrotor.model.reading import read_text
 
     return parse_response_csv(args.response, read_text(args.response, "response CSV", limit=2 * 1024**3))
 

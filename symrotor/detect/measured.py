@@ -16,8 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from symrotor.io import channel_name, parse_response_csv, read_text
+from symrotor.io import channel_name, parse_response_csv
 from symrotor.model import InputError, Rotor
+from symrotor.model.reading import read_text
 from symrotor.transient.forcing import Load
 
 MAX_VALUES = 60  # measured frequencies per speed (each one a mode the model must solve for)

@@ -20,6 +20,7 @@ from typing import Any
 from symrotor import breathing
 from symrotor import compliance as compliance_laws
 from symrotor.model.errors import InputError
+from symrotor.model.reading import read_text
 from symrotor.spec import DOF_NAMES  # re-exported: the rotor file names DOFs
 
 _VALIDATED: ContextVar[bool] = ContextVar("symrotor_rotor_validated", default=False)
@@ -588,8 +589,6 @@ def load_rotor(path: str | Path) -> Rotor:
 def read_toml(path: str | Path, what: str, limit: int = 16 * 1024 * 1024) -> dict:
     """The decoded TOML of a regular file of at most `limit` bytes; InputError on a read
     failure, a syntax error or nesting too deep for the decoder."""
-    from symrotor.io import read_text
-
     source = str(path)
     text = read_text(path, what, limit=limit)
     try:
