@@ -95,3 +95,26 @@ def test_the_package_imports_have_no_circle():
 
     for m in sorted(graph):
         visit(m, [])
+
+
+PIPELINE = ("derive", "generate", "kernels", "model", "assembly", "analysis", "transient", "periodic", "detect")
+PIPELINE += ("reproduce", "cli")
+
+
+def test_each_stage_imports_only_the_stages_before_it():
+    """The pipeline's stages in order: a module of one stage imports none of a later stage
+    (the shared modules, spec, io, plots, results and the like, are outside the order)."""
+    stage = {f"symrotor.{s}": i for i, s in enumerate(PIPELINE)}
+
+    def of(module: str) -> int | None:
+        return stage.get(".".join(module.split(".")[:2]))
+
+    graph = _import_graph()
+    late = [
+        f"{m} -> {n}"
+        for m, deps in graph.items()
+        for n in deps
+        if of(m) is not None and of(n) is not None and of(n) > of(m)
+    ]
+    assert {of(m) for m in graph} >= set(range(len(PIPELINE)))  # every stage was found
+    assert not late, late
