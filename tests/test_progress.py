@@ -12,6 +12,8 @@ from tests.conftest import EXAMPLES
 
 def test_the_stages_of_a_modal_analysis_are_shown_while_reported(example, capfd):
     from symrotor.analysis.modal import modal
+    from symrotor.analysis.static import static
+    from symrotor.assembly import assemble_system
 
     rotor = example("ex53_nelson_mcvaugh_cracked.toml")
     with reporting("modal"):
@@ -19,6 +21,10 @@ def test_the_stages_of_a_modal_analysis_are_shown_while_reported(example, capfd)
         assert "symrotor-progress" in [t.name for t in threading.enumerate()]  # the redraw thread
     err = capfd.readouterr().err
     assert "modal: assembling 18 elements" in err and "modal: Arnoldi, " in err
+    with reporting("static"):
+        static(rotor, [(13, "v", 1.0)])
+    free = len(assemble_system(rotor).free)  # less the twist held as the reference: free in torsion
+    assert f"static: solving K u = F ({free - 1} DOFs)" in capfd.readouterr().err
     assert "symrotor-progress" not in [t.name for t in threading.enumerate()]  # ended with the report
     stage("outside any report")  # costs nothing and shows nothing
     modal(rotor, 2000.0, 4)

@@ -117,7 +117,7 @@ def solve_static(system: System, force: np.ndarray) -> np.ndarray:
     load with no net torque by taking the twist at the first node as the reference (phi = 0).
     """
     keep = system.free[static_dofs(system, force)]
-    stage(f"solving K u = F ({int(keep.sum())} DOFs)")
+    stage(f"solving K u = F ({len(keep)} DOFs)")
     u = spla.spsolve(system.K[keep][:, keep].tocsc(), force[keep])
     if not np.all(np.isfinite(u)):
         raise FreeMotionError("the stiffness matrix is singular for this load")
