@@ -32,6 +32,8 @@ from symrotor.analysis.eigensolve import (
     ShiftInvert,
     dense_adjoint,
     no_left,
+    ritz_first,
+    ritz_lowest,
 )
 from symrotor.analysis.modal import SHIFT, Eigen, finish, rigid_count
 from symrotor.analysis.state import state_matrices
@@ -105,9 +107,16 @@ class Spectrum:
             self.complete = True
             self.verified = np.zeros(len(self.eig.lam), bool)
             return self.eig
+        k = min(k, n - 2)
+        if ritz_first(n, k, SHIFT):  # a large model's lowest pairs: the Ritz path, as `eigen` takes
+            found = ritz_lowest(self.A, self.B, k, left=True)
+            if found is not None:  # every pair passed the residual check there
+                self.eig = finish(*found, self.A, self.B, self.n_rigid, left=True)
+                self._dual, self.complete = None, False
+                self.verified = np.ones(len(self.eig.lam), bool)
+                return self.eig
         if self._si is None:
             self._si = ShiftInvert(self.A, self.B, SHIFT, check=self.check)
-        k = min(k, n - 2)
         lam, R, L = self._si.eigs(k, left=True)
         self.complete = k == n - 2
         ok = self.check.passed(lam, R, L, left=True)
