@@ -49,4 +49,7 @@ def main(n: int, what: str) -> dict:
 
 
 if __name__ == "__main__":
-    print(json.dumps(main(int(sys.argv[1]), sys.argv[2] if len(sys.argv) > 2 else "static")))
+    from symrotor.threads import without_hugepages
+
+    with without_hugepages():  # as symrotor's public calls run (this one calls inside them)
+        print(json.dumps(main(int(sys.argv[1]), sys.argv[2] if len(sys.argv) > 2 else "static")))

@@ -272,7 +272,7 @@ def bench_scale(quick: bool) -> list[dict]:
 
     big = 2_000 if quick else 10_000
     systems = {n: assemble_system(_scale_rotor(n)) for n in (1_000, big)}
-    # best of 3 on both sides: fresh memory on this VM is erratic (one 10^4 solve measured 1.9 s and
+    # best of 3 on both sides: fresh memory on this VM was erratic (one 10^4 solve measured 1.9 s and
     # 3.6 s a minute apart)
     modal = {n: best(lambda s=s: eigen(s, 1000.0, 20, left=True), 3) for n, s in systems.items()}
     out = [
@@ -807,10 +807,13 @@ def run(quick: bool = False, progress: bool = True) -> dict:
     others still run and report."""
     from tqdm import tqdm
 
+    from symrotor.threads import without_hugepages
+
     results, failures = [], []
     for fn in tqdm(SUITE, desc="bench", disable=not progress):
         try:
-            results += fn(quick)
+            with without_hugepages():  # as symrotor's public calls run (some benchmarks call inside them)
+                results += fn(quick)
         except Exception as exc:  # noqa: BLE001 - reported, and the run's exit status says so
             failures.append({"benchmark": fn.__name__, "error": f"{type(exc).__name__}: {exc}"})
     return {"machine": machine(), "results": results, "failures": failures}

@@ -1,4 +1,5 @@
-"""BLAS threads for symrotor's dense linear algebra.
+"""The process settings symrotor's numerical calls run with: BLAS threads, and numpy's huge
+pages.
 
 symrotor's dense matrices are small (state spaces of a few hundred, dense up to 1200), and on
 them OpenBLAS's threads cost more than they give: on 2 cores, measured in one run on
@@ -6,13 +7,22 @@ Nelson-McVaugh, one full-order step response 0.129 -> 0.057 s, a reduced one 0.1
 a 40-speed Campbell 0.92 -> 0.73 s, and identification from 12 frequencies 14.7 -> 5.7 s.
 The public numerical entry points therefore run with 1 BLAS thread, restoring the caller's
 setting on return; SYMROTOR_BLAS_THREADS=N sets another limit, 0 leaves the threads alone.
+
+numpy asks the kernel for transparent huge pages on every large array (madvise
+MADV_HUGEPAGE). Where the kernel then compacts memory to find them (THP defrag "madvise", a
+common default), the first touch of a large array stalls: measured here, 1 GB took 6.2 s the
+first time and 0.2 s once compacted, against 0.33-0.38 s every time without huge pages; a
+10^4-element model's formed history (1 GB) took 0.3 to 7 s from run to run. The same entry
+points therefore run without numpy's huge-page request, restoring it on return;
+SYMROTOR_HUGEPAGES=1 keeps numpy's own setting.
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import TypeVar
 
 F = TypeVar("F", bound=Callable)
@@ -37,18 +47,43 @@ def _get_controller():
     return _controller
 
 
+def _hugepage_switch() -> Callable[[bool], bool] | None:
+    """numpy's switch of its huge-page request (takes the new setting, returns the previous
+    one); None where this numpy has none (the switch is not public API)."""
+    import numpy as np
+
+    core = getattr(np, "_core", None) or getattr(np, "core", None)
+    return getattr(getattr(core, "multiarray", None), "_set_madvise_hugepage", None)
+
+
+@contextlib.contextmanager
+def without_hugepages() -> Iterator[None]:
+    """numpy's huge-page request off inside (unless SYMROTOR_HUGEPAGES=1), restored after."""
+    switch = None if os.environ.get("SYMROTOR_HUGEPAGES") == "1" else _hugepage_switch()
+    if switch is None:
+        yield
+        return
+    before = switch(False)
+    try:
+        yield
+    finally:
+        switch(before)
+
+
 def limited_blas(fn: F) -> F:
-    """Run `fn` with the BLAS thread limit of `blas_threads()`."""
+    """Run `fn` with the BLAS thread limit of `blas_threads()` and without numpy's huge-page
+    request (`without_hugepages`)."""
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         n = blas_threads()
-        if n == 0:
-            return fn(*args, **kwargs)
-        with _get_controller().limit(limits=n, user_api="blas"):
-            return fn(*args, **kwargs)
+        with without_hugepages():
+            if n == 0:
+                return fn(*args, **kwargs)
+            with _get_controller().limit(limits=n, user_api="blas"):
+                return fn(*args, **kwargs)
 
     return wrapper  # type: ignore[return-value]
 
 
-__all__ = ["blas_threads", "limited_blas"]
+__all__ = ["blas_threads", "limited_blas", "without_hugepages"]

@@ -35,3 +35,35 @@ def test_modal_runs_limited(example, monkeypatch):
     monkeypatch.setattr(modal_mod, "eigen", spy)
     modal_mod.modal(example("ex51_uniform_ss.toml"), 0.0)
     assert seen == [{1}]
+
+
+def test_numpy_huge_pages_are_off_inside_and_restored(example, monkeypatch):
+    """numpy's huge-page request stalls the first touch of a large array where the kernel
+    compacts memory for it (1 GB: 6 s against 0.4 s); symrotor's calls and the histories they
+    form allocate without it, and the caller's setting comes back."""
+    from symrotor.threads import _hugepage_switch, without_hugepages
+    from symrotor.transient import Load, response
+
+    switch = _hugepage_switch()
+    assert switch is not None  # this numpy has it
+
+    def state() -> bool:  # read the setting, leave it as it was
+        now = switch(True)
+        switch(now)
+        return now
+
+    before = state()
+    with without_hugepages():
+        assert state() is False
+    assert state() == before
+    res = response(example("ex53_nelson_mcvaugh_cracked.toml"), [Load("step", 13, "v", 1.0)], 0.01, 1e-5, "reduced")
+    seen = []
+    real_dense = __import__("symrotor.transient.solve", fromlist=["dense"]).dense
+    monkeypatch.setattr("symrotor.transient.solve.dense", lambda h: seen.append(state()) or real_dense(h))
+    assert res.displacement.shape[0] == len(res.t) and seen == [False]  # formed without it
+    assert state() == before
+    monkeypatch.setenv("SYMROTOR_HUGEPAGES", "1")  # numpy's own setting kept
+    switch(True)
+    with without_hugepages():
+        assert state() is True
+    switch(before)

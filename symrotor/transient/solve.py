@@ -17,7 +17,7 @@ from symrotor.analysis.state import state_matrices
 from symrotor.assembly import NDN, System, assemble_system
 from symrotor.model import DOF_NAMES, InputError, Rotor
 from symrotor.results import Plottable
-from symrotor.threads import limited_blas
+from symrotor.threads import limited_blas, without_hugepages
 from symrotor.transient import integrate
 from symrotor.transient.basis_control import (
     BAND_FACTOR,
@@ -53,15 +53,18 @@ class ResponseResult(Plottable):
     @cached_property
     def displacement(self) -> np.ndarray:
         """(nt, n_nodes, 5) [m, rad]; a reduced run's is formed from its modal coordinates on
-        first use (`series` reads one DOF without it)."""
-        return dense(self.history).reshape(len(self.t), -1, NDN)
+        first use (`series` reads one DOF without it), as symrotor's calls allocate
+        (`threads.without_hugepages`: 1 GB formed in 0.3 s, not 0.3-7 s)."""
+        with without_hugepages():
+            return dense(self.history).reshape(len(self.t), -1, NDN)
 
     @cached_property
     def velocity(self) -> np.ndarray | None:
         """(nt, n_nodes, 5) [m/s, rad/s] where the solver has it, computed on first use (a history
         the size of the displacements, which most uses never read)."""
         v = self.velocity_of
-        return v() if callable(v) else v
+        with without_hugepages():
+            return v() if callable(v) else v
 
     @property
     def n_nodes(self) -> int:
