@@ -16,6 +16,8 @@ Every returned pair passes a residual check, ||(lambda A + B) r|| <= RESIDUAL_TO
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sps
@@ -101,8 +103,10 @@ def _dense_array(X) -> np.ndarray:
 def decoupled(M: np.ndarray, Cs: np.ndarray, K: np.ndarray) -> list[np.ndarray]:
     """The DOFs of each independent part of M e'' + Cs e' + K e = 0 (the connected sets of the
     coupling graph; an uncracked rotor's torsion is one part, its bending another), largest first."""
-    coupled = sps.csr_matrix((M != 0) | (Cs != 0) | (K != 0))
-    count, label = connected_components(coupled, directed=False)
+    coupled = (M != 0) | (Cs != 0) | (K != 0)
+    if coupled.all():  # a projected (Ritz) pencil: one part, no graph to search
+        return [np.arange(len(M))]
+    count, label = connected_components(sps.csr_matrix(coupled), directed=False)
     parts = [np.flatnonzero(label == c) for c in range(count)]
     return sorted(parts, key=len, reverse=True)
 
@@ -113,11 +117,23 @@ class Adjoint:
     force on them without forming l, l^T f = conj(y)^T (A^-1 f)."""
 
     def __init__(self, M: np.ndarray, Cs: np.ndarray):
-        # Cs sparse for its products (a dense real Cs times complex vectors was made complex
-        # first: 0.4 ms of the Nelson-McVaugh rotor's 0.8 ms of left vectors)
-        self.n, self.solve_m = len(M), _m_solver(M)
-        self.Cs = sps.csr_matrix(Cs)
-        self.CsT = self.Cs.T.tocsr()
+        self.n, self._M, self._Cs = len(M), M, Cs
+
+    # made on first use: a caller without left vectors (a Campbell diagram, speed by speed)
+    # never solves with A
+    @functools.cached_property
+    def solve_m(self):
+        return _m_solver(self._M)
+
+    @functools.cached_property
+    def Cs(self) -> sps.csr_matrix:
+        """Cs sparse for its products (a dense real Cs times complex vectors was made complex
+        first: 0.4 ms of the Nelson-McVaugh rotor's 0.8 ms of left vectors)."""
+        return sps.csr_matrix(self._Cs)
+
+    @functools.cached_property
+    def CsT(self) -> sps.csr_matrix:
+        return self.Cs.T.tocsr()
 
     def left(self, Yc: np.ndarray) -> np.ndarray:
         """A^-T Yc (Yc: conjugated left vectors of S): A^T l = y by blocks, A^T = [[0, M], [M, Cs^T]]:
