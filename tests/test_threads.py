@@ -41,6 +41,7 @@ def test_numpy_huge_pages_are_off_inside_and_restored(example, monkeypatch):
     """numpy's huge-page request stalls the first touch of a large array where the kernel
     compacts memory for it (1 GB: 6 s against 0.4 s); symrotor's calls and the histories they
     form allocate without it, and the caller's setting comes back."""
+    import symrotor.transient.solve as solve_mod
     from symrotor.threads import _hugepage_switch, without_hugepages
     from symrotor.transient import Load, response
 
@@ -58,8 +59,8 @@ def test_numpy_huge_pages_are_off_inside_and_restored(example, monkeypatch):
     assert state() == before
     res = response(example("ex53_nelson_mcvaugh_cracked.toml"), [Load("step", 13, "v", 1.0)], 0.01, 1e-5, "reduced")
     seen = []
-    real_dense = __import__("symrotor.transient.solve", fromlist=["dense"]).dense
-    monkeypatch.setattr("symrotor.transient.solve.dense", lambda h: seen.append(state()) or real_dense(h))
+    real_dense = solve_mod.dense
+    monkeypatch.setattr(solve_mod, "dense", lambda h: seen.append(state()) or real_dense(h))
     assert res.displacement.shape[0] == len(res.t) and seen == [False]  # formed without it
     assert state() == before
     monkeypatch.setenv("SYMROTOR_HUGEPAGES", "1")  # numpy's own setting kept
