@@ -108,21 +108,19 @@ class Spectrum:
             self.verified = np.zeros(len(self.eig.lam), bool)
             return self.eig
         k = min(k, n - 2)
-        if ritz_first(n, k, SHIFT):  # a large model's lowest pairs: the Ritz path, as `eigen` takes
-            found = ritz_lowest(self.A, self.B, k, left=True)
-            if found is not None:  # every pair passed the residual check there
-                self.eig = finish(*found, self.A, self.B, self.n_rigid, left=True)
-                self._dual, self.complete = None, False
-                self.verified = np.ones(len(self.eig.lam), bool)
-                return self.eig
-        if self._si is None:
-            self._si = ShiftInvert(self.A, self.B, SHIFT, check=self.check)
-        lam, R, L = self._si.eigs(k, left=True)
-        self.complete = k == n - 2
-        ok = self.check.passed(lam, R, L, left=True)
-        if not ok.all():
-            raise EigenError(f"{int((~ok).sum())} eigenpairs of the reduced basis fail the residual check")
-        self.eig = finish(lam, R, L, self.A, self.B, self.n_rigid, left=True)
+        # a large model's lowest pairs: the Ritz path first, as `eigen` takes them (every pair it
+        # returns passed the residual check)
+        found = ritz_lowest(self.A, self.B, k, left=True) if ritz_first(n, k, SHIFT) else None
+        self.complete = False
+        if found is None:
+            if self._si is None:
+                self._si = ShiftInvert(self.A, self.B, SHIFT, check=self.check)
+            found = self._si.eigs(k, left=True)
+            self.complete = k == n - 2
+            ok = self.check.passed(*found, left=True)
+            if not ok.all():
+                raise EigenError(f"{int((~ok).sum())} eigenpairs of the reduced basis fail the residual check")
+        self.eig = finish(*found, self.A, self.B, self.n_rigid, left=True)
         self._dual = None
         self.verified = np.ones(len(self.eig.lam), bool)
         return self.eig
