@@ -7,7 +7,7 @@
  *   Exact derivatives of the element's matrices with respect to the crack's position xi,
  *   flexibility c and angle theta (forward differentiation of the element's expression graph),
  *   for the crack sensitivities and the identification.
- * Derivation hash: 3fe23d27df5013917f7855efa3deec349684b754d106a3e9622607852eb8aa8c
+ * Derivation hash: 68d853df82cb1be30d16c45e227a1232f31d70b5ed04a75cff36bba0ece007a9
  *
  * symrotor_element_crack_derivatives(arg, res, iw, w, mem): CasADi calling convention, one element.
  * Parameters (arg[k] points to one double), in this order:
@@ -24371,5 +24371,5 @@ CASADI_SYMBOL_EXPORT int symrotor_element_crack_derivatives_layout(int* np, int*
 
 /* The derivation hash these kernels were generated from. */
 CASADI_SYMBOL_EXPORT const char* symrotor_element_crack_derivatives_derivation_hash(void) {
-  return "3fe23d27df5013917f7855efa3deec349684b754d106a3e9622607852eb8aa8c";
+  return "68d853df82cb1be30d16c45e227a1232f31d70b5ed04a75cff36bba0ece007a9";
 }

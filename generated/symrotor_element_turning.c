@@ -7,7 +7,7 @@
  *   A crack that turns with the shaft moves its element's interpolation: the kinetic energy W
  *   e'^T Wv e + (W^2 / 2) e^T Wq e (zero without a crack; evaluated for the cracked elements
  *   only).
- * Derivation hash: 3fe23d27df5013917f7855efa3deec349684b754d106a3e9622607852eb8aa8c
+ * Derivation hash: 68d853df82cb1be30d16c45e227a1232f31d70b5ed04a75cff36bba0ece007a9
  *
  * symrotor_element_turning(arg, res, iw, w, mem): CasADi calling convention, one element.
  * Parameters (arg[k] points to one double), in this order:
@@ -6807,5 +6807,5 @@ CASADI_SYMBOL_EXPORT int symrotor_element_turning_layout(int* np, int* nout, int
 
 /* The derivation hash these kernels were generated from. */
 CASADI_SYMBOL_EXPORT const char* symrotor_element_turning_derivation_hash(void) {
-  return "3fe23d27df5013917f7855efa3deec349684b754d106a3e9622607852eb8aa8c";
+  return "68d853df82cb1be30d16c45e227a1232f31d70b5ed04a75cff36bba0ece007a9";
 }

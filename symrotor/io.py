@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from symrotor.model.errors import InputError
+from symrotor.errors import InputError
 from symrotor.spec import DOF_NAMES
 
 _TMP = ".symrotor-part"
@@ -57,7 +57,7 @@ def parse_channel(name: str) -> tuple[int, str] | None:
 def parse_response_csv(path: str, text: str) -> tuple[np.ndarray, list[tuple[int, str]], np.ndarray]:
     """(t [s] uniform from 0, channels [(node, dof)], data (nt, n_channels)) of a response CSV
     as `symrotor response --out` writes it; InputError naming the line or column otherwise."""
-    from symrotor.model.errors import InputError
+    from symrotor.errors import InputError
     from symrotor.spec import DOF_NAMES
 
     lines = text.splitlines()

@@ -16,6 +16,8 @@ import stat
 from importlib import resources
 from pathlib import Path
 
+from symrotor.errors import CacheError
+
 PROJECT_ROOT = Path(__file__).resolve().parent.parent  # a source checkout's root (benchmarks/)
 
 
@@ -39,10 +41,6 @@ def examples_dir() -> Path:
 def example(name: str) -> Path:
     """An example rotor file shipped with the package (e.g. "ex51_uniform_ss.toml")."""
     return examples_dir() / name
-
-
-class CacheError(OSError):
-    """The cache folder cannot be used (not a folder, not ours, not writable)."""
 
 
 def cache_dir(create: bool = False) -> Path:

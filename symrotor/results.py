@@ -61,7 +61,7 @@ class Result:
     @classmethod
     def load(cls, path: str | Path) -> Result:
         """The result saved at `path` (its own class; `cls` checks it when not Result)."""
-        from symrotor.model.errors import InputError
+        from symrotor.errors import InputError
         from symrotor.model.reading import read_text
 
         text = read_text(path, "symrotor result file", limit=2 * 1024**3)

@@ -118,3 +118,28 @@ def test_each_stage_imports_only_the_stages_before_it():
     ]
     assert {of(m) for m in graph} >= set(range(len(PIPELINE)))  # every stage was found
     assert not late, late
+
+
+def test_help_imports_no_numeric_stack():
+    """`symrotor --help` and every `symrotor CMD --help` parse without numpy, SciPy, CasADi,
+    SymPy or matplotlib: the errors they catch live in the leaf `symrotor.errors`."""
+    code = (
+        "import sys, contextlib, io\n"
+        "from symrotor.cli import build_parser, main\n"
+        "cmds = sorted(build_parser()._subparsers._group_actions[0].choices)\n"
+        "for argv in [['--help']] + [[c, '--help'] for c in cmds]:\n"
+        "    with contextlib.redirect_stdout(io.StringIO()):\n"
+        "        assert main(argv) == 0, argv\n"
+        "heavy = ('numpy', 'scipy', 'casadi', 'sympy', 'matplotlib')\n"
+        "print(len(cmds), sorted(m for m in sys.modules if m.split('.')[0] in heavy))\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    n, loaded = p.stdout.split(" ", 1)
+    assert int(n) >= 15 and loaded.strip() == "[]"
+
+
+def test_errors_module_is_a_leaf():
+    graph = _import_graph()
+    assert graph["symrotor.errors"] == set()
+    assert "symrotor.errors" in graph["symrotor.cli"]

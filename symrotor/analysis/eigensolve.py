@@ -27,6 +27,7 @@ from scipy.sparse.csgraph import connected_components
 
 from symrotor.analysis.complex_blocks import column_norms, real_times, sparse_times
 from symrotor.analysis.state import pencil
+from symrotor.errors import EigenError
 from symrotor.progress import stage
 
 RESIDUAL_TOL = 1e-8
@@ -38,10 +39,6 @@ FIRST_RESTARTS = 12  # then the pairs are checked themselves (a well-separated s
 DENSE_STATES = 160  # measured crossover: dense LAPACK is cheaper below this many states
 DENSE_FRACTION = 0.25  # ... and whenever more than this fraction of the spectrum is wanted
 DENSE_MAX = 6000  # largest state space the dense fallback may take (memory ~ 16 n^2 bytes x 4)
-
-
-class EigenError(RuntimeError):
-    """An eigenproblem that did not converge to pairs passing the residual check."""
 
 
 def no_left(R: np.ndarray) -> np.ndarray:

@@ -8,15 +8,12 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from symrotor.assembly import NDN, System, assemble_system, dof_mask, gravity_load, loaded_index
+from symrotor.errors import FreeMotionError
 from symrotor.model import DOF_NAMES, Rotor
 from symrotor.progress import stage
 from symrotor.results import Result
 from symrotor.spec import dof_position
 from symrotor.threads import limited_blas
-
-
-class FreeMotionError(ValueError):
-    """The stiffness is singular: the rotor can move freely (names the motion)."""
 
 
 def _rigid_groups(system: System) -> dict[str, list[np.ndarray]]:

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import sys
 
-from symrotor.cli.common import Parser, UsageError, check_environment, option_name, printable
-from symrotor.model.errors import InputError
+from symrotor.cli.common import Parser, check_environment, option_name, printable
+from symrotor.errors import EigenError, FreeMotionError, InputError, KernelError, UsageError
 
 GROUPS = (
     "analysis_cmds",
@@ -46,21 +46,19 @@ def _fail(message: str, status: int) -> int:
 def main(argv: list[str] | None = None) -> int:
     import warnings
 
-    from symrotor.analysis.eigensolve import EigenError
-    from symrotor.analysis.static import FreeMotionError
-    from symrotor.kernels import KernelError
-
     def one_line(message, category, filename, lineno, file=None, line=None):
         print(f"symrotor: warning: {printable(message)}", file=sys.stderr)
 
     argv = sys.argv[1:] if argv is None else argv
     debug = "--debug" in argv
-    try:
+    try:  # the parser imports no numeric stack: an interrupt here is already one line
         args = build_parser().parse_args(argv)
     except UsageError as exc:
         return _fail(str(exc), 2)
     except SystemExit as exc:  # --help, --version
         return int(exc.code or 0)
+    except KeyboardInterrupt:
+        return _fail("interrupted", 130)
     try:
         check_environment()
         if getattr(args, "modes", None) is not None and not 1 <= args.modes <= 10_000:

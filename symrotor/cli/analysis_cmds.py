@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-import numpy as np
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    pass
 
 from symrotor.cli.common import (
     add_units,
@@ -18,10 +21,12 @@ from symrotor.cli.common import (
     title_name,
     unit_factor,
 )
-from symrotor.model.errors import InputError
+from symrotor.errors import InputError
 
 
 def cmd_modal(args) -> int:
+    import numpy as np
+
     from symrotor.analysis.modal import modal
 
     rotor = load(args.rotor)

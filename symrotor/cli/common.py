@@ -6,15 +6,19 @@ CLI maps them to its options (`--t-end`, `--force`) when it prints the error.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
+
 import argparse
+import math
 import os
 import re
 import sys
 from pathlib import Path
 
-import numpy as np
-
-from symrotor.model.errors import InputError
+from symrotor.errors import InputError, UsageError
 
 # library parameter -> command-line option, for error messages
 OPTION_OF = {
@@ -60,6 +64,8 @@ def emit(obj: dict) -> None:
 
 def parse_range(text: str, option: str, max_n: int = MAX_SPEEDS) -> np.ndarray:
     """START:STOP:N -> N evenly spaced values (1 <= N <= max_n)."""
+    import numpy as np
+
     parts = str(text).split(":")
     if len(parts) != 3:
         raise InputError(option, text, "expected START:STOP:N")
@@ -78,6 +84,8 @@ def parse_range(text: str, option: str, max_n: int = MAX_SPEEDS) -> np.ndarray:
 
 
 def parse_float(text: str, option: str, positive: bool = False) -> float:
+    import numpy as np
+
     try:
         v = float(text)
     except (TypeError, ValueError):
@@ -116,7 +124,10 @@ def load(path: str):
 
 # ---- units of speed and frequency ---------------------------------------------------------------
 
-UNIT_FACTORS = {"rad/s": 1.0, "rpm": np.pi / 30}  # rad/s per unit (rpm: rev/min for speeds, cycles/min for frequencies)
+UNIT_FACTORS = {
+    "rad/s": 1.0,
+    "rpm": math.pi / 30,
+}  # rad/s per unit (rpm: rev/min for speeds, cycles/min for frequencies)
 # keys of the JSON documents whose numbers are speeds or frequencies [rad/s]
 SPEED_KEYS = frozenset(
     {"speed", "speeds", "frequency", "frequencies", "natural_frequency", "freq", "operating_speed", "whirl_frequency"}
@@ -232,10 +243,6 @@ def check_environment() -> None:
 
 
 # ---- the parser -------------------------------------------------------------------------------
-
-
-class UsageError(Exception):
-    """A command line argparse cannot read."""
 
 
 NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")

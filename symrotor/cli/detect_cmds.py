@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
-import numpy as np
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    pass
 
 from symrotor.cli.common import emit, load, outputs, parse_float, parse_range, save_plot, speed_of
-from symrotor.model.errors import InputError
+from symrotor.errors import InputError
 
 
 def cmd_sensitivity(args) -> int:
+    import numpy as np
+
     rotor = load(args.rotor)
     if not rotor.crack:
         raise InputError(args.rotor, "crack", "sensitivities are taken at a crack: add a [[crack]]")
@@ -47,6 +52,8 @@ def cmd_sensitivity(args) -> int:
 
 
 def _response_sensitivity(args, rotor, speed: float) -> int:
+    import numpy as np
+
     from symrotor.detect.response_sensitivity import response_sensitivity
     from symrotor.io import channel_name, csv_to
     from symrotor.transient import parse_load
@@ -132,6 +139,8 @@ def cmd_identify(args) -> int:
 
 
 def cmd_sweep(args) -> int:
+    import numpy as np
+
     try:
         import distributed  # noqa: F401
         import pyarrow  # noqa: F401

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-import numpy as np
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
 
 from symrotor.cli.common import (
     add_units,
@@ -16,12 +19,14 @@ from symrotor.cli.common import (
     title_name,
     unit_factor,
 )
-from symrotor.model.errors import InputError
+from symrotor.errors import InputError
 
 MAX_FLOQUET = 400  # speeds x depths of one stability chart (each a monodromy matrix)
 
 
 def _depths(text: str | None) -> np.ndarray | None:
+    import numpy as np
+
     if text is None:
         return None
     try:
@@ -35,6 +40,8 @@ def _depths(text: str | None) -> np.ndarray | None:
 
 def positive_speeds(args, max_n: int) -> np.ndarray:
     """--speeds START:STOP:N [--units] for a periodic analysis (period 2 pi / W): every speed > 0, in rad/s."""
+    import numpy as np
+
     speeds = speed_range(args, "--speeds", max_n=max_n)
     if np.any(speeds <= 0):
         raise InputError(
@@ -46,6 +53,8 @@ def positive_speeds(args, max_n: int) -> np.ndarray:
 
 
 def cmd_stability(args) -> int:
+    import numpy as np
+
     from symrotor.periodic.floquet import stability
 
     rotor = load(args.rotor)
@@ -158,6 +167,8 @@ def cmd_spectrum(args) -> int:
 
 def _tracked(args) -> int:
     """spectrum --speed-profile: order tracking through a run-up or coast-down."""
+    import numpy as np
+
     from symrotor.analysis.spectrum import order_track
     from symrotor.spec import DOF_UNITS
     from symrotor.transient.speed import SpeedProfile
@@ -183,6 +194,8 @@ def _tracked(args) -> int:
 
 
 def cmd_orbit(args) -> int:
+    import numpy as np
+
     with outputs(args, [args.response], ("plot",)) as out:
         t, channels, data = _read(args)
         v, w = (_channel(args, t, channels, data, d) for d in ("v", "w"))

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-import numpy as np
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    pass
 
 from symrotor.cli.common import (
     UNIT_FACTORS,
@@ -19,7 +22,7 @@ from symrotor.cli.common import (
     title_name,
     unit_factor,
 )
-from symrotor.model.errors import InputError
+from symrotor.errors import InputError
 
 
 def _nodes(text: str | None, rotor) -> list[int] | None:
@@ -61,6 +64,8 @@ def cmd_unbalance(args) -> int:
 
 
 def cmd_frf(args) -> int:
+    import numpy as np
+
     from symrotor.analysis.harmonic import frf
 
     rotor = load(args.rotor)
@@ -94,6 +99,8 @@ def cmd_frf(args) -> int:
 
 
 def cmd_critical(args) -> int:
+    import numpy as np
+
     from symrotor.analysis.critical import critical_speed_map, critical_speeds
 
     rotor = load(args.rotor)

@@ -8,8 +8,7 @@ import time
 from pathlib import Path
 
 from symrotor.cli.common import emit
-from symrotor.io import writable_folder
-from symrotor.model.errors import InputError
+from symrotor.errors import InputError
 
 
 def cmd_generate(args) -> int:
@@ -31,6 +30,8 @@ def cmd_generate(args) -> int:
         else:
             print(f"{out}: up to date")
         return 1 if stale else 0
+    from symrotor.io import writable_folder
+
     writable_folder(out, "--out")
     t0 = time.perf_counter()
     files = write(out)

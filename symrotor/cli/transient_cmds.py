@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from symrotor.cli.common import emit, load, outputs, parse_float, save_plot, stages, title_name
-from symrotor.model.errors import InputError
+from symrotor.errors import InputError
 
 
 def cmd_response(args) -> int:

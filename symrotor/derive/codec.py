@@ -17,11 +17,9 @@ from collections.abc import Mapping
 
 import sympy as sp
 
+from symrotor.errors import CodecError
+
 FORMAT = 1
-
-
-class CodecError(ValueError):
-    """The text is not a derivation in this format."""
 
 
 def encode(blocks: Mapping[str, sp.Matrix]) -> str:

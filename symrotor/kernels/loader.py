@@ -29,16 +29,9 @@ from pathlib import Path
 import numpy as np
 
 from symrotor.derive.source_hash import derivation_hash, inputs_hash
+from symrotor.errors import KernelError, KernelStaleError
 from symrotor.paths import cache_dir, generated_dir, make_private_dir, trusted
 from symrotor.spec import ELEMENT, ElementSpec, kernel_spec
-
-
-class KernelError(RuntimeError):
-    """The kernel cannot be used (missing, corrupt, failed to build or load)."""
-
-
-class KernelStaleError(KernelError):
-    """generated/ does not match the installed derivation."""
 
 
 @dataclass(frozen=True)

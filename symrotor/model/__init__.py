@@ -1,7 +1,7 @@
 """Stage 4 — the rotor model: rotor files (TOML) -> validated Rotor -> element arrays."""
 
+from symrotor.errors import InputError
 from symrotor.model.discretize import Discretization, discretize
-from symrotor.model.errors import InputError
 from symrotor.model.schema import (
     DOF_NAMES,
     Bearing,

@@ -7,7 +7,7 @@ import os
 import stat
 from pathlib import Path
 
-from symrotor.model.errors import InputError
+from symrotor.errors import InputError
 
 MAX_INPUT_BYTES = 64 * 1024 * 1024  # a rotor or measurement file larger than this is refused
 

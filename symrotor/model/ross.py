@@ -20,7 +20,7 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from symrotor.model.errors import InputError
+from symrotor.errors import InputError
 from symrotor.model.schema import Rotor, dumps, read_toml
 
 # ROSS coefficient name -> symrotor's (x, y = v, w).

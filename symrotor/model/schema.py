@@ -19,7 +19,7 @@ from typing import Any
 
 from symrotor import breathing
 from symrotor import compliance as compliance_laws
-from symrotor.model.errors import InputError
+from symrotor.errors import InputError
 from symrotor.model.reading import read_text
 from symrotor.spec import DOF_NAMES  # re-exported: the rotor file names DOFs
 
