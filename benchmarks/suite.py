@@ -589,7 +589,7 @@ def bench_diagnostics(quick: bool) -> list[dict]:
     """Periodic steady states of the weight-loaded breathing crack (moment law, unbalance): harmonic
     balance against shooting over the same speeds, and a run-up through the critical speed."""
     from symrotor.model import Rotor
-    from symrotor.periodic.steady_state import periodic
+    from symrotor.timeperiodic.steady_state import periodic
     from symrotor.transient import response
     from symrotor.verify import ss_shaft
 
@@ -655,7 +655,7 @@ def _bench_hb_against_time_integration(quick: bool) -> list[dict]:
     from dataclasses import replace
 
     from symrotor.model import Rotor, load_rotor
-    from symrotor.periodic.steady_state import periodic
+    from symrotor.timeperiodic.steady_state import periodic
     from symrotor.transient import response
 
     d = load_rotor(ROOT / "examples" / "ex53_nelson_mcvaugh_cracked.toml").to_dict()

@@ -2,7 +2,7 @@
 
 Pipeline: spec (layouts) -> derive (SymPy) -> generate (CasADi, C) -> kernels (compiled,
 loaded) -> model (rotor files) -> assembly -> analysis (modal, static, Campbell, frequency
-domain) -> transient (time response) -> periodic (steady states, Floquet stability) ->
+domain) -> transient (time response) -> timeperiodic (steady states, Floquet stability) ->
 reproduce; and detect (crack sensitivities, identification, sweeps). Heavy stages are imported lazily, so `import symrotor` is cheap and
 never re-derives anything. The public functions (`assemble`, `response`, ...) are never
 shadowed by a submodule of the same name.
@@ -27,13 +27,31 @@ _LAZY = {
     "identify": "symrotor.detect.identify",
     "from_ross": "symrotor.model.ross",
     "to_ross": "symrotor.model.ross",
+    "unbalance_response": "symrotor.analysis.harmonic",
+    "frf": "symrotor.analysis.harmonic",
+    "critical_speeds": "symrotor.analysis.critical",
+    "periodic": "symrotor.timeperiodic.steady_state",
+    "stability": "symrotor.timeperiodic.floquet",
+    "Material": "symrotor.model",
+    "Shaft": "symrotor.model",
+    "Disk": "symrotor.model",
+    "Bearing": "symrotor.model",
+    "Crack": "symrotor.model",
+    "PointMass": "symrotor.model",
+    "Support": "symrotor.model",
+    "Load": "symrotor.transient",
+    "InputError": "symrotor.errors",
 }
+# subpackages a user reaches as attributes (`symrotor.kernels.element(...)`), imported on use
+_SUBPACKAGES = ("kernels", "results", "checks", "errors")
 
 
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
         return getattr(import_module(_LAZY[name]), name)
+    if name in _SUBPACKAGES:
+        return import_module(f"symrotor.{name}")
     raise AttributeError(f"module 'symrotor' has no attribute {name!r}")
 
 
-__all__ = list(_LAZY) + ["__version__"]
+__all__ = list(_LAZY) + list(_SUBPACKAGES) + ["__version__"]

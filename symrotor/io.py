@@ -212,8 +212,8 @@ def atomic_path(path: str | Path, key: str = "out", inputs: Iterable[str | Path]
         tmp.unlink(missing_ok=True)
 
 
-def write_text(path: str | Path, text: str, key: str = "out") -> None:
-    with atomic_path(path, key) as tmp:
+def write_text(path: str | Path, text: str, key: str = "out", inputs: Iterable[str | Path] = ()) -> None:
+    with atomic_path(path, key, inputs) as tmp:
         tmp.write_text(text)
 
 

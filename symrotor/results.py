@@ -52,30 +52,92 @@ class Result:
         return f"{type(self).__name__}({self._summary()})"
 
     def save(self, path: str | Path) -> None:
-        """Write the result as JSON data (atomically; never over an input)."""
+        """Write the result as standard JSON data (atomically; NaN and infinities encoded by
+        name). Never over an input: a file this process has read (the rotor's `source`, a
+        result file it was loaded from, a measurement) is refused, as the CLI refuses it."""
         from symrotor.io import write_text
+        from symrotor.model.reading import inputs_read
 
         doc = {"symrotor_result": type(self).__name__, "format": FORMAT, "data": _encode(self)}
-        write_text(path, json.dumps(doc, separators=(",", ":")) + "\n", key="save")
+        text = json.dumps(doc, separators=(",", ":"), allow_nan=False) + "\n"
+        write_text(path, text, key="save", inputs=inputs_read())
 
     @classmethod
     def load(cls, path: str | Path) -> Result:
-        """The result saved at `path` (its own class; `cls` checks it when not Result)."""
+        """The result saved at `path` (its own class; `cls` checks it when not Result), read
+        strictly: only registered result classes, whitelisted array dtypes, sizes checked before
+        any allocation, every field checked against its class."""
         from symrotor.errors import InputError
         from symrotor.model.reading import read_text
 
         text = read_text(path, "symrotor result file", limit=2 * 1024**3)
         try:
-            doc = json.loads(text)
-            name = doc["symrotor_result"]
-            if doc.get("format") != FORMAT or name not in _REGISTRY:
-                raise ValueError(f"unknown result {name!r} (format {doc.get('format')})")
-            out = _decode(doc["data"])
-        except (ValueError, KeyError, TypeError) as exc:
+            doc = json.loads(text, parse_constant=_no_constant)
+            if not isinstance(doc, dict):
+                raise ValueError("not a JSON object")
+            name = doc.get("symrotor_result")
+            if doc.get("format") != FORMAT or result_class(name) is None:
+                raise ValueError(f"unknown result {short_name(name)} (format {short_name(doc.get('format'))})")
+            out = _decode(doc.get("data"), 0)
+            if type(out).__name__ != name:
+                raise ValueError(f"its data is not a {name}")
+        except RecursionError:
+            raise InputError(str(path), "", "not a symrotor result file (nested too deeply)") from None
+        except (ValueError, KeyError, TypeError, OverflowError) as exc:
             raise InputError(str(path), "", f"not a symrotor result file ({exc})") from None
         if cls is not Result and not isinstance(out, cls):
             raise InputError(str(path), "symrotor_result", f"holds a {name}, not a {cls.__name__}")
         return out
+
+
+def load(path: str | Path) -> Result:
+    """The result saved at `path` by `Result.save`, of whichever result class, in any process."""
+    return Result.load(path)
+
+
+# Where each result class is defined: a fresh process that loads a result file imports it from
+# here (a test checks that every Result subclass is listed).
+RESULT_MODULES = {
+    "Mode": "symrotor.analysis.modal",
+    "ModalResult": "symrotor.analysis.modal",
+    "CampbellResult": "symrotor.analysis.campbell",
+    "StaticResult": "symrotor.analysis.static",
+    "CriticalSpeed": "symrotor.analysis.critical",
+    "Peak": "symrotor.analysis.harmonic",
+    "UnbalanceResult": "symrotor.analysis.harmonic",
+    "FRFResult": "symrotor.analysis.harmonic",
+    "Orders": "symrotor.analysis.spectrum",
+    "OrderTrack": "symrotor.analysis.spectrum",
+    "ResponseResult": "symrotor.transient.solve",
+    "PeriodicState": "symrotor.timeperiodic.steady_state",
+    "PeriodicSweep": "symrotor.timeperiodic.steady_state",
+    "StabilityChart": "symrotor.timeperiodic.floquet",
+    "Identification": "symrotor.detect.identify",
+    "Sensitivity": "symrotor.detect.sensitivity",
+    "ResponseSensitivity": "symrotor.detect.response_sensitivity",
+    "ShapeSensitivity": "symrotor.detect.shape_sensitivity",
+    "SweepResult": "symrotor.detect.sweep",
+}
+
+
+def result_class(name: object) -> type | None:
+    """The registered result class `name`, its module imported on first use; None if unknown."""
+    if not isinstance(name, str) or name not in RESULT_MODULES:
+        return None
+    if name not in _REGISTRY:
+        from importlib import import_module
+
+        import_module(RESULT_MODULES[name])
+    return _REGISTRY.get(name)
+
+
+def short_name(v: object) -> str:
+    text = repr(v)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _no_constant(name: str):
+    raise ValueError(f"bare {name} is not JSON")
 
 
 class Plottable(Result):
@@ -94,6 +156,25 @@ class Plottable(Result):
         return fig
 
 
+MAX_DEPTH = 32  # nesting of a result file's data
+MAX_STRING = 1024  # characters of one fixed-size string in an array
+# dtypes an array of a result file may have, with the Python types of its items
+DTYPES = {"<f8": (float, int), "<i8": (int,), "|b1": (bool,), "complex": (float, int)}
+NONFINITE = {"nan": float("nan"), "inf": float("inf"), "-inf": float("-inf")}
+
+
+def _float(x: float) -> Any:
+    """A float as JSON: finite as itself, NaN and infinities by name."""
+    return x if np.isfinite(x) else {"__float__": "nan" if np.isnan(x) else ("inf" if x > 0 else "-inf")}
+
+
+def _floats(a: np.ndarray) -> list:
+    out = a.ravel().tolist()
+    if not np.all(np.isfinite(a)):
+        out = [v if np.isfinite(v) else ("nan" if np.isnan(v) else ("inf" if v > 0 else "-inf")) for v in out]
+    return out
+
+
 def _encode(x: Any) -> Any:
     if callable(getattr(x, "dense", None)):  # a factored history is stored formed
         return _encode(x.dense())
@@ -104,17 +185,14 @@ def _encode(x: Any) -> Any:
         return {"__result__": name, **{f.name: _encode(getattr(x, f.name)) for f in fields(x) if f.init}}
     if isinstance(x, np.ndarray):
         if np.iscomplexobj(x):
-            return {
-                "__array__": list(x.shape),
-                "dtype": "complex",
-                "re": x.real.ravel().tolist(),
-                "im": x.imag.ravel().tolist(),
-            }
-        return {
-            "__array__": list(x.shape),
-            "dtype": x.dtype.str if x.dtype.kind in "biuf" else "float",
-            "data": x.ravel().tolist(),
-        }
+            x = x.astype(complex)
+            return {"__array__": list(x.shape), "dtype": "complex", "re": _floats(x.real), "im": _floats(x.imag)}
+        if x.dtype.kind == "U":
+            return {"__array__": list(x.shape), "dtype": x.dtype.str, "data": x.ravel().tolist()}
+        kind = {"b": ("|b1", bool), "i": ("<i8", np.int64), "u": ("<i8", np.int64)}.get(x.dtype.kind)
+        if kind is not None:
+            return {"__array__": list(x.shape), "dtype": kind[0], "data": x.astype(kind[1]).ravel().tolist()}
+        return {"__array__": list(x.shape), "dtype": "<f8", "data": _floats(x.astype(float))}
     if isinstance(x, tuple):
         return {"__tuple__": [_encode(v) for v in x]}
     if isinstance(x, list):
@@ -122,40 +200,144 @@ def _encode(x: Any) -> Any:
     if isinstance(x, dict):
         return {"__dict__": [[_encode(k), _encode(v)] for k, v in x.items()]}
     if isinstance(x, np.generic):
-        return x.item()
+        return _encode(x.item())
     if isinstance(x, complex):
-        return {"__complex__": [x.real, x.imag]}
-    if x is None or isinstance(x, bool | int | float | str):
+        return {"__complex__": [_float(x.real), _float(x.imag)]}
+    if isinstance(x, float):
+        return _float(x)
+    if x is None or isinstance(x, bool | int | str):
         return x
     if callable(x):  # a lazily computed field (a response's velocities) is stored evaluated
         return _encode(x())
     raise TypeError(f"cannot store a {type(x).__name__}")
 
 
-def _decode(x: Any) -> Any:
+def _decode(x: Any, depth: int) -> Any:
+    if depth > MAX_DEPTH:
+        raise ValueError(f"nested more than {MAX_DEPTH} deep")
     if isinstance(x, list):
-        return [_decode(v) for v in x]
+        return [_decode(v, depth + 1) for v in x]
     if not isinstance(x, dict):
         return x
     if "__result__" in x:
-        cls = _REGISTRY.get(x["__result__"])
-        if cls is None:
-            raise ValueError(f"unknown result type {x['__result__']!r}")
-        names = {f.name for f in fields(cls) if f.init}
-        renamed = getattr(cls, "renamed", {})  # fields of earlier files under their new names
-        return cls(**{renamed.get(k, k): _decode(v) for k, v in x.items() if renamed.get(k, k) in names})
+        return _decode_result(x, depth)
     if "__array__" in x:
-        shape = tuple(int(n) for n in x["__array__"])
-        if x["dtype"] == "complex":
-            return (np.array(x["re"], float) + 1j * np.array(x["im"], float)).reshape(shape)
-        return np.array(x["data"], dtype=np.dtype(x["dtype"])).reshape(shape)
-    if "__tuple__" in x:
-        return tuple(_decode(v) for v in x["__tuple__"])
-    if "__dict__" in x:
-        return {_decode(k): _decode(v) for k, v in x["__dict__"]}
-    if "__complex__" in x:
-        return complex(*x["__complex__"])
+        return _decode_array(x)
+    if "__tuple__" in x and isinstance(x["__tuple__"], list):
+        return tuple(_decode(v, depth + 1) for v in x["__tuple__"])
+    if "__dict__" in x and isinstance(x["__dict__"], list):
+        items = x["__dict__"]
+        if not all(isinstance(kv, list) and len(kv) == 2 for kv in items):
+            raise ValueError("a dictionary's items must be [key, value] pairs")
+        out = {}
+        for k, v in items:
+            key = _decode(k, depth + 1)
+            if not isinstance(key, str | int | float | bool | tuple) and key is not None:
+                raise ValueError(f"a dictionary key cannot be a {type(key).__name__}")
+            out[key] = _decode(v, depth + 1)
+        return out
+    if "__complex__" in x and isinstance(x["__complex__"], list) and len(x["__complex__"]) == 2:
+        re, im = (_scalar_float(v) for v in x["__complex__"])
+        return complex(re, im)
+    if "__float__" in x:
+        return _scalar_float(x)
     raise ValueError("unexpected object in a result file")
+
+
+def _scalar_float(v: Any) -> float:
+    if isinstance(v, dict) and set(v) == {"__float__"} and v["__float__"] in NONFINITE:
+        return NONFINITE[v["__float__"]]
+    if isinstance(v, int | float) and not isinstance(v, bool):
+        return float(v)
+    raise ValueError(f"expected a number, got {short_name(v)}")
+
+
+def _decode_result(x: dict, depth: int) -> Result:
+    cls = result_class(x["__result__"])
+    if cls is None:
+        raise ValueError(f"unknown result type {short_name(x['__result__'])}")
+    init = {f.name: f for f in fields(cls) if f.init}
+    renamed = getattr(cls, "renamed", {})  # fields of earlier files under their new names
+    values = {renamed.get(k, k): _decode(v, depth + 1) for k, v in x.items() if renamed.get(k, k) in init}
+    for name, value in values.items():
+        _conforms(cls, init[name], value)
+    return cls(**values)
+
+
+def _decode_array(x: dict) -> np.ndarray:
+    shape = x["__array__"]
+    if (
+        not isinstance(shape, list)
+        or len(shape) > 8
+        or not all(isinstance(n, int) and not isinstance(n, bool) and n >= 0 for n in shape)
+    ):
+        raise ValueError(f"an array's shape must be at most 8 sizes >= 0, got {short_name(shape)}")
+    size = int(np.prod(shape, dtype=object))
+    dtype = x.get("dtype")
+    if dtype == "complex":
+        parts = [x.get("re"), x.get("im")]
+        if not all(isinstance(p, list) and len(p) == size for p in parts):
+            raise ValueError(f"a complex array of shape {shape} needs re and im of {size} numbers")
+        out = np.empty(size, complex)  # (re + 1j im would turn an infinite part into NaN)
+        out.real, out.imag = ([_item_float(v) for v in p] for p in parts)
+        return out.reshape(shape)
+    data = x.get("data")
+    if not isinstance(data, list) or len(data) != size:
+        raise ValueError(f"an array of shape {shape} needs {size} values")
+    if isinstance(dtype, str) and dtype.startswith("<U") and dtype[2:].isdigit() and 0 < int(dtype[2:]) <= MAX_STRING:
+        if not all(isinstance(v, str) and len(v) <= int(dtype[2:]) for v in data):
+            raise ValueError(f"an array of {dtype} holds only strings of at most {dtype[2:]} characters")
+        return np.array(data, dtype=dtype).reshape(shape)
+    if dtype not in DTYPES:
+        raise ValueError(f"array dtype {short_name(dtype)} is not one of {', '.join(DTYPES)}, <U1..<U{MAX_STRING}")
+    if dtype == "<f8":
+        return np.array([_item_float(v) for v in data], float).reshape(shape)
+    kinds = DTYPES[dtype]
+    if not all(isinstance(v, kinds) and (bool not in kinds) == (not isinstance(v, bool)) for v in data):
+        raise ValueError(f"an array of {dtype} holds a value of another type")
+    return np.array(data, dtype=np.dtype(dtype)).reshape(shape)
+
+
+def _item_float(v: Any) -> float:
+    if isinstance(v, str) and v in NONFINITE:
+        return NONFINITE[v]
+    if isinstance(v, int | float) and not isinstance(v, bool):
+        return float(v)
+    raise ValueError(f"expected a number in a float array, got {short_name(v)}")
+
+
+def _conforms(cls: type, f: Any, value: Any) -> None:
+    """`value` fits field `f` of `cls` by its annotation (simple annotations checked; a float
+    field must be finite unless its default is NaN or the class lists it in `may_be_nan`)."""
+    hint = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", "")
+    options = [h.strip() for h in hint.split("|")] if "[" not in hint or hint.count("|") == 0 else [hint]
+    if value is None and "None" in options:
+        return
+    simple = {"float": float, "int": int, "str": str, "bool": bool, "np.ndarray": np.ndarray}
+    known = [o for o in options if o in simple or o.split("[")[0] in ("list", "dict", "tuple")]
+    if len(known) != len([o for o in options if o != "None"]):
+        return  # an annotation this reader does not model (a factored history, a callable)
+    for o in known:
+        base = o.split("[")[0]
+        if base == "float" and isinstance(value, int | float) and not isinstance(value, bool):
+            default_nan = isinstance(f.default, float) and np.isnan(f.default)
+            if np.isfinite(value) or default_nan or f.name in getattr(cls, "may_be_nan", ()):
+                return
+            raise ValueError(f"{cls.__name__}.{f.name} must be finite, got {value!r}")
+        if base == "int" and isinstance(value, int) and not isinstance(value, bool):
+            return
+        if base == "bool" and isinstance(value, bool):
+            return
+        if base == "str" and isinstance(value, str):
+            return
+        if base == "np.ndarray" and isinstance(value, np.ndarray):
+            return
+        if base in ("list", "dict", "tuple") and isinstance(value, {"list": list, "dict": dict, "tuple": tuple}[base]):
+            item = o[len(base) + 1 : -1] if "[" in o else ""
+            if base == "list" and item in RESULT_MODULES and not all(type(v).__name__ == item for v in value):
+                raise ValueError(f"{cls.__name__}.{f.name} must hold {item} results")
+            return
+    raise ValueError(f"{cls.__name__}.{f.name} must be {hint}, got {type(value).__name__} {short_name(value)}")
 
 
 def speed_rows(speeds: np.ndarray, columns: dict[str, np.ndarray]) -> list[dict]:

@@ -97,7 +97,7 @@ def test_the_package_imports_have_no_circle():
         visit(m, [])
 
 
-PIPELINE = ("derive", "generate", "kernels", "model", "assembly", "analysis", "transient", "periodic", "detect")
+PIPELINE = ("derive", "generate", "kernels", "model", "assembly", "analysis", "transient", "timeperiodic", "detect")
 PIPELINE += ("reproduce", "cli")
 
 
@@ -143,3 +143,17 @@ def test_errors_module_is_a_leaf():
     graph = _import_graph()
     assert graph["symrotor.errors"] == set()
     assert "symrotor.errors" in graph["symrotor.cli"]
+
+
+def test_no_subpackage_shadows_a_public_function():
+    """`symrotor.periodic` is the function: a subpackage of that name would replace it as
+    soon as it was imported."""
+    from pathlib import Path
+
+    import symrotor
+
+    root = Path(symrotor.__file__).parent
+    packages = {p.name for p in root.iterdir() if (p / "__init__.py").exists()}
+    modules = {p.stem for p in root.glob("*.py")}
+    clash = (packages | modules) & set(symrotor.__all__) - {"kernels", "results", "checks", "errors"}
+    assert not clash, clash

@@ -13,7 +13,7 @@ import pytest
 from symrotor.analysis.modal import modal
 from symrotor.analysis.spectrum import orders
 from symrotor.model import InputError, Rotor
-from symrotor.periodic.floquet import floquet
+from symrotor.timeperiodic.floquet import floquet
 from symrotor.transient import response
 from symrotor.verify import ss_shaft
 

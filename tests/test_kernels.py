@@ -97,7 +97,7 @@ def _subprocess_env(cache: Path, **extra) -> dict:
     return env
 
 
-_LOAD = "from symrotor.kernels import active_tier, element; element(2e11, 8e10, 7800, 0.1); print(active_tier())"
+_LOAD = "from symrotor.kernels import active_tier, element; element(2e11, 8e10, 7800, 0.1, 0.05); print(active_tier())"
 
 
 @needs_cc

@@ -15,7 +15,7 @@ from symrotor.analysis.modal import modal
 from symrotor.analysis.spectrum import orders
 from symrotor.model import Rotor
 from symrotor.model.schema import dumps
-from symrotor.periodic.steady_state import periodic, periodic_state
+from symrotor.timeperiodic.steady_state import periodic, periodic_state
 from symrotor.transient import response
 from symrotor.verify import ss_shaft
 
@@ -113,8 +113,8 @@ def test_harmonic_balance_equals_shooting(law, tol):
     step; HB itself agrees to 3e-4 between 8 and 16 harmonics, Newton in a few
     iterations)."""
     from symrotor.assembly import assemble_system, dof_index
-    from symrotor.periodic.harmonic_balance import balance
-    from symrotor.periodic.steady_state import _free_force, balanced_state
+    from symrotor.timeperiodic.harmonic_balance import balance
+    from symrotor.timeperiodic.steady_state import _free_force, balanced_state
     from symrotor.transient.crack_models import time_varying
     from symrotor.transient.forcing import build_forcing
 
@@ -151,8 +151,8 @@ def test_condensed_newton_step_equals_the_dense_one(law):
     """Harmonic balance condenses each Newton step onto the crack element's DOFs; on a small
     rotor it equals the step with the whole Jacobian formed column by column from the residual
     (central differences: exact for the linear law, to 1e-6 for the moment law)."""
-    from symrotor.periodic.harmonic_balance import Balance
-    from symrotor.periodic.steady_state import _free_force, _periodic_system
+    from symrotor.timeperiodic.harmonic_balance import Balance
+    from symrotor.timeperiodic.steady_state import _free_force, _periodic_system
 
     tv, _, forcing = _periodic_system(rotor(law=law, unbalance=2e-5), 150.0)
     b = Balance(tv, _free_force(tv, forcing), 2)

@@ -19,7 +19,7 @@ import pytest
 from symrotor import modal
 from symrotor.analysis.static import static
 from symrotor.model import Rotor
-from symrotor.periodic.steady_state import periodic_state
+from symrotor.timeperiodic.steady_state import periodic_state
 
 DATA = Path(__file__).parent / "data"
 REF = json.loads((DATA / "ross_crack_jeffcott.json").read_text())

@@ -13,6 +13,7 @@ import numpy as np
 from symrotor.analysis.modal import eigen, modes_from_eigen, rigid_count
 from symrotor.analysis.ritz import RitzBasis
 from symrotor.assembly import assemble_system
+from symrotor.checks import validated
 from symrotor.model import Rotor
 from symrotor.results import Plottable
 from symrotor.threads import limited_blas
@@ -98,6 +99,7 @@ def crossings(speeds: np.ndarray, freq: np.ndarray) -> list[float]:
 
 
 @limited_blas
+@validated
 def campbell(rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool = False) -> CampbellResult:
     """Campbell diagram: the lowest modes tracked (by MAC) over a range of spin speeds.
 

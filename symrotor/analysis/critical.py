@@ -15,6 +15,7 @@ from scipy.optimize import brentq
 
 from symrotor.analysis.campbell import campbell
 from symrotor.analysis.modal import modal
+from symrotor.checks import validated
 from symrotor.model import InputError, Rotor
 from symrotor.results import Result
 from symrotor.threads import limited_blas
@@ -39,6 +40,7 @@ def _branch_frequency(rotor: Rotor, speed: float, near: float, whirl: str, n_mod
 
 
 @limited_blas
+@validated
 def critical_speeds(
     rotor: Rotor, slope: float = 1.0, max_speed: float | None = None, n_modes: int = 8, samples: int = 41
 ) -> list[CriticalSpeed]:

@@ -21,6 +21,7 @@ import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
 from symrotor.assembly import System, assemble_system, dof_index, rotating_load
+from symrotor.checks import METHODS, SPEED_HI, Quantity, validated
 from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable, Result
 from symrotor.spec import DOF_NAMES, LATERAL
@@ -197,6 +198,7 @@ class UnbalanceResult(Plottable):
 
 
 @limited_blas
+@validated(speeds=Quantity("numbers", 0.0, SPEED_HI, unit="rad/s", increasing=True))
 def unbalance_response(rotor: Rotor, speeds: np.ndarray, nodes: list[int] | None = None) -> UnbalanceResult:
     """Steady-state response to the rotor file's disk unbalances over spin speed (w = Omega).
 
@@ -314,6 +316,7 @@ def _frf_modal(
 
 
 @limited_blas
+@validated(method=METHODS)
 def frf(
     rotor: Rotor,
     inp: tuple[int, str],

@@ -16,6 +16,7 @@ from symrotor.analysis.complex_blocks import column_norms, sparse_times
 from symrotor.analysis.eigensolve import StateBlocks, block_columns, nearest, no_left, ritz_first, ritz_lowest
 from symrotor.analysis.state import state_blocks_of, state_pencil
 from symrotor.assembly import NDN, System, assemble_system, check_work
+from symrotor.checks import validated
 from symrotor.model import Rotor
 from symrotor.results import Plottable, Result
 from symrotor.spec import dof_position
@@ -267,6 +268,7 @@ def modes_from_eigen(system: System, eig: Eigen, n_modes: int | None = None) -> 
 
 
 @limited_blas
+@validated
 def modal(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) -> ModalResult:
     """Damped complex modes of the rotor at one spin speed.
 

@@ -8,6 +8,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from symrotor.assembly import NDN, System, assemble_system, dof_mask, gravity_load, loaded_index
+from symrotor.checks import validated
 from symrotor.errors import FreeMotionError
 from symrotor.model import DOF_NAMES, Rotor
 from symrotor.progress import stage
@@ -124,6 +125,7 @@ def solve_static(system: System, force: np.ndarray) -> np.ndarray:
 
 
 @limited_blas
+@validated
 def static(rotor: Rotor, forces: list[tuple[int, str, float]]) -> StaticResult:
     """Static deflection under point loads and the rotor's weight.
 

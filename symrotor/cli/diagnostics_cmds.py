@@ -55,7 +55,7 @@ def positive_speeds(args, max_n: int) -> np.ndarray:
 def cmd_stability(args) -> int:
     import numpy as np
 
-    from symrotor.periodic.floquet import stability
+    from symrotor.timeperiodic.floquet import stability
 
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot",)) as out:
@@ -86,7 +86,7 @@ MAX_PERIODIC = 500  # speeds in one periodic sweep
 
 
 def cmd_periodic(args) -> int:
-    from symrotor.periodic.steady_state import periodic
+    from symrotor.timeperiodic.steady_state import periodic
 
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot",)) as out:

@@ -26,6 +26,7 @@ import casadi as ca
 import numpy as np
 
 from symrotor.analysis.modal import modal
+from symrotor.checks import validated
 from symrotor.compliance import MAX_DEPTH
 from symrotor.detect.measured import Measurement, ResponseMeasurement
 from symrotor.detect.response_sensitivity import response_sensitivity
@@ -259,6 +260,7 @@ def angle_observable(fit, rotor: Rotor) -> bool:
 
 
 @limited_blas
+@validated
 def identify(
     rotor: Rotor,
     meas: Measurement | ResponseMeasurement,

@@ -19,6 +19,7 @@ import numpy as np
 from symrotor.analysis.modal import eigen, oscillating, whirl
 from symrotor.analysis.state import pencil
 from symrotor.assembly import assemble_system, element_free_positions
+from symrotor.checks import validated
 from symrotor.compliance import dimensionless_compliance, dimensionless_compliance_derivative
 from symrotor.kernels import element_batch, group_sums
 from symrotor.model import Rotor
@@ -125,6 +126,7 @@ def at_crack(rotor: Rotor, speed: float | None, left: bool):
 
 
 @limited_blas
+@validated
 def sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) -> Sensitivity:
     """Exact derivatives of every damped frequency with respect to the first crack.
 

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from symrotor.checks import BOUNDS, Quantity, physical, validated
+from symrotor.errors import InputError
 from symrotor.kernels import loader
 from symrotor.spec import ELEMENT, TURNING, ElementSpec
 
@@ -126,12 +128,28 @@ class ElementMatrices:
         return sum(getattr(self, k) for k in ELEMENT.groups["K"])
 
 
+_ELEMENT_ARGUMENTS = {
+    "E": physical("E", "Pa"),
+    "G": physical("G", "Pa"),
+    "rho": physical("rho", "kg/m^3"),
+    "length": physical("length", "m"),
+    "outer_diameter": Quantity("pair", *BOUNDS["diameter"], unit="m"),
+    "inner_diameter": Quantity("pair", 0.0, BOUNDS["diameter"][1], unit="m"),
+    "crack_x": Quantity("number", 0.0, BOUNDS["length"][1], unit="m", optional=True),
+    "crack_compliance": physical("compliance", "1/(N m)", open_lo=False),
+    "crack_angle": Quantity("number", -3600.0, 3600.0, unit="deg"),
+    "eccentricity": physical("eccentricity", "m", open_lo=False),
+    "kappa": Quantity("number", 0.0, 2.0, open_lo=True, optional=True),
+}
+
+
+@validated(**_ELEMENT_ARGUMENTS)
 def element(
     E: float,
     G: float,
     rho: float,
     length: float,
-    outer_diameter=(0.1, 0.1),
+    outer_diameter: tuple[float, float],
     inner_diameter=(0.0, 0.0),
     crack_x: float | None = None,
     crack_compliance: float = 0.0,
@@ -168,6 +186,12 @@ def element(
         10 x 10 matrices M, G, K and their constituents, DOF order v1 w1 beta1 gamma1 phi1
         v2 w2 beta2 gamma2 phi2.
     """
+    if any(i >= o for i, o in zip(inner_diameter, outer_diameter, strict=True)):
+        raise InputError("inner_diameter", f"{inner_diameter}", f"must be smaller than outer_diameter {outer_diameter}")
+    if crack_x is not None and crack_x > length:
+        raise InputError("crack_x", f"{crack_x:g}", f"must lie in the element, in [0, {length:g}] m")
+    if eccentricity >= min(outer_diameter) / 2:
+        raise InputError("eccentricity", f"{eccentricity:g}", "must be smaller than the shaft's outer radius")
     p = element_params(
         E, G, rho, length, outer_diameter, inner_diameter, crack_x, crack_compliance, crack_angle, eccentricity, kappa
     )

@@ -11,6 +11,14 @@ from symrotor.errors import InputError
 
 MAX_INPUT_BYTES = 64 * 1024 * 1024  # a rotor or measurement file larger than this is refused
 
+# every file this process has read as an input: `Result.save` refuses to write over one
+_READ: set[str] = set()
+
+
+def inputs_read() -> tuple[str, ...]:
+    """The input files read so far in this process (rotor, measurement and result files)."""
+    return tuple(sorted(_READ))
+
 
 def read_text(path: str | Path, what: str = "file", limit: int = MAX_INPUT_BYTES) -> str:
     """UTF-8 text of a regular file, at most `limit` bytes; InputError otherwise (a FIFO or a
@@ -28,6 +36,7 @@ def read_text(path: str | Path, what: str = "file", limit: int = MAX_INPUT_BYTES
         raise InputError(source, "", f"is not a regular file (a device, FIFO or socket), expected a {what}")
     if st.st_size > limit:
         raise InputError(source, "", f"is {st.st_size} bytes; a {what} of at most {limit} bytes is expected")
+    _READ.add(os.path.abspath(path))
     try:
         raw = Path(path).read_bytes()
     except OSError as exc:

@@ -15,10 +15,11 @@ import warnings
 from contextvars import ContextVar
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 from symrotor import breathing
 from symrotor import compliance as compliance_laws
+from symrotor.checks import number, short
 from symrotor.errors import InputError
 from symrotor.model.reading import read_text
 from symrotor.spec import DOF_NAMES  # re-exported: the rotor file names DOFs
@@ -155,6 +156,8 @@ class Support:
 class Rotor:
     """A rotor-bearing system as written in a rotor file (SI units)."""
 
+    is_symrotor_rotor: ClassVar[bool] = True  # what `symrotor.checks` recognizes a rotor by
+
     speed: float
     materials: dict[str, Material]
     shaft: tuple[Shaft, ...]
@@ -218,49 +221,11 @@ def _fail(source: str, key: str, problem: str) -> None:
     raise InputError(source, key, problem)
 
 
-# Physical bounds (SI): beyond them a model is a typo, or its matrices leave what double
-# precision and LAPACK handle (E = 1e308 overflows the stiffness, rho = 1e-300 underflows mass).
-BOUNDS: dict[str, tuple[float, float]] = {
-    "E": (1e3, 1e14),
-    "G": (1e3, 1e14),
-    "rho": (1e-3, 1e6),
-    "length": (1e-6, 1e4),
-    "diameter": (1e-6, 1e2),
-    "eccentricity": (0.0, 1.0),
-    "speed": (-1e7, 1e7),
-    "mass": (1e-9, 1e9),
-    "inertia": (0.0, 1e9),
-    "unbalance": (0.0, 1e6),
-    "stiffness": (-1e15, 1e15),
-    "damping": (-1e12, 1e12),
-    "gravity": (-1e4, 1e4),
-}
 MAX_ELEMENTS = 2_000_000
 
 
 def _number(v: Any, source: str, key: str, sign: str = _ANY, bound: str | None = None) -> float:
-    if isinstance(v, bool) or not isinstance(v, int | float):
-        _fail(source, key, f"expected a number, got {type(v).__name__} {_short(v)}")
-    try:
-        x = float(v)
-    except OverflowError:
-        _fail(source, key, f"the integer {str(v)[:12]}... is too large for a number")
-    if not math.isfinite(x):
-        _fail(source, key, f"must be finite, got {v!r}")
-    if sign == _POS and x <= 0:
-        _fail(source, key, f"must be > 0, got {v!r}")
-    if sign == _NONNEG and x < 0:
-        _fail(source, key, f"must be >= 0, got {v!r}")
-    if bound is not None:
-        lo, hi = BOUNDS[bound]
-        if not lo <= x <= hi:
-            _fail(source, key, f"{x:g} is outside the physical range [{lo:g}, {hi:g}] for a {bound}")
-    return x
-
-
-def _short(v: Any) -> str:
-    text = repr(v)
-    return text if len(text) <= 60 else text[:57] + "..."
+    return number(v, source, key, lo=-math.inf if sign == _ANY else 0.0, open_lo=sign == _POS, bound=bound)
 
 
 def _integer(v: Any, source: str, key: str, minimum: int) -> int:
@@ -455,7 +420,7 @@ def _gravity(d: dict, source: str) -> tuple[float, float]:
     """gravity = [g_v, g_w] [m/s^2] (default none)."""
     gravity = d.get("gravity", [0.0, 0.0])
     if not isinstance(gravity, list) or len(gravity) != 2:
-        _fail(source, "gravity", f"expected [g_v, g_w] (2 numbers, m/s^2), got {_short(gravity)}")
+        _fail(source, "gravity", f"expected [g_v, g_w] (2 numbers, m/s^2), got {short(gravity)}")
     return (
         _number(gravity[0], source, "gravity[0]", bound="gravity"),
         _number(gravity[1], source, "gravity[1]", bound="gravity"),
@@ -465,7 +430,7 @@ def _gravity(d: dict, source: str) -> tuple[float, float]:
 def _eccentricity_terms(d: dict, source: str) -> str:
     terms = d.get("eccentricity_terms", "paper")
     if terms not in ECCENTRICITY_TERMS:
-        _fail(source, "eccentricity_terms", f"expected one of {', '.join(ECCENTRICITY_TERMS)}, got {_short(terms)}")
+        _fail(source, "eccentricity_terms", f"expected one of {', '.join(ECCENTRICITY_TERMS)}, got {short(terms)}")
     return terms
 
 
@@ -531,7 +496,7 @@ def _bearing(t: Any, w: str, source: str, n_nodes: int) -> Bearing:
     if "speeds" in t:
         raw = t["speeds"]
         if not isinstance(raw, list) or len(raw) < 2:
-            _fail(source, f"{w}.speeds", f"expected a list of at least 2 speeds [rad/s], got {_short(raw)}")
+            _fail(source, f"{w}.speeds", f"expected a list of at least 2 speeds [rad/s], got {short(raw)}")
         speeds = tuple(_number(v, source, f"{w}.speeds[{j}]", bound="speed") for j, v in enumerate(raw))
         if any(b <= a for a, b in zip(speeds, speeds[1:], strict=False)):
             _fail(source, f"{w}.speeds", "speeds must be strictly increasing")
@@ -548,7 +513,7 @@ def _bearing(t: Any, w: str, source: str, n_nodes: int) -> Bearing:
         else:
             vals[k] = _number(v, source, f"{w}.{k}", bound=bound)
         if k in ("kyy", "kzz", "cyy", "czz") and min(vals[k] if isinstance(vals[k], tuple) else (vals[k],)) < 0:
-            _fail(source, f"{w}.{k}", f"direct coefficient must be >= 0, got {_short(v)}")
+            _fail(source, f"{w}.{k}", f"direct coefficient must be >= 0, got {short(v)}")
     return Bearing(node, **vals, speeds=speeds)
 
 

@@ -28,6 +28,16 @@ class Load:
     amplitude: float
     frequency: float = 0.0
 
+    def __post_init__(self) -> None:
+        from symrotor.checks import choice, dof_of, integer, number
+
+        what = f"Load({self.kind!r}, {self.node!r}, {self.dof!r}, ...)"
+        choice(self.kind, "loads", KINDS)
+        integer(self.node, "loads", what, lo=1)
+        dof_of(self.dof, "loads", what)
+        number(self.amplitude, "loads", what, bound="force")
+        number(self.frequency, "loads", what, lo=0.0, bound="speed")
+
     def label(self) -> str:
         tail = f":{self.frequency:g}" if self.kind == "harmonic" else ""
         return f"{self.kind}:{self.node}:{self.dof}:{self.amplitude:g}{tail}"

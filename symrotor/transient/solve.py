@@ -15,6 +15,7 @@ from symrotor.analysis.eigensolve import state_operator
 from symrotor.analysis.modal import rigid_count
 from symrotor.analysis.state import state_matrices
 from symrotor.assembly import NDN, System, assemble_system
+from symrotor.checks import METHODS, validated
 from symrotor.model import DOF_NAMES, InputError, Rotor
 from symrotor.results import Plottable
 from symrotor.threads import limited_blas, without_hugepages
@@ -140,6 +141,7 @@ def sample_times(t_end: float, dt: float, ndof: int = 0) -> np.ndarray:
 
 
 @limited_blas
+@validated(method=METHODS)
 def response(
     rotor: Rotor,
     loads: list[Load],

@@ -22,6 +22,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from symrotor.checks import POSITIVE_SPEEDS, validated
 from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable
 from symrotor.threads import limited_blas
@@ -179,6 +180,7 @@ class StabilityChart(Plottable):
 
 
 @limited_blas
+@validated(speeds=POSITIVE_SPEEDS)
 def stability(
     rotor: Rotor, speeds: np.ndarray, depths: np.ndarray | None = None, progress: bool = False
 ) -> StabilityChart:

@@ -29,10 +29,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from symrotor.assembly import assemble_system, dof_index
+from symrotor.checks import POSITIVE_SPEEDS, Quantity, validated
 from symrotor.model import InputError, Rotor
-from symrotor.periodic.floquet import STABLE_MARGIN, affine_step, state_step
 from symrotor.results import Plottable, Result
 from symrotor.threads import limited_blas
+from symrotor.timeperiodic.floquet import STABLE_MARGIN, affine_step, state_step
 from symrotor.transient.crack_models import TimeVarying, time_varying
 from symrotor.transient.forcing import Forcing, build_forcing
 
@@ -252,7 +253,7 @@ def balanced_state(
     with the orbit's breathing pattern frozen (`stability`; skipped when False, the larger part
     of the work). Returns the state and the coefficients (for continuation: pass them as X0 at
     the next speed)."""
-    from symrotor.periodic.harmonic_balance import balance
+    from symrotor.timeperiodic.harmonic_balance import balance
 
     tv, system, forcing = _periodic_system(rotor, speed)
     force = _free_force(tv, forcing)
@@ -295,6 +296,7 @@ def _resized(X: np.ndarray, H: int) -> np.ndarray:
 
 
 @limited_blas
+@validated(speeds=POSITIVE_SPEEDS, method=Quantity("choice", options=("hb", "shooting")))
 def periodic(
     rotor: Rotor,
     speeds: np.ndarray,
