@@ -594,7 +594,7 @@ def bench_diagnostics(quick: bool) -> list[dict]:
     from symrotor.verify import ss_shaft
 
     d = ss_shaft(6).to_dict()
-    d["crack"] = [{"x": 0.635, "depth": 0.4, "model": "moment"}]
+    d["crack"] = [{"x": 0.635, "depth": 0.4, "model": "moment", "frame": "rotating"}]
     d["speed"], d["gravity"] = 150.0, [-9.81, 0.0]
     d["support"] = [{"node": 1, "dofs": ["phi"]}]
     d["bearing"] = [{"node": n, "kyy": 2e7, "kzz": 2e7, "cyy": 2e4, "czz": 2e4} for n in (1, 7)]

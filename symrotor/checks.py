@@ -301,9 +301,10 @@ PARAMETERS: dict[str, Quantity] = {
     "dt": Quantity("number", 0.0, BOUNDS["time"][1], open_lo=True, unit="s"),
     "tol": Quantity("number", 0.0, 0.5, open_lo=True),
     "noise": Quantity("number", 0.0, 1.0, open_lo=True),
-    "depths": Quantity("numbers", 0.0, 0.5, open_lo=True),
+    "depths": Quantity("numbers", 0.0, 0.5, open_lo=True, optional=True),
     "progress": Quantity("flag"),
     "start": Quantity("choice", options=("rest", "static")),
+    "crack_state": Quantity("choice", options=("open", "closed", "mean"), optional=True),
     "correction": Quantity("flag"),
     "stability": Quantity("flag"),
 }

@@ -76,7 +76,7 @@ def test_breathing_is_the_laws_name_in_files_and_python():
     from symrotor.verify import ss_shaft
 
     d = ss_shaft(6).to_dict()
-    d["crack"] = [{"x": 0.3, "depth": 0.3, "breathing": "cosine"}]
+    d["crack"] = [{"x": 0.3, "depth": 0.3, "breathing": "cosine", "frame": "inertial"}]
     r = Rotor.from_dict(d)
     assert r.crack[0].breathing == "cosine"
     with pytest.warns(DeprecationWarning, match="Crack.breathing"):

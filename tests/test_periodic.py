@@ -64,7 +64,7 @@ def test_an_open_crack_that_does_not_turn_gives_no_orders_under_weight():
 
 
 def test_weight_dominated_breathing_2x_peaks_at_half_the_critical_speed_and_grows_with_depth():
-    w1 = next(m.frequency for m in modal(rotor(), 0.0).modes if m.whirl != "torsional")
+    w1 = next(m.frequency for m in modal(rotor(), 0.0, crack_state="open").modes if m.whirl != "torsional")
     speeds = np.linspace(0.44, 0.56, 7) * w1
     peaks = []
     for depth in (0.25, 0.4):

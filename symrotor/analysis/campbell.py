@@ -6,13 +6,14 @@ pair fails, the exact partial solver where enrichment does not suffice)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from symrotor.analysis.frozen import frozen_state, frozen_system
 from symrotor.analysis.modal import eigen, modes_from_eigen, rigid_count
 from symrotor.analysis.ritz import RitzBasis
-from symrotor.assembly import assemble_system
+from symrotor.analysis.unstable import say_unstable, unstable_entries
 from symrotor.checks import validated
 from symrotor.model import Rotor
 from symrotor.results import Plottable
@@ -26,6 +27,8 @@ class CampbellResult(Plottable):
     log_dec: np.ndarray
     whirl: list[list[str]]  # [speed][mode]
     critical: list[dict]  # {"mode", "speed", "whirl"} where frequency crosses 1x
+    unstable: list = field(default_factory=list)  # [{"speed", "mode", "damping_ratio", "frequency"}]
+    crack_state: str | None = None  # how a breathing or turning crack was frozen (analysis.frozen)
 
     def as_dict(self) -> dict:
         return {
@@ -39,7 +42,8 @@ class CampbellResult(Plottable):
                 for j in range(self.frequencies.shape[1])
             ],
             "critical_speeds": self.critical,
-        }
+            "unstable": self.unstable,
+        } | ({} if self.crack_state is None else {"crack_state": self.crack_state})
 
     def rows(self) -> list[dict]:
         return [
@@ -100,7 +104,9 @@ def crossings(speeds: np.ndarray, freq: np.ndarray) -> list[float]:
 
 @limited_blas
 @validated
-def campbell(rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool = False) -> CampbellResult:
+def campbell(
+    rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool = False, crack_state: str | None = None
+) -> CampbellResult:
     """Campbell diagram: the lowest modes tracked (by MAC) over a range of spin speeds.
 
     Parameters
@@ -113,21 +119,25 @@ def campbell(rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool 
         Modes (conjugate pairs) to track and report.
     progress : bool
         Show a progress bar on stderr.
+    crack_state : {"open", "closed", "mean"}, optional
+        How a crack that breathes or turns is frozen (`symrotor.analysis.frozen`; default open).
 
     Returns
     -------
     CampbellResult
-        Damped frequencies [rad/s], log decrements and whirl per speed and mode, and the 1X
-        critical speeds (torsional branches left out).
+        Damped frequencies [rad/s], log decrements and whirl per speed and mode, the 1X
+        critical speeds (torsional branches left out), the `unstable` modes met at any speed
+        (warned about) and the `crack_state` used.
     """
-    system = assemble_system(rotor)
+    state = frozen_state(rotor, crack_state, "Campbell diagram")
+    system = frozen_system(rotor, state)
     speeds = np.asarray(speeds, dtype=float)
     extra = n_modes + 4  # track a few more than shown, so modes can swap order
     n_rigid = rigid_count(system)
     # A Ritz basis is verified against one K and C: with speed-dependent bearings every speed
     # is solved exactly instead.
     basis = None if system.speed_dependent else RitzBasis.build(system, extra)
-    freqs, decs, whirls = [], [], []
+    freqs, decs, whirls, unstable = [], [], [], []
     prev = None
     it = speeds
     if progress:
@@ -139,6 +149,7 @@ def campbell(rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool 
         if eig is None or len(eig.lam) < 2 * extra:
             eig = eigen(system, w, extra, left=False)
         modes = modes_from_eigen(system, eig, extra)
+        unstable += unstable_entries(w, [m.damping_ratio for m in modes], [m.frequency for m in modes])
         shapes = np.column_stack([m.shape for m in modes])
         if prev is not None and shapes.shape[1] == prev.shape[1]:
             p = _track(prev, shapes)
@@ -158,4 +169,5 @@ def campbell(rotor: Rotor, speeds: np.ndarray, n_modes: int = 6, progress: bool 
             k = int(np.argmin(np.abs(speeds - s)))
             if W[k][j] != "torsional":  # torsional modes do not whirl: no unbalance critical speed
                 critical.append({"mode": j + 1, "speed": s, "whirl": W[k][j]})
-    return CampbellResult(speeds, F, D, W, sorted(critical, key=lambda c: c["speed"]))
+    say_unstable(rotor.source, unstable, "Campbell diagram")
+    return CampbellResult(speeds, F, D, W, sorted(critical, key=lambda c: c["speed"]), unstable, state)

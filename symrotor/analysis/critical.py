@@ -8,13 +8,16 @@ bearings replaced by isotropic springs of stiffness k, damping off.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import brentq
 
 from symrotor.analysis.campbell import campbell
+from symrotor.analysis.frozen import frozen_state
 from symrotor.analysis.modal import modal
+from symrotor.analysis.notices import quietly
+from symrotor.analysis.unstable import say_unstable
 from symrotor.checks import validated
 from symrotor.model import InputError, Rotor
 from symrotor.results import Result
@@ -32,20 +35,82 @@ class CriticalSpeed(Result):
         return {"speed": self.speed, "whirl": self.whirl, "mode": self.mode}
 
 
-def _branch_frequency(rotor: Rotor, speed: float, near: float, whirl: str, n_modes: int) -> float:
+@dataclass(frozen=True, repr=False)
+class CriticalSpeeds(Result):
+    """The critical speeds found, sorted by speed (a sequence of CriticalSpeed), with the
+    `unstable` modes met on the way and the `crack_state` used."""
+
+    slope: float
+    speeds: list[CriticalSpeed]
+    max_speed: float  # rad/s: every crossing below it is found
+    unstable: list = field(default_factory=list)
+    crack_state: str | None = None
+
+    def __len__(self) -> int:
+        return len(self.speeds)
+
+    def __iter__(self):
+        return iter(self.speeds)
+
+    def __getitem__(self, k):
+        return self.speeds[k]
+
+    def as_dict(self) -> dict:
+        return {
+            "slope": self.slope,
+            "critical_speeds": [c.as_dict() for c in self.speeds],
+            "max_speed": self.max_speed,
+            "unstable": self.unstable,
+        } | ({} if self.crack_state is None else {"crack_state": self.crack_state})
+
+    def rows(self) -> list[dict]:
+        return [c.as_dict() for c in self.speeds]
+
+    def _summary(self) -> str:
+        return f"slope {self.slope:g}: " + ", ".join(f"{c.speed:.6g} ({c.whirl})" for c in self.speeds[:6])
+
+
+LATERAL_WHIRLS = ("forward", "backward", "mixed")  # torsional and axial modes do not whirl
+DEGENERATE = "forward+backward"  # an isotropic, gyroscope-free pair: one frequency, any whirl
+DEGENERATE_TOL = 1e-7  # relative: two crossings closer than this are one degenerate pair
+MAX_BRANCHES = 400  # branches the search may widen to
+
+
+def _branch_frequency(rotor: Rotor, speed: float, near: float, whirl: str, n_modes: int, state) -> float:
     """Damped frequency, at `speed`, of the lateral mode of the given whirl nearest `near`."""
-    every = modal(rotor, speed, n_modes).modes
+    every = [m for m in modal(rotor, speed, n_modes, crack_state=state).modes if m.whirl in LATERAL_WHIRLS]
     modes = [m for m in every if m.whirl == whirl] or every
     return min((m.frequency for m in modes), key=lambda f: abs(f - near))
+
+
+def _lateral_branches(rotor: Rotor, speeds: np.ndarray, slope: float, n_modes: int, state):
+    """The Campbell diagram tracking at least `n_modes` lateral branches and every branch that
+    can cross slope x speed below the top speed (its lowest frequency below slope x top):
+    (campbell result, indices of its lateral branches, tracked modes)."""
+    top = slope * speeds[-1]
+    n = n_modes
+    while True:
+        cb = campbell(rotor, speeds, n_modes=n, crack_state=state)
+        lateral = [j for j in range(cb.frequencies.shape[1]) if any(w[j] in LATERAL_WHIRLS for w in cb.whirl)]
+        complete = cb.frequencies.shape[1] < n  # every mode of the model is tracked
+        highest = cb.frequencies[:, -1].min() if cb.frequencies.size else np.inf
+        if complete or n >= MAX_BRANCHES or (len(lateral) >= n_modes and highest > top):
+            return cb, lateral, n
+        n = min(MAX_BRANCHES, 2 * n)
 
 
 @limited_blas
 @validated
 def critical_speeds(
-    rotor: Rotor, slope: float = 1.0, max_speed: float | None = None, n_modes: int = 8, samples: int = 41
-) -> list[CriticalSpeed]:
+    rotor: Rotor,
+    slope: float = 1.0,
+    max_speed: float | None = None,
+    n_modes: int = 8,
+    samples: int = 41,
+    crack_state: str | None = None,
+) -> CriticalSpeeds:
     """Forward and backward critical speeds: spin speeds where a lateral whirl frequency
-    equals `slope` x the spin speed.
+    equals `slope` x the spin speed, every one below `max_speed`.
 
     Parameters
     ----------
@@ -56,35 +121,45 @@ def critical_speeds(
     max_speed : float, optional
         Highest spin speed searched [rad/s] (default: twice the rotor file's speed).
     n_modes : int
-        Campbell branches searched.
+        Lateral Campbell branches searched at least (torsional and axial ones do not count);
+        more are tracked until no higher branch can cross below `max_speed`.
     samples : int
         Speeds sampled before each crossing is refined by Brent's method.
+    crack_state : {"open", "closed", "mean"}, optional
+        How a crack that breathes or turns is frozen (`symrotor.analysis.frozen`; default open).
 
     Returns
     -------
-    list of CriticalSpeed
-        Each with `speed` [rad/s], `whirl` ("forward" or "backward") and Campbell branch
-        `mode`, sorted by speed.
+    CriticalSpeeds
+        A sequence of CriticalSpeed, each with `speed` [rad/s], `whirl` ("forward",
+        "backward", or "forward+backward" for a degenerate pair of an isotropic rotor without
+        gyroscopic coupling) and Campbell branch `mode`, sorted by speed; `unstable` modes met.
     """
-    if not 0 < slope <= 100:
-        raise InputError("slope", f"{slope:g}", "must be in (0, 100]")
     top = 2 * abs(rotor.speed) if max_speed is None else float(max_speed)
     if not top > 0:
         raise InputError("max_speed", f"{top:g}", "must be > 0 (the rotor file's speed is 0: give --max-speed)")
+    state = frozen_state(rotor, crack_state, "critical speed search")
     speeds = np.linspace(0.0, top, samples)
-    cb = campbell(rotor, speeds, n_modes=n_modes)
+    with quietly():
+        cb, lateral, n_tracked = _lateral_branches(rotor, speeds, slope, n_modes, state)
+        found = _crossings(rotor, cb, lateral, speeds, slope, top, n_tracked, state)
+    say_unstable(rotor.source, cb.unstable, "critical speed search")
+    return CriticalSpeeds(float(slope), _merge_degenerate(found, top), top, cb.unstable, state)
+
+
+def _crossings(rotor, cb, lateral, speeds, slope, top, n_modes, state) -> list[CriticalSpeed]:
     out = []
-    for j in range(cb.frequencies.shape[1]):
+    for rank, j in enumerate(lateral, 1):
         whirls = [w[j] for w in cb.whirl]
         g = cb.frequencies[:, j] - slope * speeds
         for k in range(len(speeds) - 1):
-            wk = whirls[k] if whirls[k] in ("forward", "backward") else whirls[k + 1]
-            if wk not in ("forward", "backward") or g[k] * g[k + 1] > 0 or g[k] == g[k + 1]:
+            wk = whirls[k] if whirls[k] in LATERAL_WHIRLS else whirls[k + 1]
+            if wk not in LATERAL_WHIRLS or g[k] * g[k + 1] > 0 or g[k] == g[k + 1]:
                 continue
 
             def h(s: float, j=j, k=k, wk=wk) -> float:
                 near = np.interp(s, speeds[k : k + 2], cb.frequencies[k : k + 2, j])
-                return _branch_frequency(rotor, s, near, wk, n_modes) - slope * s
+                return _branch_frequency(rotor, s, near, wk, n_modes, state) - slope * s
 
             a, b = speeds[k], speeds[k + 1]
             ha, hb = h(a), h(b)
@@ -93,8 +168,25 @@ def critical_speeds(
                 if ha * hb < 0
                 else a - g[k] * (b - a) / (g[k + 1] - g[k])
             )
-            out.append(CriticalSpeed(float(s), wk, j + 1, float(slope * s)))
+            out.append(CriticalSpeed(float(s), wk, rank, float(slope * s)))
     return sorted(out, key=lambda c: c.speed)
+
+
+def _merge_degenerate(found: list[CriticalSpeed], top: float) -> list[CriticalSpeed]:
+    """One entry for each pair of crossings at the same speed (a degenerate pair whose whirl
+    labels are arbitrary combinations of the two)."""
+    out: list[CriticalSpeed] = []
+    for c in found:
+        prev = out[-1] if out else None
+        if (
+            prev is not None
+            and abs(c.speed - prev.speed) <= DEGENERATE_TOL * max(top, 1.0)
+            and prev.whirl != DEGENERATE
+        ):
+            out[-1] = replace(prev, whirl=DEGENERATE, mode=min(prev.mode, c.mode))
+        else:
+            out.append(c)
+    return out
 
 
 def isotropic_bearings(rotor: Rotor, k: float) -> Rotor:
@@ -114,5 +206,5 @@ def critical_speed_map(rotor: Rotor, stiffness: np.ndarray, max_speed: float, n_
     rows = []
     for k in stiffness:
         cs = critical_speeds(isotropic_bearings(rotor, float(k)), 1.0, max_speed, n_modes, samples=31)
-        rows.append([c.speed for c in cs if c.whirl == "forward"])
+        rows.append([c.speed for c in cs if c.whirl in ("forward", DEGENERATE)])
     return {"stiffness": [float(k) for k in stiffness], "critical_speeds": rows}

@@ -14,13 +14,16 @@ node follows from its v and w amplitudes.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
-from symrotor.assembly import System, assemble_system, dof_index, rotating_load
+from symrotor.analysis.frozen import frozen_state, frozen_system
+from symrotor.analysis.notices import notice, quietly
+from symrotor.analysis.unstable import say_unstable, unstable_entries
+from symrotor.assembly import System, dof_index, rotating_load
 from symrotor.checks import METHODS, SPEED_HI, Quantity, validated
 from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable, Result
@@ -131,6 +134,8 @@ class UnbalanceResult(Plottable):
     nodes: list[int]
     X: np.ndarray  # (n, len(nodes), 5) complex [m, rad]
     operating_speed: float
+    unstable: list = field(default_factory=list)  # [{"speed", "mode", "damping_ratio", "frequency"}]
+    crack_state: str | None = None  # how a breathing or turning crack was frozen (analysis.frozen)
 
     def amplitude(self, node: int, dof: str) -> np.ndarray:
         return np.abs(self.X[:, self.nodes.index(node), DOF_NAMES.index(dof)])
@@ -148,8 +153,20 @@ class UnbalanceResult(Plottable):
         for n in self.nodes:
             for d in LATERAL:
                 for nc, a, af, sm in find_peaks(self.speeds, self.amplitude(n, d), self.operating_speed):
+                    if self.unstable_near(nc):  # no steady state there: no AF, no margin
+                        af = sm = None
                     out.append(Peak(n, d, nc, a, af, sm))
         return out
+
+    def unstable_near(self, speed: float) -> bool:
+        """True when the speed sample nearest `speed` [rad/s] (or a checked speed beside it)
+        has an unstable mode."""
+        if not self.unstable:
+            return False
+        checked = np.array(sorted({u["speed"] for u in self.unstable}))
+        k = int(np.argmin(np.abs(self.speeds - speed)))
+        lo, hi = self.speeds[max(k - 1, 0)], self.speeds[min(k + 1, len(self.speeds) - 1)]
+        return bool(np.any((checked >= lo) & (checked <= hi)))
 
     def as_dict(self) -> dict:
         resp = [
@@ -169,7 +186,8 @@ class UnbalanceResult(Plottable):
             "orbit": major,
             "peaks": [p.as_dict() for p in self.peaks],
             "operating_speed": self.operating_speed,
-        }
+            "unstable": self.unstable,
+        } | ({} if self.crack_state is None else {"crack_state": self.crack_state})
 
     def rows(self) -> list[dict]:
         return [
@@ -199,7 +217,9 @@ class UnbalanceResult(Plottable):
 
 @limited_blas
 @validated(speeds=Quantity("numbers", 0.0, SPEED_HI, unit="rad/s", increasing=True))
-def unbalance_response(rotor: Rotor, speeds: np.ndarray, nodes: list[int] | None = None) -> UnbalanceResult:
+def unbalance_response(
+    rotor: Rotor, speeds: np.ndarray, nodes: list[int] | None = None, crack_state: str | None = None
+) -> UnbalanceResult:
     """Steady-state response to the rotor file's disk unbalances over spin speed (w = Omega).
 
     Solves (K + i W (C + W G) - W^2 M) X = F at each speed, bearings evaluated at that speed.
@@ -212,12 +232,15 @@ def unbalance_response(rotor: Rotor, speeds: np.ndarray, nodes: list[int] | None
         Increasing spin speeds [rad/s].
     nodes : list of int, optional
         Nodes to report (default: the unbalanced disks' nodes).
+    crack_state : {"open", "closed", "mean"}, optional
+        How a crack that breathes or turns is frozen (`symrotor.analysis.frozen`; default open).
 
     Returns
     -------
     UnbalanceResult
         Complex amplitudes X (speed, node, dof) [m, rad] (0-peak), amplitude and phase per DOF,
-        orbit axes, and the peaks with amplification factor and separation margin (API 684).
+        orbit axes, and the peaks with amplification factor and separation margin (API 684);
+        the `unstable` modes met (`stability_scan`), where no peak has an AF or a margin.
     """
     speeds = np.asarray(speeds, dtype=float)
     if not any(d.unbalance for d in rotor.disk) and not rotor.complete_eccentricity:
@@ -230,12 +253,29 @@ def unbalance_response(rotor: Rotor, speeds: np.ndarray, nodes: list[int] | None
     for n in nodes:
         if not 1 <= n <= rotor.n_nodes:
             raise InputError("nodes", str(n), f"node {n} does not exist (nodes 1..{rotor.n_nodes})")
-    system = assemble_system(rotor)
+    state = frozen_state(rotor, crack_state, "unbalance response")
+    system = frozen_system(rotor, state)
     X = np.zeros((len(speeds), len(nodes), len(DOF_NAMES)), complex)
     for i, s in enumerate(speeds):
         x = solve_harmonic(system, s, s, unbalance_force(system, rotor, s)).reshape(-1, len(DOF_NAMES))
         X[i] = x[np.asarray(nodes) - 1]
-    return UnbalanceResult(speeds, nodes, X, float(rotor.speed))
+    unstable = stability_scan(rotor, speeds, state)
+    say_unstable(rotor.source, unstable, "unbalance response (no steady state, AF or margin where unstable)")
+    return UnbalanceResult(speeds, nodes, X, float(rotor.speed), unstable, state)
+
+
+SCAN_SPEEDS = 50  # speeds at most whose lowest modes are checked for stability
+SCAN_MODES = 6  # modes tracked (the Campbell diagram checks these and 4 more)
+
+
+def stability_scan(rotor: Rotor, speeds: np.ndarray, state: str | None) -> list[dict]:
+    """The unstable modes among the lowest SCAN_MODES + 4 at up to SCAN_SPEEDS of `speeds`
+    (evenly chosen, both ends included), from the Campbell diagram's verified basis."""
+    from symrotor.analysis.campbell import campbell
+
+    pick = np.unique(np.linspace(0, len(speeds) - 1, min(len(speeds), SCAN_SPEEDS)).round().astype(int))
+    with quietly():
+        return campbell(rotor, np.asarray(speeds)[pick], n_modes=SCAN_MODES, crack_state=state).unstable
 
 
 # ---- frequency response functions ----------------------------------------------------------------
@@ -252,7 +292,11 @@ class FRFResult(Plottable):
     output: tuple[int, str]
     method: str
     coordinates_kept: int | None = None
-    error_estimate: float | None = None  # reduced: max relative difference to full order at check frequencies
+    error_estimate: float | None = None  # reduced: the largest of `errors`
+    errors: np.ndarray | None = None  # reduced: relative error at every frequency (to the sum over every mode)
+    unstable: list = field(default_factory=list)  # [{"speed", "mode", "damping_ratio", "frequency"}]
+    crack_state: str | None = None  # how a breathing or turning crack was frozen (analysis.frozen)
+    note: str | None = None  # what the run did not do as asked (a reduction that did not reduce)
 
     def as_dict(self) -> dict:
         return {
@@ -265,7 +309,12 @@ class FRFResult(Plottable):
             "phase_deg": np.rad2deg(np.angle(self.H)).tolist(),
             "coordinates_kept": self.coordinates_kept,
             "error_estimate": self.error_estimate,
-        }
+            "unstable": self.unstable,
+        } | (
+            ({} if self.errors is None else {"errors": self.errors.tolist()})
+            | ({} if self.crack_state is None else {"crack_state": self.crack_state})
+            | ({} if self.note is None else {"note": self.note})
+        )
 
     def rows(self) -> list[dict]:
         return [
@@ -325,6 +374,7 @@ def frf(
     speed: float | None = None,
     method: str = "full",
     tol: float = 0.01,
+    crack_state: str | None = None,
 ) -> FRFResult:
     """Receptance H(w) = X_out / F_in between two DOFs.
 
@@ -341,14 +391,19 @@ def frf(
     method : {"full", "reduced"}
         "full": sparse complex solve per frequency. "reduced": complex modes with |lambda| up
         to 1.5 x the highest frequency plus the truncated modes' residual flexibility, widened
-        until the difference to full order at three check frequencies is below `tol`.
+        until its relative error at every frequency (against the sum over every mode) is
+        within `tol`; when that takes more than half the modes, the full solve is returned
+        and `note` says so.
     tol : float
-        Relative error target of the reduced method.
+        Relative error target of the reduced method, at every frequency.
+    crack_state : {"open", "closed", "mean"}, optional
+        How a crack that breathes or turns is frozen (`symrotor.analysis.frozen`; default open).
 
     Returns
     -------
     FRFResult
-        Complex H [m/N, rad/(N m), ...] at `freqs`, with magnitude and phase.
+        Complex H [m/N, rad/(N m), ...] at `freqs`, with magnitude and phase; the reduced
+        method's `errors` per frequency; the `unstable` modes at the spin speed.
     """
     from symrotor.analysis.modal import eigen
 
@@ -360,31 +415,46 @@ def frf(
     if np.any(np.diff(freqs) <= 0) or freqs[0] < 0:
         raise InputError("freqs", f"{freqs[0]:g}..{freqs[-1]:g}", "must be >= 0 and increasing")
     w = rotor.speed if speed is None else float(speed)
-    system = assemble_system(rotor)
+    state = frozen_state(rotor, crack_state, "frequency response")
+    system = frozen_system(rotor, state)
     i_in, i_out = dof_index(*inp), dof_index(*out)
     for i, (n, d), key in ((i_in, inp, "input"), (i_out, out, "output")):
         if not system.is_free(i):
             raise InputError(key, f"{n}:{d}", f"node {n} {d} is held by a support")
     if method == "full":
-        return FRFResult(freqs, _frf_full(system, w, freqs, i_in, i_out), w, inp, out, "full")
-    eig = eigen(system, w)
+        unstable = stability_scan(rotor, np.array([w]), state)
+        say_unstable(rotor.source, unstable, "frequency response (no steady state where unstable)")
+        H = _frf_full(system, w, freqs, i_in, i_out)
+        return FRFResult(freqs, H, w, inp, out, "full", unstable=unstable, crack_state=state)
+    eig = eigen(system, w)  # every mode: their sum is the reference of the truncation's error
+    zeta = -eig.lam.real / np.maximum(np.abs(eig.lam), 1e-300)
+    by_freq = np.argsort(eig.lam.imag)
+    pos = by_freq[eig.lam.imag[by_freq] > 0]
+    unstable = unstable_entries(w, zeta[pos], eig.lam.imag[pos])
+    say_unstable(rotor.source, unstable, "frequency response (no steady state where unstable)")
     try:  # the static receptance, for the truncated modes' residual flexibility
         static_full = complex(_frf_full(system, w, np.array([0.0]), i_in, i_out)[0])
     except InputError:  # a free rigid-body motion (e.g. torsion on bearings): no static part
         c, lam = _modal_terms(eig, system, i_in, i_out, slice(None))  # every elastic mode's static part
         static_full = complex(np.sum(c / -lam))
-    checks = np.unique(np.array([freqs[0], freqs[len(freqs) // 2], freqs[-1]]))
-    ref = _frf_full(system, w, checks, i_in, i_out)
     order = np.argsort(np.abs(eig.lam), kind="stable")
+    ref = _frf_modal(eig, system, freqs, i_in, i_out, order, static_full)
+    scale = np.maximum(np.abs(ref), 1e-300)
     n = max(2, int(np.sum(np.abs(eig.lam) <= 1.5 * max(freqs[-1], 1.0))))
     while True:
         keep = order[: min(n, len(order))]
-        approx = _frf_modal(eig, system, checks, i_in, i_out, keep, static_full)
-        err = float(np.max(np.abs(approx - ref) / np.maximum(np.abs(ref), 1e-300)))
-        if err <= tol or n >= len(order):
+        H = _frf_modal(eig, system, freqs, i_in, i_out, keep, static_full)
+        errors = np.abs(H - ref) / scale
+        if errors.max() <= tol or n >= len(order):
             break
         n = min(len(order), 2 * n)
-    if err > tol:
-        raise InputError("tol", f"{tol:g}", f"the modal basis reaches only {err:.3g} (all {len(order)} modes)")
-    H = _frf_modal(eig, system, freqs, i_in, i_out, keep, static_full)
-    return FRFResult(freqs, H, w, inp, out, "reduced", len(keep), err)
+    if 2 * len(keep) > len(order):
+        note = (
+            f"not reduced: the modal FRF needs {len(keep)} of {len(order)} modes for {tol:g} at every frequency; "
+            "solved full order"
+        )
+        notice(f"{rotor.source}: frequency response: {note}")
+        H = _frf_full(system, w, freqs, i_in, i_out)
+        return FRFResult(freqs, H, w, inp, out, "full", unstable=unstable, crack_state=state, note=note)
+    err = float(errors.max())
+    return FRFResult(freqs, H, w, inp, out, "reduced", len(keep), err, errors, unstable, state)

@@ -7,15 +7,17 @@ proper biorthogonal basis. Rigid-body modes (|lambda| ~ 0) are set apart.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sps
 
 from symrotor.analysis.complex_blocks import column_norms, sparse_times
 from symrotor.analysis.eigensolve import StateBlocks, block_columns, nearest, no_left, ritz_first, ritz_lowest
+from symrotor.analysis.frozen import frozen_state, frozen_system
 from symrotor.analysis.state import state_blocks_of, state_pencil
-from symrotor.assembly import NDN, System, assemble_system, check_work
+from symrotor.analysis.unstable import say_unstable, unstable_entries
+from symrotor.assembly import NDN, System, check_work
 from symrotor.checks import validated
 from symrotor.model import Rotor
 from symrotor.results import Plottable, Result
@@ -75,6 +77,8 @@ class ModalResult(Plottable):
     modes: list[Mode]
     rigid_body_modes: int
     nodes: np.ndarray
+    unstable: list = field(default_factory=list)  # [{"speed", "mode", "damping_ratio", "frequency"}]
+    crack_state: str | None = None  # how a breathing or turning crack was frozen (analysis.frozen)
 
     def _summary(self) -> str:
         f = ", ".join(f"{m.frequency:.4g}" for m in self.modes[:6])
@@ -86,7 +90,8 @@ class ModalResult(Plottable):
             "speed": self.speed,
             "modes": [m.as_dict() for m in self.modes],
             "rigid_body_modes": self.rigid_body_modes,
-        }
+            "unstable": self.unstable,
+        } | ({} if self.crack_state is None else {"crack_state": self.crack_state})
 
     def rows(self) -> list[dict]:
         return [{"mode": i, **m.as_dict()} for i, m in enumerate(self.modes, 1)]
@@ -269,7 +274,9 @@ def modes_from_eigen(system: System, eig: Eigen, n_modes: int | None = None) -> 
 
 @limited_blas
 @validated
-def modal(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) -> ModalResult:
+def modal(
+    rotor: Rotor, speed: float | None = None, n_modes: int | None = None, crack_state: str | None = None
+) -> ModalResult:
     """Damped complex modes of the rotor at one spin speed.
 
     Parameters
@@ -281,15 +288,21 @@ def modal(rotor: Rotor, speed: float | None = None, n_modes: int | None = None) 
     n_modes : int, optional
         Number of lowest modes (conjugate pairs) to compute; default all (dense) or the
         partial solver's band.
+    crack_state : {"open", "closed", "mean"}, optional
+        How a crack that breathes or turns is frozen (`symrotor.analysis.frozen`; default open).
 
     Returns
     -------
     ModalResult
         Modes sorted by frequency: damped frequency [rad/s], undamped natural frequency
         |lambda| [rad/s], damping ratio, log decrement, whirl and complex shape; rigid-body
-        eigenvalues counted apart.
+        eigenvalues counted apart; `unstable` modes (warned about) and the `crack_state` used.
     """
-    system = assemble_system(rotor)
+    state = frozen_state(rotor, crack_state, "modal analysis")
+    system = frozen_system(rotor, state)
     w = rotor.speed if speed is None else speed
     eig = eigen(system, w, n_modes, left=False)
-    return ModalResult(float(w), modes_from_eigen(system, eig, n_modes), eig.rigid, system.disc.nodes)
+    modes = modes_from_eigen(system, eig, n_modes)
+    unstable = unstable_entries(w, [m.damping_ratio for m in modes], [m.frequency for m in modes])
+    say_unstable(rotor.source, unstable, "modal analysis")
+    return ModalResult(float(w), modes, eig.rigid, system.disc.nodes, unstable, state)

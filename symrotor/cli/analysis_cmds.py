@@ -8,6 +8,7 @@ if TYPE_CHECKING:
     pass
 
 from symrotor.cli.common import (
+    add_crack_state,
     add_units,
     emit,
     in_units,
@@ -33,7 +34,7 @@ def cmd_modal(args) -> int:
     with outputs(args, [args.rotor], ("plot", "plot_3d")) as out:
         speed = speed_of(args, rotor)
         with stages(args, rotor, "modal"):
-            res = modal(rotor, speed, args.modes)
+            res = modal(rotor, speed, args.modes, crack_state=args.crack_state)
         title = f"{title_name(args.rotor)} at {speed / unit_factor(args):g} {args.units}"
         if args.plot:
             save_plot(out, "--plot", res.figure(n=args.modes or 6, title=title))
@@ -62,7 +63,7 @@ def cmd_campbell(args) -> int:
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot",)) as out:
         speeds = speed_range(args, "--speeds", max_n=2000)
-        res = campbell(rotor, speeds, n_modes=args.modes, progress=not args.json)
+        res = campbell(rotor, speeds, n_modes=args.modes, progress=not args.json, crack_state=args.crack_state)
         if args.plot:
             save_plot(out, "--plot", res.figure(f"Campbell diagram: {title_name(args.rotor)}", unit=args.units))
         out.commit()
@@ -104,6 +105,7 @@ def register(sub) -> None:
     m.add_argument("rotor", help="rotor TOML file")
     m.add_argument("--speed", help="spin speed [--units] (default: the file's speed)")
     add_units(m)
+    add_crack_state(m)
     m.add_argument("--modes", type=int, default=None, help="number of modes (conjugate pairs) to report")
     m.add_argument("--plot", help="write mode shapes to this PNG")
     m.add_argument("--plot-3d", help="write the lateral modes as orbits along the shaft (3D) to this PNG")
@@ -118,6 +120,7 @@ def register(sub) -> None:
     c.add_argument("rotor", help="rotor TOML file")
     c.add_argument("--speeds", required=True, help="START:STOP:N [--units], at most 2000 speeds")
     add_units(c)
+    add_crack_state(c)
     c.add_argument("--modes", type=int, default=6, help="modes (conjugate pairs) tracked")
     c.add_argument("--plot", help="write the diagram to this PNG")
     c.add_argument("--json", action="store_true", help="print one JSON document")

@@ -130,7 +130,17 @@ UNIT_FACTORS = {
 }  # rad/s per unit (rpm: rev/min for speeds, cycles/min for frequencies)
 # keys of the JSON documents whose numbers are speeds or frequencies [rad/s]
 SPEED_KEYS = frozenset(
-    {"speed", "speeds", "frequency", "frequencies", "natural_frequency", "freq", "operating_speed", "whirl_frequency"}
+    {
+        "speed",
+        "speeds",
+        "frequency",
+        "frequencies",
+        "natural_frequency",
+        "freq",
+        "operating_speed",
+        "whirl_frequency",
+        "max_speed",
+    }
 )
 
 
@@ -141,6 +151,16 @@ def add_units(parser) -> None:
         default="rad/s",
         help="unit of every speed and frequency in the options and the output (default rad/s; "
         "rpm: rev/min, and cycles/min for frequencies)",
+    )
+
+
+def add_crack_state(parser) -> None:
+    parser.add_argument(
+        "--crack-state",
+        choices=("open", "closed", "mean"),
+        default=None,
+        help="how a crack that breathes or turns is frozen for this time-invariant analysis "
+        "(default open; said on stderr and in --json as crack_state; see docs/diagnostics.md)",
     )
 
 

@@ -9,6 +9,7 @@ if TYPE_CHECKING:
 
 from symrotor.cli.common import (
     UNIT_FACTORS,
+    add_crack_state,
     add_units,
     emit,
     in_units,
@@ -44,7 +45,7 @@ def cmd_unbalance(args) -> int:
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot", "polar")) as out:
         speeds = speed_range(args, "--speeds")
-        res = unbalance_response(rotor, speeds, _nodes(args.nodes, rotor))
+        res = unbalance_response(rotor, speeds, _nodes(args.nodes, rotor), crack_state=args.crack_state)
         title = f"Unbalance response: {title_name(args.rotor)}"
         if args.plot:
             save_plot(out, "--plot", res.figure("bode", title, unit=args.units))
@@ -74,7 +75,7 @@ def cmd_frf(args) -> int:
         outp = parse_dof_ref(args.output, "--output", rotor)
         freqs = speed_range(args, "--freqs")
         tol = parse_float(args.tol, "--tol", positive=True)
-        res = frf(rotor, inp, outp, freqs, speed_of(args, rotor), args.method, tol)
+        res = frf(rotor, inp, outp, freqs, speed_of(args, rotor), args.method, tol, crack_state=args.crack_state)
         if args.plot:
             save_plot(
                 out,
@@ -111,8 +112,8 @@ def cmd_critical(args) -> int:
             if args.max_speed is None
             else parse_float(args.max_speed, "--max-speed", positive=True) * unit_factor(args)
         )
-        cs = critical_speeds(rotor, slope, top, args.modes or 8)
-        doc = {"slope": slope, "critical_speeds": [c.as_dict() for c in cs]}
+        cs = critical_speeds(rotor, slope, top, args.modes or 8, crack_state=args.crack_state)
+        doc = cs.as_dict()
         if args.map:
             stiff = np.logspace(5, 10, 11)
             doc["map"] = critical_speed_map(rotor, stiff, top or 2 * abs(rotor.speed), args.modes or 8)
@@ -151,6 +152,7 @@ def register(sub) -> None:
     u.add_argument("rotor", help="rotor TOML file with disk unbalances")
     u.add_argument("--speeds", required=True, help="START:STOP:N [--units], increasing")
     add_units(u)
+    add_crack_state(u)
     u.add_argument("--nodes", help="nodes to report, comma-separated (default: the unbalanced disks' nodes)")
     u.add_argument("--plot", help="Bode PNG (amplitude and phase against speed)")
     u.add_argument("--polar", help="polar PNG")
@@ -168,6 +170,7 @@ def register(sub) -> None:
     f.add_argument("--freqs", required=True, help="START:STOP:N [--units], increasing")
     f.add_argument("--speed", help="spin speed [--units] (default: the file's)")
     add_units(f)
+    add_crack_state(f)
     f.add_argument("--method", choices=["full", "reduced"], default="full", help="full order or complex modes")
     f.add_argument("--tol", default="0.01", help="reduced: largest relative error at the check frequencies")
     f.add_argument("--plot", help="PNG of magnitude and phase")
@@ -183,6 +186,7 @@ def register(sub) -> None:
     c.add_argument("--slope", default="1", help="excitation order S (1: unbalance, 2: a cracked rotor's 2X)")
     c.add_argument("--max-speed", help="highest spin speed [--units] (default: 2 x the file's speed)")
     add_units(c)
+    add_crack_state(c)
     c.add_argument("--modes", type=int, default=None, help="Campbell branches searched (default 8)")
     c.add_argument("--map", action="store_true", help="also the undamped critical speed map over bearing stiffness")
     c.add_argument("--plot", help="PNG of the map (with --map)")

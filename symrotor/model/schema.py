@@ -470,6 +470,14 @@ def _crack(t: Any, w: str, source: str, total: float) -> Crack:
             f"{w}.model",
             f"unknown breathing law {model!r}{hint}; expected one of {', '.join(BREATHING_LAWS)}",
         )
+    if model != "open" and "frame" not in t:
+        _fail(
+            source,
+            f"{w}.frame",
+            f"a {model!r} breathing crack breathes because it turns with the shaft through the static bending "
+            'of the weight (Gasch 1993, Mayes & Davies 1984): set frame = "rotating"; frame = "inertial", '
+            "given explicitly, keeps it fixed (it then never breathes under the weight)",
+        )
     return Crack(x, depth, angle, frame, model, law_name)
 
 

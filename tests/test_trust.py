@@ -1,0 +1,169 @@
+"""Every result meets what was asked, or says what it did not: instability is always said, a
+periodic crack frozen for a time-invariant analysis says how, a breathing law on a crack that
+cannot breathe is refused, and critical speeds find every lateral crossing."""
+
+from __future__ import annotations
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+import symrotor
+from symrotor.cli import main
+from symrotor.errors import InputError
+from symrotor.model import Rotor
+from tests.conftest import EXAMPLES
+
+EX53 = EXAMPLES / "ex53_nelson_mcvaugh_unbalance.toml"
+
+
+@pytest.fixture(scope="module")
+def unstable_file(tmp_path_factory):
+    """Nelson-McVaugh with a destabilizing cross-coupled bearing stiffness (a fluid film's)."""
+    p = tmp_path_factory.mktemp("unstable") / "unstable.toml"
+    p.write_text(EX53.read_text().replace("kyz = -8.756e6", "kyz = 5e7").replace("kzy = -8.756e6", "kzy = -5e7"))
+    return p
+
+
+def _least_damping_ratio(rotor: Rotor, speed: float) -> float:
+    """The smallest damping ratio of the state matrix, by a dense eig of the assembled
+    matrices (independent of the modal code's solvers)."""
+    M, G, K, C = (X.toarray() for X in symrotor.assemble(rotor))
+    from symrotor.assembly import assemble_system
+
+    free = assemble_system(rotor).free
+    M, G, K, C = (X[np.ix_(free, free)] for X in (M, G, K, C))
+    n = len(free)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C + speed * G)]])
+    lam = sla.eigvals(A)
+    lam = lam[np.abs(lam) > 1e-6 * np.abs(lam).max()]
+    return float(np.min(-lam.real / np.abs(lam)))
+
+
+def test_modal_names_the_unstable_mode(unstable_file):
+    rotor = symrotor.load_rotor(unstable_file)
+    zeta = _least_damping_ratio(rotor, rotor.speed)
+    assert zeta < -1e-3  # the reference says it is unstable
+    with pytest.warns(UserWarning, match="unstable at .* damping ratio"):
+        res = symrotor.modal(rotor)
+    worst = min(res.unstable, key=lambda u: u["damping_ratio"])
+    assert worst["damping_ratio"] == pytest.approx(zeta, rel=1e-6)
+    assert res.as_dict()["unstable"] == res.unstable
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["modal", "--modes", "4"],
+        ["campbell", "--speeds", "0:3000:4", "--modes", "4"],
+        ["unbalance", "--speeds", "100:3000:30"],
+        ["frf", "--input", "5:v", "--output", "5:v", "--freqs", "10:2000:20"],
+        ["critical", "--max-speed", "3000", "--modes", "4"],
+    ],
+)
+def test_every_command_says_instability(unstable_file, capsys, argv):
+    assert main([argv[0], str(unstable_file), *argv[1:], "--json"]) == 0
+    captured = capsys.readouterr()
+    doc = json.loads(captured.out)
+    assert doc["unstable"] and all(u["damping_ratio"] < 0 for u in doc["unstable"])
+    lines = captured.err.strip().splitlines()
+    assert any(line.startswith("symrotor: warning:") and "unstable" in line for line in lines), lines
+    if argv[0] == "unbalance":  # no steady state: no amplification factor, no margin
+        bad = [p for p in doc["peaks"] if p["amplification_factor"] is not None]
+        assert not bad, bad
+
+
+def test_a_stable_rotor_says_nothing(capsys):
+    assert main(["modal", str(EX53), "--modes", "4", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["unstable"] == [] and "warning" not in captured.err
+
+
+# ---- periodic cracks frozen ----------------------------------------------------------------------
+
+
+def _rotor(crack: dict | None, beam: str = "timoshenko") -> Rotor:
+    d = {
+        "speed": 0.0,
+        "materials": {"s": {"E": 2.068e11, "rho": 7833.0, "nu": 0.3}},
+        "shaft": [{"length": 1.0, "outer_diameter": 0.05, "material": "s", "n_elements": 10, "beam": beam}],
+        "support": [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": 11, "dofs": ["v", "w"]}],
+    }
+    if crack:
+        d["crack"] = [crack]
+    return Rotor.from_dict(d)
+
+
+def _lowest_pair(res) -> tuple[float, float]:
+    f = sorted(m.frequency for m in res.modes if m.whirl != "torsional")
+    return f[0], f[1]
+
+
+def test_a_turning_crack_is_frozen_and_says_how():
+    crack = {"x": 0.4, "depth": 0.4, "frame": "rotating", "model": "switch"}
+    rotor = _rotor(crack)
+    with pytest.warns(UserWarning, match="crack 1 turns with the shaft and breathes .switch.*crack open"):
+        opened = symrotor.modal(rotor, n_modes=4)
+    assert opened.crack_state == "open" and opened.as_dict()["crack_state"] == "open"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        closed = symrotor.modal(rotor, n_modes=4, crack_state="closed")
+        mean = symrotor.modal(rotor, n_modes=4, crack_state="mean")
+        mean_open = symrotor.modal(_rotor(crack | {"model": "open"}), n_modes=4, crack_state="mean")
+    healthy = symrotor.modal(_rotor(None), n_modes=4)
+    assert healthy.crack_state is None and "crack_state" not in healthy.as_dict()
+    assert np.allclose(_lowest_pair(closed), _lowest_pair(healthy), rtol=1e-12)
+    lo, hi = _lowest_pair(opened)  # the open crack at 0 deg: split planes
+    assert hi - lo > 1e-3 * hi
+    for res in (mean, mean_open):  # averaged over a turn: isotropic, between open and closed
+        a, b = _lowest_pair(res)
+        assert abs(b - a) < 1e-9 * b and lo < a < _lowest_pair(healthy)[0]
+    # the switch law is open half a turn: its stiffness change is half the open crack's
+    assert _lowest_pair(mean_open)[0] < _lowest_pair(mean)[0]
+
+
+def test_mean_state_is_the_fraction_of_the_averaged_change():
+    from symrotor.analysis.frozen import frozen_system
+
+    crack = {"x": 0.4, "depth": 0.3, "frame": "rotating", "angle": 20.0}
+    closed = frozen_system(_rotor(crack | {"model": "cosine"}), "closed").K
+    mean_cos = frozen_system(_rotor(crack | {"model": "cosine"}), "mean").K
+    mean_open = frozen_system(_rotor(crack | {"model": "open"}), "mean").K
+    # (1 + cos theta) / 2 averaged over a turn is 1/2, exactly
+    assert abs(mean_cos - closed - 0.5 * (mean_open - closed)).max() < 1e-9 * abs(closed).max()
+    # the angle average of an exact cos 2k theta series: any five equally spaced angles give it
+    shifted = frozen_system(_rotor(crack | {"model": "open", "angle": 57.0}), "mean").K
+    assert abs(shifted - mean_open).max() < 1e-9 * abs(closed).max()
+
+
+def test_a_breathing_law_on_a_crack_that_does_not_turn_is_refused(tmp_path, capsys):
+    with pytest.raises(InputError, match=r"crack\[0\].frame: a 'moment' breathing crack .*frame = \"rotating\""):
+        _rotor({"x": 0.4, "depth": 0.3, "model": "moment"})
+    assert _rotor({"x": 0.4, "depth": 0.3, "model": "moment", "frame": "inertial"}).crack[0].frame == "inertial"
+    p = tmp_path / "r.toml"
+    p.write_text((EXAMPLES / "ex53_nelson_mcvaugh_cracked.toml").read_text() + "\n# edited\n")
+    text = p.read_text()
+    assert "[[crack]]" in text
+    p.write_text(text.replace("[[crack]]", '[[crack]]\nmodel = "switch"', 1))
+    assert main(["modal", str(p)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "frame" in err[0] and str(p) in err[0]
+
+
+# ---- critical speeds ----------------------------------------------------------------------------
+
+
+def test_critical_speeds_find_every_lateral_crossing_once():
+    """A simply supported Euler-Bernoulli shaft has no gyroscopic coupling: its critical speeds
+    are its bending frequencies (n pi / L)^2 sqrt(E I / rho A), each a degenerate pair (one
+    entry), and every one below max_speed is found whatever n_modes says."""
+    rotor = _rotor(None, beam="euler-bernoulli")
+    E, rho, d, L = 2.068e11, 7833.0, 0.05, 1.0
+    exact = [(k * np.pi / L) ** 2 * np.sqrt(E * d**2 / 16 / rho) for k in (1, 2, 3)]
+    cs = symrotor.critical_speeds(rotor, max_speed=1.1 * exact[2], n_modes=1)
+    assert [c.whirl for c in cs] == ["forward+backward"] * 3
+    assert np.allclose([c.speed for c in cs], exact, rtol=2e-3)
+    assert [c.mode for c in cs] == [1, 3, 5]  # lateral branches: a degenerate pair is two
