@@ -103,6 +103,7 @@ RESULT_MODULES = {
     "CampbellResult": "symrotor.analysis.campbell",
     "StaticResult": "symrotor.analysis.static",
     "CriticalSpeed": "symrotor.analysis.critical",
+    "CriticalSpeeds": "symrotor.analysis.critical",
     "Peak": "symrotor.analysis.harmonic",
     "UnbalanceResult": "symrotor.analysis.harmonic",
     "FRFResult": "symrotor.analysis.harmonic",
