@@ -167,3 +167,51 @@ def test_critical_speeds_find_every_lateral_crossing_once():
     assert [c.whirl for c in cs] == ["forward+backward"] * 3
     assert np.allclose([c.speed for c in cs], exact, rtol=2e-3)
     assert [c.mode for c in cs] == [1, 3, 5]  # lateral branches: a degenerate pair is two
+
+
+# ---- periodic systems: unstable states and charts are said ------------------------------------
+
+
+def _least_stable_eigenvalue(rotor: Rotor, speed: float) -> complex:
+    M, G, K, C = (X.toarray() for X in symrotor.assemble(rotor))
+    from symrotor.assembly import assemble_system
+
+    free = assemble_system(rotor).free
+    M, G, K, C = (X[np.ix_(free, free)] for X in (M, G, K, C))
+    n = len(free)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C + speed * G)]])
+    lam = sla.eigvals(A)
+    return lam[np.argmax(lam.real)]
+
+
+def test_stability_says_unstable_with_the_multiplier_of_the_growing_mode(unstable_file, capsys):
+    """A time-invariant system's Floquet multipliers are exp(lambda T), T = 2 pi / W."""
+    rotor = symrotor.load_rotor(unstable_file)
+    w = rotor.speed
+    lam = _least_stable_eigenvalue(rotor, w)
+    assert lam.real > 0
+    assert main(["stability", str(unstable_file), "--speeds", f"{w}:{w}:1", "--json"]) == 0
+    captured = capsys.readouterr()
+    doc = json.loads(captured.out)
+    assert doc["stable"] == [False] and len(doc["unstable"]) == 1
+    assert doc["max_floquet_multiplier"][0] == pytest.approx(np.exp(lam.real * 2 * np.pi / w), rel=1e-6)
+    assert doc["unstable"][0]["growth_rate"] == pytest.approx(lam.real, rel=1e-6)
+    assert "unstable" in captured.err and captured.err.startswith("symrotor: warning:")
+    assert main(["stability", str(unstable_file), "--speeds", f"{w}:{w}:1"]) == 0
+    assert "UNSTABLE" in capsys.readouterr().out
+
+
+def test_periodic_flags_each_unstable_steady_state(unstable_file, capsys):
+    w = symrotor.load_rotor(unstable_file).speed
+    assert main(["periodic", str(unstable_file), "--speeds", f"{w}:{w}:1", "--harmonics", "1", "--json"]) == 0
+    captured = capsys.readouterr()
+    doc = json.loads(captured.out)
+    assert doc["stable"] == [False] and doc["unstable"][0]["speed"] == pytest.approx(w)
+    assert "not reached" in captured.err
+
+
+def test_periodic_refuses_an_undriven_rotor(capsys):
+    p = EXAMPLES / "ex51_uniform_ss.toml"
+    assert main(["periodic", str(p), "--speeds", "100:200:2"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "nothing drives a steady state" in err[0]

@@ -108,7 +108,7 @@ def cmd_periodic(args) -> int:
         return 0
     for i, w in enumerate(sweep.speeds):
         amps = "  ".join(f"{k}X {sweep.amplitude(k)[i]:.4e}" for k in range(1, sweep.n_orders + 1))
-        flag = "" if doc["converged"][i] else "  NOT CONVERGED"
+        flag = ("" if doc["converged"][i] else "  NOT CONVERGED") + ("  UNSTABLE" if doc["stable"][i] is False else "")
         print(
             f"{w / unit_factor(args):10.2f} {args.units}  {amps}  max|mu| {doc['max_floquet_multiplier'][i]:.6f}{flag}"
         )

@@ -22,6 +22,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from symrotor.analysis.notices import notice
 from symrotor.checks import POSITIVE_SPEEDS, validated
 from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable
@@ -32,6 +33,9 @@ from symrotor.transient.integrate import GAUSS_C, acceleration_matrix, advance, 
 MULTIPLIER_TOL = 1e-7
 STABLE_MARGIN = 1e-6  # |mu| <= 1 + this counts as stable (an undamped mode sits on the circle)
 MAX_STEPS = 4096
+# a largest multiplier above this at two resolutions is unstable even when its value has not settled
+# (a strongly growing mode: |mu| = 1e26 is known to be > 1 long before it is known to 7 digits)
+CLEARLY_UNSTABLE = 1.01
 
 
 def _stages(
@@ -101,6 +105,7 @@ class FloquetResult:
     multipliers: np.ndarray  # complex, every Floquet multiplier
     steps: int  # Gauss-Legendre steps per period
     change: float  # change of the largest |mu| at the last doubling
+    settled: bool = True  # False: |mu| grew past CLEARLY_UNSTABLE at every resolution without settling
 
     @property
     def max_multiplier(self) -> float:
@@ -124,15 +129,22 @@ def floquet(rotor: Rotor, speed: float) -> FloquetResult:
             f"{bad.law.name!r} breathes with the response: the system is "
             "nonlinear and has no Floquet multipliers; use 'cosine' or 'open', or symrotor periodic",
         )
-    steps, prev, mu = 32, None, None
+    steps, prev, mu, unsettled = 32, None, None, None
     while steps <= MAX_STEPS:
         mu = np.linalg.eigvals(monodromy(tv, steps))
         top = float(np.abs(mu).max())
         if prev is not None and abs(top - prev) <= MULTIPLIER_TOL * max(top, 1.0):
             return FloquetResult(float(speed), mu, steps, abs(top - prev))
+        if prev is not None and min(prev, top) > CLEARLY_UNSTABLE:  # growing at every resolution
+            unsettled = (float(speed), mu, steps, abs(top - prev))
         prev, steps = top, 2 * steps
+    if prev is not None and min(prev, np.abs(mu).max()) > CLEARLY_UNSTABLE:
+        return FloquetResult(*unsettled, settled=False)
     raise InputError(
-        "speeds", f"{speed:g}", f"the Floquet multipliers did not settle with {MAX_STEPS} steps per period"
+        "speeds",
+        f"{speed:g}",
+        f"the Floquet multipliers did not settle with {MAX_STEPS} steps per period, and do not clearly grow: "
+        "stability cannot be told at this speed",
     )
 
 
@@ -146,11 +158,27 @@ class StabilityChart(Plottable):
     def stable(self) -> np.ndarray:
         return self.max_multiplier <= 1.0 + STABLE_MARGIN
 
+    @property
+    def unstable(self) -> list[dict]:
+        """[{"speed", "depth" (with depths), "max_floquet_multiplier", "growth_rate" [1/s]}] of
+        the unstable points; growth rate ln|mu| / T, T = 2 pi / W the period."""
+        mu = np.atleast_2d(self.max_multiplier)
+        depths = [None] if self.depths is None else list(self.depths)
+        return [
+            {"speed": float(w)}
+            | ({} if d is None else {"depth": float(d)})
+            | {"max_floquet_multiplier": float(mu[i, j]), "growth_rate": float(np.log(mu[i, j]) * abs(w) / (2 * np.pi))}
+            for i, d in enumerate(depths)
+            for j, w in enumerate(self.speeds)
+            if mu[i, j] > 1.0 + STABLE_MARGIN
+        ]
+
     def as_dict(self) -> dict:
         out = {
             "speed": self.speeds.tolist(),
             "max_floquet_multiplier": self.max_multiplier.tolist(),
             "stable": self.stable.tolist(),
+            "unstable": self.unstable,
         }
         if self.depths is not None:
             out["depth"] = self.depths.tolist()
@@ -205,6 +233,19 @@ def stability(
         rows.append(row)
     bar.close()
     mm = np.array(rows)
-    return StabilityChart(
+    chart = StabilityChart(
         speeds, None if depths is None else np.asarray(depths, float), mm[0] if depths is None else mm
     )
+    say_floquet_unstable(rotor.source, chart.unstable, "stability chart")
+    return chart
+
+
+def say_floquet_unstable(source: str, unstable: list[dict], what: str) -> None:
+    """One warning naming the fastest-growing unstable point."""
+    if unstable:
+        worst = max(unstable, key=lambda u: u["growth_rate"])
+        at = f" depth {worst['depth']:g}," if "depth" in worst else ""
+        notice(
+            f"{source}: {what}: unstable at {len(unstable)} point(s); the fastest grows at {worst['speed']:g} rad/s,{at} "
+            f"max |mu| {worst['max_floquet_multiplier']:.4g} (amplitude x e per {1 / worst['growth_rate']:.3g} s)"
+        )

@@ -33,7 +33,7 @@ from symrotor.checks import POSITIVE_SPEEDS, Quantity, validated
 from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable, Result
 from symrotor.threads import limited_blas
-from symrotor.timeperiodic.floquet import STABLE_MARGIN, affine_step, state_step
+from symrotor.timeperiodic.floquet import STABLE_MARGIN, affine_step, say_floquet_unstable, state_step
 from symrotor.transient.crack_models import TimeVarying, time_varying
 from symrotor.transient.forcing import Forcing, build_forcing
 
@@ -207,7 +207,22 @@ class PeriodicSweep(Plottable):
             "max_floquet_multiplier": [s.max_multiplier for s in self.states],
             "converged": [s.converged for s in self.states],
             "residual": [s.residual for s in self.states],
+            "unstable": self.unstable,
         }
+
+    @property
+    def unstable(self) -> list[dict]:
+        """[{"speed", "max_floquet_multiplier", "growth_rate" [1/s]}] of the steady states that
+        are unstable (a perturbation grows: the state is not what the rotor settles to)."""
+        return [
+            {
+                "speed": float(s.speed),
+                "max_floquet_multiplier": float(s.max_multiplier),
+                "growth_rate": float(np.log(s.max_multiplier) * abs(s.speed) / (2 * np.pi)),
+            }
+            for s in self.states
+            if s.max_multiplier is not None and np.isfinite(s.max_multiplier) and not s.stable
+        ]
 
     def amplitude(self, order: int, dof: str = "v") -> np.ndarray:
         return np.abs([s.harmonic(self.node, dof, order) for s in self.states])
@@ -320,6 +335,14 @@ def periodic(
         raise InputError("harmonics", str(n_orders), "must be >= 1")
     if method not in ("hb", "shooting"):
         raise InputError("method", method, "expected 'hb' or 'shooting'")
+    driven = any(d.unbalance for d in rotor.disk) or any(rotor.gravity) or rotor.complete_eccentricity
+    if not driven:
+        raise InputError(
+            rotor.source,
+            "",
+            "nothing drives a steady state (no disk unbalance, no gravity, no eccentricity with its complete terms): "
+            "its periodic response is zero; for the stability of the free motion use `symrotor stability`",
+        )
     states, X = [], None
     for w in tqdm(speeds, desc="periodic", unit="speed", disable=not progress, leave=False):
         if method == "hb":
@@ -327,4 +350,6 @@ def periodic(
         else:
             st = periodic_state(rotor, float(w), steps=max(64, 8 * n_orders), n_orders=n_orders)
         states.append(st)
-    return PeriodicSweep(speeds, states, node, n_orders)
+    sweep = PeriodicSweep(speeds, states, node, n_orders)
+    say_floquet_unstable(rotor.source, sweep.unstable, "periodic steady states (an unstable one is not reached)")
+    return sweep
