@@ -20,6 +20,10 @@ from symrotor.assembly import assemble_system, dof_index
 from symrotor.model import InputError, Rotor, dumps
 from tests.conftest import DATA, EXAMPLES, ROOT
 
+# The table rotor's cross-coupled bearings make some modes unstable (negative log dec, as ROSS
+# finds them too): the analyses say so, as they must; these tests check the numbers.
+pytestmark = pytest.mark.filterwarnings("ignore:.*unstable at:UserWarning")
+
 UNB = EXAMPLES / "ex53_nelson_mcvaugh_unbalance.toml"
 SPEEDS = [0.0, 1000.0, 2500.0, 4000.0]
 KYY = [1.0e7, 2.0e7, 3.5e7, 6.0e7]
@@ -87,7 +91,7 @@ def test_outside_the_table_the_end_values_are_held_with_a_warning():
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always")
         got = modal(table_rotor(), 5000.0, 4).modes
-    messages = {str(w.message) for w in seen}
+    messages = {str(w.message) for w in seen if "unstable at" not in str(w.message)}
     assert messages == {
         "table: bearings at nodes 11, 15: speeds outside their tables use the end coefficients (no extrapolation)"
     }, messages

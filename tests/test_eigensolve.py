@@ -99,6 +99,7 @@ def test_residual_check_rejects_a_wrong_pair():
     assert not es.checked(A, B, lam, R2, L, left=True)[3]
 
 
+@pytest.mark.filterwarnings("ignore:.*unstable at:UserWarning")  # 5e6 cross-coupling destabilizes a mode
 @pytest.mark.parametrize("cross", [0.0, 5e6])
 def test_campbell_on_the_reduced_basis_matches_exact_modes(cross):
     rotor = bearing_shaft(60, cross)

@@ -215,3 +215,42 @@ def test_periodic_refuses_an_undriven_rotor(capsys):
     assert main(["periodic", str(p), "--speeds", "100:200:2"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "nothing drives a steady state" in err[0]
+
+
+# ---- identification refuses what it cannot fit ------------------------------------------------
+
+
+def _freq_file(tmp_path, values, speed=3000.0):
+    f = tmp_path / "m.json"
+    f.write_text(json.dumps({"frequencies": [{"speed": speed, "values": sorted(values)}]}))
+    return f
+
+
+def test_identify_refuses_frequencies_outside_the_model(tmp_path, capsys):
+    rotor_file = EXAMPLES / "ex52_cantilever_uncracked.toml"
+    f = _freq_file(tmp_path, [1e300, 2e300, 3e300])
+    assert main(["identify", str(rotor_file), "--measured", str(f), "--json"]) == 2
+    captured = capsys.readouterr()
+    err = captured.err.strip().splitlines()
+    assert captured.out == "" and len(err) == 1
+    assert err[0].startswith("symrotor: error: --measured:") and "uncracked model" in err[0], err
+
+
+def test_a_fit_that_does_not_explain_the_data_says_so(tmp_path, capsys):
+    """Frequencies raised by 10 %: no crack lowers them; the fit's residual stays far above the
+    noise, so the identification is not converged (exit 3), and its spread is never +-0."""
+    from symrotor.detect.identify import identify
+    from symrotor.detect.measured import load_measured
+
+    rotor_file = EXAMPLES / "ex52_cantilever_uncracked.toml"
+    rotor = symrotor.load_rotor(rotor_file)
+    f0 = symrotor.modal(rotor, 3000.0, 4).frequencies[:4]
+    f = _freq_file(tmp_path, (1.1 * f0 * np.array([1.0, 0.95, 1.05, 1.0])).tolist())
+    with pytest.warns(UserWarning, match="does not explain the measurement"):
+        res = identify(rotor, load_measured(str(f), rotor), noise=1e-4, n_starts=2)
+    assert res.converged is False and not res.identifiable
+    assert res.residual > 1e-2 and all(v is None or v > 0 for v in res.uncertainty.values())
+    assert main(["identify", str(rotor_file), "--measured", str(f), "--starts", "2", "--json"]) == 3
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["converged"] is False
+    assert "does not explain the measurement" in captured.err

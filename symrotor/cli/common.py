@@ -41,6 +41,8 @@ OPTION_OF = {
     "freqs": "--freqs",
     "out": "--out",
     "plot": "--plot",
+    "measured": "--measured",
+    "crack_state": "--crack-state",
 }
 
 MAX_SPEEDS = 10_000  # speeds (or frequencies) in one range option

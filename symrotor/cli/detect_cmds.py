@@ -124,18 +124,23 @@ def cmd_identify(args) -> int:
 
             save_plot(out, "--plot", identification_figure(rotor, meas, res))
         out.commit()
+    status = 0 if res.converged else FIT_NOT_MET
     if args.json:
         emit(res.as_dict())
     elif res.crack is None:
         print(f"no significant crack: the uncracked model matches to {res.uncracked_residual:.2e} (rms, relative)")
     else:
         c, u = res.crack, res.uncertainty
-        angle = "angle not observable" if c["angle"] is None else f"angle {c['angle']:.2f} +- {u['angle']:.2f} deg"
+        pm = lambda v, f: "+- undetermined" if v is None else f"+- {v:{f}}"  # noqa: E731
+        angle = "angle not observable" if c["angle"] is None else f"angle {c['angle']:.2f} {pm(u['angle'], '.2f')} deg"
         print(
-            f"crack at x = {c['x']:.4f} +- {u['x']:.4f} m, depth a/D = {c['depth']:.4f} +- {u['depth']:.4f}, {angle}; "
+            f"crack at x = {c['x']:.4f} {pm(u['x'], '.4f')} m, depth a/D = {c['depth']:.4f} {pm(u['depth'], '.4f')}, {angle}; "
             f"residual {res.residual:.2e} (uncracked {res.uncracked_residual:.2e}); identifiable: {res.identifiable}"
         )
-    return 0
+    return status
+
+
+FIT_NOT_MET = 3  # exit status of a fit that ran but does not explain the measurement (said on stderr)
 
 
 def cmd_sweep(args) -> int:

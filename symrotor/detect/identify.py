@@ -26,6 +26,7 @@ import casadi as ca
 import numpy as np
 
 from symrotor.analysis.modal import modal
+from symrotor.analysis.notices import notice
 from symrotor.checks import validated
 from symrotor.compliance import MAX_DEPTH
 from symrotor.detect.measured import Measurement, ResponseMeasurement
@@ -59,7 +60,11 @@ class FrequencyFit:
         return np.concatenate([(f[: len(v)] - v) / v for f, v in zip(freqs, self.meas.values, strict=True)])
 
     def uncracked(self) -> np.ndarray:
-        return self._relative([modal(self.rotor, w, len(v)).frequencies for w, v in self._pairs()])
+        return self._relative(self.uncracked_frequencies())
+
+    def uncracked_frequencies(self) -> list[np.ndarray]:
+        """The uncracked model's frequencies [rad/s] at the measured speeds, as many as measured."""
+        return [modal(self.rotor, w, len(v)).frequencies[: len(v)] for w, v in self._pairs()]
 
     def _pairs(self):
         return zip(self.meas.speeds, self.meas.values, strict=True)
@@ -229,6 +234,8 @@ class Identification(Result):
     starts: list[dict]
     uncracked_residual: float
     measurement: str
+    converged: bool = True  # the best fit's residual is within FIT_NOISE_FACTOR x the noise
+    note: str | None = None  # what the fit did not meet, in one line
 
     def as_dict(self) -> dict:
         return {
@@ -239,8 +246,9 @@ class Identification(Result):
             "observable": self.observable,
             "uncracked_residual": self.uncracked_residual,
             "measurement": self.measurement,
+            "converged": self.converged,
             "starts": self.starts,
-        }
+        } | ({} if self.note is None else {"note": self.note})
 
     def _summary(self) -> str:
         est = ", ".join(f"{k} {v:.4g}" for k, v in (self.crack or {}).items() if v is not None)
@@ -302,6 +310,7 @@ def identify(
             "identification from a response needs the time-invariant model: a mass eccentricity makes it time-varying",
         )
     r0 = fit.uncracked()
+    check_in_range(fit, r0)
     rms0 = float(np.sqrt(np.mean(r0**2)))
     m = fit.m
     if rms0 <= 2.0 * noise:
@@ -345,17 +354,65 @@ def identify(
     s2 = max(best["rms"] ** 2 * m / max(m - len(active), 1), noise**2)
     JtJ = J.T @ J
     cond = np.linalg.cond(JtJ)
-    sd = np.sqrt(np.abs(np.diag(s2 * np.linalg.pinv(JtJ))))
+    # the covariance s2 (J^T J)^-1 at the fit; a singular J^T J leaves a parameter undetermined
+    # (infinite spread: no uncertainty, not identifiable), never the zero a pseudo-inverse gives
+    sd = np.sqrt(np.abs(np.diag(s2 * np.linalg.inv(JtJ)))) if cond < MAX_CONDITION else np.full(len(active), np.inf)
     rivals = [s for s in starts[1:] if s["rms"] <= 2 * max(best["rms"], noise)]
     observable = {
         "x": not any(abs(s["x"] - best["x"]) > 0.05 * L for s in rivals),
         "depth": not any(abs(s["depth"] - best["depth"]) > 0.03 for s in rivals),
         "angle": with_angle and not any(_angle_distance(s["angle"], best["angle"]) > 10.0 for s in rivals),
     }
-    identifiable = bool(m >= len(active) and cond < 1e12 and observable["x"] and observable["depth"])
+    identifiable = bool(m >= len(active) and cond < MAX_CONDITION and observable["x"] and observable["depth"])
     crack = {"x": best["x"], "depth": best["depth"], "angle": best["angle"]}
-    unc = {"x": float(sd[0]), "depth": float(sd[1]), "angle": float(sd[2]) if with_angle else None}
-    return Identification(crack, unc, best["rms"], identifiable, observable, starts, rms0, fit.kind)
+    unc = {k: (float(v) if np.isfinite(v) else None) for k, v in zip(("x", "depth", "angle"), sd, strict=False)}
+    unc.setdefault("angle", None)
+    converged = best["rms"] <= FIT_NOISE_FACTOR * noise
+    note = None
+    if not converged:
+        note = (
+            f"the best fit leaves an rms residual of {best['rms']:.3g}, above {FIT_NOISE_FACTOR:g} x the noise "
+            f"{noise:g}: one crack in this rotor model does not explain the measurement "
+            "(another fault, a wrong model, or more noise than --noise says)"
+        )
+        notice(f"{rotor.source}: identify: {note}")
+    return Identification(
+        crack, unc, best["rms"], identifiable and converged, observable, starts, rms0, fit.kind, converged, note
+    )
+
+
+FIT_NOISE_FACTOR = 3.0  # a fit whose rms residual exceeds this many noise levels does not explain the data
+MAX_CONDITION = 1e12  # of J^T J at the fit: beyond it a parameter is not determined by the data
+# a measured frequency outside [LOW, HIGH] x the uncracked model's is not this rotor's (or not in
+# rad/s): a crack within the compliance law's depths lowers a frequency by far less than half
+MODEL_RANGE = (0.5, 1.5)
+# a measured response differing from the uncracked model's by more than this many RMS of its channels
+MAX_RESPONSE_MISMATCH = 10.0
+
+
+def check_in_range(fit, r0: np.ndarray) -> None:
+    """InputError when the measurement is out of the model's range by more than a bounded factor."""
+    if fit.kind == "frequencies":
+        values = np.concatenate(fit.meas.values)
+        model = np.concatenate(fit.uncracked_frequencies())
+        lo, hi = MODEL_RANGE[0] * model, MODEL_RANGE[1] * model
+        bad = np.flatnonzero(~((values >= lo) & (values <= hi)))
+        if bad.size:
+            k = int(bad[0])
+            times = f"{values[k] / model[k]:.3g} x" if values[k] < 1e6 * model[k] else "more than 1e6 x"
+            raise InputError(
+                "measured",
+                f"{values[k]:.6g} rad/s",
+                f"is {times} the uncracked model's {model[k]:.6g} rad/s, outside [{MODEL_RANGE[0]:g}, "
+                f"{MODEL_RANGE[1]:g}] x: not this rotor's frequencies, or not in rad/s",
+            )
+    elif not np.all(np.isfinite(r0)) or np.sqrt(np.mean(r0**2)) > MAX_RESPONSE_MISMATCH:
+        raise InputError(
+            "measured",
+            "",
+            f"differs from the uncracked model's response by {np.sqrt(np.mean(r0**2)):.3g} x its channels' RMS "
+            f"(more than {MAX_RESPONSE_MISMATCH:g}): not this rotor's response to these loads",
+        )
 
 
 def prediction(rotor: Rotor, meas: Measurement | ResponseMeasurement, crack: dict | None) -> np.ndarray:
