@@ -295,7 +295,7 @@ def bench_scale(quick: bool) -> list[dict]:
     err = float(np.linalg.norm(a - b) / np.linalg.norm(b))
     what = (
         f"{big}-element step response 0.05 s (2500 samples): reduced ({red.coordinates_kept} coordinates, "
-        f"{err:.1e} from the stepping, estimate {red.notes['error_estimate']:.1e})"
+        f"{err:.1e} from the stepping, estimate {red.notes['max_error_estimate']:.1e})"
     )
     out += [
         result(
@@ -638,7 +638,7 @@ def _bench_varying_reduction() -> dict:
     t_full, full = _timed(lambda: run("full"))
     return result(
         f"turning breathing crack, 200 DOFs, 0.05 s: reduced ({red.coordinates_kept} coordinates, estimate "
-        f"{red.notes['error_estimate']:.1e}) vs full order (step estimate "
+        f"{red.notes['max_error_estimate']:.1e}) vs full order (step estimate "
         f"{full.notes['integrator']['step_error_estimate']:.1e}) (target 10x)",
         t_red,
         "s",
@@ -706,7 +706,7 @@ def _bench_runup_against_ross(quick: bool) -> list[dict]:
     run = lambda method: response(rotor, [], 1.0, 1e-4, method, speed_profile=(50.0, 250.0), start="static")  # noqa: E731
     run("reduced")  # warm
     t_red, red = _timed(lambda: run("reduced"))
-    est = red.notes["error_estimate"]
+    est = red.notes["max_error_estimate"]
     out = [
         result(
             f"run-up 1 s (10^4 samples), turning breathing crack: reduced (estimate {est:.1e} of the motion "

@@ -214,12 +214,18 @@ def run_case(case: Case, root: Path, out: Path) -> dict:
     for k in keys:
         row[f"peak_{k}"] = float(np.abs(full.series(n, k)).max() / sc)
     if red is not None:
-        row["coordinates_kept"] = red.coordinates_kept
+        from symrotor.assembly import assemble_system
+
+        row["n_states"] = 2 * len(assemble_system(rotor).free)  # the full model's coordinates
+        not_reduced = red.notes.get("reduced") is False or bool(red.notes.get("whole_model"))
+        row["coordinates_kept"] = row["n_states"] if not_reduced else red.coordinates_kept
+        row["kept_fraction"] = row["coordinates_kept"] / row["n_states"]
         red_cpu = warm_cpu(red.cpu_time, lambda: reduced().cpu_time)
-        row["whole_model"] = bool(red.notes.get("whole_model"))
+        # a run keeping more than half the coordinates is not a reduction: no speed-up is credited to it
+        row["whole_model"] = not_reduced or row["kept_fraction"] > 0.5
         row["reduced_warnings"] = [str(w.message) for w in said]
         row["cpu_reduced"] = red_cpu
-        row["error_estimate"] = red.notes.get("error_estimate")
+        row["error_estimate"] = red.notes.get("max_error_estimate")
         row["tol"] = case.tol
         for k in keys:
             row[f"l2_{k}"] = rel_l2(red.series(n, k), full.series(n, k))
@@ -374,9 +380,15 @@ def write_report(rows: list[dict], out: Path) -> str:
             facts += [f"peak |zeta_{k}| = {r[f'peak_{k}']:.4f}" for k in ("v", "w", "phi") if f"peak_{k}" in r]
             facts.append(f"CPU exact {r['cpu_full']:.3f} s" + (" (time-varying)" if r["time_varying"] else ""))
             if "coordinates_kept" in r:
+                est = (
+                    ""
+                    if r["error_estimate"] is None
+                    else f", estimated error {r['error_estimate']:.2g} (tol {r['tol']:g})"
+                )
                 facts.append(
-                    f"reduced: {r['coordinates_kept']} complex coordinates, CPU {r['cpu_reduced']:.3f} s, "
-                    f"estimated error {r['error_estimate']:.2g} (tol {r['tol']:g})"
+                    f"reduced: {r['coordinates_kept']} of {r['n_states']} coordinates"
+                    + (" (not reduced)" if r["whole_model"] else "")
+                    + f", CPU {r['cpu_reduced']:.3f} s{est}"
                 )
                 facts += [
                     f"reduced vs exact relative L2 ({k}) = {r[f'l2_{k}']:.3e}"
@@ -392,19 +404,21 @@ def write_report(rows: list[dict], out: Path) -> str:
 
 def efficiency_table(rows: list[dict]) -> str:
     head = (
-        "| Fig. | exact CPU [s] | full stepping: substeps, CPU [s], error | reduced: coordinates, CPU [s], error "
-        "| stepping / reduced CPU |\n|---|---|---|---|---|"
+        "| Fig. | exact CPU [s] | full stepping: substeps, CPU [s], error | reduced: coordinates kept (of all), "
+        "CPU [s], error | stepping / reduced CPU |\n|---|---|---|---|---|"
     )
     body = []
     for r in sorted(rows, key=lambda r: r["fig"]):
         if "cpu_stepping" not in r:
             continue
         err = r["l2"]
+        ratio = r["cpu_stepping"] / max(r["cpu_reduced"], 1e-9)
+        # a speed-up is credited to the reduction only where it reduced (at most half the coordinates)
+        speedup = f"{ratio:.1f} (not reduced: no credit)" if r["whole_model"] else f"{ratio:.1f}"
         body.append(
             f"| {r['fig']} | {r['cpu_full']:.3f} | {r['stepping_substeps']}, {r['cpu_stepping']:.3f}, "
-            f"{r['l2_stepping']:.1e} | {r['coordinates_kept']}{' (full order)' if r.get('whole_model') else ''}, "
-            f"{r['cpu_reduced']:.3f}, {err:.1e} | "
-            f"{r['cpu_stepping'] / max(r['cpu_reduced'], 1e-9):.1f} |"
+            f"{r['l2_stepping']:.1e} | {r['coordinates_kept']} of {r['n_states']} ({100 * r['kept_fraction']:.0f} %)"
+            f"{' (not reduced)' if r['whole_model'] else ''}, {r['cpu_reduced']:.3f}, {err:.1e} | {speedup} |"
         )
     return head + "\n" + "\n".join(body) + "\n"
 

@@ -19,20 +19,23 @@ def rel(a, b):
 
 
 def lateral_error(red, full) -> float:
-    """Relative L2 error of v and w over every node, as the estimate watches them."""
-    a, b = red.displacement[:, :, :2], full.displacement[:, :, :2]
-    return rel(a, b)
+    """Relative L2 error of v and of w over every node, the larger, as the estimate watches them."""
+    return max(rel(red.displacement[:, :, k], full.displacement[:, :, k]) for k in (0, 1))
 
 
-@pytest.mark.parametrize("tol", [0.01, 0.001])
-def test_reduced_meets_its_tolerance_with_fewer_coordinates(example, tol):
+@pytest.mark.parametrize(("tol", "watch"), [(0.01, None), (0.003, ("lateral",))])
+def test_reduced_meets_its_tolerance_with_fewer_coordinates(example, tol, watch):
+    """Every group is watched by default; at 0.003 the slopes need most of the model, so the
+    lateral displacements alone are watched (and the slopes left out of the output)."""
     rotor = example(NM.name)
     loads = [Load("step", 13, "v", 1.0)]
     full = response(rotor, loads, 0.02, 1e-5, "full")
-    red = response(rotor, loads, 0.02, 1e-5, "reduced", tol=tol)
+    red = response(rotor, loads, 0.02, 1e-5, "reduced", tol=tol, watch=watch)
+    assert set(red.notes["error_estimate"]) == set(watch or ("lateral", "slopes", "torsion"))
+    assert (red.dofs == ("v", "w")) == (watch is not None) and len(red.columns()) == len(red.dofs) * rotor.n_nodes
     n_states = 2 * int(np.count_nonzero(np.abs(full.displacement).max(axis=0)))
     assert red.coordinates_kept < 0.5 * n_states  # a reduction, not the full basis
-    assert red.notes["error_estimate"] <= tol
+    assert red.notes["max_error_estimate"] <= tol
     assert lateral_error(red, full) <= tol
     assert rel(red.series(13, "v"), full.series(13, "v")) <= tol
 
@@ -45,7 +48,7 @@ def test_estimate_tracks_the_true_error_of_a_fixed_basis(example):
     full = response(rotor, loads, 0.05, 2e-5, "full")
     for n in (8, 12):
         red = response(rotor, loads, 0.05, 2e-5, "reduced", n_coordinates=n)
-        true, est = lateral_error(red, full), red.notes["error_estimate"]
+        true, est = lateral_error(red, full), red.notes["error_estimate"]["lateral"]
         assert true / 10 <= est <= 10 * true, (n, true, est)
 
 
@@ -65,8 +68,10 @@ def test_impulse_widens_to_what_it_needs(example):
     rotor = example(CANTILEVER.name)
     loads = [Load("impulse", 5, "v", 1.0)]
     full = response(rotor, loads, 0.05, 2e-5, "full")
-    red = response(rotor, loads, 0.05, 2e-5, "reduced")
-    assert lateral_error(red, full) <= 0.01
+    with pytest.warns(UserWarning, match="not reduced"):  # more than half the coordinates
+        red = response(rotor, loads, 0.05, 2e-5, "reduced")
+    assert red.method == "full" and red.notes["reduced"] is False
+    assert lateral_error(red, full) <= 1e-12
 
 
 def test_estimate_times_are_stratified():
@@ -94,9 +99,9 @@ def test_a_sample_that_misses_the_transient_is_caught(example, monkeypatch):
     starts = []
     run = bc.Reduction.run
     monkeypatch.setattr(bc.Reduction, "run", lambda self, *a, **k: starts.append(k.get("start")) or run(self, *a, **k))
-    red = response(rotor, loads, 0.05, 2e-5, "reduced", correction=False)
+    red = response(rotor, loads, 0.05, 2e-5, "reduced", correction=False, watch=("lateral",))
     assert len(starts) == 2 and starts[1] is not None  # the second run, on every sample
-    assert red.notes["error_estimate"] <= 0.01 and lateral_error(red, full) <= 0.01
+    assert red.notes["max_error_estimate"] <= 0.01 and lateral_error(red, full) <= 0.01
 
 
 @pytest.mark.parametrize("tol", [0.0, 0.5, -1.0, float("nan")])
@@ -134,8 +139,9 @@ def test_cli_reports_the_estimate(tmp_path):
         check=True,
     )
     doc = json.loads(p.stdout)
-    assert doc["error_estimate"] <= 0.02 and doc["tol"] == 0.02 and doc["static_correction"] is True
-    assert doc["watched"] == ["lateral"]
+    assert doc["max_error_estimate"] <= 0.02 and doc["tol"] == 0.02 and doc["static_correction"] is True
+    assert doc["watched"] == ["lateral", "slopes", "torsion"]  # every group, by default
+    assert set(doc["error_estimate"]) == set(doc["watched"]) and max(doc["error_estimate"].values()) <= 0.02
 
 
 def test_conjugate_pairs_are_evaluated_once_with_the_same_result():
@@ -315,12 +321,12 @@ def test_time_varying_basis_that_needs_nearly_the_whole_model_runs_full_order_an
     within the tolerance against steps half as long."""
     rotor = load_rotor(EXAMPLES / "ex52_ss_cracked.toml")
     load = [Load("step", 5, "v", 1.0)]
-    with pytest.warns(UserWarning, match="this run is full order"):
+    with pytest.warns(UserWarning, match="not reduced: .*solved full order"):
         red = response(rotor, load, 0.006, 2e-5, "reduced", tol=0.02, watch=("torsion",))
     assert red.notes["whole_model"] and red.coordinates_kept == 110  # 55 free DOFs
     fine = response(rotor, load, 0.006, 2e-5, "full", tol=1e-4)
     assert rel(red.series(5, "phi"), fine.series(5, "phi")) <= 0.02
-    assert red.notes["error_estimate"] <= 0.02
+    assert red.notes["max_error_estimate"] <= 0.02
 
 
 def test_a_large_model_reduces_on_the_ritz_path_with_the_arnoldi_result(monkeypatch):
@@ -347,10 +353,10 @@ def test_a_large_model_reduces_on_the_ritz_path_with_the_arnoldi_result(monkeypa
     calls = []
     real = bc.ritz_lowest
     monkeypatch.setattr(bc, "ritz_lowest", lambda *a, **k: calls.append(a[2]) or real(*a, **k))
-    ritz = response(rotor, load, 0.01, 2e-5, "reduced", tol=0.01)
+    ritz = response(rotor, load, 0.01, 2e-5, "reduced", n_coordinates=24)
     assert calls  # the Ritz path gave the pairs
     monkeypatch.setattr(bc, "ritz_first", lambda *a: False)
-    arnoldi = response(rotor, load, 0.01, 2e-5, "reduced", tol=0.01)
+    arnoldi = response(rotor, load, 0.01, 2e-5, "reduced", n_coordinates=24)
     a, b = ritz.series(n // 3 + 1, "v"), arnoldi.series(n // 3 + 1, "v")
     assert ritz.coordinates_kept == arnoldi.coordinates_kept
     assert np.linalg.norm(a - b) <= 1e-7 * np.linalg.norm(b)

@@ -247,22 +247,42 @@ def test_unstable_rotor_warns_and_stops_before_overflow(tmp_path, capsys):
     assert err[-1].startswith("symrotor: error:") and "unstable" in err[-1]
 
 
+_BLOCKED = """
+import sys
+import symrotor.analysis.campbell as cb
+from symrotor.cli import main
+from tqdm import tqdm
+
+def blocked(*args, **kwargs):
+    bar = tqdm(total=10, desc="campbell", file=sys.stderr)  # a bar's line, left open
+    bar.update(3)
+    bar.refresh()
+    print("", file=sys.stderr, end="", flush=True)
+    sys.stdout.write("ready\\n")
+    sys.stdout.flush()
+    sys.stdin.read()  # blocks until the test interrupts
+
+cb.campbell = blocked
+sys.exit(main(["campbell", sys.argv[1], "--speeds", "0:4000:20"]))
+"""
+
+
 def test_interrupt_exits_130_in_one_line():
+    """The child blocks on a pipe the test holds, with a progress bar on its stderr, until
+    SIGINT: exit 130 and one line on a line of its own (not glued to the bar)."""
     proc = subprocess.Popen(
-        [sys.executable, "-m", "symrotor.cli", "campbell", str(EX53), "--speeds", "0:4000:2000"],
+        [sys.executable, "-c", _BLOCKED, str(EX53)],
+        stdin=subprocess.PIPE,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
-    seen = ""  # interrupt once the sweep's progress shows (a fixed wait let a faster sweep finish first)
-    while "speed/s" not in seen and proc.poll() is None:
-        seen += proc.stderr.read(1)
+    assert proc.stdout.readline() == "ready\n"
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
-    err = seen + err
     assert proc.returncode == 130, err
-    lines = [e for e in err.strip().splitlines() if e.startswith("symrotor:")]
-    assert lines == ["symrotor: error: interrupted"] and "Traceback" not in err
+    lines = [e for e in err.replace("\r", "\n").splitlines() if "symrotor:" in e]
+    assert lines == ["symrotor: error: interrupted"] and "Traceback" not in err, err
 
 
 def test_public_functions_stay_callable_after_use():

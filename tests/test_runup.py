@@ -156,10 +156,10 @@ def test_uncracked_run_up_reduced_matches_full():
     rotor = Rotor.from_dict(d)
     kw = dict(speed_profile=(100.0, 600.0))
     full = response(rotor, [], 0.05, 1e-4, "full", tol=1e-6, **kw)
-    red = response(rotor, [], 0.05, 1e-4, "reduced", **kw)
+    red = response(rotor, [], 0.05, 1e-4, "reduced", watch=("lateral",), **kw)
     orbit = lambda r: np.stack([r.series(5, "v"), r.series(5, "w")])  # noqa: E731  (what the estimate watches)
     a, b = orbit(red), orbit(full)
-    assert red.time_varying and np.linalg.norm(a - b) / np.linalg.norm(b) < red.notes["error_estimate"] <= 0.01
+    assert red.time_varying and np.linalg.norm(a - b) / np.linalg.norm(b) < red.notes["max_error_estimate"] <= 0.01
 
 
 def test_cracked_run_up_from_the_sag_reduced_within_its_estimate():
@@ -175,8 +175,8 @@ def test_cracked_run_up_from_the_sag_reduced_within_its_estimate():
     d["crack"] = [{"x": 0.4 - 1e-9, "depth": 0.3, "angle": 180.0, "frame": "rotating", "model": "cosine"}]
     rotor = Rotor.from_dict(d)
     kw = dict(speed_profile=(60.0, 200.0), start="static")
-    ref = response(rotor, [], 0.12, 1e-4, "full", tol=1e-3, **kw)  # its own change 6e-4, error ~15x less
-    red = response(rotor, [], 0.12, 1e-4, "reduced", tol=0.01, **kw)
+    ref = response(rotor, [], 0.12, 1e-4, "full", tol=1e-3, watch=("lateral",), **kw)  # its change 8e-4
+    red = response(rotor, [], 0.12, 1e-4, "reduced", tol=0.01, watch=("lateral",), **kw)
 
     def motion(r):
         x = np.stack([r.series(9, "v"), r.series(9, "w")])
@@ -184,5 +184,5 @@ def test_cracked_run_up_from_the_sag_reduced_within_its_estimate():
 
     a, b = motion(red), motion(ref)
     err = np.linalg.norm(a - b) / np.linalg.norm(b)
-    assert err < red.notes["error_estimate"] <= 0.01, (err, red.notes)
+    assert err < red.notes["max_error_estimate"] <= 0.01, (err, red.notes)
     assert red.notes["basis"]["static_shapes"] > 3 and red.coordinates_kept < 2 * len(assemble_system(rotor).free)

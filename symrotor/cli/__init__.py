@@ -39,8 +39,18 @@ def build_parser() -> Parser:
 
 
 def _fail(message: str, status: int) -> int:
-    print(f"symrotor: error: {printable(message)}", file=sys.stderr)
+    start = "\n" if _bar_open() else ""  # a progress bar's line ends without a newline
+    print(f"{start}symrotor: error: {printable(message)}", file=sys.stderr)
     return status
+
+
+def _bar_open() -> bool:
+    """True when a progress bar (tqdm) is still shown on stderr: the error starts a new line."""
+    tq = sys.modules.get("tqdm")
+    try:
+        return tq is not None and any(not getattr(b, "disable", True) for b in list(tq.tqdm._instances))
+    except Exception:  # noqa: BLE001  (a tqdm without the registry: no bar known)
+        return False
 
 
 def main(argv: list[str] | None = None) -> int:

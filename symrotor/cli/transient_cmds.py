@@ -47,7 +47,7 @@ def cmd_response(args) -> int:
             )
         if args.out:
             with open(out.path("--out"), "w") as f:
-                csv_to(f, res.t, res.columns(), res.displacement.reshape(len(res.t), -1))
+                csv_to(f, res.t, res.columns(), res.table())
         if args.plot:
             from symrotor.plots import response_figure
 
@@ -62,10 +62,12 @@ def cmd_response(args) -> int:
         emit(s)
     else:
         kept = "" if res.coordinates_kept is None else f", {res.coordinates_kept} modal coordinates"
-        if "error_estimate" in res.notes:
-            kept += f" (estimated error {res.notes['error_estimate']:.2g}, tol {res.notes['tol']:g})"
+        est = res.notes.get("error_estimate")
+        if isinstance(est, dict):
+            per = ", ".join(f"{g} {e:.2g}" for g, e in est.items())
+            kept += f" (estimated error {per}; tol {res.notes['tol']:g})"
         print(
-            f"{args.method} model{kept}; {len(res.t)} samples; CPU {res.cpu_time:.3f} s"
+            f"{res.method} model{kept}; {len(res.t)} samples; CPU {res.cpu_time:.3f} s"
             + (f"; wrote {args.out}" if args.out else "")
         )
     return 0
@@ -120,7 +122,10 @@ def register(sub) -> None:
     )
     r.add_argument("--tol", default="0.01", help="reduced: error estimate to reach, in (0, 0.5) (default 0.01)")
     r.add_argument("--modes", type=int, default=None, help="reduced: exactly N complex coordinates (overrides --tol)")
-    r.add_argument("--watch", help="reduced: groups the estimate watches, lateral,torsion (default: the loaded ones)")
+    r.add_argument(
+        "--watch",
+        help="reduced: groups the estimate watches, any of lateral,slopes,torsion (default: all; the others are left out of the output)",
+    )
     r.add_argument(
         "--static-correction",
         action=argparse.BooleanOptionalAction,

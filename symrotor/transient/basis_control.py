@@ -145,18 +145,22 @@ class Spectrum:
         return L
 
 
-GROUPS = {"lateral": ("v", "w"), "torsion": ("phi",)}  # what an error estimate can watch
+# what an error estimate watches, every group by default: a reduced run writes no column that no
+# estimate covers (a narrower `watch` leaves the others out of its output)
+GROUPS = {"lateral": ("v", "w"), "slopes": ("beta", "gamma"), "torsion": ("phi",)}
 
 
-def watched_groups(forcing: Forcing, system: System) -> tuple[str, ...]:
-    """The response groups of the loaded DOFs (a moment load counts as lateral)."""
-    load = np.abs(forcing.constant) + np.abs(forcing.impulse)
-    for h, _ in forcing.harmonics:
-        load = load + np.abs(h)
-    kinds = set(np.flatnonzero(load) % NDN)
-    tors = dof_position("phi")
-    out = (("lateral",) if kinds - {tors} else ()) + (("torsion",) if tors in kinds else ())
-    return out or ("lateral",)
+def check_watch(watch: tuple[str, ...] | None) -> tuple[str, ...]:
+    """The groups a run watches: `watch` (checked), or every group."""
+    if watch is None:
+        return tuple(GROUPS)
+    if isinstance(watch, str) or not watch or not set(watch) <= set(GROUPS):
+        raise InputError(
+            "watch",
+            ",".join(map(str, watch)) if not isinstance(watch, str) else watch,
+            f"expected one or more groups among {', '.join(GROUPS)}",
+        )
+    return tuple(g for g in GROUPS if g in watch)
 
 
 def watched_columns(free: np.ndarray, groups: tuple[str, ...]) -> np.ndarray:
@@ -164,28 +168,42 @@ def watched_columns(free: np.ndarray, groups: tuple[str, ...]) -> np.ndarray:
     return np.isin(free % NDN, [dof_position(d) for g in groups for d in GROUPS[g]])
 
 
+def group_changes(
+    a: np.ndarray,
+    b: np.ndarray,
+    free: np.ndarray,
+    groups: tuple[str, ...] = tuple(GROUPS),
+    about: np.ndarray | None = None,
+) -> dict[str, float]:
+    """Relative L2 change ||a - b|| / ||b - about|| of (nt, n_free) displacement histories per
+    watched group: the largest over the group's DOF kinds, each measured on its own (v and w
+    apart, so that a small w is not hidden in a large v); a kind with no response counts 0.
+    `about` (n_free,): measure the motion about this state (the initial sag of a run from the
+    static state, which would otherwise hide the motion's error; floored at 1e-8 of the whole
+    signal)."""
+    out = {}
+    for g in groups:
+        errs = []
+        for dof in GROUPS[g]:
+            cols = np.flatnonzero(free % NDN == dof_position(dof))
+            nb = _norm(b, cols) if len(cols) else 0.0
+            if about is not None and nb > 0:
+                nb = max(_norm(b, cols, about), 1e-8 * nb)
+            if nb > 0:
+                errs.append(_norm(a, cols, b) / nb)
+        out[g] = max(errs, default=0.0)
+    return out
+
+
 def relative_change(
     a: np.ndarray,
     b: np.ndarray,
     free: np.ndarray,
-    groups: tuple[str, ...] = ("lateral", "torsion"),
+    groups: tuple[str, ...] = tuple(GROUPS),
     about: np.ndarray | None = None,
 ) -> float:
-    """Relative L2 change ||a - b|| / ||b - about|| of (nt, n_free) displacement histories, the
-    largest over the `groups` watched (lateral: v and w together, as the orbit; torsion: phi); a
-    group with no response is skipped. `about` (n_free,): measure the motion about this state
-    (the initial sag of a run from the static state, which would otherwise hide the motion's
-    error; floored at 1e-8 of the whole signal). The section slopes (beta, gamma) are left out:
-    they converge an order slower under truncation and are not what a response is read for."""
-    errs = []
-    for g in groups:
-        cols = np.flatnonzero(watched_columns(free, (g,)))
-        nb = _norm(b, cols) if len(cols) else 0.0
-        if about is not None and nb > 0:
-            nb = max(_norm(b, cols, about), 1e-8 * nb)
-        if nb > 0:
-            errs.append(_norm(a, cols, b) / nb)
-    return max(errs, default=0.0)
+    """The largest of `group_changes`."""
+    return max(group_changes(a, b, free, groups, about).values(), default=0.0)
 
 
 def _norm(x: History, cols: np.ndarray, minus: History | None = None, rows: int = 256) -> float:
@@ -234,6 +252,7 @@ def content_order(content: np.ndarray, lam: np.ndarray) -> np.ndarray:
 # error (damping shortens the higher modes' transients, the static correction carries their
 # quasi-static part): measured 10-30x on the Nelson-McVaugh step, so 3 tol still starts low
 CONTENT_SLACK = 3.0
+SIGNIFICANT = 1e-10  # a mode whose content is below this fraction of the largest is not excited
 
 
 def content_size(content: np.ndarray, lam: np.ndarray, tol: float) -> int:
@@ -300,24 +319,51 @@ class Controlled:
     e: LowRank  # (nt, n_free) displacements
     v: np.ndarray | Callable[[], np.ndarray] | None  # (nt, n_free) velocities (or how to compute them)
     basis: ModalBasis
-    error_estimate: float
+    estimates: dict[str, float]  # per watched group
     widenings: int
     groups: tuple[str, ...]  # what the estimate watched
     eigenvalues: np.ndarray | None = None  # every eigenvalue computed (rigid-body ones removed)
     compared: ModalBasis | None = None  # the basis whose change to `basis` is the estimate
 
+    @property
+    def error_estimate(self) -> float:
+        """The largest of the groups' estimates."""
+        return max(self.estimates.values(), default=0.0)
+
     def notes(self, tol: float, correction: bool) -> dict:
         """The run's entries in a response's notes (and --json)."""
-        return {
-            "error_estimate": self.error_estimate,
-            "tol": tol,
-            "static_correction": correction,
-            "watched": list(self.groups),
-        }
+        return estimate_notes(self.estimates, tol) | {"static_correction": correction, "watched": list(self.groups)}
 
     @property
     def size(self) -> int:
         return self.basis.size
+
+
+def estimate_notes(estimates: dict[str, float], tol: float) -> dict:
+    """`error_estimate` per watched group, its largest, and the tolerance each must meet."""
+    return {"error_estimate": dict(estimates), "max_error_estimate": max(estimates.values(), default=0.0), "tol": tol}
+
+
+# The change between a basis and a wider one estimates the narrower one's error; the returned
+# (wider) run's error is smaller by the convergence ratio rho of successive changes: rho / (1 - rho)
+# x the change for a geometric convergence. With one change only, SAFETY x it; rho is capped at
+# RHO_MAX. Measured on the Nelson-McVaugh step (the change against the true error of the wider
+# run): lateral 0.00049 against 0.00051, slopes 0.0028 against 0.0045.
+SAFETY = 2.0
+RHO_MAX = 0.9
+
+
+def bounding(change: dict[str, float], previous: dict[str, float] | None = None) -> dict[str, float]:
+    """The estimate of the wider run's error per group from its `change` to the narrower run
+    and, when known, the `previous` widening's change."""
+    out = {}
+    for g, d in change.items():
+        factor = SAFETY
+        if previous and previous.get(g, 0.0) > 0:
+            rho = min(d / previous[g], RHO_MAX)
+            factor = max(SAFETY, rho / (1.0 - rho))
+        out[g] = factor * d
+    return out
 
 
 def wider(n: int) -> int:
@@ -336,13 +382,12 @@ class Reduction:
     fh: list[tuple[np.ndarray, float]]  # harmonic loads, state form
     band: float
     groups: tuple[str, ...]  # what the error estimate watches
+    about: np.ndarray | None = None  # (n_free,) the initial displacement the motion is measured about
     _content: list = field(default_factory=list, compare=False, repr=False)  # [(eig, its content)]
 
     @staticmethod
     def of(system: System, forcing: Forcing, A, B, watch: tuple[str, ...] | None = None) -> Reduction:
-        """`watch`: the groups the estimate controls (default: those of the loaded DOFs)."""
-        if watch is not None and not set(watch) <= set(GROUPS):
-            raise InputError("watch", ",".join(watch), f"expected groups among {', '.join(GROUPS)}")
+        """`watch`: the groups the estimate controls (default: every group)."""
         return Reduction(
             system,
             Spectrum(sps.csr_matrix(A), sps.csr_matrix(B), rigid_count(system)),
@@ -350,7 +395,8 @@ class Reduction:
             state_force(system, forcing.constant),
             [(state_force(system, h), om) for h, om in forcing.harmonics if om != 0],
             BAND_FACTOR * forcing.max_frequency,
-            tuple(watch or watched_groups(forcing, system)),
+            check_watch(watch),
+            None if forcing.initial_displacement is None else forcing.initial_displacement[system.free],
         )
 
     def content(self, eig: Eigen) -> np.ndarray:
@@ -366,13 +412,23 @@ class Reduction:
         return content
 
     def basis(self, n: int) -> ModalBasis:
-        """n complex coordinates: the modes inside the band, then by decreasing content."""
+        """n complex coordinates: the modes inside the band, then by decreasing content, from a
+        computed spectrum holding at least n modes the loads excite (modes of no content, as of
+        the other plane or torsion under a lateral load, add nothing to a basis: a comparison
+        basis made wider with them alone would change nothing and pass any tolerance)."""
         eig = self.spec.lowest(n)
+        while not self.spec.complete and int(np.sum(self.significant(eig))) < n:
+            eig = self.spec.lowest(2 * len(eig.lam))
         order = content_order(self.content(eig), eig.lam)
         inside = np.abs(eig.lam[order]) <= self.band
         order = np.concatenate([order[inside], order[~inside]])
         keep = selected(eig.lam, indices=list(order[: min(n, len(order))]))
         return ModalBasis(eig.lam[keep], eig.R[:, keep], self.spec.left(keep))
+
+    def significant(self, eig: Eigen) -> np.ndarray:
+        """The modes whose content is more than SIGNIFICANT of the largest."""
+        c = self.content(eig)
+        return c > SIGNIFICANT * max(float(c.max(initial=0.0)), 1e-300)
 
     def first_size(self, tol: float) -> int:
         """Coordinates holding every mode inside the band (at least MIN_COORDS); when the whole
@@ -405,20 +461,22 @@ class Reduction:
             e, v = solve(basis)
             wide = self.basis(wider(basis.size))
             e_wide, _ = solve(wide)
-            est = relative_change(e, e_wide, free, self.groups)
+            est = group_changes(e, e_wide, free, self.groups, self.about)  # the narrower run's error, returned
             return Controlled(e, v, basis, est, 0, self.groups, compared=wide)
         basis = self.basis(start or self.first_size(tol))
         e, v = solve(basis)
-        est = float("nan")
+        est: dict[str, float] = {}
+        previous = None
         for widenings in range(64):
             stage(f"reduced basis: {basis.size} coordinates against {wider(basis.size)}")
             wide = self.basis(wider(basis.size))
             e_wide, v_wide = solve(wide)
-            est = relative_change(e, e_wide, free, self.groups)
-            if est <= tol or wide.size == basis.size:
+            change = group_changes(e, e_wide, free, self.groups, self.about)
+            est = bounding(change, previous)
+            if max(est.values(), default=0.0) <= tol or wide.size == basis.size:
                 return Controlled(e_wide, v_wide, wide, est, widenings, self.groups, compared=basis)
-            basis, e, v = wide, e_wide, v_wide
-        raise unmet(tol, est, basis.size, "widening it further does not meet it")
+            basis, e, v, previous = wide, e_wide, v_wide, change
+        raise unmet(tol, max(est.values(), default=float("nan")), basis.size, "widening it further does not meet it")
 
 
 def unmet(tol: float, est: float, size: int, why: str) -> InputError:
@@ -497,7 +555,9 @@ def reduced_response(
         other = displacements(out.compared, t, watched)
         mine = e.columns(watched)
         narrow, wide = (other, mine) if out.compared.size < out.basis.size else (mine, other)
-        out = replace(out, e=e, error_estimate=relative_change(narrow, wide, system.free[watched], red.groups))
+        about = None if red.about is None else red.about[watched]
+        change = group_changes(narrow, wide, system.free[watched], red.groups, about)
+        out = replace(out, e=e, estimates=change if n_coordinates is not None else bounding(change))
         if n_coordinates is None and out.error_estimate > tol:  # a transient the sample missed: widen on every time
             out = red.run(on(t), tol, None, start=out.compared.size)
     basis = out.basis

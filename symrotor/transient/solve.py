@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property, partial
 from typing import ClassVar
 
@@ -25,10 +25,12 @@ from symrotor.transient.basis_control import (
     DEFAULT_TOL,
     GROUPS,
     check_tol,
+    check_watch,
+    estimate_notes,
+    group_changes,
     reduced_response,
     relative_change,
     unmet,
-    watched_groups,
 )
 from symrotor.transient.crack_models import is_time_varying, time_varying
 from symrotor.transient.forcing import Forcing, Load, build_forcing
@@ -71,19 +73,45 @@ class ResponseResult(Plottable):
     def n_nodes(self) -> int:
         return self.history.shape[1] // NDN
 
+    @property
+    def dofs(self) -> tuple[str, ...]:
+        """The DOF kinds this run answers for: those of the groups its error estimate watched
+        (every kind when it watched every group, or for a full-order run)."""
+        watched = self.notes.get("watched")
+        if not watched:
+            return DOF_NAMES
+        kinds = {d for g in watched for d in GROUPS[g]}
+        return tuple(d for d in DOF_NAMES if d in kinds)
+
     def series(self, node: int, dof: str) -> np.ndarray:
-        """(nt,) history of one DOF [m or rad]."""
+        """(nt,) history of one DOF [m or rad] (only a DOF the run's estimate watched)."""
+        if dof not in self.dofs:
+            raise InputError(
+                "dof", dof, f"not watched by this run's error estimate (watched: {', '.join(self.notes['watched'])})"
+            )
         j = (node - 1) * NDN + DOF_NAMES.index(dof)
         return self.history.column(j) if isinstance(self.history, LowRank) else self.history[:, j]
 
-    def columns(self) -> list[str]:
-        from symrotor.io import channel_names
+    def column_indices(self) -> np.ndarray:
+        """Positions in a sample's n_nodes x 5 values of the columns written (`columns`)."""
+        kinds = [DOF_NAMES.index(d) for d in self.dofs]
+        return (np.arange(self.n_nodes)[:, None] * NDN + np.array(kinds)[None, :]).ravel()
 
-        return channel_names(self.n_nodes)
+    def columns(self) -> list[str]:
+        """The columns written (CSV, rows): every DOF the run's estimate watched, node by node."""
+        from symrotor.io import channel_name
+
+        return [channel_name(n, d) for n in range(1, self.n_nodes + 1) for d in self.dofs]
+
+    def table(self) -> np.ndarray:
+        """(nt, len(columns())) the written histories."""
+        flat = self.displacement.reshape(len(self.t), -1)
+        return flat if len(self.dofs) == NDN else flat[:, self.column_indices()]
 
     def as_dict(self) -> dict:
         """The run's summary (the histories are `rows()`, the CSV, or `save`)."""
         top = self.history.max_abs_columns() if isinstance(self.history, LowRank) else np.abs(self.history).max(axis=0)
+        top = np.asarray(top)[self.column_indices()]
         peaks = {c: float(top[j]) for j, c in enumerate(self.columns())}
         return {
             "method": self.method,
@@ -97,7 +125,7 @@ class ResponseResult(Plottable):
         }
 
     def rows(self) -> list[dict]:
-        flat = self.displacement.reshape(len(self.t), -1)
+        flat = self.table()
         cols = self.columns()
         return [
             {"t": float(t), **dict(zip(cols, map(float, row), strict=True))}
@@ -227,9 +255,8 @@ def response(
     check_bounded(e, t_end, unstable)
     history = e.rows_placed(system.free, system.ndof) if isinstance(e, LowRank) else system.expand(e.T).T
     expand = lambda x: None if x is None else system.expand(x.T).T.reshape(len(t), -1, NDN)  # noqa: E731
-    return ResponseResult(
-        t, history, method, kept, cpu, tv_flag, notes, lambda: expand(vel() if callable(vel) else vel)
-    )
+    used = "full" if notes.get("reduced") is False else method
+    return ResponseResult(t, history, used, kept, cpu, tv_flag, notes, lambda: expand(vel() if callable(vel) else vel))
 
 
 def check_bounded(e: History, t_end: float, unstable: tuple[float, float] | None) -> None:
@@ -318,6 +345,16 @@ def _lti_reduced(system: System, forcing: Forcing, t: np.ndarray, w: float, how:
     """Exact LTI solution on an error-controlled complex modal basis: (e, e', coordinates kept)."""
     red = reduced_response(system, forcing, t, w, how.tol, how.n_coordinates, how.correction, how.watch)
     notes["eigenvalues"] = red.eigenvalues
+    n_states = 2 * len(system.free)
+    if how.n_coordinates is None and 2 * red.size > n_states:
+        # more than half the coordinates: no reduction; the exact full-order run instead, said
+        note = (
+            f"not reduced: tol {how.tol:g} needs {red.size} of {n_states} coordinates (more than half); "
+            "solved full order"
+        )
+        warnings.warn(f"{system.source}: {note}", stacklevel=4)
+        notes.update({"reduced": False, "note": note})
+        return _lti_full(system, forcing, t, w, replace(how, name="full"), notes)
     notes.update(red.notes(how.tol, how.correction))
     return red.e, red.v, red.size
 
@@ -352,7 +389,7 @@ def _halved_full(system, forcing, t, how: Method, notes: dict, run, steps: tuple
     integrator note."""
     x0 = _free_start(system, forcing)
     free = system.free
-    groups = how.watch or tuple(GROUPS)
+    groups = check_watch(how.watch)
     change = lambda a, b: relative_change(a, b, free, groups, about=x0[: len(free)])  # noqa: E731
     out = integrate.halved(partial(run, x0), change, how.tol, *steps)
     notes["integrator"] = integrator_note(out.h, _interval(t), out.estimate, method)
@@ -391,7 +428,7 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
     free = system.free
     nf = len(free)
     x0 = _free_start(system, forcing)
-    groups = how.watch or watched_groups(forcing, system)
+    groups = check_watch(how.watch)
     change = lambda a, b: relative_change(a, b, free, groups, about=x0[:nf])  # noqa: E731
     ladder = Ladder.of(tv, forcing, x0, how.correction)
     band = _band(forcing, profile, ladder.lowest())
@@ -414,14 +451,13 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
     basis = ladder.basis(p)
     steps = integrate.halved(partial(run, basis), change, how.tol / 2, *_steps(projected(basis), t, band))
 
-    def finish(basis: VaryingBasis, steps: integrate.Halved, est: float):
+    def finish(basis: VaryingBasis, steps: integrate.Halved, est: dict[str, float]):
         notes["integrator"] = integrator_note(
             steps.h, _interval(t), steps.estimate, "Gauss-Legendre 2-stage, order 4 (Ritz basis)"
         )
+        notes.update(estimate_notes(est, how.tol))
         notes.update(
             {
-                "error_estimate": est,
-                "tol": how.tol,
                 "static_correction": how.correction,
                 "watched": list(groups),
                 "basis": {"modes": basis.n_modes, "static_shapes": basis.n_shapes},
@@ -429,31 +465,36 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
         )
         return steps.fine, None, basis.size
 
-    est = float("nan")
+    est: dict[str, float] = {}
     for _ in range(64):
         wide = ladder.basis(ladder.wider(basis.n_modes))
         if how.n_coordinates is None and wide.T.shape[1] > WHOLE_FRACTION * nf:
             # a basis this wide costs what the whole model does: the full-order run instead
             # (no basis error; its estimate is the step's), said, as it is no reduction
-            reached = f"reaches only {est:.2g} with" if np.isfinite(est) else "is not checked below"
-            warnings.warn(
-                f"{rotor.source}: the reduced basis {reached} {basis.size} of {2 * nf} coordinates; "
-                f"tol {how.tol:g} needs nearly the whole model: this run is full order",
-                stacklevel=4,
+            top = max(est.values(), default=float("nan"))
+            reached = f"reaches only {top:.2g} with" if np.isfinite(top) else "is not checked below"
+            note = (
+                f"not reduced: the reduced basis {reached} {basis.size} of {2 * nf} coordinates; "
+                f"tol {how.tol:g} needs nearly the whole model: solved full order"
             )
+            warnings.warn(f"{rotor.source}: {note}", stacklevel=4)
+            notes["note"] = note
             e = _full_steps(tv, system, forcing, t, profile, how, notes)
-            notes.update({"error_estimate": notes["integrator"]["step_error_estimate"], "tol": how.tol})
-            notes.update({"watched": list(how.watch or GROUPS), "whole_model": True})
+            step = notes["integrator"]["step_error_estimate"]
+            notes.update(estimate_notes({g: step for g in check_watch(how.watch)}, how.tol))
+            notes.update({"watched": list(check_watch(how.watch)), "whole_model": True, "reduced": False})
             return e, None, 2 * nf
         wide_coarse = run(wide, 2 * steps.h)  # the basis's change, at the coarser step (half the work)
-        est = change(steps.coarse, wide_coarse) + steps.estimate
-        if est <= how.tol or how.n_coordinates is not None or wide.T.shape[1] == basis.T.shape[1]:
+        est = {
+            g: e + steps.estimate for g, e in group_changes(steps.coarse, wide_coarse, free, groups, x0[:nf]).items()
+        }
+        if max(est.values()) <= how.tol or how.n_coordinates is not None or wide.T.shape[1] == basis.T.shape[1]:
             return finish(basis, steps, est)
         basis = wide
         steps = integrate.halved(
             partial(run, wide), change, how.tol / 2, steps.h, _steps(projected(wide), t, band)[1], wide_coarse
         )
-    raise unmet(how.tol, est, basis.size, "widening it further does not meet it")
+    raise unmet(how.tol, max(est.values(), default=float("nan")), basis.size, "widening it further does not meet it")
 
 
 WHOLE_FRACTION = 0.6  # a time-varying basis wider than this fraction of the model: the whole model instead
