@@ -87,7 +87,9 @@ CASES = {
     "ss-harmonic-resonance": (dict(support="ss"), [("harmonic", 0.5, "v", 50.0, "near")], {}),
     "bearings-harmonic-resonance": (dict(support="bearings"), [("harmonic", 0.5, "v", 50.0, "near")], {}),
     "ss-gravity-static-start": (
-        dict(support="ss", gravity=True), [("harmonic", 0.5, "w", 50.0, "near")], {"start": "static"}
+        dict(support="ss", gravity=True),
+        [("harmonic", 0.5, "w", 50.0, "near")],
+        {"start": "static"},
     ),
     "bearings-gravity": (dict(support="bearings", gravity=True), [], {}),
     "ss-fine-step": (dict(support="ss", n=48), [("step", 0.5, "w", 100.0)], {}),
