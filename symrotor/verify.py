@@ -323,14 +323,47 @@ def _has_cc() -> bool:
     return compiler() is not None
 
 
-def _compliance() -> list[Check]:
-    from symrotor.compliance import dimensionless_compliance
+# The LEFM strip integration's c_bar = E R^3 c55 / (1 - nu^2) (Papadopoulos & Dimarogonas 1987;
+# the values ROSS 3.1.0 ships in PAPADOPOULOS.csv): literature numbers, not computed here
+LITERATURE_C55 = {0.1: 0.14461, 0.25: 1.2215, 0.5: 7.7904}
 
-    refs = {0.1: 0.14461, 0.25: 1.2215, 0.5: 7.7904}
-    return [
+
+def _compliance() -> list[Check]:
+    """The crack's flexibility against literature values: dimensionless, and the dimensional
+    c [1/(N m)] that the rotor model puts in an element (through load_rotor and discretize),
+    and a cracked cantilever's static tip deflection from the model against its closed form
+    with the literature's c (a scaled or misplaced compliance fails these)."""
+    from symrotor.analysis.static import static
+    from symrotor.compliance import dimensionless_compliance
+    from symrotor.kernels import shear_coefficient
+    from symrotor.model import Rotor, discretize
+
+    out = [
         check(f"crack compliance c*E*R^3/(1-nu^2) at a/D={k}", dimensionless_compliance(k), v, 5e-5)
-        for k, v in refs.items()
+        for k, v in LITERATURE_C55.items()
     ]
+    E, nu, rho, L, d, n = 2.068e11, 0.3, 7833.0, 0.8, 0.05, 8
+    for depth in (0.25, 0.5):
+        lc = 0.35  # inside element 4 of 8
+        c_lit = LITERATURE_C55[depth] * (1 - nu**2) / (E * (d / 2) ** 3)
+        rotor = Rotor.from_dict(
+            {
+                "materials": {"s": {"E": E, "rho": rho, "nu": nu}},
+                "shaft": [{"length": L, "outer_diameter": d, "material": "s", "n_elements": n}],
+                "crack": [{"x": lc, "depth": depth}],
+                "support": [{"node": 1, "dofs": ["v", "w", "beta", "gamma", "phi"]}],
+            }
+        )
+        c_model = discretize(rotor).crack_c[0]
+        out.append(check(f"dimensional crack compliance c [1/(N m)] of the model at a/D={depth}", c_model, c_lit, 5e-5))
+        tip = float(static(rotor, [(n + 1, "v", 1.0)]).displacement[n, 0])
+        I, A, G = np.pi * d**4 / 64, np.pi * d**2 / 4, E / (2 * (1 + nu))
+        kappa = float(shear_coefficient(nu, d))
+        ref = L**3 / (3 * E * I) + L / (kappa * G * A) + c_lit * (L - lc) ** 2
+        out.append(
+            check(f"cracked cantilever tip deflection of the rotor model, a/D={depth} (literature c)", tip, ref, 5e-5)
+        )
+    return out
 
 
 def ss_shaft(n_elements: int, speed: float = 0.0):
