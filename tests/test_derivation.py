@@ -10,11 +10,12 @@ import sympy as sp
 
 from symrotor.derive import symbolic_element
 from symrotor.derive import symbols as S
-from symrotor.verify import _symbolic_uncracked
+from symrotor.verify import CHECKS
 
 
+@pytest.mark.slow  # 18 s of SymPy; `symrotor verify` runs it too, and generate --check ties the kernels to it
 def test_uncracked_limit_equals_nelson_symbolically():
-    checks = _symbolic_uncracked()
+    checks = next(fn for fn in CHECKS if fn.__name__ == "_symbolic_uncracked")()
     assert len(checks) == 12
     for c in checks:
         assert c.passed, c.name

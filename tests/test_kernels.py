@@ -145,6 +145,7 @@ def test_element_params_broadcast():
     assert p[1, 6] == 0.1 and np.all(p[:, 10] == 0)
 
 
+@pytest.mark.slow  # two more C builds (13 s); the default build is checked by every kernel test
 @needs_cc
 def test_portable_and_native_builds_agree(tmp_path):
     """SSE2 lanes (SYMROTOR_PORTABLE_KERNEL=1) and -march=native lanes, for batch sizes that

@@ -31,7 +31,10 @@ def rotor(depth=0.4, law="cosine", frame="rotating", W=150.0, unbalance=0.0) -> 
     return Rotor.from_dict(d)
 
 
-@pytest.mark.parametrize("law,unbalance", [("cosine", 0.0), ("cosine", 2e-5)])
+@pytest.mark.parametrize(
+    "law,unbalance",
+    [("cosine", 0.0), pytest.param("cosine", 2e-5, marks=pytest.mark.slow)],  # 10 s: -m slow
+)
 def test_periodic_state_equals_long_time_integration(law, unbalance):
     W = 150.0
     r = rotor(law=law, W=W, unbalance=unbalance)
@@ -137,6 +140,7 @@ def test_harmonic_balance_equals_shooting(law, tol):
         assert abs(sol.order(k)[i] - fine.order(k)[i]) <= 3e-4 * abs(fine.order(k)[i]), k
 
 
+@pytest.mark.slow  # 16 s; its fast twin: test_harmonic_balance_equals_shooting, one speed
 def test_hb_sweep_continues_over_speed_and_matches_shooting_sweep():
     speeds = np.linspace(120.0, 180.0, 4)
     r = rotor(law="moment", unbalance=2e-5)

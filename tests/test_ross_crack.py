@@ -19,7 +19,7 @@ import pytest
 from symrotor import modal
 from symrotor.analysis.static import static
 from symrotor.model import Rotor
-from symrotor.timeperiodic.steady_state import periodic_state
+from symrotor.timeperiodic.steady_state import periodic, periodic_state
 
 DATA = Path(__file__).parent / "data"
 REF = json.loads((DATA / "ross_crack_jeffcott.json").read_text())
@@ -57,10 +57,15 @@ def test_weight_sag_matches_ross_and_the_equivalent_depth():
     assert ross_same_depth > 10 * ours  # ROSS's element at the same depth (docs/diagnostics.md)
 
 
-@pytest.fixture(scope="module")
-def states():
+@pytest.fixture(scope="module", params=["hb", pytest.param("shooting", marks=pytest.mark.slow)])
+def states(request):
+    """The steady states at ROSS's speeds by harmonic balance (0.6 s; shooting, 34 s, gives the
+    same states to its tolerance: test_periodic.py, and here under -m slow)."""
     rotor = _rotor({"angle": 180.0, "frame": "rotating", "model": "cosine"})
-    return [periodic_state(rotor, row["speed"]) for row in ROWS]
+    if request.param == "shooting":
+        return [periodic_state(rotor, row["speed"]) for row in ROWS]
+    speeds = np.array([row["speed"] for row in ROWS])
+    return periodic(rotor, speeds, NODE, n_orders=3, method="hb", stability=False).states
 
 
 def test_harmonics_along_the_weight_match_ross(states):

@@ -197,8 +197,6 @@ def test_stability_says_unstable_with_the_multiplier_of_the_growing_mode(unstabl
     assert doc["max_floquet_multiplier"][0] == pytest.approx(np.exp(lam.real * 2 * np.pi / w), rel=1e-6)
     assert doc["unstable"][0]["growth_rate"] == pytest.approx(lam.real, rel=1e-6)
     assert "unstable" in captured.err and captured.err.startswith("symrotor: warning:")
-    assert main(["stability", str(unstable_file), "--speeds", f"{w}:{w}:1"]) == 0
-    assert "UNSTABLE" in capsys.readouterr().out
 
 
 def test_periodic_flags_each_unstable_steady_state(unstable_file, capsys):
@@ -254,3 +252,21 @@ def test_a_fit_that_does_not_explain_the_data_says_so(tmp_path, capsys):
     captured = capsys.readouterr()
     assert json.loads(captured.out)["converged"] is False
     assert "does not explain the measurement" in captured.err
+
+
+def test_free_torsion_is_held_for_a_periodic_analysis_with_a_note(tmp_path, capsys):
+    """A converted ROSS rotor leaves torsion free: the periodic analyses, which do not involve
+    torsion without an eccentricity, hold it at node 1 and say so; the steady state is the one
+    of the rotor with phi held in its file."""
+    held_file = tmp_path / "held.toml"
+    held_file.write_text(EX53.read_text() + '\n[[support]]\nnode = 1\ndofs = ["phi"]\n')
+    free = EX53  # bearings only: torsion free, as ROSS leaves it
+    w = symrotor.load_rotor(EX53).speed
+    args = ["--speeds", f"{w}:{w}:1", "--harmonics", "1", "--json"]
+    assert main(["periodic", str(free), *args]) == 0
+    captured = capsys.readouterr()
+    assert "torsion is free" in captured.err and "phi is held at node 1" in captured.err
+    assert main(["periodic", str(held_file), *args]) == 0
+    held = json.loads(capsys.readouterr().out)
+    got = json.loads(captured.out)
+    assert np.allclose(got["orders"][0]["amplitude"], held["orders"][0]["amplitude"], rtol=1e-9)

@@ -58,6 +58,36 @@ def free_motion_counts(system: System) -> dict[str, int]:
     return counts
 
 
+TORSION = "torsion (phi)"
+
+
+def torsion_held(rotor: Rotor, what: str) -> Rotor:
+    """`rotor` held against free rigid-body motion for an analysis that needs it held: free
+    torsion (a converted ROSS rotor) is held at node 1 with a warning when nothing couples it
+    to the lateral motion (no shaft eccentricity); any other free motion, or torsion that is
+    coupled, is a FreeMotionError naming it and how to hold it."""
+    from dataclasses import replace
+
+    from symrotor.analysis.notices import notice
+    from symrotor.model import Support
+
+    free = free_motions(assemble_system(rotor))
+    if not free:
+        return rotor
+    coupled = any(sh.eccentricity for sh in rotor.shaft)
+    if free == [TORSION] and not coupled:
+        notice(
+            f"{rotor.source}: torsion is free (no support or bearing holds phi) and this {what} does not involve it: "
+            'phi is held at node 1 (add [[support]] node = 1, dofs = ["phi"] to say so in the file)'
+        )
+        return replace(rotor, support=rotor.support + (Support(1, ("phi",)),))
+    raise FreeMotionError(
+        f"{what}: the rotor is not held against "
+        + " and ".join(free)
+        + '; add [[support]] or [[bearing]] entries (e.g. dofs = ["phi"] for torsion)'
+    )
+
+
 def check_held(system: System) -> None:
     """Raise FreeMotionError naming the free rigid-body motions, if any."""
     free = free_motions(system)

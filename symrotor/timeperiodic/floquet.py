@@ -23,6 +23,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from symrotor.analysis.notices import notice
+from symrotor.analysis.static import torsion_held
 from symrotor.checks import POSITIVE_SPEEDS, validated
 from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable
@@ -216,6 +217,7 @@ def stability(
     from tqdm import tqdm
 
     speeds = np.asarray(speeds, dtype=float)
+    rotor = torsion_held(rotor, "stability chart")
     if depths is not None and not rotor.crack:
         raise InputError("depths", "", "the rotor has no crack to vary")
     rotors = (

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from symrotor.analysis.static import torsion_held
 from symrotor.assembly import assemble_system, dof_index
 from symrotor.checks import POSITIVE_SPEEDS, Quantity, validated
 from symrotor.model import InputError, Rotor
@@ -335,6 +336,7 @@ def periodic(
         raise InputError("harmonics", str(n_orders), "must be >= 1")
     if method not in ("hb", "shooting"):
         raise InputError("method", method, "expected 'hb' or 'shooting'")
+    rotor = torsion_held(rotor, "periodic steady state")
     driven = any(d.unbalance for d in rotor.disk) or any(rotor.gravity) or rotor.complete_eccentricity
     if not driven:
         raise InputError(
