@@ -351,3 +351,27 @@ def test_crack_derivative_kernel_matches_differences_and_run_time_differentiatio
                     mag = max(np.abs(fu[o][0]).max(), np.abs(fu[SCALE_OF.get(o, o)][0]).max())  # Wv: of its inertia
                     rounding = 1e3 * np.finfo(float).eps * mag / h  # of the differences
                     np.testing.assert_allclose(d, fdiff, rtol=0, atol=1e-5 * max(scale, np.abs(fdiff).max()) + rounding)
+
+
+@needs_cc
+def test_a_foreign_library_with_a_matching_digest_is_rebuilt_once(tmp_path):
+    """A planted library whose .sha256 matches but which lacks the stepper's symbol (dlsym's
+    AttributeError escaped the loader) is quarantined and rebuilt, with one warning."""
+    import hashlib
+    import shutil
+
+    env = _subprocess_env(tmp_path / "cache")
+    probe = "import symrotor.transient.native_steps as n; print(n.available())"
+    first = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True)
+    assert first.stdout.strip() == "True", first.stderr
+    (lib,) = (tmp_path / "cache" / "native").glob("*/gl_steps.so")
+    src = tmp_path / "foreign.c"
+    src.write_text("int not_the_stepper(void) { return 1; }\n")
+    cc = shutil.which("cc") or shutil.which("gcc")
+    subprocess.run([cc, "-shared", "-fPIC", "-o", str(lib), str(src)], check=True)
+    lib.with_name(lib.name + ".sha256").write_text(hashlib.sha256(lib.read_bytes()).hexdigest())
+    again = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True)
+    assert again.returncode == 0 and again.stdout.strip() == "True", again.stderr
+    assert again.stderr.count("unusable") == 1 and "rebuilt" in again.stderr
+    third = subprocess.run([sys.executable, "-W", "error", "-c", probe], env=env, capture_output=True, text=True)
+    assert third.stdout.strip() == "True" and third.returncode == 0, third.stderr  # the rebuilt one is used

@@ -231,9 +231,28 @@ def library_intact(lib: Path) -> bool:
         return False
 
 
+def close_library(lib: ctypes.CDLL) -> None:
+    """Unload `lib`, so that a library rebuilt at its path is loaded afresh (dlopen would return
+    the handle of the one already loaded under that name)."""
+    import _ctypes
+
+    try:
+        _ctypes.dlclose(lib._handle)
+    except (OSError, AttributeError):  # not a POSIX dlopen handle: nothing to unload
+        pass
+
+
 def _load_c(lib_path: Path, manifest: dict, spec: ElementSpec) -> tuple[Callable, Callable]:
-    name, NP, NOUT, NDOF = spec.name, spec.n_params, spec.n_outputs, spec.ndof
     lib = ctypes.CDLL(str(lib_path))
+    try:
+        return _bind_c(lib, lib_path, manifest, spec)
+    except (AttributeError, KernelError):  # a foreign library: unloaded before it is rebuilt
+        close_library(lib)
+        raise
+
+
+def _bind_c(lib: ctypes.CDLL, lib_path: Path, manifest: dict, spec: ElementSpec) -> tuple[Callable, Callable]:
+    name, NP, NOUT, NDOF = spec.name, spec.n_params, spec.n_outputs, spec.ndof
     layout = (ctypes.c_int(), ctypes.c_int(), ctypes.c_int())
     getattr(lib, f"{name}_layout")(*[ctypes.byref(v) for v in layout])
     if tuple(v.value for v in layout) != (NP, NOUT, NDOF * NDOF):
@@ -333,13 +352,15 @@ def load_kernel(directory: Path | None = None, tier: str | None = None, name: st
                     _clear(lib)
                     build_library(source, lib, cc)
                 return Kernel("c", *_load_c(lib, manifest, spec), manifest, spec)
-            except (OSError, KernelError) as exc:
-                # A truncated or foreign cached library: rebuild once, never use it.
+            except (OSError, KernelError, AttributeError) as exc:
+                # A truncated or foreign cached library (a missing symbol is an AttributeError):
+                # quarantined (removed) and rebuilt once, with one warning; never used
+                warnings.warn(f"symrotor: cached kernel {lib} unusable ({exc}); rebuilt", stacklevel=2)
                 try:
                     _clear(lib)
                     build_library(source, lib, cc)
                     return Kernel("c", *_load_c(lib, manifest, spec), manifest, spec)
-                except (OSError, KernelError) as exc2:
+                except (OSError, KernelError, AttributeError) as exc2:
                     if tier == "c":
                         raise KernelError(f"compiled kernel unusable: {exc2}") from exc
                     warnings.warn(f"symrotor: compiled kernel unusable ({exc2}); using CasADi", stacklevel=2)

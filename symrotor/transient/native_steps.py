@@ -23,6 +23,7 @@ import numpy as np
 from symrotor.kernels.loader import (
     KernelError,
     build_library,
+    close_library,
     compile_flags,
     compiler,
     cpu_fingerprint,
@@ -56,13 +57,29 @@ def _library() -> ctypes.CDLL | None:
         return None
     target = _target()
     try:
-        if not library_intact(target):
-            build_library(SOURCE, target, cc)
-        lib = ctypes.CDLL(str(target))
-    except (OSError, KernelError) as exc:
+        return _open(target, cc, rebuild=not library_intact(target))
+    except (OSError, KernelError, AttributeError) as exc:
+        # a foreign or broken cached library (a missing symbol too): quarantined and rebuilt once
+        warnings.warn(f"symrotor: cached time stepper {target} unusable ({exc}); rebuilt", stacklevel=3)
+    try:
+        return _open(target, cc, rebuild=True)
+    except (OSError, KernelError, AttributeError) as exc:
         warnings.warn(f"symrotor: compiled time stepper unusable ({exc}); stepping in numpy", stacklevel=3)
         return None
-    fn = lib.symrotor_gl_steps
+
+
+def _open(target, cc: str, rebuild: bool) -> ctypes.CDLL:
+    """The stepper library at `target`, (re)built first when `rebuild`."""
+    if rebuild:
+        if target.exists():
+            target.unlink()
+        build_library(SOURCE, target, cc)
+    lib = ctypes.CDLL(str(target))
+    try:
+        fn = lib.symrotor_gl_steps
+    except AttributeError:  # a foreign library: unloaded before it is rebuilt
+        close_library(lib)
+        raise
     fn.restype = ctypes.c_int
     fn.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_double] + [ctypes.c_void_p] * 8
     return lib
