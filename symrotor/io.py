@@ -194,9 +194,33 @@ def temporary_beside(target: Path) -> Path:
     return Path(tmp)
 
 
-def commit(tmp: Path, target: Path, mode: int = 0o644) -> None:
-    """Rename a finished temporary file onto its target."""
-    os.chmod(tmp, mode)
+def output_mode(target: Path) -> int:
+    """The permission bits an output gets: an existing file's own (a 0600 file stays private
+    when it is replaced), else 0666 less the process's umask, as open() would create it."""
+    try:
+        return stat.S_IMODE(os.stat(target).st_mode)
+    except OSError:
+        return 0o666 & ~current_umask()
+
+
+def current_umask() -> int:
+    """The process's umask, read without setting it where the system tells it (Linux), so
+    that no other thread ever sees a changed one."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    umask = os.umask(0o077)  # elsewhere: set and restored at once (private meanwhile)
+    os.umask(umask)
+    return umask
+
+
+def commit(tmp: Path, target: Path) -> None:
+    """Rename a finished temporary file onto its target, with the target's mode (`output_mode`;
+    mkstemp made the temporary 0600)."""
+    os.chmod(tmp, output_mode(target))
     os.replace(tmp, target)
 
 

@@ -450,3 +450,24 @@ def test_eigensolver_failure_is_one_line_naming_the_rotor(capsys, monkeypatch):
     monkeypatch.setattr(modal_module, "nearest", fail)
     err = one_error(capsys, main(["modal", str(EX51), "--modes", "2"]), "eigensolver failed")
     assert str(EX51) in err
+
+
+def test_outputs_respect_the_umask_and_keep_an_existing_file_s_mode(tmp_path):
+    import stat as st
+
+    from symrotor.io import write_text
+
+    old = os.umask(0o077)
+    try:
+        write_text(tmp_path / "new.txt", "x\n")
+        assert st.S_IMODE((tmp_path / "new.txt").stat().st_mode) == 0o600  # 0666 less the umask
+        os.umask(0o022)
+        private = tmp_path / "private.txt"
+        private.write_text("old\n")
+        private.chmod(0o600)
+        write_text(private, "new\n")
+        assert private.read_text() == "new\n" and st.S_IMODE(private.stat().st_mode) == 0o600
+        write_text(tmp_path / "open.txt", "x\n")
+        assert st.S_IMODE((tmp_path / "open.txt").stat().st_mode) == 0o644
+    finally:
+        os.umask(old)
