@@ -270,3 +270,74 @@ def test_free_torsion_is_held_for_a_periodic_analysis_with_a_note(tmp_path, caps
     held = json.loads(capsys.readouterr().out)
     got = json.loads(captured.out)
     assert np.allclose(got["orders"][0]["amplitude"], held["orders"][0]["amplitude"], rtol=1e-9)
+
+
+def test_an_interrupt_inside_ipopt_stops_identify(tmp_path, monkeypatch, capsys):
+    """IPOPT catches SIGINT and ends its solve as User_Requested_Stop; identify turns that into
+    the interrupt (exit 130, one line, no --plot written) instead of running the next starts."""
+    import casadi as ca
+
+    import symrotor.detect.identify as ident
+
+    real = ca.nlpsol
+
+    class Stopped:
+        def __init__(self, *a, **k):
+            self.inner = real(*a, **k)
+
+        def __call__(self, **kw):
+            return self.inner(**kw)
+
+        def stats(self):
+            return {**self.inner.stats(), "return_status": "User_Requested_Stop"}
+
+    monkeypatch.setattr(ident.ca, "nlpsol", Stopped)
+    rotor_file = EXAMPLES / "ex52_cantilever_uncracked.toml"
+    rotor = symrotor.load_rotor(rotor_file)
+    f0 = symrotor.modal(rotor.with_cracks((symrotor.Crack(0.4, 0.3),)), 3000.0, 4).frequencies[:4]
+    f = _freq_file(tmp_path, f0.tolist())
+    plot = tmp_path / "fit.png"
+    assert main(["identify", str(rotor_file), "--measured", str(f), "--plot", str(plot)]) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == "symrotor: error: interrupted" and not plot.exists()
+
+
+_BLOCKED_FIT = """
+import sys
+import symrotor.detect.identify as ident
+from symrotor.cli import main
+
+def blocked(self, p):
+    sys.stdout.write("ready\\n")
+    sys.stdout.flush()
+    sys.stdin.read()  # inside IPOPT's callback, until the test interrupts
+
+ident.FrequencyFit.residual_and_jacobian = blocked
+sys.exit(main(["identify", sys.argv[1], "--measured", sys.argv[2], "--plot", sys.argv[3]]))
+"""
+
+
+def test_ctrl_c_inside_the_model_evaluation_stops_identify(tmp_path):
+    """SIGINT while IPOPT's callback evaluates the model: CasADi swallowed the KeyboardInterrupt
+    and every start ran on, then exit 0 with --plot written; now exit 130, nothing written."""
+    import signal
+    import subprocess
+    import sys
+
+    rotor_file = EXAMPLES / "ex52_cantilever_uncracked.toml"
+    rotor = symrotor.load_rotor(rotor_file)
+    f0 = symrotor.modal(rotor.with_cracks((symrotor.Crack(0.4, 0.3),)), 3000.0, 4).frequencies[:4]
+    f = _freq_file(tmp_path, f0.tolist())
+    plot = tmp_path / "fit.png"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _BLOCKED_FIT, str(rotor_file), str(f), str(plot)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert proc.stdout.readline() == "ready\n"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines()[-1] == "symrotor: error: interrupted" and not plot.exists()

@@ -154,11 +154,17 @@ class _Fn(ca.Callback):
         return ca.Sparsity.dense(*self.shapes_out[i])
 
     def eval(self, arg):
+        nan = [np.full(shape, np.nan) for shape in self.shapes_out]
+        if any(isinstance(r, KeyboardInterrupt) for r in self.refusals):
+            return nan  # interrupted: every further evaluation fails at once, and IPOPT stops
         try:
             return self.fn(*[np.asarray(a) for a in arg])
         except InputError as exc:
             self.refusals.append(exc)
-            return [np.full(shape, np.nan) for shape in self.shapes_out]
+            return nan
+        except KeyboardInterrupt as exc:  # CasADi would swallow it and let IPOPT run on
+            self.refusals.append(exc)
+            return nan
 
     def has_jacobian(self):
         return self.jac_factory is not None
@@ -180,7 +186,7 @@ class LeastSquares:
         self.lower, self.upper = (np.asarray(b, float)[active] for b in bounds)
         self.n = len(active)
         self._cache: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
-        self.refusals: list[InputError] = []  # the points the model refused (`_Fn`)
+        self.refusals: list[InputError | KeyboardInterrupt] = []  # refused points, an interrupt (`_Fn`)
         self.f = self._fn("crack_misfit", [(self.n, 1)], [(1, 1)], self._value, self._gradient_function)
 
     def _fn(self, name: str, shapes_in: list, shapes_out: list, fn, jacobian=None) -> _Fn:
@@ -332,7 +338,9 @@ def identify(
         for k, x0 in enumerate(tqdm(starts_x, desc="identify", unit="start", leave=False, disable=not progress)):
             a0 = (45.0, 135.0)[k % 2] if with_angle else 0.0
             cb.refusals.clear()
-            sol = solver(x0=np.array([x0, 0.3, a0])[active] / scale, lbx=lb, ubx=ub)
+            sol = interruptible(solver, x0=np.array([x0, 0.3, a0])[active] / scale, lbx=lb, ubx=ub)
+            if any(isinstance(r, KeyboardInterrupt) for r in cb.refusals):
+                raise KeyboardInterrupt
             if cb.refusals and not np.isfinite(float(sol["f"])):
                 raise cb.refusals[-1]  # refused where IPOPT could not step back from (the start)
             p = cb.params(np.asarray(sol["x"]).ravel())
@@ -379,6 +387,26 @@ def identify(
     return Identification(
         crack, unc, best["rms"], identifiable and converged, observable, starts, rms0, fit.kind, converged, note
     )
+
+
+def interruptible(solver, **kw):
+    """One IPOPT solve that an interrupt stops for good: IPOPT catches SIGINT itself (it ends
+    that solve with User_Requested_Stop and the next start would run on), so its status is
+    turned into the KeyboardInterrupt Python would have raised, and Python's own handler is
+    put back after the solve."""
+    import signal
+    import threading
+
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.getsignal(signal.SIGINT) if main else None
+    try:
+        sol = solver(**kw)
+    finally:
+        if main and previous is not None:
+            signal.signal(signal.SIGINT, previous)
+    if solver.stats().get("return_status") == "User_Requested_Stop":
+        raise KeyboardInterrupt
+    return sol
 
 
 FIT_NOISE_FACTOR = 3.0  # a fit whose rms residual exceeds this many noise levels does not explain the data
