@@ -341,3 +341,12 @@ def test_ctrl_c_inside_the_model_evaluation_stops_identify(tmp_path):
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     assert err.strip().splitlines()[-1] == "symrotor: error: interrupted" and not plot.exists()
+
+
+def test_a_sweep_of_an_unstable_rotor_says_so(unstable_file):
+    from symrotor.detect.sweep import sweep
+
+    rotor = symrotor.load_rotor(unstable_file)
+    with pytest.warns(UserWarning, match="sweep: the rotor is unstable at 2000 rad/s in some scenarios"):
+        res = sweep(rotor, np.array([0.1, 0.2]), np.array([0.2]), rotor.speed, 4, workers=1, progress=False)
+    assert res.frequencies.shape == (2, 4)

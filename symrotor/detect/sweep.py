@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from symrotor.analysis.notices import quietly
 from symrotor.model import Crack, InputError, Rotor
 from symrotor.results import Result
 from symrotor.threads import limited_blas
@@ -110,6 +111,7 @@ def evaluate_chunk(
         os._exit(17)
     from symrotor.analysis.modal import eigen_pencil, modes_from_eigen, rigid_count
     from symrotor.analysis.state import pencil
+    from symrotor.analysis.unstable import unstable_entries
     from symrotor.assembly import assemble_system, element_free_positions
     from symrotor.kernels import element_batch
     from symrotor.model.discretize import discretize
@@ -125,6 +127,7 @@ def evaluate_chunk(
     new = element_batch(rows)
     old = element_batch(base.disc.params[elems])
     out = np.full((len(xs), n_modes + (load is not None)), np.nan)
+    unstable = False
     for k, e in enumerate(elems):
         a_i, f_i = element_free_positions(base, int(e))
         M, G, K = M0.copy(), G0.copy(), K0.copy()
@@ -133,10 +136,19 @@ def evaluate_chunk(
             X[np.ix_(f_i, f_i)] += d[np.ix_(a_i, a_i)]
         A, B = pencil(M, speed * G + C0, K)
         eig = eigen_pencil(A, B, left=False, n_rigid=n_rigid)
-        f = [m.frequency for m in modes_from_eigen(base, eig, n_modes)]
+        modes = modes_from_eigen(base, eig, n_modes)
+        f = [m.frequency for m in modes]
         out[k, : len(f)] = f
+        unstable = unstable or bool(unstable_entries(speed, [m.damping_ratio for m in modes]))
         if load is not None:
             out[k, n_modes] = response_feature(load, base, M, G, K, C0, speed)
+    if unstable:  # one message for the whole sweep (the client says each distinct one once)
+        warnings.warn(
+            f"{rotor.source}: sweep: the rotor is unstable at {speed:g} rad/s in some scenarios (a mode with "
+            "negative damping among those reported): their frequencies are those of growing modes",
+            UserWarning,
+            stacklevel=2,
+        )
     return out
 
 
@@ -218,7 +230,8 @@ def _result(
 
     from symrotor.analysis.modal import modal
 
-    f0 = modal(base, speed, n_modes).frequencies[:n_modes]
+    with quietly():  # the sweep says once what its scenarios met
+        f0 = modal(base, speed, n_modes).frequencies[:n_modes]
     feat: tuple = (None, None, None)
     if load is not None:
         feat = (out[:, n_modes], feature_name(load), float(uncracked_feature(rd, speed, load)))
