@@ -142,19 +142,25 @@ def rotating_load(system: System, rotor: Rotor) -> tuple[np.ndarray, np.ndarray]
     for the shaft angle th(t), W = th', a = th'' (at a constant speed W^2 Re((f_c - i f_s) e^{i W t})).
     A disk's U at phase p gives U (cos p, sin p) in (v, w) to f_c and U (-sin p, cos p) to f_s;
     the eccentric shaft gives Xv 1_phi to f_c and Xw 1_phi to f_s (the consistent load of rho A eps)."""
-    f_c, f_s = np.zeros(system.ndof), np.zeros(system.ndof)
-    for d in rotor.disk:
-        if d.unbalance:
-            iv, iw, p = dof_index(d.node, "v"), dof_index(d.node, "w"), np.deg2rad(d.phase)
-            f_c[iv] += d.unbalance * np.cos(p)
-            f_c[iw] += d.unbalance * np.sin(p)
-            f_s[iv] -= d.unbalance * np.sin(p)
-            f_s[iw] += d.unbalance * np.cos(p)
+    f_c, f_s = point_unbalance(system, [(d.node, d.unbalance, d.phase) for d in rotor.disk if d.unbalance])
     if rotor.complete_eccentricity:
         Xv, Xw = eccentricity_coupling(system)
         ones = (np.arange(system.ndof) % NDN == dof_position("phi")).astype(float)
         f_c += Xv @ ones
         f_s += Xw @ ones
+    return f_c, f_s
+
+
+def point_unbalance(system: System, unbalances: list[tuple[int, float, float]]) -> tuple[np.ndarray, np.ndarray]:
+    """(f_c, f_s) [kg m per DOF] of point unbalances (node, U [kg m], phase [deg]): U (cos p, sin p)
+    in (v, w) to f_c and U (-sin p, cos p) to f_s (`rotating_load`)."""
+    f_c, f_s = np.zeros(system.ndof), np.zeros(system.ndof)
+    for node, U, phase in unbalances:
+        iv, iw, p = dof_index(node, "v"), dof_index(node, "w"), np.deg2rad(phase)
+        f_c[iv] += U * np.cos(p)
+        f_c[iw] += U * np.sin(p)
+        f_s[iv] -= U * np.sin(p)
+        f_s[iw] += U * np.cos(p)
     return f_c, f_s
 
 

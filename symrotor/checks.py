@@ -261,6 +261,22 @@ def loads_of(rotor: Any, v: Any, source: str) -> list:
     return out
 
 
+def unbalances_of(rotor: Any, v: Any, source: str) -> list[tuple[int, float, float]]:
+    """Point unbalances [(node, magnitude [kg m], phase [deg]), ...] on existing nodes."""
+    if isinstance(v, str | bytes) or not hasattr(v, "__iter__"):
+        raise InputError(source, short(v), "expected a list of (node, magnitude [kg m], phase [deg])")
+    out = []
+    for u in v:
+        if isinstance(u, str) or not hasattr(u, "__len__") or len(u) != 3:
+            raise InputError(source, short(u), "expected (node, magnitude [kg m], phase [deg]), e.g. (4, 1e-4, 0.0)")
+        key = short(tuple(u))
+        node = node_of(rotor, u[0], source, key)
+        out.append(
+            (node, number(u[1], source, key, lo=0.0, bound="unbalance"), number(u[2], source, key, -3600.0, 3600.0))
+        )
+    return out
+
+
 def speed_pair(rotor: Any, v: Any, source: str) -> tuple[float, float]:
     """(W0, W1) [rad/s] of a run-up or coast-down."""
     if isinstance(v, str) or not hasattr(v, "__len__") or len(v) != 2:
@@ -274,6 +290,7 @@ ROTOR_KINDS: dict[str, Callable[[Any, Any, str], Any]] = {
     "node_dof": lambda rotor, v, source: node_dof_of(rotor, v, source),
     "forces": point_forces,
     "loads": loads_of,
+    "unbalance": unbalances_of,
     "speed_pair": speed_pair,
 }
 
@@ -296,6 +313,7 @@ PARAMETERS: dict[str, Quantity] = {
     "out": Quantity("node_dof"),
     "forces": Quantity("forces"),
     "loads": Quantity("loads"),
+    "unbalance": Quantity("unbalance", optional=True),
     "speed_profile": Quantity("speed_pair", optional=True),
     "t_end": Quantity("number", 0.0, BOUNDS["time"][1], open_lo=True, unit="s"),
     "dt": Quantity("number", 0.0, BOUNDS["time"][1], open_lo=True, unit="s"),

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import tomllib
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -156,3 +157,33 @@ def test_cli_unbalance_frf_critical_json(tmp_path, capsys):
     assert d["slope"] == 1.0 and {c["whirl"] for c in d["critical_speeds"]} == {"forward", "backward"}
     assert main(["unbalance", str(EXAMPLES / "ex51_uniform_ss.toml"), "--speeds", "1:2:3"]) == 2
     assert "no disk has an unbalance" in capsys.readouterr().err
+
+
+def test_point_unbalance_at_any_node_adds_to_the_disks(tmp_path, capsys):
+    """--unbalance NODE:MAG:PHASE (SPEC): a point unbalance U at phase p is the force
+    U W^2 (cos p, sin p) rotating at W, the same as a disk's of the same U and phase; linear, so
+    two of them add."""
+    import json
+
+    from symrotor.cli import main
+
+    src = EXAMPLES / "ex53_nelson_mcvaugh_unbalance.toml"
+    rotor = load_rotor(src)
+    disk = next(d for d in rotor.disk if d.unbalance)
+    speeds = np.linspace(500.0, 3000.0, 6)
+    base = unbalance_response(rotor, speeds, nodes=[disk.node, 3])
+    bare = replace(rotor, disk=tuple(replace(d, unbalance=0.0) for d in rotor.disk))
+    point = unbalance_response(bare, speeds, nodes=[disk.node, 3], unbalance=[(disk.node, disk.unbalance, disk.phase)])
+    np.testing.assert_allclose(point.X, base.X, rtol=1e-12, atol=0)
+    both = unbalance_response(rotor, speeds, nodes=[3], unbalance=[(3, 2e-4, 90.0)])
+    only = unbalance_response(bare, speeds, nodes=[3], unbalance=[(3, 2e-4, 90.0)])
+    np.testing.assert_allclose(both.X, base.X[:, 1:] + only.X, rtol=1e-8, atol=1e-18)
+    assert (
+        main(["unbalance", str(src), "--speeds", "500:3000:6", "--nodes", "3", "--unbalance", "3:2e-4:90", "--json"])
+        == 0
+    )
+    doc = json.loads(capsys.readouterr().out)
+    v = next(r for r in doc["response"] if r["node"] == 3 and r["dof"] == "v")
+    np.testing.assert_allclose(v["amplitude"], np.abs(both.X[:, 0, 0]), rtol=1e-12)
+    assert main(["unbalance", str(src), "--speeds", "500:3000:6", "--unbalance", "99:1e-4:0"]) == 2
+    assert "--unbalance" in capsys.readouterr().err

@@ -23,7 +23,7 @@ import scipy.sparse.linalg as spla
 from symrotor.analysis.frozen import frozen_state, frozen_system
 from symrotor.analysis.notices import notice, quietly
 from symrotor.analysis.unstable import say_unstable, unstable_entries
-from symrotor.assembly import System, dof_index, rotating_load
+from symrotor.assembly import System, dof_index, point_unbalance, rotating_load
 from symrotor.checks import METHODS, SPEED_HI, Quantity, validated
 from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable, Result
@@ -218,7 +218,11 @@ class UnbalanceResult(Plottable):
 @limited_blas
 @validated(speeds=Quantity("numbers", 0.0, SPEED_HI, unit="rad/s", increasing=True))
 def unbalance_response(
-    rotor: Rotor, speeds: np.ndarray, nodes: list[int] | None = None, crack_state: str | None = None
+    rotor: Rotor,
+    speeds: np.ndarray,
+    nodes: list[int] | None = None,
+    crack_state: str | None = None,
+    unbalance: list[tuple[int, float, float]] | None = None,
 ) -> UnbalanceResult:
     """Steady-state response to the rotor file's disk unbalances over spin speed (w = Omega).
 
@@ -234,6 +238,8 @@ def unbalance_response(
         Nodes to report (default: the unbalanced disks' nodes).
     crack_state : {"open", "closed", "mean"}, optional
         How a crack that breathes or turns is frozen (`symrotor.analysis.frozen`; default open).
+    unbalance : list of (int, float, float), optional
+        Point unbalances (node, magnitude [kg m], phase [deg]) at any node, added to the disks'.
 
     Returns
     -------
@@ -243,12 +249,18 @@ def unbalance_response(
         the `unstable` modes met (`stability_scan`), where no peak has an AF or a margin.
     """
     speeds = np.asarray(speeds, dtype=float)
-    if not any(d.unbalance for d in rotor.disk) and not rotor.complete_eccentricity:
-        raise InputError(rotor.source, "disk.unbalance", "no disk has an unbalance: nothing drives the response")
+    extra = list(unbalance or [])
+    if not any(d.unbalance for d in rotor.disk) and not rotor.complete_eccentricity and not any(u for _, u, _ in extra):
+        raise InputError(
+            rotor.source,
+            "disk.unbalance",
+            "no disk has an unbalance (nor does unbalance=): nothing drives the response",
+        )
     if np.any(np.diff(speeds) <= 0):
         raise InputError("speeds", f"{speeds[0]:g}..{speeds[-1]:g}", "must be increasing")
-    if nodes is None:
-        nodes = sorted({d.node for d in rotor.disk if d.unbalance}) or [(rotor.n_nodes + 1) // 2]  # else mid-span
+    if nodes is None:  # the unbalanced nodes, else mid-span
+        nodes = sorted({d.node for d in rotor.disk if d.unbalance} | {n for n, u, _ in extra if u})
+        nodes = nodes or [(rotor.n_nodes + 1) // 2]
     nodes = list(nodes)
     for n in nodes:
         if not 1 <= n <= rotor.n_nodes:
@@ -256,8 +268,10 @@ def unbalance_response(
     state = frozen_state(rotor, crack_state, "unbalance response")
     system = frozen_system(rotor, state)
     X = np.zeros((len(speeds), len(nodes), len(DOF_NAMES)), complex)
+    e_c, e_s = point_unbalance(system, extra)
     for i, s in enumerate(speeds):
-        x = solve_harmonic(system, s, s, unbalance_force(system, rotor, s)).reshape(-1, len(DOF_NAMES))
+        force = unbalance_force(system, rotor, s) + s * s * (e_c - 1j * e_s)
+        x = solve_harmonic(system, s, s, force).reshape(-1, len(DOF_NAMES))
         X[i] = x[np.asarray(nodes) - 1]
     unstable = stability_scan(rotor, speeds, state)
     say_unstable(rotor.source, unstable, "unbalance response (no steady state, AF or margin where unstable)")

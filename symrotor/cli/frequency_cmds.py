@@ -39,13 +39,30 @@ def _nodes(text: str | None, rotor) -> list[int] | None:
     return nodes or None
 
 
+def _unbalance(text: str, rotor) -> tuple[int, float, float]:
+    """NODE:MAG:PHASE -> (node, magnitude [kg m], phase [deg]), checked (symrotor.checks)."""
+    from symrotor.checks import unbalances_of
+
+    parts = str(text).split(":")
+    if len(parts) != 3:
+        raise InputError("--unbalance", text, "expected NODE:MAG:PHASE (kg m, deg), e.g. 5:1e-4:90")
+    try:
+        node, mag, phase = int(parts[0]), float(parts[1]), float(parts[2])
+    except ValueError:
+        raise InputError("--unbalance", text, "NODE must be an integer, MAG and PHASE numbers") from None
+    return unbalances_of(rotor, [(node, mag, phase)], "--unbalance")[0]
+
+
 def cmd_unbalance(args) -> int:
     from symrotor.analysis.harmonic import unbalance_response
 
     rotor = load(args.rotor)
     with outputs(args, [args.rotor], ("plot", "polar")) as out:
         speeds = speed_range(args, "--speeds")
-        res = unbalance_response(rotor, speeds, _nodes(args.nodes, rotor), crack_state=args.crack_state)
+        extra = [_unbalance(text, rotor) for text in args.unbalance or []]
+        res = unbalance_response(
+            rotor, speeds, _nodes(args.nodes, rotor), crack_state=args.crack_state, unbalance=extra
+        )
         title = f"Unbalance response: {title_name(args.rotor)}"
         if args.plot:
             save_plot(out, "--plot", res.figure("bode", title, unit=args.units))
@@ -153,7 +170,12 @@ def register(sub) -> None:
     u.add_argument("--speeds", required=True, help="START:STOP:N [--units], increasing")
     add_units(u)
     add_crack_state(u)
-    u.add_argument("--nodes", help="nodes to report, comma-separated (default: the unbalanced disks' nodes)")
+    u.add_argument("--nodes", help="nodes to report, comma-separated (default: the unbalanced nodes)")
+    u.add_argument(
+        "--unbalance",
+        action="append",
+        help="NODE:MAG:PHASE, a point unbalance [kg m, deg] at any node, added to the file's disk unbalances (repeatable)",
+    )
     u.add_argument("--plot", help="Bode PNG (amplitude and phase against speed)")
     u.add_argument("--polar", help="polar PNG")
     u.add_argument("--json", action="store_true", help="print one JSON document")
