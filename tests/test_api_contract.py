@@ -275,3 +275,17 @@ def test_api_fuzzer_gives_input_error_or_a_finite_answer(rotor, call, value):
     if isinstance(out, list):
         data = {"items": [c.as_dict() for c in out]}
     json.dumps(data, allow_nan=False, default=lambda o: o.tolist())
+
+
+def test_speeds_accept_pint_quantities(rotor):
+    """ROSS users write Q_(3000, "RPM"): a speed or speed array with units is converted to
+    rad/s, and a quantity of another dimension is refused naming the parameter."""
+    pint = pytest.importorskip("pint")
+    Q_ = pint.UnitRegistry().Quantity
+    a = symrotor.modal(rotor, speed=Q_(3000, "rpm"), n_modes=2)
+    b = symrotor.modal(rotor, speed=3000 * np.pi / 30, n_modes=2)
+    assert a.speed == pytest.approx(b.speed, rel=1e-15) and a.modes[0].frequency == pytest.approx(b.modes[0].frequency)
+    c = symrotor.campbell(rotor, Q_([0.0, 600.0], "rpm"), n_modes=2)
+    np.testing.assert_allclose(c.speeds, [0.0, 20 * np.pi])
+    with pytest.raises(InputError, match="speed: .*cannot be expressed in rad/s"):
+        symrotor.modal(rotor, speed=Q_(3, "m"))
