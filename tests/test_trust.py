@@ -350,3 +350,14 @@ def test_a_sweep_of_an_unstable_rotor_says_so(unstable_file):
     with pytest.warns(UserWarning, match="sweep: the rotor is unstable at 2000 rad/s in some scenarios"):
         res = sweep(rotor, np.array([0.1, 0.2]), np.array([0.2]), rotor.speed, 4, workers=1, progress=False)
     assert res.frequencies.shape == (2, 4)
+
+
+def test_static_says_the_crack_state_and_closed_is_the_uncracked_sag():
+    rotor = _rotor({"x": 0.4, "depth": 0.4, "frame": "rotating", "model": "cosine"}, beam="timoshenko")
+    with pytest.warns(UserWarning, match="static deflection freezes it with the crack open"):
+        opened = symrotor.static(rotor, [(6, "v", 100.0)])
+    closed = symrotor.static(rotor, [(6, "v", 100.0)], crack_state="closed")
+    healthy = symrotor.static(_rotor(None), [(6, "v", 100.0)])
+    assert opened.crack_state == "open" and closed.as_dict()["crack_state"] == "closed"
+    np.testing.assert_allclose(closed.displacement, healthy.displacement, rtol=1e-12, atol=1e-18)
+    assert abs(opened.displacement[5, 0]) > abs(healthy.displacement[5, 0])  # the open crack softens

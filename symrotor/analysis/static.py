@@ -102,6 +102,7 @@ def check_held(system: System) -> None:
 @dataclass(frozen=True, repr=False)
 class StaticResult(Result):
     displacement: np.ndarray  # (n_nodes, 5): [v, w, beta, gamma, phi] per node [m, rad]
+    crack_state: str | None = None  # how a breathing or turning crack was frozen (analysis.frozen)
 
     def as_dict(self) -> dict:
         rows = [
@@ -109,7 +110,7 @@ class StaticResult(Result):
             for i in range(self.displacement.shape[0])
             for d in range(NDN)
         ]
-        return {"displacement": rows}
+        return {"displacement": rows} | ({} if self.crack_state is None else {"crack_state": self.crack_state})
 
     def rows(self) -> list[dict]:
         return [
@@ -156,7 +157,7 @@ def solve_static(system: System, force: np.ndarray) -> np.ndarray:
 
 @limited_blas
 @validated
-def static(rotor: Rotor, forces: list[tuple[int, str, float]]) -> StaticResult:
+def static(rotor: Rotor, forces: list[tuple[int, str, float]], crack_state: str | None = None) -> StaticResult:
     """Static deflection under point loads and the rotor's weight.
 
     Parameters
@@ -166,14 +167,19 @@ def static(rotor: Rotor, forces: list[tuple[int, str, float]]) -> StaticResult:
         masses is applied (consistent load).
     forces : list of (int, str, float)
         Point loads (node, dof, amplitude [N or N m]).
+    crack_state : {"open", "closed", "mean"}, optional
+        How a crack that breathes or turns is frozen (`symrotor.analysis.frozen`; default open).
 
     Returns
     -------
     StaticResult
         Displacements (n_nodes, 5) [m, rad] in DOF order v, w, beta, gamma, phi.
     """
-    system = assemble_system(rotor).at_speed(rotor.speed)  # speed-dependent bearings: at the file's speed
+    from symrotor.analysis.frozen import frozen_state, frozen_system
+
+    state = frozen_state(rotor, crack_state, "static deflection")
+    system = frozen_system(rotor, state).at_speed(rotor.speed)  # speed-dependent bearings: at the file's speed
     f = gravity_load(system, rotor.gravity) if any(rotor.gravity) else np.zeros(system.ndof)
     for node, dof, amp in forces:
         f[loaded_index(system, node, dof, f"{node}:{dof}:{amp:g}")] += amp
-    return StaticResult(solve_static(system, f).reshape(-1, NDN))
+    return StaticResult(solve_static(system, f).reshape(-1, NDN), state)

@@ -86,7 +86,7 @@ def cmd_static(args) -> int:
     if not forces and not any(rotor.gravity):
         raise InputError("--force", "", "nothing to solve: give --force NODE:DOF:AMP, or gravity in the rotor file")
     with stages(args, rotor, "static"):
-        res = static(rotor, forces)
+        res = static(rotor, forces, crack_state=args.crack_state)
     if args.json:
         emit(res.as_dict())
         return 0
@@ -133,5 +133,6 @@ def register(sub) -> None:
     )
     s.add_argument("rotor", help="rotor TOML file")
     s.add_argument("--force", action="append", help="NODE:DOF:AMP [N or N m] (repeatable; optional with gravity)")
+    add_crack_state(s)
     s.add_argument("--json", action="store_true", help="print one JSON document")
     s.set_defaults(func=cmd_static)
