@@ -249,6 +249,8 @@ def test_unstable_rotor_warns_and_stops_before_overflow(tmp_path, capsys):
 
 _BLOCKED = """
 import sys
+import signal
+signal.signal(signal.SIGINT, signal.default_int_handler)  # as at a terminal, even if started ignoring it
 import symrotor.analysis.campbell as cb
 from symrotor.cli import main
 from tqdm import tqdm

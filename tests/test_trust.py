@@ -304,6 +304,8 @@ def test_an_interrupt_inside_ipopt_stops_identify(tmp_path, monkeypatch, capsys)
 
 _BLOCKED_FIT = """
 import sys
+import signal
+signal.signal(signal.SIGINT, signal.default_int_handler)  # as at a terminal, even if started ignoring it
 import symrotor.detect.identify as ident
 from symrotor.cli import main
 
