@@ -169,9 +169,19 @@ def _pid_alive(pid: int) -> bool:
     return True
 
 
+# a temporary's name holds at most this much of its target's, so that with the process id, the
+# random part and the suffix it stays within NAME_MAX (255 bytes) for any target name
+TMP_NAME_BYTES = 160
+
+
+def _stem(target: Path) -> str:
+    """The start of `target`'s name that its temporaries carry (at most TMP_NAME_BYTES bytes)."""
+    return target.name.encode()[:TMP_NAME_BYTES].decode(errors="ignore")
+
+
 def remove_stale_parts(target: Path) -> None:
     """Remove temporary files of `target` left by processes that no longer run."""
-    prefix = f".{target.name}."
+    prefix = f".{_stem(target)}."
     try:
         entries = list(target.parent.iterdir())
     except OSError:
@@ -189,7 +199,7 @@ def remove_stale_parts(target: Path) -> None:
 def temporary_beside(target: Path) -> Path:
     """A new empty file next to `target` (same folder, so the final rename is atomic)."""
     remove_stale_parts(target)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.{os.getpid()}.", suffix=_TMP)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{_stem(target)}.{os.getpid()}.", suffix=_TMP)
     os.close(fd)
     return Path(tmp)
 

@@ -473,3 +473,74 @@ def test_outputs_respect_the_umask_and_keep_an_existing_file_s_mode(tmp_path):
         assert st.S_IMODE((tmp_path / "open.txt").stat().st_mode) == 0o644
     finally:
         os.umask(old)
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (["campbell", "{r}", "--speeds", "-1000:-100:3", "--json"], None),  # a negative range after a space
+        (
+            ["response", "{r}", "--force", "step:3:v:1", "--t-end", "0.01", "--dt", "1e-4", "--modes", "3"],
+            "--modes: 3: goes with --method reduced",
+        ),
+        (["response", "{r}", "--force", "step:3:v:1e300", "--t-end", "0.01", "--dt", "1e-4"], "--force"),
+        (["frf", "{r}", "--input", "3:v", "--output", "3:v", "--freqs", "1:10:3", "--speed", "1e300"], "--speed"),
+        (["unbalance", "{u}", "--speeds", "1e300:2e300:3"], "--speeds"),
+    ],
+)
+def test_every_cause_is_named_right(argv, expected, capsys):
+    from tests.conftest import EXAMPLES
+
+    paths = {"{r}": str(EXAMPLES / "ex51_uniform_ss.toml"), "{u}": str(EXAMPLES / "ex53_nelson_mcvaugh_unbalance.toml")}
+    status = main([paths.get(a, a) for a in argv])
+    err = capsys.readouterr().err.strip().splitlines()
+    if expected is None:
+        assert status == 0, err
+        return
+    assert status == 2 and len(err) == 1 and err[0].startswith(f"symrotor: error: {expected}"), err
+
+
+@pytest.mark.parametrize(
+    ("edit", "key"),
+    [({"Ip": 0.01, "Id": 0.004}, "disk[0].Ip"), ({"eccentricity": 0.03}, "shaft[0].eccentricity")],
+)
+def test_impossible_disks_and_eccentricities_are_refused(edit, key):
+    from symrotor.model import InputError, Rotor
+
+    d = {
+        "materials": {"s": {"E": 2e11, "rho": 7800.0, "nu": 0.3}},
+        "shaft": [{"length": 1.0, "outer_diameter": 0.05, "material": "s", "n_elements": 4}],
+        "disk": [{"node": 3, "mass": 2.0, "Ip": 0.002, "Id": 0.0011}],
+        "support": [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": 5, "dofs": ["v", "w"]}],
+    }
+    if "Ip" in edit:
+        d["disk"][0].update(edit)
+    else:
+        d["shaft"][0].update(edit)
+    with pytest.raises(InputError, match=key.replace("[", r"\[").replace("]", r"\]")):
+        Rotor.from_dict(d)
+
+
+def test_a_long_output_name_is_written(tmp_path):
+    """A 240-character --plot name: its temporary stays within NAME_MAX (it failed after the
+    computation)."""
+    from symrotor.io import write_text
+
+    target = tmp_path / ("p" * 236 + ".png")
+    write_text(target, "x\n")
+    assert target.read_text() == "x\n" and not [p for p in tmp_path.iterdir() if p != target]
+
+
+def test_a_full_disk_is_named_not_an_internal_error(tmp_path, monkeypatch, capsys):
+    import errno
+
+    import symrotor.io as sio
+
+    def full(tmp, target):
+        raise OSError(errno.ENOSPC, "No space left on device", str(target))
+
+    monkeypatch.setattr(sio, "commit", full)
+    status = main(["campbell", str(EX53), "--speeds", "0:100:2", "--modes", "2", "--plot", str(tmp_path / "c.png")])
+    err = [e for e in capsys.readouterr().err.splitlines() if e.startswith("symrotor:")]
+    assert status == 2 and len(err) == 1 and "no space left to write it" in err[0] and "c.png" in err[0], err
+    assert not list(tmp_path.iterdir())  # nothing written, no temporary left

@@ -8,6 +8,7 @@ its group (analysis, transient, detect, tools).
 
 from __future__ import annotations
 
+import errno
 import sys
 
 from symrotor.cli.common import Parser, check_environment, option_name, printable
@@ -36,6 +37,9 @@ def build_parser() -> Parser:
     for group in GROUPS:
         import_module(f"symrotor.cli.{group}").register(sub)
     return p
+
+
+_NO_SPACE = {errno.ENOSPC, errno.EDQUOT, errno.EFBIG}  # a full disk, a quota, ulimit -f
 
 
 def _fail(message: str, status: int) -> int:
@@ -98,6 +102,13 @@ def main(argv: list[str] | None = None) -> int:
         if debug:
             raise
         return _fail(str(exc), 1)
+    except OSError as exc:
+        if debug:
+            raise
+        if exc.errno in _NO_SPACE:
+            where = exc.filename or "an output"
+            return _fail(f"{where}: no space left to write it ({exc.strerror}); nothing was replaced", 2)
+        return _fail(f"internal error ({type(exc).__name__}: {exc}); rerun with --debug for the traceback", 1)
     except MemoryError:
         if debug:
             raise

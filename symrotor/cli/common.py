@@ -267,7 +267,8 @@ def check_environment() -> None:
 # ---- the parser -------------------------------------------------------------------------------
 
 
-NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+# a negative number, or a range or list that starts with one (`--speeds -1000:-100:10` is a value)
+NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?([:,][-+.\deE]*)*$")
 
 
 class Parser(argparse.ArgumentParser):

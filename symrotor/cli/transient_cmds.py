@@ -25,6 +25,11 @@ def cmd_response(args) -> int:
         dt = parse_float(args.dt, "--dt", positive=True)
         tol = parse_float(args.tol, "--tol", positive=True)
         watch = tuple(w.strip() for w in args.watch.split(",")) if args.watch else None
+        if args.method != "reduced" and (args.modes is not None or watch is not None):
+            option = "--modes" if args.modes is not None else "--watch"
+            raise InputError(
+                option, str(args.modes if args.modes is not None else args.watch), "goes with --method reduced"
+            )
         profile = None
         if args.speed_profile:
             from symrotor.transient.speed import SpeedProfile

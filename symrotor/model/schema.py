@@ -312,6 +312,12 @@ def _shaft(i: int, t: Any, source: str, materials: dict) -> Shaft:
     if n > MAX_ELEMENTS:
         _fail(source, f"{w}.n_elements", f"{n} elements; at most {MAX_ELEMENTS} in a rotor")
     ecc = _number(t.get("eccentricity", 0.0), source, f"{w}.eccentricity", _NONNEG, "eccentricity")
+    if ecc >= min(do) / 2:
+        _fail(
+            source,
+            f"{w}.eccentricity",
+            f"{ecc:g} m puts the mass centre outside the shaft (outer radius {min(do) / 2:g} m)",
+        )
     beam = t.get("beam", "timoshenko")
     if beam not in BEAMS:
         close = difflib.get_close_matches(str(beam), BEAMS, n=1)
@@ -330,12 +336,16 @@ def _node(v: Any, source: str, key: str, n_nodes: int) -> int:
 def _inertia(t: Any, w: str, cls: type, source: str, n_nodes: int) -> tuple[int, float, float, float]:
     """(node, mass [kg], Ip, Id [kg m^2]) of a disk or point mass table `w`."""
     _check_keys(t, _names(cls), _required(cls), source, w)
-    return (
+    out = (
         _node(t["node"], source, f"{w}.node", n_nodes),
         _number(t["mass"], source, f"{w}.mass", _POS, "mass"),
         _number(t.get("Ip", 0.0), source, f"{w}.Ip", _NONNEG, "inertia"),
         _number(t.get("Id", 0.0), source, f"{w}.Id", _NONNEG, "inertia"),
     )
+    # a rigid body's polar moment is at most the sum of the two diametral ones (equal for a thin disk)
+    if out[2] > 2 * out[3] * (1 + 1e-9):
+        _fail(source, f"{w}.Ip", f"Ip = {out[2]:g} exceeds 2 Id = {2 * out[3]:g}: no rigid body has that inertia")
+    return out
 
 
 TOP_KEYS = (
