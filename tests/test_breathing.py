@@ -59,7 +59,7 @@ def test_moment_law_is_the_mayes_cosine_of_the_weight_moment():
     rotor = Rotor.from_dict(d)
     W = 100.0
     tv = time_varying(rotor, W)
-    sag = static(rotor, []).displacement.ravel()[tv.system.free]
+    sag = static(rotor, [], crack_state="open").displacement.ravel()[tv.system.free]
     for theta in np.linspace(0.0, 2 * np.pi, 13):
         f = tv.open_fractions(theta / W, sag)[0]
         assert f == pytest.approx(0.5 * (1 + np.cos(theta)), abs=1e-9)
