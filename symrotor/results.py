@@ -121,6 +121,11 @@ RESULT_MODULES = {
 }
 
 
+def registered() -> dict[str, type]:
+    """The result classes registered so far in this process, by name (a copy)."""
+    return dict(_REGISTRY)
+
+
 def result_class(name: object) -> type | None:
     """The registered result class `name`, its module imported on first use; None if unknown."""
     if not isinstance(name, str) or name not in RESULT_MODULES:

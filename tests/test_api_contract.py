@@ -221,10 +221,10 @@ def test_every_result_class_is_listed_for_a_fresh_process():
     import symrotor.timeperiodic.floquet  # noqa: F401
     import symrotor.timeperiodic.steady_state  # noqa: F401
     import symrotor.transient.solve  # noqa: F401
-    from symrotor.results import _REGISTRY, RESULT_MODULES
+    from symrotor.results import RESULT_MODULES, registered
 
-    assert set(_REGISTRY) - {"Plottable"} == set(RESULT_MODULES)
-    for name, cls in _REGISTRY.items():
+    assert set(registered()) - {"Plottable"} == set(RESULT_MODULES)
+    for name, cls in registered().items():
         if name in RESULT_MODULES:
             assert cls.__module__ == RESULT_MODULES[name]
 
