@@ -544,3 +544,22 @@ def test_a_full_disk_is_named_not_an_internal_error(tmp_path, monkeypatch, capsy
     err = [e for e in capsys.readouterr().err.splitlines() if e.startswith("symrotor:")]
     assert status == 2 and len(err) == 1 and "no space left to write it" in err[0] and "c.png" in err[0], err
     assert not list(tmp_path.iterdir())  # nothing written, no temporary left
+
+
+def test_sweep_modes_beyond_the_model_and_a_short_tracked_record_name_their_options(tmp_path, capsys):
+    from tests.conftest import EXAMPLES
+
+    pytest.importorskip("distributed")
+    rotor = EXAMPLES / "ex51_uniform_ss.toml"
+    out = tmp_path / "s.parquet"
+    status = main(
+        ["sweep", str(rotor), "--crack-x", "0.2:0.8:2", "--depth", "0.2:0.3:2", "--modes", "10000", "--out", str(out)]
+    )
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and err[-1].startswith("symrotor: error: --modes: 10000: the rotor has") and not out.exists()
+    csv = tmp_path / "r.csv"
+    unb = EXAMPLES / "ex53_nelson_mcvaugh_unbalance.toml"
+    assert main(["response", str(unb), "--t-end", "0.05", "--dt", "1e-4", "--out", str(csv)]) == 0
+    capsys.readouterr()
+    assert main(["spectrum", str(csv), "--node", "5", "--dof", "v", "--speed-profile", "300:300"]) == 2
+    assert capsys.readouterr().err.startswith("symrotor: error: --speed-profile: 300:300:")

@@ -43,6 +43,8 @@ OPTION_OF = {
     "plot": "--plot",
     "measured": "--measured",
     "crack_state": "--crack-state",
+    "speed_profile": "--speed-profile",
+    "unbalance": "--unbalance",
 }
 
 MAX_SPEEDS = 10_000  # speeds (or frequencies) in one range option

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from symrotor.analysis.notices import quietly
+from symrotor.assembly import assemble_system
 from symrotor.model import Crack, InputError, Rotor
 from symrotor.results import Result
 from symrotor.threads import limited_blas
@@ -263,6 +264,9 @@ def sweep(
     X, D = np.meshgrid(np.asarray(xs, float), np.asarray(depths, float), indexing="ij")
     X, D = X.ravel(), D.ravel()
     base = rotor.with_cracks(())
+    pairs = len(assemble_system(base).free)  # a rotor of n free DOFs has at most n mode pairs
+    if n_modes > pairs:
+        raise InputError("n_modes", str(n_modes), f"the rotor has {pairs} free DOFs, so at most {pairs} modes")
     rd = base.to_dict()
     t0 = time.perf_counter()
     if not scheduler and fault_file is None and in_process is not False:
