@@ -43,6 +43,7 @@ class Sensitivity(Result):
     frequencies: np.ndarray  # (n,) rad/s
     whirl: list[str]
     derivative: np.ndarray  # (n, 3): d frequency / d (x [m], depth [-], angle [deg])
+    crack_state: str | None = None  # "open" when the crack breathes or turns (frozen open)
 
     def as_dict(self) -> dict:
         return {
@@ -53,7 +54,7 @@ class Sensitivity(Result):
                 {"frequency": float(f), "whirl": w, "d_frequency": dict(zip(PARAMS, map(float, d), strict=True))}
                 for f, w, d in zip(self.frequencies, self.whirl, self.derivative, strict=True)
             ],
-        }
+        } | ({} if self.crack_state is None else {"crack_state": self.crack_state})
 
     def rows(self) -> list[dict]:
         return [
@@ -145,6 +146,9 @@ def sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = 
         Frequencies [rad/s] and d frequency / d (x [m], depth [-], angle [deg]) per mode, from
         the left and right eigenvectors and the generated derivative kernel.
     """
+    from symrotor.analysis.frozen import frozen_state
+
+    state = frozen_state(rotor, None, "sensitivity (derivatives of the open crack's frequencies)")
     w, system, dmat, eig = at_crack(rotor, speed, left=True)
     nf = len(system.free)
     keep = oscillating(eig, n_modes)
@@ -157,4 +161,4 @@ def sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = 
             D[k, j] = float(np.imag(-(eig.L[:, i] @ ((eig.lam[i] * dA + dB) @ eig.R[:, i]))))
     f = np.array([eig.lam[i].imag for i in keep])
     whirls = [whirl(system.expand(eig.R[nf:, i]), M_diag) for i in keep]
-    return Sensitivity(float(w), f, whirls, D)
+    return Sensitivity(float(w), f, whirls, D, state)
