@@ -39,7 +39,13 @@ def test_round_trip_through_the_ross_format():
         rotor = load_rotor(EXAMPLES / name)
         if rotor.support:  # ROSS has no rigid supports
             rotor = Rotor.from_dict({k: v for k, v in rotor.to_dict().items() if k != "support"})
-        back = from_ross_data(tomllib.loads(write_ross_text(rotor)), name)
+        if rotor.speed:  # not carried: said once, and the file read back has speed 0
+            with pytest.warns(UserWarning, match="speed: .* is not carried"):
+                text = write_ross_text(rotor)
+        else:
+            text = write_ross_text(rotor)
+        back = from_ross_data(tomllib.loads(text), name)
+        assert back.speed == 0.0
         for a, b in zip(lateral(back, 1500.0, 6), lateral(rotor, 1500.0, 6), strict=True):
             assert a.frequency == pytest.approx(b.frequency, rel=1e-12)
             assert a.log_dec == pytest.approx(b.log_dec, rel=1e-9, abs=1e-12)

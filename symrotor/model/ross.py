@@ -303,6 +303,13 @@ def to_ross_data(rotor: Rotor) -> dict:
         _fail(src, "support", "ROSS has no rigid supports: use stiff [[bearing]] entries")
     if any(rotor.gravity):
         _fail(src, "gravity", "ROSS applies gravity per analysis (run_static), not in the rotor")
+    if rotor.speed:
+        warnings.warn(
+            f"{src}: speed: {rotor.speed:g} rad/s is not carried: a ROSS rotor has no operating speed "
+            "(ROSS takes the speed per analysis; converted back, the file's speed is 0)",
+            UserWarning,
+            stacklevel=2,
+        )
     data: dict[str, Any] = {
         "ross_version": _ross_version(),
         "parameters": {"default_damping_ratio": 0.0, "alpha": 0.0, "beta": 0.0},
