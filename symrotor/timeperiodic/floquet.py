@@ -117,6 +117,16 @@ class FloquetResult:
         return self.max_multiplier <= 1.0 + STABLE_MARGIN
 
 
+def growth(speed: float, multiplier: float) -> dict:
+    """An unstable point's entry: the speed [rad/s], the largest Floquet multiplier and its
+    growth rate ln|mu| / T [1/s] over the period T = 2 pi / W."""
+    return {
+        "speed": float(speed),
+        "max_floquet_multiplier": float(multiplier),
+        "growth_rate": float(np.log(multiplier) * abs(speed) / (2 * np.pi)),
+    }
+
+
 def floquet(rotor: Rotor, speed: float) -> FloquetResult:
     """Floquet multipliers of the rotor's free motion at spin speed `speed` [rad/s] (> 0)."""
     if not np.isfinite(speed) or speed == 0:
@@ -130,17 +140,18 @@ def floquet(rotor: Rotor, speed: float) -> FloquetResult:
             f"{bad.law.name!r} breathes with the response: the system is "
             "nonlinear and has no Floquet multipliers; use 'cosine' or 'open', or symrotor periodic",
         )
-    steps, prev, mu, unsettled = 32, None, None, None
+    steps, prev, last, growing = 32, None, None, False
     while steps <= MAX_STEPS:
         mu = np.linalg.eigvals(monodromy(tv, steps))
         top = float(np.abs(mu).max())
         if prev is not None and abs(top - prev) <= MULTIPLIER_TOL * max(top, 1.0):
             return FloquetResult(float(speed), mu, steps, abs(top - prev))
-        if prev is not None and min(prev, top) > CLEARLY_UNSTABLE:  # growing at every resolution
-            unsettled = (float(speed), mu, steps, abs(top - prev))
+        # growing at the last two resolutions: unstable, though its value has not settled
+        last = FloquetResult(float(speed), mu, steps, abs(top - prev), settled=False) if prev is not None else None
+        growing = prev is not None and min(prev, top) > CLEARLY_UNSTABLE
         prev, steps = top, 2 * steps
-    if prev is not None and min(prev, np.abs(mu).max()) > CLEARLY_UNSTABLE:
-        return FloquetResult(*unsettled, settled=False)
+    if growing:
+        return last
     raise InputError(
         "speeds",
         f"{speed:g}",
@@ -166,9 +177,7 @@ class StabilityChart(Plottable):
         mu = np.atleast_2d(self.max_multiplier)
         depths = [None] if self.depths is None else list(self.depths)
         return [
-            {"speed": float(w)}
-            | ({} if d is None else {"depth": float(d)})
-            | {"max_floquet_multiplier": float(mu[i, j]), "growth_rate": float(np.log(mu[i, j]) * abs(w) / (2 * np.pi))}
+            growth(w, mu[i, j]) | ({} if d is None else {"depth": float(d)})
             for i, d in enumerate(depths)
             for j, w in enumerate(self.speeds)
             if mu[i, j] > 1.0 + STABLE_MARGIN

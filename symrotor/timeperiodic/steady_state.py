@@ -34,7 +34,7 @@ from symrotor.checks import POSITIVE_SPEEDS, Quantity, validated
 from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable, Result
 from symrotor.threads import limited_blas
-from symrotor.timeperiodic.floquet import STABLE_MARGIN, affine_step, say_floquet_unstable, state_step
+from symrotor.timeperiodic.floquet import STABLE_MARGIN, affine_step, growth, say_floquet_unstable, state_step
 from symrotor.transient.crack_models import TimeVarying, time_varying
 from symrotor.transient.forcing import Forcing, build_forcing
 
@@ -216,11 +216,7 @@ class PeriodicSweep(Plottable):
         """[{"speed", "max_floquet_multiplier", "growth_rate" [1/s]}] of the steady states that
         are unstable (a perturbation grows: the state is not what the rotor settles to)."""
         return [
-            {
-                "speed": float(s.speed),
-                "max_floquet_multiplier": float(s.max_multiplier),
-                "growth_rate": float(np.log(s.max_multiplier) * abs(s.speed) / (2 * np.pi)),
-            }
+            growth(s.speed, s.max_multiplier)
             for s in self.states
             if s.max_multiplier is not None and np.isfinite(s.max_multiplier) and not s.stable
         ]
@@ -328,14 +324,6 @@ def periodic(
     from tqdm import tqdm
 
     speeds = np.asarray(speeds, dtype=float)
-    if np.any(speeds <= 0):
-        raise InputError(
-            "speeds", f"{speeds.min():g}", "periodic steady states need spin speeds > 0 (no zero crossing)"
-        )
-    if n_orders < 1:
-        raise InputError("harmonics", str(n_orders), "must be >= 1")
-    if method not in ("hb", "shooting"):
-        raise InputError("method", method, "expected 'hb' or 'shooting'")
     rotor = torsion_held(rotor, "periodic steady state")
     driven = any(d.unbalance for d in rotor.disk) or any(rotor.gravity) or rotor.complete_eccentricity
     if not driven:
