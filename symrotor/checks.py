@@ -18,7 +18,7 @@ import functools
 import inspect
 import math
 import numbers
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
@@ -219,7 +219,7 @@ def _magnitude(v: Any, unit: str, source: str) -> Any:
         if not unit:
             raise InputError(source, short(v), "takes a plain number, not a quantity with units")
         try:
-            return v.to({"rad/s": "rad/s", "s": "s", "N": "N", "m": "m"}.get(unit, unit)).magnitude
+            return v.to(unit).magnitude
         except Exception as exc:  # noqa: BLE001  (pint's DimensionalityError and kin)
             raise InputError(source, str(v), f"cannot be expressed in {unit} ({type(exc).__name__})") from None
     return v
@@ -235,18 +235,23 @@ def nodes_of(rotor: Any, v: Any, source: str) -> list[int]:
     return out
 
 
+def records(v: Any, source: str, size: int, what: str, example: str) -> Iterator[tuple[Any, str]]:
+    """Each item of a list of `size`-long records `what` such as "(node, dof, amplitude)",
+    with its short text for the errors (InputError for anything else)."""
+    if isinstance(v, str | bytes) or not hasattr(v, "__iter__"):
+        raise InputError(source, short(v), f"expected a list of {what}")
+    for item in v:
+        if isinstance(item, str) or not hasattr(item, "__len__") or len(item) != size:
+            raise InputError(source, short(item), f"expected {what}, e.g. {example}")
+        yield item, short(tuple(item))
+
+
 def point_forces(rotor: Any, v: Any, source: str) -> list[tuple[int, str, float]]:
     """Point loads [(node, dof, amplitude [N or N m]), ...] on existing nodes."""
-    if isinstance(v, str | bytes) or not hasattr(v, "__iter__"):
-        raise InputError(source, short(v), "expected a list of (node, dof, amplitude)")
-    out = []
-    for f in v:
-        if isinstance(f, str) or not hasattr(f, "__len__") or len(f) != 3:
-            raise InputError(source, short(f), "expected (node, dof, amplitude), e.g. (4, 'v', 1000.0)")
-        key = short(tuple(f))
-        node, dof = node_of(rotor, f[0], source, key), dof_of(f[1], source, key)
-        out.append((node, dof, number(f[2], source, key, bound="force")))
-    return out
+    return [
+        (node_of(rotor, f[0], source, key), dof_of(f[1], source, key), number(f[2], source, key, bound="force"))
+        for f, key in records(v, source, 3, "(node, dof, amplitude)", "(4, 'v', 1000.0)")
+    ]
 
 
 def loads_of(rotor: Any, v: Any, source: str) -> list:
@@ -263,18 +268,14 @@ def loads_of(rotor: Any, v: Any, source: str) -> list:
 
 def unbalances_of(rotor: Any, v: Any, source: str) -> list[tuple[int, float, float]]:
     """Point unbalances [(node, magnitude [kg m], phase [deg]), ...] on existing nodes."""
-    if isinstance(v, str | bytes) or not hasattr(v, "__iter__"):
-        raise InputError(source, short(v), "expected a list of (node, magnitude [kg m], phase [deg])")
-    out = []
-    for u in v:
-        if isinstance(u, str) or not hasattr(u, "__len__") or len(u) != 3:
-            raise InputError(source, short(u), "expected (node, magnitude [kg m], phase [deg]), e.g. (4, 1e-4, 0.0)")
-        key = short(tuple(u))
-        node = node_of(rotor, u[0], source, key)
-        out.append(
-            (node, number(u[1], source, key, lo=0.0, bound="unbalance"), number(u[2], source, key, -3600.0, 3600.0))
+    return [
+        (
+            node_of(rotor, u[0], source, key),
+            number(u[1], source, key, lo=0.0, bound="unbalance"),
+            number(u[2], source, key, -3600.0, 3600.0),
         )
-    return out
+        for u, key in records(v, source, 3, "(node, magnitude [kg m], phase [deg])", "(4, 1e-4, 0.0)")
+    ]
 
 
 def speed_pair(rotor: Any, v: Any, source: str) -> tuple[float, float]:

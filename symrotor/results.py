@@ -346,6 +346,12 @@ def _conforms(cls: type, f: Any, value: Any) -> None:
     raise ValueError(f"{cls.__name__}.{f.name} must be {hint}, got {type(value).__name__} {short_name(value)}")
 
 
+def present(**fields: Any) -> dict:
+    """The `fields` that are set (not None): the optional entries of an `as_dict`
+    (`crack_state` only where a crack was frozen, a `note` only where something was not met)."""
+    return {k: v for k, v in fields.items() if v is not None}
+
+
 def speed_rows(speeds: np.ndarray, columns: dict[str, np.ndarray]) -> list[dict]:
     """Rows {"speed": s, name: column[i], ...} over a speed axis [rad/s]."""
     return [{"speed": float(s), **{k: _plain(v[i]) for k, v in columns.items()}} for i, s in enumerate(speeds)]

@@ -16,7 +16,7 @@ from symrotor.analysis.ritz import RitzBasis
 from symrotor.analysis.unstable import say_unstable, unstable_entries
 from symrotor.checks import validated
 from symrotor.model import Rotor
-from symrotor.results import Plottable
+from symrotor.results import Plottable, present
 from symrotor.threads import limited_blas
 
 
@@ -43,7 +43,7 @@ class CampbellResult(Plottable):
             ],
             "critical_speeds": self.critical,
             "unstable": self.unstable,
-        } | ({} if self.crack_state is None else {"crack_state": self.crack_state})
+        } | present(crack_state=self.crack_state)
 
     def rows(self) -> list[dict]:
         return [

@@ -20,7 +20,7 @@ from symrotor.analysis.notices import quietly
 from symrotor.analysis.unstable import say_unstable
 from symrotor.checks import validated
 from symrotor.model import InputError, Rotor
-from symrotor.results import Result
+from symrotor.results import Result, present
 from symrotor.threads import limited_blas
 
 
@@ -61,7 +61,7 @@ class CriticalSpeeds(Result):
             "critical_speeds": [c.as_dict() for c in self.speeds],
             "max_speed": self.max_speed,
             "unstable": self.unstable,
-        } | ({} if self.crack_state is None else {"crack_state": self.crack_state})
+        } | present(crack_state=self.crack_state)
 
     def rows(self) -> list[dict]:
         return [c.as_dict() for c in self.speeds]

@@ -26,7 +26,7 @@ from symrotor.analysis.unstable import say_unstable, unstable_entries
 from symrotor.assembly import System, dof_index, point_unbalance, rotating_load
 from symrotor.checks import METHODS, SPEED_HI, Quantity, validated
 from symrotor.model import InputError, Rotor
-from symrotor.results import Plottable, Result
+from symrotor.results import Plottable, Result, present
 from symrotor.spec import DOF_NAMES, LATERAL
 from symrotor.threads import limited_blas
 
@@ -187,7 +187,7 @@ class UnbalanceResult(Plottable):
             "peaks": [p.as_dict() for p in self.peaks],
             "operating_speed": self.operating_speed,
             "unstable": self.unstable,
-        } | ({} if self.crack_state is None else {"crack_state": self.crack_state})
+        } | present(crack_state=self.crack_state)
 
     def rows(self) -> list[dict]:
         return [
@@ -256,15 +256,10 @@ def unbalance_response(
             "disk.unbalance",
             "no disk has an unbalance (nor does unbalance=): nothing drives the response",
         )
-    if np.any(np.diff(speeds) <= 0):
-        raise InputError("speeds", f"{speeds[0]:g}..{speeds[-1]:g}", "must be increasing")
     if nodes is None:  # the unbalanced nodes, else mid-span
         nodes = sorted({d.node for d in rotor.disk if d.unbalance} | {n for n, u, _ in extra if u})
         nodes = nodes or [(rotor.n_nodes + 1) // 2]
     nodes = list(nodes)
-    for n in nodes:
-        if not 1 <= n <= rotor.n_nodes:
-            raise InputError("nodes", str(n), f"node {n} does not exist (nodes 1..{rotor.n_nodes})")
     state = frozen_state(rotor, crack_state, "unbalance response")
     system = frozen_system(rotor, state)
     X = np.zeros((len(speeds), len(nodes), len(DOF_NAMES)), complex)
@@ -324,10 +319,8 @@ class FRFResult(Plottable):
             "coordinates_kept": self.coordinates_kept,
             "error_estimate": self.error_estimate,
             "unstable": self.unstable,
-        } | (
-            ({} if self.errors is None else {"errors": self.errors.tolist()})
-            | ({} if self.crack_state is None else {"crack_state": self.crack_state})
-            | ({} if self.note is None else {"note": self.note})
+        } | present(
+            errors=None if self.errors is None else self.errors.tolist(), crack_state=self.crack_state, note=self.note
         )
 
     def rows(self) -> list[dict]:
@@ -422,12 +415,8 @@ def frf(
     from symrotor.analysis.modal import eigen
 
     freqs = np.asarray(freqs, dtype=float)
-    if method not in ("full", "reduced"):
-        raise InputError("method", method, "expected 'full' or 'reduced'")
-    if not 0 < tol < 0.5:
+    if not 0 < tol < 0.5:  # (the shared declaration admits 0.5)
         raise InputError("tol", f"{tol:g}", "must be in (0, 0.5)")
-    if np.any(np.diff(freqs) <= 0) or freqs[0] < 0:
-        raise InputError("freqs", f"{freqs[0]:g}..{freqs[-1]:g}", "must be >= 0 and increasing")
     w = rotor.speed if speed is None else float(speed)
     state = frozen_state(rotor, crack_state, "frequency response")
     system = frozen_system(rotor, state)

@@ -20,7 +20,7 @@ from symrotor.analysis.unstable import say_unstable, unstable_entries
 from symrotor.assembly import NDN, System, check_work
 from symrotor.checks import validated
 from symrotor.model import Rotor
-from symrotor.results import Plottable, Result
+from symrotor.results import Plottable, Result, present
 from symrotor.spec import dof_position
 from symrotor.threads import limited_blas
 
@@ -91,7 +91,7 @@ class ModalResult(Plottable):
             "modes": [m.as_dict() for m in self.modes],
             "rigid_body_modes": self.rigid_body_modes,
             "unstable": self.unstable,
-        } | ({} if self.crack_state is None else {"crack_state": self.crack_state})
+        } | present(crack_state=self.crack_state)
 
     def rows(self) -> list[dict]:
         return [{"mode": i, **m.as_dict()} for i, m in enumerate(self.modes, 1)]

@@ -12,7 +12,7 @@ from symrotor.checks import validated
 from symrotor.errors import FreeMotionError
 from symrotor.model import DOF_NAMES, Rotor
 from symrotor.progress import stage
-from symrotor.results import Result
+from symrotor.results import Result, present
 from symrotor.spec import dof_position
 from symrotor.threads import limited_blas
 
@@ -110,7 +110,7 @@ class StaticResult(Result):
             for i in range(self.displacement.shape[0])
             for d in range(NDN)
         ]
-        return {"displacement": rows} | ({} if self.crack_state is None else {"crack_state": self.crack_state})
+        return {"displacement": rows} | present(crack_state=self.crack_state)
 
     def rows(self) -> list[dict]:
         return [

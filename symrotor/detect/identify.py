@@ -33,7 +33,7 @@ from symrotor.detect.measured import Measurement, ResponseMeasurement
 from symrotor.detect.response_sensitivity import response_sensitivity
 from symrotor.detect.sensitivity import sensitivity
 from symrotor.model import DOF_NAMES, Crack, InputError, Rotor
-from symrotor.results import Result
+from symrotor.results import Result, present
 from symrotor.threads import limited_blas
 from symrotor.transient.crack_models import is_time_varying
 from symrotor.transient.solve import response
@@ -55,6 +55,7 @@ class FrequencyFit:
     def __init__(self, rotor: Rotor, meas: Measurement):
         self.rotor, self.meas = rotor, meas
         self.m = sum(len(v) for v in meas.values)
+        self._uncracked: list[np.ndarray] | None = None
 
     def _relative(self, freqs: list[np.ndarray]) -> np.ndarray:
         return np.concatenate([(f[: len(v)] - v) / v for f, v in zip(freqs, self.meas.values, strict=True)])
@@ -63,8 +64,11 @@ class FrequencyFit:
         return self._relative(self.uncracked_frequencies())
 
     def uncracked_frequencies(self) -> list[np.ndarray]:
-        """The uncracked model's frequencies [rad/s] at the measured speeds, as many as measured."""
-        return [modal(self.rotor, w, len(v)).frequencies[: len(v)] for w, v in self._pairs()]
+        """The uncracked model's frequencies [rad/s] at the measured speeds, as many as measured
+        (solved once: the residuals and the range check both read them)."""
+        if self._uncracked is None:
+            self._uncracked = [modal(self.rotor, w, len(v)).frequencies[: len(v)] for w, v in self._pairs()]
+        return self._uncracked
 
     def _pairs(self):
         return zip(self.meas.speeds, self.meas.values, strict=True)
@@ -254,7 +258,7 @@ class Identification(Result):
             "measurement": self.measurement,
             "converged": self.converged,
             "starts": self.starts,
-        } | ({} if self.note is None else {"note": self.note})
+        } | present(note=self.note)
 
     def _summary(self) -> str:
         est = ", ".join(f"{k} {v:.4g}" for k, v in (self.crack or {}).items() if v is not None)

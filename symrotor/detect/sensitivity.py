@@ -23,7 +23,7 @@ from symrotor.checks import validated
 from symrotor.compliance import dimensionless_compliance, dimensionless_compliance_derivative
 from symrotor.kernels import element_batch, group_sums
 from symrotor.model import Rotor
-from symrotor.results import Result
+from symrotor.results import Result, present
 from symrotor.spec import CRACK_DERIVATIVES, CRACK_INPUTS, ELEMENT, derivative_name
 from symrotor.threads import limited_blas
 
@@ -54,7 +54,7 @@ class Sensitivity(Result):
                 {"frequency": float(f), "whirl": w, "d_frequency": dict(zip(PARAMS, map(float, d), strict=True))}
                 for f, w, d in zip(self.frequencies, self.whirl, self.derivative, strict=True)
             ],
-        } | ({} if self.crack_state is None else {"crack_state": self.crack_state})
+        } | present(crack_state=self.crack_state)
 
     def rows(self) -> list[dict]:
         return [
