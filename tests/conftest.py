@@ -22,3 +22,23 @@ def example():
     from symrotor.model import load_rotor
 
     return lambda name: load_rotor(EXAMPLES / name)
+
+
+def interrupted(code: str, *args: str, timeout: float = 120) -> tuple[int, str]:
+    """Run `code` in a child Python with `args`; once it prints "ready" (where it blocks on
+    the pipe the test holds), send SIGINT; (its exit status, its stderr)."""
+    import signal
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code, *args],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert proc.stdout.readline() == "ready\n"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=timeout)
+    return proc.returncode, err

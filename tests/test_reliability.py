@@ -6,9 +6,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import signal
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -272,17 +269,10 @@ sys.exit(main(["campbell", sys.argv[1], "--speeds", "0:4000:20"]))
 def test_interrupt_exits_130_in_one_line():
     """The child blocks on a pipe the test holds, with a progress bar on its stderr, until
     SIGINT: exit 130 and one line on a line of its own (not glued to the bar)."""
-    proc = subprocess.Popen(
-        [sys.executable, "-c", _BLOCKED, str(EX53)],
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    assert proc.stdout.readline() == "ready\n"
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err
+    from tests.conftest import interrupted
+
+    status, err = interrupted(_BLOCKED, str(EX53), timeout=60)
+    assert status == 130, err
     lines = [e for e in err.replace("\r", "\n").splitlines() if "symrotor:" in e]
     assert lines == ["symrotor: error: interrupted"] and "Traceback" not in err, err
 

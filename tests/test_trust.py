@@ -28,17 +28,21 @@ def unstable_file(tmp_path_factory):
     return p
 
 
-def _least_damping_ratio(rotor: Rotor, speed: float) -> float:
-    """The smallest damping ratio of the state matrix, by a dense eig of the assembled
-    matrices (independent of the modal code's solvers)."""
-    M, G, K, C = (X.toarray() for X in symrotor.assemble(rotor))
+def _state_eigenvalues(rotor: Rotor, speed: float) -> np.ndarray:
+    """Every eigenvalue of the state matrix, by a dense eig of the assembled matrices
+    (independent of the modal code's solvers)."""
     from symrotor.assembly import assemble_system
 
     free = assemble_system(rotor).free
-    M, G, K, C = (X[np.ix_(free, free)] for X in (M, G, K, C))
+    M, G, K, C = (X.toarray()[np.ix_(free, free)] for X in symrotor.assemble(rotor))
     n = len(free)
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C + speed * G)]])
-    lam = sla.eigvals(A)
+    return sla.eigvals(A)
+
+
+def _least_damping_ratio(rotor: Rotor, speed: float) -> float:
+    """The smallest damping ratio of the elastic modes (rigid-body eigenvalues left out)."""
+    lam = _state_eigenvalues(rotor, speed)
     lam = lam[np.abs(lam) > 1e-6 * np.abs(lam).max()]
     return float(np.min(-lam.real / np.abs(lam)))
 
@@ -173,14 +177,7 @@ def test_critical_speeds_find_every_lateral_crossing_once():
 
 
 def _least_stable_eigenvalue(rotor: Rotor, speed: float) -> complex:
-    M, G, K, C = (X.toarray() for X in symrotor.assemble(rotor))
-    from symrotor.assembly import assemble_system
-
-    free = assemble_system(rotor).free
-    M, G, K, C = (X[np.ix_(free, free)] for X in (M, G, K, C))
-    n = len(free)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C + speed * G)]])
-    lam = sla.eigvals(A)
+    lam = _state_eigenvalues(rotor, speed)
     return lam[np.argmax(lam.real)]
 
 
@@ -322,26 +319,15 @@ sys.exit(main(["identify", sys.argv[1], "--measured", sys.argv[2], "--plot", sys
 def test_ctrl_c_inside_the_model_evaluation_stops_identify(tmp_path):
     """SIGINT while IPOPT's callback evaluates the model: CasADi swallowed the KeyboardInterrupt
     and every start ran on, then exit 0 with --plot written; now exit 130, nothing written."""
-    import signal
-    import subprocess
-    import sys
+    from tests.conftest import interrupted
 
     rotor_file = EXAMPLES / "ex52_cantilever_uncracked.toml"
     rotor = symrotor.load_rotor(rotor_file)
     f0 = symrotor.modal(rotor.with_cracks((symrotor.Crack(0.4, 0.3),)), 3000.0, 4).frequencies[:4]
     f = _freq_file(tmp_path, f0.tolist())
     plot = tmp_path / "fit.png"
-    proc = subprocess.Popen(
-        [sys.executable, "-c", _BLOCKED_FIT, str(rotor_file), str(f), str(plot)],
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    assert proc.stdout.readline() == "ready\n"
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130, err
+    status, err = interrupted(_BLOCKED_FIT, str(rotor_file), str(f), str(plot))
+    assert status == 130, err
     assert err.strip().splitlines()[-1] == "symrotor: error: interrupted" and not plot.exists()
 
 
