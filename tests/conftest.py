@@ -24,9 +24,9 @@ def example():
     return lambda name: load_rotor(EXAMPLES / name)
 
 
-def interrupted(code: str, *args: str, timeout: float = 120) -> tuple[int, str]:
+def interrupted(code: str, *args: str, timeout: float = 120, times: int = 1) -> tuple[int, str]:
     """Run `code` in a child Python with `args`; once it prints "ready" (where it blocks on
-    the pipe the test holds), send SIGINT; (its exit status, its stderr)."""
+    the pipe the test holds), send SIGINT `times` times; (its exit status, its stderr)."""
     import signal
     import subprocess
     import sys
@@ -39,6 +39,7 @@ def interrupted(code: str, *args: str, timeout: float = 120) -> tuple[int, str]:
         text=True,
     )
     assert proc.stdout.readline() == "ready\n"
-    proc.send_signal(signal.SIGINT)
+    for _ in range(times):
+        proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=timeout)
     return proc.returncode, err

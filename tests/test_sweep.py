@@ -11,6 +11,7 @@ import pytest
 
 pytest.importorskip("distributed")
 pq = pytest.importorskip("pyarrow.parquet")
+from distributed.diagnostics.plugin import WorkerPlugin  # noqa: E402
 
 from symrotor.analysis.modal import modal  # noqa: E402
 from symrotor.detect.sweep import sweep  # noqa: E402
@@ -18,17 +19,97 @@ from symrotor.model import Crack  # noqa: E402
 from tests.conftest import EXAMPLES  # noqa: E402
 
 
+class KillFirstChunk(WorkerPlugin):
+    """A Dask worker plugin (fault injection lives here, not in the sweep): the worker that
+    starts the first chunk leaves a marker and exits abruptly, as a crashed machine would."""
+
+    def __init__(self, marker: str):
+        self.marker = marker
+
+    def transition(self, key, start, finish, **kwargs):
+        import os
+
+        if finish == "executing" and str(key).startswith("symrotor-sweep-0-") and not os.path.exists(self.marker):
+            open(self.marker, "w").close()
+            os._exit(17)
+
+
 def test_sweep_matches_direct_modal_and_survives_a_lost_worker(example, tmp_path):
+    import cloudpickle
+    from distributed import Client, LocalCluster
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])  # the workers need not import tests
     rotor = example("ex52_cantilever_uncracked.toml")
     xs, ds = np.linspace(0.1, 0.9, 4), np.array([0.2, 0.4])
     fault = tmp_path / "worker-killed"
-    res = sweep(rotor, xs, ds, 3000.0, 4, workers=2, progress=False, fault_file=str(fault))
+    with (
+        LocalCluster(n_workers=2, threads_per_worker=1, scheduler_port=0, dashboard_address=":0") as cluster,
+        Client(cluster) as client,
+    ):
+        client.register_plugin(KillFirstChunk(str(fault)), name="kill-first-chunk")
+        res = sweep(rotor, xs, ds, 3000.0, 4, scheduler=cluster.scheduler_address, progress=False)
     assert fault.exists()  # the first chunk's worker died once; its chunk was rescheduled
     assert res.frequencies.shape == (8, 4) and not np.isnan(res.frequencies).any()
     for k in (0, 5):
         direct = modal(rotor.with_cracks((Crack(res.x[k], res.depth[k]),)), 3000.0, 4).frequencies[:4]
         np.testing.assert_allclose(res.frequencies[k], direct, rtol=1e-9)
     assert np.all(res.frequencies[:, 0] <= res.baseline[0] * (1 + 1e-12))
+
+
+@pytest.mark.parametrize(
+    ("address", "text"),
+    [
+        ("not a url", "not a Dask scheduler address"),
+        ("tcp://127.0.0.1", "not a Dask scheduler address"),
+        ("tcp://127.0.0.1:99999", "not a Dask scheduler address"),
+    ],
+)
+def test_a_malformed_scheduler_address_is_named(address, text):
+    from symrotor.detect.sweep import scheduler_address
+    from symrotor.errors import InputError
+
+    with pytest.raises(InputError) as info:
+        scheduler_address(address)
+    assert info.value.source == "scheduler" and text in info.value.problem
+
+
+def test_a_peer_that_is_not_dask_is_named(capfd, tmp_path):
+    """A loopback server that answers with HTTP bytes: distributed would read them as a frame
+    length ("out of memory"); the sweep says there is no Dask scheduler there, in one line."""
+    import socket
+    import threading
+
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen(4)
+    port = srv.getsockname()[1]
+
+    def serve():
+        while True:
+            try:
+                c, _ = srv.accept()
+            except OSError:
+                return
+            with c:
+                c.sendall(b"HTTP/1.1 200 OK\r\nContent-Length: 5\r\n\r\nhello" * 64)
+
+    threading.Thread(target=serve, daemon=True).start()
+    from symrotor.cli import main
+
+    rotor_file = EXAMPLES / "ex52_cantilever_uncracked.toml"
+    address = f"tcp://127.0.0.1:{port}"
+    argv = ["sweep", str(rotor_file), "--crack-x", "0.2:0.8:2", "--depth", "0.2:0.4:2", "--speed", "100"]
+    argv += ["--out", str(tmp_path / "s.parquet")]
+    try:
+        rc = main([*argv, "--scheduler", address])
+    finally:
+        srv.close()
+    err = capfd.readouterr().err
+    assert rc == 2, err
+    assert (
+        err.strip()
+        == f"symrotor: error: --scheduler: {address}: no Dask scheduler at this address (the peer does not speak Dask)"
+    )
 
 
 def test_sweep_cli_writes_parquet_and_plot(tmp_path):
@@ -156,3 +237,36 @@ def test_a_distributed_sweep_says_each_warning_once(example, capfd):
     messages = [str(w.message) for w in said if "reaches the bore" in str(w.message)]
     assert len(messages) == len(set(messages)) >= 2  # one per distinct section and depth, once
     assert "UserWarning" not in capfd.readouterr().err
+
+
+SWEEP_BLOCKED = """
+import sys
+import distributed
+from symrotor.cli import entry
+
+plain = distributed.as_completed
+
+def blocked(futures, *a, **k):  # the cluster is up and the chunks are submitted: Ctrl-C now
+    print("ready", flush=True)
+    sys.stdin.read()
+    return plain(futures, *a, **k)
+
+distributed.as_completed = blocked
+sys.argv = ["symrotor", "sweep", sys.argv[1], "--crack-x", "0.05:0.95:60", "--depth", "0.05:0.5:60",
+            "--speed", "100", "--out", sys.argv[2]]
+sys.exit(entry())
+"""
+
+
+@pytest.mark.slow
+def test_an_interrupted_sweep_shuts_its_cluster_down_in_one_line(tmp_path):
+    """Two Ctrl-C while the local cluster runs: exit 130, one line, no worker log or traceback,
+    no output written."""
+    from tests.conftest import interrupted
+
+    out = tmp_path / "s.parquet"
+    rc, err = interrupted(SWEEP_BLOCKED, str(EXAMPLES / "ex52_cantilever_uncracked.toml"), str(out), times=2)
+    assert rc == 130, err
+    assert err.strip().splitlines()[-1] == "symrotor: error: interrupted", err
+    assert "Traceback" not in err and "WARNING" not in err and "distributed" not in err, err
+    assert not out.exists()

@@ -119,4 +119,15 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(f"internal error ({type(exc).__name__}: {exc}); rerun with --debug for the traceback", 1)
 
 
-__all__ = ["build_parser", "main"]
+def entry() -> int:
+    """The `symrotor` command: `main`, and once interrupted, deaf to further Ctrl-C while the
+    process ends (a second one would otherwise escape from the exit handlers as rc -2)."""
+    rc = main()
+    if rc == 130:
+        import signal
+
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return rc
+
+
+__all__ = ["build_parser", "entry", "main"]

@@ -1,5 +1,5 @@
 import sys
 
-from symrotor.cli import main
+from symrotor.cli import entry
 
-sys.exit(main())
+sys.exit(entry())

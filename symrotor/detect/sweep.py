@@ -9,7 +9,10 @@ mid-run costs only its unfinished chunks, which the scheduler reschedules.
 
 from __future__ import annotations
 
+import contextlib
 import os
+import re
+import sys
 import warnings
 from dataclasses import dataclass
 
@@ -97,19 +100,13 @@ def evaluate_chunk(
     depths: np.ndarray,
     speed: float,
     n_modes: int,
-    fault_file: str | None = None,
     load=None,
 ) -> np.ndarray:
     """Frequencies (len(xs), n_modes) of the rotor with one crack at each (x, depth); with a
     `load` (step or harmonic Load) one more column: the static deflection, or the steady-state
     amplitude |u| of (K - w^2 M + i w (W G + C)) u = F, at the loaded DOF.
 
-    `fault_file` is a fault-injection hook for testing resilience: when given and absent, the
-    worker creates it and exits abruptly (as a crashed machine would).
     """
-    if fault_file is not None and not os.path.exists(fault_file):
-        open(fault_file, "w").close()
-        os._exit(17)
     from symrotor.analysis.modal import eigen_pencil, modes_from_eigen, rigid_count
     from symrotor.analysis.state import pencil
     from symrotor.analysis.unstable import unstable_entries
@@ -208,7 +205,7 @@ def _in_process(
     with tqdm(total=len(X), initial=1, desc="sweep", unit="scenario", disable=not progress) as bar:
         for s in chunks(len(X) - 1, 16):
             s = slice(s.start + 1, s.stop + 1)
-            out[s] = evaluate_chunk(rd, X[s], D[s], speed, n_modes, None, load)
+            out[s] = evaluate_chunk(rd, X[s], D[s], speed, n_modes, load)
             bar.update(s.stop - s.start)
     t2 = time.perf_counter()
     return _result(base, rd, X, D, speed, n_modes, load, out, t0, 1, t2 - t1)
@@ -239,6 +236,92 @@ def _result(
     return SweepResult(X, D, out[:, :n_modes], f0, float(speed), time.perf_counter() - t0, workers, compute, *feat)
 
 
+ADDRESS = re.compile(r"^(?:(?:tcp|tls|ws|wss|ucx)://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9._-]+):(\d{1,5})$")
+CONNECT_SECONDS = 10  # a scheduler that does not answer within this is reported as unreachable
+
+
+def scheduler_address(text: str) -> str:
+    """`text` if it reads as a Dask scheduler address ([PROTOCOL://]HOST:PORT), else InputError."""
+    m = ADDRESS.match(text.strip())
+    if not m or not 0 < int(m.group(1)) < 65536:
+        raise InputError("scheduler", text, "not a Dask scheduler address (expected tcp://HOST:PORT)")
+    return text.strip()
+
+
+def connect(address: str):
+    """A distributed Client on the scheduler at `address`; InputError when nothing there speaks
+    Dask: a refused or silent port, or a peer whose bytes are not Dask frames (distributed then
+    reads them as a length and fails to allocate it)."""
+    import gc
+    import logging
+
+    from distributed import Client
+
+    address = scheduler_address(address)
+    log = logging.getLogger("distributed")
+    level, log.level = log.level, logging.CRITICAL
+    hook, sys.unraisablehook = sys.unraisablehook, lambda _: None  # the half-made Client's __del__
+    try:
+        return Client(address, timeout=f"{CONNECT_SECONDS}s")
+    except Exception as exc:  # noqa: BLE001  (any failure to hand-shake: not a Dask scheduler)
+        why = "no answer" if isinstance(exc, (OSError, TimeoutError)) else "the peer does not speak Dask"
+        del exc
+    finally:
+        gc.collect()
+        sys.unraisablehook = hook
+        log.level = level
+    raise InputError("scheduler", address, f"no Dask scheduler at this address ({why})")
+
+
+@contextlib.contextmanager
+def terminate_as_interrupt():
+    """SIGTERM raises KeyboardInterrupt inside the block (in the main thread), so a terminated
+    sweep shuts its cluster down as an interrupted one does."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def shut_down_quietly(client, cluster) -> None:
+    """Close the client and the local cluster after an interrupt without the workers' and
+    nanny's log lines (they would print tracebacks of the cancelled tasks). Further interrupts
+    are ignored while it closes: a second Ctrl-C would leave the nannies half-started."""
+    import logging
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    for name in ("distributed", "tornado", "asyncio"):
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+    for part in (client, cluster):
+        if part is not None:
+            with contextlib.suppress(Exception):
+                part.close(timeout=5)
+
+
+def restore_interrupts() -> None:
+    """Ctrl-C raises KeyboardInterrupt again (after `shut_down_quietly` ignored it)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def sweep(
     rotor: Rotor,
     xs: np.ndarray,
@@ -248,7 +331,6 @@ def sweep(
     scheduler: str | None = None,
     workers: int = 2,
     progress: bool = True,
-    fault_file: str | None = None,
     load=None,
     in_process: bool | None = None,
 ) -> SweepResult:
@@ -258,9 +340,6 @@ def sweep(
     (`in_process`: True / False forces the choice)."""
     import time
 
-    from distributed import Client, LocalCluster, as_completed
-    from tqdm import tqdm
-
     X, D = np.meshgrid(np.asarray(xs, float), np.asarray(depths, float), indexing="ij")
     X, D = X.ravel(), D.ravel()
     base = rotor.with_cracks(())
@@ -269,35 +348,49 @@ def sweep(
         raise InputError("n_modes", str(n_modes), f"the rotor has {pairs} free DOFs, so at most {pairs} modes")
     rd = base.to_dict()
     t0 = time.perf_counter()
-    if not scheduler and fault_file is None and in_process is not False:
+    if not scheduler and in_process is not False:
         # size the job first: one scenario here; a grid that would finish before a local cluster
         # has started (LOCAL_SECONDS) runs in this process, without Dask
-        first = evaluate_chunk(rd, X[:1], D[:1], speed, n_modes, None, load)
+        first = evaluate_chunk(rd, X[:1], D[:1], speed, n_modes, load)
         per = time.perf_counter() - t0
         if in_process or workers <= 1 or per * (len(X) - 1) < LOCAL_SECONDS:
             return _in_process(base, rd, X, D, speed, n_modes, load, first, t0, progress)
-    cluster = None
-    if scheduler:
-        try:
-            client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError) as exc:
-            raise InputError("scheduler", scheduler, f"cannot be reached ({type(exc).__name__})") from None
-    else:
-        # no fixed ports (scheduler and dashboard on free ones), no more workers than scenarios
-        cluster = LocalCluster(
-            n_workers=max(1, min(workers, len(X))),
-            threads_per_worker=1,
-            processes=True,
-            scheduler_port=0,
-            dashboard_address=":0",
-        )
-        client = Client(cluster)
+    with terminate_as_interrupt():
+        return _on_dask(base, rd, X, D, speed, n_modes, load, scheduler, workers, progress, t0)
+
+
+def _on_dask(base, rd, X, D, speed, n_modes, load, scheduler, workers, progress, t0) -> SweepResult:
+    """The sweep on a Dask cluster: the given scheduler's, or a local one started here."""
+    import logging
+    import time
+
+    from distributed import Client, LocalCluster, as_completed
+    from tqdm import tqdm
+
+    cluster = client = None
+    try:
+        if scheduler:
+            client = connect(scheduler)
+        else:
+            # no fixed ports (scheduler and dashboard on free ones), no more workers than
+            # scenarios; the workers' own log lines (cancelled tasks after an interrupt) hidden
+            cluster = LocalCluster(
+                n_workers=max(1, min(workers, len(X))),
+                threads_per_worker=1,
+                processes=True,
+                scheduler_port=0,
+                dashboard_address=":0",
+                silence_logs=logging.ERROR,
+            )
+            client = Client(cluster)
+    except KeyboardInterrupt:
+        shut_down_quietly(client, cluster)
+        restore_interrupts()
+        raise
     try:
         n_workers = len(client.scheduler_info()["workers"]) or workers
         # warm every worker (imports, kernel load) so that compute_seconds is the steady rate
-        said = [
-            w for _, ws in client.run(worker_chunk, rd, X[:1], D[:1], speed, n_modes, None, load).values() for w in ws
-        ]
+        said = [w for _, ws in client.run(worker_chunk, rd, X[:1], D[:1], speed, n_modes, load).values() for w in ws]
         t1 = time.perf_counter()
         parts = chunks(len(X), n_workers)
         futures = {}
@@ -309,7 +402,6 @@ def sweep(
                 D[s],
                 speed,
                 n_modes,
-                fault_file if j == 0 else None,
                 load,
                 pure=False,
                 retries=2,
@@ -317,18 +409,21 @@ def sweep(
             )
             futures[fut] = s
         out = np.full((len(X), n_modes + (load is not None)), np.nan)
-        bar = tqdm(total=len(X), desc="sweep", unit="scenario", disable=not progress)
-        for fut in as_completed(list(futures)):
-            s = futures[fut]
-            out[s], chunk_said = fut.result()  # kept on the client as soon as it is done
-            said += chunk_said
-            bar.update(s.stop - s.start)
-        bar.close()
+        with tqdm(total=len(X), desc="sweep", unit="scenario", disable=not progress) as bar:
+            for fut in as_completed(list(futures)):
+                s = futures[fut]
+                out[s], chunk_said = fut.result()  # kept on the client as soon as it is done
+                said += chunk_said
+                bar.update(s.stop - s.start)
         t2 = time.perf_counter()
+    except KeyboardInterrupt:
+        shut_down_quietly(client, cluster)
+        raise
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+        restore_interrupts()
     say_once(said)
     return _result(base, rd, X, D, speed, n_modes, load, out, t0, n_workers, t2 - t1)
 
