@@ -5,8 +5,10 @@ critical speeds of a spinning simply supported Timoshenko shaft."""
 from __future__ import annotations
 
 import json
+import tempfile
 import tomllib
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -187,3 +189,40 @@ def test_point_unbalance_at_any_node_adds_to_the_disks(tmp_path, capsys):
     np.testing.assert_allclose(v["amplitude"], np.abs(both.X[:, 0, 0]), rtol=1e-12)
     assert main(["unbalance", str(src), "--speeds", "500:3000:6", "--unbalance", "99:1e-4:0"]) == 2
     assert "--unbalance" in capsys.readouterr().err
+
+
+def test_a_rotor_free_in_space_keeps_its_momentum_and_says_it_has_no_peak(capsys):
+    """No bearings: below the first free-free bending mode the unbalance response has no
+    peak, and the CLI says so in one line instead of printing an empty table. Closed form
+    (momentum): the translation mode phi has phi'K = phi'G = 0, so -W^2 phi'M u = phi'F and
+    |phi'M u| = U, the unbalance [kg m], at every speed."""
+    rotor = load_rotor(EXAMPLES / "ex53_nelson_mcvaugh_unbalance.toml")
+    free = replace(rotor, bearing=())
+    disk = next(d for d in free.disk if d.unbalance)
+    speeds = np.linspace(100.0, 2000.0, 5)
+    nodes = list(range(1, free.n_nodes + 1))
+    res = unbalance_response(free, speeds, nodes=nodes)
+    assert res.peaks == []
+    M = assemble_system(free).M.toarray()
+    phi = np.zeros(M.shape[0])
+    phi[[dof_index(n, "v") for n in nodes]] = 1.0
+    u = np.zeros((len(speeds), M.shape[0]), complex)
+    for k, n in enumerate(nodes):
+        for d in range(5):
+            u[:, dof_index(n, d)] = res.X[:, k, d]
+    np.testing.assert_allclose(np.abs(u @ M @ phi), disk.unbalance, rtol=1e-9)
+    import re
+
+    with tempfile.TemporaryDirectory() as tmp:
+        ff = Path(tmp) / "free.toml"
+        ff.write_text(
+            re.sub(r"\[\[bearing\]\][^\[]*", "", (EXAMPLES / "ex53_nelson_mcvaugh_unbalance.toml").read_text())
+        )
+        all_nodes = ",".join(map(str, nodes))
+        assert main(["unbalance", str(ff), "--speeds", "100:2000:5", "--nodes", all_nodes]) == 0
+    out = capsys.readouterr().out.strip().splitlines()
+    big = res.largest
+    assert out == [
+        f"no resonance peak between 100 and 2000 rad/s; the largest amplitude is {big.amplitude:.4e} m "
+        f"({big.dof} at node {big.node}, {big.speed:g} rad/s)"
+    ]

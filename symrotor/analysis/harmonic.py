@@ -158,6 +158,14 @@ class UnbalanceResult(Plottable):
                     out.append(Peak(n, d, nc, a, af, sm))
         return out
 
+    @property
+    def largest(self) -> Peak:
+        """The largest lateral amplitude over the sweep (node, dof, speed [rad/s], amplitude
+        [m]), peak or not: what to report when the range holds no resonance."""
+        amp = np.abs(self.X[:, :, : len(LATERAL)])
+        i, k, d = np.unravel_index(int(np.argmax(amp)), amp.shape)
+        return Peak(self.nodes[k], LATERAL[d], float(self.speeds[i]), float(amp[i, k, d]), None, None)
+
     def unstable_near(self, speed: float) -> bool:
         """True when the speed sample nearest `speed` [rad/s] (or a checked speed beside it)
         has an unstable mode."""

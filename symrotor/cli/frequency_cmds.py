@@ -73,6 +73,13 @@ def cmd_unbalance(args) -> int:
         emit(in_units(res.as_dict(), args))
         return 0
     f = unit_factor(args)
+    if not res.peaks:  # a range below the first critical speed, or a rotor free in space
+        big = res.largest
+        print(
+            f"no resonance peak between {res.speeds[0] / f:g} and {res.speeds[-1] / f:g} {args.units}; the largest "
+            f"amplitude is {big.amplitude:.4e} m ({big.dof} at node {big.node}, {big.speed / f:g} {args.units})"
+        )
+        return 0
     print(f"{'node':>4} {'dof':>3} {f'peak speed [{args.units}]':>19} {'amplitude [m]':>14} {'AF':>7} {'SM [%]':>8}")
     for p in res.peaks:
         af = "-" if p.amplification_factor is None else f"{p.amplification_factor:.2f}"
