@@ -11,6 +11,8 @@ another user or writable by others is never loaded (`trusted`).
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import os
 import stat
 from importlib import resources
@@ -58,9 +60,20 @@ def cache_dir(create: bool = False) -> Path:
 
 
 def make_private_dir(path: Path) -> Path:
-    """mkdir -p with mode 0700 for new folders; CacheError when `path` is not a usable folder."""
+    """mkdir -p with mode 0700 for every folder it creates (the parents too); CacheError when
+    `path` is not a usable folder. A folder writable by others is used with a warning (once):
+    its files are loaded only when `trusted`, so what another user planted there is rebuilt."""
+    missing = []
+    for level in (path, *path.parents):
+        if os.path.lexists(level):
+            break
+        missing.append(level)
     try:
-        path.mkdir(mode=0o700, parents=True, exist_ok=True)
+        for level in reversed(missing):
+            with contextlib.suppress(FileExistsError):  # made meanwhile by a concurrent call
+                level.mkdir(mode=0o700)
+                os.chmod(level, 0o700)  # mkdir's mode is masked by the umask
+        path.mkdir(mode=0o700, exist_ok=True)
     except FileExistsError:
         raise CacheError(f"cache {path} exists and is not a folder (SYMROTOR_CACHE)") from None
     except OSError as exc:
@@ -69,7 +82,21 @@ def make_private_dir(path: Path) -> Path:
         raise CacheError(f"cache {path} is not a folder (SYMROTOR_CACHE)")
     if not os.access(path, os.W_OK | os.X_OK):
         raise CacheError(f"cache {path} is not writable")
+    if os.stat(path).st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+        _say_open_cache(str(path))
     return path
+
+
+@functools.cache
+def _say_open_cache(path: str) -> None:
+    import warnings
+
+    warnings.warn(
+        f"cache {path} is writable by others: only files you own and nobody else can write are "
+        "loaded; make it private with chmod 700",
+        UserWarning,
+        stacklevel=4,
+    )
 
 
 def trusted(path: Path) -> bool:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import stat
 from pathlib import Path
 
 import pytest
@@ -232,6 +233,33 @@ def test_cache_that_is_a_file(monkeypatch, tmp_path, capsys):
     f.write_text("")
     monkeypatch.setenv("SYMROTOR_CACHE", str(f))
     one_error(capsys, main(["modal", str(EX51)]), "SYMROTOR_CACHE")
+
+
+def test_a_new_cache_is_private_at_every_level_it_creates(tmp_path):
+    """SYMROTOR_CACHE=a/b/c under a permissive umask: a, b and c are all made 0700 (mkdir -p
+    would give the parents 0777 & ~umask); a folder that existed keeps its mode."""
+    from symrotor.paths import make_private_dir
+
+    old = os.umask(0o000)
+    try:
+        make_private_dir(tmp_path / "a" / "b" / "c")
+    finally:
+        os.umask(old)
+    for level in ("a", "a/b", "a/b/c"):
+        assert stat.S_IMODE(os.stat(tmp_path / level).st_mode) == 0o700, level
+
+
+def test_a_cache_writable_by_others_is_used_with_one_warning(tmp_path):
+    from symrotor.paths import make_private_dir
+
+    open_cache = tmp_path / "shared"
+    open_cache.mkdir()
+    os.chmod(open_cache, 0o777)
+    with pytest.warns(UserWarning, match="writable by others: only files you own") as said:
+        make_private_dir(open_cache)
+        make_private_dir(open_cache)
+    assert len(said) == 1
+    assert stat.S_IMODE(os.stat(open_cache).st_mode) == 0o777  # the user's folder is not changed
 
 
 def test_unstable_rotor_warns_and_stops_before_overflow(tmp_path, capsys):
