@@ -67,8 +67,10 @@ def number(
     open_lo: bool = False,
     bound: str | None = None,
     unit: str = "",
+    open_hi: bool = False,
 ) -> float:
-    """`v` as a finite float in [lo, hi] (`open_lo`: > lo), within `BOUNDS[bound]`."""
+    """`v` as a finite float in [lo, hi] (`open_lo`: > lo, `open_hi`: < hi), within
+    `BOUNDS[bound]`."""
     key = short(v) if key is None else key
     if not is_number(v):
         raise InputError(source, key, f"expected a number{_in(unit)}, got {type(v).__name__} {short(v)}")
@@ -78,6 +80,9 @@ def number(
         raise InputError(source, key, f"the integer {str(v)[:12]}... is too large for a number") from None
     if not math.isfinite(x):
         raise InputError(source, key, f"must be finite, got {v!r}")
+    if open_hi and (x >= hi or (open_lo and x <= lo)):
+        left = "(" if open_lo else "["
+        raise InputError(source, key, f"must be in {left}{lo:g}, {hi:g}){_in(unit)}, got {v!r}")
     if open_lo and x <= lo:
         raise InputError(source, key, f"must be > {lo:g}{_in(unit)}, got {v!r}")
     if x < lo or x > hi:
@@ -172,7 +177,7 @@ def flag(v: Any, source: str) -> bool:
 @dataclass(frozen=True)
 class Quantity:
     """What one parameter may be: `kind` number | count | numbers | choice | flag, its range
-    ([lo, hi], `open_lo` for > lo), its unit, and whether None means "the default"."""
+    ([lo, hi], `open_lo` for > lo, `open_hi` for < hi), its unit, and whether None means "the default"."""
 
     kind: str
     lo: float = -math.inf
@@ -180,6 +185,7 @@ class Quantity:
     open_lo: bool = False
     unit: str = ""
     optional: bool = False
+    open_hi: bool = False
     options: tuple[str, ...] = ()
     increasing: bool = False
 
@@ -191,7 +197,7 @@ class Quantity:
             return ROTOR_KINDS[self.kind](rotor, v, source)
         v = _magnitude(v, self.unit, source)
         if self.kind == "number":
-            return number(v, source, lo=self.lo, hi=self.hi, open_lo=self.open_lo, unit=self.unit)
+            return number(v, source, lo=self.lo, hi=self.hi, open_lo=self.open_lo, unit=self.unit, open_hi=self.open_hi)
         if self.kind == "count":
             return integer(v, source, lo=int(self.lo), hi=None if self.hi == math.inf else int(self.hi))
         if self.kind == "numbers":
@@ -318,7 +324,7 @@ PARAMETERS: dict[str, Quantity] = {
     "speed_profile": Quantity("speed_pair", optional=True),
     "t_end": Quantity("number", 0.0, BOUNDS["time"][1], open_lo=True, unit="s"),
     "dt": Quantity("number", 0.0, BOUNDS["time"][1], open_lo=True, unit="s"),
-    "tol": Quantity("number", 0.0, 0.5, open_lo=True),
+    "tol": Quantity("number", 0.0, 0.5, open_lo=True, open_hi=True),
     "noise": Quantity("number", 0.0, 1.0, open_lo=True),
     "depths": Quantity("numbers", 0.0, 0.5, open_lo=True, optional=True),
     "progress": Quantity("flag"),

@@ -59,6 +59,8 @@ def rotor():
         (lambda r: symrotor.frf(r, (3, "v"), (3, "v"), [2.0, 1.0]), "freqs", "must be increasing"),
         (lambda r: symrotor.unbalance_response(r, [1.0], nodes=[0]), "nodes", ">= 1"),
         (lambda r: symrotor.sensitivity(r, n_modes=True), "n_modes", "expected an integer"),
+        (lambda r: symrotor.frf(r, (3, "v"), (3, "v"), [1.0, 2.0], tol=0.5), "tol", "must be in (0, 0.5)"),
+        (lambda r: symrotor.response(r, [], 0.01, 1e-4, method="reduced", tol=0.5), "tol", "must be in (0, 0.5)"),
     ],
 )
 def test_public_functions_name_the_bad_parameter(rotor, call, param, text):

@@ -423,8 +423,6 @@ def frf(
     from symrotor.analysis.modal import eigen
 
     freqs = np.asarray(freqs, dtype=float)
-    if not 0 < tol < 0.5:  # (the shared declaration admits 0.5)
-        raise InputError("tol", f"{tol:g}", "must be in (0, 0.5)")
     w = rotor.speed if speed is None else float(speed)
     state = frozen_state(rotor, crack_state, "frequency response")
     system = frozen_system(rotor, state)

@@ -56,9 +56,10 @@ REDUCTION_DENSE = (
 
 
 def check_tol(tol: float) -> float:
-    if not (np.isfinite(tol) and 0 < tol < 0.5):
-        raise InputError("tol", f"{tol}", "must be in (0, 0.5)")
-    return float(tol)
+    """`tol` as declared in `symrotor.checks.PARAMETERS` (a number in (0, 0.5))."""
+    from symrotor.checks import PARAMETERS
+
+    return PARAMETERS["tol"].check(tol, "tol")
 
 
 @dataclass
