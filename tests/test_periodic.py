@@ -40,12 +40,12 @@ def test_periodic_state_equals_long_time_integration(law, unbalance):
     r = rotor(law=law, W=W, unbalance=unbalance)
     st = periodic_state(r, W, tol=1e-6)
     assert st.converged and st.residual < 1e-6
-    res = response(
-        r, [], 15 * 2 * np.pi / W, 2 * np.pi / W / 64, "full", start="static", tol=1e-6
-    )  # zeta 0.13: settled
+    # zeta 0.13: settled after 15 revolutions. The lateral motion to 1e-4 is enough: the
+    # harmonics agree to about 3e-10 (every group to 1e-6 took 512 substeps a sample, 35-55 s)
+    res = response(r, [], 15 * 2 * np.pi / W, 2 * np.pi / W / 64, "full", start="static", tol=1e-4, watch=("lateral",))
     o = orders(res.t, res.series(4, "v"), W, 3, revolutions=5)
     ours = np.abs([st.harmonic(4, "v", k) for k in (1, 2, 3)])
-    np.testing.assert_allclose(ours, o.amplitude, rtol=1e-4)
+    np.testing.assert_allclose(ours, o.amplitude, rtol=1e-6)
 
 
 def test_response_driven_breathing_converges_to_its_own_pattern():

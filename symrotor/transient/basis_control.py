@@ -181,19 +181,25 @@ def group_changes(
     apart, so that a small w is not hidden in a large v); a kind with no response counts 0.
     `about` (n_free,): measure the motion about this state (the initial sag of a run from the
     static state, which would otherwise hide the motion's error; floored at 1e-8 of the whole
-    signal)."""
+    signal). A kind whose motion is below NEGLIGIBLE of its group's largest (w under a load in v
+    on an isotropic rotor: round-off of the other plane) is measured on that scale instead."""
     out = {}
     for g in groups:
-        errs = []
+        kinds = []
         for dof in GROUPS[g]:
             cols = np.flatnonzero(free % NDN == dof_position(dof))
             nb = _norm(b, cols) if len(cols) else 0.0
             if about is not None and nb > 0:
                 nb = max(_norm(b, cols, about), 1e-8 * nb)
-            if nb > 0:
-                errs.append(_norm(a, cols, b) / nb)
-        out[g] = max(errs, default=0.0)
+            kinds.append((cols, nb))
+        scale = NEGLIGIBLE * max((nb for _, nb in kinds), default=0.0)
+        out[g] = max((_norm(a, cols, b) / max(nb, scale) for cols, nb in kinds if nb > 0), default=0.0)
     return out
+
+
+# a DOF kind moving less than this fraction of its group's largest kind (the other plane's
+# round-off, 1e-10 of the loaded one's) is measured on the group's scale, not its own
+NEGLIGIBLE = 1e-6
 
 
 def relative_change(

@@ -53,7 +53,11 @@ def select(
 def selected(
     lam: np.ndarray, n_coordinates: int | None = None, cutoff: float | None = None, indices: list[int] | None = None
 ) -> np.ndarray:
-    """The indices `select` keeps, by increasing |lambda|."""
+    """The indices `select` keeps, by increasing |lambda|: conjugate pairs completed, and every
+    cluster of equal eigenvalues whole (`CLUSTER`). Within a cluster the eigenvectors are an
+    arbitrary mix, as of the two bending planes of an isotropic rotor: a basis taking one member
+    of a mixed pair moves the unloaded plane, which no exact motion does (seen as a 1e-5 motion
+    in w under a load in v, whose relative change never converged)."""
     order = np.argsort(np.abs(lam), kind="stable")
     if indices is not None:
         keep = [int(i) for i in indices]
@@ -66,7 +70,18 @@ def selected(
             j = int(np.argmin(np.abs(lam - lam[i].conj())))
             if j not in keep:
                 keep.append(j)
+    taken = set(keep)
+    for i in list(keep):
+        for j in np.flatnonzero(np.abs(lam - lam[i]) <= CLUSTER * max(abs(lam[i]), 1e-300)):
+            if int(j) not in taken:
+                taken.add(int(j))
+                keep.append(int(j))
     return np.array(sorted(keep, key=lambda i: (abs(lam[i]), -lam[i].imag)), dtype=int)
+
+
+# eigenvalues within this relative distance form one cluster, kept whole by a basis (isotropic
+# rotors' two planes agree to 1e-12; an anisotropy of 1e-6 already fixes the vectors per plane)
+CLUSTER = 1e-8
 
 
 def conjugate_weights(lam: np.ndarray) -> np.ndarray:
