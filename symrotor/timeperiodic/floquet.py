@@ -140,12 +140,13 @@ def floquet(rotor: Rotor, speed: float) -> FloquetResult:
             f"{bad.law.name!r} breathes with the response: the system is "
             "nonlinear and has no Floquet multipliers; use 'cosine' or 'open', or symrotor periodic",
         )
-    steps, prev, last, growing = 32, None, None, False
+    steps, prev, last, growing, before = 32, None, None, False, None
     while steps <= MAX_STEPS:
         mu = np.linalg.eigvals(monodromy(tv, steps))
         top = float(np.abs(mu).max())
-        if prev is not None and abs(top - prev) <= MULTIPLIER_TOL * max(top, 1.0):
+        if prev is not None and settled_error(abs(top - prev), before) <= MULTIPLIER_TOL * max(top, 1.0):
             return FloquetResult(float(speed), mu, steps, abs(top - prev))
+        before = None if prev is None else abs(top - prev)
         # growing at the last two resolutions: unstable, though its value has not settled
         last = FloquetResult(float(speed), mu, steps, abs(top - prev), settled=False) if prev is not None else None
         growing = prev is not None and min(prev, top) > CLEARLY_UNSTABLE
@@ -158,6 +159,20 @@ def floquet(rotor: Rotor, speed: float) -> FloquetResult:
         f"the Floquet multipliers did not settle with {MAX_STEPS} steps per period, and do not clearly grow: "
         "stability cannot be told at this speed",
     )
+
+
+def settled_error(change: float, previous: float | None) -> float:
+    """The error of the finer of two resolutions from their `change`: change / (rho - 1) when
+    the `previous` doubling's change is rho = ORDER_RATIO times larger (within a factor of two:
+    the steps' order-4 regime, where each doubling divides the error by 16), else the change
+    itself. Measured on Nelson-McVaugh made unstable: rho = 15.3, 15.9, 16.0 from 128 steps on,
+    so the multiplier is accepted one doubling (half the work) earlier."""
+    if previous is not None and change > 0 and ORDER_RATIO / 2 <= previous / change <= 2 * ORDER_RATIO:
+        return change / (previous / change - 1.0)
+    return change
+
+
+ORDER_RATIO = 16.0  # 2^4: Gauss-Legendre 2-stage is order 4
 
 
 @dataclass(frozen=True, repr=False)
