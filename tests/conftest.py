@@ -43,3 +43,18 @@ def interrupted(code: str, *args: str, timeout: float = 120, times: int = 1) -> 
         proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=timeout)
     return proc.returncode, err
+
+
+def run_cli(*args: str):
+    """`symrotor ARGS` in this process (its imports and kernels already loaded), as
+    subprocess.run would report it: .returncode, .stdout, .stderr."""
+    import contextlib
+    import io
+    import types
+
+    from symrotor.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        rc = main([str(a) for a in args])
+    return types.SimpleNamespace(returncode=rc, stdout=out.getvalue(), stderr=err.getvalue())

@@ -3,19 +3,17 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
 
-from tests.conftest import EXAMPLES
+from tests.conftest import EXAMPLES, run_cli
 
 EX51 = str(EXAMPLES / "ex51_uniform_ss.toml")
 EX53 = str(EXAMPLES / "ex53_nelson_mcvaugh_cracked.toml")
 
 
 def run(*args):
-    return subprocess.run([sys.executable, "-m", "symrotor.cli", *args], capture_output=True, text=True, timeout=600)
+    return run_cli(*args)
 
 
 def test_modal_json():

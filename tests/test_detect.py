@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from dataclasses import replace
 
 import numpy as np
@@ -16,7 +14,7 @@ from symrotor.compliance import dimensionless_compliance_derivative as dcomplian
 from symrotor.detect.identify import identify, synthetic
 from symrotor.detect.sensitivity import sensitivity
 from symrotor.model import Crack
-from tests.conftest import EXAMPLES
+from tests.conftest import EXAMPLES, run_cli
 
 
 def test_compliance_derivative_vs_finite_difference():
@@ -111,42 +109,14 @@ def test_no_crack_is_reported_as_none(example, tmp_path):
     vals = [modal(rotor, 3000.0, 6).frequencies[:6] * (1 + 2e-5 * np.random.default_rng(3).standard_normal(6))]
     f = tmp_path / "m.json"
     f.write_text(json.dumps({"frequencies": [{"speed": 3000.0, "values": sorted(vals[0].tolist())}]}))
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "symrotor.cli",
-            "identify",
-            str(EXAMPLES / "ex52_cantilever_uncracked.toml"),
-            "--measured",
-            str(f),
-            "--json",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+    p = run_cli("identify", str(EXAMPLES / "ex52_cantilever_uncracked.toml"), "--measured", str(f), "--json")
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert d["crack"] is None and d["identifiable"]
 
 
 def test_sensitivity_cli_json():
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "symrotor.cli",
-            "sensitivity",
-            str(EXAMPLES / "ex53_nelson_mcvaugh_cracked.toml"),
-            "--modes",
-            "3",
-            "--json",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+    p = run_cli("sensitivity", str(EXAMPLES / "ex53_nelson_mcvaugh_cracked.toml"), "--modes", "3", "--json")
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert len(d["modes"]) == 3 and set(d["modes"][0]["d_frequency"]) == {"x", "depth", "angle"}

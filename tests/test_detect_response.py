@@ -4,8 +4,6 @@ identification from a measured time response."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from dataclasses import replace
 
 import numpy as np
@@ -18,14 +16,14 @@ from symrotor.detect.sensitivity import sensitivity
 from symrotor.detect.shape_sensitivity import shape_sensitivity
 from symrotor.model import Crack, InputError
 from symrotor.transient import parse_load, response
-from tests.conftest import EXAMPLES
+from tests.conftest import EXAMPLES, run_cli
 
 SS = EXAMPLES / "ex52_ss_uncracked.toml"
 STEPS = (("x", 1e-6), ("depth", 1e-6), ("angle", 1e-4))
 
 
 def run(*args):
-    return subprocess.run([sys.executable, "-m", "symrotor.cli", *args], capture_output=True, text=True, timeout=600)
+    return run_cli(*args)
 
 
 def shifted(rotor, key: str, h: float):

@@ -4,8 +4,6 @@ response under weight (2X only with a crack that turns), orbit and spectrum comm
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -105,7 +103,8 @@ def test_cli_stability_spectrum_orbit(tmp_path):
 
     W = 150.0
     rotor.write_text(dumps(damped("rotating", W)))
-    run = lambda *a: subprocess.run([sys.executable, "-m", "symrotor.cli", *a], capture_output=True, text=True)  # noqa: E731
+    from tests.conftest import run_cli as run
+
     p = run("stability", str(rotor), "--speeds", "100:200:3", "--json", "--plot", str(tmp_path / "s.png"))
     assert p.returncode == 0, p.stderr
     doc = json.loads(p.stdout)

@@ -5,8 +5,6 @@ grows with the crack."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -81,7 +79,8 @@ def test_weight_dominated_breathing_2x_peaks_at_half_the_critical_speed_and_grow
 def test_cli_periodic(tmp_path):
     path = tmp_path / "r.toml"
     path.write_text(dumps(rotor()))
-    run = lambda *a: subprocess.run([sys.executable, "-m", "symrotor.cli", *a], capture_output=True, text=True)  # noqa: E731
+    from tests.conftest import run_cli as run
+
     p = run(
         "periodic",
         str(path),

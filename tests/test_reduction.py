@@ -112,32 +112,24 @@ def test_bad_tolerance(example, tol):
 
 def test_cli_reports_the_estimate(tmp_path):
     import json
-    import subprocess
-    import sys
+    from tests.conftest import run_cli
 
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "symrotor.cli",
-            "response",
-            str(NM),
-            "--force",
-            "step:13:v:1",
-            "--t-end",
-            "0.01",
-            "--dt",
-            "1e-5",
-            "--method",
-            "reduced",
-            "--tol",
-            "0.02",
-            "--json",
-        ],
-        capture_output=True,
-        text=True,
-        check=True,
+    p = run_cli(
+        "response",
+        NM,
+        "--force",
+        "step:13:v:1",
+        "--t-end",
+        "0.01",
+        "--dt",
+        "1e-5",
+        "--method",
+        "reduced",
+        "--tol",
+        "0.02",
+        "--json",
     )
+    assert p.returncode == 0, p.stderr
     doc = json.loads(p.stdout)
     assert doc["max_error_estimate"] <= 0.02 and doc["tol"] == 0.02 and doc["static_correction"] is True
     assert doc["watched"] == ["lateral", "slopes", "torsion"]  # every group, by default

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 
 import numpy as np
@@ -16,7 +15,7 @@ from distributed.diagnostics.plugin import WorkerPlugin  # noqa: E402
 from symrotor.analysis.modal import modal  # noqa: E402
 from symrotor.detect.sweep import sweep  # noqa: E402
 from symrotor.model import Crack  # noqa: E402
-from tests.conftest import EXAMPLES  # noqa: E402
+from tests.conftest import EXAMPLES, run_cli  # noqa: E402
 
 
 class KillFirstChunk(WorkerPlugin):
@@ -114,28 +113,20 @@ def test_a_peer_that_is_not_dask_is_named(capfd, tmp_path):
 
 def test_sweep_cli_writes_parquet_and_plot(tmp_path):
     out, png = tmp_path / "s.parquet", tmp_path / "s.png"
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "symrotor.cli",
-            "sweep",
-            str(EXAMPLES / "ex52_ss_uncracked.toml"),
-            "--crack-x",
-            "0.2:0.8:3",
-            "--depth",
-            "0.2:0.4:2",
-            "--modes",
-            "3",
-            "--out",
-            str(out),
-            "--plot",
-            str(png),
-            "--json",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
+    p = run_cli(
+        "sweep",
+        str(EXAMPLES / "ex52_ss_uncracked.toml"),
+        "--crack-x",
+        "0.2:0.8:3",
+        "--depth",
+        "0.2:0.4:2",
+        "--modes",
+        "3",
+        "--out",
+        str(out),
+        "--plot",
+        str(png),
+        "--json",
     )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
@@ -180,9 +171,6 @@ def test_sweep_response_features_match_independent_solutions(example):
 def test_sweep_cli_force_feature_and_bad_force(tmp_path):
     out, png = tmp_path / "s.parquet", tmp_path / "s.png"
     base = [
-        sys.executable,
-        "-m",
-        "symrotor.cli",
         "sweep",
         str(EXAMPLES / "ex52_ss_uncracked.toml"),
         "--crack-x",
@@ -196,9 +184,7 @@ def test_sweep_cli_force_feature_and_bad_force(tmp_path):
         "--out",
         str(out),
     ]
-    p = subprocess.run(
-        [*base, "--force", "step:6:v:1000", "--plot", str(png), "--json"], capture_output=True, text=True, timeout=600
-    )
+    p = run_cli(*base, "--force", "step:6:v:1000", "--plot", str(png), "--json")
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert d["feature"]["column"] == "static_n6_v" and d["feature"]["uncracked"] > 0
@@ -207,7 +193,7 @@ def test_sweep_cli_force_feature_and_bad_force(tmp_path):
     assert all(v > d["feature"]["uncracked"] for v in t["static_n6_v"])
     out.unlink()
     for force, needle in (("impulse:6:v:1", "step (static) or harmonic"), ("step:1:v:1", "held by a support")):
-        p = subprocess.run([*base, "--force", force], capture_output=True, text=True, timeout=600)
+        p = run_cli(*base, "--force", force)
         assert p.returncode == 2 and needle in p.stderr, p.stderr
         assert not out.exists()
 
