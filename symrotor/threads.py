@@ -47,7 +47,7 @@ def _get_controller():
     return _controller
 
 
-def _hugepage_switch() -> Callable[[bool], bool] | None:
+def hugepage_switch() -> Callable[[bool], bool] | None:
     """numpy's switch of its huge-page request (takes the new setting, returns the previous
     one); None where this numpy has none (the switch is not public API)."""
     import numpy as np
@@ -59,7 +59,7 @@ def _hugepage_switch() -> Callable[[bool], bool] | None:
 @contextlib.contextmanager
 def without_hugepages() -> Iterator[None]:
     """numpy's huge-page request off inside (unless SYMROTOR_HUGEPAGES=1), restored after."""
-    switch = None if os.environ.get("SYMROTOR_HUGEPAGES") == "1" else _hugepage_switch()
+    switch = None if os.environ.get("SYMROTOR_HUGEPAGES") == "1" else hugepage_switch()
     if switch is None:
         yield
         return

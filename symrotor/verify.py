@@ -169,7 +169,7 @@ def _symbolic_uncracked() -> list[Check]:
     return checks
 
 
-def _random_params(n: int, seed: int = 7) -> np.ndarray:
+def random_params(n: int, seed: int = 7) -> np.ndarray:
     from symrotor.kernels import element_params
 
     rng = np.random.default_rng(seed)
@@ -193,10 +193,10 @@ def _random_params(n: int, seed: int = 7) -> np.ndarray:
     )
 
 
-def _matrix_properties() -> list[Check]:
+def check_matrix_properties() -> list[Check]:
     from symrotor.kernels import element_batch
 
-    m = element_batch(_random_params(500))
+    m = element_batch(random_params(500))
     M = m["Mt"] + m["Mr"] + m["Mphi"]
     K = m["Ke"] + m["Ks"] + m["Kphi"]
     symK = float(np.max(np.abs(K - K.swapaxes(1, 2)) / np.abs(K).max(axis=(1, 2))[:, None, None]))
@@ -218,7 +218,7 @@ def _matrix_properties() -> list[Check]:
     ]
 
 
-def _cantilever() -> list[Check]:
+def check_cantilever() -> list[Check]:
     from symrotor.compliance import crack_compliance
     from symrotor.kernels import element, shear_coefficient
 
@@ -244,7 +244,7 @@ def _cantilever() -> list[Check]:
     return out
 
 
-def _frustum() -> list[Check]:
+def check_frustum() -> list[Check]:
     from symrotor.kernels import element
 
     rho, L, d1, d2, i1, i2 = 7800.0, 0.4, 0.12, 0.06, 0.04, 0.01
@@ -266,12 +266,12 @@ def _frustum() -> list[Check]:
     ]
 
 
-def _tiers() -> list[Check]:
+def check_tiers() -> list[Check]:
     from symrotor.derive import symbolic_element
     from symrotor.generate.element_function import lambdify_batch
     from symrotor.kernels.loader import load_kernel
 
-    p = _random_params(1000, seed=11)
+    p = random_params(1000, seed=11)
     lam = lambdify_batch(symbolic_element())(p)
     out = []
     for spec in (ELEMENT, TURNING):
@@ -328,7 +328,7 @@ def _has_cc() -> bool:
 LITERATURE_C55 = {0.1: 0.14461, 0.25: 1.2215, 0.5: 7.7904}
 
 
-def _compliance() -> list[Check]:
+def check_compliance() -> list[Check]:
     """The crack's flexibility against literature values: dimensionless, and the dimensional
     c [1/(N m)] that the rotor model puts in an element (through load_rotor and discretize),
     and a cracked cantilever's static tip deflection from the model against its closed form
@@ -414,7 +414,7 @@ def quadrature_checks(n: int = 40, seed: int = 5) -> list[Check]:
     from symrotor.kernels import element_batch
     from symrotor.quadrature import element_matrices
 
-    p = _random_params(n, seed)
+    p = random_params(n, seed)
     m = element_batch(p) | element_batch(p, TURNING.name)
     names = ELEMENT.output_names + TURNING.output_names
     scale = output_scale(np.stack([m[k] for k in names], axis=1), names)[:, :, 0, 0]
@@ -441,7 +441,7 @@ def derivative_checks(n: int = 8, seed: int = 9) -> list[Check]:
     from symrotor.kernels import element_batch
     from symrotor.spec import KERNELS, derivative_name
 
-    p = _random_params(n, seed)
+    p = random_params(n, seed)
     out = []
     for spec in KERNELS.values():
         if spec.derivative is None:
@@ -468,13 +468,13 @@ def derivative_checks(n: int = 8, seed: int = 9) -> list[Check]:
 
 CHECKS: tuple[Callable[[], list[Check]], ...] = (
     _symbolic_uncracked,
-    _matrix_properties,
+    check_matrix_properties,
     quadrature_checks,
     derivative_checks,
-    _cantilever,
-    _frustum,
-    _tiers,
-    _compliance,
+    check_cantilever,
+    check_frustum,
+    check_tiers,
+    check_compliance,
     _convergence,
 )
 

@@ -150,7 +150,7 @@ def test_dense_solves_the_decoupled_parts_apart():
     the eigenvalues are those of the whole state matrix, every pair passes its residual check,
     and each vector is zero outside its own part."""
     A, B = state_matrices(assemble_system(bearing_shaft(20, 5e6)), 3000.0)
-    M, Cs, K = es._dense_blocks(A, B)
+    M, Cs, K = es.dense_blocks(A, B)
     parts = es.decoupled(M, Cs, K)
     n = len(M)
     assert len(parts) == 2 and sorted(map(len, parts)) == [n // 5, 4 * n // 5]  # phi; v, w, beta, gamma

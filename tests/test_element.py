@@ -10,7 +10,14 @@ from symrotor.spec import ELEMENT, TURNING
 
 
 @pytest.mark.parametrize(
-    "group", [verify._matrix_properties, verify._cantilever, verify._frustum, verify._compliance, verify._tiers]
+    "group",
+    [
+        verify.check_matrix_properties,
+        verify.check_cantilever,
+        verify.check_frustum,
+        verify.check_compliance,
+        verify.check_tiers,
+    ],
 )
 def test_verify_group(group):
     for c in group():

@@ -16,7 +16,7 @@ from symrotor.derive.compose import OUTPUTS
 from symrotor.generate.element_function import lambdify_batch
 from symrotor.kernels import element, element_batch, element_params
 from symrotor.kernels.loader import compiler, load_kernel
-from symrotor.verify import _random_params
+from symrotor.verify import random_params
 
 needs_cc = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 
@@ -31,7 +31,7 @@ def _rel(a, b):
 
 @needs_cc
 def test_tiers_agree_on_random_elements():
-    p = _random_params(300, seed=3)
+    p = random_params(300, seed=3)
     c = load_kernel(tier="c").evaluate(p)
     cas = load_kernel(tier="casadi").evaluate(p)
     lam = lambdify_batch(symbolic_element())(p)
@@ -83,7 +83,7 @@ def test_eccentricity_coupling_structure():
 
 
 def test_batch_equals_single():
-    p = _random_params(20, seed=5)
+    p = random_params(20, seed=5)
     batch = element_batch(p)
     for i in (0, 7, 19):
         single = element_batch(p[i : i + 1])
@@ -100,9 +100,14 @@ def _subprocess_env(cache: Path, **extra) -> dict:
 _LOAD = "from symrotor.kernels import active_tier, element; element(2e11, 8e10, 7800, 0.1, 0.05); print(active_tier())"
 
 
-@needs_cc
-def test_two_processes_compiling_at_once_both_succeed(tmp_path):
-    env = _subprocess_env(tmp_path / "cache")
+@pytest.fixture(scope="module")
+def raced_cache(tmp_path_factory):
+    """A cache two processes compiled the element kernel into at once: (its folder, their exit
+    statuses and outputs). One build shared by the tests that need a compiled cache."""
+    if not compiler():
+        pytest.skip("no C compiler")
+    cache = tmp_path_factory.mktemp("raced") / "cache"
+    env = _subprocess_env(cache)
     procs = [
         subprocess.Popen(
             [sys.executable, "-c", _LOAD], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
@@ -110,16 +115,22 @@ def test_two_processes_compiling_at_once_both_succeed(tmp_path):
         for _ in range(2)
     ]
     outs = [p.communicate(timeout=300) for p in procs]
-    assert all(p.returncode == 0 for p in procs), outs
+    return cache, [p.returncode for p in procs], outs
+
+
+def test_two_processes_compiling_at_once_both_succeed(raced_cache):
+    cache, codes, outs = raced_cache
+    assert codes == [0, 0], outs
     assert [o[0].strip() for o in outs] == ["c", "c"]
-    libs = list((tmp_path / "cache" / "kernels").glob("*/symrotor_element.so"))
-    assert len(libs) == 1 and not list((tmp_path / "cache" / "kernels").glob("*/.*tmp"))
+    libs = list((cache / "kernels").glob("*/symrotor_element.so"))
+    assert len(libs) == 1 and not list((cache / "kernels").glob("*/.*tmp"))
 
 
-@needs_cc
-def test_truncated_cached_library_is_rebuilt(tmp_path):
+def test_truncated_cached_library_is_rebuilt(raced_cache, tmp_path):
+    import shutil
+
+    shutil.copytree(raced_cache[0], tmp_path / "cache")
     env = _subprocess_env(tmp_path / "cache")
-    subprocess.run([sys.executable, "-c", _LOAD], env=env, check=True, capture_output=True)
     (lib,) = (tmp_path / "cache" / "kernels").glob("*/symrotor_element.so")
     lib.write_bytes(lib.read_bytes()[:1000])
     out = subprocess.run([sys.executable, "-W", "error", "-c", _LOAD], env=env, capture_output=True, text=True)
@@ -153,8 +164,8 @@ def test_portable_and_native_builds_agree(tmp_path):
     sincos differently, which moves entries that cancel to zero by ~1e-29 of the largest."""
     code = (
         "import sys, numpy as np; from symrotor.kernels.loader import load_kernel; from symrotor.verify import "
-        "_random_params\nnp.save(sys.stdout.buffer, np.concatenate([load_kernel(tier='c').evaluate("
-        "_random_params(n, seed=n)) for n in (1, 3, 4, 9, 64)]))"
+        "random_params\nnp.save(sys.stdout.buffer, np.concatenate([load_kernel(tier='c').evaluate("
+        "random_params(n, seed=n)) for n in (1, 3, 4, 9, 64)]))"
     )
     outs = []
     for flag in ("1", "0"):
@@ -165,7 +176,7 @@ def test_portable_and_native_builds_agree(tmp_path):
     assert outs[0].shape == (81, len(OUTPUTS), 10, 10)
     assert _rel(outs[0], outs[1]) < 1e-15
     for n in (1, 3, 4, 9, 64):  # and both equal the CasADi tier
-        p = _random_params(n, seed=n)
+        p = random_params(n, seed=n)
         cas = load_kernel(tier="casadi").evaluate(p)
         np.testing.assert_allclose(load_kernel(tier="c").evaluate(p), cas, rtol=0, atol=1e-12 * np.abs(cas).max())
 
@@ -174,7 +185,7 @@ def test_spin_acceleration_stiffness_is_the_gyroscopic_energy_form():
     """Gst is the matrix of the gyroscopic kinetic energy W e_dot^T Gst e, so G = Gst - Gst^T
     (random cracked, tapered elements), and for an uncracked element it maps the Y-plane DOFs
     (v, gamma: gamma interpolated) into the Z-plane rows (w, beta: beta_dot interpolated) only."""
-    p = _random_params(200, seed=11)
+    p = random_params(200, seed=11)
     m = element_batch(p)
     scale = np.abs(m["G"]).max(axis=(1, 2), keepdims=True)
     assert np.abs(m["G"] - (m["Gst"] - m["Gst"].transpose(0, 2, 1))).max() <= 1e-12 * scale.max()
@@ -243,7 +254,7 @@ def test_a_c_program_written_from_the_header_alone(tmp_path):
         timeout=600,
     )
     n = 5
-    p = _random_params(n, seed=11)
+    p = random_params(n, seed=11)
     proc = subprocess.run(
         [str(exe)],
         input=" ".join(repr(float(x)) for x in p.ravel()),
@@ -277,7 +288,7 @@ def test_sparse_layout_holds_every_nonzero_and_only_those():
     for tier in ("casadi",) + (("c",) if compiler() else ()):
         k = load_kernel(tier=tier)
         out, row, col = k.sparsity
-        p = _random_params(64, seed=5)
+        p = random_params(64, seed=5)
         dense = k.evaluate(p)
         np.testing.assert_array_equal(k.evaluate_sparse(p), dense[:, out, row, col])
         rest = dense.copy()
@@ -323,7 +334,7 @@ def test_crack_derivative_kernel_matches_differences_and_run_time_differentiatio
     from symrotor.spec import CRACK_DERIVATIVES, CRACK_INPUTS, ELEMENT, derivative_name
     from symrotor.verify import SCALE_OF
 
-    p = _random_params(6, seed=21)
+    p = random_params(6, seed=21)
     f = casadi_function()
     sym = ca.SX.sym("p", f.n_in())
     flat = ca.vertcat(*[ca.vec(o) for o in f(*[sym[i] for i in range(f.n_in())])])

@@ -116,7 +116,7 @@ def test_harmonic_balance_equals_shooting(law, tol):
     iterations)."""
     from symrotor.assembly import assemble_system, dof_index
     from symrotor.timeperiodic.harmonic_balance import balance
-    from symrotor.timeperiodic.steady_state import _free_force, balanced_state
+    from symrotor.timeperiodic.steady_state import balanced_state, free_force
     from symrotor.transient.crack_models import time_varying
     from symrotor.transient.forcing import build_forcing
 
@@ -131,9 +131,9 @@ def test_harmonic_balance_equals_shooting(law, tol):
     np.testing.assert_allclose(np.abs(hb.multipliers).max(), np.abs(shoot.multipliers).max(), rtol=1e-6)
     tv = time_varying(r, W)
     system = assemble_system(r)
-    sol = balance(tv, _free_force(tv, build_forcing(system, [], r)), 8)
+    sol = balance(tv, free_force(tv, build_forcing(system, [], r)), 8)
     assert sol.converged and sol.iterations <= (1 if law == "cosine" else 8)  # Newton: linear in one step
-    fine = balance(tv, _free_force(tv, build_forcing(system, [], r)), 16)
+    fine = balance(tv, free_force(tv, build_forcing(system, [], r)), 16)
     i = int(np.searchsorted(system.free, dof_index(4, "v")))
     for k in (1, 2, 3):
         assert abs(sol.order(k)[i] - fine.order(k)[i]) <= 3e-4 * abs(fine.order(k)[i]), k
@@ -155,10 +155,10 @@ def test_condensed_newton_step_equals_the_dense_one(law):
     rotor it equals the step with the whole Jacobian formed column by column from the residual
     (central differences: exact for the linear law, to 1e-6 for the moment law)."""
     from symrotor.timeperiodic.harmonic_balance import Balance
-    from symrotor.timeperiodic.steady_state import _free_force, _periodic_system
+    from symrotor.timeperiodic.steady_state import free_force, periodic_system
 
-    tv, _, forcing = _periodic_system(rotor(law=law, unbalance=2e-5), 150.0)
-    b = Balance(tv, _free_force(tv, forcing), 2)
+    tv, _, forcing = periodic_system(rotor(law=law, unbalance=2e-5), 150.0)
+    b = Balance(tv, free_force(tv, forcing), 2)
     assert 0 < len(b.V) < b.n  # the varying parts touch the crack's element only
     X = np.random.default_rng(1).normal(scale=1e-5, size=(b.n, 5))
     R, J = b.residual(X)

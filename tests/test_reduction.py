@@ -112,6 +112,7 @@ def test_bad_tolerance(example, tol):
 
 def test_cli_reports_the_estimate(tmp_path):
     import json
+
     from tests.conftest import run_cli
 
     p = run_cli(
@@ -228,7 +229,7 @@ def test_compiled_steps_equal_the_numpy_steps():
         force = lambda times, B=B: forcing.at(times)[:, free] @ B  # noqa: E731
         x0 = np.zeros(2 * B.shape[1])
         for m in (1, 2):
-            c = integrate._native(sys_, force, t, x0, m)
+            c = integrate.native_run(sys_, force, t, x0, m)
             numpy = integrate.batched_steps(sys_, force, t, x0, m)
             np.testing.assert_allclose(c, numpy, rtol=0, atol=1e-10 * np.abs(numpy).max())
 

@@ -42,10 +42,10 @@ def test_numpy_huge_pages_are_off_inside_and_restored(example, monkeypatch):
     compacts memory for it (1 GB: 6 s against 0.4 s); symrotor's calls and the histories they
     form allocate without it, and the caller's setting comes back."""
     import symrotor.transient.solve as solve_mod
-    from symrotor.threads import _hugepage_switch, without_hugepages
+    from symrotor.threads import hugepage_switch, without_hugepages
     from symrotor.transient import Load, response
 
-    switch = _hugepage_switch()
+    switch = hugepage_switch()
     assert switch is not None  # this numpy has it
 
     def state() -> bool:  # read the setting, leave it as it was

@@ -50,10 +50,10 @@ def no_left(R: np.ndarray) -> np.ndarray:
 def state_operator(A, B) -> np.ndarray:
     """S = -A^-1 B = [[-M^-1 Cs, -M^-1 K], [I, 0]] from the blocks of A = [[0, M], [M, Cs]],
     B = [[-M, 0], [0, K]]: one Cholesky solve with M instead of a solve with A."""
-    return _state_operator(*_dense_blocks(A, B))[0]
+    return _state_operator(*dense_blocks(A, B))[0]
 
 
-def _dense_blocks(A, B) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def dense_blocks(A, B) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Dense (M, Cs, K) of the state form."""
     n = A.shape[0] // 2
     Ad, Bd = _dense_array(A), _dense_array(B)
@@ -165,7 +165,7 @@ def dense_adjoint(A, B, left: bool = True) -> tuple[np.ndarray, np.ndarray, np.n
     (`decoupled`) are solved one at a time: LAPACK's cost is cubic, so the Nelson-McVaugh
     rotor's bending (152 states) and torsion (38) cost 0.6 of its 190 states together (7.0
     against 11.4 ms); their vectors are zero outside their own states."""
-    M, Cs, K = _dense_blocks(A, B)
+    M, Cs, K = dense_blocks(A, B)
     parts = decoupled(M, Cs, K)
     n = len(M)
     stage(f"dense eigensolve ({2 * n} states)")

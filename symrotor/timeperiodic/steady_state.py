@@ -52,7 +52,7 @@ def affine_period(tv: TimeVarying, forcing: Forcing, steps: int, orbit: np.ndarr
     (steps, n)) when given."""
     n = len(tv.C)
     h = 2 * np.pi / abs(tv.speed) / steps
-    force = _free_force(tv, forcing)
+    force = free_force(tv, forcing)
     Phi, g = np.eye(2 * n), np.zeros(2 * n)
     keep = steps * (2 * n) ** 2 * 8 <= MAPS_BYTES
     maps = []
@@ -73,7 +73,7 @@ def _traced(maps: list, x0: np.ndarray) -> np.ndarray:
     return out
 
 
-def _free_force(tv: TimeVarying, forcing: Forcing):
+def free_force(tv: TimeVarying, forcing: Forcing):
     free = tv.system.free
     return lambda t: forcing.at(np.array([t]))[0][free]
 
@@ -83,7 +83,7 @@ def _orbit(tv: TimeVarying, forcing: Forcing, x0: np.ndarray, steps: int, orbit:
     affine_period; breathing on `orbit`, or on the states themselves when None)."""
     n = len(tv.C)
     h = 2 * np.pi / abs(tv.speed) / steps
-    force = _free_force(tv, forcing)
+    force = free_force(tv, forcing)
     out = np.empty((steps + 1, 2 * n))
     out[0] = x = x0
     for j in range(steps):
@@ -125,7 +125,7 @@ def periodic_state(rotor: Rotor, speed: float, tol: float = 1e-5, steps: int = 6
     """The periodic steady state at `speed` [rad/s] (> 0) under the rotor's weight and unbalance;
     the steps per period double until the orders 1..n_orders (every DOF) change by at most
     `tol` relative to the largest."""
-    tv, system, forcing = _periodic_system(rotor, speed)
+    tv, system, forcing = periodic_system(rotor, speed)
     n = len(system.free)
     prev = None
     while True:
@@ -139,7 +139,7 @@ def periodic_state(rotor: Rotor, speed: float, tol: float = 1e-5, steps: int = 6
         prev, steps = z, 2 * steps
 
 
-def _periodic_system(rotor: Rotor, speed: float) -> tuple[TimeVarying, object, Forcing]:
+def periodic_system(rotor: Rotor, speed: float) -> tuple[TimeVarying, object, Forcing]:
     """(time-varying system, assembled system, weight and unbalance) at `speed` [rad/s] > 0."""
     if not (np.isfinite(speed) and speed > 0):
         raise InputError("speeds", f"{speed:g}", "periodic steady states need spin speeds > 0")
@@ -267,8 +267,8 @@ def balanced_state(
     the next speed)."""
     from symrotor.timeperiodic.harmonic_balance import balance
 
-    tv, system, forcing = _periodic_system(rotor, speed)
-    force = _free_force(tv, forcing)
+    tv, system, forcing = periodic_system(rotor, speed)
+    force = free_force(tv, forcing)
     H, prev, sol = max(2 * n_orders, 6), None, None
     while True:
         start = None if X0 is None else _resized(X0, H)

@@ -199,7 +199,7 @@ def run_steps(
         k = int(round(h / dt))
         grid, m = t[0] + np.arange(-(-(len(t) - 1) // k) + 1) * (k * dt), 1
     if not tv.state_dependent and tv.varying.any() and n <= native_steps.NATIVE_MAX and native_steps.available():
-        X = _native(tv, force, grid, x0, m)
+        X = native_run(tv, force, grid, x0, m)
     elif not tv.state_dependent and n <= BATCH_MAX:
         X = batched_steps(tv, force, grid, x0, m)
     else:
@@ -214,7 +214,7 @@ MAX_STRIDE_LOG = 3  # a first step spans at most 2^3 samples
 MIN_STEPS = 8
 
 
-def _native(tv: TimeVarying, force: Callable[[np.ndarray], np.ndarray], grid: np.ndarray, x0: np.ndarray, m: int):
+def native_run(tv: TimeVarying, force: Callable[[np.ndarray], np.ndarray], grid: np.ndarray, x0: np.ndarray, m: int):
     """States (len(grid), 2n) by the compiled stepper, m steps per grid interval."""
     h = float(grid[1] - grid[0]) / m
     tau = (grid[:-1, None, None] + (np.arange(m)[None, :, None] + np.array(GAUSS_C)[None, None, :]) * h).ravel()
