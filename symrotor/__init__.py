@@ -23,6 +23,8 @@ _LAZY = {
     "static": "symrotor.analysis.static",
     "campbell": "symrotor.analysis.campbell",
     "response": "symrotor.transient",
+    "reduce": "symrotor.transient.reduced_model",
+    "ReducedModel": "symrotor.transient.reduced_model",
     "sensitivity": "symrotor.detect.sensitivity",
     "identify": "symrotor.detect.identify",
     "from_ross": "symrotor.model.ross",

@@ -169,12 +169,26 @@ def watched_columns(free: np.ndarray, groups: tuple[str, ...]) -> np.ndarray:
     return np.isin(free % NDN, [dof_position(d) for g in groups for d in GROUPS[g]])
 
 
+def group_lengths(system: System) -> dict[str, float]:
+    """The length [m] that turns each group's motion into a displacement, so that groups of
+    different units compare: 1 for the translations, the mean element length for the slopes
+    (the deflection they make across an element), the largest outer radius for the twist (the
+    surface's displacement)."""
+    disc = system.disc
+    return {
+        "lateral": 1.0,
+        "slopes": float(np.mean(np.diff(disc.nodes))),
+        "torsion": float(disc.outer.max()) / 2,
+    }
+
+
 def group_changes(
     a: np.ndarray,
     b: np.ndarray,
     free: np.ndarray,
     groups: tuple[str, ...] = tuple(GROUPS),
     about: np.ndarray | None = None,
+    lengths: dict[str, float] | None = None,
 ) -> dict[str, float]:
     """Relative L2 change ||a - b|| / ||b - about|| of (nt, n_free) displacement histories per
     watched group: the largest over the group's DOF kinds, each measured on its own (v and w
@@ -182,18 +196,26 @@ def group_changes(
     `about` (n_free,): measure the motion about this state (the initial sag of a run from the
     static state, which would otherwise hide the motion's error; floored at 1e-8 of the whole
     signal). A kind whose motion is below NEGLIGIBLE of its group's largest (w under a load in v
-    on an isotropic rotor: round-off of the other plane) is measured on that scale instead."""
-    out = {}
+    on an isotropic rotor: round-off of the other plane) is measured on that scale instead; with
+    the groups' `lengths` (`group_lengths`), so is a group whose motion, as a displacement, is
+    below NEGLIGIBLE of the largest group's (the twist of a rotor that nothing twists)."""
+    kinds = {}
     for g in groups:
-        kinds = []
+        kinds[g] = []
         for dof in GROUPS[g]:
             cols = np.flatnonzero(free % NDN == dof_position(dof))
             nb = _norm(b, cols) if len(cols) else 0.0
             if about is not None and nb > 0:
                 nb = max(_norm(b, cols, about), 1e-8 * nb)
-            kinds.append((cols, nb))
-        scale = NEGLIGIBLE * max((nb for _, nb in kinds), default=0.0)
-        out[g] = max((_norm(a, cols, b) / max(nb, scale) for cols, nb in kinds if nb > 0), default=0.0)
+            kinds[g].append((cols, nb))
+    top = {g: max((nb for _, nb in ks), default=0.0) for g, ks in kinds.items()}
+    across = 0.0
+    if lengths is not None:
+        across = NEGLIGIBLE * max((top[g] * lengths[g] for g in groups), default=0.0)
+    out = {}
+    for g, ks in kinds.items():
+        scale = max(NEGLIGIBLE * top[g], across / lengths[g] if lengths is not None else 0.0)
+        out[g] = max((_norm(a, cols, b) / max(nb, scale) for cols, nb in ks if nb > 0), default=0.0)
     return out
 
 
@@ -208,9 +230,10 @@ def relative_change(
     free: np.ndarray,
     groups: tuple[str, ...] = tuple(GROUPS),
     about: np.ndarray | None = None,
+    lengths: dict[str, float] | None = None,
 ) -> float:
     """The largest of `group_changes`."""
-    return max(group_changes(a, b, free, groups, about).values(), default=0.0)
+    return max(group_changes(a, b, free, groups, about, lengths).values(), default=0.0)
 
 
 def _norm(x: History, cols: np.ndarray, minus: History | None = None, rows: int = 256) -> float:
@@ -468,7 +491,9 @@ class Reduction:
             e, v = solve(basis)
             wide = self.basis(wider(basis.size))
             e_wide, _ = solve(wide)
-            est = group_changes(e, e_wide, free, self.groups, self.about)  # the narrower run's error, returned
+            est = group_changes(
+                e, e_wide, free, self.groups, self.about, group_lengths(self.system)
+            )  # the narrower run's error, returned
             return Controlled(e, v, basis, est, 0, self.groups, compared=wide)
         basis = self.basis(start or self.first_size(tol))
         e, v = solve(basis)
@@ -478,7 +503,7 @@ class Reduction:
             stage(f"reduced basis: {basis.size} coordinates against {wider(basis.size)}")
             wide = self.basis(wider(basis.size))
             e_wide, v_wide = solve(wide)
-            change = group_changes(e, e_wide, free, self.groups, self.about)
+            change = group_changes(e, e_wide, free, self.groups, self.about, group_lengths(self.system))
             est = bounding(change, previous)
             if max(est.values(), default=0.0) <= tol or wide.size == basis.size:
                 return Controlled(e_wide, v_wide, wide, est, widenings, self.groups, compared=basis)
@@ -563,7 +588,7 @@ def reduced_response(
         mine = e.columns(watched)
         narrow, wide = (other, mine) if out.compared.size < out.basis.size else (mine, other)
         about = None if red.about is None else red.about[watched]
-        change = group_changes(narrow, wide, system.free[watched], red.groups, about)
+        change = group_changes(narrow, wide, system.free[watched], red.groups, about, group_lengths(system))
         out = replace(out, e=e, estimates=change if n_coordinates is not None else bounding(change))
         if n_coordinates is None and out.error_estimate > tol:  # a transient the sample missed: widen on every time
             out = red.run(on(t), tol, None, start=out.compared.size)

@@ -28,6 +28,7 @@ from symrotor.transient.basis_control import (
     check_watch,
     estimate_notes,
     group_changes,
+    group_lengths,
     reduced_response,
     relative_change,
     unmet,
@@ -390,7 +391,7 @@ def _halved_full(system, forcing, t, how: Method, notes: dict, run, steps: tuple
     x0 = _free_start(system, forcing)
     free = system.free
     groups = check_watch(how.watch)
-    change = lambda a, b: relative_change(a, b, free, groups, about=x0[: len(free)])  # noqa: E731
+    change = lambda a, b: relative_change(a, b, free, groups, x0[: len(free)], group_lengths(system))  # noqa: E731
     out = integrate.halved(partial(run, x0), change, how.tol, *steps)
     notes["integrator"] = integrator_note(out.h, _interval(t), out.estimate, method)
     return out.fine
@@ -429,7 +430,7 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
     nf = len(free)
     x0 = _free_start(system, forcing)
     groups = check_watch(how.watch)
-    change = lambda a, b: relative_change(a, b, free, groups, about=x0[:nf])  # noqa: E731
+    change = lambda a, b: relative_change(a, b, free, groups, x0[:nf], group_lengths(system))  # noqa: E731
     ladder = Ladder.of(tv, forcing, x0, how.correction)
     band = _band(forcing, profile, ladder.lowest())
 
@@ -486,7 +487,8 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
             return e, None, 2 * nf
         wide_coarse = run(wide, 2 * steps.h)  # the basis's change, at the coarser step (half the work)
         est = {
-            g: e + steps.estimate for g, e in group_changes(steps.coarse, wide_coarse, free, groups, x0[:nf]).items()
+            g: e + steps.estimate
+            for g, e in group_changes(steps.coarse, wide_coarse, free, groups, x0[:nf], group_lengths(system)).items()
         }
         if max(est.values()) <= how.tol or how.n_coordinates is not None or wide.T.shape[1] == basis.T.shape[1]:
             return finish(basis, steps, est)

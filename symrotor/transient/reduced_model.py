@@ -1,0 +1,320 @@
+"""A reduced model built once and reused: undamped modes with the truncated modes' static part.
+
+    M e'' + (C + W G) e' + K e = Q(t)
+
+is projected onto the lowest m undamped modes Phi of the symmetric problem (K_s, M),
+K_s = (K + K^T) / 2, mass-normalized (Phi^T M Phi = I):
+
+    q'' + Phi^T (C + W G) Phi q' + Phi^T K Phi q = Phi^T Q(t),     e = Phi q + S Q(t),
+
+with the full cross-coupled K and the damping and gyroscopic coupling kept in the projection,
+and S = K^-1 - Phi (Phi^T K Phi)^-1 Phi^T the static flexibility of the modes left out (exact
+for a constant load; a harmonic one is taken quasi-statically). The 2m-state problem is solved
+densely and exactly for step, impulse, harmonic and unbalance loads: the history is one
+product of the modal time functions (nt, 2m + loads) with their shapes, formed on demand.
+
+No left eigenvectors are needed (the modal initial state is one solve), and the basis does
+not depend on the loads, so the model serves any number of runs. Each run still checks
+itself: it is also solved on a wider set of modes, and the change, times SAFETY, is its error
+estimate (`basis_control.bounding`); a run whose estimate exceeds the tolerance widens the
+model, which keeps the wider basis for the next runs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg as sla
+
+from symrotor.analysis.static import torsion_held
+from symrotor.assembly import NDN, System, assemble_system
+from symrotor.checks import PARAMETERS, Quantity, validated
+from symrotor.errors import InputError
+from symrotor.model import Rotor
+from symrotor.transient.basis_control import (
+    DEFAULT_TOL,
+    MIN_COORDS,
+    bounding,
+    check_tol,
+    check_watch,
+    estimate_notes,
+    estimate_times,
+    group_changes,
+    group_lengths,
+    wider,
+)
+from symrotor.transient.forcing import Forcing, Load, build_forcing
+from symrotor.transient.history import LowRank
+from symrotor.transient.lti import initial_state
+from symrotor.transient.solve import ResponseResult, sample_times
+from symrotor.transient.speed import SpeedProfile
+
+BASES = ("undamped",)
+FIRST_MODES = 12  # modes a model starts from (six of each bending plane): a run widens it when needed
+DENSE_EIGH = 3000  # free DOFs up to which every undamped mode comes from one dense eigh
+
+
+def rotor_key(rotor: Rotor) -> str:
+    """A digest of the rotor's content (its file form): what a model was built for."""
+    text = json.dumps(rotor.to_dict(), sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+def undamped_modes(system: System, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """The lowest `count` undamped modes of (K_s, M) on the free DOFs: (omega^2 (count,),
+    Phi (n_free, count)), Phi^T M Phi = I."""
+    K = system.reduced("K")
+    M = system.reduced("M")
+    n = M.shape[0]
+    count = min(count, n)
+    Ks = 0.5 * (K + K.T)
+    if n <= DENSE_EIGH:
+        w2, phi = sla.eigh(Ks.toarray(), M.toarray(), subset_by_index=[0, count - 1], driver="gvx")
+    else:
+        import scipy.sparse.linalg as spla
+
+        w2, phi = spla.eigsh(Ks.tocsc(), k=count, M=M.tocsc(), sigma=0.0, which="LM")
+        order = np.argsort(w2)
+        w2, phi = w2[order], phi[:, order]
+    return w2, phi
+
+
+@dataclass
+class ReducedModel:
+    """A rotor reduced at one spin speed: its lowest undamped modes and the static flexibility
+    of the rest. Build with `symrotor.reduce`; run `response` any number of times."""
+
+    rotor: Rotor
+    speed: float  # rad/s
+    tol: float
+    basis: str
+    key: str  # rotor_key(rotor)
+    omega2: np.ndarray  # (k,) undamped eigenvalues [rad^2/s^2] computed
+    phi: np.ndarray  # (n_free, k) mass-normalized mode shapes computed
+    size: int  # modes a run starts its check from (it returns the wider run it compared with)
+    runs: int = 0
+    _system: System | None = field(default=None, repr=False)
+    _static: object = field(default=None, repr=False)
+    _projected: dict = field(default_factory=dict, repr=False)  # m -> Projected
+
+    @property
+    def n_free(self) -> int:
+        return self.phi.shape[0]
+
+    @property
+    def system(self) -> System:
+        if self._system is None:
+            self._system = assemble_system(self.rotor).at_speed(self.speed)
+        return self._system
+
+    def check_for(self, rotor: Rotor, speed: float) -> None:
+        """InputError unless this model was built for `rotor` at `speed` [rad/s]."""
+        if rotor_key(rotor) != self.key and rotor_key(rotor) != rotor_key(self.rotor):
+            raise InputError("model", f"built for rotor {self.key}", "was not built for this rotor: reduce it again")
+        if not np.isclose(speed, self.speed, rtol=1e-12, atol=0.0):
+            raise InputError(
+                "model", f"built at {self.speed:g} rad/s", f"cannot run at {speed:g} rad/s: reduce it again"
+            )
+
+    def whole(self, m: int) -> int:
+        """m, or more so that no cluster of equal frequencies is split (the two bending planes
+        of an isotropic rotor are an arbitrary mix within their pair)."""
+        m = min(m, self.n_free)
+        self.ensure(m + 1)
+        w2 = self.omega2
+        while m < min(len(w2), self.n_free) and abs(w2[m] - w2[m - 1]) <= CLUSTER * max(abs(w2[m]), 1e-300):
+            m += 1
+            self.ensure(m + 1)
+        return m
+
+    def ensure(self, count: int) -> None:
+        """At least `count` modes computed (all of them when the model has fewer DOFs)."""
+        count = min(count, self.n_free)
+        if self.phi.shape[1] < count:
+            self.omega2, self.phi = undamped_modes(self.system, min(max(count, 2 * self.phi.shape[1]), self.n_free))
+
+    def projected(self, m: int) -> Projected:
+        """The 2m-state problem of the lowest m modes, decomposed once."""
+        if m not in self._projected:
+            self._projected[m] = Projected.of(self.system, self.phi[:, :m], self.speed)
+        return self._projected[m]
+
+    def static_solve(self, f: np.ndarray) -> np.ndarray:
+        """K^-1 f on the free DOFs, K factorized once."""
+        if self._static is None:
+            import scipy.sparse.linalg as spla
+
+            self._static = spla.splu(self.system.reduced("K").tocsc())
+        if np.iscomplexobj(f):
+            return self._static.solve(np.ascontiguousarray(f.real)) + 1j * self._static.solve(
+                np.ascontiguousarray(f.imag)
+            )
+        return self._static.solve(np.asarray(f, dtype=float))
+
+    def response(
+        self,
+        loads: list[Load],
+        t_end: float,
+        dt: float,
+        start: str = "rest",
+        watch: tuple[str, ...] | None = None,
+        correction: bool = True,
+    ) -> ResponseResult:
+        """Time response [m, rad] to `loads`, the rotor's weight and unbalance, sampled every
+        `dt` [s] up to `t_end` [s], with its error estimate per watched group: at most the
+        model's `tol` (the model widens until it is), or InputError naming what it reached."""
+        PARAMETERS["t_end"].check(t_end, "t_end")
+        PARAMETERS["dt"].check(dt, "dt")
+        groups = check_watch(watch)
+        t0 = time.process_time()
+        t = sample_times(t_end, dt, NDN * self.rotor.n_nodes)
+        system = self.system
+        forcing = build_forcing(system, loads, self.rotor, start, SpeedProfile.constant(self.speed))
+        run = Run.of(self, forcing, correction)
+        free = system.free
+        about = None if forcing.initial_displacement is None else forcing.initial_displacement[free]
+        m, previous = self.whole(self.size), None
+        lengths = group_lengths(system)
+        ts = t[estimate_times(len(t))]  # the bases are compared on a stratified sample of the times
+        while True:
+            wide = self.whole(wider(m))
+            e = run.history(self, m, ts)
+            e_wide = run.history(self, wide, ts)
+            change = group_changes(e, e_wide, free, groups, about, lengths)
+            est = bounding(change, previous)
+            if max(est.values(), default=0.0) <= self.tol or wide == m:
+                break
+            m, previous = wide, change
+        if wide == self.n_free:
+            est = {g: 0.0 for g in groups}  # every mode: the projection is the full model
+        if max(est.values(), default=0.0) > self.tol:
+            raise InputError("tol", f"{self.tol:g}", f"the reduced model reaches only {max(est.values()):.2g}")
+        self.size = m
+        self.runs += 1
+        notes = estimate_notes(est, self.tol) | {
+            "static_correction": correction,
+            "watched": list(groups),
+            "basis": f"{self.basis} modes",
+            "model": {"modes": wide, "of": self.n_free, "runs": self.runs},
+        }
+        e_wide = run.history(self, wide, t)
+        history = LowRank(e_wide.P, _place(e_wide.Q, free, system.ndof))
+        return ResponseResult(t, history, "reduced", 2 * wide, time.process_time() - t0, False, notes, None)
+
+
+CLUSTER = 1e-8  # relative distance of equal eigenvalues (transient.reduce.CLUSTER)
+
+
+@dataclass(frozen=True)
+class Projected:
+    """q'' + Dr q' + Kr q = Phi^T Q as z' = A z + [0; Phi^T Q], z = [q; q'], A = V diag(lam) V^-1."""
+
+    phi: np.ndarray  # (n_free, m)
+    Kr: np.ndarray  # (m, m)
+    lam: np.ndarray  # (2m,)
+    shapes: np.ndarray  # (n_free, 2m) = Phi V[:m]: the displacement of each modal coordinate
+    Vinv: np.ndarray  # (2m, 2m)
+
+    @staticmethod
+    def of(system: System, phi: np.ndarray, speed: float) -> Projected:
+        m = phi.shape[1]
+        D = system.reduced("C") + speed * system.reduced("G")
+        Kr = phi.T @ (system.reduced("K") @ phi)
+        Dr = phi.T @ (D @ phi)
+        lam, V = np.linalg.eig(np.block([[np.zeros((m, m)), np.eye(m)], [-Kr, -Dr]]))
+        return Projected(phi, Kr, lam, phi @ V[:m], np.linalg.inv(V))
+
+    def modal(self, f: np.ndarray) -> np.ndarray:
+        """V^-1 [0; Phi^T f]."""
+        return self.Vinv[:, self.phi.shape[1] :] @ (self.phi.T @ f)
+
+
+def _place(Q: np.ndarray, free: np.ndarray, ndof: int) -> np.ndarray:
+    out = np.zeros((ndof, Q.shape[1]))
+    out[free] = Q
+    return out
+
+
+@dataclass(frozen=True)
+class Run:
+    """One run's loads on the free DOFs: constant f0, harmonics [(fh complex, w)] (Q = f0 +
+    sum Re(fh e^{i w t})), the initial state e0, v0, and whether the modes left out add their
+    static part."""
+
+    f0: np.ndarray
+    harmonics: list[tuple[np.ndarray, float]]
+    e0: np.ndarray
+    v0: np.ndarray
+    correction: bool
+
+    @staticmethod
+    def of(model: ReducedModel, forcing: Forcing, correction: bool) -> Run:
+        free = model.system.free
+        nf = len(free)
+        q = initial_state(model.system, forcing)  # [v0; e0]
+        harm = [(h[free], w) for h, w in forcing.harmonics]
+        return Run(forcing.constant[free], harm, q[nf:], q[:nf], correction)
+
+    def history(self, model: ReducedModel, m: int, t: np.ndarray) -> LowRank:
+        """Displacements (nt, n_free) on the lowest m modes, factored: real time functions
+        (nt, 4m + 1 + 2 per harmonic) times their shapes. The modal start is the initial state
+        less the static part of the modes left out (so that a static start is at rest)."""
+        pr = model.projected(m)
+        M = model.system.reduced("M")
+        rest = (lambda f: _residual(model, pr, f)) if self.correction else (lambda f: np.zeros(len(f)))
+        r0 = rest(self.f0) + sum((rest(fh) for fh, _ in self.harmonics), np.zeros(len(self.f0), complex))
+        r1 = sum((1j * w * rest(fh) for fh, w in self.harmonics), np.zeros(len(self.f0), complex))
+        phi = pr.phi
+        z0 = np.concatenate([phi.T @ (M @ (self.e0 - r0.real)), phi.T @ (M @ (self.v0 - r1.real))])
+        yc = -pr.modal(self.f0) / pr.lam  # the constant load's modal equilibrium
+        c = pr.Vinv @ z0 - yc  # the free vibration's modal amplitudes
+        terms = []
+        for fh, w in self.harmonics:
+            yh = pr.modal(fh) / (1j * w - pr.lam)
+            c = c - yh
+            terms.append((pr.shapes @ yh + rest(fh), w))
+        E = np.exp(np.outer(t, pr.lam)) * c  # (nt, 2m) complex modal time functions
+        # Re(E S^T) = E.real S.real^T - E.imag S.imag^T: real factors, nothing formed
+        cols_t = [E.real, -E.imag, np.ones((len(t), 1))]
+        cols_q = [pr.shapes.real, pr.shapes.imag, ((pr.shapes @ yc).real + rest(self.f0).real)[:, None]]
+        for shape, w in terms:
+            e = np.exp(1j * w * t)
+            cols_t += [e.real[:, None], -e.imag[:, None]]
+            cols_q += [shape.real[:, None], shape.imag[:, None]]
+        return LowRank(np.hstack(cols_t), np.hstack(cols_q))
+
+
+def _residual(model: ReducedModel, pr: Projected, f: np.ndarray) -> np.ndarray:
+    """(K^-1 - Phi Kr^-1 Phi^T) f: the static part of the modes left out."""
+    if not np.any(f):
+        return np.zeros(len(f), dtype=f.dtype)
+    return model.static_solve(f) - pr.phi @ np.linalg.solve(pr.Kr, pr.phi.T @ f)
+
+
+@validated(
+    speed=Quantity("number", -1e7, 1e7, unit="rad/s", optional=True),
+    basis=Quantity("choice", options=BASES),
+    n_modes=Quantity("count", 2, 10_000, optional=True),
+)
+def reduce(
+    rotor: Rotor,
+    speed: float | None = None,
+    tol: float = DEFAULT_TOL,
+    basis: str = "undamped",
+    n_modes: int | None = None,
+) -> ReducedModel:
+    """The rotor reduced at `speed` [rad/s] (default: the rotor file's) to its lowest undamped
+    modes, for repeated time responses at relative error `tol` in (0, 0.5). `n_modes`: the
+    modes to start from (default FIRST_MODES; each run widens the model while its estimate
+    exceeds `tol`)."""
+    tol = check_tol(tol)
+    w = float(rotor.speed if speed is None else speed)
+    held = torsion_held(rotor, "reduced model")  # free torsion held at node 1, said; other free motion refused
+    system = assemble_system(held).at_speed(w)
+    size = max(MIN_COORDS, n_modes or FIRST_MODES)
+    omega2, phi = undamped_modes(system, 2 * size)
+    return ReducedModel(held, w, tol, basis, rotor_key(rotor), omega2, phi, size, _system=system)

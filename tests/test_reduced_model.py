@@ -1,0 +1,110 @@
+"""symrotor.reduce: a reduced model built once (undamped modes with the static part of the rest)
+and reused across loads, each run within its error estimate, against the exact full-order
+solution and closed forms."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import symrotor
+from symrotor.errors import InputError
+from symrotor.model import Support
+from symrotor.transient import Load
+from tests.conftest import EXAMPLES
+
+NM = EXAMPLES / "ex53_nelson_mcvaugh_unbalance.toml"
+
+
+@pytest.fixture(scope="module")
+def nm():
+    """Nelson-McVaugh with its disk unbalance and cross-coupled damped bearings, torsion held."""
+    rotor = symrotor.load_rotor(NM)
+    return replace(rotor, support=rotor.support + (Support(1, ("phi",)),))
+
+
+def _true_errors(a, b) -> dict[str, float]:
+    """Relative L2 error of `a` against the exact `b` per lateral DOF kind."""
+    out = {}
+    for name, d in (("v", 0), ("w", 1)):
+        out[name] = float(np.linalg.norm(a[:, :, d] - b[:, :, d]) / np.linalg.norm(b[:, :, d]))
+    return out
+
+
+def test_a_reduced_model_meets_its_estimate_against_the_exact_solution_and_is_reused(nm):
+    """Step at node 13 plus the disk's unbalance: the lateral motion within the estimate, the
+    estimate within tol, against the matrix exponential of the full model. A second run with
+    another load reuses the model: no widening, the same modes."""
+    model = symrotor.reduce(nm, tol=0.01)
+    loads = [Load("step", 13, "v", 1.0)]
+    res = model.response(loads, 0.02, 2e-5, watch=("lateral",))
+    exact = symrotor.response(nm, loads, 0.02, 2e-5, "full")
+    err = _true_errors(res.displacement, exact.displacement)
+    est = res.notes["error_estimate"]["lateral"]
+    assert res.notes["max_error_estimate"] <= 0.01
+    assert max(err.values()) <= est, (err, est)
+    modes = res.notes["model"]["modes"]
+    assert modes < res.notes["model"]["of"] / 2  # it reduced
+    other = [Load("harmonic", 5, "w", 10.0, 900.0)]
+    res2 = model.response(other, 0.02, 2e-5, watch=("lateral",))
+    assert res2.notes["model"] == {"modes": modes, "of": res.notes["model"]["of"], "runs": 2}
+    exact2 = symrotor.response(nm, other, 0.02, 2e-5, "full")
+    assert max(_true_errors(res2.displacement, exact2.displacement).values()) <= res2.notes["max_error_estimate"]
+
+
+def test_the_undamped_step_response_peaks_at_twice_the_static_deflection():
+    """Closed form: a simply supported shaft under a suddenly applied midspan load, undamped,
+    swings between 0 and twice L^3 / 48 E I (98.5 % of it in the first mode; the static part
+    of the others is kept exactly)."""
+    L, n, d, E = 2.0, 20, 0.05, 2.1e11
+    rotor = symrotor.Rotor.from_dict(
+        {
+            "materials": {"s": {"E": E, "rho": 7800.0, "nu": 0.3}},
+            "shaft": [{"length": L, "outer_diameter": [d, d], "material": "s", "n_elements": n}],
+            "support": [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": n + 1, "dofs": ["v", "w"]}],
+        }
+    )
+    model = symrotor.reduce(rotor, speed=0.0, tol=0.01)
+    w1 = np.sqrt(model.omega2[0])
+    T1 = 2 * np.pi / w1
+    res = model.response([Load("step", n // 2 + 1, "v", 1.0)], 3 * T1, T1 / 400, watch=("lateral",))
+    static = L**3 / (48 * E * np.pi * d**4 / 64)
+    peak = res.series(n // 2 + 1, "v").max()
+    assert abs(peak / static - 2.0) <= 0.02
+
+
+def test_a_static_start_under_weight_stays_at_rest(nm):
+    """From the static state under gravity and no other load, nothing moves: the history is
+    the static deflection of `symrotor.static` at every sample."""
+    heavy = replace(nm, disk=tuple(replace(dk, unbalance=0.0) for dk in nm.disk), gravity=(-9.81, 0.0))
+    model = symrotor.reduce(heavy, tol=0.01)
+    res = model.response([], 0.01, 1e-4, start="static", watch=("lateral",))
+    sag = symrotor.static(heavy, []).displacement
+    np.testing.assert_allclose(
+        res.displacement[:, :, 0],
+        np.broadcast_to(sag[:, 0], (len(res.t), len(sag))),
+        rtol=0,
+        atol=1e-9 * np.abs(sag[:, 0]).max(),
+    )
+
+
+def test_a_model_refuses_another_rotor_or_speed_and_bad_arguments(nm):
+    model = symrotor.reduce(nm, tol=0.05)
+    other = replace(nm, speed=nm.speed + 1.0)
+    with pytest.raises(InputError, match="was not built for this rotor"):
+        model.check_for(replace(nm, disk=()), nm.speed)
+    with pytest.raises(InputError, match="cannot run at"):
+        model.check_for(nm, other.speed)
+    for call, param in (
+        (lambda: symrotor.reduce(nm, tol=0.5), "tol"),
+        (lambda: symrotor.reduce(nm, basis="krylov"), "basis"),
+        (lambda: symrotor.reduce(nm, speed=float("nan")), "speed"),
+        (lambda: symrotor.reduce(None), "rotor"),
+        (lambda: model.response([], -1.0, 1e-4), "t_end"),
+        (lambda: model.response([Load("step", 99, "v", 1.0)], 0.01, 1e-4), "loads"),
+    ):
+        with pytest.raises(InputError) as info:
+            call()
+        assert info.value.source == param, str(info.value)
