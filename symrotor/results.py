@@ -118,6 +118,7 @@ RESULT_MODULES = {
     "ResponseSensitivity": "symrotor.detect.response_sensitivity",
     "ShapeSensitivity": "symrotor.detect.shape_sensitivity",
     "SweepResult": "symrotor.detect.sweep",
+    "SavedReducedModel": "symrotor.transient.reduced_model",
 }
 
 

@@ -108,3 +108,37 @@ def test_a_model_refuses_another_rotor_or_speed_and_bad_arguments(nm):
         with pytest.raises(InputError) as info:
             call()
         assert info.value.source == param, str(info.value)
+
+
+def test_a_saved_model_runs_as_the_one_it_was_saved_from_and_a_tampered_one_is_refused(nm, tmp_path):
+    import json
+
+    model = symrotor.reduce(nm, tol=0.01)
+    loads = [Load("step", 13, "v", 1.0)]
+    first = model.response(loads, 0.01, 1e-4, watch=("lateral",))
+    path = tmp_path / "nm.model.json"
+    model.save(path)
+    again = symrotor.ReducedModel.load(path)
+    second = again.response(loads, 0.01, 1e-4, watch=("lateral",))
+    np.testing.assert_allclose(
+        second.displacement, first.displacement, rtol=0, atol=1e-12 * np.abs(first.displacement).max()
+    )
+    doc = json.loads(path.read_text())
+
+    def tampered(edit) -> str:
+        d = json.loads(json.dumps(doc))
+        edit(d["data"])
+        bad = tmp_path / "bad.json"
+        bad.write_text(json.dumps(d))
+        with pytest.raises(InputError) as info:
+            symrotor.ReducedModel.load(bad)
+        return str(info.value)
+
+    def scale_mode(d):
+        d["phi"]["data"][0] = d["phi"]["data"][0] * 1.001 + 1e-3
+
+    assert "not the undamped modes" in tampered(scale_mode)
+    assert "speed" in tampered(lambda d: d.update(speed=float("1e300")))
+    assert "tol" in tampered(lambda d: d.update(tol=0.9))
+    assert "basis" in tampered(lambda d: d.update(basis="pickle"))
+    assert "size within them" in tampered(lambda d: d.update(size=10**6))

@@ -25,7 +25,8 @@ from __future__ import annotations
 import hashlib
 import json
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 import scipy.linalg as sla
@@ -35,6 +36,7 @@ from symrotor.assembly import NDN, System, assemble_system
 from symrotor.checks import PARAMETERS, Quantity, validated
 from symrotor.errors import InputError
 from symrotor.model import Rotor
+from symrotor.results import Result
 from symrotor.transient.basis_control import (
     DEFAULT_TOL,
     MIN_COORDS,
@@ -205,6 +207,66 @@ class ReducedModel:
         history = LowRank(e_wide.P, _place(e_wide.Q, free, system.ndof))
         return ResponseResult(t, history, "reduced", 2 * wide, time.process_time() - t0, False, notes, None)
 
+    def save(self, path: str | Path) -> None:
+        """Write the model as a JSON result file (its rotor, speed, tolerance and modes; no
+        pickle), atomically and never over an input."""
+        SavedReducedModel(
+            self.rotor.to_dict(), self.speed, self.tol, self.basis, self.size, self.key, self.omega2, self.phi
+        ).save(path)
+
+    @staticmethod
+    def load(path: str | Path) -> ReducedModel:
+        """The model saved at `path`, read as strictly as a rotor file: its rotor through the
+        file schema, and its modes checked to be those of that rotor at that speed (mass
+        orthonormal, residual of K_s phi = w^2 M phi) before any run uses them."""
+        saved = SavedReducedModel.load(path)
+        where = str(path)
+        rotor = Rotor.from_dict(saved.rotor, where)
+        for name, value in (("tol", saved.tol), ("speed", saved.speed)):
+            try:
+                (PARAMETERS["tol"] if name == "tol" else SPEED).check(value, name)
+            except InputError as exc:
+                raise InputError(where, name, exc.problem) from None
+        if saved.basis not in BASES:
+            raise InputError(where, "basis", f"expected one of {', '.join(BASES)}, got {saved.basis!r}")
+        system = assemble_system(rotor).at_speed(saved.speed)
+        nf = len(system.free)
+        phi, w2 = saved.phi, saved.omega2
+        if phi.dtype != float or w2.dtype != float or phi.ndim != 2 or w2.shape != (phi.shape[1],):
+            raise InputError(where, "phi", "expected (free DOFs, modes) and (modes,) float arrays")
+        if phi.shape[0] != nf or not 1 <= saved.size <= phi.shape[1] or not np.all(np.isfinite(phi)):
+            raise InputError(where, "phi", f"does not fit the rotor ({nf} free DOFs, finite modes, size within them)")
+        M, K = system.reduced("M"), system.reduced("K")
+        Ks = 0.5 * (K + K.T)
+        gram = phi.T @ (M @ phi)
+        residual = np.linalg.norm(Ks @ phi - (M @ phi) * w2, axis=0) / np.maximum(
+            np.linalg.norm(Ks @ phi, axis=0) + np.abs(w2) * np.linalg.norm(M @ phi, axis=0), 1e-300
+        )
+        if np.abs(gram - np.eye(len(w2))).max() > MODE_CHECK or residual.max() > MODE_CHECK:
+            raise InputError(where, "phi", "are not the undamped modes of this rotor at this speed")
+        return ReducedModel(rotor, saved.speed, saved.tol, saved.basis, saved.key, w2, phi, saved.size, _system=system)
+
+
+MODE_CHECK = 1e-8  # a loaded mode's mass orthonormality and relative eigen-residual
+SPEED = Quantity("number", -1e7, 1e7, unit="rad/s")
+
+
+@dataclass(frozen=True, repr=False)
+class SavedReducedModel(Result):
+    """The file form of a ReducedModel (`ReducedModel.save` / `load`)."""
+
+    rotor: dict
+    speed: float
+    tol: float
+    basis: str
+    size: int
+    key: str
+    omega2: np.ndarray
+    phi: np.ndarray
+
+    def as_dict(self) -> dict:
+        return {"speed": self.speed, "tol": self.tol, "basis": self.basis, "modes": int(self.phi.shape[1])}
+
 
 CLUSTER = 1e-8  # relative distance of equal eigenvalues (transient.reduce.CLUSTER)
 
@@ -296,7 +358,7 @@ def _residual(model: ReducedModel, pr: Projected, f: np.ndarray) -> np.ndarray:
 
 
 @validated(
-    speed=Quantity("number", -1e7, 1e7, unit="rad/s", optional=True),
+    speed=replace(SPEED, optional=True),
     basis=Quantity("choice", options=BASES),
     n_modes=Quantity("count", 2, 10_000, optional=True),
 )
