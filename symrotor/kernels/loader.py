@@ -124,12 +124,25 @@ def compiler() -> str | None:
 PORTABLE_FLAGS = ["-O3", "-fPIC", "-shared", "-fno-math-errno", "-ffp-contract=off", "-fno-tree-slp-vectorize"]
 
 
-def compile_flags() -> list[str]:
+# the optimization level of a kernel whose straight-line code is too long for -O3 to pay: the
+# crack-derivative kernel (24 k lines) builds in 16-18 s at -O1 against 39-43 s at -O3, and its
+# batch of 4096 elements runs in 55 ms against 105 ms. The element kernel keeps -O3: it builds
+# in 9 s against 4 s, and runs 1.85x faster than at -O1.
+OPT_LEVEL = {"symrotor_element_crack_derivatives": "-O1"}
+
+
+def portable_flags(kernel: str | None = None) -> list[str]:
+    """PORTABLE_FLAGS at the kernel's optimization level (OPT_LEVEL, else -O3)."""
+    level = OPT_LEVEL.get(kernel or "", "-O3")
+    return [level if f == "-O3" else f for f in PORTABLE_FLAGS]
+
+
+def compile_flags(kernel: str | None = None) -> list[str]:
     """Portable flags, plus -march=native (AVX/FMA for the lane code: about 2x faster than SSE2
     here) unless SYMROTOR_PORTABLE_KERNEL=1. Native builds are keyed by the CPU's features,
     so a cache shared between different machines never loads another CPU's library."""
     native = os.environ.get("SYMROTOR_PORTABLE_KERNEL", "") not in ("1", "true", "yes")
-    return PORTABLE_FLAGS + (["-march=native"] if native else [])
+    return portable_flags(kernel) + (["-march=native"] if native else [])
 
 
 def cpu_fingerprint() -> str:
@@ -144,7 +157,7 @@ def cpu_fingerprint() -> str:
 
 
 def _library_path(manifest: dict, spec: ElementSpec) -> Path:
-    flags = compile_flags()
+    flags = compile_flags(spec.name)
     c_file = kernel_entry(manifest, spec)["files"]["c"]
     ident = {
         "source": manifest["files"][c_file],
@@ -171,11 +184,11 @@ def build_library(source: Path, target: Path, cc: str) -> Path:
         )
     fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     os.close(fd)
-    flags = compile_flags()
+    flags, portable = compile_flags(source.stem), portable_flags(source.stem)
     try:
         proc = _compile([cc, *flags, str(source), "-o", tmp, "-lm"])
-        if proc.returncode != 0 and flags != PORTABLE_FLAGS:  # a compiler without -march=native
-            proc = _compile([cc, *PORTABLE_FLAGS, str(source), "-o", tmp, "-lm"])
+        if proc.returncode != 0 and flags != portable:  # a compiler without -march=native
+            proc = _compile([cc, *portable, str(source), "-o", tmp, "-lm"])
         if proc.returncode != 0:
             raise KernelError(f"compiling {source} failed:\n{proc.stderr.strip()[-2000:]}")
         digest = hashlib.sha256(Path(tmp).read_bytes()).hexdigest()
