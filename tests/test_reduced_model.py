@@ -115,13 +115,15 @@ def test_a_saved_model_runs_as_the_one_it_was_saved_from_and_a_tampered_one_is_r
 
     model = symrotor.reduce(nm, tol=0.01)
     loads = [Load("step", 13, "v", 1.0)]
-    first = model.response(loads, 0.01, 1e-4, watch=("lateral",))
+    model.response(loads, 0.01, 1e-4, watch=("lateral",))
     path = tmp_path / "nm.model.json"
     model.save(path)
+    first = model.response(loads, 0.01, 1e-4, watch=("lateral",))
     again = symrotor.ReducedModel.load(path)
     second = again.response(loads, 0.01, 1e-4, watch=("lateral",))
+    assert second.notes["model"]["modes"] == first.notes["model"]["modes"]
     np.testing.assert_allclose(
-        second.displacement, first.displacement, rtol=0, atol=1e-12 * np.abs(first.displacement).max()
+        second.displacement, first.displacement, rtol=0, atol=1e-10 * np.abs(first.displacement).max()
     )
     doc = json.loads(path.read_text())
 

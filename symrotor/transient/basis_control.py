@@ -199,6 +199,21 @@ def group_changes(
     on an isotropic rotor: round-off of the other plane) is measured on that scale instead; with
     the groups' `lengths` (`group_lengths`), so is a group whose motion, as a displacement, is
     below NEGLIGIBLE of the largest group's (the twist of a rotor that nothing twists)."""
+    out = {}
+    for g, ks in motion_scales(b, free, groups, about, lengths).items():
+        out[g] = max((_norm(a, cols, b) / nb for cols, nb in ks), default=0.0)
+    return out
+
+
+def motion_scales(
+    b: np.ndarray,
+    free: np.ndarray,
+    groups: tuple[str, ...],
+    about: np.ndarray | None = None,
+    lengths: dict[str, float] | None = None,
+) -> dict[str, list[tuple[np.ndarray, float]]]:
+    """Per watched group, (columns, norm) of each DOF kind that moves in the history `b`: the
+    norm an error of that kind is divided by, with `group_changes`' floors."""
     kinds = {}
     for g in groups:
         kinds[g] = []
@@ -215,7 +230,7 @@ def group_changes(
     out = {}
     for g, ks in kinds.items():
         scale = max(NEGLIGIBLE * top[g], across / lengths[g] if lengths is not None else 0.0)
-        out[g] = max((_norm(a, cols, b) / max(nb, scale) for cols, nb in ks if nb > 0), default=0.0)
+        out[g] = [(cols, max(nb, scale)) for cols, nb in ks if nb > 0]
     return out
 
 

@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 import scipy.linalg as sla
 
+from symrotor.analysis.notices import notice
 from symrotor.analysis.static import torsion_held
 from symrotor.assembly import NDN, System, assemble_system
 from symrotor.checks import PARAMETERS, Quantity, validated
@@ -47,6 +48,7 @@ from symrotor.transient.basis_control import (
     estimate_times,
     group_changes,
     group_lengths,
+    motion_scales,
     wider,
 )
 from symrotor.transient.forcing import Forcing, Load, build_forcing
@@ -101,7 +103,7 @@ class ReducedModel:
     runs: int = 0
     _system: System | None = field(default=None, repr=False)
     _static: object = field(default=None, repr=False)
-    _projected: dict = field(default_factory=dict, repr=False)  # m -> Projected
+    _projected: dict = field(default_factory=dict, repr=False)  # m -> Projected, ("motion", m) -> motion_rest
 
     @property
     def n_free(self) -> int:
@@ -145,6 +147,21 @@ class ReducedModel:
             self._projected[m] = Projected.of(self.system, self.phi[:, :m], self.speed)
         return self._projected[m]
 
+    def motion_rest(self, m: int) -> tuple[np.ndarray, np.ndarray]:
+        """(-S D X, -S M X), X = Phi V[:m] (n_free, 2m): the static answer of the modes left out
+        to the damping and gyroscopic forces D e' (D = C + W G) and the inertia forces M e'' of
+        each modal coordinate (mode acceleration: e = K^-1 (Q - M e'' - D e'); S M Phi = 0
+        when K is symmetric, not with cross-coupled bearings or a crack's asymmetry)."""
+        key = ("motion", m)
+        if key not in self._projected:
+            pr = self.projected(m)
+            system = self.system
+            D = system.reduced("C") + self.speed * system.reduced("G")
+            f = -np.hstack([D @ pr.shapes, system.reduced("M") @ pr.shapes])
+            S = self.static_solve(f) - pr.phi @ np.linalg.solve(pr.Kr, pr.phi.T @ f)
+            self._projected[key] = (S[:, : 2 * m], S[:, 2 * m :])
+        return self._projected[key]
+
     def static_solve(self, f: np.ndarray) -> np.ndarray:
         """K^-1 f on the free DOFs, K factorized once."""
         if self._static is None:
@@ -179,23 +196,30 @@ class ReducedModel:
         run = Run.of(self, forcing, correction)
         free = system.free
         about = None if forcing.initial_displacement is None else forcing.initial_displacement[free]
-        m, previous = self.whole(self.size), None
         lengths = group_lengths(system)
         ts = t[estimate_times(len(t))]  # the bases are compared on a stratified sample of the times
-        while True:
+        at = lambda k: run.history(self, k, ts)  # noqa: E731
+        # three sizes at least: the second change over the first is the convergence ratio rho,
+        # and the returned (widest) run's estimate is max(SAFETY, rho / (1 - rho)) x the last
+        # change (one change alone underestimated the slopes by 2x near a resonance)
+        first = self.whole(self.size)
+        m = self.whole(wider(first))
+        e_first, e = at(first), at(m)
+        previous = group_changes(e_first, e, free, groups, about, lengths)
+        wide = m
+        while m < self.n_free:
             wide = self.whole(wider(m))
-            e = run.history(self, m, ts)
-            e_wide = run.history(self, wide, ts)
+            e_wide = at(wide)
             change = group_changes(e, e_wide, free, groups, about, lengths)
             est = bounding(change, previous)
-            if max(est.values(), default=0.0) <= self.tol or wide == m:
+            if wide < self.n_free:  # and what the modes still left out would add
+                est = _plus_left_out(est, run.left_out(self, wide), e_wide, free, groups, about, lengths)
+            if max(est.values(), default=0.0) <= self.tol:
                 break
-            m, previous = wide, change
-        if wide == self.n_free:
-            est = {g: 0.0 for g in groups}  # every mode: the projection is the full model
-        if max(est.values(), default=0.0) > self.tol:
-            raise InputError("tol", f"{self.tol:g}", f"the reduced model reaches only {max(est.values()):.2g}")
-        self.size = m
+            first, m, e, previous = m, wide, e_wide, change
+        if wide >= self.n_free:  # every mode: the projection is the full model, exact to round-off
+            est = {g: ROUND_OFF for g in groups}
+        self.size = first
         self.runs += 1
         notes = estimate_notes(est, self.tol) | {
             "static_correction": correction,
@@ -203,6 +227,12 @@ class ReducedModel:
             "basis": f"{self.basis} modes",
             "model": {"modes": wide, "of": self.n_free, "runs": self.runs},
         }
+        if 2 * wide > self.n_free:
+            notes["note"] = (
+                f"not reduced: tol {self.tol:g} needs {wide} of {self.n_free} modes (more than half); "
+                "the loads excite the model's high modes"
+            )
+            notice(f"{self.rotor.source}: reduced model: {notes['note']}")
         e_wide = run.history(self, wide, t)
         history = LowRank(e_wide.P, _place(e_wide.Q, free, system.ndof))
         return ResponseResult(t, history, "reduced", 2 * wide, time.process_time() - t0, False, notes, None)
@@ -268,6 +298,8 @@ class SavedReducedModel(Result):
         return {"speed": self.speed, "tol": self.tol, "basis": self.basis, "modes": int(self.phi.shape[1])}
 
 
+LEFT_OUT_MODES = 600  # modes computed for the check of those left out (all of a smaller model)
+ROUND_OFF = 1e-9  # the estimate of a run on every mode: the full model's, to round-off
 CLUSTER = 1e-8  # relative distance of equal eigenvalues (transient.reduce.CLUSTER)
 
 
@@ -293,6 +325,25 @@ class Projected:
     def modal(self, f: np.ndarray) -> np.ndarray:
         """V^-1 [0; Phi^T f]."""
         return self.Vinv[:, self.phi.shape[1] :] @ (self.phi.T @ f)
+
+
+def _plus_left_out(
+    est: dict[str, float],
+    rms: np.ndarray,
+    e: LowRank,
+    free: np.ndarray,
+    groups: tuple[str, ...],
+    about: np.ndarray | None,
+    lengths: dict[str, float],
+) -> dict[str, float]:
+    """`est` plus, per group, the RMS motion of the modes left out (`Run.left_out`) against the
+    run `e`'s, each DOF kind measured as `group_changes` measures it."""
+    out = {}
+    for g, kinds in motion_scales(e, free, groups, about, lengths).items():
+        # ||e|| over len(e) samples is sqrt(len(e)) x its RMS
+        worst = max((np.linalg.norm(rms[cols]) * np.sqrt(len(e)) / nb for cols, nb in kinds), default=0.0)
+        out[g] = est.get(g, 0.0) + float(worst)
+    return out
 
 
 def _place(Q: np.ndarray, free: np.ndarray, ndof: int) -> np.ndarray:
@@ -321,6 +372,38 @@ class Run:
         harm = [(h[free], w) for h, w in forcing.harmonics]
         return Run(forcing.constant[free], harm, q[nf:], q[:nf], correction)
 
+    def left_out(self, model: ReducedModel, m: int) -> np.ndarray:
+        """(n_free,) RMS over time of what the computed modes beyond the lowest m add to the
+        displacements beyond their static part: each such mode taken alone, undamped and
+        uncoupled (q'' + w^2 q = phi^T Q), its motion less phi^T Q / w^2 is the forced part
+        phi^T Qh W^2 / (w^2 (w^2 - W^2)) of each harmonic and the free vibration its start
+        leaves (the mismatch of q(0), q'(0) with the forced motion), RMS amplitude / sqrt 2.
+        A load that starts suddenly (a sine from rest) sets the high modes vibrating, which
+        no static part and no comparison of two narrow bases sees."""
+        model.ensure(min(model.n_free, max(LEFT_OUT_MODES, 4 * m)))
+        phi, w2 = model.phi[:, m:], model.omega2[m:]
+        if phi.shape[1] == 0:
+            return np.zeros(model.n_free)
+        M = model.system.reduced("M")
+        w2 = np.maximum(w2, 1e-300)
+        q0, v0 = phi.T @ (M @ self.e0), phi.T @ (M @ self.v0)
+        a, b = q0 - phi.T @ self.f0 / w2, v0.astype(complex)
+        forced = []
+        for fh, w in self.harmonics:
+            g = phi.T @ fh
+            exact = g / (w2 - w * w)
+            a = a - exact.real
+            b = b - (1j * w * exact).real
+            forced.append(g * w * w / (w2 * (w2 - w * w)))
+        # the modes of one frequency vibrate together (the two planes' mixed pair cancel in the
+        # plane nothing loads): their shapes are summed as phasors, the clusters' powers added
+        starts = np.flatnonzero(np.r_[True, np.abs(np.diff(w2)) > CLUSTER * w2[1:]])
+        power = np.zeros(model.n_free)
+        for coef in [a - 1j * b / np.sqrt(w2), *forced]:
+            X = np.add.reduceat(phi * coef, starts, axis=1)
+            power += np.sum(np.abs(X) ** 2, axis=1) / 2
+        return np.sqrt(power)
+
     def history(self, model: ReducedModel, m: int, t: np.ndarray) -> LowRank:
         """Displacements (nt, n_free) on the lowest m modes, factored: real time functions
         (nt, 4m + 1 + 2 per harmonic) times their shapes. The modal start is the initial state
@@ -334,15 +417,24 @@ class Run:
         z0 = np.concatenate([phi.T @ (M @ (self.e0 - r0.real)), phi.T @ (M @ (self.v0 - r1.real))])
         yc = -pr.modal(self.f0) / pr.lam  # the constant load's modal equilibrium
         c = pr.Vinv @ z0 - yc  # the free vibration's modal amplitudes
+        # the modes left out answer the kept ones' damping, gyroscopic and inertia forces
+        # quasi-statically too (`motion_rest`)
+        dyn = model.motion_rest(m) if self.correction else None
         terms = []
         for fh, w in self.harmonics:
             yh = pr.modal(fh) / (1j * w - pr.lam)
             c = c - yh
-            terms.append((pr.shapes @ yh + rest(fh), w))
+            shape = pr.shapes @ yh + rest(fh)
+            if dyn is not None:
+                shape = shape + dyn[0] @ (1j * w * yh) + dyn[1] @ (-w * w * yh)
+            terms.append((shape, w))
         E = np.exp(np.outer(t, pr.lam)) * c  # (nt, 2m) complex modal time functions
+        # each modal term's displacement, with the answer to its velocity (lam) and acceleration
+        # (lam^2): one shape per term, the same exponential
+        shapes = pr.shapes if dyn is None else pr.shapes + dyn[0] * pr.lam + dyn[1] * pr.lam**2
         # Re(E S^T) = E.real S.real^T - E.imag S.imag^T: real factors, nothing formed
         cols_t = [E.real, -E.imag, np.ones((len(t), 1))]
-        cols_q = [pr.shapes.real, pr.shapes.imag, ((pr.shapes @ yc).real + rest(self.f0).real)[:, None]]
+        cols_q = [shapes.real, shapes.imag, ((pr.shapes @ yc).real + rest(self.f0).real)[:, None]]
         for shape, w in terms:
             e = np.exp(1j * w * t)
             cols_t += [e.real[:, None], -e.imag[:, None]]
