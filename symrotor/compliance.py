@@ -108,6 +108,23 @@ DEFAULT_LAW = PAPADOPOULOS_DIMAROGONAS.name
 MAX_DEPTH = PAPADOPOULOS_DIMAROGONAS.max_depth
 
 
+def law_of(rotor, law: str | None = None) -> CrackLaw:
+    """The compliance law an analysis that places its own crack on `rotor` uses: `law` when
+    given, else the law of the rotor's cracks (they must agree), else DEFAULT_LAW."""
+    from symrotor.errors import InputError
+
+    if law is not None:
+        if law not in LAWS:
+            raise InputError("law", str(law), f"unknown compliance law; expected one of {', '.join(LAWS)}")
+        return LAWS[law]
+    names = sorted({c.compliance for c in getattr(rotor, "crack", ())})
+    if len(names) > 1:
+        raise InputError(
+            getattr(rotor, "source", "rotor"), "crack.compliance", f"the cracks use different laws ({', '.join(names)})"
+        )
+    return LAWS[names[0]] if names else LAWS[DEFAULT_LAW]
+
+
 def dimensionless_compliance(depth: float, law: str = DEFAULT_LAW) -> float:
     """c_bar = c E R^3 / (1 - nu^2) for crack depth a/D = depth (ValueError outside the law's range)."""
     return LAWS[law].compliance(float(depth))

@@ -13,6 +13,7 @@ from symrotor.compliance import dimensionless_compliance
 from symrotor.compliance import dimensionless_compliance_derivative as dcompliance_ddepth
 from symrotor.detect.identify import identify, synthetic
 from symrotor.detect.sensitivity import sensitivity
+from symrotor.errors import InputError
 from symrotor.model import Crack
 from tests.conftest import EXAMPLES, run_cli
 
@@ -134,3 +135,46 @@ def test_symmetric_rotor_reports_the_mirror_ambiguity(example):
     assert abs(res.crack["depth"] - 0.4) < 0.03
     mirrors = {round(s["x"] / L, 2) for s in res.starts if s["rms"] < 2 * max(res.residual, 1e-5)}
     assert mirrors >= {0.3, 0.7}
+
+
+@pytest.fixture
+def second_law(monkeypatch):
+    """A second compliance law registered for the test: half the default's flexibility, defined
+    to a/D = 0.4 only."""
+    from symrotor import compliance as C
+
+    law = C.CrackLaw(
+        "half-test",
+        lambda d: 0.5 * C.LAWS[C.DEFAULT_LAW].compliance(d),
+        lambda d: 0.5 * C.LAWS[C.DEFAULT_LAW].derivative(d),
+        0.4,
+        "a test law",
+    )
+    monkeypatch.setitem(C.LAWS, law.name, law)
+    return law.name
+
+
+def test_sweep_and_identify_use_the_rotor_s_compliance_law(example, second_law):
+    """With a second law registered, the sweep's frequencies are the direct modal solution of
+    a crack of that law (not the default's), its depths are bounded by that law's range, and
+    identification recovers a crack of that law, which the default law would place elsewhere."""
+    from symrotor.detect.sweep import sweep
+
+    base = example("ex52_cantilever_uncracked.toml")
+    rotor = replace(base, crack=(Crack(0.5, 0.2, compliance=second_law),))
+    xs, ds = np.array([0.3, 0.6]), np.array([0.25, 0.35])
+    res = sweep(rotor, xs, ds, 3000.0, 4, progress=False, in_process=True)
+    for k in range(len(res.x)):
+        ours = modal(base.with_cracks((Crack(res.x[k], res.depth[k], compliance=second_law),)), 3000.0, 4)
+        default = modal(base.with_cracks((Crack(res.x[k], res.depth[k]),)), 3000.0, 4)
+        np.testing.assert_allclose(res.frequencies[k], ours.frequencies[:4], rtol=1e-10)
+        assert np.abs(res.frequencies[k] / default.frequencies[:4] - 1).max() > 1e-4
+    with pytest.raises(InputError, match="half-test law's range"):
+        sweep(rotor, xs, np.array([0.45]), 3000.0, 4, progress=False, in_process=True)
+    true = Crack(0.42, 0.35, compliance=second_law)
+    meas = synthetic(base, true, [0.0, 3000.0], 6, noise=1e-5, seed=1)
+    found = identify(rotor, meas, noise=1e-5, n_starts=3)
+    assert abs(found.crack["x"] - true.x) < 0.01 * base.length
+    assert abs(found.crack["depth"] - true.depth) < 0.01
+    plain = identify(base, meas, noise=1e-5, n_starts=3)  # the default law: a shallower crack
+    assert plain.crack["depth"] < true.depth - 0.02

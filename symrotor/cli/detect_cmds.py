@@ -151,7 +151,7 @@ def cmd_sweep(args) -> int:
         import pyarrow  # noqa: F401
     except ImportError:
         raise InputError("sweep", "", "needs dask[distributed] and pyarrow: pip install -e '.[sweep]'") from None
-    from symrotor.compliance import MAX_DEPTH
+    from symrotor.compliance import law_of
     from symrotor.detect.sweep import contour_figure, sweep
     from symrotor.io import parquet_to
 
@@ -163,9 +163,10 @@ def cmd_sweep(args) -> int:
         ds = parse_range(args.depth, "--depth", max_n=1000)
         if np.any(xs <= 0) or np.any(xs >= rotor.length):
             raise InputError("--crack-x", args.crack_x, f"positions must lie inside the shaft (0, {rotor.length:g}) m")
-        if np.any(ds <= 0) or np.any(ds > MAX_DEPTH):
+        max_depth = law_of(rotor).max_depth
+        if np.any(ds <= 0) or np.any(ds > max_depth):
             raise InputError(
-                "--depth", args.depth, f"depths a/D must lie in (0, {MAX_DEPTH}] (the compliance law's range)"
+                "--depth", args.depth, f"depths a/D must lie in (0, {max_depth:g}] (the compliance law's range)"
             )
         if len(xs) * len(ds) > 100_000:
             raise InputError("--crack-x", args.crack_x, f"{len(xs) * len(ds)} scenarios; at most 100000 per sweep")

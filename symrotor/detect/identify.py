@@ -28,7 +28,7 @@ import numpy as np
 from symrotor.analysis.modal import modal
 from symrotor.analysis.notices import notice
 from symrotor.checks import validated
-from symrotor.compliance import MAX_DEPTH
+from symrotor.compliance import DEFAULT_LAW, MAX_DEPTH, law_of
 from symrotor.detect.measured import Measurement, ResponseMeasurement
 from symrotor.detect.response_sensitivity import response_sensitivity
 from symrotor.detect.sensitivity import sensitivity
@@ -38,13 +38,13 @@ from symrotor.threads import limited_blas
 from symrotor.transient.crack_models import is_time_varying
 from symrotor.transient.solve import response
 
-DEPTH_BOUNDS = (0.02, MAX_DEPTH)  # the compliance law's whole range
+DEPTH_BOUNDS = (0.02, MAX_DEPTH)  # the default compliance law's whole range (`law_of` gives a rotor's)
 ANGLE_BOUNDS = (-90.0, 270.0)  # deg: 1.5 periods, so that every angle is interior
 ANGLE_PERIOD = 180.0
 
 
-def _cracked(rotor: Rotor, p: np.ndarray) -> Rotor:
-    return rotor.with_cracks((Crack(float(p[0]), float(p[1]), float(p[2])),))
+def _cracked(rotor: Rotor, p: np.ndarray, law: str) -> Rotor:
+    return rotor.with_cracks((Crack(float(p[0]), float(p[1]), float(p[2]), compliance=law),))
 
 
 class FrequencyFit:
@@ -52,8 +52,8 @@ class FrequencyFit:
 
     kind = "frequencies"
 
-    def __init__(self, rotor: Rotor, meas: Measurement):
-        self.rotor, self.meas = rotor, meas
+    def __init__(self, rotor: Rotor, meas: Measurement, law: str = DEFAULT_LAW):
+        self.rotor, self.meas, self.law = rotor, meas, law
         self.m = sum(len(v) for v in meas.values)
         self._uncracked: list[np.ndarray] | None = None
 
@@ -74,12 +74,12 @@ class FrequencyFit:
         return zip(self.meas.speeds, self.meas.values, strict=True)
 
     def residual(self, p: np.ndarray) -> np.ndarray:
-        r = _cracked(self.rotor, p)
+        r = _cracked(self.rotor, p, self.law)
         return self._relative([modal(r, w, len(v)).frequencies for w, v in self._pairs()])
 
     def residual_and_jacobian(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Both from one eigen-decomposition (with left vectors) per speed."""
-        r = _cracked(self.rotor, p)
+        r = _cracked(self.rotor, p, self.law)
         sens = [(sensitivity(r, w, len(v)), v) for w, v in self._pairs()]
         J = np.vstack([s.derivative[: len(v)] / v[:, None] for s, v in sens])
         return self._relative([s.frequencies for s, _ in sens]), J
@@ -96,8 +96,8 @@ class ResponseFit:
 
     kind = "response"
 
-    def __init__(self, rotor: Rotor, meas: ResponseMeasurement):
-        self.rotor, self.meas = rotor, meas
+    def __init__(self, rotor: Rotor, meas: ResponseMeasurement, law: str = DEFAULT_LAW):
+        self.rotor, self.meas, self.law = rotor, meas, law
         self.m = meas.values.size
         self.index = [(node - 1, DOF_NAMES.index(dof)) for node, dof in meas.channels]
         group = np.array([GROUPS[dof] for _, dof in meas.channels])
@@ -116,11 +116,11 @@ class ResponseFit:
         return self._relative(self._pick(res.displacement))
 
     def residual(self, p: np.ndarray) -> np.ndarray:
-        rs = response_sensitivity(_cracked(self.rotor, p), self.meas.loads, self.meas.t, params=())
+        rs = response_sensitivity(_cracked(self.rotor, p, self.law), self.meas.loads, self.meas.t, params=())
         return self._relative(self._pick(rs.displacement))
 
     def residual_and_jacobian(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        rs = response_sensitivity(_cracked(self.rotor, p), self.meas.loads, self.meas.t)
+        rs = response_sensitivity(_cracked(self.rotor, p, self.law), self.meas.loads, self.meas.t)
         d = np.stack([rs.derivative[:, n, k, :] for n, k in self.index], axis=1)  # (nt, nch, 3)
         return self._relative(self._pick(rs.displacement)), (d / self.scale[None, :, None]).reshape(-1, 3)
 
@@ -128,10 +128,12 @@ class ResponseFit:
         return self.residual_and_jacobian(p)[1]
 
 
-def fit_for(rotor: Rotor, meas: Measurement | ResponseMeasurement) -> FrequencyFit | ResponseFit:
-    """The residual model of a measurement, on the uncracked `rotor`."""
+def fit_for(
+    rotor: Rotor, meas: Measurement | ResponseMeasurement, law: str = DEFAULT_LAW
+) -> FrequencyFit | ResponseFit:
+    """The residual model of a measurement, on the uncracked `rotor`, its crack of `law`."""
     base = rotor.with_cracks(())
-    return FrequencyFit(base, meas) if isinstance(meas, Measurement) else ResponseFit(base, meas)
+    return FrequencyFit(base, meas, law) if isinstance(meas, Measurement) else ResponseFit(base, meas, law)
 
 
 class _Fn(ca.Callback):
@@ -285,6 +287,7 @@ def identify(
     noise: float = 1e-4,
     n_starts: int = 4,
     progress: bool = False,
+    law: str | None = None,
 ) -> Identification:
     """Estimate one crack (position, depth and, where observable, angle) from measurements.
 
@@ -302,6 +305,9 @@ def identify(
         IPOPT starts spread over the shaft.
     progress : bool
         Show a progress bar over the starts.
+    law : str, optional
+        The crack's compliance law (a key of `symrotor.compliance.LAWS`; default: the law of
+        the rotor's cracks, else the default law); the depth is sought over its range.
 
     Returns
     -------
@@ -312,7 +318,8 @@ def identify(
     from tqdm import tqdm
 
     L = rotor.length
-    fit = fit_for(rotor, meas)
+    crack_law = law_of(rotor, law)
+    fit = fit_for(rotor, meas, crack_law.name)
     if isinstance(meas, ResponseMeasurement) and is_time_varying(fit.rotor):
         raise InputError(
             rotor.source,
@@ -329,7 +336,7 @@ def identify(
     active = [0, 1, 2] if with_angle else [0, 1]
     scale = np.array([L, 1.0, ANGLE_PERIOD])[active]
     margin = 1e-3 * L
-    bounds = ([margin, DEPTH_BOUNDS[0], ANGLE_BOUNDS[0]], [L - margin, DEPTH_BOUNDS[1], ANGLE_BOUNDS[1]])
+    bounds = ([margin, DEPTH_BOUNDS[0], ANGLE_BOUNDS[0]], [L - margin, crack_law.max_depth, ANGLE_BOUNDS[1]])
     cb = LeastSquares(fit, active, scale, np.zeros(3), bounds)
     u = ca.MX.sym("u", len(active))
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-8, "ipopt.max_iter": 30, "ipopt.sb": "yes"}
@@ -447,10 +454,12 @@ def check_in_range(fit, r0: np.ndarray) -> None:
         )
 
 
-def prediction(rotor: Rotor, meas: Measurement | ResponseMeasurement, crack: dict | None) -> np.ndarray:
+def prediction(
+    rotor: Rotor, meas: Measurement | ResponseMeasurement, crack: dict | None, law: str | None = None
+) -> np.ndarray:
     """What the model predicts for the measurement, with `crack` (as reported) or without:
     frequencies (concatenated over speeds) or the response at the channels (nt, n_channels)."""
-    fit = fit_for(rotor, meas)
+    fit = fit_for(rotor, meas, law_of(rotor, law).name)
     if crack is None:
         r = fit.uncracked()
     else:

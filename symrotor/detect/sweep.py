@@ -20,6 +20,7 @@ import numpy as np
 
 from symrotor.analysis.notices import quietly
 from symrotor.assembly import assemble_system
+from symrotor.compliance import DEFAULT_LAW, law_of
 from symrotor.model import Crack, InputError, Rotor
 from symrotor.results import Result
 from symrotor.threads import limited_blas
@@ -101,8 +102,10 @@ def evaluate_chunk(
     speed: float,
     n_modes: int,
     load=None,
+    law: str = DEFAULT_LAW,
 ) -> np.ndarray:
-    """Frequencies (len(xs), n_modes) of the rotor with one crack at each (x, depth); with a
+    """Frequencies (len(xs), n_modes) of the rotor with one crack (compliance `law`) at each
+    (x, depth); with a
     `load` (step or harmonic Load) one more column: the static deflection, or the steady-state
     amplitude |u| of (K - w^2 M + i w (W G + C)) u = F, at the loaded DOF.
 
@@ -119,7 +122,10 @@ def evaluate_chunk(
     n_rigid = rigid_count(base)
     M0, G0, K0, C0 = (base.reduced(k).toarray() for k in ("M", "G", "K", "C"))
     # every scenario's cracked element in one batched kernel call
-    discs = [discretize(rotor.with_cracks((Crack(float(x), float(d)),))) for x, d in zip(xs, depths, strict=True)]
+    discs = [
+        discretize(rotor.with_cracks((Crack(float(x), float(d), compliance=law),)))
+        for x, d in zip(xs, depths, strict=True)
+    ]
     elems = np.array([dz.crack_element[0] for dz in discs])
     rows = np.vstack([dz.params[e] for dz, e in zip(discs, elems, strict=True)])
     new = element_batch(rows)
@@ -193,6 +199,7 @@ def _in_process(
     first,
     t0: float,
     progress: bool,
+    law: str = DEFAULT_LAW,
 ) -> SweepResult:
     """The sweep in this process, chunk by chunk (the first scenario already evaluated)."""
     import time
@@ -205,7 +212,7 @@ def _in_process(
     with tqdm(total=len(X), initial=1, desc="sweep", unit="scenario", disable=not progress) as bar:
         for s in chunks(len(X) - 1, 16):
             s = slice(s.start + 1, s.stop + 1)
-            out[s] = evaluate_chunk(rd, X[s], D[s], speed, n_modes, load)
+            out[s] = evaluate_chunk(rd, X[s], D[s], speed, n_modes, load, law)
             bar.update(s.stop - s.start)
     t2 = time.perf_counter()
     return _result(base, rd, X, D, speed, n_modes, load, out, t0, 1, t2 - t1)
@@ -333,15 +340,25 @@ def sweep(
     progress: bool = True,
     load=None,
     in_process: bool | None = None,
+    law: str | None = None,
 ) -> SweepResult:
     """Frequencies over the grid xs x depths (every pair) on Dask; with a step or harmonic
     `load`, also the response at its DOF (`evaluate_chunk`). Without a scheduler, a grid that
     would be done before a local cluster starts (or `workers` = 1) runs in this process
-    (`in_process`: True / False forces the choice)."""
+    (`in_process`: True / False forces the choice). The cracks follow the compliance `law`
+    (default: the rotor's cracks' law, else the default law), and their depths its range."""
     import time
 
     X, D = np.meshgrid(np.asarray(xs, float), np.asarray(depths, float), indexing="ij")
     X, D = X.ravel(), D.ravel()
+    crack_law = law_of(rotor, law)
+    if np.any(D <= 0) or np.any(D > crack_law.max_depth):
+        raise InputError(
+            "depths",
+            f"{D.min():g}..{D.max():g}",
+            f"must lie in (0, {crack_law.max_depth:g}] (the {crack_law.name} law's range)",
+        )
+    law = crack_law.name
     base = rotor.with_cracks(())
     pairs = len(assemble_system(base).free)  # a rotor of n free DOFs has at most n mode pairs
     if n_modes > pairs:
@@ -351,16 +368,18 @@ def sweep(
     if not scheduler and in_process is not False:
         # size the job first: one scenario here; a grid that would finish before a local cluster
         # has started (LOCAL_SECONDS) runs in this process, without Dask
-        first = evaluate_chunk(rd, X[:1], D[:1], speed, n_modes, load)
+        first = evaluate_chunk(rd, X[:1], D[:1], speed, n_modes, load, law)
         per = time.perf_counter() - t0
         if in_process or workers <= 1 or per * (len(X) - 1) < LOCAL_SECONDS:
-            return _in_process(base, rd, X, D, speed, n_modes, load, first, t0, progress)
+            return _in_process(base, rd, X, D, speed, n_modes, load, first, t0, progress, law)
     with terminate_as_interrupt():
-        return _on_dask(base, rd, X, D, speed, n_modes, load, scheduler, workers, progress, t0)
+        return _on_dask(base, rd, X, D, speed, n_modes, (load, law), scheduler, workers, progress, t0)
 
 
-def _on_dask(base, rd, X, D, speed, n_modes, load, scheduler, workers, progress, t0) -> SweepResult:
-    """The sweep on a Dask cluster: the given scheduler's, or a local one started here."""
+def _on_dask(base, rd, X, D, speed, n_modes, load_law, scheduler, workers, progress, t0) -> SweepResult:
+    """The sweep on a Dask cluster: the given scheduler's, or a local one started here
+    (`load_law`: the response feature's load, and the cracks' compliance law)."""
+    load = load_law[0]
     import logging
     import time
 
@@ -390,7 +409,9 @@ def _on_dask(base, rd, X, D, speed, n_modes, load, scheduler, workers, progress,
     try:
         n_workers = len(client.scheduler_info()["workers"]) or workers
         # warm every worker (imports, kernel load) so that compute_seconds is the steady rate
-        said = [w for _, ws in client.run(worker_chunk, rd, X[:1], D[:1], speed, n_modes, load).values() for w in ws]
+        said = [
+            w for _, ws in client.run(worker_chunk, rd, X[:1], D[:1], speed, n_modes, *load_law).values() for w in ws
+        ]
         t1 = time.perf_counter()
         parts = chunks(len(X), n_workers)
         futures = {}
@@ -402,7 +423,7 @@ def _on_dask(base, rd, X, D, speed, n_modes, load, scheduler, workers, progress,
                 D[s],
                 speed,
                 n_modes,
-                load,
+                *load_law,
                 pure=False,
                 retries=2,
                 key=f"symrotor-sweep-{j}-{os.getpid()}-{time.time_ns()}",
