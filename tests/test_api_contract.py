@@ -211,18 +211,14 @@ def test_load_refuses_bare_nan_and_deep_nesting(tmp_path):
 
 
 def test_every_result_class_is_listed_for_a_fresh_process():
-    import symrotor.analysis.campbell  # noqa: F401  (the defining modules register their classes)
-    import symrotor.analysis.critical  # noqa: F401
-    import symrotor.analysis.harmonic  # noqa: F401
-    import symrotor.analysis.spectrum  # noqa: F401
-    import symrotor.analysis.static  # noqa: F401
-    import symrotor.detect.identify  # noqa: F401
-    import symrotor.detect.response_sensitivity  # noqa: F401
-    import symrotor.detect.shape_sensitivity  # noqa: F401
-    import symrotor.detect.sweep  # noqa: F401
-    import symrotor.timeperiodic.floquet  # noqa: F401
-    import symrotor.timeperiodic.steady_state  # noqa: F401
-    import symrotor.transient.solve  # noqa: F401
+    import importlib
+    import pkgutil
+
+    import symrotor
+
+    for info in pkgutil.walk_packages(symrotor.__path__, "symrotor."):  # every module registers its classes
+        if not info.name.endswith("__main__"):
+            importlib.import_module(info.name)
     from symrotor.results import RESULT_MODULES, registered
 
     assert set(registered()) - {"Plottable"} == set(RESULT_MODULES)
