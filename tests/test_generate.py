@@ -13,11 +13,25 @@ from symrotor.generate.writer import render
 from symrotor.kernels.loader import KernelStaleError, load_kernel, read_manifest
 from symrotor.paths import generated_dir
 from symrotor.spec import ELEMENT
+from tests.conftest import run_cli
 
 
 def test_generate_check_passes_on_checked_in_tree():
-    proc = subprocess.run([sys.executable, "-m", "symrotor.cli", "generate", "--check"], capture_output=True, text=True)
-    assert proc.returncode == 0, proc.stderr
+    p = run_cli("generate", "--check")
+    assert p.returncode == 0, p.stderr
+
+
+def test_generate_check_with_another_toolchain_says_which_versions_it_needs(tmp_path):
+    """The runtime pins are lower bounds; a byte comparison needs the manifest's versions, and
+    says so (exit 2) instead of calling every file stale."""
+    out = tmp_path / "gen"
+    shutil.copytree(generated_dir(), out)
+    m = json.loads((out / "manifest.json").read_text())
+    m["versions"]["sympy"] = "1.13.3"
+    (out / "manifest.json").write_text(json.dumps(m))
+    p = run_cli("generate", "--check", "--out", out)
+    assert p.returncode == 2
+    assert "generated with casadi 3.8.2, sympy 1.13.3" in p.stderr and "[regen]" in p.stderr, p.stderr
 
 
 def test_generation_is_deterministic_and_matches_tree():
@@ -32,9 +46,7 @@ def test_generate_check_fails_on_modified_tree(tmp_path):
     shutil.copytree(generated_dir(), out)
     p = out / "symrotor_element.c"
     p.write_text(p.read_text().replace("Operation count", "Operation  count"))
-    proc = subprocess.run(
-        [sys.executable, "-m", "symrotor.cli", "generate", "--check", "--out", str(out)], capture_output=True, text=True
-    )
+    proc = run_cli("generate", "--check", "--out", out)
     assert proc.returncode == 1 and "symrotor_element.c" in proc.stderr
 
 

@@ -13,12 +13,16 @@ from symrotor.errors import InputError
 
 def cmd_generate(args) -> int:
     from symrotor.generate.writer import check, write
+    from symrotor.kernels.loader import toolchain_mismatch
     from symrotor.paths import generated_dir
 
     out = Path(args.out) if args.out else generated_dir()
     if args.check:
         if not out.is_dir():
             raise InputError("--out", str(out), "is not a folder")
+        why = toolchain_mismatch(out)
+        if why:
+            raise InputError("--check", str(out), why)
         stale = check(out)
         if args.json:
             emit({"directory": str(out), "stale": stale, "up_to_date": not stale})

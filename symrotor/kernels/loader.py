@@ -78,6 +78,25 @@ def sparse_layout(manifest: dict, spec: ElementSpec = ELEMENT) -> tuple[np.ndarr
     return out, index % spec.ndof, index // spec.ndof
 
 
+def toolchain_mismatch(directory: Path) -> str | None:
+    """Why a byte comparison with the generated kernels in `directory` (`generate --check`)
+    cannot hold: the SymPy and CasADi versions its manifest was generated with, when they are
+    not the installed ones (None when they are, or without a readable manifest)."""
+    import casadi as ca
+    import sympy as sp
+
+    try:
+        made = json.loads((directory / "manifest.json").read_text(encoding="utf-8"))["versions"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    here = {"sympy": sp.__version__, "casadi": ca.__version__}
+    if made == here:
+        return None
+    said = ", ".join(f"{k} {made.get(k)}" for k in sorted(here))
+    have = ", ".join(f"{k} {v}" for k, v in sorted(here.items()))
+    return f"generated with {said}, but {have} is installed: install those versions (pip install -e '.[regen]')"
+
+
 def read_manifest(directory: Path) -> dict:
     """The manifest, with every listed file present and matching its recorded sha256."""
     path = directory / "manifest.json"
