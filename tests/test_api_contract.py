@@ -258,6 +258,9 @@ _CALLS = {
     "element.crack_x": lambda r, v: symrotor.kernels.element(
         2e11, 8e10, 7800.0, 0.1, (0.05, 0.05), crack_x=v, crack_compliance=1e-6
     ),
+    "reduce.tol": lambda r, v: symrotor.reduce(r, tol=v),
+    "reduce.speed": lambda r, v: symrotor.reduce(r, speed=v, tol=0.05),
+    "reduced.dt": lambda r, v: symrotor.reduce(r, tol=0.05).response([], 0.01, v),
 }
 
 
