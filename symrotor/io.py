@@ -276,13 +276,15 @@ def csv_to(file, t: np.ndarray, columns: list[str], table: np.ndarray) -> None:
 
 
 def figure_to(path: Path, fig) -> None:
-    """A matplotlib figure as PNG at `path`, then closed."""
-    import matplotlib.pyplot as plt
-
+    """A matplotlib figure as PNG at `path` (a pyplot figure is closed after; symrotor's own
+    are plain Figures that pyplot does not track)."""
     try:
         fig.savefig(path, dpi=120, format="png", bbox_inches="tight")
     finally:
-        plt.close(fig)
+        if getattr(fig.canvas, "manager", None) is not None:
+            import matplotlib.pyplot as plt
+
+            plt.close(fig)
 
 
 def save_figure(fig, path: str | Path, key: str = "plot") -> None:

@@ -1,14 +1,22 @@
-"""Matplotlib figures (Agg backend, PNG): Campbell diagrams, mode shapes, time responses."""
+"""Matplotlib figures (PNG): Campbell diagrams, mode shapes, time responses.
+
+Figures are made as `matplotlib.figure.Figure` objects, not through pyplot: no backend is
+switched at import, no figure is registered in pyplot's state (nothing to close), and a
+caller's own pyplot session is left as it was."""
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from symrotor.spec import DOF_UNITS, dof_position
 
-from symrotor.spec import DOF_UNITS, dof_position  # noqa: E402
+
+def subplots(*args, figsize: tuple[float, float], **kw):
+    """(figure, axes) as pyplot.subplots gives them, on a Figure pyplot does not track."""
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(*args, **kw)
+
 
 PHI = dof_position("phi")
 
@@ -22,7 +30,7 @@ def campbell_figure(result, title: str = "Campbell diagram", orders: tuple[int, 
     f = UNITS[unit]
     freq_unit = "cpm" if unit == "rpm" else unit
     speeds, freqs = result.speeds / f, result.frequencies / f
-    fig, ax = plt.subplots(figsize=(7.5, 5))
+    fig, ax = subplots(figsize=(7.5, 5))
     styles = {"forward": "-", "backward": "--", "torsional": ":", "mixed": "-."}
     dec = np.asarray(result.log_dec, float)
     span = max(float(np.nanmax(np.abs(dec))), 1e-6)
@@ -56,7 +64,7 @@ def campbell_figure(result, title: str = "Campbell diagram", orders: tuple[int, 
 
 def mode_shapes_figure(nodes: np.ndarray, modes: list, n: int = 6, title: str = "Mode shapes"):
     """Real parts of v and w along the rotor, each mode normalized to unit maximum."""
-    fig, axes = plt.subplots(min(n, len(modes)), 1, figsize=(7, 1.8 * min(n, len(modes))), sharex=True, squeeze=False)
+    fig, axes = subplots(min(n, len(modes)), 1, figsize=(7, 1.8 * min(n, len(modes))), sharex=True, squeeze=False)
     for ax, m in zip(axes[:, 0], modes[:n], strict=False):
         s = m.shape.reshape(-1, 5)
         k = np.argmax(np.abs(s[:, :2]).max(axis=1))
@@ -82,7 +90,7 @@ def mode_shapes_3d_figure(nodes: np.ndarray, modes: list, n: int = 4, title: str
     (Re of shape e^{i t}, t in [0, 2 pi]; forward whirl anticlockwise seen from +x), the shaft
     line at t = 0 and a dot where each orbit starts."""
     lateral = [m for m in modes if m.whirl != "torsional"][:n]
-    fig = plt.figure(figsize=(4.2 * max(len(lateral), 1), 4.2))
+    fig = Figure(figsize=(4.2 * max(len(lateral), 1), 4.2))
     t = np.linspace(0.0, 2 * np.pi, 61)
     for k, m in enumerate(lateral):
         ax = fig.add_subplot(1, max(len(lateral), 1), k + 1, projection="3d")
@@ -110,7 +118,7 @@ def response_figure(
     overlay: dict[str, np.ndarray] | None = None,
 ):
     """Time histories; `overlay` (e.g. the reduced model) drawn dotted over `series`."""
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = subplots(figsize=(7, 4))
     for name, y in series.items():
         ax.plot(t, y, lw=1.2, label=name)
     for name, y in (overlay or {}).items():
@@ -125,7 +133,7 @@ def response_figure(
 
 def sensitivity_figure(t: np.ndarray, y: np.ndarray, dy: np.ndarray, label: str):
     """A response and its derivatives w.r.t. crack x, depth and angle, one panel each."""
-    fig, axes = plt.subplots(4, 1, figsize=(7, 7.5), sharex=True)
+    fig, axes = subplots(4, 1, figsize=(7, 7.5), sharex=True)
     units = ("[m/m]", "[m per unit a/D]", "[m/deg]")
     axes[0].plot(t, y, lw=1.2)
     axes[0].set_ylabel(f"{label} [m]")
@@ -143,7 +151,7 @@ def sensitivity_figure(t: np.ndarray, y: np.ndarray, dy: np.ndarray, label: str)
 def frequency_fit_figure(measured: np.ndarray, uncracked: np.ndarray, identified: np.ndarray | None, title: str):
     """Model against measured frequencies [%], each measured frequency (all speeds, lowest first)
     for the uncracked and the identified model (None: not drawn)."""
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = subplots(figsize=(7, 4))
     k = np.arange(1, len(measured) + 1)
     ax.plot(k, 100 * (uncracked - measured) / measured, "s", label="uncracked model")
     if identified is not None:
@@ -168,7 +176,7 @@ def response_fit_figure(
     """A measured response (nt, n_channels) [m or rad] at its (node, dof) channels against the
     uncracked and the identified model's (None: not drawn), one panel per channel, t [s]."""
     n = len(channels)
-    fig, axes = plt.subplots(n, 1, figsize=(7, 1.9 * n + 1), sharex=True, squeeze=False)
+    fig, axes = subplots(n, 1, figsize=(7, 1.9 * n + 1), sharex=True, squeeze=False)
     for j, (ax, (node, dof)) in enumerate(zip(axes[:, 0], channels, strict=True)):
         ax.plot(t, measured[:, j], lw=0.8, color="0.5", label="measured")
         ax.plot(t, uncracked[:, j], "--", lw=1.0, label="uncracked model")
@@ -186,7 +194,7 @@ def response_fit_figure(
 def bode_figure(result, title: str = "Unbalance response", unit: str = "rad/s"):
     """Amplitude (0-peak) and phase of v and w at each node against spin speed [unit], with the peaks."""
     f = UNITS[unit]
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    fig, (ax1, ax2) = subplots(2, 1, figsize=(7, 6), sharex=True)
     for n in result.nodes:
         for d, style in (("v", "-"), ("w", "--")):
             ax1.semilogy(result.speeds / f, result.amplitude(n, d), style, label=f"node {n} {d}")
@@ -212,7 +220,7 @@ def bode_figure(result, title: str = "Unbalance response", unit: str = "rad/s"):
 
 def polar_figure(result, title: str = "Unbalance response (polar)"):
     """Re and Im of the v amplitude at each node, speed along the curve."""
-    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    fig, ax = subplots(figsize=(5.5, 5.5))
     for k, n in enumerate(result.nodes):
         x = result.X[:, k, 0]
         ax.plot(x.real, x.imag, "-o", ms=2, label=f"node {n} v")
@@ -229,7 +237,7 @@ def polar_figure(result, title: str = "Unbalance response (polar)"):
 def frf_figure(result, title: str = "Frequency response", unit: str = "rad/s"):
     """Magnitude and phase of a receptance against frequency [unit; rpm: cycles/min]."""
     f = UNITS[unit]
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
+    fig, (ax1, ax2) = subplots(2, 1, figsize=(7, 5.5), sharex=True)
     ax1.semilogy(result.freqs / f, np.abs(result.H))
     ax2.plot(result.freqs / f, np.rad2deg(np.angle(result.H)))
     unit = f"{DOF_UNITS[result.output[1]]}/{'N' if result.input[1] in ('v', 'w') else 'N m'}"
@@ -244,7 +252,7 @@ def frf_figure(result, title: str = "Frequency response", unit: str = "rad/s"):
 
 def critical_map_figure(cmap: dict, title: str = "Undamped critical speed map"):
     """Forward critical speeds against isotropic bearing stiffness (log axes)."""
-    fig, ax = plt.subplots(figsize=(7, 5))
+    fig, ax = subplots(figsize=(7, 5))
     k = np.asarray(cmap["stiffness"])
     n = max((len(r) for r in cmap["critical_speeds"]), default=0)
     for j in range(n):
@@ -261,7 +269,7 @@ def critical_map_figure(cmap: dict, title: str = "Undamped critical speed map"):
 def stability_figure(chart, title: str = "Stability (Floquet)"):
     """Largest Floquet multiplier against spin speed; over crack depth a map with the
     boundary |mu| = 1."""
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = subplots(figsize=(7, 4.5))
     mu = np.asarray(chart.max_multiplier)
     if chart.depths is None:
         ax.plot(chart.speeds, mu, "-o", ms=3)
@@ -280,7 +288,7 @@ def stability_figure(chart, title: str = "Stability (Floquet)"):
 
 def orbit_figure(v: np.ndarray, w: np.ndarray, marks: np.ndarray, title: str = "Orbit"):
     """Orbit w against v [m], with a dot at each once-per-revolution mark (the keyphasor)."""
-    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    fig, ax = subplots(figsize=(5.5, 5.5))
     ax.plot(v, w, lw=0.8)
     if len(marks):
         ax.plot(v[marks], w[marks], "o", ms=4, color="firebrick", label="once per revolution")
@@ -295,7 +303,7 @@ def orbit_figure(v: np.ndarray, w: np.ndarray, marks: np.ndarray, title: str = "
 
 def spectrum_figure(freq: np.ndarray, amp: np.ndarray, speed: float, orders, title: str = "Spectrum", unit: str = "m"):
     """Amplitude spectrum [m] against frequency / spin speed, the fitted orders marked."""
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = subplots(figsize=(7, 4))
     ax.semilogy(freq / speed, np.maximum(amp, 1e-300), lw=0.8)
     for k, a in zip(orders.orders, orders.amplitude, strict=True):
         ax.plot([k], [max(a, 1e-300)], "o", color="firebrick")
@@ -310,7 +318,7 @@ def spectrum_figure(freq: np.ndarray, amp: np.ndarray, speed: float, orders, tit
 
 def periodic_figure(sweep, title: str = "Periodic steady state"):
     """Order amplitudes (v) against spin speed, unstable speeds shaded."""
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = subplots(figsize=(7, 4.5))
     for k in range(1, sweep.n_orders + 1):
         ax.semilogy(sweep.speeds, np.maximum(sweep.amplitude(k, "v"), 1e-300), "-o", ms=3, label=f"{k}X (v)")
     unstable = np.array([s.max_multiplier > 1 + 1e-6 for s in sweep.states])
@@ -328,7 +336,7 @@ def periodic_figure(sweep, title: str = "Periodic steady state"):
 def order_track_figure(track, title: str = "Order tracking"):
     """Top: the tracked orders' amplitude against spin speed. Bottom: the waterfall, each
     window's spectrum against frequency and speed (colour: log amplitude), with the kX lines."""
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.5, 7.5), sharex=True)
+    fig, (ax1, ax2) = subplots(2, 1, figsize=(7.5, 7.5), sharex=True)
     for j, k in enumerate(track.orders):
         ax1.semilogy(track.speed, np.maximum(track.amplitude[:, j], 1e-300), "-o", ms=2, label=f"{k}X")
     ax1.set_ylabel(f"amplitude, 0-peak [{track.unit}]")

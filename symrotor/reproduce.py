@@ -285,11 +285,13 @@ def warm_cpu(first: float, again, repeats: int = 3) -> float:
 
 def rotor_drawing(root: Path, out: Path) -> dict:
     """Fig. 9: the multi-stepped rotor (profile, disk, bearings)."""
-    import matplotlib.pyplot as plt
+    from matplotlib.patches import Rectangle
+
+    from symrotor.plots import subplots
 
     rotor = load_rotor(root / "ex53_nelson_mcvaugh_cracked.toml")
     disc = discretize(rotor)
-    fig, ax = plt.subplots(figsize=(8, 3))
+    fig, ax = subplots(figsize=(8, 3))
     x = disc.nodes
     for e in range(disc.n_elements):
         di = disc.params[e, [ELEMENT.index("di1"), ELEMENT.index("di2")]]
@@ -303,7 +305,7 @@ def rotor_drawing(root: Path, out: Path) -> dict:
                     lw=lw,
                 )
     for d in rotor.disk:
-        ax.add_patch(plt.Rectangle((x[d.node - 1] - 0.004, -0.06), 0.008, 0.12, color="firebrick"))
+        ax.add_patch(Rectangle((x[d.node - 1] - 0.004, -0.06), 0.008, 0.12, color="firebrick"))
     for b in rotor.bearing:
         ax.plot([x[b.node - 1]], [-0.045], "k^", ms=10)
     for c in rotor.crack:

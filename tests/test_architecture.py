@@ -157,3 +157,19 @@ def test_no_subpackage_shadows_a_public_function():
     modules = {p.stem for p in root.glob("*.py")}
     clash = (packages | modules) & set(symrotor.__all__) - {"kernels", "results", "checks", "errors"}
     assert not clash, clash
+
+
+def test_plots_leave_pyplot_and_the_backend_alone():
+    """Figures are plain matplotlib Figures: importing the plots switches no backend, and
+    making figures registers none with pyplot (22 plot() calls once left 22 open)."""
+    code = (
+        "import matplotlib; before = matplotlib.get_backend()\n"
+        "import matplotlib.pyplot as plt\n"
+        "import symrotor, symrotor.plots\n"
+        "r = symrotor.load_rotor(symrotor.paths.example('ex51_uniform_ss.toml'))\n"
+        "for _ in range(3): symrotor.campbell(r, [0.0, 100.0], n_modes=2).figure()\n"
+        "print(matplotlib.get_backend() == before, len(plt.get_fignums()))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["True", "0"], out.stdout

@@ -452,10 +452,7 @@ def _on_dask(base, rd, X, D, speed, n_modes, load_law, scheduler, workers, progr
 def contour_figure(result: SweepResult, mode: int = 0):
     """Change of mode `mode`'s frequency [%] over position and depth; with a response feature,
     its change [%] beside it."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from symrotor.plots import subplots
 
     xs, ds = np.unique(result.x), np.unique(result.depth)
     panels = [
@@ -463,7 +460,7 @@ def contour_figure(result: SweepResult, mode: int = 0):
     ]
     if result.feature is not None:
         panels.append((100 * (result.feature / result.feature_baseline - 1), f"change of {result.feature_name} [%]"))
-    fig, axes = plt.subplots(1, len(panels), figsize=(7 * len(panels), 4.5), squeeze=False)
+    fig, axes = subplots(1, len(panels), figsize=(7 * len(panels), 4.5), squeeze=False)
     for ax, (z, label) in zip(axes[0], panels, strict=True):
         Z = z.reshape(len(xs), len(ds))
         if len(xs) > 1 and len(ds) > 1:
