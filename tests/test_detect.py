@@ -58,6 +58,7 @@ def test_identify_recovers_a_crack_from_noisy_frequencies(example):
     assert res.uncertainty["x"] < 0.02 and res.uncertainty["depth"] < 0.03
 
 
+@pytest.mark.slow  # 7-15 s of IPOPT starts; the clipping's fast twin: test_a_point_the_model_refuses_...
 def test_a_crack_at_the_deepest_the_law_allows_is_found_without_refusals(example, capfd):
     """IPOPT relaxes its bounds by 1e-8 and evaluates there: with the truth at the compliance
     law's greatest depth it asked for a/D = 0.5 + 5e-9, which the model refuses, and CasADi

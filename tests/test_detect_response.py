@@ -90,6 +90,7 @@ def test_identify_from_noisy_response_recovers_position_depth_and_angle(example)
     assert res.uncracked_residual > 10 * res.residual
 
 
+@pytest.mark.slow  # 5-6 s; the API twin: test_identify_from_noisy_response_recovers_position_depth_and_angle
 def test_identify_cli_from_response_csv(tmp_path):
     """The CSV of `symrotor response` (a subset of its columns) and the --force used."""
     cracked = tmp_path / "cracked.toml"

@@ -6,6 +6,8 @@ import doctest
 import re
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -24,6 +26,7 @@ def test_usage_doctest():
     assert attempted > 5 and failed == 0
 
 
+@pytest.mark.slow  # a whole mkdocs build (4-11 s); the usage doctest runs by default
 def test_documentation_site_builds_strictly(tmp_path):
     """`mkdocs build --strict`: every page, link and API docstring resolves, and the gallery's
     examples run (their figures land in the site)."""

@@ -96,6 +96,7 @@ def test_edited_or_truncated_source_is_refused(tmp_path):
         load_kernel(out)
 
 
+@pytest.mark.slow  # builds a wheel (3-9 s); the package data it checks is listed in pyproject.toml
 def test_wheel_ships_generated_templates_and_examples(tmp_path):
     import zipfile
 

@@ -107,7 +107,7 @@ def test_cli_periodic(tmp_path):
         assert p.returncode == 2 and key in p.stderr and len(p.stderr.strip().splitlines()) == 1
 
 
-@pytest.mark.parametrize("law,tol", [("cosine", 1e-7), ("moment", 5e-3)])
+@pytest.mark.parametrize("law,tol", [("cosine", 1e-7), pytest.param("moment", 5e-3, marks=pytest.mark.slow)])
 def test_harmonic_balance_equals_shooting(law, tol):
     """Harmonic balance (AFT, CasADi Jacobian) against the shooting solution: to 1e-7 for the
     linear periodic system (both exact; HB converges exponentially in H), to 1e-3 for the

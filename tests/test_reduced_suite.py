@@ -121,7 +121,11 @@ def _true_errors(red, full, about: np.ndarray | None) -> dict[str, float]:
     return out
 
 
-@pytest.mark.parametrize("name", sorted(CASES))
+# the two costliest time-varying cases run with -m slow; bearings-turning-crack-gravity is their twin
+SLOW = {"ss-eccentric-step", "ss-turning-crack-step"}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in SLOW else n for n in sorted(CASES)])
 def test_true_error_within_estimate_within_tol(name):
     rotor_kw, load_spec, kw = CASES[name]
     rotor = _rotor(**rotor_kw)
@@ -146,6 +150,17 @@ def test_true_error_within_estimate_within_tol(name):
 LTI_CASES = sorted(n for n, (rk, _, _) in CASES.items() if "eccentricity" not in rk and rk.get("crack") is not TURNING)
 
 
+# the reduced model's cases in the default run (one of each kind of load and support); the others
+# with -m slow
+MODEL_DEFAULT = {
+    "ss-step",
+    "ss-impulse",
+    "ss-gravity-static-start",
+    "bearings-harmonic-resonance",
+    "cantilever-taper-crack",
+    "bearings-crack-step",
+}
+
 # The one case the undamped basis's estimate misses: the crack couples a cross-plane slope
 # (gamma at 1 % of beta) that only the highest modes carry; the changes between bases fall
 # geometrically while that error stays, and is within tol but 16 % above the estimate.
@@ -160,6 +175,8 @@ UNDERESTIMATED = {"bearings-crack-step"}
         )
         if n in UNDERESTIMATED
         else n
+        if n in MODEL_DEFAULT
+        else pytest.param(n, marks=pytest.mark.slow)
         for n in LTI_CASES
     ],
 )

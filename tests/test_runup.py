@@ -34,7 +34,7 @@ def jeffcott_like(**extra) -> Rotor:
 KNOTS, K_TABLE, C_TABLE = [0.0, 200.0, 500.0], [5e7, 1e8, 3e8], [400.0, 200.0, 100.0]
 
 
-@pytest.mark.parametrize("tables", [False, True])
+@pytest.mark.parametrize("tables", [False, pytest.param(True, marks=pytest.mark.slow)])
 def test_run_up_solves_the_variable_speed_equations(tables):
     """Against scipy's DOP853 on M e'' + (C(W) + W(t) G) e' + (K(W) + a Gst) e = F(t), with the
     unbalance force written out here: U (W^2 cos phi + a sin phi, W^2 sin phi - a cos phi);
