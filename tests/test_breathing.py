@@ -118,3 +118,28 @@ def test_breathing_registry_laws_and_the_moment_law_gradient():
         gn, gt = moment.gradient(theta, a, b)
         dkn, dkt = breathing.curvature_jacobians(np.array(theta))
         np.testing.assert_allclose(gn * dkn + gt * dkt, np.asarray(ad(theta, rot)).ravel(), rtol=1e-12, atol=1e-14)
+
+
+def test_a_run_stepped_one_step_at_a_time_shows_its_progress_on_a_terminal(monkeypatch):
+    """Response-driven breathing steps in Python, sample by sample: on a terminal a bar with
+    its ETA appears once the run has lasted BAR_DELAY (here 0), and off a terminal nothing."""
+    import io
+
+    import symrotor.transient.integrate as integrate
+    from symrotor.transient import response
+    from symrotor.verify import ss_shaft
+
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    d = ss_shaft(6).to_dict()
+    d["gravity"] = [-9.81, 0.0]
+    d["crack"] = [{"x": 0.3, "depth": 0.3, "model": "switch", "frame": "rotating"}]
+    d["speed"] = 100.0
+    rotor = Rotor.from_dict(d)
+    monkeypatch.setattr(integrate, "BAR_DELAY", 0.0)
+    for tty, shown in ((Terminal(), True), (io.StringIO(), False)):
+        monkeypatch.setattr("sys.stderr", tty)
+        response(rotor, [], 0.02, 1e-3, "full", start="static", tol=1e-2, watch=("lateral",))
+        assert ("stepping" in tty.getvalue() and "sample" in tty.getvalue()) is shown, tty.getvalue()[-300:]

@@ -266,7 +266,9 @@ def gauss_legendre_full(
     rhs = np.empty(2 * n)
     c = np.array(GAUSS_C)
     solve = None
+    bar = stepping_bar(len(t) - 1)
     for k in range(1, len(t)):
+        bar.update()
         forces = force(t[k - 1] + (np.arange(m)[:, None] + c[None, :]).ravel() * h).reshape(m, 2, n)
         for j in range(m):
             t0 = t[k - 1] + j * h
@@ -278,7 +280,20 @@ def gauss_legendre_full(
             de, dv = advance(h, n, solve(rhs)[:, None])
             e, v = e + h * v + de[:, 0], v + dv[:, 0]
         out[k] = np.concatenate([e, v]) if states else e
+    bar.close()
     return out
+
+
+BAR_DELAY = 2.0  # [s] a run shorter than this shows no bar
+
+
+def stepping_bar(samples: int):
+    """A progress bar with its ETA over the samples of a run stepped one step at a time
+    (response-driven breathing): shown only on a terminal, and only once the run has lasted
+    BAR_DELAY seconds."""
+    from tqdm import tqdm
+
+    return tqdm(total=samples, desc="stepping", unit="sample", delay=BAR_DELAY, leave=False, disable=None)
 
 
 CHUNK_BYTES = 32 * 1024**2  # working memory of one batch of step matrices
