@@ -398,15 +398,19 @@ SAFETY = 2.0
 RHO_MAX = 0.9
 
 
-def bounding(change: dict[str, float], previous: dict[str, float] | None = None) -> dict[str, float]:
+def bounding(
+    change: dict[str, float], previous: dict[str, float] | None = None, narrower: bool = False
+) -> dict[str, float]:
     """The estimate of the wider run's error per group from its `change` to the narrower run
-    and, when known, the `previous` widening's change."""
+    and, when known, the `previous` widening's change: max(SAFETY, rho / (1 - rho)) x the
+    change, rho their ratio (capped at RHO_MAX). `narrower`: of the narrower run's error
+    instead (the change plus the wider run's error, max(SAFETY, 1 / (1 - rho)) x it)."""
     out = {}
     for g, d in change.items():
         factor = SAFETY
         if previous and previous.get(g, 0.0) > 0:
             rho = min(d / previous[g], RHO_MAX)
-            factor = max(SAFETY, rho / (1.0 - rho))
+            factor = max(SAFETY, (1.0 if narrower else rho) / (1.0 - rho))
         out[g] = factor * d
     return out
 

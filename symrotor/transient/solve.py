@@ -24,6 +24,7 @@ from symrotor.transient.basis_control import (
     BAND_FACTOR,
     DEFAULT_TOL,
     GROUPS,
+    bounding,
     check_tol,
     check_watch,
     estimate_notes,
@@ -467,6 +468,7 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
         return steps.fine, None, basis.size
 
     est: dict[str, float] = {}
+    previous = None
     for _ in range(64):
         wide = ladder.basis(ladder.wider(basis.n_modes))
         if how.n_coordinates is None and wide.T.shape[1] > WHOLE_FRACTION * nf:
@@ -486,10 +488,11 @@ def _tv_reduced(rotor, system, forcing, t, profile, how: Method, notes: dict):
             notes.update({"watched": list(check_watch(how.watch)), "whole_model": True, "reduced": False})
             return e, None, 2 * nf
         wide_coarse = run(wide, 2 * steps.h)  # the basis's change, at the coarser step (half the work)
-        est = {
-            g: e + steps.estimate
-            for g, e in group_changes(steps.coarse, wide_coarse, free, groups, x0[:nf], group_lengths(system)).items()
-        }
+        # the narrower run (returned) errs by its change plus the wider run's error: SAFETY x the
+        # change, or 1 / (1 - rho) x it once two widenings give the convergence ratio rho
+        change_now = group_changes(steps.coarse, wide_coarse, free, groups, x0[:nf], group_lengths(system))
+        est = {g: e + steps.estimate for g, e in bounding(change_now, previous, narrower=True).items()}
+        previous = change_now
         if max(est.values()) <= how.tol or how.n_coordinates is not None or wide.T.shape[1] == basis.T.shape[1]:
             return finish(basis, steps, est)
         basis = wide
