@@ -32,7 +32,7 @@ def test_each_crack_keeps_its_own_law():
     crack's law was used. Each law must now act on its own crack."""
     loads = [Load("step", 6, "v", 1.0)]
     runs = {
-        law: response(two_cracks(law, "rotating"), loads, 0.02, 5e-5, "full").series(6, "v")
+        law: response(two_cracks(law, "rotating"), loads, 0.02, 5e-5, "full", watch=("lateral",)).series(6, "v")
         for law in ("open", "cosine", "switch", "moment")
     }
     laws = list(runs)

@@ -70,7 +70,7 @@ def test_complete_terms_solve_the_equations_of_the_kinetic_energy():
     F = W^2 (cos th Xv 1_phi + sin th Xw 1_phi)."""
     W, T = 300.0, 0.02
     rotor = eccentric(6, W)
-    res = response(rotor, [], T, 2e-5, "full", tol=1e-6)
+    res = response(rotor, [], T, 2e-5, "full", tol=1e-6, watch=("lateral", "torsion"))  # what is compared
     s = assemble_system(rotor)
     f = s.free
     M, C, G, K, Mc, Ms = (getattr(s, k)[f][:, f].toarray() for k in ("M", "C", "G", "K", "Me_cos", "Me_sin"))

@@ -43,7 +43,7 @@ def test_run_up_solves_the_variable_speed_equations(tables):
     table = {"speeds": KNOTS, "kyy": K_TABLE, "kzz": K_TABLE, "cyy": C_TABLE, "czz": C_TABLE}
     rotor = jeffcott_like(**({"bearing": [{"node": n, **table} for n in (1, 7)]} if tables else {}))
     w0, w1, T = 50.0, 450.0, 0.2
-    res = response(rotor, [], T, 2e-4, "full", speed_profile=(w0, w1), tol=1e-4)
+    res = response(rotor, [], T, 2e-4, "full", speed_profile=(w0, w1), tol=1e-4, watch=("lateral",))
     bare = jeffcott_like(bearing=[]) if tables else rotor
     s = assemble_system(bare)
     f = s.free
@@ -155,7 +155,7 @@ def test_uncracked_run_up_reduced_matches_full():
     d["support"] = [{"node": 1, "dofs": ["v", "w", "phi"]}, {"node": 9, "dofs": ["v", "w"]}]
     rotor = Rotor.from_dict(d)
     kw = dict(speed_profile=(100.0, 600.0))
-    full = response(rotor, [], 0.05, 1e-4, "full", tol=1e-6, **kw)
+    full = response(rotor, [], 0.05, 1e-4, "full", tol=1e-6, watch=("lateral",), **kw)
     red = response(rotor, [], 0.05, 1e-4, "reduced", watch=("lateral",), **kw)
     orbit = lambda r: np.stack([r.series(5, "v"), r.series(5, "w")])  # noqa: E731  (what the estimate watches)
     a, b = orbit(red), orbit(full)
