@@ -226,3 +226,45 @@ def test_a_rotor_free_in_space_keeps_its_momentum_and_says_it_has_no_peak(capsys
         f"no resonance peak between 100 and 2000 rad/s; the largest amplitude is {big.amplitude:.4e} m "
         f"({big.dof} at node {big.node}, {big.speed:g} rad/s)"
     ]
+
+
+def test_undamped_crossings_match_the_spinning_timoshenko_shaft_and_the_root_search():
+    """The direct eigenproblem K u = W^2 (M - i G) u gives the same forward and backward
+    critical speeds as the closed form of the spinning Timoshenko shaft, and as the Campbell
+    root search on the same model."""
+    from symrotor.analysis.critical import undamped_crossings
+
+    d = tomllib.loads((EXAMPLES / "ex51_uniform_ss.toml").read_text())
+    d["shaft"][0]["n_elements"] = 24
+    d["support"][1]["node"] = 25
+    rotor = Rotor.from_dict(d)
+    s = assemble_system(rotor)
+    K, M, G = (s.reduced(k).toarray() for k in ("K", "M", "G"))
+    top = 1.2 * _timoshenko_critical(2, True)
+    found = undamped_crossings(K, M, G, 1.0, top, s.expand)
+    for n in (1, 2):
+        for fwd in (True, False):
+            want = _timoshenko_critical(n, fwd)
+            near = min(
+                (w for w, kind in found if kind == ("forward" if fwd else "backward")), key=lambda w: abs(w - want)
+            )
+            assert near == pytest.approx(want, rel=3e-4), (n, fwd, near, want)
+    searched = critical_speeds(rotor, 1.0, top)
+    np.testing.assert_allclose([w for w, _ in found], [c.speed for c in searched], rtol=1e-8)
+    assert [kind for _, kind in found] == [c.whirl for c in searched]
+
+
+def test_the_critical_speed_map_equals_the_root_search_at_every_stiffness():
+    """Nelson-McVaugh on isotropic undamped bearings: the map's forward critical speeds (one
+    eigenproblem per stiffness on a model assembled once) against the Campbell root search
+    on the rotor rebuilt at each stiffness."""
+    from symrotor.analysis.critical import critical_speed_map, isotropic_bearings
+
+    rotor = load_rotor(EXAMPLES / "ex53_nelson_mcvaugh_uncracked.toml")
+    stiff = np.array([1e6, 1e7, 1e8])
+    got = critical_speed_map(rotor, stiff, 3000.0, n_modes=4)
+    for k, row in zip(stiff, got["critical_speeds"], strict=True):
+        ref = critical_speeds(isotropic_bearings(rotor, float(k)), 1.0, 3000.0, 4, samples=31)
+        want = [c.speed for c in ref if c.whirl in ("forward", "forward+backward")][:4]
+        np.testing.assert_allclose(row, want, rtol=1e-7)
+        assert row, k

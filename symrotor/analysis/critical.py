@@ -197,14 +197,51 @@ def isotropic_bearings(rotor: Rotor, k: float) -> Rotor:
     return replace(rotor, bearing=bearings)
 
 
+def undamped_crossings(K: np.ndarray, M: np.ndarray, G: np.ndarray, slope: float, max_speed: float, expand):
+    """Undamped critical speeds [(speed rad/s, whirl)] up to `max_speed`, directly: a mode
+    x = u e^{i S W t} of M x'' + W G x' + K x = 0 needs (K - S^2 W^2 M + i S W^2 G) u = 0, that
+    is K u = W^2 (S^2 M - i S G) u, one generalized eigenproblem in W^2 (no sampling, no
+    root search). `expand(u)`: the free-DOF vector on all DOFs, for the whirl; torsional
+    modes are left out, and a planar pair (no gyroscopic coupling) is one forward+backward."""
+    import scipy.linalg as sla
+
+    from symrotor.analysis.modal import whirl
+
+    mu, U = sla.eig(K, slope * slope * M - 1j * slope * G)
+    found = []
+    for j in np.flatnonzero(np.isfinite(mu)):
+        m = mu[j]
+        if m.real <= 0 or abs(m.imag) > 1e-8 * abs(m) or np.sqrt(m.real) > max_speed:
+            continue
+        kind = whirl(expand(U[:, j]))
+        if kind in LATERAL_WHIRLS:
+            found.append((float(np.sqrt(m.real)), DEGENERATE if kind == "mixed" else kind))
+    found.sort()
+    out: list[tuple[float, str]] = []
+    for speed, kind in found:  # a planar pair: two modes at one speed
+        if out and abs(speed - out[-1][0]) <= DEGENERATE_TOL * max(max_speed, 1.0):
+            out[-1] = (out[-1][0], DEGENERATE)
+        else:
+            out.append((speed, kind))
+    return out
+
+
 @limited_blas
 def critical_speed_map(rotor: Rotor, stiffness: np.ndarray, max_speed: float, n_modes: int = 8) -> dict:
     """Undamped forward critical speeds (slope 1) against isotropic bearing stiffness [N/m]:
-    {"stiffness": [...], "critical_speeds": [[speeds of each stiffness]]}."""
+    {"stiffness": [...], "critical_speeds": [[speeds of each stiffness]]}. The model is
+    assembled once: K = K_0 + k K_b is linear in the stiffness k, and each k is one generalized
+    eigenproblem (`undamped_crossings`), the lowest `n_modes` forward speeds kept."""
+    from symrotor.assembly import assemble_system
+
     if not rotor.bearing:
         raise InputError(rotor.source, "bearing", "the critical speed map varies the bearings: the rotor has none")
+    one, two = assemble_system(isotropic_bearings(rotor, 1.0)), assemble_system(isotropic_bearings(rotor, 2.0))
+    K1, K2 = one.reduced("K").toarray(), two.reduced("K").toarray()
+    Kb = K2 - K1
+    M, G = one.reduced("M").toarray(), one.reduced("G").toarray()
     rows = []
     for k in stiffness:
-        cs = critical_speeds(isotropic_bearings(rotor, float(k)), 1.0, max_speed, n_modes, samples=31)
-        rows.append([c.speed for c in cs if c.whirl in ("forward", DEGENERATE)])
+        found = undamped_crossings(K1 + (float(k) - 1.0) * Kb, M, G, 1.0, max_speed, lambda u: one.expand(u))
+        rows.append([w for w, kind in found if kind in ("forward", DEGENERATE)][:n_modes])
     return {"stiffness": [float(k) for k in stiffness], "critical_speeds": rows}
