@@ -41,18 +41,22 @@ def campbell_figure(result, title: str = "Campbell diagram", orders: tuple[int, 
         points = ax.scatter(speeds, freqs[:, j], c=dec[:, j], cmap="RdYlGn", vmin=-span, vmax=span, s=12, zorder=3)
     if points is not None:
         fig.colorbar(points, ax=ax, label="log decrement [-] (< 0: unstable)")
+    cracked = getattr(result, "crack_state", None) is not None  # a crack that breathes or turns
     for k in orders:
         ax.plot(
             speeds,
             k * speeds,
             "k-" if k == 1 else "k-.",
             lw=0.8,
-            label=f"{k}X" + (" (breathing crack)" if k == 2 else ""),
+            label=f"{k}X" + (" (breathing crack)" if k == 2 and cracked else ""),
         )
     for c in result.critical:
         s = c["speed"] / f
         ax.plot(s, s, "ro", ms=5)
         ax.annotate(f"{s:.0f}", (s, s), textcoords="offset points", xytext=(4, -10), fontsize=7)
+    for k in (o for o in orders if o != 1):  # where a kX line crosses a branch (the 1X ones: critical)
+        for s in order_crossings(speeds, freqs, k):
+            ax.plot(s, k * s, "s", mfc="none", mec="k", ms=5)
     ax.set_xlabel(f"spin speed [{unit}]")
     ax.set_ylabel(f"damped natural frequency [{freq_unit}]")
     ax.set_ylim(0, max(freqs.max(), speeds.max()) * 1.05)
@@ -60,6 +64,17 @@ def campbell_figure(result, title: str = "Campbell diagram", orders: tuple[int, 
     ax.legend(fontsize=7, ncol=2)
     ax.grid(alpha=0.3)
     return fig
+
+
+def order_crossings(speeds: np.ndarray, freqs: np.ndarray, k: float) -> list[float]:
+    """Speeds where a branch (a column of `freqs`) crosses the line k x speed, by linear
+    interpolation between samples."""
+    out = []
+    for j in range(freqs.shape[1]):
+        g = freqs[:, j] - k * speeds
+        for i in np.flatnonzero((g[:-1] * g[1:] < 0) & np.isfinite(g[:-1] * g[1:])):
+            out.append(float(speeds[i] - g[i] * (speeds[i + 1] - speeds[i]) / (g[i + 1] - g[i])))
+    return out
 
 
 def mode_shapes_figure(nodes: np.ndarray, modes: list, n: int = 6, title: str = "Mode shapes"):
@@ -347,7 +362,8 @@ def order_track_figure(track, title: str = "Order tracking"):
     keep = track.freqs <= top
     amp = np.log10(np.maximum(track.spectra[:, keep], track.spectra.max() * 1e-8 + 1e-300))
     mesh = ax2.pcolormesh(track.speed, track.freqs[keep], amp.T, shading="nearest", cmap="viridis")
-    fig.colorbar(mesh, ax=ax2, label=f"log10 amplitude [{track.unit}]")
+    # the colour bar takes its room from both panels, so that their speed axes stay aligned
+    fig.colorbar(mesh, ax=[ax1, ax2], label=f"log10 amplitude [{track.unit}]")
     for k in track.orders:
         ax2.plot(track.speed, k * track.speed, "w--", lw=0.8)
         ax2.annotate(

@@ -139,3 +139,24 @@ def test_every_json_command_is_documented():
     sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
     with_json = {n for n, p in sub.choices.items() if any(a.dest == "json" for a in p._actions)}
     assert with_json <= documented, with_json - documented
+
+
+def test_the_campbell_marks_2x_crossings_and_names_the_crack_only_where_one_breathes():
+    """The 2X line is "(breathing crack)" only on a rotor whose crack breathes or turns; its
+    crossings with the branches are marked where `critical --slope 2` finds them."""
+    import numpy as np
+
+    import symrotor
+    from symrotor.analysis.critical import critical_speeds
+    from symrotor.plots import order_crossings
+
+    healthy = symrotor.load_rotor(EXAMPLES / "ex53_nelson_mcvaugh_uncracked.toml")
+    speeds = np.linspace(0.0, 3000.0, 61)
+    cb = symrotor.campbell(healthy, speeds, n_modes=6)
+    labels = [t.get_text() for t in cb.figure().axes[0].get_legend().get_texts()]
+    assert "2X" in labels and not any("breathing" in t for t in labels)
+    found = sorted(order_crossings(cb.speeds, cb.frequencies, 2.0))
+    searched = [c.speed for c in critical_speeds(healthy, 2.0, 3000.0, n_modes=6)]
+    assert found and len(found) >= len(searched)
+    for s in searched:  # each 2X critical speed is marked within a sample interval
+        assert min(abs(np.array(found) - s)) < speeds[1] - speeds[0]

@@ -118,6 +118,11 @@ def test_order_tracking_recovers_known_orders_through_a_run_up():
     np.testing.assert_allclose(tr.amplitude[:, 1], 2e-4, rtol=5e-3)
     np.testing.assert_allclose(tr.phase_deg[:, 1], np.degrees(0.3), atol=0.3)
     assert np.all(tr.amplitude[:, 2] < 2e-3 * 2e-4)  # no 3X in the signal: what leaks is < 0.2 % of 2X
+    # the waterfall's panels share one speed axis: the same horizontal extent on the page (the
+    # colour bar beside the lower panel alone read about 6 rad/s wrong against the upper one)
+    fig = tr.figure()
+    top, bottom = fig.axes[0].get_position(), fig.axes[1].get_position()
+    assert top.x0 == bottom.x0 and top.x1 == bottom.x1
 
 
 def test_cli_tracks_the_orders_of_a_run_up(tmp_path, capsys):
