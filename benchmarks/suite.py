@@ -789,6 +789,50 @@ def bench_mutations(quick: bool) -> list[dict]:
     return out
 
 
+def bench_reuse(quick: bool) -> list[dict]:
+    """What is built once and reused: a reduced model's second run against its first (build
+    included), and the critical speed map on one assembly against a root search per
+    stiffness (both in this run, one BLAS thread)."""
+    import warnings
+
+    from symrotor.analysis.critical import critical_speed_map, critical_speeds, isotropic_bearings
+    from symrotor.model import load_rotor
+    from symrotor.transient import Load
+    from symrotor.transient.reduced_model import reduce
+
+    rotor = load_rotor(NM)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # free torsion held at node 1: said, and known here
+        t_first, model = _timed(
+            lambda: (m := reduce(rotor, tol=0.01), m.response([Load("step", 13, "v", 1.0)], 0.05, 1e-5))[0]
+        )
+        t_second = best(lambda: model.response([Load("step", 5, "w", 1.0)], 0.05, 1e-5), 3)
+    ks = np.logspace(5, 9, 6 if quick else 20)
+    t_map = best(lambda: critical_speed_map(rotor, ks, 3000.0, 4), 1)
+
+    def searched():
+        for k in ks:
+            critical_speeds(isotropic_bearings(rotor, float(k)), 1.0, 3000.0, 4, samples=31)
+
+    t_search = best(searched, 1)
+    return [
+        result(
+            f"Nelson-McVaugh reduced model, second 0.05 s step run ({model.size} modes checked)",
+            t_second,
+            "s",
+            "first run (model built)",
+            t_first,
+        ),
+        result(
+            f"critical speed map, {len(ks)} stiffnesses x 4 branches, one assembly",
+            t_map,
+            "s",
+            "Campbell root search per stiffness",
+            t_search,
+        ),
+    ]
+
+
 SUITE = (
     bench_derivation,
     bench_kernels,
@@ -797,6 +841,7 @@ SUITE = (
     bench_ross,
     bench_detection,
     bench_diagnostics,
+    bench_reuse,
     bench_fuzzer,
     bench_mutations,
 )

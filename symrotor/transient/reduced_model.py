@@ -54,6 +54,7 @@ from symrotor.transient.basis_control import (
 from symrotor.transient.forcing import Forcing, Load, build_forcing
 from symrotor.transient.history import LowRank
 from symrotor.transient.lti import initial_state
+from symrotor.transient.reduce import exp_outer
 from symrotor.transient.solve import ResponseResult, sample_times
 from symrotor.transient.speed import SpeedProfile
 
@@ -428,18 +429,17 @@ class Run:
             if dyn is not None:
                 shape = shape + dyn[0] @ (1j * w * yh) + dyn[1] @ (-w * w * yh)
             terms.append((shape, w))
-        E = np.exp(np.outer(t, pr.lam)) * c  # (nt, 2m) complex modal time functions
         # each modal term's displacement, with the answer to its velocity (lam) and acceleration
-        # (lam^2): one shape per term, the same exponential
+        # (lam^2): one shape per term, the same exponential; the harmonics as terms of their own
         shapes = pr.shapes if dyn is None else pr.shapes + dyn[0] * pr.lam + dyn[1] * pr.lam**2
-        # Re(E S^T) = E.real S.real^T - E.imag S.imag^T: real factors, nothing formed
-        cols_t = [E.real, -E.imag, np.ones((len(t), 1))]
-        cols_q = [shapes.real, shapes.imag, ((pr.shapes @ yc).real + rest(self.f0).real)[:, None]]
-        for shape, w in terms:
-            e = np.exp(1j * w * t)
-            cols_t += [e.real[:, None], -e.imag[:, None]]
-            cols_q += [shape.real[:, None], shape.imag[:, None]]
-        return LowRank(np.hstack(cols_t), np.hstack(cols_q))
+        lam = np.concatenate([pr.lam, [0.0], [1j * w for _, w in terms]])
+        amp = np.concatenate([c, [1.0], np.ones(len(terms))])
+        const = (pr.shapes @ yc).real + rest(self.f0).real
+        S = np.column_stack([shapes, const, *[shape for shape, _ in terms]])
+        E = exp_outer(t, lam) * amp  # (nt, 2m + 1 + harmonics) complex time functions
+        # Re(E S^T) = E.real S.real^T - E.imag S.imag^T: the complex factors read as interleaved
+        # real ones (E as [re, im], conj(S) as [re, -im]), nothing copied
+        return LowRank(E.view(np.float64), np.ascontiguousarray(np.conj(S)).view(np.float64))
 
 
 def _residual(model: ReducedModel, pr: Projected, f: np.ndarray) -> np.ndarray:
