@@ -39,6 +39,7 @@ _LAZY = {
     "Disk": "symrotor.model",
     "Bearing": "symrotor.model",
     "Crack": "symrotor.model",
+    "Coupling": "symrotor.model",
     "PointMass": "symrotor.model",
     "Support": "symrotor.model",
     "Load": "symrotor.transient",

@@ -18,7 +18,7 @@ from symrotor.kernels.api import element_batch, group_sums
 from symrotor.kernels.loader import evaluate_sparse, sparsity
 from symrotor.model import Bearing, Discretization, InputError, Rotor, discretize
 from symrotor.progress import stage
-from symrotor.spec import DOF_NAMES, ELEMENT, NDN, TURNING, dof_position
+from symrotor.spec import COUPLING, DOF_NAMES, ELEMENT, NDN, TURNING, dof_position
 
 
 @dataclass(frozen=True)
@@ -286,6 +286,9 @@ def assemble_elements(rotor: Rotor, disc: Discretization) -> System:
     for pm in rotor.mass:  # point masses: inertia only, no gyroscopic term
         v, w, b, gm, ph = (dof_index(pm.node, n) for n in DOF_NAMES)
         md += [(v, v, pm.mass), (w, w, pm.mass), (b, b, pm.Id), (gm, gm, pm.Id), (ph, ph, pm.Ip)]
+    k_c, c_c = coupling_entries(rotor)
+    kb += k_c
+    cb += c_c
     tables = tuple(b for b in rotor.bearing if b.speed_dependent)
     for br in rotor.bearing:
         if not br.speed_dependent:
@@ -318,6 +321,23 @@ def assemble_elements(rotor: Rotor, disc: Discretization) -> System:
         C_base=C_base,
         source=rotor.source,
     )
+
+
+def coupling_entries(rotor: Rotor) -> tuple[list, list]:
+    """(stiffness, damping) COO entries of the rotor's couplings, from the generated coupling
+    kernel (`spec.COUPLING`): each coupling's element DOFs laid out as the spec declares them
+    (its nodes in order, each node's DOFs in `node_dofs` order)."""
+    if not rotor.coupling:
+        return [], []
+    rows = np.array([[getattr(c, name) for name in COUPLING.input_names] for c in rotor.coupling], float)
+    groups = group_sums(element_batch(rows, COUPLING.name), COUPLING)
+    out: dict[str, list] = {"K": [], "C": []}
+    for n, c in enumerate(rotor.coupling):
+        dofs = [dof_index(node, d) for node in c.nodes for d in COUPLING.node_dofs]
+        for g, entries in out.items():
+            X = groups[g][n]
+            entries += [(dofs[i], dofs[j], X[i, j]) for i, j in zip(*np.nonzero(X), strict=True)]
+    return out["K"], out["C"]
 
 
 def _bearing_entries(br: Bearing) -> tuple[list, list]:

@@ -60,6 +60,7 @@ class ElementSpec:
     outputs: tuple[Output, ...]
     doc: str = ""  # what the kernel computes, for the generated header
     derivative: tuple[str, tuple[str, ...]] | None = None  # (kernel, inputs): d(outputs)/d(inputs) of a kernel
+    derivation: str = "timoshenko"  # the derivation stage its outputs come from (a key of DERIVATIONS)
 
     @property
     def n_params(self) -> int:
@@ -184,7 +185,32 @@ CRACK_DERIVATIVES = derivative_spec(
     "for the crack sensitivities and the identification.",
 )
 
-KERNELS: dict[str, ElementSpec] = {k.name: k for k in (ELEMENT, CRACK_DERIVATIVES, TURNING)}
+COUPLING = ElementSpec(
+    name="symrotor_coupling",
+    node_dofs=DOF_NAMES,
+    nodes=2,
+    inputs=(
+        Param("k_lat", "N/m", "lateral stiffness (v and w)"),
+        Param("k_ang", "N m/rad", "angular (bending) stiffness (beta and gamma)"),
+        Param("k_tor", "N m/rad", "torsional stiffness (phi)"),
+        Param("c_lat", "N s/m", "lateral damping"),
+        Param("c_ang", "N m s/rad", "angular damping"),
+        Param("c_tor", "N m s/rad", "torsional damping"),
+    ),
+    outputs=(
+        Output("Kc", "symmetric", "K", "stiffness between the two nodes' like DOFs [N/m, N m/rad]"),
+        Output("Cc", "symmetric", "C", "damping between the two nodes' like DOFs [N s/m, N m s/rad]"),
+    ),
+    doc="A two-node coupling: springs and dampers between the like DOFs of its two nodes "
+    "(K and C the Hessians of V = 1/2 sum k (q2 - q1)^2 and its dissipation function).",
+    derivation="coupling",
+)
+
+KERNELS: dict[str, ElementSpec] = {k.name: k for k in (ELEMENT, CRACK_DERIVATIVES, TURNING, COUPLING)}
+
+# the derivation stages: each a module with `derivation_hash()` (its source's digest) whose
+# outputs the generator turns into a kernel (`generate.element_function.STAGES`)
+DERIVATIONS: dict[str, str] = {"timoshenko": "symrotor.derive.source_hash", "coupling": "symrotor.derive.coupling"}
 
 
 def kernel_spec(name: str) -> ElementSpec:

@@ -74,7 +74,10 @@ def test_manifest_describes_every_registered_kernel():
         files = m["kernels"][spec.name]["files"]
         assert set(files.values()) <= set(m["files"])
         header = (generated_dir() / files["c"]).read_text()[:3000]
-        assert "DO NOT EDIT" in header and m["derivation_hash"] in header
+        # each kernel carries its own derivation's hash (the coupling's is not the element's)
+        assert "DO NOT EDIT" in header and m["derivations"][spec.derivation] in header
+    assert m["derivations"]["timoshenko"] == m["derivation_hash"]
+    assert set(m["derivations"]) == {"timoshenko", "coupling"}
 
 
 def test_stale_manifest_is_refused(tmp_path):
@@ -118,3 +121,15 @@ def test_wheel_ships_generated_templates_and_examples(tmp_path):
         "symrotor/_examples/ex51_uniform_ss.toml",
     ):
         assert need in names
+
+
+def test_a_changed_derivation_of_any_kernel_makes_the_tree_stale(tmp_path):
+    """Each derivation stage has its own source hash in the manifest: the coupling's changed
+    (as when its source is edited) is refused like the element's."""
+    out = tmp_path / "gen"
+    shutil.copytree(generated_dir(), out)
+    m = json.loads((out / "manifest.json").read_text())
+    m["derivations"]["coupling"] = "0" * 64
+    (out / "manifest.json").write_text(json.dumps(m))
+    with pytest.raises(KernelStaleError, match="derivation of coupling changed"):
+        read_manifest(out)

@@ -129,15 +129,62 @@ def derivative_function(base: ca.Function, spec: ElementSpec) -> ca.Function:
     return ca.Function(spec.name, ins, results, base.name_in(), names, {"cse": True})
 
 
-def kernel_functions(el: SymbolicElement) -> dict[str, ElementFunction]:
-    """Every registered kernel's Function (spec.KERNELS order); derivative kernels reuse the
-    CSE count of their base."""
+def from_matrices(spec: ElementSpec, matrices: dict[str, sp.Matrix], symbols: list[sp.Symbol]) -> ElementFunction:
+    """The Function of kernel `spec` from its outputs as SymPy matrices in `symbols` (the
+    spec's inputs, in order): one SymPy CSE over the independent entries (the upper triangle of
+    a symmetric or skew output), then CasADi's."""
+    inputs = [ca.SX.sym(name) for name in spec.input_names]
+    tr = Translator(dict(zip(symbols, inputs, strict=True)))
+    kinds = {o.name: ("general" if o.symmetry not in ("symmetric", "skew") else o.symmetry) for o in spec.outputs}
+    n = spec.ndof
+    where = [
+        (o.name, i, j) for o in spec.outputs for i in range(n) for j in range(n) if kinds[o.name] == "general" or i <= j
+    ]
+    replacements, reduced = sp.cse(
+        [matrices[k][i, j] for k, i, j in where], symbols=sp.numbered_symbols("t"), order="canonical"
+    )
+    for sym, expr in replacements:
+        tr.env[sym] = tr(expr)
+    mats = {o.name: ca.SX(n, n) for o in spec.outputs}
+    for (k, i, j), e in zip(where, reduced, strict=True):
+        mats[k][i, j] = tr(e)
+    sign = {"symmetric": 1.0, "skew": -1.0}
+    outs = [
+        mirror(mats[o.name], sign[o.symmetry]) if o.symmetry in sign else ca.densify(mats[o.name]) for o in spec.outputs
+    ]
+    f = ca.Function(spec.name, inputs, outs, list(spec.input_names), list(spec.output_names), {"cse": True})
+    return ElementFunction(f, len(replacements))
+
+
+def _timoshenko(spec: ElementSpec, el: SymbolicElement | None) -> ElementFunction:
+    """The cracked Timoshenko element's kernels: its blocks composed into the spec's outputs."""
+    from symrotor.derive import symbolic_element
+
+    if not set(spec.output_names) <= set(COMPOSED):
+        raise NotImplementedError(f"kernel {spec.name!r} has outputs compose does not make")
+    return build(el if el is not None else symbolic_element(), spec)
+
+
+def _coupling(spec: ElementSpec, el: SymbolicElement | None) -> ElementFunction:
+    """The two-node coupling: the Hessians of its energy and dissipation."""
+    from symrotor.derive.coupling import derive
+
+    return from_matrices(spec, *derive(spec.node_dofs, spec.input_names))
+
+
+# the derivation stage of each key of spec.DERIVATIONS: (kernel spec, the Timoshenko element
+# when already derived) -> its Function
+STAGES = {"timoshenko": _timoshenko, "coupling": _coupling}
+
+
+def kernel_functions(el: SymbolicElement | None = None) -> dict[str, ElementFunction]:
+    """Every registered kernel's Function (spec.KERNELS order): a base kernel from its
+    derivation's stage, a derivative kernel by differentiating its base (reusing its CSE count).
+    `el`: the Timoshenko element, when the caller has it already."""
     out: dict[str, ElementFunction] = {}
     for name, spec in KERNELS.items():
         if spec.derivative is None:
-            if not set(spec.output_names) <= set(COMPOSED):
-                raise NotImplementedError(f"kernel {name!r} has outputs compose does not make")
-            out[name] = build(el, spec)
+            out[name] = STAGES[spec.derivation](spec, el)
         else:
             base = out[spec.derivative[0]]
             out[name] = ElementFunction(derivative_function(base.function, spec), base.n_cse)

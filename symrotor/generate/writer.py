@@ -18,6 +18,7 @@ import sympy as sp
 import symrotor
 from symrotor.derive import derivation_hash, symbolic_element
 from symrotor.derive.source_hash import inputs_hash
+from symrotor.generate.derivations import derivation_hashes
 from symrotor.generate.element_function import ElementFunction, kernel_functions, operation_count
 from symrotor.generate.lanes import LANES, lanes_body, structural_nonzeros, work_size
 from symrotor.paths import templates_dir
@@ -43,8 +44,10 @@ def _environment() -> jinja2.Environment:
     return env
 
 
-def _render_kernel(spec: ElementSpec, ef: ElementFunction, env: jinja2.Environment) -> tuple[dict, dict[str, bytes]]:
-    """(manifest entry, files) of one kernel."""
+def _render_kernel(
+    spec: ElementSpec, ef: ElementFunction, env: jinja2.Environment, source_hash: str
+) -> tuple[dict, dict[str, bytes]]:
+    """(manifest entry, files) of one kernel; `source_hash`: its derivation's."""
     f = ef.function
     names = kernel_files(spec.name)
     cg = ca.CodeGenerator(names["c"], {"casadi_int": "long long int", "verbose": False})
@@ -54,7 +57,7 @@ def _render_kernel(spec: ElementSpec, ef: ElementFunction, env: jinja2.Environme
         "symrotor_version": symrotor.__version__,
         "sympy_version": sp.__version__,
         "casadi_version": ca.__version__,
-        "derivation_hash": derivation_hash(),
+        "derivation_hash": source_hash,
         "function_name": spec.name,
         "macro": spec.name.upper(),
         "kernel_doc": spec.doc,
@@ -111,12 +114,14 @@ def render() -> dict[str, bytes]:
     env = _environment()
     files: dict[str, bytes] = {}
     kernels = {}
+    hashes = derivation_hashes()
     for name, ef in kernel_functions(symbolic_element()).items():
-        kernels[name], kernel_data = _render_kernel(KERNELS[name], ef, env)
+        kernels[name], kernel_data = _render_kernel(KERNELS[name], ef, env, hashes[KERNELS[name].derivation])
         files.update(kernel_data)
     manifest = {
         "generator": f"symrotor {symrotor.__version__}",
         "derivation_hash": derivation_hash(),
+        "derivations": hashes,
         "inputs_hash": inputs_hash(),
         "versions": {"sympy": sp.__version__, "casadi": ca.__version__},
         "kernels": kernels,

@@ -30,6 +30,7 @@ import numpy as np
 
 from symrotor.derive.source_hash import derivation_hash, inputs_hash
 from symrotor.errors import KernelError, KernelStaleError
+from symrotor.generate.derivations import derivation_hashes
 from symrotor.paths import cache_dir, generated_dir, make_private_dir, trusted
 from symrotor.spec import ELEMENT, ElementSpec, kernel_spec
 
@@ -112,6 +113,13 @@ def read_manifest(directory: Path) -> dict:
         raise KernelStaleError(
             f"{directory}: generated kernels are stale (derivation hash {recorded[:12]} != "
             f"{derivation_hash()[:12]} of the installed source); run `symrotor generate`"
+        )
+    installed = derivation_hashes()
+    stale = sorted(k for k, h in manifest.get("derivations", {}).items() if installed.get(k) != h)
+    if stale or not set(installed) <= set(manifest.get("derivations", {})):
+        raise KernelStaleError(
+            f"{directory}: generated kernels are stale (the derivation of {', '.join(stale) or 'a new kernel'} "
+            "changed since they were generated); run `symrotor generate`"
         )
     if manifest.get("inputs_hash") != inputs_hash():
         raise KernelStaleError(
@@ -291,7 +299,7 @@ def _bind_c(lib: ctypes.CDLL, lib_path: Path, manifest: dict, spec: ElementSpec)
         raise KernelError(f"{lib_path}: layout {[v.value for v in layout]} != {[NP, NOUT, NDOF * NDOF]}")
     fhash = getattr(lib, f"{name}_derivation_hash")
     fhash.restype = ctypes.c_char_p
-    if fhash().decode() != manifest["derivation_hash"]:
+    if fhash().decode() != manifest.get("derivations", {}).get(spec.derivation, manifest["derivation_hash"]):
         raise KernelError(f"{lib_path}: built from another derivation")
     batch, batch_sparse = (getattr(lib, f"{name}_{k}") for k in ("batch", "batch_sparse"))
     for fn in (batch, batch_sparse):

@@ -5,6 +5,7 @@ from symrotor.model.discretize import Discretization, discretize
 from symrotor.model.schema import (
     DOF_NAMES,
     Bearing,
+    Coupling,
     Crack,
     Disk,
     Material,
@@ -19,6 +20,7 @@ from symrotor.model.schema import (
 __all__ = [
     "DOF_NAMES",
     "Bearing",
+    "Coupling",
     "Crack",
     "Discretization",
     "Disk",

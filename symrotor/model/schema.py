@@ -99,6 +99,21 @@ class PointMass:
     Id: float = 0.0
 
 
+@dataclass(frozen=True)
+class Coupling:
+    """Springs and dampers between the like DOFs of two nodes (a flexible coupling, or any
+    connection in parallel with the shaft): lateral [N/m, N s/m], angular and torsional
+    [N m/rad, N m s/rad]. Its matrices come from the generated kernel `symrotor_coupling`."""
+
+    nodes: tuple[int, int]
+    k_lat: float = 0.0
+    k_ang: float = 0.0
+    k_tor: float = 0.0
+    c_lat: float = 0.0
+    c_ang: float = 0.0
+    c_tor: float = 0.0
+
+
 BEARING_COEFFICIENTS = ("kyy", "kyz", "kzy", "kzz", "cyy", "cyz", "czy", "czz")
 
 
@@ -170,6 +185,7 @@ class Rotor:
     # The shaft eccentricity's terms: "paper" (the inertia coupling M_e of Mohiuddin & Khulief),
     # or "complete" (also the distributed unbalance rho A eps W^2 and the terms in W eps phi).
     eccentricity_terms: str = "paper"
+    coupling: tuple[Coupling, ...] = ()
     source: str = field(default="<dict>", compare=False)
 
     def __post_init__(self) -> None:
@@ -359,6 +375,7 @@ TOP_KEYS = (
     "mass",
     "bearing",
     "support",
+    "coupling",
 )
 
 
@@ -379,6 +396,7 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
     masses = each("mass", lambda t, w: PointMass(*_inertia(t, w, PointMass, source, n_nodes)))
     bearings = each("bearing", lambda t, w: _bearing(t, w, source, n_nodes))
     supports = each("support", lambda t, w: _support(t, w, source, n_nodes))
+    couplings = each("coupling", lambda t, w: _coupling(t, w, source, n_nodes))
     token = _VALIDATED.set(True)
     try:
         return Rotor(
@@ -392,6 +410,7 @@ def parse(d: dict, source: str = "<dict>") -> Rotor:
             _gravity(d, source),
             masses,
             _eccentricity_terms(d, source),
+            couplings,
             source,
         )
     finally:
@@ -506,6 +525,22 @@ def _support(t: Any, w: str, source: str, n_nodes: int) -> Support:
     return Support(node, tuple(dofs))
 
 
+def _coupling(t: Any, w: str, source: str, n_nodes: int) -> Coupling:
+    """One [[coupling]] table: two distinct nodes and non-negative stiffnesses and dampings."""
+    _check_keys(t, _names(Coupling), ["nodes"], source, w)
+    pair = t["nodes"]
+    if not isinstance(pair, list) or len(pair) != 2:
+        _fail(source, f"{w}.nodes", "expected two node numbers, e.g. nodes = [5, 6]")
+    nodes = tuple(_node(v, source, f"{w}.nodes", n_nodes) for v in pair)
+    if nodes[0] == nodes[1]:
+        _fail(source, f"{w}.nodes", f"a coupling joins two different nodes, got {nodes[0]} twice")
+    values = {
+        k: _number(t.get(k, 0.0), source, f"{w}.{k}", _NONNEG, "stiffness" if k[0] == "k" else "damping")
+        for k in ("k_lat", "k_ang", "k_tor", "c_lat", "c_ang", "c_tor")
+    }
+    return Coupling(nodes, **values)
+
+
 def _bearing(t: Any, w: str, source: str, n_nodes: int) -> Bearing:
     """One [[bearing]] table: constant coefficients, or a table over `speeds`."""
     _check_keys(t, _names(Bearing), ["node"], source, w)
@@ -593,7 +628,7 @@ def unparse(rotor: Rotor) -> dict:
     if rotor.eccentricity_terms != "paper":
         d["eccentricity_terms"] = rotor.eccentricity_terms
     d["materials"] = {k: {a: b for a, b in asdict(m).items() if b is not None} for k, m in rotor.materials.items()}
-    for name in ("shaft", "crack", "disk", "mass", "bearing", "support"):
+    for name in ("shaft", "crack", "disk", "mass", "bearing", "support", "coupling"):
         items = [
             {
                 k: (list(v) if isinstance(v, tuple) else v)
