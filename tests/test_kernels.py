@@ -98,11 +98,18 @@ def _subprocess_env(cache: Path, **extra) -> dict:
 
 
 _LOAD = "from symrotor.kernels import active_tier, element; element(2e11, 8e10, 7800, 0.1, 0.05); print(active_tier())"
+# the build race and the rebuild are the loader's, the same for any kernel: the two-node coupling
+# compiles in well under a second where the element takes 9-20 s
+_LOAD_SMALL = (
+    "from symrotor.kernels.loader import kernel; import numpy as np; k = kernel('symrotor_coupling'); "
+    "k.evaluate(np.ones((1, 6))); print(k.tier)"
+)
+_SMALL_LIB = "symrotor_coupling.so"
 
 
 @pytest.fixture(scope="module")
 def raced_cache(tmp_path_factory):
-    """A cache two processes compiled the element kernel into at once: (its folder, their exit
+    """A cache two processes compiled a kernel (the small coupling) into at once: (its folder, their exit
     statuses and outputs). One build shared by the tests that need a compiled cache."""
     if not compiler():
         pytest.skip("no C compiler")
@@ -110,7 +117,7 @@ def raced_cache(tmp_path_factory):
     env = _subprocess_env(cache)
     procs = [
         subprocess.Popen(
-            [sys.executable, "-c", _LOAD], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+            [sys.executable, "-c", _LOAD_SMALL], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
         )
         for _ in range(2)
     ]
@@ -122,7 +129,7 @@ def test_two_processes_compiling_at_once_both_succeed(raced_cache):
     cache, codes, outs = raced_cache
     assert codes == [0, 0], outs
     assert [o[0].strip() for o in outs] == ["c", "c"]
-    libs = list((cache / "kernels").glob("*/symrotor_element.so"))
+    libs = list((cache / "kernels").glob(f"*/{_SMALL_LIB}"))
     assert len(libs) == 1 and not list((cache / "kernels").glob("*/.*tmp"))
 
 
@@ -131,11 +138,12 @@ def test_truncated_cached_library_is_rebuilt(raced_cache, tmp_path):
 
     shutil.copytree(raced_cache[0], tmp_path / "cache")
     env = _subprocess_env(tmp_path / "cache")
-    (lib,) = (tmp_path / "cache" / "kernels").glob("*/symrotor_element.so")
+    (lib,) = (tmp_path / "cache" / "kernels").glob(f"*/{_SMALL_LIB}")
+    size = lib.stat().st_size
     lib.write_bytes(lib.read_bytes()[:1000])
-    out = subprocess.run([sys.executable, "-W", "error", "-c", _LOAD], env=env, capture_output=True, text=True)
+    out = subprocess.run([sys.executable, "-W", "error", "-c", _LOAD_SMALL], env=env, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "c" and lib.stat().st_size > 10000
+    assert out.stdout.strip() == "c" and lib.stat().st_size == size
 
 
 def test_no_compiler_falls_back_with_one_warning(tmp_path):
