@@ -152,10 +152,12 @@ PORTABLE_FLAGS = ["-O3", "-fPIC", "-shared", "-fno-math-errno", "-ffp-contract=o
 
 
 # the optimization level of a kernel whose straight-line code is too long for -O3 to pay: the
-# crack-derivative kernel (24 k lines) builds in 16-18 s at -O1 against 39-43 s at -O3, and its
-# batch of 4096 elements runs in 55 ms against 105 ms. The element kernel keeps -O3: it builds
-# in 9 s against 4 s, and runs 1.85x faster than at -O1.
-OPT_LEVEL = {"symrotor_element_crack_derivatives": "-O1"}
+# crack-derivative kernel (24 k lines) builds in 4.5 s at -O0, 16-19 s at -O1 and 39-43 s at
+# -O3; its batch of 4096 elements runs in 170 ms, 55 ms and 105 ms. It is evaluated on the
+# cracked elements only (one per scenario, a few per sensitivity or identification step), so
+# the build is what a user waits for. The element kernel keeps -O3: every element of every
+# assembly runs it, 1.85x faster than at -O1 (it builds in 9 s against 4 s).
+OPT_LEVEL = {"symrotor_element_crack_derivatives": "-O0"}
 
 
 def portable_flags(kernel: str | None = None) -> list[str]:
