@@ -72,3 +72,10 @@ def test_a_bad_coupling_is_named(coupling, text):
     with pytest.raises(InputError) as info:
         shaft_with(**coupling)
     assert text in str(info.value)
+
+
+def test_a_rotor_with_a_coupling_is_not_converted_to_ross_silently():
+    from symrotor.model.ross import to_ross_data
+
+    with pytest.raises(InputError, match="coupling: .*not converted"):
+        to_ross_data(shaft_with(nodes=[1, 11], k_tor=1e5))

@@ -303,6 +303,13 @@ def to_ross_data(rotor: Rotor) -> dict:
         _fail(src, "support", "ROSS has no rigid supports: use stiff [[bearing]] entries")
     if any(rotor.gravity):
         _fail(src, "gravity", "ROSS applies gravity per analysis (run_static), not in the rotor")
+    if rotor.coupling:
+        _fail(
+            src,
+            "coupling",
+            "a symrotor coupling joins any two nodes in parallel with the shaft; ROSS's "
+            "CouplingElement replaces a shaft element in the line, so it is not converted",
+        )
     if rotor.speed:
         warnings.warn(
             f"{src}: speed: {rotor.speed:g} rad/s is not carried: a ROSS rotor has no operating speed "
