@@ -77,5 +77,9 @@ def test_a_bad_coupling_is_named(coupling, text):
 def test_a_rotor_with_a_coupling_is_not_converted_to_ross_silently():
     from symrotor.model.ross import to_ross_data
 
+    d = ss_shaft(10).to_dict()
+    d.pop("support")
+    d["bearing"] = [{"node": n, "kyy": 1e8, "kzz": 1e8} for n in (1, 11)]
+    d["coupling"] = [{"nodes": [1, 11], "k_tor": 1e5}]
     with pytest.raises(InputError, match="coupling: .*not converted"):
-        to_ross_data(shaft_with(nodes=[1, 11], k_tor=1e5))
+        to_ross_data(Rotor.from_dict(d))
