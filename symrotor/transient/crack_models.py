@@ -78,62 +78,85 @@ class AngleSeries:
         return AngleSeries(coef)
 
 
-# The fixed matrices every time-varying matrix is a weighted sum of (`TimeVarying.parts`):
-# M_u, G_u, K_u (all cracks closed up), C, Me_cos, Me_sin, Gst, then for each crack its angle series
-# dM (5), dG (5), dK (5), dGst (5), and for a crack that turns also Wv (5), Wv - Wv^T (5), Wq (5).
-_MU, _GU, _KU, _C, _ME_COS, _ME_SIN, _GST = range(7)
-N_FIXED = 7
+# The fixed matrices every time-varying matrix is a weighted sum of (`TimeVarying.parts`), in a
+# declared layout (`PartsLayout`): first FIXED (every crack closed up: M_u, G_u, K_u; then C,
+# Me_cos, Me_sin, Gst), then for each crack its angle series CRACK_SERIES (N_SAMPLES each), and
+# for a crack that turns also TURNING_SERIES, then the bearings' knots and the eccentricity's.
+FIXED = ("M_u", "G_u", "K_u", "C", "Me_cos", "Me_sin", "Gst")
+_MU, _GU, _KU, _C, _ME_COS, _ME_SIN, _GST = range(len(FIXED))
+N_FIXED = len(FIXED)
 GYROSCOPIC_PART = _GU  # W(t) G_u: at a varying speed it changes the modes only at first order
+CRACK_SERIES = ("dM", "dG", "dK", "dGst")  # the change of M, G, K and Gst with the crack open
+TURNING_SERIES = ("Wv", "Wskew", "Wq")  # a turning crack's moving interpolation
+
+
+class PartsLayout:
+    """The parts array declared by name as it is built: `add(name, matrices)` appends a run of
+    matrices and returns its slice, recorded in `slices`; no index is computed by hand."""
+
+    def __init__(self) -> None:
+        self.blocks: list[np.ndarray] = []
+        self.slices: dict[str, slice] = {}
+        self.size = 0
+
+    def add(self, name: str, matrices) -> slice:
+        block = np.asarray(matrices)
+        where = slice(self.size, self.size + len(block))
+        self.blocks.append(block)
+        self.slices[name] = where
+        self.size += len(block)
+        return where
+
+    def array(self) -> np.ndarray:
+        return np.concatenate(self.blocks)
 
 
 @dataclass(frozen=True)
 class CrackTerm:
-    """One crack's place in the parts and what drives its breathing."""
+    """One crack's series in the parts (by name: CRACK_SERIES, and TURNING_SERIES when it
+    turns) and what drives its breathing."""
 
     law: breathing.BreathingLaw
     rotating: bool
     theta0: float  # rad, the crack's angle at t = 0
     dofs: np.ndarray  # free-DOF positions of gamma1, gamma2, beta1, beta2 of its element (-1: held)
-    first: int  # index of its dM series in `parts`
-
-    def _series(self, k: int) -> slice:
-        return slice(self.first + k * N_SAMPLES, self.first + (k + 1) * N_SAMPLES)
+    series: dict[str, slice]  # its runs of `parts`, by name
 
     @property
     def n_parts(self) -> int:
-        return (7 if self.rotating else 4) * N_SAMPLES
+        return sum(s.stop - s.start for s in self.series.values())
 
     @property
     def dM(self) -> slice:
-        return self._series(0)
+        return self.series["dM"]
 
     @property
     def dG(self) -> slice:
-        return self._series(1)
+        return self.series["dG"]
 
     @property
     def dK(self) -> slice:
-        return self._series(2)
+        return self.series["dK"]
 
     @property
     def dGst(self) -> slice:
         """The change of Gst: K += W' dGst (+ W^2 d dGst/dtheta when the crack turns)."""
-        return self._series(3)
+        return self.series["dGst"]
 
     @property
     def Wv(self) -> slice:
         """A turning crack's moving interpolation: K += W' Wv + W^2 dWv/dtheta (Lagrange)."""
-        return self._series(4)
+        return self.series["Wv"]
 
     @property
     def Wskew(self) -> slice:
         """... C += W (Wv - Wv^T)."""
-        return self._series(5)
+        return self.series["Wskew"]
 
     @property
     def Wq(self) -> slice:
         """... K -= W^2 Wq."""
-        return self._series(6)
+        return self.series["Wq"]
 
 
 @dataclass(frozen=True)
@@ -143,15 +166,8 @@ class BearingTerm:
     piecewise-linear interpolation of every table; end values held)."""
 
     knots: np.ndarray  # (S,) rad/s
-    first: int  # index of the K at the first knot in `parts`; the C follow the S K's
-
-    @property
-    def K(self) -> slice:
-        return slice(self.first, self.first + len(self.knots))
-
-    @property
-    def C(self) -> slice:
-        return slice(self.first + len(self.knots), self.first + 2 * len(self.knots))
+    K: slice  # the K at each knot in `parts`
+    C: slice  # the C at each knot
 
     def hats(self, speed: np.ndarray) -> np.ndarray:
         """(T, S) weights of the knots at spin speeds `speed` (T,) [rad/s]."""
@@ -168,15 +184,8 @@ class EccentricityTerms:
     (Xv = int rho A eps N_v^T N_phi dx, `assembly.eccentricity_coupling`). Parts: the two skew
     C matrices, then Xv and Xw."""
 
-    first: int
-
-    @property
-    def C(self) -> slice:
-        return slice(self.first, self.first + 2)
-
-    @property
-    def K(self) -> slice:
-        return slice(self.first + 2, self.first + 4)
+    C: slice
+    K: slice
 
 
 @dataclass(frozen=True)
@@ -388,7 +397,10 @@ def check_dense_parts(rotor: Rotor, nf: int, available: int | None = None) -> No
     """InputError (key `shaft`) when the time-varying model's dense parts (n_free^2 each: the
     fixed ones, at most N_SAMPLES per crack series, the eccentricity's; an upper bound) would
     not fit in memory."""
-    n_parts = N_FIXED + N_SAMPLES * 7 * len(rotor.crack) + 4 + 2 * sum(b.speed_dependent for b in rotor.bearing)
+    series = sum(len(CRACK_SERIES) + len(TURNING_SERIES) * (c.frame == "rotating") for c in rotor.crack)
+    tables = [b.speeds for b in rotor.bearing if b.speed_dependent]
+    knots = len(np.unique(np.concatenate(tables))) if tables else 0
+    n_parts = N_FIXED + N_SAMPLES * series + 2 * knots + 4 * rotor.complete_eccentricity
     need = 2 * 8 * n_parts * nf * nf  # the parts and one working copy
     free = available_memory() if available is None else available
     if free is not None and need > 0.8 * free:
@@ -434,26 +446,30 @@ def time_varying(rotor: Rotor, speed: float | SpeedProfile, base: System | None 
         opened = crack_samples(base.disc, plain, e, [base.disc.params[e, ELEMENT.index("theta")]])
         for j, name in ((0, "M"), (1, "G"), (2, "K"), (6, "Gst")):
             fixed[j] -= _on_free(opened[name], a_i, f_i, len(free))[0]
-    terms, series = [], []
+    layout = PartsLayout()
+    for name, X in zip(FIXED, fixed, strict=True):
+        layout.add(name, [X])
+    terms = []
     g, b = dof_position("gamma"), dof_position("beta")
     for i, crack in enumerate(rotor.crack):
         e = base.disc.crack_element[i]
         a_i, f_i = blocks[i]
         samples = crack_samples(base.disc, plain, e)
         on_free = lambda X, a_i=a_i, f_i=f_i: list(_on_free(X, a_i, f_i, len(free)))  # noqa: E731
-
-        first = N_FIXED + sum(len(x) for x in series)
-        for name in ("M", "G", "K", "Gst"):
-            series.append(AngleSeries.from_samples(on_free(samples[name])).coeffs)
+        runs = {
+            name: AngleSeries.from_samples(on_free(samples[m])).coeffs
+            for name, m in zip(CRACK_SERIES, ("M", "G", "K", "Gst"), strict=True)
+        }
         if crack.frame == "rotating":
             wv = AngleSeries.from_samples(on_free(samples["Wv"])).coeffs
             wq = AngleSeries.from_samples(on_free(samples["Wq"])).coeffs
-            series += [wv, wv - np.swapaxes(wv, 1, 2), wq]
+            runs |= dict(zip(TURNING_SERIES, (wv, wv - np.swapaxes(wv, 1, 2), wq), strict=True))
+        series = {name: layout.add(f"crack{i}.{name}", X) for name, X in runs.items()}
         where = dict(zip(a_i.tolist(), f_i.tolist(), strict=True))
         dofs = np.array([where.get(a, -1) for a in (g, g + NDN, b, b + NDN)])  # gamma1, gamma2, beta1, beta2
         terms.append(
             CrackTerm(
-                breathing.law(crack.breathing), crack.frame == "rotating", float(np.deg2rad(crack.angle)), dofs, first
+                breathing.law(crack.breathing), crack.frame == "rotating", float(np.deg2rad(crack.angle)), dofs, series
             )
         )
     profile = speed if isinstance(speed, SpeedProfile) else SpeedProfile.constant(speed)
@@ -463,13 +479,12 @@ def time_varying(rotor: Rotor, speed: float | SpeedProfile, base: System | None 
         for w in {profile.w0, profile.w1}:  # warns when the run leaves a table
             warn_outside_tables(base.bearings, w, base.source)
         tables = [bearing_matrices(base.bearings, base.ndof, float(s)) for s in knots]
-        series.append(np.stack([dense(k) for k, _ in tables] + [dense(c) for _, c in tables]))
-        bearings = BearingTerm(knots, N_FIXED + sum(len(x) for x in series[:-1]))
+        K_at = layout.add("bearings.K", [dense(k) for k, _ in tables])
+        bearings = BearingTerm(knots, K_at, layout.add("bearings.C", [dense(c) for _, c in tables]))
     eccentric = None
     if rotor.complete_eccentricity:
         Xv, Xw = eccentricity_coupling(base)
-        first = N_FIXED + sum(len(s) for s in series)
-        series.append(np.stack([dense(Xv.T - Xv), dense(Xw.T - Xw), dense(Xv), dense(Xw)]))
-        eccentric = EccentricityTerms(first)
-    parts = np.concatenate([np.stack(fixed)] + series) if series else np.stack(fixed)
+        skew = layout.add("eccentricity.C", [dense(Xv.T - Xv), dense(Xw.T - Xw)])
+        eccentric = EccentricityTerms(skew, layout.add("eccentricity.K", [dense(Xv), dense(Xw)]))
+    parts = layout.array()
     return TimeVarying(base, profile, parts, tuple(terms), bearings, eccentric)
