@@ -144,3 +144,21 @@ def test_a_saved_model_runs_as_the_one_it_was_saved_from_and_a_tampered_one_is_r
     assert "tol" in tampered(lambda d: d.update(tol=0.9))
     assert "basis" in tampered(lambda d: d.update(basis="pickle"))
     assert "size within them" in tampered(lambda d: d.update(size=10**6))
+
+
+def test_a_reduced_model_s_frf_is_within_its_estimate_of_the_exact_receptance(nm):
+    """The receptance on the model's basis (static and mode-acceleration parts of the modes
+    left out) against the full model's complex solve at every frequency, through two
+    resonances; the same model then serves a time run."""
+    model = symrotor.reduce(nm, tol=0.01)
+    freqs = np.linspace(50.0, 3000.0, 120)
+    red = model.frf((5, "v"), (13, "v"), freqs)
+    exact = symrotor.frf(nm, (5, "v"), (13, "v"), freqs)
+    true = np.abs(red.H - exact.H) / np.abs(exact.H)
+    assert red.method == "reduced" and red.error_estimate <= 0.01
+    assert np.all(true <= red.errors + 1e-12), (true.max(), red.errors[np.argmax(true)])
+    assert red.coordinates_kept < 2 * model.n_free / 2  # it reduced
+    with pytest.raises(InputError, match="node 99 does not exist"):
+        model.frf((99, "v"), (13, "v"), freqs)
+    with pytest.raises(InputError, match="held by a support"):
+        model.frf((1, "phi"), (13, "v"), freqs)  # the torsion the fixture holds at node 1

@@ -27,13 +27,14 @@ import json
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg as sla
 
 from symrotor.analysis.notices import notice
 from symrotor.analysis.static import torsion_held
-from symrotor.assembly import NDN, System, assemble_system
+from symrotor.assembly import NDN, System, assemble_system, dof_index
 from symrotor.checks import PARAMETERS, Quantity, validated
 from symrotor.errors import InputError
 from symrotor.model import Rotor
@@ -41,6 +42,7 @@ from symrotor.results import Result
 from symrotor.transient.basis_control import (
     DEFAULT_TOL,
     MIN_COORDS,
+    SAFETY,
     bounding,
     check_tol,
     check_watch,
@@ -52,6 +54,9 @@ from symrotor.transient.basis_control import (
     wider,
 )
 from symrotor.transient.forcing import Forcing, Load, build_forcing
+
+if TYPE_CHECKING:
+    from symrotor.analysis.harmonic import FRFResult
 from symrotor.transient.history import LowRank
 from symrotor.transient.lti import initial_state
 from symrotor.transient.reduce import exp_outer
@@ -237,6 +242,46 @@ class ReducedModel:
         e_wide = run.history(self, wide, t)
         history = LowRank(e_wide.P, _place(e_wide.Q, free, system.ndof))
         return ResponseResult(t, history, "reduced", 2 * wide, time.process_time() - t0, False, notes, None)
+
+    def frf(self, inp: tuple[int, str], out: tuple[int, str], freqs) -> FRFResult:
+        """Receptance H(w) = X_out / F_in [m/N, rad/(N m), ...] at `freqs` [rad/s], on the
+        model's basis with the static and mode-acceleration parts of the modes left out, as a
+        harmonic load's run has them; each frequency's error estimate is SAFETY x its change to
+        a wider basis, and the model widens until the largest is within its tol."""
+        from symrotor.analysis.harmonic import FRFResult
+        from symrotor.checks import POSITIVE_SPEEDS, node_dof_of
+
+        system = self.system
+        w = POSITIVE_SPEEDS.check(freqs, "freqs")
+        refs = [node_dof_of(self.rotor, ref, name) for ref, name in ((inp, "inp"), (out, "out"))]
+        at = {name: dof_index(*ref) for ref, name in zip(refs, ("inp", "out"), strict=True)}
+        position = {i: k for k, i in enumerate(system.free)}
+        for name, i in at.items():
+            if i not in position:
+                raise InputError(name, f"{refs[0 if name == 'inp' else 1]}", "is held by a support")
+        f = np.zeros(self.n_free)
+        f[position[at["inp"]]] = 1.0
+        row = position[at["out"]]
+        m = self.whole(self.size)
+        while True:
+            wide = self.whole(wider(m))
+            H, H_wide = (self._receptance(k, f, row, w) for k in (m, wide))
+            errors = SAFETY * np.abs(H - H_wide) / np.maximum(np.abs(H_wide), 1e-300)
+            if errors.max() <= self.tol or wide >= self.n_free:
+                break
+            m = wide
+        if wide >= self.n_free:
+            errors = np.full(len(w), ROUND_OFF)
+        self.size = m
+        return FRFResult(w, H_wide, self.speed, refs[0], refs[1], "reduced", 2 * wide, float(errors.max()), errors)
+
+    def _receptance(self, m: int, f: np.ndarray, row: int, w: np.ndarray) -> np.ndarray:
+        """H at the free-DOF `row` for the unit load `f` at frequencies `w`, on m modes."""
+        pr = self.projected(m)
+        sv, sa = self.motion_rest(m)
+        y = pr.modal(f)[:, None] / (1j * w[None, :] - pr.lam[:, None])  # (2m, n_w)
+        static = _residual(self, pr, f)[row]
+        return pr.shapes[row] @ y + static + sv[row] @ (1j * w * y) + sa[row] @ (-(w**2) * y)
 
     def save(self, path: str | Path) -> None:
         """Write the model as a JSON result file (its rotor, speed, tolerance and modes; no
