@@ -242,6 +242,6 @@ def critical_speed_map(rotor: Rotor, stiffness: np.ndarray, max_speed: float, n_
     M, G = one.reduced("M").toarray(), one.reduced("G").toarray()
     rows = []
     for k in stiffness:
-        found = undamped_crossings(K1 + (float(k) - 1.0) * Kb, M, G, 1.0, max_speed, lambda u: one.expand(u))
+        found = undamped_crossings(K1 + (float(k) - 1.0) * Kb, M, G, 1.0, max_speed, one.expand)
         rows.append([w for w, kind in found if kind in ("forward", DEGENERATE)][:n_modes])
     return {"stiffness": [float(k) for k in stiffness], "critical_speeds": rows}

@@ -373,13 +373,12 @@ def sweep(
         if in_process or workers <= 1 or per * (len(X) - 1) < LOCAL_SECONDS:
             return _in_process(base, rd, X, D, speed, n_modes, load, first, t0, progress, law)
     with terminate_as_interrupt():
-        return _on_dask(base, rd, X, D, speed, n_modes, (load, law), scheduler, workers, progress, t0)
+        return _on_dask(base, rd, X, D, speed, n_modes, load, law, scheduler, workers, progress, t0)
 
 
-def _on_dask(base, rd, X, D, speed, n_modes, load_law, scheduler, workers, progress, t0) -> SweepResult:
-    """The sweep on a Dask cluster: the given scheduler's, or a local one started here
-    (`load_law`: the response feature's load, and the cracks' compliance law)."""
-    load = load_law[0]
+def _on_dask(base, rd, X, D, speed, n_modes, load, law, scheduler, workers, progress, t0) -> SweepResult:
+    """The sweep on a Dask cluster: the given scheduler's, or a local one started here (`load`:
+    the response feature's load, `law`: the cracks' compliance law)."""
     import logging
     import time
 
@@ -410,7 +409,7 @@ def _on_dask(base, rd, X, D, speed, n_modes, load_law, scheduler, workers, progr
         n_workers = len(client.scheduler_info()["workers"]) or workers
         # warm every worker (imports, kernel load) so that compute_seconds is the steady rate
         said = [
-            w for _, ws in client.run(worker_chunk, rd, X[:1], D[:1], speed, n_modes, *load_law).values() for w in ws
+            w for _, ws in client.run(worker_chunk, rd, X[:1], D[:1], speed, n_modes, load, law).values() for w in ws
         ]
         t1 = time.perf_counter()
         parts = chunks(len(X), n_workers)
@@ -423,7 +422,8 @@ def _on_dask(base, rd, X, D, speed, n_modes, load_law, scheduler, workers, progr
                 D[s],
                 speed,
                 n_modes,
-                *load_law,
+                load,
+                law,
                 pure=False,
                 retries=2,
                 key=f"symrotor-sweep-{j}-{os.getpid()}-{time.time_ns()}",

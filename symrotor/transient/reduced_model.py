@@ -25,7 +25,7 @@ from __future__ import annotations
 import hashlib
 import json
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -123,7 +123,7 @@ class ReducedModel:
 
     def check_for(self, rotor: Rotor, speed: float) -> None:
         """InputError unless this model was built for `rotor` at `speed` [rad/s]."""
-        if rotor_key(rotor) != self.key and rotor_key(rotor) != rotor_key(self.rotor):
+        if rotor_key(rotor) not in (self.key, rotor_key(self.rotor)):
             raise InputError("model", f"built for rotor {self.key}", "was not built for this rotor: reduce it again")
         if not np.isclose(speed, self.speed, rtol=1e-12, atol=0.0):
             raise InputError(
@@ -163,8 +163,7 @@ class ReducedModel:
             pr = self.projected(m)
             system = self.system
             D = system.reduced("C") + self.speed * system.reduced("G")
-            f = -np.hstack([D @ pr.shapes, system.reduced("M") @ pr.shapes])
-            S = self.static_solve(f) - pr.phi @ np.linalg.solve(pr.Kr, pr.phi.T @ f)
+            S = _residual(self, pr, -np.hstack([D @ pr.shapes, system.reduced("M") @ pr.shapes]))
             self._projected[key] = (S[:, : 2 * m], S[:, 2 * m :])
         return self._projected[key]
 
@@ -254,14 +253,14 @@ class ReducedModel:
         system = self.system
         w = POSITIVE_SPEEDS.check(freqs, "freqs")
         refs = [node_dof_of(self.rotor, ref, name) for ref, name in ((inp, "inp"), (out, "out"))]
-        at = {name: dof_index(*ref) for ref, name in zip(refs, ("inp", "out"), strict=True)}
-        position = {i: k for k, i in enumerate(system.free)}
-        for name, i in at.items():
-            if i not in position:
-                raise InputError(name, f"{refs[0 if name == 'inp' else 1]}", "is held by a support")
+        at = []
+        for ref, name in zip(refs, ("inp", "out"), strict=True):
+            if not system.is_free(dof_index(*ref)):
+                raise InputError(name, f"{ref}", "is held by a support")
+            at.append(int(np.searchsorted(system.free, dof_index(*ref))))
         f = np.zeros(self.n_free)
-        f[position[at["inp"]]] = 1.0
-        row = position[at["out"]]
+        f[at[0]] = 1.0
+        row = at[1]
         m = self.whole(self.size)
         while True:
             wide = self.whole(wider(m))
@@ -300,7 +299,7 @@ class ReducedModel:
         rotor = Rotor.from_dict(saved.rotor, where)
         for name, value in (("tol", saved.tol), ("speed", saved.speed)):
             try:
-                (PARAMETERS["tol"] if name == "tol" else SPEED).check(value, name)
+                PARAMETERS[name].check(value, name)
             except InputError as exc:
                 raise InputError(where, name, exc.problem) from None
         if saved.basis not in BASES:
@@ -324,7 +323,6 @@ class ReducedModel:
 
 
 MODE_CHECK = 1e-8  # a loaded mode's mass orthonormality and relative eigen-residual
-SPEED = Quantity("number", -1e7, 1e7, unit="rad/s")
 
 
 @dataclass(frozen=True, repr=False)
@@ -457,8 +455,9 @@ class Run:
         pr = model.projected(m)
         M = model.system.reduced("M")
         rest = (lambda f: _residual(model, pr, f)) if self.correction else (lambda f: np.zeros(len(f)))
-        r0 = rest(self.f0) + sum((rest(fh) for fh, _ in self.harmonics), np.zeros(len(self.f0), complex))
-        r1 = sum((1j * w * rest(fh) for fh, w in self.harmonics), np.zeros(len(self.f0), complex))
+        rest0, rests = rest(self.f0), [rest(fh) for fh, _ in self.harmonics]  # one static solve each
+        r0 = rest0 + sum(rests, np.zeros(len(self.f0), complex))
+        r1 = sum((1j * w * r for r, (_, w) in zip(rests, self.harmonics, strict=True)), np.zeros(len(self.f0), complex))
         phi = pr.phi
         z0 = np.concatenate([phi.T @ (M @ (self.e0 - r0.real)), phi.T @ (M @ (self.v0 - r1.real))])
         yc = -pr.modal(self.f0) / pr.lam  # the constant load's modal equilibrium
@@ -467,10 +466,10 @@ class Run:
         # quasi-statically too (`motion_rest`)
         dyn = model.motion_rest(m) if self.correction else None
         terms = []
-        for fh, w in self.harmonics:
+        for (fh, w), r in zip(self.harmonics, rests, strict=True):
             yh = pr.modal(fh) / (1j * w - pr.lam)
             c = c - yh
-            shape = pr.shapes @ yh + rest(fh)
+            shape = pr.shapes @ yh + r
             if dyn is not None:
                 shape = shape + dyn[0] @ (1j * w * yh) + dyn[1] @ (-w * w * yh)
             terms.append((shape, w))
@@ -479,7 +478,7 @@ class Run:
         shapes = pr.shapes if dyn is None else pr.shapes + dyn[0] * pr.lam + dyn[1] * pr.lam**2
         lam = np.concatenate([pr.lam, [0.0], [1j * w for _, w in terms]])
         amp = np.concatenate([c, [1.0], np.ones(len(terms))])
-        const = (pr.shapes @ yc).real + rest(self.f0).real
+        const = (pr.shapes @ yc).real + rest0.real
         S = np.column_stack([shapes, const, *[shape for shape, _ in terms]])
         E = exp_outer(t, lam) * amp  # (nt, 2m + 1 + harmonics) complex time functions
         # Re(E S^T) = E.real S.real^T - E.imag S.imag^T: the complex factors read as interleaved
@@ -495,7 +494,7 @@ def _residual(model: ReducedModel, pr: Projected, f: np.ndarray) -> np.ndarray:
 
 
 @validated(
-    speed=replace(SPEED, optional=True),
+    speed=PARAMETERS["speed"],
     basis=Quantity("choice", options=BASES),
     n_modes=Quantity("count", 2, 10_000, optional=True),
 )
