@@ -196,3 +196,33 @@ def test_reduced_response_of_modes_far_below_one_rad_s():
     res = response(rotor, [Load("step", n // 2 + 1, "v", 1.0)], 2000.0, 10.0, "reduced")
     static = L**3 / (48 * E * np.pi * d**4 / 64)
     assert abs(res.series(n // 2 + 1, "v").max() / static - 2.0) <= 0.02
+
+
+def test_an_unresolved_pair_is_split_into_forward_and_backward_whirl():
+    """An isotropic shaft at 1e-3 rad/s: each bending pair is split by 1e-8 of its frequency,
+    below what the eigenvectors resolve, so any mix of the pair is an eigenvector. Mixed
+    by a random unitary, every pair still comes out as one forward and one backward circular
+    mode (|c-| / |c+| below 1e-6 on the forward one), and the frequencies are untouched."""
+    from symrotor.analysis.modal import Eigen, modes_from_eigen, oscillating
+
+    system = assemble_system(ss_shaft(n_elements=8)).at_speed(1e-3)
+    eig = eigen(system, 1e-3, 8, left=False)
+    first = modes_from_eigen(system, eig, 8)
+    rng = np.random.default_rng(3)
+    R = eig.R.copy()
+    picked, mixes = oscillating(eig, 8), 0
+    for i, j in zip(picked[:-1], picked[1:], strict=True):
+        if abs(eig.lam[j] - eig.lam[i]) < 1e-7 * abs(eig.lam[i]):
+            q, _ = np.linalg.qr(rng.normal(size=(2, 2)) + 1j * rng.normal(size=(2, 2)))
+            R[:, [i, j]] = R[:, [i, j]] @ q
+            mixes += 1
+    assert mixes >= 3
+    mixed = modes_from_eigen(system, Eigen(eig.lam, R, R, eig.rigid), 8)
+    for modes in (first, mixed):
+        lateral = [m for m in modes if m.whirl != "torsional"]
+        assert sorted(m.whirl for m in lateral[:4]) == ["backward", "backward", "forward", "forward"]
+        for m in lateral[:4]:
+            v, w = m.shape.reshape(-1, 5)[:, 0], m.shape.reshape(-1, 5)[:, 1]
+            fwd, bwd = np.linalg.norm(v + 1j * w), np.linalg.norm(v - 1j * w)
+            assert min(fwd, bwd) <= 1e-6 * max(fwd, bwd)
+    assert [m.frequency for m in mixed] == [m.frequency for m in first]

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sps
 
 from symrotor.analysis.complex_blocks import column_norms, sparse_times
@@ -248,6 +249,40 @@ def whirl(shape: np.ndarray, M_diag: np.ndarray | None = None) -> str:
     return "forward" if fwd > bwd else "backward"
 
 
+# relative eigenvalue gap below which a pair's two eigenvectors are not resolved: any mix of
+# them is an eigenvector to that accuracy, and LAPACK's mix is arbitrary (an isotropic rotor at
+# 1 rad/s, gap 1e-7 of its frequency, gave its two rigid modes as "backward" on one machine)
+UNRESOLVED_GAP = 1e-6
+
+
+def circular_pairs(lam: np.ndarray, shapes: np.ndarray) -> np.ndarray:
+    """`shapes` (all DOFs, one column per eigenvalue in `lam`, Im lambda > 0, sorted by
+    frequency) with each unresolved pair (relative gap below UNRESOLVED_GAP) replaced by the two
+    combinations of least and most backward whirl content in their plane (v + i w = c+ e^{i w t}
+    + c- e^{-i w t}): the forward and backward circular modes of an isotropic rotor. The shape
+    with more forward content before goes where the one with more forward content was."""
+    out = shapes.copy()
+    j = 0
+    while j + 1 < len(lam):
+        if abs(lam[j + 1] - lam[j]) > UNRESOLVED_GAP * abs(lam[j]):
+            j += 1
+            continue
+        X = shapes[:, j : j + 2]
+        nodes = X.reshape(-1, NDN, 2)
+        fwd, bwd = ((nodes[:, 0] + sign * 1j * nodes[:, 1]) / 2 for sign in (1, -1))
+        total = fwd.conj().T @ fwd + bwd.conj().T @ bwd  # the lateral motion's norm, 2 x 2
+        if np.linalg.eigvalsh(total).min() <= 1e-12 * np.trace(total).real:
+            j += 2  # no lateral plane of motion to split (torsion, or one shape twice)
+            continue
+        _, a = sla.eigh(bwd.conj().T @ bwd, total)  # ascending backward fraction: forward first
+        before = np.sum(np.abs(fwd) ** 2, axis=0) / np.real(np.diag(total))
+        order = (0, 1) if before[0] >= before[1] else (1, 0)
+        for col, k in zip(order, (0, 1), strict=True):
+            out[:, j + col] = X @ a[:, k] / np.linalg.norm(X @ a[:, k])
+        j += 2
+    return out
+
+
 def oscillating(eig: Eigen, n_modes: int | None = None) -> list[int]:
     """Indices of the eigenvalues with Im lambda > 0 (one per conjugate pair; real ones are
     overdamped), lowest damped frequency first, at most `n_modes`."""
@@ -261,9 +296,13 @@ def modes_from_eigen(system: System, eig: Eigen, n_modes: int | None = None) -> 
     nf = len(system.free)
     M_diag = system.M.diagonal()
     out = []
-    for i in oscillating(eig, n_modes):
+    picked = oscillating(eig, n_modes)
+    if not picked:
+        return out
+    shapes = circular_pairs(eig.lam[picked], np.stack([system.expand(eig.R[nf:, i]) for i in picked], axis=1))
+    for j, i in enumerate(picked):
         lam = eig.lam[i]
-        shape = system.expand(eig.R[nf:, i])
+        shape = shapes[:, j]
         wd = float(lam.imag)
         re = 0.0 if abs(lam.real) < 1e-11 * abs(lam) else float(lam.real)  # round-off of undamped modes
         out.append(
