@@ -162,3 +162,59 @@ def test_a_reduced_model_s_frf_is_within_its_estimate_of_the_exact_receptance(nm
         model.frf((99, "v"), (13, "v"), freqs)
     with pytest.raises(InputError, match="held by a support"):
         model.frf((1, "phi"), (13, "v"), freqs)  # the torsion the fixture holds at node 1
+
+
+def test_response_reuses_the_complex_model_it_kept_and_the_complex_basis_is_that_run(nm, tmp_path):
+    """`response(method="reduced")` keeps the complex spectrum it solved under the rotor's content
+    and speed: a second run with another load reuses it and equals a run from a fresh spectrum
+    to round-off. `reduce(basis="complex")` is the same run; saved and loaded, its pairs give the
+    same answer bit for bit without a new eigensolve, and a tampered pair is refused."""
+    import json
+
+    from symrotor.transient.model_cache import KEPT
+
+    KEPT.clear()
+    step, harm = [Load("step", 13, "v", 1.0)], [Load("harmonic", 5, "w", 10.0, 900.0)]
+    first = symrotor.response(nm, step, 0.01, 1e-4, "reduced")
+    second = symrotor.response(nm, harm, 0.01, 1e-4, "reduced")
+    assert (first.notes["model"]["reused"], second.notes["model"]["reused"]) == (False, True)
+    KEPT.clear()
+    fresh = symrotor.response(nm, harm, 0.01, 1e-4, "reduced")
+    scale = np.abs(fresh.displacement).max()
+    np.testing.assert_allclose(second.displacement, fresh.displacement, rtol=0, atol=1e-9 * scale)
+    exact = symrotor.response(nm, harm, 0.01, 1e-4, "full")
+    assert max(_true_errors(second.displacement, exact.displacement).values()) <= second.notes["max_error_estimate"]
+
+    model = symrotor.reduce(nm, basis="complex")
+    assert model.spectrum is symrotor.reduce(nm, basis="complex").spectrum  # the kept one
+    on_model = model.response(harm, 0.01, 1e-4)
+    np.testing.assert_allclose(on_model.displacement, second.displacement, rtol=0, atol=1e-12 * scale)
+    path = tmp_path / "nm.complex.json"
+    model.save(path)
+    KEPT.clear()
+    loaded = symrotor.ReducedModel.load(path)
+    assert loaded.basis == "complex" and loaded.spectrum.eig is not None
+    again = loaded.response(harm, 0.01, 1e-4)
+    assert again.notes["model"]["reused"] is True
+    np.testing.assert_array_equal(again.displacement, on_model.displacement)
+
+    doc = json.loads(path.read_text())
+    doc["data"]["right"]["re"][3] += 1e-3
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(doc))
+    with pytest.raises(InputError, match="not eigenpairs of this rotor|not normalized"):
+        symrotor.ReducedModel.load(bad)
+
+
+def test_cli_response_builds_a_model_file_then_reuses_it_and_refuses_another_rotor(tmp_path):
+    from tests.conftest import run_cli
+
+    model = tmp_path / "nm.model.json"
+    args = ["response", NM, "--force", "step:13:v:1", "--t-end", "0.01", "--dt", "1e-4", "--method", "reduced"]
+    built = run_cli(*args, "--model", model, "--basis", "complex")
+    assert built.returncode == 0 and "built a reduced model on the complex basis" in built.stdout
+    reused = run_cli(*args, "--model", model, "--out", tmp_path / "r.csv")
+    assert reused.returncode == 0 and f"reused the complex reduced model in {model}" in reused.stdout
+    other = run_cli("response", EXAMPLES / "ex53_nelson_mcvaugh_cracked.toml", *args[2:], "--model", model)
+    assert other.returncode == 2 and "was not built for this rotor" in other.stderr
+    assert run_cli(*args[:-2], "--model", model).returncode == 2  # --model goes with --method reduced

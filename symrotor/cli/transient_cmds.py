@@ -36,22 +36,28 @@ def cmd_response(args) -> int:
 
             p = SpeedProfile.parse(args.speed_profile, t_end)
             profile = (p.w0, p.w1)
+        if args.model and (args.method != "reduced" or profile or args.modes is not None):
+            raise InputError("--model", args.model, "goes with --method reduced, at a constant speed, without --modes")
         with stages(args, rotor, "response"):
-            res = response(
-                rotor,
-                loads,
-                t_end,
-                dt,
-                args.method,
-                n_coordinates=args.modes,
-                correction=args.static_correction,
-                tol=tol,
-                watch=watch,
-                start=args.start,
-                speed_profile=profile,
-            )
+            if args.model:
+                res, said = model_response(args, rotor, loads, t_end, dt, tol, watch)
+            else:
+                res = response(
+                    rotor,
+                    loads,
+                    t_end,
+                    dt,
+                    args.method,
+                    n_coordinates=args.modes,
+                    correction=args.static_correction,
+                    tol=tol,
+                    watch=watch,
+                    start=args.start,
+                    speed_profile=profile,
+                )
+                said = "built a complex modal basis for this run (keep a model with --model FILE)"
         if args.out:
-            from symrotor.transient.reduced_model import rotor_key
+            from symrotor.transient.model_cache import rotor_key
 
             meta = {
                 "speed": f"{rotor.speed if profile is None else profile[0]:.17g}",
@@ -80,11 +86,38 @@ def cmd_response(args) -> int:
         if isinstance(est, dict):
             per = ", ".join(f"{g} {e:.2g}" for g, e in est.items())
             kept += f" (estimated error {per}; tol {res.notes['tol']:g})"
+        if res.method == "reduced":
+            print(said)
         print(
             f"{res.method} model{kept}; {len(res.t)} samples; CPU {res.cpu_time:.3f} s"
             + (f"; wrote {args.out}" if args.out else "")
         )
     return 0
+
+
+def model_response(args, rotor, loads, t_end: float, dt: float, tol: float, watch):
+    """(the response on the reduced model in --model FILE, what was done with it): the file's
+    model when it exists (read as strictly as a rotor file, refused unless it was built for this
+    rotor at its speed), else one built on --basis and written there for the next runs."""
+    from pathlib import Path
+
+    from symrotor.transient.reduced_model import ReducedModel, reduce
+
+    path = Path(args.model)
+    if path.exists():
+        model = ReducedModel.load(path)
+        try:
+            model.check_for(rotor, rotor.speed)
+        except InputError as exc:
+            raise InputError("--model", args.model, exc.problem) from None
+        said = f"reused the {model.basis} reduced model in {args.model}"
+    else:
+        model = reduce(rotor, tol=tol, basis=args.basis)
+        said = f"built a reduced model on the {args.basis} basis; wrote it to {args.model}"
+    res = model.response(loads, t_end, dt, start=args.start, watch=watch, correction=args.static_correction)
+    if not path.exists():
+        model.save(path)
+    return res, said
 
 
 def plotted_node(loads, rotor) -> int:
@@ -135,6 +168,17 @@ def register(sub) -> None:
         help="initial state: at rest, or in the static deflection under the constant loads and gravity",
     )
     r.add_argument("--tol", default="0.01", help="reduced: error estimate to reach, in (0, 0.5) (default 0.01)")
+    r.add_argument(
+        "--model",
+        default=None,
+        help="reduced: a reduced model file, used when it exists, else built and written there for the next runs",
+    )
+    r.add_argument(
+        "--basis",
+        choices=["complex", "undamped"],
+        default="complex",
+        help="reduced, with --model: the basis a new model is built on (default the complex modes; undamped: the lowest undamped modes with the static part of the rest)",
+    )
     r.add_argument("--modes", type=int, default=None, help="reduced: exactly N complex coordinates (overrides --tol)")
     r.add_argument(
         "--watch",

@@ -16,6 +16,7 @@ the constant and harmonic loads; the full static solutions it needs are computed
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
@@ -80,6 +81,43 @@ class Spectrum:
     _adjoint: Adjoint | None = field(default=None, repr=False)
     _si: ShiftInvert | None = field(default=None, repr=False)
     _check: ResidualCheck | None = field(default=None, repr=False)
+    lock: threading.RLock = field(default_factory=threading.RLock, repr=False, compare=False)  # one run at a time
+
+    @staticmethod
+    def of(system: System, speed: float) -> Spectrum:
+        """The spectrum of `system`'s state pencil at `speed` [rad/s], nothing solved yet."""
+        A, B = state_matrices(system, speed)
+        return Spectrum(sps.csr_matrix(A), sps.csr_matrix(B), rigid_count(system))
+
+    def pairs(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool] | None:
+        """(lam, R, L, complete) of the pairs solved so far, every left vector formed; None when
+        nothing was solved (what a saved model keeps)."""
+        with self.lock:
+            if self.eig is None:
+                return None
+            return self.eig.lam, self.eig.R, self.left(np.arange(len(self.eig.lam))), self.complete
+
+    def with_pairs(self, lam: np.ndarray, R: np.ndarray, L: np.ndarray, complete: bool) -> Spectrum:
+        """This pencil's spectrum holding the saved pairs (`pairs`) once each passes the
+        residual check, right and left, and L^T A R = I holds to PAIRS_CHECK; ValueError naming
+        what fails."""
+        n, k = self.n_states, len(lam)
+        arrays = (lam, R, L)
+        if any(a is None or not np.iscomplexobj(a) for a in arrays) or R.shape != (n, k) or L.shape != (n, k):
+            raise ValueError(f"expected complex lam (k,), right and left vectors ({n}, k)")
+        if not all(np.all(np.isfinite(a)) for a in arrays):
+            raise ValueError("the saved pairs are not finite")
+        if not self.check.passed(lam, R, L, left=True).all():
+            raise ValueError("the saved pairs are not eigenpairs of this rotor at this speed")
+        if np.abs(np.einsum("ij,ij->j", L, self.A @ R) - 1).max() > PAIRS_CHECK:
+            raise ValueError("the saved left vectors are not normalized to the right ones (L^T A R = I)")
+        return replace(
+            self,
+            eig=Eigen(lam, R, L, self.n_rigid),
+            complete=bool(complete) and k == n - self.n_rigid,
+            verified=np.ones(k, bool),
+            lock=threading.RLock(),
+        )
 
     @property
     def n_states(self) -> int:
@@ -144,6 +182,9 @@ class Spectrum:
                 raise EigenError(f"{int((~ok).sum())} eigenpairs of the reduced basis fail the residual check")
             self.verified[idx] = True
         return L
+
+
+PAIRS_CHECK = 1e-8  # a loaded pair's normalization l^T A r = 1
 
 
 # what an error estimate watches, every group by default: a reduced run writes no column that no
@@ -435,12 +476,14 @@ class Reduction:
     _content: list = field(default_factory=list, compare=False, repr=False)  # [(eig, its content)]
 
     @staticmethod
-    def of(system: System, forcing: Forcing, A, B, watch: tuple[str, ...] | None = None) -> Reduction:
-        """`watch`: the groups the estimate controls (default: every group)."""
+    def of(system: System, forcing: Forcing, spec: Spectrum, watch: tuple[str, ...] | None = None) -> Reduction:
+        """`spec`: the spectrum of the system's state pencil (its eigenpairs, computed on
+        demand, serve any forcing); `watch`: the groups the estimate controls (default: every
+        group)."""
         return Reduction(
             system,
-            Spectrum(sps.csr_matrix(A), sps.csr_matrix(B), rigid_count(system)),
-            A @ initial_state(system, forcing),
+            spec,
+            spec.A @ initial_state(system, forcing),
             state_force(system, forcing.constant),
             [(state_force(system, h), om) for h, om in forcing.harmonics if om != 0],
             BAND_FACTOR * forcing.max_frequency,
@@ -578,14 +621,23 @@ def reduced_response(
     n_coordinates: int | None = None,
     correction: bool = True,
     watch: tuple[str, ...] | None = None,
+    spectrum: Spectrum | None = None,
 ) -> Controlled:
     """Complex modal response of the time-invariant system on the fewest coordinates whose
     a-posteriori error estimate is at most `tol` (or exactly `n_coordinates` coordinates, with the
     estimate reported); InputError naming the tolerance reached when no basis meets it.
     The bases are compared on a stratified sample of the times (`estimate_times`); the
-    returned run and its estimate are evaluated at every sample time."""
+    returned run and its estimate are evaluated at every sample time. `spectrum`: the
+    system's at `speed` (`Spectrum.of`), kept from an earlier run, whose eigenpairs this run
+    reuses and extends."""
+    spec = Spectrum.of(system, speed) if spectrum is None else spectrum
+    with spec.lock:
+        return _reduced_response(system, forcing, t, tol, n_coordinates, correction, watch, spec)
+
+
+def _reduced_response(system, forcing, t, tol, n_coordinates, correction, watch, spec: Spectrum) -> Controlled:
     nf = len(system.free)
-    red = Reduction.of(system, forcing, *state_matrices(system, speed), watch=watch)
+    red = Reduction.of(system, forcing, spec, watch=watch)
     parts = StaticParts.of(lambda q: solve_static(system, q)[system.free], forcing) if correction else None
 
     def displacements(basis: ModalBasis, ts: np.ndarray, rows: np.ndarray | None = None) -> LowRank:

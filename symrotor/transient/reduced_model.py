@@ -22,8 +22,6 @@ model, which keeps the wider basis for the next runs.
 
 from __future__ import annotations
 
-import hashlib
-import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,6 +41,7 @@ from symrotor.transient.basis_control import (
     DEFAULT_TOL,
     MIN_COORDS,
     SAFETY,
+    Spectrum,
     bounding,
     check_tol,
     check_watch,
@@ -59,19 +58,14 @@ if TYPE_CHECKING:
     from symrotor.analysis.harmonic import FRFResult
 from symrotor.transient.history import LowRank
 from symrotor.transient.lti import initial_state
+from symrotor.transient.model_cache import KEPT, rotor_key
 from symrotor.transient.reduce import exp_outer
 from symrotor.transient.solve import ResponseResult, sample_times
 from symrotor.transient.speed import SpeedProfile
 
-BASES = ("undamped",)
+BASES = ("undamped", "complex")
 FIRST_MODES = 12  # modes a model starts from (six of each bending plane): a run widens it when needed
 DENSE_EIGH = 3000  # free DOFs up to which every undamped mode comes from one dense eigh
-
-
-def rotor_key(rotor: Rotor) -> str:
-    """A digest of the rotor's content (its file form): what a model was built for."""
-    text = json.dumps(rotor.to_dict(), sort_keys=True, default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
 def undamped_modes(system: System, count: int) -> tuple[np.ndarray, np.ndarray]:
@@ -96,7 +90,9 @@ def undamped_modes(system: System, count: int) -> tuple[np.ndarray, np.ndarray]:
 @dataclass
 class ReducedModel:
     """A rotor reduced at one spin speed: its lowest undamped modes and the static flexibility
-    of the rest. Build with `symrotor.reduce`; run `response` any number of times."""
+    of the rest (basis "undamped"), or the paper's complex modes with their left vectors
+    (basis "complex": the spectrum `response(method="reduced")` keeps, shared with it). Build
+    with `symrotor.reduce`; run `response` any number of times."""
 
     rotor: Rotor
     speed: float  # rad/s
@@ -110,6 +106,14 @@ class ReducedModel:
     _system: System | None = field(default=None, repr=False)
     _static: object = field(default=None, repr=False)
     _projected: dict = field(default_factory=dict, repr=False)  # m -> Projected, ("motion", m) -> motion_rest
+    _spectrum: Spectrum | None = field(default=None, repr=False)  # basis "complex": the state pencil's eigenpairs
+
+    @property
+    def spectrum(self) -> Spectrum:
+        """Basis "complex": the complex spectrum at the model's speed (computed on demand)."""
+        if self._spectrum is None:
+            self._spectrum = Spectrum.of(self.system, self.speed)
+        return self._spectrum
 
     @property
     def n_free(self) -> int:
@@ -194,6 +198,8 @@ class ReducedModel:
         PARAMETERS["t_end"].check(t_end, "t_end")
         PARAMETERS["dt"].check(dt, "dt")
         groups = check_watch(watch)
+        if self.basis == "complex":
+            return self._complex_response(loads, t_end, dt, start, watch, correction)
         t0 = time.process_time()
         t = sample_times(t_end, dt, NDN * self.rotor.n_nodes)
         system = self.system
@@ -242,14 +248,38 @@ class ReducedModel:
         history = LowRank(e_wide.P, _place(e_wide.Q, free, system.ndof))
         return ResponseResult(t, history, "reduced", 2 * wide, time.process_time() - t0, False, notes, None)
 
+    def _complex_response(self, loads, t_end, dt, start, watch, correction) -> ResponseResult:
+        """`response` on the complex basis: `solve.response(method="reduced")` with this model's
+        spectrum kept for it, so its eigenpairs serve this run and the ones after it."""
+        from symrotor.transient.solve import response
+
+        KEPT.keep(("complex", self.key, float(self.speed)), self.spectrum)
+        res = response(
+            self.rotor,
+            loads,
+            t_end,
+            dt,
+            "reduced",
+            correction=correction,
+            speed=self.speed,
+            tol=self.tol,
+            watch=watch,
+            start=start,
+        )
+        self.runs += 1
+        res.notes["model"] = res.notes.get("model", {}) | {"basis": "complex", "runs": self.runs}
+        return res
+
     def frf(self, inp: tuple[int, str], out: tuple[int, str], freqs) -> FRFResult:
         """Receptance H(w) = X_out / F_in [m/N, rad/(N m), ...] at `freqs` [rad/s], on the
         model's basis with the static and mode-acceleration parts of the modes left out, as a
         harmonic load's run has them; each frequency's error estimate is SAFETY x its change to
         a wider basis, and the model widens until the largest is within its tol."""
-        from symrotor.analysis.harmonic import FRFResult
+        from symrotor.analysis.harmonic import FRFResult, frf
         from symrotor.checks import POSITIVE_SPEEDS, node_dof_of
 
+        if self.basis == "complex":  # the modal FRF over every complex mode (`harmonic.frf`)
+            return frf(self.rotor, inp, out, freqs, speed=self.speed, method="reduced", tol=self.tol)
         system = self.system
         w = POSITIVE_SPEEDS.check(freqs, "freqs")
         refs = [node_dof_of(self.rotor, ref, name) for ref, name in ((inp, "inp"), (out, "out"))]
@@ -285,8 +315,17 @@ class ReducedModel:
     def save(self, path: str | Path) -> None:
         """Write the model as a JSON result file (its rotor, speed, tolerance and modes; no
         pickle), atomically and never over an input."""
+        pairs = self.spectrum.pairs() if self.basis == "complex" else None
         SavedReducedModel(
-            self.rotor.to_dict(), self.speed, self.tol, self.basis, self.size, self.key, self.omega2, self.phi
+            self.rotor.to_dict(),
+            self.speed,
+            self.tol,
+            self.basis,
+            self.size,
+            self.key,
+            self.omega2,
+            self.phi,
+            *(pairs or ()),
         ).save(path)
 
     @staticmethod
@@ -307,6 +346,18 @@ class ReducedModel:
         system = assemble_system(rotor).at_speed(saved.speed)
         nf = len(system.free)
         phi, w2 = saved.phi, saved.omega2
+        if saved.basis == "complex":  # its complex pairs (if a run had solved them), checked
+            if phi.shape != (nf, 0) or w2.shape != (0,):
+                raise InputError(where, "phi", "a complex model's file holds its complex pairs, not undamped modes")
+            spec = Spectrum.of(system, saved.speed)
+            if saved.lam is not None:
+                try:
+                    spec = spec.with_pairs(saved.lam, saved.right, saved.left, saved.complete)
+                except ValueError as exc:
+                    raise InputError(where, "lam", str(exc)) from None
+            return ReducedModel(
+                rotor, saved.speed, saved.tol, "complex", saved.key, w2, phi, saved.size, _system=system, _spectrum=spec
+            )
         if phi.dtype != float or w2.dtype != float or phi.ndim != 2 or w2.shape != (phi.shape[1],):
             raise InputError(where, "phi", "expected (free DOFs, modes) and (modes,) float arrays")
         if phi.shape[0] != nf or not 1 <= saved.size <= phi.shape[1] or not np.all(np.isfinite(phi)):
@@ -337,9 +388,14 @@ class SavedReducedModel(Result):
     key: str
     omega2: np.ndarray
     phi: np.ndarray
+    lam: np.ndarray | None = None  # basis "complex": the eigenvalues solved, and their
+    right: np.ndarray | None = None  # right and left vectors (2 n_free, k), L^T A R = I
+    left: np.ndarray | None = None
+    complete: bool = False  # every pair of the state pencil is among them
 
     def as_dict(self) -> dict:
-        return {"speed": self.speed, "tol": self.tol, "basis": self.basis, "modes": int(self.phi.shape[1])}
+        modes = int(self.phi.shape[1]) if self.lam is None else len(self.lam)
+        return {"speed": self.speed, "tol": self.tol, "basis": self.basis, "modes": modes}
 
 
 LEFT_OUT_MODES = 600  # modes computed for the check of those left out (all of a smaller model)
@@ -505,14 +561,25 @@ def reduce(
     basis: str = "undamped",
     n_modes: int | None = None,
 ) -> ReducedModel:
-    """The rotor reduced at `speed` [rad/s] (default: the rotor file's) to its lowest undamped
-    modes, for repeated time responses at relative error `tol` in (0, 0.5). `n_modes`: the
-    modes to start from (default FIRST_MODES; each run widens the model while its estimate
-    exceeds `tol`)."""
+    """The rotor reduced at `speed` [rad/s] (default: the rotor file's), for repeated time
+    responses at relative error `tol` in (0, 0.5). `basis` "undamped": its lowest undamped
+    modes with the static part of the rest (free torsion held at node 1, said); "complex":
+    the paper's complex modes with left vectors, the same run as `response(method="reduced")`
+    and the spectrum it keeps (a saved complex model holds no modes: its spectrum is solved
+    again on the first run after loading). `n_modes`: the undamped modes to start from (default
+    FIRST_MODES; each run widens the model while its estimate exceeds `tol`)."""
     tol = check_tol(tol)
     w = float(rotor.speed if speed is None else speed)
+    size = max(MIN_COORDS, n_modes or FIRST_MODES)
+    if basis == "complex":  # rigid-body motion is the complex path's own (its eigenvalues at zero)
+        from symrotor.transient.solve import kept_spectrum
+
+        system = assemble_system(rotor).at_speed(w)
+        key = rotor_key(rotor)
+        spec, _ = kept_spectrum(system, w, key)
+        empty = np.zeros((len(system.free), 0))
+        return ReducedModel(rotor, w, tol, basis, key, np.zeros(0), empty, size, _system=system, _spectrum=spec)
     held = torsion_held(rotor, "reduced model")  # free torsion held at node 1, said; other free motion refused
     system = assemble_system(held).at_speed(w)
-    size = max(MIN_COORDS, n_modes or FIRST_MODES)
     omega2, phi = undamped_modes(system, 2 * size)
     return ReducedModel(held, w, tol, basis, rotor_key(rotor), omega2, phi, size, _system=system)

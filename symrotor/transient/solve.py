@@ -24,6 +24,7 @@ from symrotor.transient.basis_control import (
     BAND_FACTOR,
     DEFAULT_TOL,
     GROUPS,
+    Spectrum,
     bounding,
     check_tol,
     check_watch,
@@ -38,6 +39,7 @@ from symrotor.transient.crack_models import is_time_varying, time_varying
 from symrotor.transient.forcing import Forcing, Load, build_forcing
 from symrotor.transient.history import History, LowRank, dense
 from symrotor.transient.lti import full_response, initial_state
+from symrotor.transient.model_cache import KEPT, rotor_key
 from symrotor.transient.speed import SpeedProfile
 from symrotor.transient.stepping import constant_steps
 from symrotor.transient.varying_basis import Ladder, VaryingBasis, lowest_frequency, top_frequency
@@ -245,7 +247,7 @@ def response(
     if not tv_flag and small and method == "full":  # the reduced path checks the modes it computes
         lam = np.linalg.eigvals(state_operator(*state_matrices(system, w)))
         unstable = warn_unstable(rotor, w, least_stable(lam, rigid_count(system)), notes)
-    how = Method(method, n_coordinates, correction, tol, watch)
+    how = Method(method, n_coordinates, correction, tol, watch, rotor_key(rotor) if method == "reduced" else None)
     with np.errstate(over="ignore", invalid="ignore"):
         if not tv_flag:
             e, vel, kept = SOLVERS[method].time_invariant(system, forcing, t, w, how, notes)
@@ -317,6 +319,7 @@ class Method:
     correction: bool  # add the truncated modes' static part
     tol: float  # relative error target
     watch: tuple[str, ...] | None  # response groups the estimate watches
+    key: str | None = None  # the rotor's content (`rotor_key`): its reduced model is kept under it
 
 
 def _lti_full(system: System, forcing: Forcing, t: np.ndarray, w: float, how: Method, notes: dict):
@@ -345,7 +348,9 @@ MAX_LTI_SUBSTEPS = 64
 
 def _lti_reduced(system: System, forcing: Forcing, t: np.ndarray, w: float, how: Method, notes: dict):
     """Exact LTI solution on an error-controlled complex modal basis: (e, e', coordinates kept)."""
-    red = reduced_response(system, forcing, t, w, how.tol, how.n_coordinates, how.correction, how.watch)
+    spec, reused = kept_spectrum(system, w, how.key)
+    red = reduced_response(system, forcing, t, w, how.tol, how.n_coordinates, how.correction, how.watch, spec)
+    notes["model"] = {"basis": "complex", "reused": reused}
     notes["eigenvalues"] = red.eigenvalues
     n_states = 2 * len(system.free)
     if how.n_coordinates is None and 2 * red.size > n_states:
@@ -359,6 +364,18 @@ def _lti_reduced(system: System, forcing: Forcing, t: np.ndarray, w: float, how:
         return _lti_full(system, forcing, t, w, replace(how, name="full"), notes)
     notes.update(red.notes(how.tol, how.correction))
     return red.e, red.v, red.size
+
+
+def kept_spectrum(system: System, speed: float, key: str | None) -> tuple[Spectrum, bool]:
+    """(the complex spectrum of `system` at `speed` [rad/s], whether an earlier run solved it
+    already): kept under the rotor's content `key` in `model_cache.KEPT`, shared with
+    `reduce(basis="complex")`; a fresh one when there is no key."""
+    spec = (
+        Spectrum.of(system, speed)
+        if key is None
+        else KEPT.get(("complex", key, float(speed)), lambda: Spectrum.of(system, speed))[0]
+    )
+    return spec, spec.eig is not None
 
 
 def free_start(system: System, forcing: Forcing) -> np.ndarray:
