@@ -821,8 +821,9 @@ def _bench_runup_against_ross(quick: bool) -> list[dict]:
 
 
 def bench_fuzzer(quick: bool) -> list[dict]:
-    """The contract fuzzer's long profile (CI runs 60 cases): every case exits 0 with output or 2
-    with one error line, and changes no file but its outputs. A failure fails the benchmark."""
+    """The two fuzzers' long profile (CI runs 20 cases each): every command-line case exits 0
+    with output or 2 with one error line and changes no file but its outputs, and every API
+    call gives an InputError or a finite answer. A failure fails the benchmark."""
     n = 150 if quick else 1500
     env = os.environ | {"SYMROTOR_FUZZ_EXAMPLES": str(n)}
     cmd = [
@@ -833,16 +834,21 @@ def bench_fuzzer(quick: bool) -> list[dict]:
         "-p",
         "no:cacheprovider",
         str(ROOT / "tests" / "test_reliability.py"),
+        str(ROOT / "tests" / "test_api_contract.py"),
         "-k",
-        "contract_fuzzer",
+        "contract_fuzzer or api_fuzzer",
     ]
     t, proc = _timed(lambda: subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=ROOT))
     if proc.returncode != 0:
         tail = "\n".join(proc.stdout.splitlines()[-30:])
-        raise RuntimeError(f"the contract fuzzer failed on its long profile ({n} cases):\n{tail}")
+        raise RuntimeError(f"a fuzzer failed on its long profile ({n} cases):\n{tail}")
     return [
         result(
-            f"contract fuzzer, long profile: {n} cases over rotor files and commands, all passed", t, "s", None, None
+            f"fuzzers, long profile: {n} cases each over rotor files, commands and API calls, all passed",
+            t,
+            "s",
+            None,
+            None,
         )
     ]
 

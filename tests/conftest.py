@@ -15,6 +15,12 @@ DATA = Path(__file__).resolve().parent / "data"
 def pytest_configure(config):
     # Compiled kernels go to a cache inside the test session unless the user set one.
     os.environ.setdefault("SYMROTOR_CACHE", str(ROOT / ".pytest_cache" / "symrotor-cache"))
+    # One BLAS thread for the session and its child processes, set before numpy loads: the
+    # tests that call internals are not inside an entry point's limit, and a second BLAS
+    # thread spinning on small products cost 11 % more CPU for no wall time (the thread tests
+    # raise the count themselves to see a limit applied)
+    for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(name, "1")
 
 
 @pytest.fixture

@@ -5,6 +5,7 @@ over an input, and loaded strictly (symrotor.checks, symrotor.results)."""
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 
@@ -264,7 +265,11 @@ _CALLS = {
 }
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+# CI runs 20 cases; the benchmark's long profile sets SYMROTOR_FUZZ_EXAMPLES (benchmarks/suite.py).
+API_FUZZ_EXAMPLES = int(os.environ.get("SYMROTOR_FUZZ_EXAMPLES", "20"))
+
+
+@settings(max_examples=API_FUZZ_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(call=st.sampled_from(sorted(_CALLS)), value=_ANY)
 def test_api_fuzzer_gives_input_error_or_a_finite_answer(rotor, call, value):
     try:

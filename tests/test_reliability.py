@@ -362,8 +362,8 @@ COMMANDS = st.sampled_from(
 )
 
 
-# CI runs 60 cases; the benchmark's long profile sets SYMROTOR_FUZZ_EXAMPLES (benchmarks/suite.py).
-FUZZ_EXAMPLES = int(os.environ.get("SYMROTOR_FUZZ_EXAMPLES", "60"))
+# CI runs 20 cases; the benchmark's long profile sets SYMROTOR_FUZZ_EXAMPLES (benchmarks/suite.py).
+FUZZ_EXAMPLES = int(os.environ.get("SYMROTOR_FUZZ_EXAMPLES", "20"))
 
 
 @settings(max_examples=FUZZ_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

@@ -8,7 +8,9 @@ import pytest
 from symrotor.paths import examples_dir
 from symrotor.reproduce import cases, reproduce, run_case
 
-CHEAP = (1, 2, 4, 8, 10, 11)  # the time-invariant figures: seconds in all
+# two time-invariant figures, one of each kind of load (the others, and every figure's 2 %
+# bar, in the slow test_every_figure)
+CHEAP = (1, 10)
 
 
 @pytest.mark.parametrize("fig", CHEAP)

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from threadpoolctl import threadpool_info
+import pytest
+from threadpoolctl import threadpool_info, threadpool_limits
 
 from symrotor.threads import limited_blas
 
@@ -13,8 +14,17 @@ def _blas_threads() -> set[int]:
     return {i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"}
 
 
+@pytest.fixture(autouse=True)
+def two_blas_threads():
+    """Two BLAS threads around each test (the session runs with one), so that a limit shows."""
+    _blas_threads()
+    with threadpool_limits(2, "blas"):
+        yield
+
+
 def test_limit_applies_inside_and_is_restored(monkeypatch):
     before = _blas_threads()
+    assert before == {2}
     seen = limited_blas(_blas_threads)()
     assert seen == {1}
     assert _blas_threads() == before
