@@ -821,9 +821,10 @@ def _bench_runup_against_ross(quick: bool) -> list[dict]:
 
 
 def bench_fuzzer(quick: bool) -> list[dict]:
-    """The two fuzzers' long profile (CI runs 20 cases each): every command-line case exits 0
-    with output or 2 with one error line and changes no file but its outputs, and every API
-    call gives an InputError or a finite answer. A failure fails the benchmark."""
+    """The fuzzers' long profile (CI runs 20 cases each, 100 random elements): every
+    command-line case exits 0 with output or 2 with one error line and changes no file but its
+    outputs, every API call gives an InputError or a finite answer, and every random element
+    keeps its symmetry, definiteness and rigid modes. A failure fails the benchmark."""
     n = 150 if quick else 1500
     env = os.environ | {"SYMROTOR_FUZZ_EXAMPLES": str(n)}
     cmd = [
@@ -835,8 +836,9 @@ def bench_fuzzer(quick: bool) -> list[dict]:
         "no:cacheprovider",
         str(ROOT / "tests" / "test_reliability.py"),
         str(ROOT / "tests" / "test_api_contract.py"),
+        str(ROOT / "tests" / "test_properties.py"),
         "-k",
-        "contract_fuzzer or api_fuzzer",
+        "contract_fuzzer or api_fuzzer or random_elements",
     ]
     t, proc = _timed(lambda: subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=ROOT))
     if proc.returncode != 0:

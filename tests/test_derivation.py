@@ -59,8 +59,8 @@ def test_cracked_cantilever_tip_deflection_symbolic(derived):
     }
     EI, kGA, l = 5 * R(2, 9), R(5, 6) * 2 * R(3, 7), R(3, 2)
     vals[S.Phi] = 12 * EI / (kGA * l**2)
-    K = (el.blocks["Ke_c"] + el.blocks["Ks_c"]).xreplace(vals).applyfunc(sp.cancel)
-    Kt = K[2:, 2:]
+    # the tip's 2 x 2 block only (node 1 clamped): cancelling the whole 4 x 4 cost 4 s
+    Kt = (el.blocks["Ke_c"] + el.blocks["Ks_c"])[2:, 2:].xreplace(vals).applyfunc(sp.cancel)
     tip = sp.cancel((Kt.inv() * sp.Matrix([1, 0]))[0])
     c = S.gam * l / EI  # gam = c E I / l
     expected = l**3 / (3 * EI) + l / kGA + c * (l - S.xi * l) ** 2
@@ -126,10 +126,10 @@ def test_cache_is_data_and_round_trips(tmp_path, monkeypatch, derived):
     monkeypatch.setenv("SYMROTOR_CACHE", str(tmp_path))
     fresh = derived
     calls = _counted(monkeypatch, derived)
-    stored = decode(encode(fresh.blocks), E._known_symbols())
+    stored = decode(encode(fresh.blocks), E.known_symbols())
     for k in E.BLOCKS:
         assert stored[k] == fresh.blocks[k], k  # structurally identical, not just equal values
-    known = E._known_symbols()
+    known = E.known_symbols()
     forged = [
         {"format": 1, "nodes": [["s", "__import__('os').system('true')"]], "blocks": {"x": [1, 1, [0]]}},
         {"format": 1, "nodes": [["f", "exp", 0]], "blocks": {"x": [1, 1, [0]]}},

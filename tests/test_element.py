@@ -16,7 +16,9 @@ from symrotor.spec import ELEMENT, TURNING
         verify.check_cantilever,
         verify.check_frustum,
         verify.check_compliance,
-        verify.check_tiers,
+        # the tiers against SymPy for both kernels, 1000 elements: tests/test_kernels.py's
+        # test_tiers_agree_on_random_elements is its twin on 300
+        pytest.param(verify.check_tiers, marks=pytest.mark.slow),
     ],
 )
 def test_verify_group(group):

@@ -34,6 +34,7 @@ def test_generate_check_with_another_toolchain_says_which_versions_it_needs(tmp_
     assert "generated with casadi 3.8.2, sympy 1.13.3" in p.stderr and "[regen]" in p.stderr, p.stderr
 
 
+@pytest.mark.slow  # two renders; the default run's twin is `generate --check` above (one render equals the tree)
 def test_generation_is_deterministic_and_matches_tree():
     a, b = render(), render()
     assert a == b

@@ -21,24 +21,31 @@ from symrotor.verify import random_params
 needs_cc = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 
 
-def _rel(a, b):
+def _rel(a, b, names=None, inertia=None):
     """Per element and output, relative to the output's magnitude (for Wv and Wq, differences of
-    the two planes' inertia, that inertia's: `verify.output_scale`)."""
+    the two planes' inertia, that inertia's: `verify.output_scale`; `names` and `inertia` for
+    another kernel than the element's)."""
     from symrotor.verify import output_scale
 
-    return np.max(np.abs(a - b) / output_scale(b))
+    scale = output_scale(b) if names is None else output_scale(b, names, inertia)
+    return np.max(np.abs(a - b) / scale)
 
 
 @needs_cc
 def test_tiers_agree_on_random_elements():
+    """The C and CasADi tiers of the element and turning kernels equal SymPy's lambdify on
+    300 random elements (`symrotor verify`'s check_tiers, slow, takes 1000)."""
+    from symrotor.spec import TURNING
+
     p = random_params(300, seed=3)
-    c = load_kernel(tier="c").evaluate(p)
-    cas = load_kernel(tier="casadi").evaluate(p)
-    lam = lambdify_batch(symbolic_element())(p)
-    lam = np.stack([lam[k] for k in OUTPUTS], axis=1)
-    np.testing.assert_allclose(c, cas, rtol=0, atol=1e-12 * np.abs(cas).max())
-    assert _rel(c, lam) < 1e-12
-    assert _rel(cas, lam) < 1e-12
+    every = lambdify_batch(symbolic_element())(p)
+    for name, outputs in (("symrotor_element", OUTPUTS), (TURNING.name, TURNING.output_names)):
+        c = load_kernel(tier="c", name=name).evaluate(p)
+        cas = load_kernel(tier="casadi", name=name).evaluate(p)
+        lam = np.stack([every[k] for k in outputs], axis=1)
+        np.testing.assert_allclose(c, cas, rtol=0, atol=1e-12 * np.abs(cas).max())
+        assert _rel(c, lam, outputs, every) < 1e-12, name
+        assert _rel(cas, lam, outputs, every) < 1e-12, name
 
 
 def test_element_api_shapes_and_limits():

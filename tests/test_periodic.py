@@ -51,7 +51,9 @@ def test_response_driven_breathing_converges_to_its_own_pattern():
     must close the orbit, and its 2X must differ from the angle-driven law's (the unbalance
     turns the bending moment away from the weight's)."""
     W = 150.0
-    st = periodic_state(rotor(law="moment", unbalance=2e-5), W)
+    # at the response-driven law's cap of steps at once: the doubling from 64 always ended
+    # there (each switching is located to first order) and cost twice as much
+    st = periodic_state(rotor(law="moment", unbalance=2e-5), W, steps=256)
     assert st.converged and st.residual < 1e-6 and st.steps <= 256
     cos = periodic_state(rotor(law="cosine", unbalance=2e-5), W)
     a, b = abs(st.harmonic(4, "v", 2)), abs(cos.harmonic(4, "v", 2))

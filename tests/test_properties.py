@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -35,7 +37,11 @@ def _params(c):
     return element_params(E, G, RHO, c["length"], do, di, c["xi"] * c["length"], comp, c["angle"], c["eps"])
 
 
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# 100 cases by default; the benchmark's long profile sets SYMROTOR_FUZZ_EXAMPLES
+PROPERTY_EXAMPLES = int(os.environ.get("SYMROTOR_FUZZ_EXAMPLES", "100"))
+
+
+@settings(max_examples=PROPERTY_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(element_cases, min_size=1, max_size=4))
 def test_random_elements_keep_symmetry_definiteness_rigid_modes(cases):
     m = element_batch(np.vstack([_params(c) for c in cases]))

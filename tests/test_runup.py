@@ -53,20 +53,21 @@ def test_run_up_solves_the_variable_speed_equations(tables):
     ends = [int(np.searchsorted(f, dof_index(node, d))) for node in (1, 7) for d in ("v", "w")]
     Minv = np.linalg.inv(M)
     n = len(f)
+    # the accelerations' matrices formed once (M^-1 times each), the tables' diagonal terms apart
+    MK, MC, MG, MGst, Mends = Minv @ K, Minv @ C, Minv @ G, Minv @ Gst, Minv[:, ends]
+    Mv, Mw = Minv[:, iv], Minv[:, iw]
 
     def rhs(t, x):
         e, v = x[:n], x[n:]
         W, phi = w0 + a * t, w0 * t + 0.5 * a * t * t
-        Kt, Ct = K.copy(), C.copy()
+        acc = -(MC @ v) - W * (MG @ v) - MK @ e - a * (MGst @ e)
         if tables:
-            Kt[ends, ends] += np.interp(W, KNOTS, K_TABLE)
-            Ct[ends, ends] += np.interp(W, KNOTS, C_TABLE)
-        F = np.zeros(n)
-        F[iv] = U * (W * W * np.cos(phi) + a * np.sin(phi))
-        F[iw] = U * (W * W * np.sin(phi) - a * np.cos(phi))
-        return np.concatenate([v, Minv @ (F - (Ct + W * G) @ v - (Kt + a * Gst) @ e)])
+            acc -= Mends @ (np.interp(W, KNOTS, K_TABLE) * e[ends] + np.interp(W, KNOTS, C_TABLE) * v[ends])
+        acc += Mv * (U * (W * W * np.cos(phi) + a * np.sin(phi))) + Mw * (U * (W * W * np.sin(phi) - a * np.cos(phi)))
+        return np.concatenate([v, acc])
 
-    ref = solve_ivp(rhs, (0, T), np.zeros(2 * n), method="DOP853", t_eval=res.t, rtol=1e-10, atol=1e-16)
+    # rtol 1e-9: the reference 1e5 times inside the 1e-4 bar
+    ref = solve_ivp(rhs, (0, T), np.zeros(2 * n), method="DOP853", t_eval=res.t, rtol=1e-9, atol=1e-16)
     for dof, i in (("v", iv), ("w", iw)):
         err = np.linalg.norm(res.series(4, dof) - ref.y[i]) / np.linalg.norm(ref.y[i])
         assert err < 1e-4, (dof, err)
@@ -170,6 +171,9 @@ def test_uncracked_run_up_reduced_matches_full():
     assert red.time_varying and np.linalg.norm(a - b) / np.linalg.norm(b) < red.notes["max_error_estimate"] <= 0.01
 
 
+# 4-5 s (its full-order reference halves to 4 steps a sample); the default run's twins are the
+# uncracked run-up above and tests/test_reduced_suite.py's turning crack under weight
+@pytest.mark.slow
 def test_cracked_run_up_from_the_sag_reduced_within_its_estimate():
     """A run-up from the static sag with a turning breathing crack, unbalance and weight (the
     Jeffcott rotor of tests/data): the reduced model's motion about the sag, the quantity its

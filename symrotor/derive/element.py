@@ -140,7 +140,7 @@ def derive() -> SymbolicElement:
     return SymbolicElement({k: blocks[k] for k in BLOCKS}, derivation_hash())
 
 
-def _known_symbols() -> dict[str, sp.Symbol]:
+def known_symbols() -> dict[str, sp.Symbol]:
     """Every symbol the derivation may contain, by name (the cache decoder's whitelist)."""
     syms = [*S.INPUT_SYMBOLS, S.s, *S.A, *S.I, S.Phi, S.gam, S.cth, S.sth]
     return {x.name: x for x in syms}
@@ -154,7 +154,7 @@ def symbolic_element() -> SymbolicElement:
     path = cache_dir() / f"derive-{h[:16]}-sympy{sp.__version__}.json"
     if trusted(path):
         try:
-            blocks = decode(path.read_text(encoding="utf-8"), _known_symbols())
+            blocks = decode(path.read_text(encoding="utf-8"), known_symbols())
             if set(blocks) == set(BLOCKS):
                 return SymbolicElement({k: blocks[k] for k in BLOCKS}, h)
         except (OSError, UnicodeDecodeError, CodecError):  # a bad entry is derived again
