@@ -218,3 +218,44 @@ def test_cli_response_builds_a_model_file_then_reuses_it_and_refuses_another_rot
     other = run_cli("response", EXAMPLES / "ex53_nelson_mcvaugh_cracked.toml", *args[2:], "--model", model)
     assert other.returncode == 2 and "was not built for this rotor" in other.stderr
     assert run_cli(*args[:-2], "--model", model).returncode == 2  # --model goes with --method reduced
+
+
+def test_a_reduced_model_s_modes_are_within_their_estimate_of_the_full_eigensolution(nm):
+    """The lowest 8 modes at the rotor's speed: on the undamped basis each eigenvalue is within
+    the model's own estimate of the full model's (`symrotor.modal`, dense), the estimate within
+    tol; on the complex basis they are the full model's pairs (residual-checked) to 1e-9. Whirl
+    and order agree."""
+    full = symrotor.modal(nm, n_modes=8)
+    exact = np.array(
+        [m.frequency * 1j - m.damping_ratio * m.frequency / np.sqrt(1 - m.damping_ratio**2) for m in full.modes]
+    )
+    for basis in ("undamped", "complex"):
+        res = symrotor.reduce(nm, basis=basis).modal(8)
+        lam = np.array(
+            [m.frequency * 1j - m.damping_ratio * m.frequency / np.sqrt(1 - m.damping_ratio**2) for m in res.modes]
+        )
+        err = float(np.max(np.abs(lam - exact) / np.abs(exact)))
+        assert [m.whirl for m in res.modes] == [m.whirl for m in full.modes]
+        if basis == "undamped":
+            assert err <= res.error_estimate <= 0.01, (err, res.error_estimate)
+            assert "error_estimate" in res.as_dict()
+        else:
+            assert err < 1e-9 and res.error_estimate is None
+
+
+def test_a_reduced_model_s_unbalance_response_is_within_its_estimate_of_the_harmonic_solve(nm):
+    """The disk's unbalance plus a point unbalance at node 9 (2e-5 kg m at 90 deg), every node:
+    the lateral amplitudes within the model's estimate of the full harmonic solve
+    (`unbalance_response` at the model's speed), the estimate within tol."""
+    from symrotor.analysis.harmonic import unbalance_response
+
+    nodes = list(range(1, nm.n_nodes + 1))
+    point = [(9, 2e-5, 90.0)]
+    full = unbalance_response(nm, np.array([nm.speed]), nodes, unbalance=point)
+    res = symrotor.reduce(nm).unbalance(nodes, unbalance=point)
+    a, b = res.X[0, :, :2], full.X[0, :, :2]
+    err = float(np.linalg.norm(a - b) / np.linalg.norm(b))
+    assert 0 < err <= res.error_estimate <= 0.01, (err, res.error_estimate)
+    assert res.speeds.tolist() == [nm.speed] and res.nodes == nodes
+    with pytest.raises(InputError, match="nothing drives"):
+        symrotor.reduce(replace(nm, disk=tuple(replace(d, unbalance=0.0) for d in nm.disk))).unbalance()

@@ -33,7 +33,8 @@ class KillFirstChunk(WorkerPlugin):
             os._exit(17)
 
 
-def test_sweep_matches_direct_modal_and_survives_a_lost_worker(example, tmp_path):
+def test_sweep_matches_direct_modal_survives_a_lost_worker_and_says_each_warning_once(example, tmp_path, capfd):
+    """One cluster for both distributed checks (its start is most of their cost)."""
     import cloudpickle
     from distributed import Client, LocalCluster
 
@@ -47,6 +48,8 @@ def test_sweep_matches_direct_modal_and_survives_a_lost_worker(example, tmp_path
     ):
         client.register_plugin(KillFirstChunk(str(fault)), name="kill-first-chunk")
         res = sweep(rotor, xs, ds, 3000.0, 4, scheduler=cluster.scheduler_address, progress=False)
+        client.wait_for_workers(2, timeout=60)  # the killed worker's nanny restarted it
+        _says_each_warning_once(example, capfd, cluster.scheduler_address)  # on the same cluster
     assert fault.exists()  # the first chunk's worker died once; its chunk was rescheduled
     assert res.frequencies.shape == (8, 4) and not np.isnan(res.frequencies).any()
     for k in (0, 5):
@@ -211,14 +214,14 @@ def test_a_small_grid_runs_in_process():
         np.testing.assert_allclose(f, ref, rtol=1e-9)
 
 
-def test_a_distributed_sweep_says_each_warning_once(example, capfd):
+def _says_each_warning_once(example, capfd, address: str) -> None:
     """Cracks that reach the Nelson-McVaugh rotor's bore warn (the solid-section compliance
     is used there): each distinct warning once, in the client, not printed by every worker
     in its own format."""
     rotor = example("ex53_nelson_mcvaugh_uncracked.toml")
     xs, ds = np.array([0.11, 0.12, 0.35]), np.array([0.3, 0.5])  # three hollow elements
     with pytest.warns(UserWarning, match="reaches the bore") as said:
-        res = sweep(rotor, xs, ds, 2000.0, 2, workers=2, progress=False, in_process=False)
+        res = sweep(rotor, xs, ds, 2000.0, 2, scheduler=address, progress=False)
     assert res.workers == 2 and not np.isnan(res.frequencies).any()
     messages = [str(w.message) for w in said if "reaches the bore" in str(w.message)]
     assert len(messages) == len(set(messages)) >= 2  # one per distinct section and depth, once

@@ -136,6 +136,7 @@ class UnbalanceResult(Plottable):
     operating_speed: float
     unstable: list = field(default_factory=list)  # [{"speed", "mode", "damping_ratio", "frequency"}]
     crack_state: str | None = None  # how a breathing or turning crack was frozen (analysis.frozen)
+    error_estimate: float | None = None  # a reduced model's: the lateral amplitudes' relative error, estimated
 
     def amplitude(self, node: int, dof: str) -> np.ndarray:
         return np.abs(self.X[:, self.nodes.index(node), DOF_NAMES.index(dof)])
@@ -195,7 +196,7 @@ class UnbalanceResult(Plottable):
             "peaks": [p.as_dict() for p in self.peaks],
             "operating_speed": self.operating_speed,
             "unstable": self.unstable,
-        } | present(crack_state=self.crack_state)
+        } | present(crack_state=self.crack_state, error_estimate=self.error_estimate)
 
     def rows(self) -> list[dict]:
         return [
@@ -264,10 +265,7 @@ def unbalance_response(
             "disk.unbalance",
             "no disk has an unbalance (nor does unbalance=): nothing drives the response",
         )
-    if nodes is None:  # the unbalanced nodes, else mid-span
-        nodes = sorted({d.node for d in rotor.disk if d.unbalance} | {n for n, u, _ in extra if u})
-        nodes = nodes or [(rotor.n_nodes + 1) // 2]
-    nodes = list(nodes)
+    nodes = unbalance_nodes(rotor, extra, nodes)
     state = frozen_state(rotor, crack_state, "unbalance response")
     system = frozen_system(rotor, state)
     X = np.zeros((len(speeds), len(nodes), len(DOF_NAMES)), complex)
@@ -279,6 +277,15 @@ def unbalance_response(
     unstable = stability_scan(rotor, speeds, state)
     say_unstable(rotor.source, unstable, "unbalance response (no steady state, AF or margin where unstable)")
     return UnbalanceResult(speeds, nodes, X, float(rotor.speed), unstable, state)
+
+
+def unbalance_nodes(rotor: Rotor, extra: list, nodes: list[int] | None) -> list[int]:
+    """The nodes an unbalance response reports: `nodes`, else the unbalanced ones (disks and
+    the point unbalances `extra`), else mid-span."""
+    if nodes is None:
+        nodes = sorted({d.node for d in rotor.disk if d.unbalance} | {n for n, u, _ in extra if u})
+        nodes = nodes or [(rotor.n_nodes + 1) // 2]
+    return list(nodes)
 
 
 SCAN_SPEEDS = 50  # speeds at most whose lowest modes are checked for stability

@@ -80,6 +80,7 @@ class ModalResult(Plottable):
     nodes: np.ndarray
     unstable: list = field(default_factory=list)  # [{"speed", "mode", "damping_ratio", "frequency"}]
     crack_state: str | None = None  # how a breathing or turning crack was frozen (analysis.frozen)
+    error_estimate: float | None = None  # a reduced model's: the eigenvalues' relative error, estimated
 
     def _summary(self) -> str:
         f = ", ".join(f"{m.frequency:.4g}" for m in self.modes[:6])
@@ -92,7 +93,7 @@ class ModalResult(Plottable):
             "modes": [m.as_dict() for m in self.modes],
             "rigid_body_modes": self.rigid_body_modes,
             "unstable": self.unstable,
-        } | present(crack_state=self.crack_state)
+        } | present(crack_state=self.crack_state, error_estimate=self.error_estimate)
 
     def rows(self) -> list[dict]:
         return [{"mode": i, **m.as_dict()} for i, m in enumerate(self.modes, 1)]

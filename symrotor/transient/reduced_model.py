@@ -50,12 +50,14 @@ from symrotor.transient.basis_control import (
     group_changes,
     group_lengths,
     motion_scales,
+    watched_columns,
     wider,
 )
 from symrotor.transient.forcing import Forcing, Load, build_forcing
 
 if TYPE_CHECKING:
-    from symrotor.analysis.harmonic import FRFResult
+    from symrotor.analysis.harmonic import FRFResult, UnbalanceResult
+    from symrotor.analysis.modal import ModalResult
 from symrotor.transient.history import LowRank
 from symrotor.transient.lti import initial_state
 from symrotor.transient.model_cache import KEPT, rotor_key
@@ -304,13 +306,110 @@ class ReducedModel:
         self.size = m
         return FRFResult(w, H_wide, self.speed, refs[0], refs[1], "reduced", 2 * wide, float(errors.max()), errors)
 
+    def modal(self, n_modes: int = 6) -> ModalResult:
+        """The lowest `n_modes` damped modes [rad/s] at the model's speed. Basis "complex": the
+        kept spectrum's pairs (each residual-checked). Basis "undamped": the eigenpairs of the
+        projected 2m-state problem, widened until SAFETY x the largest relative change of the
+        `n_modes` eigenvalues to a wider basis (`error_estimate`) is within the model's tol."""
+        from symrotor.analysis.modal import ModalResult, modes_from_eigen, oscillating
+        from symrotor.analysis.unstable import say_unstable, unstable_entries
+
+        n_modes = int(Quantity("count", 1, 10_000).check(n_modes, "n_modes"))
+        system = self.system
+        if self.basis == "complex":
+            with self.spectrum.lock:
+                eig, estimate = self.spectrum.lowest(n_modes), None
+        else:
+            m = self.whole(max(self.size, n_modes))
+            lowest = lambda k: self.projected(k).lam[oscillating(self._pairs(k), n_modes)]  # noqa: E731
+            while True:
+                wide = self.whole(wider(m))
+                a, b = lowest(m), lowest(wide)
+                k = min(len(a), len(b))
+                change = np.abs(a[:k] - b[:k]) / np.maximum(np.abs(b[:k]), 1e-300)
+                estimate = ROUND_OFF if wide >= self.n_free else SAFETY * float(change.max(initial=0.0))
+                if estimate <= self.tol or wide >= self.n_free:
+                    break
+                m = wide
+            eig = self._pairs(wide)
+        modes = modes_from_eigen(system, eig, n_modes)
+        unstable = unstable_entries(self.speed, [x.damping_ratio for x in modes], [x.frequency for x in modes])
+        say_unstable(self.rotor.source, unstable, "reduced model's modes")
+        return ModalResult(self.speed, modes, eig.rigid, system.disc.nodes, unstable, None, estimate)
+
+    def _pairs(self, m: int):
+        """The projected problem of m modes as an `Eigen` of the state form [e'; e] on the free
+        DOFs (its right vectors only)."""
+        from symrotor.analysis.eigensolve import no_left
+        from symrotor.analysis.modal import Eigen
+
+        pr = self.projected(m)
+        R = np.vstack([pr.shapes * pr.lam, pr.shapes])
+        return Eigen(pr.lam, R, no_left(R), 0)
+
     def _receptance(self, m: int, f: np.ndarray, row: int, w: np.ndarray) -> np.ndarray:
         """H at the free-DOF `row` for the unit load `f` at frequencies `w`, on m modes."""
+        return self._harmonic(m, f, w, [row])[0]
+
+    def _harmonic(self, m: int, f: np.ndarray, w: np.ndarray, rows=slice(None)) -> np.ndarray:
+        """(len(rows), len(w)) steady complex amplitudes at the free DOFs `rows` under the load
+        Re(f e^{i w t}) at frequencies `w` [rad/s], on m modes with the static and
+        mode-acceleration parts of the rest."""
         pr = self.projected(m)
         sv, sa = self.motion_rest(m)
         y = pr.modal(f)[:, None] / (1j * w[None, :] - pr.lam[:, None])  # (2m, n_w)
-        static = _residual(self, pr, f)[row]
-        return pr.shapes[row] @ y + static + sv[row] @ (1j * w * y) + sa[row] @ (-(w**2) * y)
+        static = _residual(self, pr, f)[rows][:, None]
+        return pr.shapes[rows] @ y + static + sv[rows] @ (1j * w * y) + sa[rows] @ (-(w**2) * y)
+
+    def unbalance(self, nodes: list[int] | None = None, unbalance: list | None = None) -> UnbalanceResult:
+        """Steady response [m, rad] (0-peak complex amplitudes) to the disks' unbalance and the
+        point unbalances (node, magnitude [kg m], phase [deg]) at the model's speed, at `nodes`
+        (default the unbalanced ones). Basis "undamped": on the model's modes with the rest's
+        static and mode-acceleration parts, widened until SAFETY x the lateral amplitudes'
+        relative change to a wider basis (`error_estimate`) is within tol. Basis "complex": the
+        full harmonic solve (`unbalance_response` at this one speed)."""
+        from symrotor.analysis.harmonic import (
+            UnbalanceResult,
+            point_unbalance,
+            unbalance_force,
+            unbalance_nodes,
+            unbalance_response,
+        )
+        from symrotor.analysis.unstable import say_unstable, unstable_entries
+
+        if self.basis == "complex":
+            return unbalance_response(self.rotor, np.array([self.speed]), nodes, unbalance=unbalance)
+        extra = list(unbalance or [])
+        nodes = unbalance_nodes(self.rotor, extra, nodes)
+        system, s = self.system, self.speed
+        e_c, e_s = point_unbalance(system, extra)
+        f = (unbalance_force(system, self.rotor, s) + s * s * (e_c - 1j * e_s))[system.free]
+        if not np.any(f):
+            raise InputError(
+                self.rotor.source, "disk.unbalance", "no unbalance (nor unbalance=): nothing drives the response"
+            )
+        w = np.array([s])
+        lateral = watched_columns(system.free, ("lateral",))
+        m = self.whole(self.size)
+        while True:
+            wide = self.whole(wider(m))
+            X, X_wide = (self._harmonic(k, f, w)[:, 0] for k in (m, wide))
+            scale = max(float(np.linalg.norm(X_wide[lateral])), 1e-300)
+            estimate = (
+                ROUND_OFF if wide >= self.n_free else SAFETY * float(np.linalg.norm((X - X_wide)[lateral])) / scale
+            )
+            if estimate <= self.tol or wide >= self.n_free:
+                break
+            m = wide
+        self.size = m
+        lam = self.projected(wide).lam
+        up = lam.imag > 0
+        zeta = -lam.real[up] / np.maximum(np.abs(lam[up]), 1e-300)
+        unstable = unstable_entries(s, zeta, lam.imag[up])
+        say_unstable(self.rotor.source, unstable, "reduced model's unbalance response (no steady state where unstable)")
+        x = system.expand(X_wide).reshape(-1, NDN)
+        X_nodes = x[np.asarray(nodes) - 1][None]
+        return UnbalanceResult(w, nodes, X_nodes, float(self.rotor.speed), unstable, None, estimate)
 
     def save(self, path: str | Path) -> None:
         """Write the model as a JSON result file (its rotor, speed, tolerance and modes; no
