@@ -28,7 +28,7 @@ from symrotor.checks import POSITIVE_SPEEDS, validated
 from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable
 from symrotor.threads import limited_blas
-from symrotor.transient.crack_models import TimeVarying, time_varying
+from symrotor.transient.crack_models import TimeVarying, is_time_varying, time_varying
 from symrotor.transient.gauss_legendre import GAUSS_C, affine_steps, state_after
 
 MULTIPLIER_TOL = 1e-7
@@ -100,7 +100,7 @@ MONODROMY_BATCH = 64
 class FloquetResult:
     speed: float  # rad/s
     multipliers: np.ndarray  # complex, every Floquet multiplier
-    steps: int  # Gauss-Legendre steps per period
+    steps: int  # Gauss-Legendre steps per period (0: a system that does not vary, exp(lambda T) exact)
     change: float  # change of the largest |mu| at the last doubling
     settled: bool = True  # False: |mu| grew past CLEARLY_UNSTABLE at every resolution without settling
 
@@ -136,6 +136,8 @@ def floquet(rotor: Rotor, speed: float) -> FloquetResult:
             f"{bad.law.name!r} breathes with the response: the system is "
             "nonlinear and has no Floquet multipliers; use 'cosine' or 'open', or symrotor periodic",
         )
+    if not is_time_varying(rotor):  # constant M, C, K: the multipliers are exp(lambda T), exactly
+        return FloquetResult(float(speed), invariant_multipliers(tv), 0, 0.0)
     steps, prev, last, growing, before = 32, None, None, False, None
     while steps <= MAX_STEPS:
         mu = np.linalg.eigvals(monodromy(tv, steps))
@@ -155,6 +157,15 @@ def floquet(rotor: Rotor, speed: float) -> FloquetResult:
         f"the Floquet multipliers did not settle with {MAX_STEPS} steps per period, and do not clearly grow: "
         "stability cannot be told at this speed",
     )
+
+
+def invariant_multipliers(tv: TimeVarying) -> np.ndarray:
+    """exp(lambda T), T = 2 pi / W, for every eigenvalue lambda of the state matrix of a system
+    that does not vary (what integrating its monodromy approximates, for a dense eigensolve)."""
+    M, Cs, K = (Y[0] for Y in tv.matrices_many(np.zeros(1)))
+    n = len(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, Cs)]])
+    return np.exp(np.linalg.eigvals(A) * 2 * np.pi / abs(tv.speed))
 
 
 def settled_error(change: float, previous: float | None) -> float:
