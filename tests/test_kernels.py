@@ -243,6 +243,7 @@ int main(void) {
 
 
 @needs_cc
+@pytest.mark.slow  # a C build of the element source with the driver; the layout's twin: the sparse-layout test
 def test_a_c_program_written_from_the_header_alone(tmp_path):
     """The header documents the layout: a driver using only it (zero-filled buffer, row-major
     parameters, column-major outputs in the listed order; the sparse layout and its table) gets
@@ -380,6 +381,7 @@ def test_crack_derivative_kernel_matches_differences_and_run_time_differentiatio
 
 
 @needs_cc
+@pytest.mark.slow  # three processes and two builds; the default run's twin: the truncated library rebuilt
 def test_a_foreign_library_with_a_matching_digest_is_rebuilt_once(tmp_path):
     """A planted library whose .sha256 matches but which lacks the stepper's symbol (dlsym's
     AttributeError escaped the loader) is quarantined and rebuilt, with one warning."""

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 import threading
 
 from symrotor.progress import reporting, stage
@@ -31,18 +29,22 @@ def test_the_stages_of_a_modal_analysis_are_shown_while_reported(example, capfd)
     assert capfd.readouterr().err == ""
 
 
-def test_the_command_line_shows_stages_for_a_large_rotor_only(tmp_path):
+def test_the_command_line_shows_stages_for_a_large_rotor_only(tmp_path, capfd, monkeypatch):
+    """At PROGRESS_ELEMENTS elements and above the command shows its stages on stderr, below it
+    shows nothing; stdout is the same report (the threshold lowered to 2000 here: the 20 000
+    of the release cost 3.5 s in two processes)."""
+    import symrotor.cli.common as common
+    from symrotor.cli import main
+
+    monkeypatch.setattr(common, "PROGRESS_ELEMENTS", 2000)
     text = (EXAMPLES / "ex51_uniform_ss.toml").read_text()
     big = tmp_path / "big.toml"
-    big.write_text(text.replace("n_elements = 6", "n_elements = 20000"))
-    run = lambda path: subprocess.run(  # noqa: E731
-        [sys.executable, "-m", "symrotor.cli", "modal", str(path), "--modes", "2"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    large, small = run(big), run(EXAMPLES / "ex51_uniform_ss.toml")
-    assert large.returncode == 0 and small.returncode == 0, large.stderr + small.stderr
-    assert "modal: assembling 20000 elements" in large.stderr and "residual check" in large.stderr
-    assert small.stderr == ""
-    assert large.stdout.splitlines()[0] == small.stdout.splitlines()[0]  # the same report on stdout
+    big.write_text(text.replace("n_elements = 6", "n_elements = 2000"))
+    runs = []
+    for path in (big, EXAMPLES / "ex51_uniform_ss.toml"):
+        assert main(["modal", str(path), "--modes", "2"]) == 0
+        runs.append(capfd.readouterr())
+    large, small = runs
+    assert "modal: assembling 2000 elements" in large.err and "residual check" in large.err, large.err
+    assert small.err == ""
+    assert large.out.splitlines()[0] == small.out.splitlines()[0]  # the same report on stdout

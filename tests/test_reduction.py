@@ -317,7 +317,7 @@ def test_time_varying_basis_that_needs_nearly_the_whole_model_runs_full_order_an
     with pytest.warns(UserWarning, match="not reduced: .*solved full order"):
         red = response(rotor, load, 0.006, 2e-5, "reduced", tol=0.02, watch=("torsion",))
     assert red.notes["whole_model"] and red.coordinates_kept == 110  # 55 free DOFs
-    fine = response(rotor, load, 0.006, 2e-5, "full", tol=1e-4)
+    fine = response(rotor, load, 0.006, 2e-5, "full", tol=1e-3)  # 20 times inside the 2 % asked
     assert rel(red.series(5, "phi"), fine.series(5, "phi")) <= 0.02
     assert red.notes["max_error_estimate"] <= 0.02
 

@@ -234,20 +234,16 @@ def test_identify_refuses_frequencies_outside_the_model(tmp_path, capsys):
 def test_a_fit_that_does_not_explain_the_data_says_so(tmp_path, capsys):
     """Frequencies raised by 10 %: no crack lowers them; the fit's residual stays far above the
     noise, so the identification is not converged (exit 3), and its spread is never +-0."""
-    from symrotor.detect.identify import identify
-    from symrotor.detect.measured import load_measured
-
     rotor_file = EXAMPLES / "ex52_cantilever_uncracked.toml"
     rotor = symrotor.load_rotor(rotor_file)
     f0 = symrotor.modal(rotor, 3000.0, 4).frequencies[:4]
     f = _freq_file(tmp_path, (1.1 * f0 * np.array([1.0, 0.95, 1.05, 1.0])).tolist())
-    with pytest.warns(UserWarning, match="does not explain the measurement"):
-        res = identify(rotor, load_measured(str(f), rotor), noise=1e-4, n_starts=2)
-    assert res.converged is False and not res.identifiable
-    assert res.residual > 1e-2 and all(v is None or v > 0 for v in res.uncertainty.values())
-    assert main(["identify", str(rotor_file), "--measured", str(f), "--starts", "2", "--json"]) == 3
+    argv = ["identify", str(rotor_file), "--measured", str(f), "--starts", "2", "--noise", "1e-4", "--json"]
+    assert main(argv) == 3  # one fit, through the command line: its JSON is the API's result
     captured = capsys.readouterr()
-    assert json.loads(captured.out)["converged"] is False
+    doc = json.loads(captured.out)
+    assert doc["converged"] is False and not doc["identifiable"]
+    assert doc["residual"] > 1e-2 and all(v is None or v > 0 for v in doc["uncertainty"].values())
     assert "does not explain the measurement" in captured.err
 
 
