@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -31,12 +29,18 @@ def test_corpus_is_large_enough():
     assert len(EXPECTED) >= 30
 
 
-def test_no_traceback_without_debug_and_traceback_with_it():
+def test_no_traceback_without_debug_and_traceback_with_it(capsys):
+    """In process (the entry point's own process is tested by the interrupt tests): one line
+    and exit 2 without --debug; with it the error itself propagates, for Python to print its
+    traceback."""
+    from symrotor.errors import InputError
+
     bad = str(CORPUS / "crack_depth_high.toml")
-    p = subprocess.run([sys.executable, "-m", "symrotor.cli", "modal", bad], capture_output=True, text=True)
-    assert p.returncode == 2 and "Traceback" not in p.stderr
-    p = subprocess.run([sys.executable, "-m", "symrotor.cli", "--debug", "modal", bad], capture_output=True, text=True)
-    assert "Traceback" in p.stderr
+    assert main(["modal", bad]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    with pytest.raises(InputError, match="crack"):
+        main(["--debug", "modal", bad])
 
 
 @pytest.mark.parametrize("depth", ["0.7", "0.99", "0.9999999999999999"])

@@ -14,11 +14,12 @@ from symrotor.verify import CHECKS
 
 @pytest.fixture(scope="module")
 def derived():
-    """The element derived from scratch once for this file (SymPy, seconds); the cache tests
-    count the derivations they cause instead of repeating it."""
+    """The derived element, through the session's cache: derived from scratch on a fresh cache
+    (SymPy, 3 s), which the kernel tier checks then read instead of deriving it again; the cache
+    tests count the derivations they cause instead of repeating it."""
     from symrotor.derive import element as E
 
-    return E.derive()
+    return E.symbolic_element()
 
 
 def _counted(monkeypatch, derived) -> list:

@@ -89,7 +89,8 @@ def test_complete_terms_solve_the_equations_of_the_kinetic_energy():
         F = W * W * (c * Fv + sn * Fw)
         return np.concatenate([v, np.linalg.solve(Mt, F - (dM + C + W * G + Ce) @ v - (K + Ke) @ e)])
 
-    ref = solve_ivp(rhs, (0, T), np.zeros(2 * n), method="DOP853", t_eval=res.t, rtol=1e-10, atol=1e-18)
+    # rtol 1e-8: the reference 1e3 times inside the 1e-5 bar
+    ref = solve_ivp(rhs, (0, T), np.zeros(2 * n), method="DOP853", t_eval=res.t, rtol=1e-8, atol=1e-18)
     for node, dof in ((3, "v"), (3, "w"), (5, "phi")):
         i = int(np.searchsorted(f, dof_index(node, dof)))
         err = np.linalg.norm(res.series(node, dof) - ref.y[i]) / np.linalg.norm(ref.y[i])

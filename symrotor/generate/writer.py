@@ -153,10 +153,20 @@ def write(directory: Path) -> list[str]:
     return sorted(files)
 
 
+_CHECKED: dict[str, dict[str, bytes]] = {}  # the inputs' hashes -> the files rendered for a check
+
+
 def check(directory: Path) -> list[str]:
-    """Names of files in `directory` that differ from a fresh generation (empty = up to date)."""
+    """Names of files in `directory` that differ from a fresh generation (empty = up to date).
+    The generation is rendered once per process and inputs (`inputs_hash`: the spec, derive/,
+    generate/ and the templates; and each derivation's own source hash), so a second check of
+    another folder compares bytes only."""
     stale = []
-    for name, data in render().items():
+    key = json.dumps([inputs_hash(), derivation_hashes()], sort_keys=True)
+    if key not in _CHECKED:
+        _CHECKED.clear()
+        _CHECKED[key] = render()
+    for name, data in _CHECKED[key].items():
         p = directory / name
         if not p.exists() or p.read_bytes() != data:
             stale.append(name)
