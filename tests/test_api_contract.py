@@ -6,8 +6,6 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -226,15 +224,6 @@ def test_every_result_class_is_listed_for_a_fresh_process():
     for name, cls in registered().items():
         if name in RESULT_MODULES:
             assert cls.__module__ == RESULT_MODULES[name]
-
-
-def test_load_in_a_fresh_process(tmp_path, rotor):
-    path = tmp_path / "m.json"
-    symrotor.modal(rotor, n_modes=2).save(path)
-    code = f"import symrotor.results as r; print(repr(r.load({str(path)!r})))"
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert p.returncode == 0, p.stderr
-    assert p.stdout.startswith("ModalResult(speed=")
 
 
 # ---- the fuzzer over the Python API ----------------------------------------------------------------

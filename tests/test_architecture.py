@@ -2,25 +2,44 @@
 
 from __future__ import annotations
 
+import functools
 import subprocess
 import sys
 
+import pytest
+
 from tests.conftest import EXAMPLES
 
+# One child process for the checks that need a fresh interpreter (its imports are most of
+# their cost): the backend before anything, then the command line's modal and static runs, then
+# three Campbell figures; what it saw, one line each.
+FRESH = (
+    "import sys\n"
+    "import matplotlib; before = matplotlib.get_backend()\n"
+    "import matplotlib.pyplot as plt\n"
+    "import symrotor, symrotor.cli, symrotor.plots\n"
+    "from symrotor.cli import main\n"
+    f"assert main(['modal', {str(EXAMPLES / 'ex53_nelson_mcvaugh_cracked.toml')!r}, '--modes', '2', '--json']) == 0\n"
+    f"assert main(['static', {str(EXAMPLES / 'ex51_uniform_ss.toml')!r}, '--force', '4:v:1', '--json']) == 0\n"
+    "bad = sorted(m for m in sys.modules if m == 'sympy' or m.startswith('sympy.'))\n"
+    "r = symrotor.load_rotor(symrotor.paths.example('ex51_uniform_ss.toml'))\n"
+    "for _ in range(3): symrotor.campbell(r, [0.0, 100.0], n_modes=2).figure()\n"
+    "print('sympy', 'SYMPY' if bad else 'CLEAN')\n"
+    "print('pyplot', matplotlib.get_backend() == before, len(plt.get_fignums()))\n"
+)
 
-def test_runtime_loads_no_sympy():
-    code = (
-        "import sys\n"
-        "import symrotor, symrotor.cli\n"
-        "from symrotor.cli import main\n"
-        f"assert main(['modal', {str(EXAMPLES / 'ex53_nelson_mcvaugh_cracked.toml')!r}, '--modes', '2', '--json']) == 0\n"
-        f"assert main(['static', {str(EXAMPLES / 'ex51_uniform_ss.toml')!r}, '--force', '4:v:1', '--json']) == 0\n"
-        "bad = sorted(m for m in sys.modules if m == 'sympy' or m.startswith('sympy.'))\n"
-        "print('SYMPY' if bad else 'CLEAN')\n"
-    )
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+
+@pytest.fixture(scope="module")
+def fresh() -> dict[str, list[str]]:
+    p = subprocess.run([sys.executable, "-c", FRESH], capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
-    assert p.stdout.strip().splitlines()[-1] == "CLEAN"
+    return {
+        line.split()[0]: line.split()[1:] for line in p.stdout.splitlines() if line.startswith(("sympy ", "pyplot "))
+    }
+
+
+def test_runtime_loads_no_sympy(fresh):
+    assert fresh["sympy"] == ["CLEAN"]
 
 
 def test_spec_is_the_derivation_s_parameter_order():
@@ -50,9 +69,11 @@ def test_no_kernel_column_literals_outside_the_spec():
     assert not hits, hits
 
 
+@functools.cache
 def _import_graph() -> dict[str, set[str]]:
     """symrotor module -> the symrotor modules it imports, the imports inside functions included
-    (a lazy import still ties the two modules together)."""
+    (a lazy import still ties the two modules together); parsed once for the tests that read
+    it (they do not change it)."""
     import ast
     from pathlib import Path
 
@@ -159,17 +180,7 @@ def test_no_subpackage_shadows_a_public_function():
     assert not clash, clash
 
 
-def test_plots_leave_pyplot_and_the_backend_alone():
+def test_plots_leave_pyplot_and_the_backend_alone(fresh):
     """Figures are plain matplotlib Figures: importing the plots switches no backend, and
     making figures registers none with pyplot (22 plot() calls once left 22 open)."""
-    code = (
-        "import matplotlib; before = matplotlib.get_backend()\n"
-        "import matplotlib.pyplot as plt\n"
-        "import symrotor, symrotor.plots\n"
-        "r = symrotor.load_rotor(symrotor.paths.example('ex51_uniform_ss.toml'))\n"
-        "for _ in range(3): symrotor.campbell(r, [0.0, 100.0], n_modes=2).figure()\n"
-        "print(matplotlib.get_backend() == before, len(plt.get_fignums()))\n"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.split() == ["True", "0"], out.stdout
+    assert fresh["pyplot"] == ["True", "0"]

@@ -64,7 +64,9 @@ def test_save_load_round_trip_is_exact(results, name, suffix, tmp_path):
 def test_a_binary_result_keeps_a_reduced_history_factored_and_loads_in_a_fresh_process(tmp_path):
     """A reduced response saved as .npz keeps its modal factors (not the formed history) and
     loads in a process that imported nothing else, equal to the run; over 4x smaller than
-    its JSON (measured 4.8x: the velocities are stored formed)."""
+    its JSON (measured 4.8x: the velocities are stored formed). The same process loads a
+    modal result's JSON (a class of a module it never imported: `Result.load` once failed
+    there)."""
     import subprocess
     import sys
 
@@ -73,17 +75,19 @@ def test_a_binary_result_keeps_a_reduced_history_factored_and_loads_in_a_fresh_p
     res.save(tmp_path / "r.npz")
     res.save(tmp_path / "r.json")
     assert (tmp_path / "r.json").stat().st_size > 4 * (tmp_path / "r.npz").stat().st_size
+    modal(rotor, n_modes=2).save(tmp_path / "m.json")  # and a JSON result of another module
     code = (
         "import sys, numpy as np; from symrotor.results import load; r = load(sys.argv[1]); "
-        "print(type(r.history).__name__); np.save(sys.argv[2], r.displacement)"
+        "print(type(r.history).__name__); np.save(sys.argv[2], r.displacement); print(repr(load(sys.argv[3])))"
     )
     out = subprocess.run(
-        [sys.executable, "-c", code, str(tmp_path / "r.npz"), str(tmp_path / "d.npy")],
+        [sys.executable, "-c", code, str(tmp_path / "r.npz"), str(tmp_path / "d.npy"), str(tmp_path / "m.json")],
         capture_output=True,
         text=True,
         check=True,
     )
-    assert out.stdout.strip() == "LowRank"
+    lines = out.stdout.strip().splitlines()
+    assert lines[0] == "LowRank" and lines[1].startswith("ModalResult(speed=")  # its registry filled on load
     np.testing.assert_array_equal(np.load(tmp_path / "d.npy"), res.displacement)
 
 
