@@ -42,7 +42,10 @@ def test_sweep_matches_direct_modal_survives_a_lost_worker_and_says_each_warning
     rotor = example("ex52_cantilever_uncracked.toml")
     xs, ds = np.linspace(0.1, 0.9, 4), np.array([0.2, 0.4])
     fault = tmp_path / "worker-killed"
+    import dask
+
     with (
+        dask.config.set({"distributed.worker.multiprocessing-method": "fork"}),  # workers start with our imports
         LocalCluster(n_workers=2, threads_per_worker=1, scheduler_port=0, dashboard_address=":0") as cluster,
         Client(cluster) as client,
     ):
