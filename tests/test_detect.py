@@ -47,6 +47,9 @@ def test_frequency_sensitivities_vs_finite_differences(example, name, speed, ang
         np.testing.assert_allclose(s.derivative[:, j], fd, rtol=0, atol=atol)
 
 
+# the default run's twin: test_sweep_and_identify_use_the_rotor_s_compliance_law recovers a
+# crack from the same six noisy frequencies (through another registered law), closer
+@pytest.mark.slow
 def test_identify_recovers_a_crack_from_noisy_frequencies(example):
     rotor = example("ex52_cantilever_uncracked.toml")
     true = Crack(0.42, 0.35)
