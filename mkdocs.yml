@@ -10,7 +10,7 @@ exclude_docs: |
 nav:
   - Home: index.md
   - Using symrotor: usage.md
-  - Fluid-film bearings: bearings.md
+  - Bearings from their geometry: bearings.md
   - The cracked element: derivation.md
   - Generated kernels: codegen.md
   - Reduction: reduction.md

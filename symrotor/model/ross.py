@@ -88,6 +88,8 @@ def from_ross_data(data: dict, source: str = "<ross>") -> Rotor:
             shafts.append((key, el))
         elif cls == "DiskElement":
             disks.append(_disk(key, el, source))
+        elif cls in ROLLING_CLASSES:
+            bearings.append(_rolling(key, el, source, ROLLING_CLASSES[cls]))
         elif cls in BEARING_CLASSES:
             bearings.append(_bearing(key, el, source))
         elif cls == "CylindricalBearing":
@@ -265,6 +267,46 @@ def _bearing(key: str, el: dict, source: str) -> dict:
     return out
 
 
+# ROSS's rolling-element classes: (symrotor's kind, ROSS's count and size keys)
+ROLLING_CLASSES = {
+    "BallBearingElement": ("ball", "n_balls", "d_balls"),
+    "RollerBearingElement": ("roller", "n_rollers", "l_rollers"),
+}
+ROLLING_MATCH = 1e-9  # relative: the coefficients ROSS saved against the ones its geometry gives here
+
+
+def _rolling(key: str, el: dict, source: str, keys: tuple[str, str, str]) -> dict:
+    """A ROSS ball or roller bearing as a rolling bearing (`model.rolling`: the same formulas
+    of Friswell et al.), its load along ROSS's y (symrotor's Z), when its geometry gives the
+    coefficients ROSS saved; else (a count outside 8-16, which ROSS extrapolates, or edited
+    coefficients) the saved coefficients, with a warning."""
+    from symrotor.model.rolling import TABULATED, RollingBearing
+
+    plain = _bearing(key, el, source)
+    kind, count_key, size_key = keys
+    try:
+        count = int(el[count_key])
+        size, load, alpha = (_scalar(el[k], source, f"{key}.{k}") for k in (size_key, "fs", "alpha"))
+    except (KeyError, TypeError, ValueError):
+        return plain
+    why = None
+    if not TABULATED[0] <= count <= TABULATED[-1] or size <= 0 or load <= 0:
+        why = f"{count} {kind}s are outside the 8-16 of the formula's table (ROSS extrapolates it)"
+    else:
+        damping = plain["czz"] / plain["kzz"] if plain["kzz"] else 0.0
+        rolling = RollingBearing(kind, count, size, load, math.degrees(alpha), damping)
+        (K, C) = rolling.coefficients((0.0, -1.0))
+        mine = {"kyy": K[0, 0], "kzz": K[1, 1], "cyy": C[0, 0], "czz": C[1, 1]}
+        if all(abs(mine[k] - plain[k]) <= ROLLING_MATCH * abs(plain[k]) for k in mine) and not any(
+            plain[k] for k in ("kyz", "kzy", "cyz", "czy")
+        ):
+            out = {"kind": kind, "count": count, "size": size, "load": load, "contact_angle": math.degrees(alpha)}
+            return {"node": plain["node"], "rolling": out | {"damping": damping, "direction": [0.0, -1.0]}}
+        why = "its saved coefficients are not the ones its geometry gives"
+    warnings.warn(f"{source}: {key}: converted as its saved coefficients ({why})", stacklevel=3)
+    return plain
+
+
 def _speeds(key: str, el: dict, source: str) -> list[float]:
     """A ROSS bearing's `speed` entry as a list [rad/s] (empty when it has none)."""
     speeds = el.get("speed")
@@ -413,7 +455,13 @@ def to_ross_data(rotor: Rotor) -> dict:
             el[ross_name] = list(v) if isinstance(v, tuple) else [float(v)] * rows
         if b.speeds:
             el["speed"] = list(b.speeds)
-        data[f"BearingElement_{i}"] = el
+        cls = "BearingElement"
+        if b.rolling is not None:  # ROSS's own class, its geometry kept beside the coefficients
+            cls = next(c for c, (kind, _, _) in ROLLING_CLASSES.items() if kind == b.rolling.kind)
+            _, count_key, size_key = ROLLING_CLASSES[cls]
+            el |= {count_key: b.rolling.count, size_key: b.rolling.size, "fs": b.rolling.load}
+            el["alpha"] = math.radians(b.rolling.contact_angle)
+        data[f"{cls}_{i}"] = el
     return data
 
 

@@ -23,6 +23,11 @@ from symrotor.checks import number, short
 from symrotor.errors import InputError
 from symrotor.model.fluid_film import MAX_ECCENTRICITY, THEORIES, FluidFilm, in_rotor_frame
 from symrotor.model.reading import read_text
+from symrotor.model.rolling import DAMPING as ROLLING_DAMPING
+from symrotor.model.rolling import KINDS as ROLLING_KINDS
+from symrotor.model.rolling import MAX_CONTACT_ANGLE as ROLLING_MAX_ANGLE
+from symrotor.model.rolling import TABULATED as ROLLING_TABULATED
+from symrotor.model.rolling import RollingBearing
 from symrotor.spec import DOF_NAMES  # re-exported: the rotor file names DOFs
 
 _VALIDATED: ContextVar[bool] = ContextVar("symrotor_rotor_validated", default=False)
@@ -125,7 +130,8 @@ class Bearing:
     With `speeds` [rad/s] (strictly increasing), each coefficient is one number or one value
     per speed; `at(speed)` interpolates them linearly in speed and holds the end values outside
     the table (no extrapolation: assembly warns when that happens). A `film` bearing's tables
-    are its fluid film's coefficients at `speeds` (`fluid_film`), computed when it is read.
+    are its fluid film's coefficients at `speeds` (`fluid_film`), and a `rolling` bearing's its
+    balls' or rollers' (`model.rolling`), computed when it is read.
     """
 
     node: int
@@ -139,6 +145,7 @@ class Bearing:
     czz: float | tuple[float, ...] = 0.0
     speeds: tuple[float, ...] = ()
     film: FluidFilm | None = None  # a plain fluid-film bearing: the tables computed from it at `speeds`
+    rolling: RollingBearing | None = None  # a ball or roller bearing: the coefficients computed from it
     interpolation: str = "linear"  # between the speeds: "linear" or "pchip" (ROSS's default)
 
     @property
@@ -573,6 +580,8 @@ def _bearing(t: Any, w: str, source: str, n_nodes: int, gravity: tuple[float, fl
         _fail(source, f"{w}.interpolation", f"expected one of {', '.join(INTERPOLATIONS)}, got {short(interpolation)}")
     if "film" in t:
         return replace(_film_bearing(t, w, source, node, speeds, gravity), interpolation=interpolation)
+    if "rolling" in t:
+        return _rolling_bearing(t, w, source, node, speeds, gravity)
     vals: dict[str, float | tuple[float, ...]] = {}
     for k in BEARING_COEFFICIENTS:
         bound = "stiffness" if k[0] == "k" else "damping"
@@ -614,16 +623,9 @@ def _film_bearing(
         _fail(source, f"{where}.theory", f"expected one of {', '.join(THEORIES)}, got {short(theory)}")
     if values["clearance"] >= values["diameter"] / 2:
         _fail(source, f"{where}.clearance", "the radial clearance must be smaller than the journal's radius")
-    direction = None
-    if "direction" in f:
-        direction = _pair(f["direction"], source, f"{where}.direction", _ANY)
-        size = math.hypot(*direction)
-        if size == 0:
-            _fail(source, f"{where}.direction", "the load's direction [Y, Z] must not be zero")
-        direction = (direction[0] / size, direction[1] / size)
+    direction = _load_direction(f, source, where)
     film = FluidFilm(**values, theory=theory, direction=direction)
-    g = math.hypot(*gravity)
-    load = direction or ((gravity[0] / g, gravity[1] / g) if g > 0 else (-1.0, 0.0))
+    load = _along(direction, gravity)
     tables = []
     for j, speed in enumerate(speeds):
         try:
@@ -646,6 +648,68 @@ def _film_bearing(
         for j, b in enumerate("yz")
     }
     return Bearing(node, **vals, speeds=speeds, film=film)
+
+
+def _load_direction(f: dict, source: str, where: str) -> tuple[float, float] | None:
+    """The unit (Y, Z) of a bearing's `direction` key (its load's), or None without one."""
+    if "direction" not in f:
+        return None
+    direction = _pair(f["direction"], source, f"{where}.direction", _ANY)
+    size = math.hypot(*direction)
+    if size == 0:
+        _fail(source, f"{where}.direction", "the load's direction [Y, Z] must not be zero")
+    return (direction[0] / size, direction[1] / size)
+
+
+def _along(direction: tuple[float, float] | None, gravity: tuple[float, float]) -> tuple[float, float]:
+    """The direction a bearing's static load acts in: its own, else gravity's, else -Y."""
+    g = math.hypot(*gravity)
+    return direction or ((gravity[0] / g, gravity[1] / g) if g > 0 else (-1.0, 0.0))
+
+
+def _rolling_bearing(
+    t: dict, w: str, source: str, node: int, speeds: tuple[float, ...], gravity: tuple[float, float]
+) -> Bearing:
+    """A [[bearing]] with `rolling = {...}`: its constant coefficients (`model.rolling`), the load
+    along its `direction` or gravity."""
+    given = [k for k in BEARING_COEFFICIENTS if k in t] + (["speeds"] if speeds else [])
+    if given:
+        _fail(
+            source,
+            f"{w}.{given[0]}",
+            "a rolling bearing's coefficients come from its balls or rollers: give one or the other",
+        )
+    f = t["rolling"]
+    where = f"{w}.rolling"
+    _check_keys(f, _names(RollingBearing), _required(RollingBearing), source, where)
+    kind = f["kind"]
+    if kind not in ROLLING_KINDS:
+        _fail(source, f"{where}.kind", f"expected one of {', '.join(ROLLING_KINDS)}, got {short(kind)}")
+    count = _integer(f["count"], source, f"{where}.count", 1)
+    lo, hi = ROLLING_TABULATED[0], ROLLING_TABULATED[-1]
+    if not lo <= count <= hi:
+        _fail(
+            source,
+            f"{where}.count",
+            f"the stiffness across the load is tabulated for {lo} to {hi} {kind}s (Friswell et al.), got {count}: "
+            "give the bearing's coefficients instead",
+        )
+    size = _number(f["size"], source, f"{where}.size", _POS, "length")
+    load = _number(f["load"], source, f"{where}.load", _POS, "force")
+    angle = _number(f.get("contact_angle", 0.0), source, f"{where}.contact_angle", _NONNEG)
+    if angle >= ROLLING_MAX_ANGLE:
+        _fail(source, f"{where}.contact_angle", f"expected [0, {ROLLING_MAX_ANGLE:g}) degrees, got {angle:g}")
+    damping = _number(f.get("damping", ROLLING_DAMPING), source, f"{where}.damping", _NONNEG, "time")
+    direction = _load_direction(f, source, where)
+    rolling = RollingBearing(kind, count, size, load, angle, damping, direction)
+    K, C = rolling.coefficients(_along(direction, gravity))
+    vals = {
+        f"{x}{a}{b}": float(X[i, j])
+        for x, X in (("k", K), ("c", C))
+        for i, a in enumerate("yz")
+        for j, b in enumerate("yz")
+    }
+    return Bearing(node, **vals, rolling=rolling)
 
 
 def node_dof(node_text: str, dof: str, rotor: Rotor, source: str, key: str) -> tuple[int, str]:
@@ -728,16 +792,17 @@ def unparse(rotor: Rotor) -> dict:
                     k: v
                     for k, v in b.items()
                     if v is not None
-                    and not (b["film"] and k in BEARING_COEFFICIENTS)
+                    and not ((b["film"] or b["rolling"]) and k in BEARING_COEFFICIENTS)
                     and not (k == "interpolation" and v == "linear")
                 }
                 for b in items
             ]
             for b in items:
-                if "film" in b:
-                    b["film"] = {
-                        k: list(v) if isinstance(v, tuple) else v for k, v in b["film"].items() if v is not None
-                    }
+                for model in ("film", "rolling"):
+                    if model in b:
+                        b[model] = {
+                            k: list(v) if isinstance(v, tuple) else v for k, v in b[model].items() if v is not None
+                        }
         if items:
             d[name] = items
     return d
