@@ -73,8 +73,10 @@ def test_cli_detectability_json_and_bad_input(tmp_path, capsys):
     bad = args[:-1] + ["--uncertain", "bearing"]
     assert main(bad) == 2
     assert main([*args[:-3], "--uncertain", "nothing.E=0.1"]) == 2
+    assert main([*args, "--workers", "2"]) == 2  # a cluster goes with --method montecarlo
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 2 and all(e.startswith("symrotor: error: ") for e in err)
+    assert len(err) == 3 and all(e.startswith("symrotor: error: ") for e in err)
+    assert "--workers: 2: goes with --method montecarlo" in err[-1]
 
 
 def _short_cantilever():

@@ -34,7 +34,7 @@ class KillFirstChunk(WorkerPlugin):
 
 
 def test_sweep_matches_direct_modal_survives_a_lost_worker_and_says_each_warning_once(example, tmp_path, capfd):
-    """One cluster for both distributed checks (its start is most of their cost)."""
+    """One cluster for the distributed checks (its start is most of their cost)."""
     import cloudpickle
     from distributed import Client, LocalCluster
 
@@ -53,6 +53,7 @@ def test_sweep_matches_direct_modal_survives_a_lost_worker_and_says_each_warning
         res = sweep(rotor, xs, ds, 3000.0, 4, scheduler=cluster.scheduler_address, progress=False)
         client.wait_for_workers(2, timeout=60)  # the killed worker's nanny restarted it
         _says_each_warning_once(example, capfd, cluster.scheduler_address)  # on the same cluster
+        _monte_carlo_on_the_cluster_is_the_one_in_process(example, cluster.scheduler_address)
     assert fault.exists()  # the first chunk's worker died once; its chunk was rescheduled
     assert res.frequencies.shape == (8, 4) and not np.isnan(res.frequencies).any()
     for k in (0, 5):
@@ -229,6 +230,21 @@ def _says_each_warning_once(example, capfd, address: str) -> None:
     messages = [str(w.message) for w in said if "reaches the bore" in str(w.message)]
     assert len(messages) == len(set(messages)) >= 2  # one per distinct section and depth, once
     assert "UserWarning" not in capfd.readouterr().err
+
+
+def _monte_carlo_on_the_cluster_is_the_one_in_process(example, address: str) -> None:
+    """The detectability's Monte Carlo in tasks on the cluster gives the in-process numbers
+    exactly (the same draws and noise per sample, whoever measures it)."""
+    from symrotor.detect.detectability import detectability
+    from symrotor.model import Rotor
+
+    d = example("ex52_cantilever_uncracked.toml").to_dict()
+    d["shaft"][0]["n_elements"] = 4
+    rotor = Rotor.from_dict(d)
+    args = (rotor, [0.3], [0.05, 0.1], [0.0], 2, 1e-3, {"material.E": 0.02}, 0.1, "montecarlo", 20)
+    here, there = detectability(*args), detectability(*args, scheduler=address)
+    np.testing.assert_array_equal(there.pod, here.pod)
+    assert there.false_alarm_measured == here.false_alarm_measured and 0 < here.pod.max()
 
 
 SWEEP_BLOCKED = """

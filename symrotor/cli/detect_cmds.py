@@ -29,8 +29,25 @@ def cmd_detectability(args) -> int:
                 raise InputError("--uncertain", item, "expected KEY=SPREAD, e.g. material.E=0.01")
             uncertain[key.strip()] = parse_float(spread, "--uncertain", positive=True)
         alarm = parse_float(args.false_alarm, "--false-alarm", positive=True)
+        if args.method != "montecarlo" and (args.scheduler or args.workers != 1):
+            option = "--scheduler" if args.scheduler else "--workers"
+            raise InputError(option, str(args.scheduler or args.workers), "goes with --method montecarlo")
+        if not 1 <= args.workers <= 64:
+            raise InputError("--workers", str(args.workers), "must be in 1..64")
         res = detectability(
-            rotor, xs, depths, speeds, args.modes, noise, uncertain, alarm, args.method, args.trials, args.seed
+            rotor,
+            xs,
+            depths,
+            speeds,
+            args.modes,
+            noise,
+            uncertain,
+            alarm,
+            args.method,
+            args.trials,
+            args.seed,
+            args.scheduler,
+            args.workers,
         )
         if args.plot:
             save_plot(out, "--plot", res.figure())
@@ -335,9 +352,16 @@ def register(sub) -> None:
         "--method",
         choices=["linear", "montecarlo"],
         default="linear",
-        help="linear (exact sensitivities) or montecarlo (the detector on sampled rotors, in this process)",
+        help="linear (exact sensitivities) or montecarlo (the detector on sampled rotors)",
     )
     de.add_argument("--trials", type=int, default=200, help="montecarlo: sampled rotors per crack")
+    de.add_argument("--scheduler", help="montecarlo: address of a running distributed scheduler to measure on")
+    de.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="montecarlo: a local Dask cluster of this many workers (default 1: in this process)",
+    )
     de.add_argument("--seed", type=int, default=0, help="montecarlo: random seed")
     de.add_argument("--plot", help="PNG: POD contours over position and depth, with the a90 line")
     de.add_argument("--json", action="store_true", help="print one JSON document")

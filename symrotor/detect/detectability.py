@@ -32,6 +32,7 @@ a90/95 for hit/miss data, here per position over the depth grid).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -181,6 +182,7 @@ class Detectability(Plottable):
     false_alarm=Quantity("number", 0.0, 0.5, open_lo=True, open_hi=True),
     method=Quantity("choice", options=("linear", "montecarlo")),
     trials=Quantity("count", 10, 1_000_000),
+    workers=Quantity("count", 1, 64),
 )
 def detectability(
     rotor: Rotor,
@@ -194,13 +196,16 @@ def detectability(
     method: str = "linear",
     trials: int = 200,
     seed: int = 0,
+    scheduler: str | None = None,
+    workers: int = 1,
 ) -> Detectability:
     """The linear method's POD of cracks at each position `crack_x` [m] and depth a/D in
     `depths` (the crack faces the rotor file's angle 0), measured by the lowest n_modes
     frequencies at each of `speeds` [rad/s] with relative noise `noise` (one standard
     deviation) and `uncertain` parameters {key: relative standard deviation}, at the
     false-alarm rate `false_alarm`; `method="montecarlo"` runs the detector on `trials`
-    sampled rotors per crack (random `seed`).
+    sampled rotors per crack (random `seed`), in this process, or on Dask with a `scheduler`
+    address or `workers` > 1 (a local cluster): the same numbers either way.
 
     Examples
     --------
@@ -213,6 +218,10 @@ def detectability(
     """
     if rotor.crack:
         raise InputError(rotor.source, "crack", "the rotor must be the healthy one (its cracks are what is sought)")
+    if scheduler is not None:
+        from symrotor.detect.sweep import scheduler_address
+
+        scheduler = scheduler_address(scheduler)
     if not noise > 0:
         raise InputError("noise", f"{noise!r}", "must be > 0 (a noiseless measurement detects every crack)")
     xs, ds = np.asarray(crack_x, dtype=float), np.asarray(depths, dtype=float)
@@ -251,7 +260,21 @@ def detectability(
     a90 = np.array([_level(ds, row) for row in pod])
     if method == "montecarlo":
         linear = (y0, inv, c, pod, sx, sd, residual)
-        return _monte_carlo(rotor, xs, ds, speeds, n_modes, noise, uncertain or {}, false_alarm, trials, seed, linear)
+        return _monte_carlo(
+            rotor,
+            xs,
+            ds,
+            speeds,
+            n_modes,
+            noise,
+            uncertain or {},
+            false_alarm,
+            trials,
+            seed,
+            linear,
+            scheduler,
+            workers,
+        )
     notes = []
     if np.isnan(a90).any():
         notes.append(f"a{int(POD_LEVEL * 100)} is beyond the deepest depth at {int(np.isnan(a90).sum())} position(s)")
@@ -272,38 +295,100 @@ def _level(depths: np.ndarray, pod: np.ndarray) -> float:
     return float(depths[k - 1] + (POD_LEVEL - p0) / (p1 - p0) * (depths[k] - depths[k - 1]))
 
 
-def _monte_carlo(rotor, xs, ds, speeds, n_modes, noise, uncertain, false_alarm, trials, seed, linear) -> Detectability:
-    """The detector of the linear method (`linear`: y0, Sigma^-1, threshold, its POD, Fisher
-    spreads, residuals) on `trials` sampled rotors per crack."""
-    y0, inv, c, pod_linear, sx, sd, residual = linear
+def measured_samples(
+    rotor: Rotor | dict,
+    draws: dict[str, np.ndarray],
+    samples: int,
+    cracks: list[tuple[float, float] | None],
+    speeds: list[float],
+    n_modes: int,
+) -> np.ndarray:
+    """(samples, len(cracks), measurements) noiseless: each sampled rotor (`draws`: each
+    uncertain key's relative changes, one per sample) with each crack (x [m], a/D), None the
+    healthy one."""
+    base = rotor if isinstance(rotor, Rotor) else Rotor.from_dict(rotor)
+    out = []
+    for k in range(samples):
+        r = base
+        for key, values in draws.items():
+            r = perturbed(r, key, float(values[k]))
+        out.append([measure(r if c is None else r.with_cracks((Crack(*c),)), speeds, n_modes) for c in cracks])
+    return np.asarray(out)
+
+
+def worker_samples(*args) -> tuple[np.ndarray, list[tuple[type, str]]]:
+    """`measured_samples` on a Dask worker, its warnings returned to be said once (`sweep.say_once`)."""
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        out = measured_samples(*args)
+    return out, list(dict.fromkeys((w.category, str(w.message)) for w in said))
+
+
+SAMPLES_PER_TASK = 8  # sampled rotors one task measures (each with every crack)
+
+
+def _measured(rotor, draws, trials, cracks, speeds, n_modes, scheduler, workers) -> np.ndarray:
+    """`measured_samples` of all `trials` samples: in this process (`workers` 1 and no
+    `scheduler`), or in tasks of SAMPLES_PER_TASK samples on Dask (the scheduler's cluster, or a
+    local one of `workers`), with a progress bar; the same numbers either way."""
     from tqdm import tqdm
 
+    parts = [slice(i, min(i + SAMPLES_PER_TASK, trials)) for i in range(0, trials, SAMPLES_PER_TASK)]
+    chunk = lambda s: ({key: v[s] for key, v in draws.items()}, s.stop - s.start)  # noqa: E731
+    out = np.empty((trials, len(cracks), len(speeds) * n_modes))
+    bar = tqdm(total=trials, desc="detectability", unit="sample", disable=None, delay=2.0, leave=False)
+    with bar:
+        if not scheduler and workers <= 1:
+            for s in parts:
+                out[s] = measured_samples(rotor, *chunk(s), cracks, speeds, n_modes)
+                bar.update(s.stop - s.start)
+            return out
+        from distributed import as_completed
+
+        from symrotor.detect.sweep import dask_client, say_once, task_key, terminate_as_interrupt
+
+        said: list = []
+        with terminate_as_interrupt(), dask_client(scheduler, workers, len(parts)) as client:
+            rd = rotor.to_dict()
+            futures = {
+                client.submit(
+                    worker_samples,
+                    rd,
+                    *chunk(s),
+                    cracks,
+                    speeds,
+                    n_modes,
+                    pure=False,
+                    retries=2,
+                    key=task_key("pod", j),
+                ): s
+                for j, s in enumerate(parts)
+            }
+            for fut in as_completed(list(futures)):
+                s = futures[fut]
+                out[s], chunk_said = fut.result()
+                said += chunk_said
+                bar.update(s.stop - s.start)
+        say_once(said)
+    return out
+
+
+def _monte_carlo(
+    rotor, xs, ds, speeds, n_modes, noise, uncertain, false_alarm, trials, seed, linear, scheduler, workers
+) -> Detectability:
+    """The detector of the linear method (`linear`: y0, Sigma^-1, threshold, its POD, Fisher
+    spreads, residuals) on `trials` sampled rotors, each measured healthy and with every crack
+    under the same noise draw (common random numbers)."""
+    y0, inv, c, pod_linear, sx, sd, residual = linear
     rng = np.random.default_rng(seed)
     draws = {key: rng.normal(0.0, spread, trials) for key, spread in uncertain.items()}
     noises = rng.standard_normal((trials, len(y0)))
-
-    def sampled(k: int) -> Rotor:
-        r = rotor
-        for key, values in draws.items():
-            r = perturbed(r, key, float(values[k]))
-        return r
-
-    samples = [sampled(k) for k in range(trials)]
-
-    def hits(crack: Crack | None) -> float:
-        n = 0
-        for k, r in enumerate(samples):
-            y = measure(r if crack is None else r.with_cracks((crack,)), speeds, n_modes) * (1 + noise * noises[k])
-            n += float((y - y0) @ inv @ (y - y0)) > c
-        return n / trials
-
-    measured_alarm = hits(None)
-    pod = np.zeros((len(xs), len(ds)))
-    with tqdm(total=pod.size, desc="detectability", unit="crack", disable=None, delay=2.0, leave=False) as bar:
-        for i, x in enumerate(xs):
-            for j, a in enumerate(ds):
-                pod[i, j] = hits(Crack(float(x), float(a)))
-                bar.update()
+    cracks = [None] + [(float(x), float(a)) for x in xs for a in ds]
+    Y = _measured(rotor, draws, trials, cracks, speeds, n_modes, scheduler, workers)
+    d = Y * (1 + noise * noises[:, None, :]) - y0
+    hits = np.einsum("kcm,mn,kcn->kc", d, inv, d) > c
+    measured_alarm = float(hits[:, 0].mean())
+    pod = hits[:, 1:].mean(axis=0).reshape(len(xs), len(ds))
     se = np.sqrt(pod * (1 - pod) / trials)
     lower = np.where(pod > 0, stats.beta.ppf(0.05, pod * trials, trials - pod * trials + 1), 0.0)
     a90 = np.array([_level(ds, row) for row in pod])

@@ -380,24 +380,22 @@ def sweep(
         return _on_dask(base, rd, X, D, speed, n_modes, load, law, scheduler, workers, progress, t0)
 
 
-def _on_dask(base, rd, X, D, speed, n_modes, load, law, scheduler, workers, progress, t0) -> SweepResult:
-    """The sweep on a Dask cluster: the given scheduler's, or a local one started here (`load`:
-    the response feature's load, `law`: the cracks' compliance law)."""
+@contextlib.contextmanager
+def dask_client(scheduler: str | None, workers: int, tasks: int):
+    """A Dask client: of the given scheduler's cluster, or of a local one started here (no
+    fixed ports, no more workers than `tasks`, the workers' own log lines hidden: cancelled
+    tasks after an interrupt), shut down quietly on Ctrl-C and closed after."""
     import logging
-    import time
 
-    from distributed import Client, LocalCluster, as_completed
-    from tqdm import tqdm
+    from distributed import Client, LocalCluster
 
     cluster = client = None
     try:
         if scheduler:
             client = connect(scheduler)
         else:
-            # no fixed ports (scheduler and dashboard on free ones), no more workers than
-            # scenarios; the workers' own log lines (cancelled tasks after an interrupt) hidden
             cluster = LocalCluster(
-                n_workers=max(1, min(workers, len(X))),
+                n_workers=max(1, min(workers, tasks)),
                 threads_per_worker=1,
                 processes=True,
                 scheduler_port=0,
@@ -410,6 +408,34 @@ def _on_dask(base, rd, X, D, speed, n_modes, load, law, scheduler, workers, prog
         restore_interrupts()
         raise
     try:
+        yield client
+    except KeyboardInterrupt:
+        shut_down_quietly(client, cluster)
+        raise
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+        restore_interrupts()
+
+
+def task_key(kind: str, j: int) -> str:
+    """A task key unique to this process and call (its chunk `j`; fault-injecting tests look
+    for the sweep's first, `symrotor-sweep-0-`)."""
+    import time
+
+    return f"symrotor-{kind}-{j}-{os.getpid()}-{time.time_ns()}"
+
+
+def _on_dask(base, rd, X, D, speed, n_modes, load, law, scheduler, workers, progress, t0) -> SweepResult:
+    """The sweep on a Dask cluster: the given scheduler's, or a local one started here (`load`:
+    the response feature's load, `law`: the cracks' compliance law)."""
+    import time
+
+    from distributed import as_completed
+    from tqdm import tqdm
+
+    with dask_client(scheduler, workers, len(X)) as client:
         n_workers = len(client.scheduler_info()["workers"]) or workers
         # warm every worker (imports, kernel load) so that compute_seconds is the steady rate
         said = [
@@ -420,17 +446,7 @@ def _on_dask(base, rd, X, D, speed, n_modes, load, law, scheduler, workers, prog
         futures = {}
         for j, s in enumerate(parts):
             fut = client.submit(
-                worker_chunk,
-                rd,
-                X[s],
-                D[s],
-                speed,
-                n_modes,
-                load,
-                law,
-                pure=False,
-                retries=2,
-                key=f"symrotor-sweep-{j}-{os.getpid()}-{time.time_ns()}",
+                worker_chunk, rd, X[s], D[s], speed, n_modes, load, law, pure=False, retries=2, key=task_key("sweep", j)
             )
             futures[fut] = s
         out = np.full((len(X), n_modes + (load is not None)), np.nan)
@@ -441,14 +457,6 @@ def _on_dask(base, rd, X, D, speed, n_modes, load, law, scheduler, workers, prog
                 said += chunk_said
                 bar.update(s.stop - s.start)
         t2 = time.perf_counter()
-    except KeyboardInterrupt:
-        shut_down_quietly(client, cluster)
-        raise
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-        restore_interrupts()
     say_once(said)
     return _result(base, rd, X, D, speed, n_modes, load, out, t0, n_workers, t2 - t1)
 
