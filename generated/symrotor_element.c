@@ -6,7 +6,7 @@
  * with sympy 1.14.0, generated with casadi 3.8.2:
  *   The cracked Timoshenko element's constituent matrices (G per unit spin speed, G = Gst -
  *   Gst^T; M(t) = M + 2 (Me_cos cos W t + Me_sin sin W t)).
- * Derivation hash: bd152ce09285e4cc5ce5f894f8a6f29daa69bc64bfc8c461d371ae74dc62b0f9
+ * Derivation hash: 3dd9f620bf6b805e659444f29862fb10df558475aed0c863bca33142509b978d
  *
  * symrotor_element(arg, res, iw, w, mem): CasADi calling convention, one element.
  * Parameters (arg[k] points to one double), in this order:
@@ -8352,5 +8352,5 @@ CASADI_SYMBOL_EXPORT int symrotor_element_layout(int* np, int* nout, int* nnz) {
 
 /* The derivation hash these kernels were generated from. */
 CASADI_SYMBOL_EXPORT const char* symrotor_element_derivation_hash(void) {
-  return "bd152ce09285e4cc5ce5f894f8a6f29daa69bc64bfc8c461d371ae74dc62b0f9";
+  return "3dd9f620bf6b805e659444f29862fb10df558475aed0c863bca33142509b978d";
 }

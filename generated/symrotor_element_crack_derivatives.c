@@ -7,7 +7,7 @@
  *   Exact derivatives of the element's matrices with respect to the crack's position xi,
  *   flexibility c and angle theta (forward differentiation of the element's expression graph),
  *   for the crack sensitivities and the identification.
- * Derivation hash: bd152ce09285e4cc5ce5f894f8a6f29daa69bc64bfc8c461d371ae74dc62b0f9
+ * Derivation hash: 3dd9f620bf6b805e659444f29862fb10df558475aed0c863bca33142509b978d
  *
  * symrotor_element_crack_derivatives(arg, res, iw, w, mem): CasADi calling convention, one element.
  * Parameters (arg[k] points to one double), in this order:
@@ -24371,5 +24371,5 @@ CASADI_SYMBOL_EXPORT int symrotor_element_crack_derivatives_layout(int* np, int*
 
 /* The derivation hash these kernels were generated from. */
 CASADI_SYMBOL_EXPORT const char* symrotor_element_crack_derivatives_derivation_hash(void) {
-  return "bd152ce09285e4cc5ce5f894f8a6f29daa69bc64bfc8c461d371ae74dc62b0f9";
+  return "3dd9f620bf6b805e659444f29862fb10df558475aed0c863bca33142509b978d";
 }

@@ -7,7 +7,7 @@
  *   A crack that turns with the shaft moves its element's interpolation: the kinetic energy W
  *   e'^T Wv e + (W^2 / 2) e^T Wq e (zero without a crack; evaluated for the cracked elements
  *   only).
- * Derivation hash: bd152ce09285e4cc5ce5f894f8a6f29daa69bc64bfc8c461d371ae74dc62b0f9
+ * Derivation hash: 3dd9f620bf6b805e659444f29862fb10df558475aed0c863bca33142509b978d
  *
  * symrotor_element_turning(arg, res, iw, w, mem): CasADi calling convention, one element.
  * Parameters (arg[k] points to one double), in this order:
@@ -6807,5 +6807,5 @@ CASADI_SYMBOL_EXPORT int symrotor_element_turning_layout(int* np, int* nout, int
 
 /* The derivation hash these kernels were generated from. */
 CASADI_SYMBOL_EXPORT const char* symrotor_element_turning_derivation_hash(void) {
-  return "bd152ce09285e4cc5ce5f894f8a6f29daa69bc64bfc8c461d371ae74dc62b0f9";
+  return "3dd9f620bf6b805e659444f29862fb10df558475aed0c863bca33142509b978d";
 }

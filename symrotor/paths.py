@@ -15,6 +15,7 @@ import contextlib
 import functools
 import os
 import stat
+import tempfile
 from importlib import resources
 from pathlib import Path
 
@@ -111,3 +112,20 @@ def trusted(path: Path) -> bool:
     if hasattr(os, "getuid") and st.st_uid not in (os.getuid(), 0):
         return False
     return not st.st_mode & (stat.S_IWGRP | stat.S_IWOTH)
+
+
+def write_atomic(path: Path, data: bytes | str, mode: int = 0o644) -> None:
+    """Write `data` (str as UTF-8) to `path` through a temporary file in the same folder and a
+    rename, with `mode` (0o600 for what the cache keeps private): a reader sees the old file or
+    the new one, never part of it. The user's outputs go through `io.atomic_path`, which also
+    refuses to write over an input."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data.encode("utf-8") if isinstance(data, str) else data)
+        os.chmod(tmp, mode)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

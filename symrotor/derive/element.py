@@ -21,8 +21,6 @@ No simplification: one CSE in the generator does the sharing (NOTES-derivation).
 
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import dataclass
 
 import sympy as sp
@@ -31,7 +29,7 @@ from symrotor.derive import symbols as S
 from symrotor.derive.codec import CodecError, decode, encode
 from symrotor.derive.shape import Segment, cracked_plane, uncracked_plane
 from symrotor.derive.source_hash import derivation_hash
-from symrotor.paths import cache_dir, make_private_dir, trusted
+from symrotor.paths import cache_dir, make_private_dir, trusted, write_atomic
 
 BLOCKS = (
     "Mt_c",
@@ -162,10 +160,7 @@ def symbolic_element() -> SymbolicElement:
     el = derive()
     try:
         make_private_dir(path.parent)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".derive-")  # mode 0600
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(encode(el.blocks))
-        os.replace(tmp, path)
+        write_atomic(path, encode(el.blocks), mode=0o600)
     except OSError:  # an unusable cache costs a derivation next time, nothing else
         pass
     return el

@@ -7,8 +7,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import tempfile
 from pathlib import Path
 
 import casadi as ca
@@ -21,7 +19,7 @@ from symrotor.derive.source_hash import inputs_hash
 from symrotor.generate.derivations import derivation_hashes
 from symrotor.generate.element_function import ElementFunction, kernel_functions, operation_count
 from symrotor.generate.lanes import LANES, lanes_body, structural_nonzeros, work_size
-from symrotor.paths import templates_dir
+from symrotor.paths import templates_dir, write_atomic
 from symrotor.spec import KERNELS, ElementSpec
 
 MANIFEST_FILE = "manifest.json"
@@ -131,23 +129,10 @@ def render() -> dict[str, bytes]:
     return files
 
 
-def write_atomic(path: Path, data: bytes) -> None:
-    """Write bytes to `path` through a temporary file in the same folder and a rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def write(directory: Path) -> list[str]:
     """Regenerate into `directory`; returns the names of the files written."""
     files = render()
+    directory.mkdir(parents=True, exist_ok=True)
     for name, data in files.items():
         write_atomic(directory / name, data)
     return sorted(files)

@@ -31,7 +31,7 @@ import numpy as np
 from symrotor.derive.source_hash import derivation_hash, inputs_hash
 from symrotor.errors import KernelError, KernelStaleError
 from symrotor.generate.derivations import derivation_hashes
-from symrotor.paths import cache_dir, generated_dir, make_private_dir, trusted
+from symrotor.paths import cache_dir, generated_dir, make_private_dir, trusted, write_atomic
 from symrotor.spec import ELEMENT, ElementSpec, kernel_spec
 
 
@@ -254,10 +254,7 @@ def _digest_path(lib: Path) -> Path:
 
 
 def _write_digest(lib: Path, digest: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=lib.parent, prefix=f".{lib.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(digest)
-    os.replace(tmp, _digest_path(lib))
+    write_atomic(_digest_path(lib), digest, mode=0o600)
 
 
 def library_intact(lib: Path) -> bool:
