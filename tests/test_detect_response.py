@@ -98,7 +98,7 @@ def test_identify_cli_from_response_csv(tmp_path):
     csv = tmp_path / "resp.csv"
     p = run("response", str(cracked), "--force", "step:5:v:1000", "--t-end", "0.003", "--dt", "2e-5", "--out", str(csv))
     assert p.returncode == 0, p.stderr
-    lines = csv.read_text().splitlines()
+    lines = [line for line in csv.read_text().splitlines() if not line.startswith("#")]  # its metadata lines
     head = lines[0].split(",")
     keep = [0] + [head.index(c) for c in ("n3_v", "n3_w", "n8_v", "n8_w")]
     sub = tmp_path / "measured.csv"

@@ -250,7 +250,10 @@ def _monte_carlo_on_the_cluster_is_the_one_in_process(example, address: str) -> 
 SWEEP_BLOCKED = """
 import sys
 import distributed
+import symrotor.detect.sweep
 from symrotor.cli import entry
+
+symrotor.detect.sweep.LOCAL_SECONDS = 0.0  # the local cluster always starts (no grid is sized as in-process)
 
 plain = distributed.as_completed
 
