@@ -677,10 +677,10 @@ def _halved_step_change(rotor, res, t_end: float, top: float) -> float:
     from symrotor.assembly import assemble_system
     from symrotor.transient import integrate
     from symrotor.transient.basis_control import watched_columns
-    from symrotor.transient.crack_models import time_varying
     from symrotor.transient.forcing import build_forcing
     from symrotor.transient.solve import free_start
     from symrotor.transient.speed import SpeedProfile
+    from symrotor.transient.varying_system import time_varying
 
     system = assemble_system(rotor)
     profile = SpeedProfile(0.0, top, float(res.t[-1]))

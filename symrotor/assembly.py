@@ -1,5 +1,5 @@
 """Stage 5 — assembly: the shaft elements through the kernel's sparse layout, chunk by chunk, straight
-into CSR (`symrotor.chain`), plus disks, bearings and supports.
+into CSR (`symrotor.shaft_csr`), plus disks, bearings and supports.
 
 Global DOF index of (node n, dof d) is 5 (n - 1) + d with d in [v, w, beta, gamma, phi].
 Rigid supports are eliminated: `free` lists the retained DOFs; `expand` puts results back.
@@ -13,11 +13,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import scipy.sparse as sps
 
-from symrotor.chain import CHUNK, ElementSource, chain_matrices
 from symrotor.kernels.api import element_batch, group_sums
 from symrotor.kernels.loader import evaluate_sparse, sparsity
 from symrotor.model import Bearing, Discretization, InputError, Rotor, discretize
 from symrotor.progress import stage
+from symrotor.shaft_csr import CHUNK, ElementSource, chain_matrices
 from symrotor.spec import COUPLING, DOF_NAMES, ELEMENT, NDN, TURNING, dof_position
 
 
@@ -28,7 +28,7 @@ class System:
     M includes shaft and disks; Me_cos/Me_sin the eccentricity coupling (M(t) = M +
     2 (Me_cos cos Wt + Me_sin sin Wt)); G per unit spin speed; C and K include bearings.
     Ke_crack: the stiffness of the cracked elements' crack-plane parts, kept separately so
-    that time-varying crack models can rebuild K (see response.crack_models).
+    that time-varying crack models can rebuild K (see response.varying_system).
     """
 
     M: sps.csr_matrix
@@ -212,7 +212,7 @@ ROTARY = ("Mr", "G", "Gst", "Wvr", "Wqr")  # the element outputs of the sections
 
 def shaft_matrices(disc: Discretization, chunk: int = CHUNK) -> dict[str, sps.csr_matrix]:
     """The shaft's global matrices by spec group (M, G, K, Gst, Me_cos, Me_sin), all DOFs,
-    from the kernel's sparse output evaluated `chunk` elements at a time (`symrotor.chain`).
+    from the kernel's sparse output evaluated `chunk` elements at a time (`symrotor.shaft_csr`).
     Euler-Bernoulli elements (`disc.no_rotary`) have their rotary-inertia outputs zeroed."""
     k_out, row, col = sparsity()
     names = ELEMENT.output_names

@@ -219,8 +219,8 @@ def check_matrix_properties() -> list[Check]:
 
 
 def check_cantilever() -> list[Check]:
-    from symrotor.compliance import crack_compliance
     from symrotor.kernels import element, shear_coefficient
+    from symrotor.laws.compliance import crack_compliance
 
     E, nu, rho, L, d = 2.068e11, 0.3, 7833.0, 0.8, 0.05
     G = E / (2 * (1 + nu))
@@ -334,8 +334,8 @@ def check_compliance() -> list[Check]:
     and a cracked cantilever's static tip deflection from the model against its closed form
     with the literature's c (a scaled or misplaced compliance fails these)."""
     from symrotor.analysis.static import static
-    from symrotor.compliance import dimensionless_compliance
     from symrotor.kernels import shear_coefficient
+    from symrotor.laws.compliance import dimensionless_compliance
     from symrotor.model import Rotor, discretize
 
     out = [

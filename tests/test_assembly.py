@@ -1,4 +1,4 @@
-"""Global assembly through the kernel's sparse layout (`symrotor.chain`), against a naive dense
+"""Global assembly through the kernel's sparse layout (`symrotor.shaft_csr`), against a naive dense
 assembly that adds each element's dense 10 x 10 outputs at its DOFs in a Python loop."""
 
 from __future__ import annotations

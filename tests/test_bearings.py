@@ -220,7 +220,7 @@ def test_a_time_varying_run_follows_a_pchip_table_on_sub_knots():
     """A run-up's bearings are hat functions of the spin speed over knots: a PCHIP table is
     given PCHIP_KNOTS sub-knots per interval, exact at each, within 1e-3 of the curve between
     (2.3e-4 of the range here: said, as it is over 1e-4)."""
-    from symrotor.transient.crack_models import PCHIP_KNOTS, bearing_knots
+    from symrotor.transient.varying_system import PCHIP_KNOTS, bearing_knots
 
     rotor = _pchip_rotor()
     with pytest.warns(UserWarning, match=r"16 sub-knots per interval .* up to 0.00023 of a coefficient's range"):

@@ -9,7 +9,7 @@ from symrotor.analysis.static import static
 from symrotor.assembly import assemble_system
 from symrotor.model import Rotor
 from symrotor.transient import Load, response
-from symrotor.transient.crack_models import time_varying
+from symrotor.transient.varying_system import time_varying
 from symrotor.verify import ss_shaft
 
 
@@ -93,7 +93,7 @@ def test_breathing_registry_laws_and_the_moment_law_gradient():
     f = (1 + kn / |k|) / 2 written from the rotations directly."""
     import casadi as ca
 
-    from symrotor import breathing
+    from symrotor.laws import breathing
     from symrotor.model.schema import BREATHING_LAWS
 
     assert BREATHING_LAWS == tuple(breathing.LAWS) == ("open", "cosine", "switch", "moment")

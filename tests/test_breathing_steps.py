@@ -7,11 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from symrotor import breathing
+from symrotor.laws import breathing
 from symrotor.model import Rotor
 from symrotor.transient import breathing_steps, integrate, native_steps
-from symrotor.transient.crack_models import FIXED, N_SAMPLES, CrackTerm, PartsLayout, TimeVarying
 from symrotor.transient.speed import SpeedProfile
+from symrotor.transient.varying_system import FIXED, N_SAMPLES, CrackTerm, PartsLayout, TimeVarying
 
 MASS, K_OPEN, K_CLOSED = 2.0, 800.0, 3200.0  # kg, N/m: w1 = 20 rad/s open, w2 = 40 rad/s closed
 
@@ -77,10 +77,10 @@ def _switching_rotor(law: str) -> Rotor:
 def test_compiled_breathing_steps_equal_the_numpy_steps(law, monkeypatch):
     """The C stepper's response-driven breathing (the law at every step, a switching handed
     back to be located) takes the same steps as the numpy loop, full order and on a basis."""
-    from symrotor.transient.crack_models import time_varying
     from symrotor.transient.forcing import build_forcing
     from symrotor.transient.solve import free_start
     from symrotor.transient.varying_basis import Ladder
+    from symrotor.transient.varying_system import time_varying
 
     if not native_steps.available():
         pytest.skip("no C compiler")

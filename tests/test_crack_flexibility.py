@@ -1,4 +1,4 @@
-"""The crack's whole bending flexibility (symrotor/compliance.py, `bending_compliances`): the
+"""The crack's whole bending flexibility (symrotor/laws/compliance.py, `bending_compliances`): the
 literature's full-domain values, ROSS 3.1.0's table on its own conventions, and an own
 quadrature of the strip integrals at ten depths."""
 
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from symrotor.compliance import bending_compliances, strip_factor_squared, strip_factor_tension
+from symrotor.laws.compliance import bending_compliances, strip_factor_squared, strip_factor_tension
 from tests.conftest import DATA
 
 ROSS = json.loads((DATA / "ross_papadopoulos.json").read_text())  # ROSS 3.1.0 PAPADOPOULOS.csv rows

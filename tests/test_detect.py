@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from symrotor.analysis.modal import modal
-from symrotor.compliance import dimensionless_compliance
-from symrotor.compliance import dimensionless_compliance_derivative as dcompliance_ddepth
 from symrotor.detect.identify import identify, synthetic
 from symrotor.detect.sensitivity import sensitivity
 from symrotor.errors import InputError
+from symrotor.laws.compliance import dimensionless_compliance
+from symrotor.laws.compliance import dimensionless_compliance_derivative as dcompliance_ddepth
 from symrotor.model import Crack
 from tests.conftest import EXAMPLES, run_cli
 
@@ -66,8 +66,8 @@ def test_a_crack_at_the_deepest_the_law_allows_is_found_without_refusals(example
     """IPOPT relaxes its bounds by 1e-8 and evaluates there: with the truth at the compliance
     law's greatest depth it asked for a/D = 0.5 + 5e-9, which the model refuses, and CasADi
     printed the refusal's traceback at every such step. The parameters are clipped to the bounds."""
-    from symrotor.compliance import MAX_DEPTH
     from symrotor.detect.identify import synthetic_response
+    from symrotor.laws.compliance import MAX_DEPTH
     from symrotor.transient import parse_load
 
     rotor = example("ex52_ss_uncracked.toml")
@@ -145,7 +145,7 @@ def test_symmetric_rotor_reports_the_mirror_ambiguity(example):
 def second_law(monkeypatch):
     """A second compliance law registered for the test: half the default's flexibility, defined
     to a/D = 0.4 only."""
-    from symrotor import compliance as C
+    from symrotor.laws import compliance as C
 
     law = C.CrackLaw(
         "half-test",

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from symrotor.analysis.modal import modal
-from symrotor.analysis.spectrum import orders
 from symrotor.model import InputError, Rotor
+from symrotor.signals.spectrum import orders
 from symrotor.timeperiodic.floquet import floquet
 from symrotor.transient import response
 from symrotor.verify import ss_shaft

@@ -27,7 +27,7 @@ def test_verify_group(group):
 
 
 def test_compliance_monotone_and_validated():
-    from symrotor.compliance import crack_compliance, dimensionless_compliance
+    from symrotor.laws.compliance import crack_compliance, dimensionless_compliance
 
     depths = np.linspace(0.01, 0.5, 50)
     vals = [dimensionless_compliance(d) for d in depths]

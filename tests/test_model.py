@@ -38,7 +38,7 @@ def test_crack_is_placed_in_its_element(example):
     (e,) = d.crack_element
     assert e == 3  # x = 0.3 m lies in element 4 (nodes at k/11 m)
     assert d.params[e, 9] == pytest.approx((0.3 - 3 / 11) / (1 / 11))
-    from symrotor.compliance import crack_compliance
+    from symrotor.laws.compliance import crack_compliance
 
     D = d.diameter_at(0.3)
     assert D == pytest.approx(0.25 - 0.125 * 0.3)

@@ -50,7 +50,7 @@ MUTATIONS = {
     "turning crack sign": (COMPOSE, 'out["Wqr"] = out["Wqr"] + h + tr(h)', 'out["Wqr"] = out["Wqr"] - h - tr(h)'),
     # the dimensional crack compliance 5 % too large
     "compliance x 1.05": (
-        "symrotor/compliance.py",
+        "symrotor/laws/compliance.py",
         "return dimensionless_compliance(depth, law) * (1.0 - nu * nu) / (E * R**3)",
         "return 1.05 * dimensionless_compliance(depth, law) * (1.0 - nu * nu) / (E * R**3)",
     ),

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from symrotor.analysis.modal import modal
-from symrotor.analysis.spectrum import orders
 from symrotor.model import Rotor
 from symrotor.model.schema import dumps
+from symrotor.signals.spectrum import orders
 from symrotor.timeperiodic.steady_state import periodic, periodic_state
 from symrotor.transient import response
 from symrotor.verify import ss_shaft
@@ -119,8 +119,8 @@ def test_harmonic_balance_equals_shooting(law, tol):
     from symrotor.assembly import assemble_system, dof_index
     from symrotor.timeperiodic.harmonic_balance import balance
     from symrotor.timeperiodic.steady_state import balanced_state, free_force
-    from symrotor.transient.crack_models import time_varying
     from symrotor.transient.forcing import build_forcing
+    from symrotor.transient.varying_system import time_varying
 
     W = 150.0
     r = rotor(law=law, W=W, unbalance=2e-5)

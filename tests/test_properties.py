@@ -9,8 +9,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from symrotor.analysis.modal import modal
-from symrotor.compliance import crack_compliance
 from symrotor.kernels import element, element_batch, element_params
+from symrotor.laws.compliance import crack_compliance
 from symrotor.model import Rotor
 
 E, NU, RHO = 2.068e11, 0.3, 7833.0

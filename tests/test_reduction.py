@@ -185,8 +185,8 @@ def _turning_crack_rotor(speed: float = 300.0):
 
 def _turning_crack_steps():
     """(time-varying system, free-DOF load of time, free DOFs) of `_turning_crack_rotor`."""
-    from symrotor.transient.crack_models import time_varying
     from symrotor.transient.forcing import build_forcing
+    from symrotor.transient.varying_system import time_varying
 
     rotor = _turning_crack_rotor()
     tv = time_varying(rotor, 300.0)
@@ -213,9 +213,9 @@ def test_compiled_steps_equal_the_numpy_steps():
     """The C stepper (symrotor/_native/gl_steps.c) takes the same Gauss-Legendre steps as the
     numpy maps, with substeps, on the full model and on a projected one."""
     from symrotor.transient import integrate, native_steps
-    from symrotor.transient.crack_models import time_varying
     from symrotor.transient.forcing import build_forcing
     from symrotor.transient.varying_basis import Ladder
+    from symrotor.transient.varying_system import time_varying
 
     if not native_steps.available():
         pytest.skip("no C compiler")
@@ -238,9 +238,9 @@ def test_ritz_basis_holds_the_static_deflection_at_every_crack_angle():
     """K(theta) e = F has e = K_mean^-1 F - K_mean^-1 dK(theta) e, and dK acts on the cracked
     element's DOFs only: the load's static shape and the attachment shapes span the sag of the
     rotor at every crack angle exactly, with no modes at all."""
-    from symrotor.transient.crack_models import angle_basis, time_varying
     from symrotor.transient.forcing import build_forcing
     from symrotor.transient.varying_basis import Ladder
+    from symrotor.transient.varying_system import angle_basis, time_varying
 
     rotor = _turning_crack_rotor()
     tv = time_varying(rotor, 300.0)

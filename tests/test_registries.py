@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from symrotor import breathing, compliance
+from symrotor.laws import breathing, compliance
 from symrotor.model import InputError, Rotor
 from symrotor.verify import ss_shaft
 
@@ -38,7 +38,7 @@ def test_a_registered_compliance_law_is_used_by_discretization(monkeypatch):
 def test_a_registered_breathing_law_drives_the_time_varying_system(monkeypatch):
     """A new angle-driven law (closed half the turn) flows through the crack models: its open
     fractions are the weights of the crack's stiffness change."""
-    from symrotor.transient.crack_models import time_varying
+    from symrotor.transient.varying_system import time_varying
 
     half = breathing.BreathingLaw("half", "angle", lambda th, kn, kt: (np.cos(th) > 0).astype(float), None, "test")
     monkeypatch.setitem(breathing.LAWS, "half", half)

@@ -431,7 +431,7 @@ def test_free_memory_is_read_without_leaving_the_file_open():
 def test_time_varying_model_refuses_what_does_not_fit_in_memory():
     """Its parts are dense n_free^2 matrices: 20 000 free DOFs need tens of GiB."""
     from symrotor.model import InputError, load_rotor
-    from symrotor.transient.crack_models import check_dense_parts
+    from symrotor.transient.varying_system import check_dense_parts
 
     rotor = load_rotor(EX53)
     with pytest.raises(InputError, match="n_elements") as err:

@@ -114,9 +114,9 @@ def test_time_varying_integrator_is_fourth_order():
     (62 000 rad/s; w h = 0.8 at one substep): halving the step divides the error by ~16."""
     from symrotor.assembly import assemble_system
     from symrotor.transient import integrate
-    from symrotor.transient.crack_models import time_varying
     from symrotor.transient.forcing import build_forcing
     from symrotor.transient.lti import full_response, initial_state
+    from symrotor.transient.varying_system import time_varying
 
     d = ss_shaft(4, speed=0.0).to_dict()
     d["crack"] = [{"x": 0.5, "depth": 0.3, "model": "cosine", "frame": "rotating"}]  # at rest: fully open

@@ -104,7 +104,7 @@ def test_bad_profile():
 def test_order_tracking_recovers_known_orders_through_a_run_up():
     """A synthetic run-up x = A1(W) cos(phi) + A2 cos(2 phi + 0.3) + 1e-5 (W the speed profile,
     phi its angle): each window gives A1 at its mean speed and the constant A2 and phase."""
-    from symrotor.analysis.spectrum import order_track
+    from symrotor.signals.spectrum import order_track
 
     prof = SpeedProfile(50.0, 450.0, 2.0)
     t = np.arange(0.0, 2.0, 2e-4)

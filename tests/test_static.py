@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from symrotor.analysis.static import FreeMotionError, static
-from symrotor.compliance import crack_compliance
 from symrotor.kernels import shear_coefficient
+from symrotor.laws.compliance import crack_compliance
 from symrotor.model import Rotor
 
 E, NU, RHO = 2.068e11, 0.3, 7833.0

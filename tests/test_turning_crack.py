@@ -9,8 +9,8 @@ import numpy as np
 
 from symrotor.assembly import assemble_system
 from symrotor.model import Rotor
-from symrotor.transient.crack_models import time_varying
 from symrotor.transient.speed import SpeedProfile
+from symrotor.transient.varying_system import time_varying
 from symrotor.verify import ss_shaft
 
 

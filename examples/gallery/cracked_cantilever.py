@@ -15,8 +15,8 @@ from scipy.integrate import quad
 
 import symrotor
 from symrotor.analysis.static import static
-from symrotor.compliance import crack_compliance
 from symrotor.kernels import shear_coefficient
+from symrotor.laws.compliance import crack_compliance
 from symrotor.paths import example
 
 

@@ -27,9 +27,9 @@ from pathlib import Path
 import numpy as np
 
 import symrotor
-from symrotor.analysis.spectrum import order_track
 from symrotor.model import Bearing, Crack, FluidFilm
 from symrotor.model.ross import read_ross_file
+from symrotor.signals.spectrum import order_track
 from symrotor.transient.speed import SpeedProfile
 
 SAVED = Path(__file__).resolve().parent.parent / "ross" / "rotor_example.toml"  # rs.rotor_example().save(...)

@@ -23,10 +23,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from symrotor import breathing
 from symrotor.analysis.notices import notice
 from symrotor.assembly import System, assemble_system
 from symrotor.errors import InputError
+from symrotor.laws import breathing
 from symrotor.model import Crack, Rotor
 
 CRACK_STATES = ("open", "closed", "mean")

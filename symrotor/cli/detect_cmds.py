@@ -112,8 +112,8 @@ def _response_sensitivity(args, rotor, speed: float) -> int:
     from symrotor.detect.response_sensitivity import response_sensitivity
     from symrotor.io import channel_name, csv_to
     from symrotor.transient import parse_load
-    from symrotor.transient.crack_models import is_time_varying
     from symrotor.transient.solve import sample_times
+    from symrotor.transient.varying_system import is_time_varying
 
     with outputs(args, [args.rotor]) as out:
         loads = [parse_load(f, rotor) for f in args.force]
@@ -206,9 +206,9 @@ def cmd_sweep(args) -> int:
         import pyarrow  # noqa: F401
     except ImportError:
         raise InputError("sweep", "", "needs dask[distributed] and pyarrow: pip install -e '.[sweep]'") from None
-    from symrotor.compliance import law_of
     from symrotor.detect.sweep import contour_figure, sweep
     from symrotor.io import parquet_to
+    from symrotor.laws.compliance import law_of
 
     rotor = load(args.rotor)
     if not str(args.out).endswith(".parquet"):

@@ -216,7 +216,7 @@ def _recorded(args) -> str:
 
 
 def cmd_spectrum(args) -> int:
-    from symrotor.analysis.spectrum import orders, spectrum
+    from symrotor.signals.spectrum import orders, spectrum
 
     text = _recorded(args)
     if args.speed_profile is not None:
@@ -253,7 +253,7 @@ def _tracked(args, text: str) -> int:
     """spectrum --speed-profile: order tracking through a run-up or coast-down (of the CSV `text`)."""
     import numpy as np
 
-    from symrotor.analysis.spectrum import order_track
+    from symrotor.signals.spectrum import order_track
     from symrotor.spec import DOF_UNITS
     from symrotor.transient.speed import SpeedProfile
 

@@ -28,15 +28,15 @@ import numpy as np
 from symrotor.analysis.modal import modal
 from symrotor.analysis.notices import notice
 from symrotor.checks import validated
-from symrotor.compliance import DEFAULT_LAW, MAX_DEPTH, law_of
 from symrotor.detect.measured import Measurement, ResponseMeasurement
 from symrotor.detect.response_sensitivity import response_sensitivity
 from symrotor.detect.sensitivity import sensitivity
+from symrotor.laws.compliance import DEFAULT_LAW, MAX_DEPTH, law_of
 from symrotor.model import DOF_NAMES, Crack, InputError, Rotor
 from symrotor.results import Result, present
 from symrotor.threads import limited_blas
-from symrotor.transient.crack_models import is_time_varying
 from symrotor.transient.solve import response
+from symrotor.transient.varying_system import is_time_varying
 
 DEPTH_BOUNDS = (0.02, MAX_DEPTH)  # the default compliance law's whole range (`law_of` gives a rotor's)
 ANGLE_BOUNDS = (-90.0, 270.0)  # deg: 1.5 periods, so that every angle is interior
@@ -306,7 +306,7 @@ def identify(
     progress : bool
         Show a progress bar over the starts.
     law : str, optional
-        The crack's compliance law (a key of `symrotor.compliance.LAWS`; default: the law of
+        The crack's compliance law (a key of `symrotor.laws.compliance.LAWS`; default: the law of
         the rotor's cracks, else the default law); the depth is sought over its range.
 
     Returns

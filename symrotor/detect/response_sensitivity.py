@@ -28,9 +28,9 @@ from symrotor.detect.sensitivity import PARAMS, global_derivatives, state_deriva
 from symrotor.model import DOF_NAMES, Rotor
 from symrotor.results import Result
 from symrotor.threads import limited_blas
-from symrotor.transient.crack_models import is_time_varying
 from symrotor.transient.forcing import Load, build_forcing
 from symrotor.transient.lti import evaluate_particular, expm_balanced, initial_state, particular
+from symrotor.transient.varying_system import is_time_varying
 
 
 @dataclass(frozen=True, repr=False)

@@ -20,8 +20,8 @@ from symrotor.analysis.modal import eigen, oscillating, whirl
 from symrotor.analysis.state import pencil
 from symrotor.assembly import assemble_system, element_free_positions
 from symrotor.checks import validated
-from symrotor.compliance import dimensionless_compliance, dimensionless_compliance_derivative
 from symrotor.kernels import element_batch, group_sums
+from symrotor.laws.compliance import dimensionless_compliance, dimensionless_compliance_derivative
 from symrotor.model import Rotor
 from symrotor.results import Result, present
 from symrotor.spec import CRACK_DERIVATIVES, CRACK_INPUTS, ELEMENT, derivative_name

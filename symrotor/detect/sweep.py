@@ -20,7 +20,7 @@ import numpy as np
 
 from symrotor.analysis.notices import quietly
 from symrotor.assembly import assemble_system
-from symrotor.compliance import DEFAULT_LAW, law_of
+from symrotor.laws.compliance import DEFAULT_LAW, law_of
 from symrotor.model import Crack, InputError, Rotor
 from symrotor.results import Plottable
 from symrotor.threads import limited_blas

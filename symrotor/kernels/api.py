@@ -74,7 +74,7 @@ def element_params(
 
 def element_batch(params: np.ndarray, name: str = ELEMENT.name) -> dict[str, np.ndarray]:
     """Evaluate many elements in one call of kernel `name`: {output name: (n, 10, 10)} (the
-    global assembly reads the kernel's sparse layout instead: `symrotor.chain`)."""
+    global assembly reads the kernel's sparse layout instead: `symrotor.shaft_csr`)."""
     k = loader.kernel(name)
     out = k.evaluate(params)
     return {o: out[:, i] for i, o in enumerate(k.spec.output_names)}
@@ -172,7 +172,7 @@ def element(
     crack_x : float, optional
         Crack position from the left node [m] (None: uncracked).
     crack_compliance : float
-        Crack flexibility c [1/(N m)] (`symrotor.compliance.crack_compliance`).
+        Crack flexibility c [1/(N m)] (`symrotor.laws.compliance.crack_compliance`).
     crack_angle : float
         Crack orientation [deg]; 0 softens bending in the v plane.
     eccentricity : float

@@ -7,9 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from symrotor.compliance import crack_compliance
 from symrotor.errors import InputError
 from symrotor.kernels.api import element_params, shear_coefficient
+from symrotor.laws.compliance import crack_compliance
 from symrotor.model.schema import Rotor
 
 

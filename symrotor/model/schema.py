@@ -17,10 +17,10 @@ from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any, ClassVar
 
-from symrotor import breathing
-from symrotor import compliance as compliance_laws
 from symrotor.checks import number, short
 from symrotor.errors import InputError
+from symrotor.laws import breathing
+from symrotor.laws import compliance as compliance_laws
 from symrotor.model.fluid_film import MAX_ECCENTRICITY, THEORIES, FluidFilm, in_rotor_frame
 from symrotor.model.reading import read_text
 from symrotor.model.rolling import DAMPING as ROLLING_DAMPING
@@ -72,8 +72,8 @@ class Crack:
     depth: float
     angle: float = 0.0
     frame: str = "inertial"
-    breathing: str = "open"  # the breathing law, a key of symrotor.breathing.LAWS (file key `model`)
-    compliance: str = compliance_laws.DEFAULT_LAW  # the compliance law, a key of symrotor.compliance.LAWS
+    breathing: str = "open"  # the breathing law, a key of symrotor.laws.breathing.LAWS (file key `model`)
+    compliance: str = compliance_laws.DEFAULT_LAW  # the compliance law, a key of symrotor.laws.compliance.LAWS
 
     @property
     def model(self) -> str:
@@ -250,7 +250,7 @@ class Rotor:
 _POS, _NONNEG, _ANY = "positive", "non-negative", "any"
 BEAMS = ("timoshenko", "rayleigh", "euler-bernoulli")  # symrotor.model.discretize: how each is obtained
 ECCENTRICITY_TERMS = ("paper", "complete")  # docs/derivation.md, "Mass eccentricity"
-BREATHING_LAWS = tuple(breathing.LAWS)  # symrotor.breathing documents each
+BREATHING_LAWS = tuple(breathing.LAWS)  # symrotor.laws.breathing documents each
 
 
 def _fail(source: str, key: str, problem: str) -> None:

@@ -28,8 +28,8 @@ from symrotor.checks import POSITIVE_SPEEDS, validated
 from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable
 from symrotor.threads import limited_blas
-from symrotor.transient.crack_models import TimeVarying, is_time_varying, time_varying
 from symrotor.transient.gauss_legendre import GAUSS_C, affine_steps, state_after
+from symrotor.transient.varying_system import TimeVarying, is_time_varying, time_varying
 
 MULTIPLIER_TOL = 1e-7
 STABLE_MARGIN = 1e-6  # |mu| <= 1 + this counts as stable (an undamped mode sits on the circle)

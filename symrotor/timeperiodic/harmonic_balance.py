@@ -7,9 +7,9 @@ M(t) e'' + Cs(t) e' + K(t, e) e = F(t) is sampled at N = OVERSAMPLE (2H + 1) poi
 (the alternating frequency/time scheme: the breathing law is evaluated where it is defined, in
 time) and projected on g:  R(X) = sum_j r_j g_j^T / N = 0.
 
-K(t, e) = K_fixed(t) + sum_i f_i(theta_i(t), e) dK_i(theta_i(t)) (crack_models). The open
+K(t, e) = K_fixed(t) + sum_i f_i(theta_i(t), e) dK_i(theta_i(t)) (varying_system). The open
 fraction f_i of a response-driven law depends on the four bending DOFs of its element through the
-curvatures (kn, kt); the law's closed-form gradient (`symrotor.breathing`, checked against
+curvatures (kn, kt); the law's closed-form gradient (`symrotor.laws.breathing`, checked against
 CasADi's differentiation in the tests) makes the Jacobian exact: dR/dX = sum_j [(K_j + sum_i (dK_i e_j) grad f_i^T) (x) g_j
 + Cs_j (x) g_j' + M_j (x) g_j''] g_j^T / N. Newton's method from the previous speed's solution
 (natural continuation) converges quadratically for the smooth laws (`moment`, `cosine`, `open`);
@@ -24,9 +24,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
-from symrotor.breathing import curvature_jacobians, curvatures
+from symrotor.laws.breathing import curvature_jacobians, curvatures
 from symrotor.model import InputError
-from symrotor.transient.crack_models import TimeVarying, angle_basis
+from symrotor.transient.varying_system import TimeVarying, angle_basis
 
 OVERSAMPLE = 4  # time samples per harmonic unknown (AFT): aliasing of the breathing law below round-off
 NEWTON_TOL = 1e-10  # |R| relative to |F| (or to the largest residual term)

@@ -41,9 +41,9 @@ from symrotor.timeperiodic.floquet import (
     say_floquet_unstable,
     state_step,
 )
-from symrotor.transient.crack_models import TimeVarying, time_varying
 from symrotor.transient.forcing import Forcing, build_forcing
 from symrotor.transient.gauss_legendre import GAUSS_C, affine_steps
+from symrotor.transient.varying_system import TimeVarying, time_varying
 
 MAPS_BYTES = 256 * 1024**2  # step maps kept to trace the orbit (else it is stepped again)
 MAX_PICARD = 40

@@ -28,11 +28,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from symrotor.breathing import curvatures
+from symrotor.laws.breathing import curvatures
 from symrotor.progress import stepping_bar
 from symrotor.transient import native_steps
-from symrotor.transient.crack_models import TimeVarying
 from symrotor.transient.gauss_legendre import GAUSS_C, state_after
+from symrotor.transient.varying_system import TimeVarying
 
 MAX_PIECES = 16  # splits of one step at most (a crack touching zero curvature again and again)
 SAME_INSTANT = 1e-12  # a root closer than this fraction of the step to its start: switched there

@@ -33,7 +33,6 @@ import scipy.sparse.linalg as spla
 from symrotor.progress import stage, stepping_bar
 from symrotor.transient import native_steps
 from symrotor.transient.breathing_steps import breathing_run
-from symrotor.transient.crack_models import TimeVarying
 from symrotor.transient.forcing import Forcing
 from symrotor.transient.gauss_legendre import (
     GAUSS_C,
@@ -42,6 +41,7 @@ from symrotor.transient.gauss_legendre import (
     affine_steps,
     coefficients,
 )
+from symrotor.transient.varying_system import TimeVarying
 
 H_OMEGA = 0.1  # max (step x reference frequency): Gauss-Legendre phase error 2e-8 per radian there
 

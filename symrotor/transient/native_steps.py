@@ -31,8 +31,8 @@ from symrotor.kernels.loader import (
     library_intact,
 )
 from symrotor.paths import cache_dir
-from symrotor.transient.crack_models import TimeVarying
 from symrotor.transient.gauss_legendre import GAUSS_C
+from symrotor.transient.varying_system import TimeVarying
 
 SOURCE = Path(__file__).resolve().parents[1] / "_native" / "gl_steps.c"
 NATIVE_MAX = 100  # coordinates: measured 5x faster than the numpy batch from 11 to 84 (Jeffcott run-up)

@@ -35,7 +35,6 @@ from symrotor.transient.basis_control import (
     relative_change,
     unmet,
 )
-from symrotor.transient.crack_models import is_time_varying, time_varying
 from symrotor.transient.forcing import Forcing, Load, build_forcing
 from symrotor.transient.history import History, LowRank, dense
 from symrotor.transient.lti import full_response, initial_state
@@ -43,6 +42,7 @@ from symrotor.transient.model_cache import KEPT, rotor_key
 from symrotor.transient.speed import SpeedProfile
 from symrotor.transient.stepping import constant_steps
 from symrotor.transient.varying_basis import Ladder, VaryingBasis, lowest_frequency, top_frequency
+from symrotor.transient.varying_system import is_time_varying, time_varying
 
 
 @dataclass(frozen=True, repr=False)

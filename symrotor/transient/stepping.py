@@ -15,9 +15,9 @@ from symrotor.assembly import NDN, System, assemble_system
 from symrotor.model import Rotor
 from symrotor.threads import limited_blas
 from symrotor.transient import integrate
-from symrotor.transient.crack_models import is_time_varying, time_varying
 from symrotor.transient.forcing import Forcing, Load, build_forcing
 from symrotor.transient.lti import initial_state
+from symrotor.transient.varying_system import is_time_varying, time_varying
 
 
 @limited_blas

@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
-from symrotor.transient.crack_models import GYROSCOPIC_PART, TimeVarying
 from symrotor.transient.forcing import Forcing
+from symrotor.transient.varying_system import GYROSCOPIC_PART, TimeVarying
 
 MIN_MODES = 4
 LOCAL_ROWS = 12  # a time-varying part acting on at most this many DOFs gets attachment shapes

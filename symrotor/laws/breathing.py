@@ -7,7 +7,7 @@ never its name. A law sees, per time sample,
     kn, kt    the crack element's bending curvature along n and across it, as the rotation
               differences over the element [rad] (kn = n . psi, psi = (gamma, -beta)),
 and returns the open fraction f. Mass and gyroscopic terms keep their open-crack values; the
-stiffness change of crack i is f_i dK_i(theta_i) (`symrotor.transient.crack_models`).
+stiffness change of crack i is f_i dK_i(theta_i) (`symrotor.transient.varying_system`).
 
   open   — f = 1, always open: the paper's model.
   cosine — f = (1 + cos theta) / 2, driven by the angle: fully open when the crack faces +Y

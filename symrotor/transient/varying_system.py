@@ -16,7 +16,7 @@ each an angle series of the same kind; the spin-acceleration term W e'^T Gst(the
 K += W' Gst + W^2 dGst/dtheta in the same way.
 
 Breathing laws (stiffness only; mass and gyroscopic keep the open-crack values) are the
-registry `symrotor.breathing.LAWS` (open, cosine, switch, moment, with their sources).
+registry `symrotor.laws.breathing.LAWS` (open, cosine, switch, moment, with their sources).
 The response-driven laws read the response at every step (`breathing_steps`).
 """
 
@@ -27,7 +27,6 @@ from functools import cached_property
 
 import numpy as np
 
-from symrotor import breathing
 from symrotor.assembly import (
     NDN,
     System,
@@ -39,6 +38,7 @@ from symrotor.assembly import (
     element_groups,
     warn_outside_tables,
 )
+from symrotor.laws import breathing
 from symrotor.model import Discretization, InputError, Rotor, discretize
 from symrotor.model.schema import BEARING_COEFFICIENTS
 from symrotor.spec import ELEMENT, dof_position

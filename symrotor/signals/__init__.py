@@ -1,0 +1,1 @@
+"""Signal processing of measured or computed time histories: spectra, orders, order tracks."""
