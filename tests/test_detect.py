@@ -182,3 +182,21 @@ def test_sweep_and_identify_use_the_rotor_s_compliance_law(example, second_law):
     assert abs(found.crack["depth"] - true.depth) < 0.01
     plain = identify(base, meas, noise=1e-5, n_starts=3)  # the default law: a shallower crack
     assert plain.crack["depth"] < true.depth - 0.02
+
+
+def test_frequency_sensitivities_from_the_cracked_element_alone_equal_the_whole_pencil(example):
+    """d lambda = -l^T (lambda dA + dB) r formed on the cracked element's DOFs only equals the
+    product with the whole dense derivative pencil (`state_derivatives`) on the same lowest six
+    eigenpairs to 1e-12."""
+    from symrotor.analysis.modal import eigen, oscillating
+    from symrotor.detect.sensitivity import global_derivatives, state_derivatives
+
+    r = example("ex53_nelson_mcvaugh_cracked.toml")
+    s = sensitivity(r, 2000.0, 6)
+    system, dmat = global_derivatives(r)
+    eig = eigen(system, 2000.0, 6, left=True)
+    keep = oscillating(eig, 6)
+    for j in range(3):
+        dA, dB = state_derivatives(dmat, j, 2000.0)
+        whole = [np.imag(-(eig.L[:, i] @ ((eig.lam[i] * dA + dB) @ eig.R[:, i]))) for i in keep]
+        np.testing.assert_allclose(s.derivative[:, j], whole, rtol=1e-12, atol=1e-12 * np.abs(whole).max())

@@ -73,8 +73,10 @@ class Sensitivity(Result):
         return f"{len(self.frequencies)} modes at {self.speed:g} rad/s, d/d(x, depth, angle)"
 
 
-def global_derivatives(rotor: Rotor, crack: int = 0) -> tuple[object, dict[str, list[np.ndarray]]]:
-    """System and {M, G, K: [d/dx, d/ddepth, d/dangle]} on the free DOFs (dense)."""
+def local_derivatives(rotor: Rotor, crack: int = 0) -> tuple[object, np.ndarray, dict[str, list[np.ndarray]]]:
+    """(system, the cracked element's positions among the free DOFs, {M, G, K: [d/dx,
+    d/ddepth, d/dangle]} on those positions only (k x k, k <= 10)): all a derivative needs,
+    since nothing but the cracked element depends on the crack."""
     system = assemble_system(rotor)
     disc = system.disc
     e = disc.crack_element[crack]
@@ -99,16 +101,23 @@ def global_derivatives(rotor: Rotor, crack: int = 0) -> tuple[object, dict[str, 
         ]
     )  # angle
     a_i, f_i = element_free_positions(system, e)
+    # (3, 10, 10) w.r.t. (xi, c, theta) -> per crack parameter, on the free local DOFs
+    out = {key: [np.tensordot(row, dk, axes=1)[np.ix_(a_i, a_i)] for row in chain] for key, dk in d.items()}
+    return system, f_i, out
+
+
+def global_derivatives(rotor: Rotor, crack: int = 0) -> tuple[object, dict[str, list[np.ndarray]]]:
+    """System and {M, G, K: [d/dx, d/ddepth, d/dangle]} on the free DOFs (dense: for the
+    derivatives of a response or a shape, whose solves are dense anyway)."""
+    system, f_i, local = local_derivatives(rotor, crack)
     nf = len(system.free)
     out: dict[str, list[np.ndarray]] = {}
-    for key, dk in d.items():  # (3, 10, 10) w.r.t. (xi, c, theta)
-        mats = []
-        for row in chain:
-            de = np.tensordot(row, dk, axes=1)
+    for key, mats in local.items():
+        out[key] = []
+        for de in mats:
             full = np.zeros((nf, nf))
-            full[np.ix_(f_i, f_i)] = de[np.ix_(a_i, a_i)]
-            mats.append(full)
-        out[key] = mats
+            full[np.ix_(f_i, f_i)] = de
+            out[key].append(full)
     return system, out
 
 
@@ -149,16 +158,25 @@ def sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = 
     from symrotor.analysis.frozen import frozen_state
 
     state = frozen_state(rotor, None, "sensitivity (derivatives of the open crack's frequencies)")
-    w, system, dmat, eig = at_crack(rotor, speed, left=True)
+    if not rotor.crack:
+        raise ValueError("the rotor has no [[crack]]: sensitivities are taken at a crack")
+    w = rotor.speed if speed is None else speed
+    system, f_i, d = local_derivatives(rotor)
+    eig = eigen(system, w, n_modes, left=True)  # the lowest n_modes pairs only (every pair without n_modes)
     nf = len(system.free)
     keep = oscillating(eig, n_modes)
     M_diag = system.M.diagonal()
+    # d lambda = -l^T (lambda dA + dB) r with dA = [[0, dM], [dM, w dG]], dB = [[-dM, 0], [0, dK]]
+    # on x = [e'; e]: only the cracked element's rows and columns of l and r enter
+    l1, l2 = eig.L[:nf][f_i][:, keep], eig.L[nf:][f_i][:, keep]
+    r1, r2 = eig.R[:nf][f_i][:, keep], eig.R[nf:][f_i][:, keep]
+    lam = eig.lam[keep]
+    form = lambda X, a, b: np.einsum("ik,ij,jk->k", a, X, b)  # noqa: E731  (a_k^T X b_k per mode)
     D = np.zeros((len(keep), 3))
     for j in range(3):
-        dA, dB = state_derivatives(dmat, j, w)
-        for k, i in enumerate(keep):
-            # d lambda = -l^T (lambda dA + dB) r
-            D[k, j] = float(np.imag(-(eig.L[:, i] @ ((eig.lam[i] * dA + dB) @ eig.R[:, i]))))
+        dM, dG, dK = d["M"][j], d["G"][j], d["K"][j]
+        dl = -form(dM, l1, r1) + lam * (form(dM, l1, r2) + form(dM, l2, r1) + w * form(dG, l2, r2)) + form(dK, l2, r2)
+        D[:, j] = np.imag(-dl)
     f = np.array([eig.lam[i].imag for i in keep])
     whirls = [whirl(system.expand(eig.R[nf:, i]), M_diag) for i in keep]
     return Sensitivity(float(w), f, whirls, D, state)
