@@ -12,6 +12,7 @@ from scipy import stats
 
 from symrotor.cli import main
 from symrotor.detect.detectability import detectability, measure, perturbed
+from symrotor.errors import InputError
 from symrotor.model import Crack, load_rotor
 from tests.conftest import EXAMPLES
 
@@ -100,3 +101,34 @@ def test_monte_carlo_and_linear_methods_agree_within_the_monte_carlo_error():
     assert not np.isnan(res.a90[0]) and (np.isnan(res.a90_95[0]) or res.a90_95[0] >= res.a90[0])
     doc = res.as_dict()
     assert doc["method"] == "montecarlo" and len(doc["pod_se"][0]) == 3
+
+
+def test_the_identification_on_noisy_samples_finds_the_crack_it_was_given():
+    """With noise 1e-6 and nothing uncertain, identify on two samples of a crack at 0.3 m,
+    a/D 0.3 (three frequencies at two speeds: at one, a sample finds the mirror crack) finds it:
+    bias below 1e-4 m and 1e-4 in depth, every sample found; the linear method refuses the
+    option (its spread is the Fisher one)."""
+    rotor = _short_cantilever()
+    res = detectability(rotor, [0.3], [0.3], [0.0, 3000.0], 3, 1e-6, None, 0.1, "montecarlo", 10, identified=2)
+    assert abs(res.bias_x[0, 0]) < 1e-4 and abs(res.bias_depth[0, 0]) < 1e-4 and res.not_found[0, 0] == 0
+    assert 0 < res.spread_x_sampled[0, 0] < 1e-3 and res.as_dict()["identified"] == 2
+    with pytest.raises(InputError, match="goes with method='montecarlo'"):
+        detectability(rotor, [0.3], [0.3], [0.0], 3, 1e-6, identified=2)
+
+
+@pytest.mark.slow  # 30 identifications, 30 s
+def test_the_identification_s_spread_on_samples_is_the_fisher_spread_at_small_noise():
+    """Noise 1e-5, two speeds: over 30 samples the spread of the position and depth found is
+    the linear method's Fisher spread within 3 sampling errors of a standard deviation
+    (measured 0.985 and 1.077 of it), the bias within 4 standard errors of the mean. (At 1e-3
+    it is 8 times the Fisher spread: some samples fall into the mirror minimum, which the
+    linearization cannot see.)"""
+    rotor = _short_cantilever()
+    k = 30
+    res = detectability(rotor, [0.3], [0.3], [0.0, 3000.0], 3, 1e-5, None, 0.1, "montecarlo", k, identified=k)
+    for sampled, fisher, bias in (
+        (res.spread_x_sampled, res.spread_x, res.bias_x),
+        (res.spread_depth_sampled, res.spread_depth, res.bias_depth),
+    ):
+        assert abs(sampled[0, 0] / fisher[0, 0] - 1) < 3 / np.sqrt(2 * (k - 1)), (sampled, fisher)
+        assert abs(bias[0, 0]) < 4 * sampled[0, 0] / np.sqrt(k)

@@ -29,9 +29,10 @@ def cmd_detectability(args) -> int:
                 raise InputError("--uncertain", item, "expected KEY=SPREAD, e.g. material.E=0.01")
             uncertain[key.strip()] = parse_float(spread, "--uncertain", positive=True)
         alarm = parse_float(args.false_alarm, "--false-alarm", positive=True)
-        if args.method != "montecarlo" and (args.scheduler or args.workers != 1):
-            option = "--scheduler" if args.scheduler else "--workers"
-            raise InputError(option, str(args.scheduler or args.workers), "goes with --method montecarlo")
+        if args.method != "montecarlo" and (args.scheduler or args.workers != 1 or args.identified):
+            option = "--scheduler" if args.scheduler else "--workers" if args.workers != 1 else "--identified"
+            value = args.scheduler or (args.workers if args.workers != 1 else args.identified)
+            raise InputError(option, str(value), "goes with --method montecarlo")
         if not 1 <= args.workers <= 64:
             raise InputError("--workers", str(args.workers), "must be in 1..64")
         res = detectability(
@@ -48,6 +49,7 @@ def cmd_detectability(args) -> int:
             args.seed,
             args.scheduler,
             args.workers,
+            args.identified,
         )
         if args.plot:
             save_plot(out, "--plot", res.figure())
@@ -363,6 +365,12 @@ def register(sub) -> None:
         help="montecarlo: a local Dask cluster of this many workers (default 1: in this process)",
     )
     de.add_argument("--seed", type=int, default=0, help="montecarlo: random seed")
+    de.add_argument(
+        "--identified",
+        type=int,
+        default=0,
+        help="montecarlo: identify the crack on this many noisy samples of each (the bias and spread of what is found)",
+    )
     de.add_argument("--plot", help="PNG: POD contours over position and depth, with the a90 line")
     de.add_argument("--json", action="store_true", help="print one JSON document")
     de.set_defaults(func=cmd_detectability)

@@ -103,6 +103,13 @@ class Detectability(Plottable):
     pod_linear: np.ndarray | None = None  # (P, D) Monte Carlo: the linear method's, for comparison
     false_alarm_measured: float | None = None  # Monte Carlo: fraction of healthy rotors flagged
     trials: int | None = None
+    # Monte Carlo with `identified` samples: the identification run on each, per crack (P, D)
+    identified: int = 0
+    bias_x: np.ndarray | None = None  # m, mean found x less the true x
+    bias_depth: np.ndarray | None = None
+    spread_x_sampled: np.ndarray | None = None  # m, the standard deviation of the found x
+    spread_depth_sampled: np.ndarray | None = None
+    not_found: np.ndarray | None = None  # fraction of the samples where no crack was found
 
     def as_dict(self) -> dict:
         extra = {}
@@ -113,6 +120,11 @@ class Detectability(Plottable):
                 "pod_linear": self.pod_linear.tolist(),
                 "a90_95": [None if np.isnan(a) else float(a) for a in self.a90_95],
                 "false_alarm_measured": self.false_alarm_measured,
+            }
+        if self.identified:
+            extra |= {"identified": self.identified} | {
+                k: getattr(self, k).tolist()
+                for k in ("bias_x", "bias_depth", "spread_x_sampled", "spread_depth_sampled", "not_found")
             }
         return extra | {
             "method": self.method,
@@ -183,6 +195,7 @@ class Detectability(Plottable):
     method=Quantity("choice", options=("linear", "montecarlo")),
     trials=Quantity("count", 10, 1_000_000),
     workers=Quantity("count", 1, 64),
+    identified=Quantity("count", 0, 100_000),
 )
 def detectability(
     rotor: Rotor,
@@ -198,6 +211,7 @@ def detectability(
     seed: int = 0,
     scheduler: str | None = None,
     workers: int = 1,
+    identified: int = 0,
 ) -> Detectability:
     """The linear method's POD of cracks at each position `crack_x` [m] and depth a/D in
     `depths` (the crack faces the rotor file's angle 0), measured by the lowest n_modes
@@ -205,7 +219,9 @@ def detectability(
     deviation) and `uncertain` parameters {key: relative standard deviation}, at the
     false-alarm rate `false_alarm`; `method="montecarlo"` runs the detector on `trials`
     sampled rotors per crack (random `seed`), in this process, or on Dask with a `scheduler`
-    address or `workers` > 1 (a local cluster): the same numbers either way.
+    address or `workers` > 1 (a local cluster): the same numbers either way. With `identified`
+    > 0 the identification (`identify`, on the nominal model) runs on that many of each crack's
+    noisy samples: the bias and spread of the position and depth it finds.
 
     Examples
     --------
@@ -260,7 +276,7 @@ def detectability(
     a90 = np.array([_level(ds, row) for row in pod])
     if method == "montecarlo":
         linear = (y0, inv, c, pod, sx, sd, residual)
-        return _monte_carlo(
+        res = _monte_carlo(
             rotor,
             xs,
             ds,
@@ -275,12 +291,80 @@ def detectability(
             scheduler,
             workers,
         )
+        if not identified:
+            return res
+        return _with_identification(res, rotor, speeds, n_modes, noise, uncertain or {}, identified, seed)
+    if identified:
+        raise InputError(
+            "identified",
+            str(identified),
+            "goes with method='montecarlo' (the linear method's spread is the Fisher one)",
+        )
     notes = []
     if np.isnan(a90).any():
         notes.append(f"a{int(POD_LEVEL * 100)} is beyond the deepest depth at {int(np.isnan(a90).sum())} position(s)")
     if np.isnan(sx).any():
         notes.append("where the Fisher information is singular (position not observable), no spread is given")
     return Detectability(xs, ds, pod, a90, sx, sd, false_alarm, c, m, residual, notes)
+
+
+IDENTIFY_STARTS = 4  # identify's own default: fewer found a mirror minimum on 3 frequencies
+
+
+def _with_identification(res: Detectability, rotor: Rotor, speeds, n_modes, noise, uncertain, count: int, seed: int):
+    """`res` with the identification run on `count` noisy samples of each crack: the first
+    `count` of the detector's own samples (drawn again from `seed`, in the same order), each
+    identified on the nominal model; the bias and spread of what it finds, and how often it
+    found no crack."""
+    from symrotor.detect.identify import identify
+    from symrotor.detect.measured import Measurement
+
+    if count > res.trials:
+        raise InputError("identified", str(count), f"at most the {res.trials} trials")
+    rng = np.random.default_rng(seed)
+    draws = {key: rng.normal(0.0, spread, res.trials)[:count] for key, spread in uncertain.items()}
+    noises = rng.standard_normal((res.trials, res.n_measured))[:count]
+    cracks = [(float(x), float(a)) for x in res.crack_x for a in res.depths]
+    Y = measured_samples(rotor, draws, count, cracks, speeds, n_modes) * (1 + noise * noises[:, None, :])
+    found = np.full((count, len(cracks), 2), np.nan)
+    unexplained = 0
+    for k in range(count):
+        for c in range(len(cracks)):
+            meas = Measurement(list(speeds), list(Y[k, c].reshape(len(speeds), n_modes)))
+            with warnings.catch_warnings(record=True) as said:
+                warnings.simplefilter("always")
+                fit = identify(rotor, meas, noise=noise, n_starts=IDENTIFY_STARTS)
+            unexplained += any("does not explain" in str(w.message) for w in said)
+            if fit.crack is not None:
+                found[k, c] = fit.crack["x"], fit.crack["depth"]
+    shape = (len(res.crack_x), len(res.depths))
+    true = np.array(cracks).reshape(*shape, 2)
+    hit = ~np.isnan(found[:, :, 0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a crack never found: nan, said in the notes
+        mean = np.nanmean(found, axis=0).reshape(*shape, 2)
+        spread = np.nanstd(found, axis=0, ddof=1).reshape(*shape, 2)
+    not_found = 1.0 - hit.mean(axis=0).reshape(shape)
+    notes = [*res.notes, f"identified {count} samples per crack on the nominal model ({IDENTIFY_STARTS} starts each)"]
+    if unexplained:
+        notes.append(
+            f"{unexplained} of {count * len(cracks)} fits did not explain their sample (the uncertain parameters)"
+        )
+    if not_found.max() > 0:
+        notes.append(
+            f"no crack was found in up to {not_found.max():.0%} of a crack's samples (bias and spread over the rest)"
+        )
+    bias = mean - true
+    return replace(
+        res,
+        notes=notes,
+        identified=count,
+        bias_x=bias[..., 0],
+        bias_depth=bias[..., 1],
+        spread_x_sampled=spread[..., 0],
+        spread_depth_sampled=spread[..., 1],
+        not_found=not_found,
+    )
 
 
 def _level(depths: np.ndarray, pod: np.ndarray) -> float:
