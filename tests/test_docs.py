@@ -66,4 +66,6 @@ def test_public_docstring_examples_run():
                 runner.run(test)
                 tried.append(name)
     assert runner.failures == 0
-    assert {"modal", "static", "critical_speeds", "level1", "detectability"} <= set(tried), tried
+    expected = {"modal", "static", "critical_speeds", "level1", "detectability", "campbell", "response", "reduce"}
+    expected |= {"unbalance_response", "frf", "periodic", "stability"}
+    assert expected <= set(tried), tried

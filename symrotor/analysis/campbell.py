@@ -128,6 +128,15 @@ def campbell(
         Damped frequencies [rad/s], log decrements and whirl per speed and mode, the 1X
         critical speeds (torsional branches left out), the `unstable` modes met at any speed
         (warned about) and the `crack_state` used.
+
+    Examples
+    --------
+    >>> import symrotor
+    >>> from symrotor.paths import example
+    >>> rotor = symrotor.load_rotor(example("ex53_nelson_mcvaugh_uncracked.toml"))
+    >>> res = symrotor.campbell(rotor, [0.0, 1000.0, 2000.0], n_modes=4)
+    >>> [round(float(f), 1) for f in res.frequencies[-1, :2]], res.whirl[-1][:2]
+    ([1437.5, 1722.7], ['backward', 'forward'])
     """
     state = frozen_state(rotor, crack_state, "Campbell diagram")
     system = frozen_system(rotor, state)

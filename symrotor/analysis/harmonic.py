@@ -256,6 +256,17 @@ def unbalance_response(
         Complex amplitudes X (speed, node, dof) [m, rad] (0-peak), amplitude and phase per DOF,
         orbit axes, and the peaks with amplification factor and separation margin (API 684);
         the `unstable` modes met (`stability_scan`), where no peak has an AF or a margin.
+
+    Examples
+    --------
+    >>> import symrotor
+    >>> from symrotor.paths import example
+    >>> import numpy as np
+    >>> rotor = symrotor.load_rotor(example("ex53_nelson_mcvaugh_unbalance.toml"))
+    >>> res = symrotor.unbalance_response(rotor, np.linspace(1000.0, 2500.0, 16))
+    >>> peak = max(res.peaks, key=lambda p: p.amplitude)
+    >>> peak.node, peak.dof, round(peak.speed), f"{peak.amplitude:.2e}"
+    (5, 'w', 1704, '1.85e-04')
     """
     speeds = np.asarray(speeds, dtype=float)
     extra = list(unbalance or [])
@@ -426,6 +437,16 @@ def frf(
     FRFResult
         Complex H [m/N, rad/(N m), ...] at `freqs`, with magnitude and phase; the reduced
         method's `errors` per frequency; the `unstable` modes at the spin speed.
+
+    Examples
+    --------
+    >>> import symrotor
+    >>> from symrotor.paths import example
+    >>> import numpy as np
+    >>> rotor = symrotor.load_rotor(example("ex53_nelson_mcvaugh_uncracked.toml"))
+    >>> H = symrotor.frf(rotor, (13, "v"), (13, "v"), np.linspace(100.0, 2000.0, 20), speed=1000.0)
+    >>> f"{abs(H.H[0]):.3e} m/N", H.method
+    ('2.050e-08 m/N', 'full')
     """
     from symrotor.analysis.modal import eigen
 

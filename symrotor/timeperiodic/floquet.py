@@ -244,7 +244,21 @@ class StabilityChart(Plottable):
 def stability(
     rotor: Rotor, speeds: np.ndarray, depths: np.ndarray | None = None, progress: bool = False
 ) -> StabilityChart:
-    """Largest Floquet multiplier over `speeds` [rad/s], and over the first crack's `depths`."""
+    """Largest Floquet multiplier over `speeds` [rad/s], and over the first crack's `depths`.
+
+    Examples
+    --------
+    >>> import symrotor
+    >>> from symrotor.paths import example
+    >>> from dataclasses import replace
+    >>> from symrotor.model import Crack
+    >>> rotor = symrotor.load_rotor(example("ex52_ss_cracked.toml"))
+    >>> turning = Crack(0.3, 0.5, frame="rotating", breathing="cosine")
+    >>> rotor = replace(rotor, gravity=(-9.81, 0.0)).with_cracks((turning,))
+    >>> chart = symrotor.stability(rotor, [890.0, 3560.0])
+    >>> chart.unstable  # undamped: every multiplier on the unit circle, none outside
+    []
+    """
     from tqdm import tqdm
 
     speeds = np.asarray(speeds, dtype=float)

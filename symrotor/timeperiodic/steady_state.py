@@ -347,7 +347,21 @@ def periodic(
 ) -> PeriodicSweep:
     """Periodic steady states over `speeds` [rad/s], orders 1..n_orders at `node`; `method`
     "hb" (harmonic balance with continuation over the speeds) or "shooting"; `stability`:
-    the Floquet multipliers of each state (hb only: shooting has them for free)."""
+    the Floquet multipliers of each state (hb only: shooting has them for free).
+
+    Examples
+    --------
+    >>> import symrotor
+    >>> from symrotor.paths import example
+    >>> from dataclasses import replace
+    >>> from symrotor.model import Crack
+    >>> rotor = symrotor.load_rotor(example("ex52_ss_cracked.toml"))
+    >>> turning = Crack(0.3, 0.5, frame="rotating", breathing="cosine")
+    >>> rotor = replace(rotor, gravity=(-9.81, 0.0)).with_cracks((turning,))
+    >>> sweep = symrotor.periodic(rotor, [890.0], 3)  # half the first critical speed
+    >>> [f"{sweep.amplitude(k)[0]:.2e}" for k in (1, 2)]  # the weight's 2X exceeds the 1X there
+    ['3.60e-07', '5.40e-07']
+    """
     from tqdm import tqdm
 
     speeds = np.asarray(speeds, dtype=float)

@@ -666,7 +666,20 @@ def reduce(
     the paper's complex modes with left vectors, the same run as `response(method="reduced")`
     and the spectrum it keeps (a saved complex model holds no modes: its spectrum is solved
     again on the first run after loading). `n_modes`: the undamped modes to start from (default
-    FIRST_MODES; each run widens the model while its estimate exceeds `tol`)."""
+    FIRST_MODES; each run widens the model while its estimate exceeds `tol`).
+
+    Examples
+    --------
+    >>> import symrotor
+    >>> from symrotor.paths import example
+    >>> from symrotor.transient import Load
+    >>> rotor = symrotor.load_rotor(example("ex53_nelson_mcvaugh_uncracked.toml"))
+    >>> model = symrotor.reduce(rotor, basis="complex")
+    >>> a = model.response([Load("step", 13, "v", 100.0)], 0.01, 1e-4)
+    >>> b = model.response([Load("step", 13, "w", 100.0)], 0.01, 1e-4)  # its eigenpairs reused
+    >>> b.notes["model"]["reused"], f"{a.series(13, 'v').max():.3e} m"
+    (True, '2.699e-06 m')
+    """
     tol = check_tol(tol)
     w = float(rotor.speed if speed is None else speed)
     size = max(MIN_COORDS, n_modes or FIRST_MODES)

@@ -227,6 +227,16 @@ def response(
     ResponseResult
         Displacements (n_t, n_nodes, 5) [m, rad] at the sample times, with the method's notes
         (error estimate, integrator, CPU time).
+
+    Examples
+    --------
+    >>> import symrotor
+    >>> from symrotor.paths import example
+    >>> from symrotor.transient import Load
+    >>> rotor = symrotor.load_rotor(example("ex53_nelson_mcvaugh_uncracked.toml"))
+    >>> res = symrotor.response(rotor, [Load("step", 13, "v", 100.0)], 0.01, 1e-4, "reduced")
+    >>> res.method, res.notes["max_error_estimate"] <= 0.01, f"{res.series(13, 'v').max():.3e} m"
+    ('reduced', True, '2.699e-06 m')
     """
     if method not in SOLVERS:
         raise InputError("method", method, f"expected one of {', '.join(map(repr, SOLVERS))}")
