@@ -362,7 +362,7 @@ def register(sub) -> None:
         "--workers",
         type=int,
         default=1,
-        help="montecarlo: a local Dask cluster of this many workers (default 1: in this process)",
+        help="montecarlo: a local Dask cluster of this many workers (1: in this process)",
     )
     de.add_argument("--seed", type=int, default=0, help="montecarlo: random seed")
     de.add_argument(

@@ -177,7 +177,7 @@ def register(sub) -> None:
         "--basis",
         choices=["complex", "undamped"],
         default="complex",
-        help="reduced, with --model: the basis a new model is built on (default the complex modes; undamped: the lowest undamped modes with the static part of the rest)",
+        help="reduced, with --model: the basis a new model is built on: the complex modes, or the lowest undamped modes with the static part of the rest",
     )
     r.add_argument("--modes", type=int, default=None, help="reduced: exactly N complex coordinates (overrides --tol)")
     r.add_argument(
