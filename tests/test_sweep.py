@@ -248,10 +248,13 @@ def _monte_carlo_on_the_cluster_is_the_one_in_process(example, address: str) -> 
 
 
 SWEEP_BLOCKED = """
+import signal
 import sys
 import distributed
 import symrotor.detect.sweep
 from symrotor.cli import entry
+
+signal.signal(signal.SIGINT, signal.default_int_handler)  # as at a terminal, even if started ignoring it
 
 symrotor.detect.sweep.LOCAL_SECONDS = 0.0  # the local cluster always starts (no grid is sized as in-process)
 
