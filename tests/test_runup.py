@@ -42,7 +42,7 @@ def test_run_up_solves_the_variable_speed_equations(tables):
     by np.interp at every evaluation)."""
     table = {"speeds": KNOTS, "kyy": K_TABLE, "kzz": K_TABLE, "cyy": C_TABLE, "czz": C_TABLE}
     rotor = jeffcott_like(**({"bearing": [{"node": n, **table} for n in (1, 7)]} if tables else {}))
-    w0, w1, T = 50.0, 450.0, 0.2
+    w0, w1, T = 50.0, 450.0, 0.1  # the same speed range in half the time: twice the acceleration
     res = response(rotor, [], T, 2e-4, "full", speed_profile=(w0, w1), tol=1e-4, watch=("lateral",))
     bare = jeffcott_like(bearing=[]) if tables else rotor
     s = assemble_system(bare)

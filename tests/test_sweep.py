@@ -234,7 +234,8 @@ def _says_each_warning_once(example, capfd, address: str) -> None:
 
 def _monte_carlo_on_the_cluster_is_the_one_in_process(example, address: str) -> None:
     """The detectability's Monte Carlo in tasks on the cluster gives the in-process numbers
-    exactly (the same draws and noise per sample, whoever measures it)."""
+    exactly (the same draws and noise per sample, whoever measures it), and so does the
+    identification on its first sample."""
     from symrotor.detect.detectability import detectability
     from symrotor.model import Rotor
 
@@ -242,9 +243,11 @@ def _monte_carlo_on_the_cluster_is_the_one_in_process(example, address: str) -> 
     d["shaft"][0]["n_elements"] = 4
     rotor = Rotor.from_dict(d)
     args = (rotor, [0.3], [0.05, 0.1], [0.0], 2, 1e-3, {"material.E": 0.02}, 0.1, "montecarlo", 20)
-    here, there = detectability(*args), detectability(*args, scheduler=address)
+    here, there = detectability(*args, identified=1), detectability(*args, scheduler=address, identified=1)
     np.testing.assert_array_equal(there.pod, here.pod)
     assert there.false_alarm_measured == here.false_alarm_measured and 0 < here.pod.max()
+    for key in ("bias_x", "bias_depth", "not_found"):  # the identification on the workers too
+        np.testing.assert_array_equal(getattr(there, key), getattr(here, key))
 
 
 SWEEP_BLOCKED = """

@@ -276,24 +276,10 @@ def detectability(
     a90 = np.array([_level(ds, row) for row in pod])
     if method == "montecarlo":
         linear = (y0, inv, c, pod, sx, sd, residual)
-        res = _monte_carlo(
-            rotor,
-            xs,
-            ds,
-            speeds,
-            n_modes,
-            noise,
-            uncertain or {},
-            false_alarm,
-            trials,
-            seed,
-            linear,
-            scheduler,
-            workers,
-        )
-        if not identified:
-            return res
-        return _with_identification(res, rotor, speeds, n_modes, noise, uncertain or {}, identified, seed)
+        if identified > trials:
+            raise InputError("identified", str(identified), f"at most the {trials} trials")
+        args = (noise, uncertain or {}, false_alarm, trials, seed, linear, scheduler, workers, identified)
+        return _monte_carlo(rotor, xs, ds, speeds, n_modes, *args)
     if identified:
         raise InputError(
             "identified",
@@ -311,32 +297,17 @@ def detectability(
 IDENTIFY_STARTS = 4  # identify's own default: fewer found a mirror minimum on 3 frequencies
 
 
-def _with_identification(res: Detectability, rotor: Rotor, speeds, n_modes, noise, uncertain, count: int, seed: int):
-    """`res` with the identification run on `count` noisy samples of each crack: the first
-    `count` of the detector's own samples (drawn again from `seed`, in the same order), each
-    identified on the nominal model; the bias and spread of what it finds, and how often it
-    found no crack."""
-    from symrotor.detect.identify import identify
-    from symrotor.detect.measured import Measurement
-
-    if count > res.trials:
-        raise InputError("identified", str(count), f"at most the {res.trials} trials")
-    rng = np.random.default_rng(seed)
-    draws = {key: rng.normal(0.0, spread, res.trials)[:count] for key, spread in uncertain.items()}
-    noises = rng.standard_normal((res.trials, res.n_measured))[:count]
+def _with_identification(res: Detectability, rotor: Rotor, Y: np.ndarray, speeds, n_modes, noise, scheduler, workers):
+    """`res` with the identification run on the noisy measurements `Y` (samples, cracks,
+    measurements) of the detector's first samples, each identified on the nominal model, in
+    this process or on Dask as the samples were measured: the bias and spread of what it
+    finds, and how often it found no crack."""
+    count = len(Y)
     cracks = [(float(x), float(a)) for x in res.crack_x for a in res.depths]
-    Y = measured_samples(rotor, draws, count, cracks, speeds, n_modes) * (1 + noise * noises[:, None, :])
-    found = np.full((count, len(cracks), 2), np.nan)
-    unexplained = 0
-    for k in range(count):
-        for c in range(len(cracks)):
-            meas = Measurement(list(speeds), list(Y[k, c].reshape(len(speeds), n_modes)))
-            with warnings.catch_warnings(record=True) as said:
-                warnings.simplefilter("always")
-                fit = identify(rotor, meas, noise=noise, n_starts=IDENTIFY_STARTS)
-            unexplained += any("does not explain" in str(w.message) for w in said)
-            if fit.crack is not None:
-                found[k, c] = fit.crack["x"], fit.crack["depth"]
+    parts = [(slice(k, k + 1), (Y[k : k + 1], speeds, n_modes, noise)) for k in range(count)]  # one sample a task
+    done = in_tasks(identified_samples, rotor, parts, scheduler, workers, count, "identify")
+    found = np.concatenate([f for f, _ in done])
+    unexplained = sum(u for _, u in done)
     shape = (len(res.crack_x), len(res.depths))
     true = np.array(cracks).reshape(*shape, 2)
     hit = ~np.isnan(found[:, :, 0])
@@ -400,31 +371,30 @@ def measured_samples(
     return np.asarray(out)
 
 
-def worker_samples(*args) -> tuple[np.ndarray, list[tuple[type, str]]]:
-    """`measured_samples` on a Dask worker, its warnings returned to be said once (`sweep.say_once`)."""
+def on_worker(fn, *args):
+    """fn(*args) on a Dask worker, its warnings returned to be said once (`sweep.say_once`)
+    instead of printed by every worker in its own format."""
     with warnings.catch_warnings(record=True) as said:
         warnings.simplefilter("always")
-        out = measured_samples(*args)
+        out = fn(*args)
     return out, list(dict.fromkeys((w.category, str(w.message)) for w in said))
 
 
 SAMPLES_PER_TASK = 8  # sampled rotors one task measures (each with every crack)
 
 
-def _measured(rotor, draws, trials, cracks, speeds, n_modes, scheduler, workers) -> np.ndarray:
-    """`measured_samples` of all `trials` samples: in this process (`workers` 1 and no
-    `scheduler`), or in tasks of SAMPLES_PER_TASK samples on Dask (the scheduler's cluster, or a
-    local one of `workers`), with a progress bar; the same numbers either way."""
+def in_tasks(fn, rotor: Rotor, parts: list[tuple[slice, tuple]], scheduler, workers, total: int, kind: str) -> list:
+    """[fn(rotor, *args) for each (samples, args) of `parts`], in this process (`workers` 1 and
+    no `scheduler`) or as tasks on Dask (the scheduler's cluster, or a local one of `workers`;
+    the rotor sent as its file form), with a progress bar over the `total` samples; the same
+    results either way, in the order of `parts`."""
     from tqdm import tqdm
 
-    parts = [slice(i, min(i + SAMPLES_PER_TASK, trials)) for i in range(0, trials, SAMPLES_PER_TASK)]
-    chunk = lambda s: ({key: v[s] for key, v in draws.items()}, s.stop - s.start)  # noqa: E731
-    out = np.empty((trials, len(cracks), len(speeds) * n_modes))
-    bar = tqdm(total=trials, desc="detectability", unit="sample", disable=None, delay=2.0, leave=False)
-    with bar:
+    out: list = [None] * len(parts)
+    with tqdm(total=total, desc=f"detectability ({kind})", unit="sample", disable=None, delay=2.0, leave=False) as bar:
         if not scheduler and workers <= 1:
-            for s in parts:
-                out[s] = measured_samples(rotor, *chunk(s), cracks, speeds, n_modes)
+            for j, (s, args) in enumerate(parts):
+                out[j] = fn(rotor, *args)
                 bar.update(s.stop - s.start)
             return out
         from distributed import as_completed
@@ -435,30 +405,55 @@ def _measured(rotor, draws, trials, cracks, speeds, n_modes, scheduler, workers)
         with terminate_as_interrupt(), dask_client(scheduler, workers, len(parts)) as client:
             rd = rotor.to_dict()
             futures = {
-                client.submit(
-                    worker_samples,
-                    rd,
-                    *chunk(s),
-                    cracks,
-                    speeds,
-                    n_modes,
-                    pure=False,
-                    retries=2,
-                    key=task_key("pod", j),
-                ): s
-                for j, s in enumerate(parts)
+                client.submit(on_worker, fn, rd, *args, pure=False, retries=2, key=task_key(kind, j)): j
+                for j, (_, args) in enumerate(parts)
             }
             for fut in as_completed(list(futures)):
-                s = futures[fut]
-                out[s], chunk_said = fut.result()
+                j = futures[fut]
+                out[j], chunk_said = fut.result()
                 said += chunk_said
-                bar.update(s.stop - s.start)
+                bar.update(parts[j][0].stop - parts[j][0].start)
         say_once(said)
     return out
 
 
+def _chunks(count: int) -> list[slice]:
+    return [slice(i, min(i + SAMPLES_PER_TASK, count)) for i in range(0, count, SAMPLES_PER_TASK)]
+
+
+def _measured(rotor, draws, trials, cracks, speeds, n_modes, scheduler, workers) -> np.ndarray:
+    """`measured_samples` of all `trials` samples, SAMPLES_PER_TASK to a task (`in_tasks`)."""
+    parts = [
+        (s, ({key: v[s] for key, v in draws.items()}, s.stop - s.start, cracks, speeds, n_modes))
+        for s in _chunks(trials)
+    ]
+    return np.concatenate(in_tasks(measured_samples, rotor, parts, scheduler, workers, trials, "pod"))
+
+
+def identified_samples(rotor: Rotor | dict, Y: np.ndarray, speeds: list[float], n_modes: int, noise: float):
+    """(found (samples, cracks, 2): x [m] and a/D identified on each noisy measurement of `Y`
+    (samples, cracks, measurements), nan where no crack was found; how many fits did not
+    explain their sample)."""
+    from symrotor.detect.identify import identify
+    from symrotor.detect.measured import Measurement
+
+    base = rotor if isinstance(rotor, Rotor) else Rotor.from_dict(rotor)
+    found = np.full((*Y.shape[:2], 2), np.nan)
+    unexplained = 0
+    for k in range(Y.shape[0]):
+        for c in range(Y.shape[1]):
+            meas = Measurement(list(speeds), list(Y[k, c].reshape(len(speeds), n_modes)))
+            with warnings.catch_warnings(record=True) as said:
+                warnings.simplefilter("always")
+                fit = identify(base, meas, noise=noise, n_starts=IDENTIFY_STARTS)
+            unexplained += any("does not explain" in str(w.message) for w in said)
+            if fit.crack is not None:
+                found[k, c] = fit.crack["x"], fit.crack["depth"]
+    return found, unexplained
+
+
 def _monte_carlo(
-    rotor, xs, ds, speeds, n_modes, noise, uncertain, false_alarm, trials, seed, linear, scheduler, workers
+    rotor, xs, ds, speeds, n_modes, noise, uncertain, false_alarm, trials, seed, linear, scheduler, workers, identified
 ) -> Detectability:
     """The detector of the linear method (`linear`: y0, Sigma^-1, threshold, its POD, Fisher
     spreads, residuals) on `trials` sampled rotors, each measured healthy and with every crack
@@ -481,4 +476,10 @@ def _monte_carlo(
     if np.isnan(a90_95).any():
         notes.append(f"a90/95 is beyond the deepest depth at {int(np.isnan(a90_95).sum())} position(s)")
     fields = (xs, ds, pod, a90, sx, sd, false_alarm, c, len(y0), residual, notes)
-    return Detectability(*fields, "montecarlo", se, a90_95, pod_linear, measured_alarm, trials)
+    res = Detectability(*fields, "montecarlo", se, a90_95, pod_linear, measured_alarm, trials)
+    if not identified:
+        return res
+    noisy = Y[:identified, 1:] * (
+        1 + noise * noises[:identified, None, :]
+    )  # the cracked samples, as the detector saw them
+    return _with_identification(res, rotor, noisy, speeds, n_modes, noise, scheduler, workers)

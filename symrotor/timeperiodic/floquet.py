@@ -249,14 +249,11 @@ def stability(
     Examples
     --------
     >>> import symrotor
-    >>> from symrotor.paths import example
-    >>> from dataclasses import replace
     >>> from symrotor.model import Crack
-    >>> rotor = symrotor.load_rotor(example("ex52_ss_cracked.toml"))
-    >>> turning = Crack(0.3, 0.5, frame="rotating", breathing="cosine")
-    >>> rotor = replace(rotor, gravity=(-9.81, 0.0)).with_cracks((turning,))
-    >>> chart = symrotor.stability(rotor, [890.0, 3560.0])
-    >>> chart.unstable  # undamped: every multiplier on the unit circle, none outside
+    >>> from symrotor.paths import example
+    >>> shaft = symrotor.load_rotor(example("ex52_ss_cracked.toml"))
+    >>> rotor = shaft.with_cracks((Crack(0.3, 0.5, frame="rotating", breathing="cosine"),))
+    >>> symrotor.stability(rotor, [890.0, 3560.0]).unstable  # undamped: no multiplier outside the unit circle
     []
     """
     from tqdm import tqdm

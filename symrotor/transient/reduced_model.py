@@ -672,11 +672,9 @@ def reduce(
     --------
     >>> import symrotor
     >>> from symrotor.paths import example
-    >>> from symrotor.transient import Load
-    >>> rotor = symrotor.load_rotor(example("ex53_nelson_mcvaugh_uncracked.toml"))
-    >>> model = symrotor.reduce(rotor, basis="complex")
-    >>> a = model.response([Load("step", 13, "v", 100.0)], 0.01, 1e-4)
-    >>> b = model.response([Load("step", 13, "w", 100.0)], 0.01, 1e-4)  # its eigenpairs reused
+    >>> model = symrotor.reduce(symrotor.load_rotor(example("ex53_nelson_mcvaugh_uncracked.toml")), basis="complex")
+    >>> a = model.response([symrotor.Load("step", 13, "v", 100.0)], 0.01, 1e-4)
+    >>> b = model.response([symrotor.Load("step", 13, "w", 100.0)], 0.01, 1e-4)  # its eigenpairs reused
     >>> b.notes["model"]["reused"], f"{a.series(13, 'v').max():.3e} m"
     (True, '2.699e-06 m')
     """
