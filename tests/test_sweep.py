@@ -234,8 +234,7 @@ def _says_each_warning_once(example, capfd, address: str) -> None:
 
 def _monte_carlo_on_the_cluster_is_the_one_in_process(example, address: str) -> None:
     """The detectability's Monte Carlo in tasks on the cluster gives the in-process numbers
-    exactly (the same draws and noise per sample, whoever measures it), and so does the
-    identification on its first sample."""
+    exactly (the same draws and noise per sample, whoever measures it)."""
     from symrotor.detect.detectability import detectability
     from symrotor.model import Rotor
 
@@ -243,10 +242,22 @@ def _monte_carlo_on_the_cluster_is_the_one_in_process(example, address: str) -> 
     d["shaft"][0]["n_elements"] = 4
     rotor = Rotor.from_dict(d)
     args = (rotor, [0.3], [0.05, 0.1], [0.0], 2, 1e-3, {"material.E": 0.02}, 0.1, "montecarlo", 20)
-    here, there = detectability(*args, identified=1), detectability(*args, scheduler=address, identified=1)
+    here, there = detectability(*args), detectability(*args, scheduler=address)
     np.testing.assert_array_equal(there.pod, here.pod)
     assert there.false_alarm_measured == here.false_alarm_measured and 0 < here.pod.max()
-    for key in ("bias_x", "bias_depth", "not_found"):  # the identification on the workers too
+
+
+@pytest.mark.slow  # a cluster whose workers each set up the identification (IPOPT) first: 10 s
+def test_the_identification_on_samples_on_a_cluster_is_the_one_in_process(example):
+    """`detectability(identified=...)` on two local workers finds what it finds in process."""
+    from symrotor.detect.detectability import detectability
+    from symrotor.model import Rotor
+
+    d = example("ex52_cantilever_uncracked.toml").to_dict()
+    d["shaft"][0]["n_elements"] = 4
+    args = (Rotor.from_dict(d), [0.3], [0.3], [0.0, 3000.0], 3, 1e-5, None, 0.1, "montecarlo", 10)
+    here, there = detectability(*args, identified=2), detectability(*args, workers=2, identified=2)
+    for key in ("pod", "bias_x", "bias_depth", "spread_x_sampled", "not_found"):
         np.testing.assert_array_equal(getattr(there, key), getattr(here, key))
 
 
