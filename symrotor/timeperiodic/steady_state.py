@@ -49,7 +49,8 @@ MAPS_BYTES = 256 * 1024**2  # step maps kept to trace the orbit (else it is step
 MAX_PICARD = 40
 MAX_STEPS = 2048
 MAX_STEPS_RESPONSE_DRIVEN = 256  # the breathing is taken at each step's start (first order in h):
-# measured 3e-4 between 128 and 256 steps on the moment law, at 2 s per doubling
+# measured 3e-4 between 128 and 256 steps on the moment law, where each doubling costs its
+# Picard iterations again
 
 
 def affine_period(tv: TimeVarying, forcing: Forcing, steps: int, orbit: np.ndarray | None = None):
