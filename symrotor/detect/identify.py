@@ -30,7 +30,7 @@ from symrotor.analysis.notices import notice
 from symrotor.checks import validated
 from symrotor.detect.measured import Measurement, ResponseMeasurement
 from symrotor.detect.response_sensitivity import response_sensitivity
-from symrotor.detect.sensitivity import sensitivity
+from symrotor.detect.sensitivity import sensitivities
 from symrotor.laws.compliance import DEFAULT_LAW, MAX_DEPTH, law_of
 from symrotor.model import DOF_NAMES, Crack, InputError, Rotor
 from symrotor.results import Result, present
@@ -80,7 +80,10 @@ class FrequencyFit:
     def residual_and_jacobian(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Both from one eigen-decomposition (with left vectors) per speed."""
         r = _cracked(self.rotor, p, self.law)
-        sens = [(sensitivity(r, w, len(v)), v) for w, v in self._pairs()]
+        pairs = list(self._pairs())
+        sens = list(
+            zip(sensitivities(r, [w for w, _ in pairs], [len(v) for _, v in pairs]), [v for _, v in pairs], strict=True)
+        )
         J = np.vstack([s.derivative[: len(v)] / v[:, None] for s, v in sens])
         return self._relative([s.frequencies for s, _ in sens]), J
 

@@ -155,13 +155,24 @@ def sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = 
         Frequencies [rad/s] and d frequency / d (x [m], depth [-], angle [deg]) per mode, from
         the left and right eigenvectors and the generated derivative kernel.
     """
+    return sensitivities(rotor, [rotor.speed if speed is None else speed], [n_modes])[0]
+
+
+def sensitivities(rotor: Rotor, speeds: list[float], n_modes: list[int | None]) -> list[Sensitivity]:
+    """`sensitivity` at each of `speeds` [rad/s] (the lowest `n_modes[k]` modes at the k-th),
+    the rotor assembled and its cracked element differentiated once for all of them."""
     from symrotor.analysis.frozen import frozen_state
 
     state = frozen_state(rotor, None, "sensitivity (derivatives of the open crack's frequencies)")
     if not rotor.crack:
         raise ValueError("the rotor has no [[crack]]: sensitivities are taken at a crack")
-    w = rotor.speed if speed is None else speed
     system, f_i, d = local_derivatives(rotor)
+    return [_at_speed(system, f_i, d, float(w), n, state) for w, n in zip(speeds, n_modes, strict=True)]
+
+
+def _at_speed(system, f_i: np.ndarray, d: dict, w: float, n_modes: int | None, state) -> Sensitivity:
+    """The sensitivities at spin speed w [rad/s] from the local derivatives `d` on the cracked
+    element's free positions `f_i`."""
     eig = eigen(system, w, n_modes, left=True)  # the lowest n_modes pairs only (every pair without n_modes)
     nf = len(system.free)
     keep = oscillating(eig, n_modes)
@@ -179,4 +190,4 @@ def sensitivity(rotor: Rotor, speed: float | None = None, n_modes: int | None = 
         D[:, j] = np.imag(-dl)
     f = np.array([eig.lam[i].imag for i in keep])
     whirls = [whirl(system.expand(eig.R[nf:, i]), M_diag) for i in keep]
-    return Sensitivity(float(w), f, whirls, D, state)
+    return Sensitivity(w, f, whirls, D, state)
