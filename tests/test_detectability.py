@@ -34,7 +34,9 @@ def test_one_frequency_under_noise_is_the_two_sided_normal_tail():
     assert 0.05 < res.pod[0, 0] < res.pod[0, 1] < res.pod[0, 2]
 
 
-@pytest.mark.parametrize("n", [120, pytest.param(1500, marks=pytest.mark.slow)])
+# both sizes with -m slow; the default run's twin: the Monte Carlo against the linear method below
+@pytest.mark.slow
+@pytest.mark.parametrize("n", [120, 1500])
 def test_the_detector_run_on_sampled_rotors_meets_its_false_alarm_rate_and_pod(n):
     """E uncertain by 2 %, noise 1e-3, 2 frequencies at rest: n healthy and n cracked rotors
     sampled through the real model (not its linearization), each measured with noise and

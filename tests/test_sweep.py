@@ -33,6 +33,9 @@ class KillFirstChunk(WorkerPlugin):
             os._exit(17)
 
 
+# a local cluster of two worker processes (4-5 CPU-s to start); the default run's twins: the
+# in-process sweep (test_a_small_grid_runs_in_process) and the in-process Monte Carlo
+@pytest.mark.slow
 def test_sweep_matches_direct_modal_survives_a_lost_worker_and_says_each_warning_once(example, tmp_path, capfd):
     """One cluster for the distributed checks (its start is most of their cost)."""
     import cloudpickle
