@@ -17,17 +17,20 @@ nonlinear; it has no monodromy matrix and is refused (use `periodic`).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 
 import numpy as np
 
+from symrotor.analysis.eigensolve import state_operator
 from symrotor.analysis.notices import notice
+from symrotor.analysis.state import pencil
 from symrotor.analysis.static import torsion_held
 from symrotor.checks import POSITIVE_SPEEDS, validated
 from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable
 from symrotor.threads import limited_blas
+from symrotor.transient.forcing import Forcing
 from symrotor.transient.gauss_legendre import GAUSS_C, affine_steps, state_after
 from symrotor.transient.varying_system import TimeVarying, is_time_varying, time_varying
 
@@ -49,21 +52,6 @@ def _stages(
     return M, Cs, K, F
 
 
-def affine_step(
-    tv: TimeVarying,
-    t0: float,
-    h: float,
-    e: np.ndarray | None = None,
-    force: Callable[[float], np.ndarray] | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """One 2-stage Gauss-Legendre step of M e'' + Cs e' + K e = F on [t0, t0 + h] as an affine
-    map x+ = S x + s of x = [e; e'] (`gauss_legendre.affine_steps`: one system of 2n for the stage
-    accelerations). `e`: the displacements the response-driven breathing sees; `force(t)`: the
-    free-DOF load (None: free motion)."""
-    S, s = affine_steps(*_stages(tv, t0, h, e, force), h)
-    return S[0], s[0]
-
-
 def state_step(
     tv: TimeVarying,
     t0: float,
@@ -72,24 +60,41 @@ def state_step(
     e: np.ndarray | None = None,
     force: Callable[[float], np.ndarray] | None = None,
 ) -> np.ndarray:
-    """The state x = [e; e'] one step on (the same step as `affine_step`, one right-hand side)."""
+    """The state x = [e; e'] one step on (the same step as `step_maps` gives as a map, one
+    right-hand side)."""
     M, Cs, K, F = _stages(tv, t0, h, e, force)
     return state_after(M[0], Cs[0], K[0], None if F is None else F[0], h, x)
 
 
-def monodromy(tv: TimeVarying, steps: int) -> np.ndarray:
-    """Phi(T), T = 2 pi / W, from `steps` Gauss-Legendre steps over the period (their maps
-    formed in batches of MONODROMY_BATCH)."""
-    T = 2 * np.pi / abs(tv.speed)
-    h = T / steps
-    n = len(tv.C)
-    Phi = np.eye(2 * n)
+def step_maps(
+    tv: TimeVarying, steps: int, h: float, orbit: np.ndarray | None = None, forcing: Forcing | None = None
+) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """Each Gauss-Legendre step's affine map (S, s), x+ = S x + s of x = [e; e'], over `steps`
+    steps of h [s] from t = 0, in order, formed MONODROMY_BATCH steps at a time (the matrices
+    and loads at every stage time of the batch at once); a response-driven law breathes on
+    `orbit` (the displacements at the step starts); `forcing` None: free motion (s = 0)."""
+    free, n = tv.system.free, len(tv.C)
     for j0 in range(0, steps, MONODROMY_BATCH):
         j = np.arange(j0, min(j0 + MONODROMY_BATCH, steps))
         times = ((j[:, None] + np.array(GAUSS_C)[None, :]) * h).ravel()
-        M, Cs, K = (Y.reshape(len(j), 2, n, n) for Y in tv.matrices_many(times))
-        for S in affine_steps(M, Cs, K, None, h)[0]:
-            Phi = S @ Phi
+        if tv.state_dependent:  # both stages of a step breathe on the orbit at its start
+            starts = np.repeat(j, len(GAUSS_C))
+            fractions = np.stack(
+                [tv.open_fractions(t, None if orbit is None else orbit[k]) for t, k in zip(times, starts, strict=True)]
+            )
+            mats = tv.matrices_from(tv.weights_many(times, fractions))
+        else:
+            mats = tv.matrices_many(times)
+        M, Cs, K = (Y.reshape(len(j), 2, n, n) for Y in mats)
+        F = None if forcing is None else forcing.at(times)[:, free].reshape(len(j), 2, n)
+        yield from zip(*affine_steps(M, Cs, K, F, h), strict=True)
+
+
+def monodromy(tv: TimeVarying, steps: int) -> np.ndarray:
+    """Phi(T), T = 2 pi / W, from `steps` Gauss-Legendre steps over the period (`step_maps`)."""
+    Phi = np.eye(2 * len(tv.C))
+    for S, _ in step_maps(tv, steps, 2 * np.pi / abs(tv.speed) / steps):
+        Phi = S @ Phi
     return Phi
 
 
@@ -163,9 +168,7 @@ def invariant_multipliers(tv: TimeVarying) -> np.ndarray:
     """exp(lambda T), T = 2 pi / W, for every eigenvalue lambda of the state matrix of a system
     that does not vary (what integrating its monodromy approximates, for a dense eigensolve)."""
     M, Cs, K = (Y[0] for Y in tv.matrices_many(np.zeros(1)))
-    n = len(M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, Cs)]])
-    return np.exp(np.linalg.eigvals(A) * 2 * np.pi / abs(tv.speed))
+    return np.exp(np.linalg.eigvals(state_operator(*pencil(M, Cs, K))) * 2 * np.pi / abs(tv.speed))
 
 
 def settled_error(change: float, previous: float | None) -> float:

@@ -34,15 +34,8 @@ from symrotor.checks import POSITIVE_SPEEDS, Quantity, validated
 from symrotor.model import InputError, Rotor
 from symrotor.results import Plottable, Result
 from symrotor.threads import limited_blas
-from symrotor.timeperiodic.floquet import (
-    MONODROMY_BATCH,
-    STABLE_MARGIN,
-    growth,
-    say_floquet_unstable,
-    state_step,
-)
+from symrotor.timeperiodic.floquet import STABLE_MARGIN, growth, say_floquet_unstable, state_step, step_maps
 from symrotor.transient.forcing import Forcing, build_forcing
-from symrotor.transient.gauss_legendre import GAUSS_C, affine_steps
 from symrotor.transient.varying_system import TimeVarying, time_varying
 
 MAPS_BYTES = 256 * 1024**2  # step maps kept to trace the orbit (else it is stepped again)
@@ -60,36 +53,14 @@ def affine_period(tv: TimeVarying, forcing: Forcing, steps: int, orbit: np.ndarr
     (steps, n)) when given."""
     n = len(tv.C)
     h = 2 * np.pi / abs(tv.speed) / steps
-    force = free_force(tv, forcing)
     Phi, g = np.eye(2 * n), np.zeros(2 * n)
     keep = steps * (2 * n) ** 2 * 8 <= MAPS_BYTES
     maps = []
-    for S, s in _step_maps(tv, forcing, steps, h, orbit, force):
+    for S, s in step_maps(tv, steps, h, orbit, forcing):
         Phi, g = S @ Phi, S @ g + s
         if keep:
             maps.append((S, s))
     return Phi, g, maps if keep else None
-
-
-def _step_maps(tv: TimeVarying, forcing: Forcing, steps: int, h: float, orbit: np.ndarray | None, force):
-    """Each step's affine map (S, s) over the period, in order, formed MONODROMY_BATCH steps at a
-    time (the matrices and loads at every stage time of the batch at once: 3x faster than step
-    by step); a response-driven law breathes on `orbit` (the displacements at the step starts)."""
-    free, n = tv.system.free, len(tv.C)
-    for j0 in range(0, steps, MONODROMY_BATCH):
-        j = np.arange(j0, min(j0 + MONODROMY_BATCH, steps))
-        times = ((j[:, None] + np.array(GAUSS_C)[None, :]) * h).ravel()
-        if tv.state_dependent:  # both stages of a step breathe on the orbit at its start
-            starts = np.repeat(j, len(GAUSS_C))
-            fractions = np.stack(
-                [tv.open_fractions(t, None if orbit is None else orbit[k]) for t, k in zip(times, starts, strict=True)]
-            )
-            mats = tv.matrices_from(tv.weights_many(times, fractions))
-        else:
-            mats = tv.matrices_many(times)
-        M, Cs, K = (Y.reshape(len(j), 2, n, n) for Y in mats)
-        F = forcing.at(times)[:, free].reshape(len(j), 2, n)
-        yield from zip(*affine_steps(M, Cs, K, F, h), strict=True)
 
 
 def _traced(maps: list, x0: np.ndarray) -> np.ndarray:
