@@ -350,6 +350,11 @@ def _level(depths: np.ndarray, pod: np.ndarray) -> float:
     return float(depths[k - 1] + (POD_LEVEL - p0) / (p1 - p0) * (depths[k] - depths[k - 1]))
 
 
+def _rotor_of(rotor: Rotor | dict) -> Rotor:
+    """The rotor, or the one of its file form (as a task carries it to a worker)."""
+    return rotor if isinstance(rotor, Rotor) else Rotor.from_dict(rotor)
+
+
 def measured_samples(
     rotor: Rotor | dict,
     draws: dict[str, np.ndarray],
@@ -361,7 +366,7 @@ def measured_samples(
     """(samples, len(cracks), measurements) noiseless: each sampled rotor (`draws`: each
     uncertain key's relative changes, one per sample) with each crack (x [m], a/D), None the
     healthy one."""
-    base = rotor if isinstance(rotor, Rotor) else Rotor.from_dict(rotor)
+    base = _rotor_of(rotor)
     out = []
     for k in range(samples):
         r = base
@@ -369,15 +374,6 @@ def measured_samples(
             r = perturbed(r, key, float(values[k]))
         out.append([measure(r if c is None else r.with_cracks((Crack(*c),)), speeds, n_modes) for c in cracks])
     return np.asarray(out)
-
-
-def on_worker(fn, *args):
-    """fn(*args) on a Dask worker, its warnings returned to be said once (`sweep.say_once`)
-    instead of printed by every worker in its own format."""
-    with warnings.catch_warnings(record=True) as said:
-        warnings.simplefilter("always")
-        out = fn(*args)
-    return out, list(dict.fromkeys((w.category, str(w.message)) for w in said))
 
 
 SAMPLES_PER_TASK = 8  # sampled rotors one task measures (each with every crack)
@@ -399,7 +395,7 @@ def in_tasks(fn, rotor: Rotor, parts: list[tuple[slice, tuple]], scheduler, work
             return out
         from distributed import as_completed
 
-        from symrotor.detect.sweep import dask_client, say_once, task_key, terminate_as_interrupt
+        from symrotor.detect.sweep import dask_client, on_worker, say_once, task_key, terminate_as_interrupt
 
         said: list = []
         with terminate_as_interrupt(), dask_client(scheduler, workers, len(parts)) as client:
@@ -436,17 +432,16 @@ def identified_samples(rotor: Rotor | dict, Y: np.ndarray, speeds: list[float], 
     explain their sample)."""
     from symrotor.detect.identify import identify
     from symrotor.detect.measured import Measurement
+    from symrotor.detect.sweep import on_worker
 
-    base = rotor if isinstance(rotor, Rotor) else Rotor.from_dict(rotor)
+    base = _rotor_of(rotor)
     found = np.full((*Y.shape[:2], 2), np.nan)
     unexplained = 0
     for k in range(Y.shape[0]):
         for c in range(Y.shape[1]):
             meas = Measurement(list(speeds), list(Y[k, c].reshape(len(speeds), n_modes)))
-            with warnings.catch_warnings(record=True) as said:
-                warnings.simplefilter("always")
-                fit = identify(base, meas, noise=noise, n_starts=IDENTIFY_STARTS)
-            unexplained += any("does not explain" in str(w.message) for w in said)
+            fit, said = on_worker(identify, base, meas, noise, IDENTIFY_STARTS)  # its warnings counted, not said
+            unexplained += any("does not explain" in message for _, message in said)
             if fit.crack is not None:
                 found[k, c] = fit.crack["x"], fit.crack["depth"]
     return found, unexplained
@@ -463,8 +458,10 @@ def _monte_carlo(
     draws = {key: rng.normal(0.0, spread, trials) for key, spread in uncertain.items()}
     noises = rng.standard_normal((trials, len(y0)))
     cracks = [None] + [(float(x), float(a)) for x in xs for a in ds]
-    Y = _measured(rotor, draws, trials, cracks, speeds, n_modes, scheduler, workers)
-    d = Y * (1 + noise * noises[:, None, :]) - y0
+    noisy = _measured(rotor, draws, trials, cracks, speeds, n_modes, scheduler, workers) * (
+        1 + noise * noises[:, None, :]
+    )
+    d = noisy - y0
     hits = np.einsum("kcm,mn,kcn->kc", d, inv, d) > c
     measured_alarm = float(hits[:, 0].mean())
     pod = hits[:, 1:].mean(axis=0).reshape(len(xs), len(ds))
@@ -479,7 +476,5 @@ def _monte_carlo(
     res = Detectability(*fields, "montecarlo", se, a90_95, pod_linear, measured_alarm, trials)
     if not identified:
         return res
-    noisy = Y[:identified, 1:] * (
-        1 + noise * noises[:identified, None, :]
-    )  # the cracked samples, as the detector saw them
-    return _with_identification(res, rotor, noisy, speeds, n_modes, noise, scheduler, workers)
+    # the cracked samples, as the detector saw them
+    return _with_identification(res, rotor, noisy[:identified, 1:], speeds, n_modes, noise, scheduler, workers)

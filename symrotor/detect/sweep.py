@@ -160,14 +160,19 @@ def evaluate_chunk(
     return out
 
 
-def worker_chunk(*args) -> tuple[np.ndarray, list[tuple[type, str]]]:
-    """`evaluate_chunk` on a Dask worker, with the warnings it raised returned (category,
-    message; each once) instead of printed in the worker's own format, every worker and chunk
-    again: the client says each once (`say_once`)."""
+def on_worker(fn, *args):
+    """(fn(*args), the warnings it raised: (category, message), each once) on a Dask worker,
+    instead of printed in the worker's own format, every worker and chunk again: the client
+    says each once (`say_once`)."""
     with warnings.catch_warnings(record=True) as said:
         warnings.simplefilter("always")
-        out = evaluate_chunk(*args)
+        out = fn(*args)
     return out, list(dict.fromkeys((w.category, str(w.message)) for w in said))
+
+
+def worker_chunk(*args) -> tuple[np.ndarray, list[tuple[type, str]]]:
+    """`evaluate_chunk` on a Dask worker (`on_worker`)."""
+    return on_worker(evaluate_chunk, *args)
 
 
 def say_once(said: list[tuple[type, str]]) -> None:
