@@ -28,6 +28,11 @@ def rotor_key(rotor) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
+def spectrum_key(key: str, speed: float) -> tuple:
+    """Where the complex spectrum of the rotor of content `key` at `speed` [rad/s] is kept."""
+    return ("complex", key, float(speed))
+
+
 class Kept(Generic[T]):
     """A small least-recently-used store, safe under threads (the values are built outside the
     lock: two threads may build the same one, and the first stored is kept)."""

@@ -60,7 +60,7 @@ if TYPE_CHECKING:
     from symrotor.analysis.modal import ModalResult
 from symrotor.transient.history import LowRank
 from symrotor.transient.lti import initial_state
-from symrotor.transient.model_cache import KEPT, rotor_key
+from symrotor.transient.model_cache import KEPT, rotor_key, spectrum_key
 from symrotor.transient.reduce import exp_outer
 from symrotor.transient.solve import ResponseResult, sample_times
 from symrotor.transient.speed import SpeedProfile
@@ -255,7 +255,7 @@ class ReducedModel:
         spectrum kept for it, so its eigenpairs serve this run and the ones after it."""
         from symrotor.transient.solve import response
 
-        KEPT.keep(("complex", self.key, float(self.speed)), self.spectrum)
+        KEPT.keep(spectrum_key(self.key, self.speed), self.spectrum)
         res = response(
             self.rotor,
             loads,
@@ -664,8 +664,8 @@ def reduce(
     responses at relative error `tol` in (0, 0.5). `basis` "undamped": its lowest undamped
     modes with the static part of the rest (free torsion held at node 1, said); "complex":
     the paper's complex modes with left vectors, the same run as `response(method="reduced")`
-    and the spectrum it keeps (a saved complex model holds no modes: its spectrum is solved
-    again on the first run after loading). `n_modes`: the undamped modes to start from (default
+    and the spectrum it keeps (a saved complex model holds the pairs solved so far, checked
+    when it is loaded). `n_modes`: the undamped modes to start from (default
     FIRST_MODES; each run widens the model while its estimate exceeds `tol`).
 
     Examples

@@ -38,7 +38,7 @@ from symrotor.transient.basis_control import (
 from symrotor.transient.forcing import Forcing, Load, build_forcing
 from symrotor.transient.history import History, LowRank, dense
 from symrotor.transient.lti import full_response, initial_state
-from symrotor.transient.model_cache import KEPT, rotor_key
+from symrotor.transient.model_cache import KEPT, rotor_key, spectrum_key
 from symrotor.transient.speed import SpeedProfile
 from symrotor.transient.stepping import constant_steps
 from symrotor.transient.varying_basis import Ladder, VaryingBasis, lowest_frequency, top_frequency
@@ -257,7 +257,8 @@ def response(
     if not tv_flag and small and method == "full":  # the reduced path checks the modes it computes
         lam = np.linalg.eigvals(state_operator(*state_matrices(system, w)))
         unstable = warn_unstable(rotor, w, least_stable(lam, rigid_count(system)), notes)
-    how = Method(method, n_coordinates, correction, tol, watch, rotor_key(rotor) if method == "reduced" else None)
+    keeps_spectrum = method == "reduced" and not tv_flag  # a time-invariant reduction keeps its spectrum
+    how = Method(method, n_coordinates, correction, tol, watch, rotor_key(rotor) if keeps_spectrum else None)
     with np.errstate(over="ignore", invalid="ignore"):
         if not tv_flag:
             e, vel, kept = SOLVERS[method].time_invariant(system, forcing, t, w, how, notes)
@@ -383,7 +384,7 @@ def kept_spectrum(system: System, speed: float, key: str | None) -> tuple[Spectr
     spec = (
         Spectrum.of(system, speed)
         if key is None
-        else KEPT.get(("complex", key, float(speed)), lambda: Spectrum.of(system, speed))[0]
+        else KEPT.get(spectrum_key(key, speed), lambda: Spectrum.of(system, speed))[0]
     )
     return spec, spec.eig is not None
 
