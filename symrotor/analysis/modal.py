@@ -279,7 +279,8 @@ def circular_pairs(lam: np.ndarray, shapes: np.ndarray) -> np.ndarray:
         before = np.sum(np.abs(fwd) ** 2, axis=0) / np.real(np.diag(total))
         order = (0, 1) if before[0] >= before[1] else (1, 0)
         for col, k in zip(order, (0, 1), strict=True):
-            out[:, j + col] = X @ a[:, k] / np.linalg.norm(X @ a[:, k])
+            y = X @ a[:, k]
+            out[:, j + col] = y / np.linalg.norm(y)
         j += 2
     return out
 

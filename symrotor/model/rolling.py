@@ -25,6 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from symrotor.model.fluid_film import in_rotor_frame
+
 KINDS = ("ball", "roller")
 # Friswell et al. (2010): (constant, exponents of n, size, F, cos alpha) and the across/along
 # ratio at 8, 12, 16 elements
@@ -59,10 +61,7 @@ class RollingBearing:
 
     def coefficients(self, load_direction: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
         """(K [N/m], C [N s/m]) 2 x 2 in (Y, Z), the load along the unit vector `load_direction`."""
-        along, across = self.stiffness()
-        u = np.asarray(load_direction, dtype=float)
-        v = np.array([-u[1], u[0]])
-        K = along * np.outer(u, u) + across * np.outer(v, v)
+        K = in_rotor_frame(np.diag(self.stiffness()), load_direction)  # along the load, then across it
         return K, self.damping * K
 
 
